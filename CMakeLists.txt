@@ -1,0 +1,60 @@
+cmake_minimum_required(VERSION 3.20)
+project(idprtl VERSION 0.1.0 LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+option(IDPRTL_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(IDPRTL_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(IDPRTL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(IDPRTL_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+
+if(IDPRTL_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(muparser REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nanoflann REQUIRED)
+find_package(Boost 1.74 REQUIRED)
+find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(Z3 REQUIRED IMPORTED_TARGET z3)
+find_library(GLPK_LIBRARY glpk REQUIRED)
+find_path(GLPK_INCLUDE_DIR glpk.h REQUIRED)
+
+add_subdirectory(src)
+
+if(IDPRTL_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(IDPRTL_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()
+
+# Package config so that other projects can find_package(idprtl) and link idprtl::idprtl.
+install(DIRECTORY include/idprtl DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT idprtlTargets NAMESPACE idprtl:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/idprtl)
+configure_package_config_file(cmake/idprtlConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/idprtlConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/idprtl)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/idprtlConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/idprtlConfig.cmake
+  ${CMAKE_CURRENT_BINARY_DIR}/idprtlConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/idprtl)

@@ -1,0 +1,55 @@
+#pragma once
+// Maximum-likelihood-observation (MLO) belief dynamics and chance-atom evaluation.
+//
+//   m' = A m + B u,  G = A S A' + R,  K = G C' (C G C' + W(m'))^-1,  S' = G - K C G
+// (W evaluated at the predicted mean m', as the contract fixes it). The covariance update
+// uses the Joseph form (I - K C) G (I - K C)' + K W K', solved by Cholesky, and symmetrized:
+// algebraically equal, and it keeps S symmetric positive semidefinite in floating point.
+
+#include <Eigen/Dense>
+
+#include "idprtl/formula.h"
+#include "idprtl/problem.h"
+
+namespace idprtl {
+
+/// Steps beliefs of one Problem. Holds a copy of the system and reusable workspace, so an
+/// instance must not be used from two threads at once (make one per thread). Copyable.
+class BeliefDynamics {
+ public:
+  explicit BeliefDynamics(const Problem& problem);
+  explicit BeliefDynamics(const LinearSystem& system);
+
+  /// b' = f(b, u). `out` may alias `b`. Throws SpecError if W(m') is not positive definite.
+  void Step(const Belief& b, const Eigen::VectorXd& u, Belief* out) const;
+  Belief Step(const Belief& b, const Eigen::VectorXd& u) const;
+
+  /// Covariance update alone, with the measurement taken at `next_mean`.
+  void CovarianceStep(const Eigen::MatrixXd& S, const Eigen::VectorXd& next_mean,
+                      Eigen::MatrixXd* out) const;
+
+  const LinearSystem& system() const { return system_; }
+
+ private:
+  LinearSystem system_;
+  mutable Eigen::MatrixXd W_, G_, CG_, M_, IKC_, tmp_;
+};
+
+/// Margin of a literal at N(m, S): s (a - h'm) - q sqrt(h'S h), s = -1 for a negation.
+/// The literal holds iff the margin is > 0.
+double LiteralMargin(const Atom& atom, bool negated, const Eigen::VectorXd& mean,
+                     const Eigen::MatrixXd& covariance);
+inline bool LiteralHolds(const Atom& atom, bool negated, const Eigen::VectorXd& mean,
+                         const Eigen::MatrixXd& covariance) {
+  return LiteralMargin(atom, negated, mean, covariance) > 0.0;
+}
+
+/// q = Phi^-1(1 - eps) (Boost.Math). Requires 0 < eps < 1.
+double ChanceQuantile(double eps);
+
+/// Truth of a propositional formula node at a belief (literals evaluated on chance atoms).
+bool HoldsAtBelief(const Problem& problem, int node, const Belief& b);
+/// Truth at a mean with zero covariance (the mean label of design/abstraction.md).
+bool HoldsAtMean(const Problem& problem, int node, const Eigen::VectorXd& mean);
+
+}  // namespace idprtl

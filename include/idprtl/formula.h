@@ -1,0 +1,103 @@
+#pragma once
+// PRTL formulas in negation normal form (NNF), stored as a hash-consed DAG.
+//
+// Grammar and semantics: ../shared/contracts/spec-format.md. After parsing, `!` appears only
+// on atoms (probabilistic negation), `F f` is `true U f`, `G f` is `false R f`, `f -> g` is
+// `!f | g`. Nodes are stored children first, so a pass in index order is bottom-up.
+
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace idprtl {
+
+enum class NodeKind { kTrue, kFalse, kLiteral, kAnd, kOr, kUntil, kRelease };
+
+/// An atom (index into Problem::atoms) or its probabilistic negation.
+struct Literal {
+  int atom = -1;
+  bool negated = false;
+  bool operator==(const Literal&) const = default;
+  auto operator<=>(const Literal&) const = default;
+};
+
+struct FormulaNode {
+  NodeKind kind = NodeKind::kTrue;
+  int left = -1;   // first operand (kAnd, kOr, kUntil, kRelease)
+  int right = -1;  // second operand
+  Literal literal;  // kLiteral only
+};
+
+/// An NNF formula: nodes in topological order (children before parents) and a root.
+/// Identical subformulas share one node. Copyable and movable.
+class Formula {
+ public:
+  Formula();
+
+  // Construction (hash-consed; the boolean constants are simplified away where trivial).
+  int True();
+  int False();
+  int Lit(Literal literal);
+  int And(int a, int b);
+  int Or(int a, int b);
+  int Until(int a, int b);
+  int Release(int a, int b);
+  void set_root(int root) { root_ = root; }
+
+  int root() const { return root_; }
+  const std::vector<FormulaNode>& nodes() const { return nodes_; }
+  const FormulaNode& node(int i) const { return nodes_[i]; }
+  int size() const { return static_cast<int>(nodes_.size()); }
+
+  /// True iff the subformula at `node` has no U or R.
+  bool IsPropositional(int node) const { return propositional_[node]; }
+
+  /// The state subformulas (paper Def. 3, design/abstraction.md): the maximal propositional
+  /// subformulas reachable from the root, in increasing node order.
+  std::vector<int> StateSubformulas() const;
+
+  /// Nodes reachable from the root, in increasing (bottom-up) order.
+  std::vector<int> Reachable() const;
+
+  /// Literals occurring under `node`, sorted and unique.
+  std::vector<Literal> LiteralsUnder(int node) const;
+
+  /// Truth of a propositional node when every literal is false (an uncertain belief).
+  bool HoldsWithAllLiteralsFalse(int node) const;
+
+  /// Truth of a propositional node under a literal valuation.
+  bool EvaluatePropositional(int node, const std::function<bool(const Literal&)>& literal) const;
+
+  /// Text of the subformula at `node`, with `F`/`G` for `true U`/`false R`; atom names
+  /// from `atom_names` (a negated atom prints as `!name`).
+  std::string ToString(int node, const std::vector<std::string>& atom_names) const;
+  std::string ToString(const std::vector<std::string>& atom_names) const {
+    return ToString(root_, atom_names);
+  }
+
+ private:
+  int Add(const FormulaNode& n);
+  std::vector<FormulaNode> nodes_;
+  std::vector<char> propositional_;
+  std::map<std::tuple<int, int, int, int, int>, int> index_;
+  int root_ = -1;
+};
+
+/// Error from the formula parser: `column` is 1-based in the formula text.
+struct FormulaParseError {
+  int column = 0;
+  std::string message;  // e.g. "unknown predicate 'pole3'"
+};
+
+/// Parses `text` by the contract's grammar into NNF. `predicate_node(name, negated, formula)`
+/// returns the node of a predicate or its negation (or -1 if there is no such predicate).
+/// Nesting deeper than `kMaxFormulaDepth` is rejected. Returns false and fills `error` on bad
+/// input; never throws for bad text.
+inline constexpr int kMaxFormulaDepth = 500;
+bool ParseFormula(const std::string& text,
+                  const std::function<int(const std::string& name, bool negated, Formula& f)>&
+                      predicate_node,
+                  Formula* formula, FormulaParseError* error);
+
+}  // namespace idprtl

@@ -1,0 +1,58 @@
+#pragma once
+// LTL evaluation of an NNF formula over a finite or lasso-shaped sequence of positions.
+//
+// A lasso of `length` positions with loop start l repeats positions l..length-1 forever.
+// Without a loop the sequence is finite and a formula holds iff it holds for every
+// continuation (the contract's finite semantics). Because NNF formulas are monotone in
+// their literals and an uncertain belief makes every literal false, that is the same as
+// appending one position where every literal is false, repeating forever: U must be
+// fulfilled inside the sequence, and R / G hold only where released inside it.
+//
+// U is a least fixpoint, R a greatest one. Cost O(nodes x positions).
+//
+// The evaluator works at two levels: over literals (the plan verifier asks the truth of
+// each literal at each position) or over state subformulas (the discrete layer asks the
+// truth of each maximal propositional subformula at each position). It shares no code with
+// the Z3 encoding that it is used to check.
+
+#include <functional>
+#include <optional>
+#include <vector>
+
+#include "idprtl/formula.h"
+
+namespace idprtl {
+
+enum class LeafLevel {
+  kLiterals,          // leaves are kLiteral nodes (and the constants)
+  kStateSubformulas,  // leaves are Formula::StateSubformulas() nodes
+};
+
+/// Truth of every node reachable from the root at every position:
+/// `truth[node][position]`, positions 0..length-1 (unreached nodes are left empty).
+/// `leaf(node, position)` gives the truth of a leaf at a real position.
+class LassoEvaluation {
+ public:
+  LassoEvaluation(const Formula& formula, int length, std::optional<int> loop_start,
+                  LeafLevel level, const std::function<bool(int node, int position)>& leaf);
+
+  bool Holds() const { return length_ > 0 && truth_[root_][0]; }
+  bool Holds(int node, int position) const { return truth_[node][position]; }
+  int length() const { return length_; }
+  std::optional<int> loop_start() const { return loop_; }
+
+  /// Successor of a position (length for the virtual sink of a finite sequence).
+  int Next(int position) const;
+
+ private:
+  int length_;
+  std::optional<int> loop_;
+  int root_;
+  std::vector<std::vector<char>> truth_;  // [node][position], size length_ + 1 (sink)
+};
+
+/// Convenience: does the formula hold at position 0?
+bool HoldsOnLasso(const Formula& formula, int length, std::optional<int> loop_start,
+                  LeafLevel level, const std::function<bool(int node, int position)>& leaf);
+
+}  // namespace idprtl

@@ -1,0 +1,66 @@
+#pragma once
+// Plans and plan files (../shared/contracts/plan-format.md, idprtl-plan/1).
+
+#include <Eigen/Dense>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "idprtl/problem.h"
+
+namespace idprtl {
+
+/// A plan: inputs u[0..H-1], an optional loop start l (the run repeats l..H-1), and the MLO
+/// beliefs b[0..H] with their cell indices (filled by planners and readers; the verifier
+/// recomputes the beliefs from the inputs).
+struct Plan {
+  std::vector<Eigen::VectorXd> inputs;
+  std::optional<int> loop_start;
+  std::vector<Belief> beliefs;  // H + 1 when known, else empty
+  std::vector<int> cells;       // H + 1 indices into the discrete path's cells, or empty
+  int steps() const { return static_cast<int>(inputs.size()); }
+};
+
+/// Beliefs of a plan from the problem's initial belief (H + 1 entries).
+std::vector<Belief> SimulatePlan(const Problem& problem, const std::vector<Eigen::VectorXd>& inputs);
+
+enum class PlanStatus { kFeasible, kInfeasible, kUnknown };
+const char* ToString(PlanStatus status);
+
+struct PlanStats {
+  int bound = 0;
+  int iterations = 0;
+  long long tree_nodes = 0;
+  double bmc_seconds = 0.0;
+  double search_seconds = 0.0;
+  double total_seconds = 0.0;
+};
+
+/// The whole plan file.
+struct PlanFile {
+  std::string format = "idprtl-plan/1";
+  std::string spec;  // the spec's `name`
+  PlanStatus status = PlanStatus::kUnknown;
+  std::string reason;
+  std::string formula;  // NNF text
+  std::vector<std::vector<std::string>> discrete_cells;  // atom/subformula names per cell
+  std::optional<int> discrete_loop;
+  std::optional<Plan> plan;  // present iff status is feasible
+  PlanStats stats;
+};
+
+/// Reads a plan file. Throws SpecError (`FILE: KEY: REASON`) on malformed JSON or content;
+/// unknown keys are ignored, as the contract says.
+PlanFile ReadPlanFile(const std::string& path);
+PlanFile ParsePlanFile(const std::string& json_text, const std::string& file_name);
+
+/// JSON text of a plan file (numbers round-trip exactly).
+std::string PlanFileToJson(const PlanFile& file);
+/// Writes atomically (temporary file in the same folder, then rename). Throws SpecError
+/// naming the path if it cannot be written.
+void WritePlanFile(const PlanFile& file, const std::string& path);
+
+/// Writes `text` to `path` atomically. Throws SpecError on failure.
+void WriteFileAtomically(const std::string& path, const std::string& text);
+
+}  // namespace idprtl

@@ -1,0 +1,147 @@
+#pragma once
+// A belief-space planning problem: the linear system with its noise, the bounds, the initial
+// belief, the chance-constraint atoms and the NNF formula. Built by LoadSpec (spec.h).
+
+#include <Eigen/Dense>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "idprtl/formula.h"
+
+namespace idprtl {
+
+/// Measurement noise covariance W(x): a constant p x p matrix or a diagonal of expressions
+/// over the state names (muParser). Copies are independent (each has its own parsers);
+/// one object must not be evaluated from two threads at once.
+class NoiseModel {
+ public:
+  NoiseModel();
+  explicit NoiseModel(Eigen::MatrixXd constant);
+  /// Throws SpecError(file, key + "[i]", ...) for syntax errors and unknown variables.
+  NoiseModel(const std::vector<std::string>& diagonal_expressions,
+             const std::vector<std::string>& state_names, const std::string& file,
+             const std::string& key);
+  NoiseModel(const NoiseModel& other);
+  NoiseModel& operator=(const NoiseModel& other);
+  NoiseModel(NoiseModel&&) noexcept;
+  NoiseModel& operator=(NoiseModel&&) noexcept;
+  ~NoiseModel();
+
+  int dim() const;
+  bool state_dependent() const;
+  /// The expressions (empty for a constant model).
+  const std::vector<std::string>& expressions() const;
+
+  /// W at state x (p x p). Throws SpecError naming the expression and the state when a
+  /// variance is not positive and finite.
+  void Evaluate(const Eigen::VectorXd& x, Eigen::MatrixXd* W) const;
+  Eigen::MatrixXd Evaluate(const Eigen::VectorXd& x) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+struct LinearSystem {
+  std::vector<std::string> state_names;  // n
+  std::vector<std::string> input_names;  // m
+  double dt = 1.0;                       // seconds per step (display only)
+  Eigen::MatrixXd A;                     // n x n
+  Eigen::MatrixXd B;                     // n x m
+  Eigen::MatrixXd C;                     // p x n
+  Eigen::MatrixXd disturbance;           // R, n x n, symmetric PSD
+  NoiseModel noise;                      // W(x), p x p
+
+  int n() const { return static_cast<int>(A.rows()); }
+  int m() const { return static_cast<int>(B.cols()); }
+  int p() const { return static_cast<int>(C.rows()); }
+  /// Index of a state name, or -1.
+  int StateIndex(const std::string& name) const;
+};
+
+/// Admissible inputs: the polytope H u <= c. A box is also kept as lower/upper.
+struct InputBounds {
+  bool is_box = true;
+  Eigen::VectorXd lower, upper;  // box only
+  Eigen::MatrixXd H;             // always set (2m rows for a box)
+  Eigen::VectorXd c;
+  /// Tolerance used by Contains: |violation| <= tol * (1 + |c_i|).
+  static constexpr double kTolerance = 1e-9;
+  bool Contains(const Eigen::VectorXd& u) const;
+  /// Largest violation max_i (H u - c)_i (<= 0 inside).
+  double Violation(const Eigen::VectorXd& u, int* row = nullptr) const;
+};
+
+/// The workspace box. Means must stay inside.
+struct StateBounds {
+  Eigen::VectorXd lower, upper;  // entries may be +-infinity
+  static constexpr double kTolerance = 1e-9;
+  /// True iff lower - tol <= x <= upper + tol (tol scaled by 1 + |bound|).
+  bool Contains(const Eigen::VectorXd& x, int* violated_index = nullptr) const;
+};
+
+struct Belief {
+  Eigen::VectorXd mean;        // m
+  Eigen::MatrixXd covariance;  // S
+};
+
+/// A chance-constraint atom P(h'x <= a) > 1 - eps: holds at N(m, S) iff
+/// h'm + q sqrt(h'S h) < a with q = Phi^-1(1 - eps). Its negation holds iff
+/// -h'm + q sqrt(h'S h) < -a.
+struct Atom {
+  std::string name;   // "low" for a half-space predicate, "pole1.px.hi" for a box face
+  Eigen::VectorXd h;  // n
+  double a = 0.0;
+  double eps = 0.05;
+  double q = 0.0;     // Phi^-1(1 - eps)
+  int predicate = -1; // index into Problem::predicates
+};
+
+struct Predicate {
+  enum class Kind { kHalfSpace, kBox };
+  std::string name;
+  Kind kind = Kind::kHalfSpace;
+  double eps = 0.05;
+  std::vector<int> atoms;  // indices into Problem::atoms (a box: its finite faces)
+  int node = -1;           // formula node of the predicate (conjunction of its atoms)
+  int negated_node = -1;   // formula node of its negation (disjunction of negated atoms)
+  // Box predicates: the bounds per state (infinite where unconstrained).
+  Eigen::VectorXd box_lower, box_upper;
+};
+
+/// Optional solver settings from the spec's `solver:` section (command-line flags override).
+struct SolverSettings {
+  std::optional<std::uint64_t> seed;
+  std::optional<double> time_limit;
+  std::optional<int> max_bound;
+  std::optional<int> samples;
+};
+
+struct Problem {
+  std::string source;  // the spec's file name, for messages
+  std::string name;
+  std::string description;
+  LinearSystem system;
+  InputBounds input_bounds;
+  StateBounds state_bounds;
+  Belief initial;
+  double eps = 0.05;
+  std::vector<Atom> atoms;
+  std::vector<Predicate> predicates;
+  std::string formula_text;
+  Formula formula;  // NNF over `atoms`
+  SolverSettings solver;
+  std::vector<std::string> warnings;  // e.g. a predicate the formula does not use
+
+  std::vector<std::string> AtomNames() const;
+  /// The NNF formula as text (atom names as in docs/atoms.md).
+  std::string FormulaString() const { return formula.ToString(AtomNames()); }
+  std::string NodeString(int node) const { return formula.ToString(node, AtomNames()); }
+  /// Index of a predicate by name, or -1.
+  int PredicateIndex(const std::string& name) const;
+};
+
+}  // namespace idprtl

@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages idprtl needs to build and test, and only those that are
+# missing. Safe to run again: it checks first, and does nothing when everything is there.
+#   scripts/install-deps.sh            build + test dependencies
+#   scripts/install-deps.sh --fuzz     also clang (for the libFuzzer target)
+set -euo pipefail
+
+packages=(
+  build-essential cmake pkg-config
+  libeigen3-dev libz3-dev libyaml-cpp-dev libmuparser-dev libboost-dev
+  nlohmann-json3-dev libcli11-dev libnanoflann-dev libglpk-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  python3 librsvg2-bin
+)
+for arg in "$@"; do
+  case "$arg" in
+    --fuzz) packages+=(clang) ;;
+    *) echo "install-deps.sh: unknown option '$arg'" >&2; exit 2 ;;
+  esac
+done
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed'; then
+    missing+=("$p")
+  fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps.sh: all ${#packages[@]} packages present"
+  exit 0
+fi
+
+echo "install-deps.sh: installing ${missing[*]}"
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+echo "install-deps.sh: done"

@@ -1,0 +1,39 @@
+// idprtl command line: a thin wrapper over the library (../shared/contracts/plan-format.md).
+// Exit status: 0 success / valid / feasible, 1 invalid / infeasible, 2 bad input or usage,
+// 3 unknown.
+
+#include <CLI/CLI.hpp>
+#include <iostream>
+
+#include "cli/commands.h"
+#include "idprtl/error.h"
+#include "idprtl/version.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"idprtl: task and motion planning with active perception for PRTL tasks"};
+  app.set_version_flag("--version", std::string("idprtl ") + idprtl::kVersion);
+  app.require_subcommand(1);
+  idprtl::cli::Commands cmds;
+  cmds.Register(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "idprtl: " << e.what() << " (see 'idprtl --help')\n";
+    return 2;
+  }
+  try {
+    return cmds.Run();
+  } catch (const idprtl::SpecError& e) {
+    std::cerr << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "idprtl: internal error: " << e.what() << "\n";
+    return 4;
+  }
+}

@@ -1,0 +1,20 @@
+#pragma once
+// A small dense linear-program interface over GLPK (private to the library).
+//   minimize c'x  subject to  A x <= b,  lower <= x <= upper  (entries may be +-inf)
+
+#include <Eigen/Dense>
+
+namespace idprtl::internal {
+
+enum class LpStatus { kOptimal, kInfeasible, kUnbounded, kError };
+
+struct LpResult {
+  LpStatus status = LpStatus::kError;
+  double objective = 0.0;
+  Eigen::VectorXd x;
+};
+
+LpResult SolveLp(const Eigen::VectorXd& c, const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
+                 const Eigen::VectorXd& lower, const Eigen::VectorXd& upper);
+
+}  // namespace idprtl::internal

@@ -1,0 +1,287 @@
+// Plan files (idprtl-plan/1) with nlohmann-json. Numbers are written with %.17g so that
+// they round-trip exactly; non-finite numbers are refused on reading.
+
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "idprtl/belief.h"
+#include "idprtl/error.h"
+#include "idprtl/plan.h"
+
+namespace idprtl {
+
+using nlohmann::json;
+
+const char* ToString(PlanStatus status) {
+  switch (status) {
+    case PlanStatus::kFeasible: return "feasible";
+    case PlanStatus::kInfeasible: return "infeasible";
+    case PlanStatus::kUnknown: return "unknown";
+  }
+  return "unknown";
+}
+
+std::vector<Belief> SimulatePlan(const Problem& problem, const std::vector<Eigen::VectorXd>& inputs) {
+  BeliefDynamics dyn(problem);
+  std::vector<Belief> out;
+  out.reserve(inputs.size() + 1);
+  out.push_back(problem.initial);
+  for (const auto& u : inputs) out.push_back(dyn.Step(out.back(), u));
+  return out;
+}
+
+namespace {
+
+// Writes JSON by hand for the numeric arrays, so every double is printed with %.17g.
+class Writer {
+ public:
+  std::string Number(double v) {
+    if (!std::isfinite(v)) return "null";
+    char buf[40];
+    std::snprintf(buf, sizeof buf, "%.17g", v);
+    std::string s = buf;
+    // Keep integers recognizable as numbers in any reader ("1" is fine JSON already).
+    return s;
+  }
+  std::string Vec(const Eigen::VectorXd& v) {
+    std::string s = "[";
+    for (Eigen::Index i = 0; i < v.size(); ++i) s += (i ? ", " : "") + Number(v(i));
+    return s + "]";
+  }
+  std::string Mat(const Eigen::MatrixXd& m) {
+    std::string s = "[";
+    for (Eigen::Index i = 0; i < m.rows(); ++i) s += (i ? ", " : "") + Vec(m.row(i).transpose());
+    return s + "]";
+  }
+};
+
+std::string Str(const std::string& s) { return json(s).dump(); }
+
+}  // namespace
+
+std::string PlanFileToJson(const PlanFile& f) {
+  Writer w;
+  std::ostringstream os;
+  os << "{\n";
+  os << "  \"format\": " << Str(f.format) << ",\n";
+  os << "  \"spec\": " << Str(f.spec) << ",\n";
+  os << "  \"status\": " << Str(ToString(f.status)) << ",\n";
+  os << "  \"reason\": " << Str(f.reason) << ",\n";
+  os << "  \"formula\": " << Str(f.formula) << ",\n";
+  os << "  \"discrete_path\": {\n    \"cells\": [";
+  for (size_t i = 0; i < f.discrete_cells.size(); ++i) {
+    os << (i ? ",\n      " : "\n      ") << json(f.discrete_cells[i]).dump();
+  }
+  os << (f.discrete_cells.empty() ? "" : "\n    ") << "],\n";
+  os << "    \"loop\": " << (f.discrete_loop ? std::to_string(*f.discrete_loop) : "null") << "\n  },\n";
+  if (f.plan) {
+    const Plan& p = *f.plan;
+    os << "  \"plan\": {\n";
+    os << "    \"steps\": " << p.steps() << ",\n";
+    os << "    \"loop_start\": " << (p.loop_start ? std::to_string(*p.loop_start) : "null") << ",\n";
+    os << "    \"inputs\": [";
+    for (size_t i = 0; i < p.inputs.size(); ++i) os << (i ? ",\n      " : "\n      ") << w.Vec(p.inputs[i]);
+    os << (p.inputs.empty() ? "" : "\n    ") << "],\n";
+    os << "    \"means\": [";
+    for (size_t i = 0; i < p.beliefs.size(); ++i) os << (i ? ",\n      " : "\n      ") << w.Vec(p.beliefs[i].mean);
+    os << (p.beliefs.empty() ? "" : "\n    ") << "],\n";
+    os << "    \"covariances\": [";
+    for (size_t i = 0; i < p.beliefs.size(); ++i)
+      os << (i ? ",\n      " : "\n      ") << w.Mat(p.beliefs[i].covariance);
+    os << (p.beliefs.empty() ? "" : "\n    ") << "],\n";
+    os << "    \"cells\": " << json(p.cells).dump() << "\n";
+    os << "  },\n";
+  }
+  const PlanStats& s = f.stats;
+  os << "  \"stats\": {\"bound\": " << s.bound << ", \"iterations\": " << s.iterations
+     << ", \"tree_nodes\": " << s.tree_nodes << ", \"bmc_seconds\": " << w.Number(s.bmc_seconds)
+     << ", \"search_seconds\": " << w.Number(s.search_seconds)
+     << ", \"total_seconds\": " << w.Number(s.total_seconds) << "}\n";
+  os << "}\n";
+  return os.str();
+}
+
+void WriteFileAtomically(const std::string& path, const std::string& text) {
+  namespace fs = std::filesystem;
+  fs::path target(path);
+  fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  std::string tmpl = (dir / ("." + target.filename().string() + ".tmpXXXXXX")).string();
+  std::vector<char> name(tmpl.begin(), tmpl.end());
+  name.push_back('\0');
+  int fd = mkstemp(name.data());
+  if (fd < 0) throw SpecError(path, "", "cannot write file (cannot create a temporary file in '" + dir.string() + "')");
+  const char* p = text.data();
+  size_t left = text.size();
+  bool ok = true;
+  while (left > 0) {
+    ssize_t k = ::write(fd, p, left);
+    if (k <= 0) { ok = false; break; }
+    p += k;
+    left -= static_cast<size_t>(k);
+  }
+  if (::fsync(fd) != 0) ok = false;
+  if (::close(fd) != 0) ok = false;
+  if (ok) ::chmod(name.data(), 0644);
+  if (!ok || std::rename(name.data(), path.c_str()) != 0) {
+    std::remove(name.data());
+    throw SpecError(path, "", "cannot write file");
+  }
+}
+
+void WritePlanFile(const PlanFile& file, const std::string& path) {
+  WriteFileAtomically(path, PlanFileToJson(file));
+}
+
+namespace {
+
+class JsonReader {
+ public:
+  explicit JsonReader(std::string file) : file_(std::move(file)) {}
+  [[noreturn]] void Fail(const std::string& key, const std::string& why) const {
+    throw SpecError(file_, key, why);
+  }
+  double Number(const json& j, const std::string& key) const {
+    if (!j.is_number()) Fail(key, "expected a number");
+    double v = j.get<double>();
+    if (!std::isfinite(v)) Fail(key, "expected a finite number");
+    return v;
+  }
+  Eigen::VectorXd Vec(const json& j, const std::string& key, int size) const {
+    if (!j.is_array()) Fail(key, "expected a list of numbers");
+    if (size >= 0 && static_cast<int>(j.size()) != size)
+      Fail(key, "expected " + std::to_string(size) + " numbers, got " + std::to_string(j.size()));
+    Eigen::VectorXd v(j.size());
+    for (size_t i = 0; i < j.size(); ++i) v(i) = Number(j[i], key + "[" + std::to_string(i) + "]");
+    return v;
+  }
+  Eigen::MatrixXd Mat(const json& j, const std::string& key, int rows, int cols) const {
+    if (!j.is_array() || static_cast<int>(j.size()) != rows)
+      Fail(key, "expected a " + std::to_string(rows) + " x " + std::to_string(cols) + " matrix");
+    Eigen::MatrixXd m(rows, cols);
+    for (int i = 0; i < rows; ++i) m.row(i) = Vec(j[i], key + "[" + std::to_string(i) + "]", cols).transpose();
+    return m;
+  }
+  std::optional<int> OptIndex(const json& j, const std::string& key) const {
+    if (j.is_null()) return std::nullopt;
+    if (!j.is_number_integer()) Fail(key, "expected an integer or null");
+    long long v = j.get<long long>();
+    if (v < 0 || v > (1LL << 30)) Fail(key, "out of range");
+    return static_cast<int>(v);
+  }
+
+ private:
+  std::string file_;
+};
+
+}  // namespace
+
+PlanFile ParsePlanFile(const std::string& text, const std::string& file_name) {
+  JsonReader rd(file_name);
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::parse_error& e) {
+    throw SpecError(file_name, "", std::string("JSON syntax error: ") + e.what());
+  }
+  try {
+    if (!j.is_object()) rd.Fail("", "expected a JSON object");
+    PlanFile f;
+    if (!j.contains("format") || !j["format"].is_string()) rd.Fail("format", "missing or not text");
+    f.format = j["format"].get<std::string>();
+    if (f.format != "idprtl-plan/1") rd.Fail("format", "unsupported format '" + f.format + "' (expected idprtl-plan/1)");
+    if (j.contains("spec") && j["spec"].is_string()) f.spec = j["spec"].get<std::string>();
+    if (!j.contains("status") || !j["status"].is_string()) rd.Fail("status", "missing or not text");
+    const std::string st = j["status"].get<std::string>();
+    if (st == "feasible") f.status = PlanStatus::kFeasible;
+    else if (st == "infeasible") f.status = PlanStatus::kInfeasible;
+    else if (st == "unknown") f.status = PlanStatus::kUnknown;
+    else rd.Fail("status", "unknown status '" + st + "'");
+    if (j.contains("reason") && j["reason"].is_string()) f.reason = j["reason"].get<std::string>();
+    if (j.contains("formula") && j["formula"].is_string()) f.formula = j["formula"].get<std::string>();
+    if (j.contains("discrete_path") && j["discrete_path"].is_object()) {
+      const json& d = j["discrete_path"];
+      if (d.contains("cells") && d["cells"].is_array())
+        for (size_t i = 0; i < d["cells"].size(); ++i) {
+          const json& c = d["cells"][i];
+          if (!c.is_array()) rd.Fail("discrete_path.cells[" + std::to_string(i) + "]", "expected a list of names");
+          std::vector<std::string> names;
+          for (const json& s : c) {
+            if (!s.is_string()) rd.Fail("discrete_path.cells[" + std::to_string(i) + "]", "expected a list of names");
+            names.push_back(s.get<std::string>());
+          }
+          f.discrete_cells.push_back(std::move(names));
+        }
+      if (d.contains("loop")) f.discrete_loop = rd.OptIndex(d["loop"], "discrete_path.loop");
+    }
+    if (j.contains("plan") && !j["plan"].is_null()) {
+      const json& p = j["plan"];
+      if (!p.is_object()) rd.Fail("plan", "expected an object");
+      Plan plan;
+      if (!p.contains("inputs") || !p["inputs"].is_array()) rd.Fail("plan.inputs", "missing or not a list");
+      const json& in = p["inputs"];
+      int m = -1;
+      for (size_t i = 0; i < in.size(); ++i) {
+        Eigen::VectorXd u = rd.Vec(in[i], "plan.inputs[" + std::to_string(i) + "]", m);
+        m = static_cast<int>(u.size());
+        plan.inputs.push_back(std::move(u));
+      }
+      const int H = static_cast<int>(plan.inputs.size());
+      if (p.contains("steps") && !p["steps"].is_null()) {
+        if (!p["steps"].is_number_integer() || p["steps"].get<long long>() != H)
+          rd.Fail("plan.steps", "does not match the number of inputs (" + std::to_string(H) + ")");
+      }
+      if (p.contains("loop_start")) plan.loop_start = rd.OptIndex(p["loop_start"], "plan.loop_start");
+      if (p.contains("means") && p["means"].is_array() && !p["means"].empty()) {
+        const json& ms = p["means"];
+        const json* cs = p.contains("covariances") && p["covariances"].is_array() ? &p["covariances"] : nullptr;
+        if (static_cast<int>(ms.size()) != H + 1) rd.Fail("plan.means", "expected " + std::to_string(H + 1) + " rows (steps + 1), got " + std::to_string(ms.size()));
+        if (!cs || cs->size() != ms.size()) rd.Fail("plan.covariances", "expected " + std::to_string(H + 1) + " matrices (steps + 1)");
+        int n = -1;
+        for (size_t i = 0; i < ms.size(); ++i) {
+          Belief b;
+          b.mean = rd.Vec(ms[i], "plan.means[" + std::to_string(i) + "]", n);
+          n = static_cast<int>(b.mean.size());
+          b.covariance = rd.Mat((*cs)[i], "plan.covariances[" + std::to_string(i) + "]", n, n);
+          plan.beliefs.push_back(std::move(b));
+        }
+      }
+      if (p.contains("cells") && p["cells"].is_array())
+        for (size_t i = 0; i < p["cells"].size(); ++i) {
+          const json& c = p["cells"][i];
+          if (!c.is_number_integer()) rd.Fail("plan.cells[" + std::to_string(i) + "]", "expected an integer");
+          plan.cells.push_back(c.get<int>());
+        }
+      f.plan = std::move(plan);
+    }
+    if (j.contains("stats") && j["stats"].is_object()) {
+      const json& s = j["stats"];
+      auto num = [&](const char* k, double d) { return s.contains(k) && s[k].is_number() ? s[k].get<double>() : d; };
+      f.stats.bound = static_cast<int>(num("bound", 0));
+      f.stats.iterations = static_cast<int>(num("iterations", 0));
+      f.stats.tree_nodes = static_cast<long long>(num("tree_nodes", 0));
+      f.stats.bmc_seconds = num("bmc_seconds", 0);
+      f.stats.search_seconds = num("search_seconds", 0);
+      f.stats.total_seconds = num("total_seconds", 0);
+    }
+    return f;
+  } catch (const json::exception& e) {
+    throw SpecError(file_name, "", std::string("malformed plan file: ") + e.what());
+  }
+}
+
+PlanFile ReadPlanFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw SpecError(path, "", "cannot open file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ParsePlanFile(ss.str(), path);
+}
+
+}  // namespace idprtl

@@ -1,0 +1,457 @@
+#include "idprtl/formula.h"
+
+#include <algorithm>
+#include <cctype>
+#include <set>
+
+namespace idprtl {
+
+Formula::Formula() = default;
+
+int Formula::Add(const FormulaNode& n) {
+  auto key = std::make_tuple(static_cast<int>(n.kind), n.left, n.right, n.literal.atom,
+                             n.literal.negated ? 1 : 0);
+  auto it = index_.find(key);
+  if (it != index_.end()) return it->second;
+  int id = static_cast<int>(nodes_.size());
+  nodes_.push_back(n);
+  bool prop = true;
+  if (n.kind == NodeKind::kUntil || n.kind == NodeKind::kRelease) prop = false;
+  if (n.left >= 0 && !propositional_[n.left]) prop = false;
+  if (n.right >= 0 && !propositional_[n.right]) prop = false;
+  propositional_.push_back(prop);
+  index_.emplace(key, id);
+  return id;
+}
+
+int Formula::True() { return Add({NodeKind::kTrue, -1, -1, {}}); }
+int Formula::False() { return Add({NodeKind::kFalse, -1, -1, {}}); }
+int Formula::Lit(Literal literal) { return Add({NodeKind::kLiteral, -1, -1, literal}); }
+
+int Formula::And(int a, int b) {
+  if (nodes_[a].kind == NodeKind::kFalse || nodes_[b].kind == NodeKind::kFalse) return False();
+  if (nodes_[a].kind == NodeKind::kTrue) return b;
+  if (nodes_[b].kind == NodeKind::kTrue) return a;
+  if (a == b) return a;
+  return Add({NodeKind::kAnd, a, b, {}});
+}
+
+int Formula::Or(int a, int b) {
+  if (nodes_[a].kind == NodeKind::kTrue || nodes_[b].kind == NodeKind::kTrue) return True();
+  if (nodes_[a].kind == NodeKind::kFalse) return b;
+  if (nodes_[b].kind == NodeKind::kFalse) return a;
+  if (a == b) return a;
+  return Add({NodeKind::kOr, a, b, {}});
+}
+
+int Formula::Until(int a, int b) {
+  // f U true = true, f U false = false: the constants are left in place otherwise, since
+  // `true U f` (F) and `false R f` (G) are the shapes users read.
+  if (nodes_[b].kind == NodeKind::kTrue || nodes_[b].kind == NodeKind::kFalse) return b;
+  return Add({NodeKind::kUntil, a, b, {}});
+}
+
+int Formula::Release(int a, int b) {
+  if (nodes_[b].kind == NodeKind::kTrue || nodes_[b].kind == NodeKind::kFalse) return b;
+  return Add({NodeKind::kRelease, a, b, {}});
+}
+
+std::vector<int> Formula::Reachable() const {
+  std::vector<char> seen(nodes_.size(), 0);
+  if (root_ < 0) return {};
+  seen[root_] = 1;
+  for (int i = root_; i >= 0; --i) {  // children have smaller indices
+    if (!seen[i]) continue;
+    if (nodes_[i].left >= 0) seen[nodes_[i].left] = 1;
+    if (nodes_[i].right >= 0) seen[nodes_[i].right] = 1;
+  }
+  std::vector<int> out;
+  for (int i = 0; i <= root_; ++i)
+    if (seen[i]) out.push_back(i);
+  return out;
+}
+
+std::vector<int> Formula::StateSubformulas() const {
+  std::vector<int> reach = Reachable();
+  std::set<int> out;
+  if (root_ < 0) return {};
+  if (propositional_[root_]) return {root_};
+  for (int i : reach) {
+    if (propositional_[i]) continue;
+    const FormulaNode& n = nodes_[i];
+    for (int c : {n.left, n.right})
+      if (c >= 0 && propositional_[c]) out.insert(c);
+  }
+  return {out.begin(), out.end()};
+}
+
+std::vector<Literal> Formula::LiteralsUnder(int node) const {
+  std::set<Literal> lits;
+  std::vector<int> stack{node};
+  std::vector<char> seen(nodes_.size(), 0);
+  while (!stack.empty()) {
+    int i = stack.back();
+    stack.pop_back();
+    if (seen[i]) continue;
+    seen[i] = 1;
+    const FormulaNode& n = nodes_[i];
+    if (n.kind == NodeKind::kLiteral) lits.insert(n.literal);
+    if (n.left >= 0) stack.push_back(n.left);
+    if (n.right >= 0) stack.push_back(n.right);
+  }
+  return {lits.begin(), lits.end()};
+}
+
+bool Formula::EvaluatePropositional(int node,
+                                    const std::function<bool(const Literal&)>& literal) const {
+  const FormulaNode& n = nodes_[node];
+  switch (n.kind) {
+    case NodeKind::kTrue: return true;
+    case NodeKind::kFalse: return false;
+    case NodeKind::kLiteral: return literal(n.literal);
+    case NodeKind::kAnd:
+      return EvaluatePropositional(n.left, literal) && EvaluatePropositional(n.right, literal);
+    case NodeKind::kOr:
+      return EvaluatePropositional(n.left, literal) || EvaluatePropositional(n.right, literal);
+    default: return false;  // not propositional
+  }
+}
+
+bool Formula::HoldsWithAllLiteralsFalse(int node) const {
+  return EvaluatePropositional(node, [](const Literal&) { return false; });
+}
+
+namespace {
+int Precedence(NodeKind k) {
+  switch (k) {
+    case NodeKind::kOr: return 1;
+    case NodeKind::kAnd: return 2;
+    case NodeKind::kUntil:
+    case NodeKind::kRelease: return 3;
+    default: return 4;
+  }
+}
+}  // namespace
+
+std::string Formula::ToString(int node, const std::vector<std::string>& names) const {
+  const FormulaNode& n = nodes_[node];
+  auto sub = [&](int child, int min_prec) {
+    std::string s = ToString(child, names);
+    return Precedence(nodes_[child].kind) < min_prec ? "(" + s + ")" : s;
+  };
+  switch (n.kind) {
+    case NodeKind::kTrue: return "true";
+    case NodeKind::kFalse: return "false";
+    case NodeKind::kLiteral: {
+      std::string name = n.literal.atom >= 0 && n.literal.atom < (int)names.size()
+                             ? names[n.literal.atom]
+                             : "a" + std::to_string(n.literal.atom);
+      return (n.literal.negated ? "!" : "") + name;
+    }
+    case NodeKind::kAnd: return sub(n.left, 2) + " & " + sub(n.right, 2);
+    case NodeKind::kOr: return sub(n.left, 1) + " | " + sub(n.right, 1);
+    case NodeKind::kUntil:
+      if (nodes_[n.left].kind == NodeKind::kTrue) return "F " + sub(n.right, 4);
+      return sub(n.left, 4) + " U " + sub(n.right, 3);
+    case NodeKind::kRelease:
+      if (nodes_[n.left].kind == NodeKind::kFalse) return "G " + sub(n.right, 4);
+      return sub(n.left, 4) + " R " + sub(n.right, 3);
+  }
+  return "";
+}
+
+// ---------------------------------------------------------------------------------------------
+// Parser: recursive descent over the contract's grammar into a small syntax tree, then a
+// memoized translation to NNF that pushes `!` inward by the dualities. Both the recursion
+// depth and the height of the tree are bounded, so deeply nested input cannot overflow the
+// stack here or in later recursive passes.
+
+namespace {
+
+struct Token {
+  enum Kind { kName, kLParen, kRParen, kNot, kAnd, kOr, kImplies, kEnd } kind;
+  std::string text;
+  int column;  // 1-based
+};
+
+enum class Syn { kTrue, kFalse, kName, kNot, kAnd, kOr, kImplies, kUntil, kRelease, kF, kG };
+struct SynNode {
+  Syn kind;
+  int a = -1, b = -1;
+  int height = 1;
+  std::string name;
+  int column = 0;
+};
+
+class Parser {
+ public:
+  Parser(const std::string& text,
+         const std::function<int(const std::string&, bool, Formula&)>& pred, Formula* f,
+         FormulaParseError* err)
+      : text_(text), pred_(pred), f_(f), err_(err) {}
+
+  bool Run() {
+    if (!Lex()) return false;
+    if (tokens_.size() == 1) return Fail(1, "formula is empty");
+    int node = ParseFormulaRule();
+    if (node < 0) return false;
+    if (Peek().kind != Token::kEnd) return Fail(Peek().column, "unexpected '" + Peek().text + "'");
+    memo_.assign(syn_.size() * 2, -2);
+    int root = ToNnf(node, false);
+    if (root < 0) return false;
+    f_->set_root(root);
+    return true;
+  }
+
+ private:
+  bool Fail(int column, std::string msg) {
+    if (err_->message.empty()) {
+      err_->column = column;
+      err_->message = std::move(msg) + " at column " + std::to_string(column);
+    }
+    return false;
+  }
+
+  bool Lex() {
+    size_t i = 0;
+    while (i < text_.size()) {
+      unsigned char c = text_[i];
+      int col = static_cast<int>(i) + 1;
+      if (std::isspace(c)) { ++i; continue; }
+      if (std::isalpha(c) || c == '_') {
+        size_t j = i;
+        while (j < text_.size() && (std::isalnum((unsigned char)text_[j]) || text_[j] == '_')) ++j;
+        tokens_.push_back({Token::kName, text_.substr(i, j - i), col});
+        i = j;
+        continue;
+      }
+      switch (c) {
+        case '(': tokens_.push_back({Token::kLParen, "(", col}); ++i; continue;
+        case ')': tokens_.push_back({Token::kRParen, ")", col}); ++i; continue;
+        case '!': tokens_.push_back({Token::kNot, "!", col}); ++i; continue;
+        case '&': tokens_.push_back({Token::kAnd, "&", col}); ++i; continue;
+        case '|': tokens_.push_back({Token::kOr, "|", col}); ++i; continue;
+        case '-':
+          if (i + 1 < text_.size() && text_[i + 1] == '>') {
+            tokens_.push_back({Token::kImplies, "->", col});
+            i += 2;
+            continue;
+          }
+          break;
+        default: break;
+      }
+      std::string shown = c < 0x20 || c >= 0x7f ? "non-printable character"
+                                                : std::string("character '") + (char)c + "'";
+      return Fail(col, "unexpected " + shown);
+    }
+    tokens_.push_back({Token::kEnd, "end of formula", static_cast<int>(text_.size()) + 1});
+    return true;
+  }
+
+  const Token& Peek() const { return tokens_[pos_]; }
+  static bool IsKeyword(const Token& t, const char* kw) {
+    return t.kind == Token::kName && t.text == kw;
+  }
+
+  int Make(Syn kind, int a, int b, int column, std::string name = {}) {
+    SynNode n{kind, a, b, 1, std::move(name), column};
+    if (a >= 0) n.height = std::max(n.height, syn_[a].height + 1);
+    if (b >= 0) n.height = std::max(n.height, syn_[b].height + 1);
+    if (n.height > kMaxFormulaDepth) {
+      Fail(column, "formula nested deeper than " + std::to_string(kMaxFormulaDepth) + " levels");
+      return -1;
+    }
+    syn_.push_back(std::move(n));
+    return static_cast<int>(syn_.size()) - 1;
+  }
+
+  // Guards the recursion depth of the descent itself.
+  struct DepthGuard {
+    Parser* p;
+    bool ok;
+    explicit DepthGuard(Parser* parser) : p(parser), ok(++parser->depth_ <= kMaxFormulaDepth) {
+      if (!ok)
+        p->Fail(p->Peek().column,
+                "formula nested deeper than " + std::to_string(kMaxFormulaDepth) + " levels");
+    }
+    ~DepthGuard() { --p->depth_; }
+  };
+
+  // formula := or ('->' formula)?
+  int ParseFormulaRule() {
+    DepthGuard g(this);
+    if (!g.ok) return -1;
+    int lhs = ParseOr();
+    if (lhs < 0) return -1;
+    if (Peek().kind == Token::kImplies) {
+      int col = Peek().column;
+      ++pos_;
+      int rhs = ParseFormulaRule();
+      if (rhs < 0) return -1;
+      return Make(Syn::kImplies, lhs, rhs, col);
+    }
+    return lhs;
+  }
+
+  int ParseOr() {
+    int acc = ParseAnd();
+    while (acc >= 0 && Peek().kind == Token::kOr) {
+      int col = Peek().column;
+      ++pos_;
+      int rhs = ParseAnd();
+      if (rhs < 0) return -1;
+      acc = Make(Syn::kOr, acc, rhs, col);
+    }
+    return acc;
+  }
+
+  int ParseAnd() {
+    int acc = ParseBinary();
+    while (acc >= 0 && Peek().kind == Token::kAnd) {
+      int col = Peek().column;
+      ++pos_;
+      int rhs = ParseBinary();
+      if (rhs < 0) return -1;
+      acc = Make(Syn::kAnd, acc, rhs, col);
+    }
+    return acc;
+  }
+
+  // binary := unary (('U' | 'R') binary)?    right associative
+  int ParseBinary() {
+    DepthGuard g(this);
+    if (!g.ok) return -1;
+    int lhs = ParseUnary();
+    if (lhs < 0) return -1;
+    const Token& t = Peek();
+    if (IsKeyword(t, "U") || IsKeyword(t, "R")) {
+      Syn kind = t.text == "U" ? Syn::kUntil : Syn::kRelease;
+      int col = t.column;
+      ++pos_;
+      int rhs = ParseBinary();
+      if (rhs < 0) return -1;
+      return Make(kind, lhs, rhs, col);
+    }
+    return lhs;
+  }
+
+  // unary := ('!' | 'F' | 'G') unary | 'true' | 'false' | NAME | '(' formula ')'
+  int ParseUnary() {
+    DepthGuard g(this);
+    if (!g.ok) return -1;
+    const Token t = Peek();
+    switch (t.kind) {
+      case Token::kNot: {
+        ++pos_;
+        int inner = ParseUnary();
+        return inner < 0 ? -1 : Make(Syn::kNot, inner, -1, t.column);
+      }
+      case Token::kLParen: {
+        ++pos_;
+        int inner = ParseFormulaRule();
+        if (inner < 0) return -1;
+        if (Peek().kind != Token::kRParen) {
+          Fail(Peek().column, "expected ')' to close '(' at column " + std::to_string(t.column) +
+                                  ", found " + Describe(Peek()));
+          return -1;
+        }
+        ++pos_;
+        return inner;
+      }
+      case Token::kName: break;
+      case Token::kEnd: Fail(t.column, "unexpected end of formula"); return -1;
+      default: Fail(t.column, "unexpected '" + t.text + "'"); return -1;
+    }
+    ++pos_;
+    if (t.text == "F" || t.text == "G") {
+      int inner = ParseUnary();
+      return inner < 0 ? -1 : Make(t.text == "F" ? Syn::kF : Syn::kG, inner, -1, t.column);
+    }
+    if (t.text == "X") {
+      Fail(t.column, "'X' (next) is not allowed: PRTL formulas are stutter-invariant");
+      return -1;
+    }
+    if (t.text == "U" || t.text == "R") {
+      Fail(t.column, "'" + t.text + "' needs a left operand");
+      return -1;
+    }
+    if (t.text == "true") return Make(Syn::kTrue, -1, -1, t.column);
+    if (t.text == "false") return Make(Syn::kFalse, -1, -1, t.column);
+    return Make(Syn::kName, -1, -1, t.column, t.text);
+  }
+
+  static std::string Describe(const Token& t) {
+    return t.kind == Token::kEnd ? "end of formula" : "'" + t.text + "'";
+  }
+
+  // NNF of syntax node `s` under polarity `neg` (memoized: linear in the tree).
+  int ToNnf(int s, bool neg) {
+    int& memo = memo_[2 * s + (neg ? 1 : 0)];
+    if (memo != -2) return memo;
+    const SynNode& n = syn_[s];
+    int r = -1;
+    auto both = [&](bool na, bool nb, int& x, int& y) {
+      x = ToNnf(n.a, na);
+      if (x < 0) return false;
+      y = ToNnf(n.b, nb);
+      return y >= 0;
+    };
+    int x = -1, y = -1;
+    switch (n.kind) {
+      case Syn::kTrue: r = neg ? f_->False() : f_->True(); break;
+      case Syn::kFalse: r = neg ? f_->True() : f_->False(); break;
+      case Syn::kName:
+        r = pred_(n.name, neg, *f_);
+        if (r < 0) Fail(n.column, "unknown predicate '" + n.name + "'");
+        break;
+      case Syn::kNot: r = ToNnf(n.a, !neg); break;
+      case Syn::kAnd:
+        if (both(neg, neg, x, y)) r = neg ? f_->Or(x, y) : f_->And(x, y);
+        break;
+      case Syn::kOr:
+        if (both(neg, neg, x, y)) r = neg ? f_->And(x, y) : f_->Or(x, y);
+        break;
+      case Syn::kImplies:  // f -> g == !f | g;  !(f -> g) == f & !g
+        if (both(!neg, neg, x, y)) r = neg ? f_->And(x, y) : f_->Or(x, y);
+        break;
+      case Syn::kUntil:  // !(f U g) == !f R !g
+        if (both(neg, neg, x, y)) r = neg ? f_->Release(x, y) : f_->Until(x, y);
+        break;
+      case Syn::kRelease:
+        if (both(neg, neg, x, y)) r = neg ? f_->Until(x, y) : f_->Release(x, y);
+        break;
+      case Syn::kF:  // !F f == G !f
+        x = ToNnf(n.a, neg);
+        if (x >= 0) r = neg ? f_->Release(f_->False(), x) : f_->Until(f_->True(), x);
+        break;
+      case Syn::kG:
+        x = ToNnf(n.a, neg);
+        if (x >= 0) r = neg ? f_->Until(f_->True(), x) : f_->Release(f_->False(), x);
+        break;
+    }
+    memo_[2 * s + (neg ? 1 : 0)] = r;
+    return r;
+  }
+
+  const std::string& text_;
+  const std::function<int(const std::string&, bool, Formula&)>& pred_;
+  Formula* f_;
+  FormulaParseError* err_;
+  std::vector<Token> tokens_;
+  std::vector<SynNode> syn_;
+  std::vector<int> memo_;
+  size_t pos_ = 0;
+  int depth_ = 0;
+};
+
+}  // namespace
+
+bool ParseFormula(const std::string& text,
+                  const std::function<int(const std::string&, bool, Formula&)>& predicate_node,
+                  Formula* formula, FormulaParseError* error) {
+  *error = {};
+  Parser p(text, predicate_node, formula, error);
+  return p.Run();
+}
+
+}  // namespace idprtl

@@ -1,0 +1,151 @@
+#include <muParser.h>
+
+#include <cmath>
+#include <sstream>
+
+#include "idprtl/error.h"
+#include "idprtl/problem.h"
+
+namespace idprtl {
+
+// Each distinct expression is compiled once by muParser and bound to one buffer of state
+// values; identical expressions (the common case of a shared camera model) are evaluated once.
+struct NoiseModel::Impl {
+  int p = 0;
+  bool state_dependent = false;
+  Eigen::MatrixXd constant;               // constant model
+  std::vector<std::string> expressions;   // per diagonal entry
+  std::vector<std::string> state_names;
+  std::string file, key;
+  std::vector<int> entry_to_parser;       // diagonal entry -> parser index
+  std::vector<std::unique_ptr<mu::Parser>> parsers;
+  std::vector<double> parser_values;
+  mutable std::vector<double> vars;       // bound to the parsers
+
+  void Compile() {
+    vars.assign(state_names.size(), 0.0);
+    parsers.clear();
+    entry_to_parser.assign(expressions.size(), -1);
+    std::vector<std::string> distinct;
+    for (size_t i = 0; i < expressions.size(); ++i) {
+      int found = -1;
+      for (size_t j = 0; j < distinct.size(); ++j)
+        if (distinct[j] == expressions[i]) found = static_cast<int>(j);
+      if (found < 0) {
+        found = static_cast<int>(distinct.size());
+        distinct.push_back(expressions[i]);
+        auto parser = std::make_unique<mu::Parser>();
+        const std::string where = key + "[" + std::to_string(i) + "]";
+        try {
+          for (size_t s = 0; s < state_names.size(); ++s)
+            parser->DefineVar(state_names[s], &vars[s]);
+        } catch (const mu::Parser::exception_type& e) {
+          throw SpecError(file, key,
+                          "state name cannot be used in noise expressions: " + e.GetMsg());
+        }
+        try {
+          parser->SetExpr(expressions[i]);
+          parser->Eval();  // parses now, so errors surface at load time
+        } catch (const mu::Parser::exception_type& e) {
+          std::string reason;
+          if (e.GetCode() == mu::ecUNASSIGNABLE_TOKEN && !e.GetToken().empty() &&
+              (std::isalpha(static_cast<unsigned char>(e.GetToken()[0])) || e.GetToken()[0] == '_'))
+            reason = "unknown variable '" + e.GetToken() + "' (variables are the state names)";
+          else
+            reason = e.GetMsg();
+          throw SpecError(file, where, "bad expression '" + expressions[i] + "': " + reason);
+        }
+        parsers.push_back(std::move(parser));
+      }
+      entry_to_parser[i] = found;
+    }
+    parser_values.assign(parsers.size(), 0.0);
+  }
+};
+
+NoiseModel::NoiseModel() : impl_(std::make_unique<Impl>()) {}
+
+NoiseModel::NoiseModel(Eigen::MatrixXd constant) : impl_(std::make_unique<Impl>()) {
+  impl_->p = static_cast<int>(constant.rows());
+  impl_->constant = std::move(constant);
+}
+
+NoiseModel::NoiseModel(const std::vector<std::string>& diagonal_expressions,
+                       const std::vector<std::string>& state_names, const std::string& file,
+                       const std::string& key)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->p = static_cast<int>(diagonal_expressions.size());
+  impl_->state_dependent = true;
+  impl_->expressions = diagonal_expressions;
+  impl_->state_names = state_names;
+  impl_->file = file;
+  impl_->key = key;
+  impl_->Compile();
+}
+
+NoiseModel::NoiseModel(const NoiseModel& other) : impl_(std::make_unique<Impl>()) {
+  *this = other;
+}
+
+NoiseModel& NoiseModel::operator=(const NoiseModel& other) {
+  if (this == &other) return *this;
+  auto impl = std::make_unique<Impl>();
+  impl->p = other.impl_->p;
+  impl->state_dependent = other.impl_->state_dependent;
+  impl->constant = other.impl_->constant;
+  impl->expressions = other.impl_->expressions;
+  impl->state_names = other.impl_->state_names;
+  impl->file = other.impl_->file;
+  impl->key = other.impl_->key;
+  if (impl->state_dependent) impl->Compile();
+  impl_ = std::move(impl);
+  return *this;
+}
+
+NoiseModel::NoiseModel(NoiseModel&&) noexcept = default;
+NoiseModel& NoiseModel::operator=(NoiseModel&&) noexcept = default;
+NoiseModel::~NoiseModel() = default;
+
+int NoiseModel::dim() const { return impl_->p; }
+bool NoiseModel::state_dependent() const { return impl_->state_dependent; }
+const std::vector<std::string>& NoiseModel::expressions() const { return impl_->expressions; }
+
+void NoiseModel::Evaluate(const Eigen::VectorXd& x, Eigen::MatrixXd* W) const {
+  const Impl& im = *impl_;
+  if (!im.state_dependent) {
+    *W = im.constant;
+    return;
+  }
+  for (size_t s = 0; s < im.vars.size(); ++s) im.vars[s] = x(static_cast<Eigen::Index>(s));
+  W->setZero(im.p, im.p);
+  auto& values = const_cast<std::vector<double>&>(im.parser_values);
+  for (size_t j = 0; j < im.parsers.size(); ++j) {
+    try {
+      values[j] = im.parsers[j]->Eval();
+    } catch (const mu::Parser::exception_type& e) {
+      values[j] = std::nan("");
+    }
+  }
+  for (int i = 0; i < im.p; ++i) {
+    const double v = values[im.entry_to_parser[i]];
+    if (!(std::isfinite(v) && v > 0.0)) {
+      std::ostringstream os;
+      os.precision(6);
+      os << "expression '" << im.expressions[i] << "' gives variance " << v << " ("
+         << (std::isfinite(v) ? "not positive" : "not finite") << ") at state (";
+      for (size_t s = 0; s < im.state_names.size(); ++s)
+        os << (s ? ", " : "") << im.state_names[s] << "=" << x(static_cast<Eigen::Index>(s));
+      os << ")";
+      throw SpecError(im.file, im.key + "[" + std::to_string(i) + "]", os.str());
+    }
+    (*W)(i, i) = v;
+  }
+}
+
+Eigen::MatrixXd NoiseModel::Evaluate(const Eigen::VectorXd& x) const {
+  Eigen::MatrixXd W;
+  Evaluate(x, &W);
+  return W;
+}
+
+}  // namespace idprtl

@@ -1,0 +1,55 @@
+#include "idprtl/problem.h"
+
+#include <cmath>
+
+namespace idprtl {
+
+int LinearSystem::StateIndex(const std::string& name) const {
+  for (size_t i = 0; i < state_names.size(); ++i)
+    if (state_names[i] == name) return static_cast<int>(i);
+  return -1;
+}
+
+double InputBounds::Violation(const Eigen::VectorXd& u, int* row) const {
+  Eigen::VectorXd r = H * u - c;
+  Eigen::Index i = 0;
+  double v = r.maxCoeff(&i);
+  if (row) *row = static_cast<int>(i);
+  return v;
+}
+
+bool InputBounds::Contains(const Eigen::VectorXd& u) const {
+  if (u.size() != H.cols() || !u.allFinite()) return false;
+  Eigen::VectorXd r = H * u - c;
+  for (Eigen::Index i = 0; i < r.size(); ++i)
+    if (r(i) > kTolerance * (1.0 + std::abs(c(i)))) return false;
+  return true;
+}
+
+bool StateBounds::Contains(const Eigen::VectorXd& x, int* violated_index) const {
+  for (Eigen::Index i = 0; i < x.size(); ++i) {
+    const bool ok = std::isfinite(x(i)) &&
+                    x(i) >= lower(i) - kTolerance * (1.0 + std::abs(lower(i))) &&
+                    x(i) <= upper(i) + kTolerance * (1.0 + std::abs(upper(i)));
+    if (!ok) {
+      if (violated_index) *violated_index = static_cast<int>(i);
+      return false;
+    }
+  }
+  return true;
+}
+
+std::vector<std::string> Problem::AtomNames() const {
+  std::vector<std::string> names;
+  names.reserve(atoms.size());
+  for (const Atom& a : atoms) names.push_back(a.name);
+  return names;
+}
+
+int Problem::PredicateIndex(const std::string& name) const {
+  for (size_t i = 0; i < predicates.size(); ++i)
+    if (predicates[i].name == name) return static_cast<int>(i);
+  return -1;
+}
+
+}  // namespace idprtl

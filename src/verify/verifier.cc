@@ -1,0 +1,408 @@
+// The plan verifier (contract: spec-format.md, "Semantics").
+//
+// The run of a plan with a loop is: positions 0..l-1, then laps of positions l..H-1 whose
+// means repeat exactly and whose covariances follow the Riccati recursion lap after lap (W
+// at the periodic means). Laps are unrolled until the lap-start covariance has converged
+// (relative change below 1e-13); the last lap is then taken as repeating forever, and the
+// formula is evaluated on that lasso by the LTL evaluator.
+
+#include <cmath>
+#include <sstream>
+
+#include "idprtl/belief.h"
+#include "idprtl/error.h"
+#include "idprtl/ltl.h"
+#include "idprtl/verify.h"
+
+namespace idprtl {
+namespace {
+
+std::string Num(double v) {
+  std::ostringstream os;
+  os.precision(6);
+  os << v;
+  return os.str();
+}
+
+std::string VecStr(const Eigen::VectorXd& v, const std::vector<std::string>& names) {
+  std::ostringstream os;
+  os.precision(6);
+  os << "(";
+  for (Eigen::Index i = 0; i < v.size(); ++i)
+    os << (i ? ", " : "") << (i < (Eigen::Index)names.size() ? names[i] + "=" : "") << v(i);
+  os << ")";
+  return os.str();
+}
+
+double RelDiff(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  return (a - b).cwiseAbs().maxCoeff() / std::max(1.0, b.cwiseAbs().maxCoeff());
+}
+
+// The run's positions and their literal truth; beliefs are recomputed on demand.
+class Run {
+ public:
+  Run(const Problem& pb, const Plan& plan, const std::vector<Belief>& beliefs,
+      const VerifyOptions& opt)
+      : pb_(pb), plan_(plan), beliefs_(beliefs), dyn_(pb), H_(plan.steps()) {
+    nlits_ = 2 * static_cast<int>(pb.atoms.size());
+    if (!plan.loop_start) {
+      for (int k = 0; k <= H_; ++k) Record(beliefs[k]);
+      length_ = H_ + 1;
+      return;
+    }
+    l_ = *plan.loop_start;
+    period_ = H_ - l_;
+    for (int k = 0; k < l_; ++k) Record(beliefs[k]);
+    Eigen::MatrixXd P = beliefs[l_].covariance;
+    lap_starts_.push_back(P);
+    for (int lap = 1;; ++lap) {
+      // Positions of this lap: l..H-1, with covariance P at position l.
+      Eigen::MatrixXd S = P;
+      for (int k = l_; k < H_; ++k) {
+        Record({beliefs[k].mean, S});
+        const Eigen::VectorXd& next_mean = k + 1 < H_ ? beliefs[k + 1].mean : beliefs[l_].mean;
+        Eigen::MatrixXd S2;
+        if (lap == 1 && k + 1 == H_) S2 = beliefs[H_].covariance;  // the plan's own b[H]
+        else dyn_.CovarianceStep(S, next_mean, &S2);
+        S = std::move(S2);
+      }
+      laps_ = lap;
+      const double change = (S - P).norm() / std::max(P.norm(), 1e-300);
+      if (change < opt.convergence_tolerance) {
+        converged_ = true;
+        break;
+      }
+      if (lap >= opt.max_laps) break;
+      P = S;
+      lap_starts_.push_back(P);
+    }
+    length_ = l_ + laps_ * period_;
+  }
+
+  int length() const { return length_; }
+  std::optional<int> loop() const {
+    if (!plan_.loop_start) return std::nullopt;
+    return l_ + (laps_ - 1) * period_;
+  }
+  bool converged() const { return !plan_.loop_start || converged_; }
+  int laps() const { return laps_; }
+  bool Lit(const Literal& lit, int pos) const {
+    return truth_[static_cast<size_t>(pos) * nlits_ + 2 * lit.atom + (lit.negated ? 1 : 0)];
+  }
+
+  // Plan step and lap of a run position.
+  std::pair<int, int> StepOf(int pos) const {
+    if (!plan_.loop_start || pos < l_) return {pos, 0};
+    return {l_ + (pos - l_) % period_, 1 + (pos - l_) / period_};
+  }
+
+  Belief BeliefAt(int pos) const {
+    auto [step, lap] = StepOf(pos);
+    if (lap <= 0) return beliefs_[step];
+    Eigen::MatrixXd S = lap_starts_[lap - 1];
+    for (int k = l_; k < step; ++k) {
+      Eigen::MatrixXd S2;
+      dyn_.CovarianceStep(S, beliefs_[k + 1].mean, &S2);
+      S = std::move(S2);
+    }
+    return {beliefs_[step].mean, S};
+  }
+
+  std::string Where(int pos) const {
+    if (pos >= length_) return "after the last step";
+    auto [step, lap] = StepOf(pos);
+    std::string s = "step " + std::to_string(step);
+    if (lap >= 1 && laps_ > 1) s += " (lap " + std::to_string(lap) + " of the loop)";
+    return s;
+  }
+
+ private:
+  void Record(const Belief& b) {
+    for (size_t a = 0; a < pb_.atoms.size(); ++a) {
+      truth_.push_back(LiteralHolds(pb_.atoms[a], false, b.mean, b.covariance));
+      truth_.push_back(LiteralHolds(pb_.atoms[a], true, b.mean, b.covariance));
+    }
+  }
+
+  const Problem& pb_;
+  const Plan& plan_;
+  const std::vector<Belief>& beliefs_;
+  BeliefDynamics dyn_;
+  int H_, l_ = 0, period_ = 0, laps_ = 0, nlits_ = 0, length_ = 0;
+  bool converged_ = false;
+  std::vector<char> truth_;
+  std::vector<Eigen::MatrixXd> lap_starts_;
+};
+
+// Explains why `node` is false at `pos`, in words, filling the violation.
+class Explainer {
+ public:
+  Explainer(const Problem& pb, const Run& run, const LassoEvaluation& ev)
+      : pb_(pb), run_(run), ev_(ev), names_(pb.AtomNames()) {}
+
+  std::string Explain(int node, int pos, Violation* v) {
+    const Formula& f = pb_.formula;
+    const FormulaNode& n = f.node(node);
+    const int P = ev_.length();
+    auto holds = [&](int id, int p) { return ev_.Holds(id, p); };
+    if (pos >= P) {
+      v->position = -1;
+      return "the plan has no loop and ends before '" + pb_.NodeString(node) +
+             "' is settled (a plan without loop must satisfy the formula for every continuation)";
+    }
+    if (f.IsPropositional(node)) return ExplainState(node, pos, v);
+    switch (n.kind) {
+      case NodeKind::kAnd:
+        return Explain(holds(n.left, pos) ? n.right : n.left, pos, v);
+      case NodeKind::kOr: {
+        std::string a = Explain(n.left, pos, v);
+        return "neither side of '" + pb_.NodeString(node) + "' holds at " + run_.Where(pos) +
+               "; first: " + a;
+      }
+      case NodeKind::kUntil: {
+        const bool eventually = f.node(n.left).kind == NodeKind::kTrue;
+        std::vector<char> seen(P + 1, 0);
+        int p = pos;
+        while (!seen[p]) {
+          seen[p] = 1;
+          if (p >= P) {
+            std::string what = eventually ? "'" + pb_.NodeString(n.right) + "' never holds"
+                                          : "'" + pb_.NodeString(node) + "' is unfulfilled";
+            v->position = -1;
+            return what + " by the end of the plan (from " + run_.Where(pos) +
+                   " on; a plan without loop must fulfil U / F within its steps)";
+          }
+          if (!holds(n.left, p)) {
+            return "'" + pb_.NodeString(node) + "' fails: '" + pb_.NodeString(n.left) +
+                   "' stops holding at " + run_.Where(p) + " before '" + pb_.NodeString(n.right) +
+                   "' holds: " + Explain(n.left, p, v);
+          }
+          p = ev_.Next(p);
+        }
+        // Went round the loop without the right side holding.
+        std::string s = "'" + pb_.NodeString(n.right) + "' never holds from " + run_.Where(pos) +
+                        " on, through the loop forever";
+        if (f.IsPropositional(n.right)) {
+          // Closest approach: the position where the right side misses by the least.
+          int best = -1;
+          double best_margin = -1e300;
+          for (int q = pos; q < P; ++q) {
+            double mgn = BestMargin(n.right, q);
+            if (mgn > best_margin) best_margin = mgn, best = q;
+          }
+          if (best >= 0) s += "; closest at " + run_.Where(best) + ": " + ExplainState(n.right, best, v);
+        }
+        return s;
+      }
+      case NodeKind::kRelease: {
+        std::vector<char> seen(P + 1, 0);
+        int p = pos;
+        while (!seen[p]) {
+          seen[p] = 1;
+          if (p >= P) break;
+          if (!holds(n.right, p)) {
+            const bool always = f.node(n.left).kind == NodeKind::kFalse;
+            std::string head = always ? "'" + pb_.NodeString(node) + "' fails at " + run_.Where(p)
+                                      : "'" + pb_.NodeString(node) + "' fails: '" +
+                                            pb_.NodeString(n.right) + "' breaks at " +
+                                            run_.Where(p) + " before release";
+            return head + ": " + Explain(n.right, p, v);
+          }
+          if (holds(n.left, p)) break;  // released (cannot happen when false)
+          p = ev_.Next(p);
+        }
+        v->position = -1;
+        return "'" + pb_.NodeString(node) +
+               "' is not released by the end of the plan (a plan without loop must satisfy G / R "
+               "for every continuation: add a loop)";
+      }
+      default: return "'" + pb_.NodeString(node) + "' fails at " + run_.Where(pos);
+    }
+  }
+
+ private:
+  // Largest literal margin that would help a propositional node (for "closest" reports).
+  double BestMargin(int node, int pos) {
+    Belief b = run_.BeliefAt(pos);
+    double best = -1e300;
+    for (const Literal& l : pb_.formula.LiteralsUnder(node))
+      best = std::max(best, LiteralMargin(pb_.atoms[l.atom], l.negated, b.mean, b.covariance));
+    return best;
+  }
+
+  std::string ExplainState(int node, int pos, Violation* v) {
+    const Formula& f = pb_.formula;
+    Belief b = run_.BeliefAt(pos);
+    // Descend through conjunctions to a false conjunct; report a false disjunction whole.
+    int cur = node;
+    while (f.node(cur).kind == NodeKind::kAnd) {
+      const FormulaNode& n = f.node(cur);
+      cur = HoldsAtBelief(pb_, n.left, b) ? n.right : n.left;
+    }
+    auto [step, lap] = run_.StepOf(pos);
+    v->position = step;
+    v->lap = lap;
+    std::vector<Literal> lits = f.LiteralsUnder(cur);
+    Literal best{};
+    double best_margin = -1e300;
+    for (const Literal& l : lits) {
+      double mgn = LiteralMargin(pb_.atoms[l.atom], l.negated, b.mean, b.covariance);
+      if (mgn > best_margin) best_margin = mgn, best = l;
+    }
+    if (lits.empty()) return "'" + pb_.NodeString(cur) + "' is false at " + run_.Where(pos);
+    const Atom& a = pb_.atoms[best.atom];
+    const double hm = a.h.dot(b.mean);
+    const double sd = std::sqrt(std::max(0.0, a.h.dot(b.covariance * a.h)));
+    std::string lit = (best.negated ? "!" : "") + a.name;
+    v->atom = lit;
+    v->amount = best_margin;
+    std::ostringstream os;
+    os.precision(6);
+    os << "at " << run_.Where(pos) << " atom '" << lit << "' is false by " << -best_margin << " (";
+    if (!best.negated)
+      os << "h'm + q*sd = " << hm << " + " << a.q << "*" << sd << " = " << hm + a.q * sd
+         << " must be < " << a.a;
+    else
+      os << "h'm - q*sd = " << hm << " - " << a.q << "*" << sd << " = " << hm - a.q * sd
+         << " must be > " << a.a;
+    os << "; mean " << VecStr(b.mean, pb_.system.state_names) << ")";
+    std::string s = os.str();
+    if (lits.size() > 1) s = "'" + pb_.NodeString(cur) + "' is false; closest: " + s;
+    return s;
+  }
+
+  const Problem& pb_;
+  const Run& run_;
+  const LassoEvaluation& ev_;
+  std::vector<std::string> names_;
+};
+
+VerifyResult Fail(Violation::Kind kind, int position, std::string message, double amount = 0.0) {
+  VerifyResult r;
+  r.valid = false;
+  r.violation.kind = kind;
+  r.violation.position = position;
+  r.violation.amount = amount;
+  r.message = std::move(message);
+  return r;
+}
+
+}  // namespace
+
+VerifyResult VerifyPlan(const Problem& pb, const Plan& plan, const VerifyOptions& opt) {
+  const int H = plan.steps();
+  const int n = pb.system.n(), m = pb.system.m();
+  using K = Violation::Kind;
+  // Shapes.
+  for (int k = 0; k < H; ++k) {
+    if (plan.inputs[k].size() != m)
+      return Fail(K::kMalformed, k, "input " + std::to_string(k) + " has " +
+                                        std::to_string(plan.inputs[k].size()) + " entries, the system has " +
+                                        std::to_string(m) + " inputs");
+    if (!plan.inputs[k].allFinite())
+      return Fail(K::kMalformed, k, "input " + std::to_string(k) + " is not finite");
+  }
+  if (plan.loop_start && (*plan.loop_start < 0 || *plan.loop_start >= H))
+    return Fail(K::kMalformed, -1, "loop_start " + std::to_string(*plan.loop_start) +
+                                       " is out of range (the plan has " + std::to_string(H) + " steps)");
+  if (!plan.beliefs.empty() && static_cast<int>(plan.beliefs.size()) != H + 1)
+    return Fail(K::kMalformed, -1, "the plan states " + std::to_string(plan.beliefs.size()) +
+                                       " beliefs, expected steps + 1 = " + std::to_string(H + 1));
+  // Input bounds.
+  for (int k = 0; k < H; ++k) {
+    if (!pb.input_bounds.Contains(plan.inputs[k])) {
+      int row = 0;
+      double v = pb.input_bounds.Violation(plan.inputs[k], &row);
+      std::string what;
+      if (pb.input_bounds.is_box) {
+        int i = row / 2;
+        what = "input '" + pb.system.input_names[i] + "' = " + Num(plan.inputs[k](i)) +
+               " is outside [" + Num(pb.input_bounds.lower(i)) + ", " + Num(pb.input_bounds.upper(i)) +
+               "] by " + Num(v);
+      } else {
+        what = "row " + std::to_string(row) + " of H u <= c is violated by " + Num(v);
+      }
+      return Fail(K::kInputBounds, k, "step " + std::to_string(k) + ": " + what, v);
+    }
+  }
+  // Beliefs.
+  std::vector<Belief> beliefs;
+  try {
+    beliefs = SimulatePlan(pb, plan.inputs);
+  } catch (const SpecError& e) {
+    return Fail(K::kMalformed, -1, std::string("the belief dynamics fail along the plan: ") + e.what());
+  }
+  if (!plan.beliefs.empty()) {
+    for (int k = 0; k <= H; ++k) {
+      if (plan.beliefs[k].mean.size() != n)
+        return Fail(K::kMalformed, k, "stated mean " + std::to_string(k) + " has the wrong size");
+      double dm = RelDiff(plan.beliefs[k].mean, beliefs[k].mean);
+      double dS = RelDiff(plan.beliefs[k].covariance, beliefs[k].covariance);
+      if (dm > opt.belief_tolerance || dS > opt.belief_tolerance)
+        return Fail(K::kBeliefMismatch, k,
+                    "step " + std::to_string(k) + ": the stated " + (dm > opt.belief_tolerance ? "mean" : "covariance") +
+                        " differs from the one recomputed from the inputs (relative " +
+                        Num(std::max(dm, dS)) + " > " + Num(opt.belief_tolerance) + ")",
+                    std::max(dm, dS));
+    }
+  }
+  // State bounds.
+  for (int k = 0; k <= H; ++k) {
+    int i = -1;
+    if (!pb.state_bounds.Contains(beliefs[k].mean, &i)) {
+      const double x = beliefs[k].mean(i);
+      const double excess = x > pb.state_bounds.upper(i) ? x - pb.state_bounds.upper(i)
+                                                          : pb.state_bounds.lower(i) - x;
+      return Fail(K::kStateBounds, k,
+                  "step " + std::to_string(k) + ": mean of '" + pb.system.state_names[i] + "' = " +
+                      Num(x) + " leaves state_bounds [" + Num(pb.state_bounds.lower(i)) + ", " +
+                      Num(pb.state_bounds.upper(i)) + "] by " + Num(excess),
+                  excess);
+    }
+  }
+  // Loop closure.
+  if (plan.loop_start) {
+    const Eigen::VectorXd& ml = beliefs[*plan.loop_start].mean;
+    const double gap = (beliefs[H].mean - ml).cwiseAbs().maxCoeff();
+    const double allowed = opt.loop_tolerance * std::max(1.0, ml.cwiseAbs().maxCoeff());
+    if (gap > allowed)
+      return Fail(K::kLoopNotClosed, H,
+                  "the loop does not close: mean at step " + std::to_string(H) + " " +
+                      VecStr(beliefs[H].mean, pb.system.state_names) + " differs from the mean at loop start " +
+                      std::to_string(*plan.loop_start) + " " + VecStr(ml, pb.system.state_names) + " by " + Num(gap),
+                  gap);
+  }
+  // The formula over the infinite run.
+  VerifyResult res;
+  try {
+    Run run(pb, plan, beliefs, opt);
+    res.laps = run.laps();
+    if (!run.converged())
+      return Fail(K::kNotConverged, -1,
+                  "the covariance over the loop does not converge within " + std::to_string(opt.max_laps) +
+                      " laps, so the infinite run cannot be checked");
+    LassoEvaluation ev(pb.formula, run.length(), run.loop(), LeafLevel::kLiterals,
+                       [&](int node, int pos) { return run.Lit(pb.formula.node(node).literal, pos); });
+    if (!ev.Holds()) {
+      Explainer ex(pb, run, ev);
+      Violation v;
+      v.kind = K::kFormula;
+      std::string why = ex.Explain(pb.formula.root(), 0, &v);
+      res.valid = false;
+      res.violation = v;
+      res.message = "formula fails: " + why;
+      return res;
+    }
+  } catch (const SpecError& e) {
+    return Fail(K::kMalformed, -1, std::string("the belief dynamics fail along the loop: ") + e.what());
+  }
+  res.valid = true;
+  std::ostringstream os;
+  os << "valid: " << H << " steps";
+  if (plan.loop_start) os << ", loop from step " << *plan.loop_start << " (" << res.laps << " laps to converge)";
+  else os << ", no loop";
+  res.message = os.str();
+  return res;
+}
+
+}  // namespace idprtl
