@@ -15,6 +15,7 @@ option(IDPRTL_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(IDPRTL_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(IDPRTL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(IDPRTL_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+set(IDPRTL_SKIP_MODULES "" CACHE STRING "Source modules (and their tests) to leave out, for work in progress")
 
 if(IDPRTL_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)

@@ -4,6 +4,10 @@
 file(GLOB IDPRTL_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/*/*.cc)
 list(FILTER IDPRTL_SOURCES EXCLUDE REGEX "/cli/")
+# For work in progress: -DIDPRTL_SKIP_MODULES="search;synthesis" leaves those folders out.
+foreach(skip IN LISTS IDPRTL_SKIP_MODULES)
+  list(FILTER IDPRTL_SOURCES EXCLUDE REGEX "/src/${skip}/")
+endforeach()
 
 add_library(idprtl SHARED ${IDPRTL_SOURCES})
 add_library(idprtl::idprtl ALIAS idprtl)

@@ -1,1 +1,25 @@
+# One GoogleTest program per test file: tests/<module>_test.cc (or <module>_<topic>_test.cc).
+find_package(GTest REQUIRED)
+include(GoogleTest)
 
+file(GLOB IDPRTL_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+foreach(src IN LISTS IDPRTL_TEST_SOURCES)
+  get_filename_component(name ${src} NAME_WE)
+  set(skip_this OFF)
+  foreach(skip IN LISTS IDPRTL_SKIP_MODULES)
+    if(name MATCHES "^${skip}(_|$)")
+      set(skip_this ON)
+    endif()
+  endforeach()
+  if(skip_this)
+    continue()
+  endif()
+  add_executable(${name} ${src} ${CMAKE_CURRENT_SOURCE_DIR}/test_util.cc)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE idprtl GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json yaml-cpp)
+  target_compile_definitions(${name} PRIVATE
+    IDPRTL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    IDPRTL_CLI="$<TARGET_FILE:idprtl_cli>")
+  add_dependencies(${name} idprtl_cli)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endforeach()
