@@ -23,3 +23,7 @@ foreach(src IN LISTS IDPRTL_TEST_SOURCES)
   add_dependencies(${name} idprtl_cli)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
+
+# The generator of the reference plans in specs/plans/ (not a test).
+add_executable(make_reference_plans tools/make_reference_plans.cc)
+target_link_libraries(make_reference_plans PRIVATE idprtl)

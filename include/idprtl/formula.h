@@ -71,7 +71,9 @@ class Formula {
 
   /// Text of the subformula at `node`, with `F`/`G` for `true U`/`false R`; atom names
   /// from `atom_names` (a negated atom prints as `!name`).
-  std::string ToString(int node, const std::vector<std::string>& atom_names) const;
+  /// `aliases` (optional) names whole subformulas, e.g. a box predicate's conjunction.
+  std::string ToString(int node, const std::vector<std::string>& atom_names,
+                       const std::map<int, std::string>* aliases = nullptr) const;
   std::string ToString(const std::vector<std::string>& atom_names) const {
     return ToString(root_, atom_names);
   }

@@ -139,7 +139,10 @@ struct Problem {
   std::vector<std::string> AtomNames() const;
   /// The NNF formula as text (atom names as in docs/atoms.md).
   std::string FormulaString() const { return formula.ToString(AtomNames()); }
-  std::string NodeString(int node) const { return formula.ToString(node, AtomNames()); }
+  /// A subformula as text for people: predicates by name (`pole1`, `!line`).
+  std::string NodeString(int node) const;
+  /// The whole formula that way.
+  std::string ReadableFormula() const { return NodeString(formula.root()); }
   /// Index of a predicate by name, or -1.
   int PredicateIndex(const std::string& name) const;
 };

@@ -29,7 +29,11 @@ int Check(const std::string& spec_path) {
     o << "\n";
   }
   o << "  formula: " << pb.formula_text << "\n";
-  o << "  NNF:     " << pb.FormulaString() << "\n";
+  o << "  NNF:     " << pb.ReadableFormula() << "\n";
+  o << "  NNF over atoms: " << pb.FormulaString() << "\n";
+  o << "  state subformulas (" << pb.formula.StateSubformulas().size() << "):";
+  for (int s : pb.formula.StateSubformulas()) o << " [" << pb.NodeString(s) << "]";
+  o << "\n";
   for (const auto& w : pb.warnings) o << "  warning: " << w << "\n";
   return 0;
 }

@@ -122,7 +122,11 @@ bool Formula::HoldsWithAllLiteralsFalse(int node) const {
 }
 
 namespace {
-int Precedence(NodeKind k) {
+int Precedence(const std::vector<FormulaNode>& nodes, int id) {
+  const NodeKind k = nodes[id].kind;
+  // F f and G f print as prefix operators, which bind like the other unary operators.
+  if (k == NodeKind::kUntil && nodes[nodes[id].left].kind == NodeKind::kTrue) return 4;
+  if (k == NodeKind::kRelease && nodes[nodes[id].left].kind == NodeKind::kFalse) return 4;
   switch (k) {
     case NodeKind::kOr: return 1;
     case NodeKind::kAnd: return 2;
@@ -133,11 +137,17 @@ int Precedence(NodeKind k) {
 }
 }  // namespace
 
-std::string Formula::ToString(int node, const std::vector<std::string>& names) const {
+std::string Formula::ToString(int node, const std::vector<std::string>& names,
+                              const std::map<int, std::string>* aliases) const {
+  if (aliases) {
+    auto it = aliases->find(node);
+    if (it != aliases->end()) return it->second;
+  }
   const FormulaNode& n = nodes_[node];
   auto sub = [&](int child, int min_prec) {
-    std::string s = ToString(child, names);
-    return Precedence(nodes_[child].kind) < min_prec ? "(" + s + ")" : s;
+    std::string s = ToString(child, names, aliases);
+    const bool aliased = aliases && aliases->count(child);
+    return !aliased && Precedence(nodes_, child) < min_prec ? "(" + s + ")" : s;
   };
   switch (n.kind) {
     case NodeKind::kTrue: return "true";
@@ -192,7 +202,11 @@ class Parser {
 
   bool Run() {
     if (!Lex()) return false;
-    if (tokens_.size() == 1) return Fail(1, "formula is empty");
+    if (tokens_.size() == 1) {  // only the end token: no column to point at
+      err_->column = 1;
+      err_->message = "formula is empty";
+      return false;
+    }
     int node = ParseFormulaRule();
     if (node < 0) return false;
     if (Peek().kind != Token::kEnd) return Fail(Peek().column, "unexpected '" + Peek().text + "'");

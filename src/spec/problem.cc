@@ -1,6 +1,7 @@
 #include "idprtl/problem.h"
 
 #include <cmath>
+#include <map>
 
 namespace idprtl {
 
@@ -44,6 +45,16 @@ std::vector<std::string> Problem::AtomNames() const {
   names.reserve(atoms.size());
   for (const Atom& a : atoms) names.push_back(a.name);
   return names;
+}
+
+std::string Problem::NodeString(int node) const {
+  std::map<int, std::string> aliases;
+  for (const Predicate& p : predicates) {
+    if (p.atoms.size() <= 1) continue;  // a single atom prints as its own name already
+    aliases.emplace(p.node, p.name);
+    aliases.emplace(p.negated_node, "!" + p.name);
+  }
+  return formula.ToString(node, AtomNames(), &aliases);
 }
 
 int Problem::PredicateIndex(const std::string& name) const {
