@@ -30,7 +30,8 @@ enum class LeafLevel {
 
 /// Truth of every node reachable from the root at every position:
 /// `truth[node][position]`, positions 0..length-1 (unreached nodes are left empty).
-/// `leaf(node, position)` gives the truth of a leaf at a real position.
+/// `leaf(node, position)` gives the truth of a leaf at a real position; the constants
+/// `true` and `false` are evaluated here and never asked.
 class LassoEvaluation {
  public:
   LassoEvaluation(const Formula& formula, int length, std::optional<int> loop_start,

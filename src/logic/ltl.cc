@@ -26,7 +26,9 @@ LassoEvaluation::LassoEvaluation(const Formula& formula, int length,
     const FormulaNode& n = formula.node(id);
     std::vector<char>& t = truth_[id];
     t.assign(P, 0);
-    if (is_leaf[id] || (level == LeafLevel::kLiterals && n.kind == NodeKind::kLiteral)) {
+    const bool constant = n.kind == NodeKind::kTrue || n.kind == NodeKind::kFalse;
+    if (!constant &&
+        (is_leaf[id] || (level == LeafLevel::kLiterals && n.kind == NodeKind::kLiteral))) {
       for (int i = 0; i < length; ++i) t[i] = leaf(id, i) ? 1 : 0;
       t[length] = formula.IsPropositional(id) && formula.HoldsWithAllLiteralsFalse(id);
       continue;

@@ -43,14 +43,38 @@ struct NoiseModel::Impl {
           throw SpecError(file, key,
                           "state name cannot be used in noise expressions: " + e.GetMsg());
         }
+        // muParser also knows assignments (`=`, `+=`, ...), which would overwrite the state
+        // buffer, and comma-separated lists; neither is an expression of the contract.
+        const std::string& ex = expressions[i];
+        for (size_t c = 0; c < ex.size(); ++c) {
+          const bool comparison = (c > 0 && std::string("<>!=").find(ex[c - 1]) != std::string::npos) ||
+                                  (c + 1 < ex.size() && ex[c + 1] == '=');
+          if (ex[c] != '=' || comparison) continue;
+          std::string op = "=";
+          if (c > 0 && std::string("+-*/").find(ex[c - 1]) != std::string::npos) op.insert(0, 1, ex[c - 1]);
+          throw SpecError(file, where, "bad expression '" + ex + "': assignment ('" + op + "') is not allowed");
+        }
         try {
           parser->SetExpr(expressions[i]);
           parser->Eval();  // parses now, so errors surface at load time
+          if (parser->GetNumResults() != 1)
+            throw SpecError(file, where, "bad expression '" + ex + "': expected one value, got " +
+                                             std::to_string(parser->GetNumResults()) +
+                                             " comma-separated values");
         } catch (const mu::Parser::exception_type& e) {
           std::string reason;
           if (e.GetCode() == mu::ecUNASSIGNABLE_TOKEN && !e.GetToken().empty() &&
               (std::isalpha(static_cast<unsigned char>(e.GetToken()[0])) || e.GetToken()[0] == '_'))
-            reason = "unknown variable '" + e.GetToken() + "' (variables are the state names)";
+          {
+            // A name followed by '(' is a call of a function muParser does not know.
+            size_t after = static_cast<size_t>(e.GetPos()) + e.GetToken().size();
+            while (after < ex.size() && std::isspace(static_cast<unsigned char>(ex[after]))) ++after;
+            if (after < ex.size() && ex[after] == '(')
+              reason = "unknown function '" + e.GetToken() +
+                       "' (functions: min, max, abs, sqrt, exp, log and muParser's built-ins)";
+            else
+              reason = "unknown variable '" + e.GetToken() + "' (variables are the state names)";
+          }
           else
             reason = e.GetMsg();
           throw SpecError(file, where, "bad expression '" + expressions[i] + "': " + reason);
@@ -131,7 +155,12 @@ void NoiseModel::Evaluate(const Eigen::VectorXd& x, Eigen::MatrixXd* W) const {
     if (!(std::isfinite(v) && v > 0.0)) {
       std::ostringstream os;
       os.precision(6);
-      os << "expression '" << im.expressions[i] << "' gives variance " << v << " ("
+      os << "expression '" << im.expressions[i] << "' gives variance ";
+      if (std::isnan(v))
+        os << "nan";  // not "-nan": the sign of a NaN means nothing to the user
+      else
+        os << v;
+      os << " ("
          << (std::isfinite(v) ? "not positive" : "not finite") << ") at state (";
       for (size_t s = 0; s < im.state_names.size(); ++s)
         os << (s ? ", " : "") << im.state_names[s] << "=" << x(static_cast<Eigen::Index>(s));

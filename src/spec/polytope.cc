@@ -7,7 +7,8 @@
 
 namespace idprtl {
 
-bool CheckInputPolytope(const Eigen::MatrixXd& H, const Eigen::VectorXd& c, std::string* why) {
+bool CheckInputPolytope(const Eigen::MatrixXd& H, const Eigen::VectorXd& c,
+                        const std::vector<std::string>& input_names, std::string* why) {
   using internal::LpStatus;
   const int m = static_cast<int>(H.cols());
   const int k = static_cast<int>(H.rows());
@@ -43,7 +44,8 @@ bool CheckInputPolytope(const Eigen::MatrixXd& H, const Eigen::VectorXd& c, std:
       e(j) = s;
       auto q = internal::SolveLp(e, H, c, lo2, hi2);
       if (q.status != LpStatus::kOptimal) {
-        *why = "the input polytope H u <= c is unbounded (input " + std::to_string(j) + ")";
+        *why = "the input polytope H u <= c is unbounded: input '" + input_names[j] + "' has no " +
+               (s > 0 ? "lower" : "upper") + " bound";
         return false;
       }
     }

@@ -6,7 +6,6 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
-#include <regex>
 #include <set>
 #include <sstream>
 
@@ -20,9 +19,14 @@ namespace {
 
 const std::set<std::string> kKeywords = {"U", "R", "F", "G", "X", "true", "false"};
 
+// [A-Za-z_][A-Za-z0-9_]*, checked by hand: std::regex_match recurses per character and can
+// overflow the stack on long names.
 bool IsIdentifier(const std::string& s) {
-  static const std::regex re("[A-Za-z_][A-Za-z0-9_]*");
-  return std::regex_match(s, re);
+  auto alpha = [](char c) { return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || c == '_'; };
+  if (s.empty() || !alpha(s[0])) return false;
+  for (char c : s)
+    if (!alpha(c) && !(c >= '0' && c <= '9')) return false;
+  return true;
 }
 
 std::string Num(double v) {
@@ -30,6 +34,11 @@ std::string Num(double v) {
   os.precision(6);
   os << v;
   return os.str();
+}
+
+// "1 row", "3 rows".
+std::string Count(Eigen::Index k, const std::string& noun) {
+  return std::to_string(k) + " " + noun + (k == 1 ? "" : "s");
 }
 
 std::string Shape(Eigen::Index r, Eigen::Index c) {
@@ -145,6 +154,7 @@ class Reader {
       RequireMap(n, key, {"diagonal"});
       YAML::Node d = Required(n, key, "diagonal");
       Eigen::VectorXd v = Vector(d, key + ".diagonal", -1);
+      if (v.size() == 0) Fail(key + ".diagonal", "expected at least one number, got an empty list");
       M = v.asDiagonal();
     } else if (n.IsSequence()) {
       const size_t r = n.size();
@@ -168,15 +178,25 @@ class Reader {
       Fail(key, "expected a matrix (a list of rows or {diagonal: [...]}), got " + Describe(n));
     }
     if ((rows >= 0 && M.rows() != rows) || (cols >= 0 && M.cols() != cols)) {
-      std::string want = (rows >= 0 ? std::to_string(rows) : std::string("any")) + " x " +
-                         (cols >= 0 ? std::to_string(cols) : std::string("any"));
-      Fail(key, "expected " + want + " matrix, got " + Shape(M.rows(), M.cols()));
+      std::string want = rows >= 0 && cols >= 0 ? Shape(rows, cols) + " matrix"
+                         : rows >= 0            ? "matrix with " + Count(rows, "row")
+                                                : "matrix with " + Count(cols, "column");
+      Fail(key, "expected " + want + ", got " + Shape(M.rows(), M.cols()));
     }
     return M;
   }
 
   // Symmetric, and positive semidefinite (strict = definite).
-  void CheckCovariance(const Eigen::MatrixXd& M, const std::string& key, bool strict) const {
+  // `given` is the YAML node M was read from: for the {diagonal: [...]} form the offending
+  // entry is named.
+  void CheckCovariance(const Eigen::MatrixXd& M, const YAML::Node& given, const std::string& key,
+                       bool strict) const {
+    if (given.IsMap())
+      for (Eigen::Index i = 0; i < M.rows(); ++i)
+        if (strict ? !(M(i, i) > 0.0) : M(i, i) < 0.0)
+          Fail(key + ".diagonal[" + std::to_string(i) + "]",
+               std::string("variance must be ") + (strict ? "positive" : "non-negative") +
+                   ", got " + Num(M(i, i)));
     const double scale = std::max(1.0, M.cwiseAbs().maxCoeff());
     const double asym = (M - M.transpose()).cwiseAbs().maxCoeff();
     if (asym > 1e-9 * scale) Fail(key, "matrix is not symmetric (max |M - M'| = " + Num(asym) + ")");
@@ -190,7 +210,7 @@ class Reader {
 
   double Eps(const YAML::Node& n, const std::string& key) const {
     double e = Number(n, key);
-    if (!(e > 0.0 && e < 0.5)) Fail(key, "eps must satisfy 0 < eps < 0.5, got " + Num(e));
+    if (!(e > 0.0 && e < 0.5)) Fail(key, "must satisfy 0 < eps < 0.5, got " + Num(e));
     return e;
   }
 
@@ -216,7 +236,7 @@ void LoadSystem(const Reader& rd, const YAML::Node& sys, Problem* pb) {
     for (size_t i = 0; i < s.state_names.size(); ++i)
       if (kKeywords.count(s.state_names[i]))
         rd.Fail("system.states[" + std::to_string(i) + "]",
-                "'" + s.state_names[i] + "' is a keyword");
+                "'" + s.state_names[i] + "' is a keyword and cannot name a state");
   } else {
     for (int i = 0; i < n; ++i) s.state_names.push_back("x" + std::to_string(i));
   }
@@ -235,8 +255,9 @@ void LoadSystem(const Reader& rd, const YAML::Node& sys, Problem* pb) {
     for (int i = 0; i < m; ++i) s.input_names.push_back("u" + std::to_string(i));
   s.C = rd.Matrix(rd.Required(sys, K, "C"), "system.C", -1, n);
   const int p = static_cast<int>(s.C.rows());
-  s.disturbance = rd.Matrix(rd.Required(sys, K, "disturbance"), "system.disturbance", n, n);
-  rd.CheckCovariance(s.disturbance, "system.disturbance", false);
+  const YAML::Node disturbance = rd.Required(sys, K, "disturbance");
+  s.disturbance = rd.Matrix(disturbance, "system.disturbance", n, n);
+  rd.CheckCovariance(s.disturbance, disturbance, "system.disturbance", false);
 
   // Noise: a constant SPD matrix, or a diagonal of numbers and expressions.
   YAML::Node noise = rd.Required(sys, K, "noise");
@@ -251,8 +272,8 @@ void LoadSystem(const Reader& rd, const YAML::Node& sys, Problem* pb) {
     rd.RequireMap(noise, "system.noise", {"diagonal"});
     YAML::Node d = noise["diagonal"];
     if (static_cast<int>(d.size()) != p)
-      rd.Fail("system.noise.diagonal", "expected " + std::to_string(p) + " entries (C has " +
-                                           std::to_string(p) + " rows), got " +
+      rd.Fail("system.noise.diagonal", "expected " + std::to_string(p) + (p == 1 ? " entry" : " entries") +
+                                           " (C has " + Count(p, "row") + "), got " +
                                            std::to_string(d.size()));
     std::vector<std::string> exprs;
     for (size_t i = 0; i < d.size(); ++i) {
@@ -260,7 +281,8 @@ void LoadSystem(const Reader& rd, const YAML::Node& sys, Problem* pb) {
       std::string e = rd.String(d[i], k);
       double v;
       if (d[i].Tag() != "!" && YAML::convert<double>::decode(d[i], v)) {
-        if (!(std::isfinite(v) && v > 0)) rd.Fail(k, "variance must be positive and finite, got " + Reader::Describe(d[i]));
+        if (!std::isfinite(v)) rd.Fail(k, "expected a finite number, got " + Reader::Describe(d[i]));
+        if (!(v > 0)) rd.Fail(k, "variance must be positive, got " + Num(v));
       } else if (e.find_first_not_of(" \t") == std::string::npos) {
         rd.Fail(k, "empty expression");
       }
@@ -269,7 +291,7 @@ void LoadSystem(const Reader& rd, const YAML::Node& sys, Problem* pb) {
     s.noise = NoiseModel(exprs, s.state_names, rd.file(), "system.noise.diagonal");
   } else {
     Eigen::MatrixXd W = rd.Matrix(noise, "system.noise", p, p);
-    rd.CheckCovariance(W, "system.noise", true);
+    rd.CheckCovariance(W, noise, "system.noise", true);
     s.noise = NoiseModel(W);
   }
 
@@ -283,7 +305,7 @@ void LoadSystem(const Reader& rd, const YAML::Node& sys, Problem* pb) {
     in.c = rd.Vector(rd.Required(ib, "system.input_bounds", "c"), "system.input_bounds.c",
                      static_cast<int>(in.H.rows()));
     std::string why;
-    if (!CheckInputPolytope(in.H, in.c, &why)) rd.Fail("system.input_bounds", why);
+    if (!CheckInputPolytope(in.H, in.c, s.input_names, &why)) rd.Fail("system.input_bounds", why);
   } else {
     rd.RequireMap(ib, "system.input_bounds", {"lower", "upper"});
     in.is_box = true;
@@ -387,7 +409,11 @@ void LoadPredicates(const Reader& rd, const YAML::Node& preds, Problem* pb) {
         const std::string state = side.first.Scalar();
         const std::string skey = bkey + "." + state;
         const int i = s.StateIndex(state);
-        if (i < 0) rd.Fail(skey, "unknown state '" + state + "'");
+        if (i < 0) {
+          std::string list;
+          for (const auto& sn : s.state_names) list += (list.empty() ? "" : ", ") + sn;
+          rd.Fail(skey, "unknown state '" + state + "' (states: " + list + ")");
+        }
         Eigen::VectorXd lu = rd.Vector(side.second, skey, 2, true);
         if (std::isinf(lu(0)) && lu(0) > 0) rd.Fail(skey, "lower bound cannot be +inf");
         if (std::isinf(lu(1)) && lu(1) < 0) rd.Fail(skey, "upper bound cannot be -inf");
@@ -455,8 +481,9 @@ Problem Build(const YAML::Node& root, const std::string& file) {
   YAML::Node init = rd.Required(root, "", "initial");
   rd.RequireMap(init, "initial", {"mean", "covariance"});
   pb.initial.mean = rd.Vector(rd.Required(init, "initial", "mean"), "initial.mean", n);
-  pb.initial.covariance = rd.Matrix(rd.Required(init, "initial", "covariance"), "initial.covariance", n, n);
-  rd.CheckCovariance(pb.initial.covariance, "initial.covariance", false);
+  const YAML::Node covariance = rd.Required(init, "initial", "covariance");
+  pb.initial.covariance = rd.Matrix(covariance, "initial.covariance", n, n);
+  rd.CheckCovariance(pb.initial.covariance, covariance, "initial.covariance", false);
   pb.initial.covariance = 0.5 * (pb.initial.covariance + pb.initial.covariance.transpose()).eval();
   int out = -1;
   if (!pb.state_bounds.Contains(pb.initial.mean, &out))

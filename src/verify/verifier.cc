@@ -28,8 +28,10 @@ std::string VecStr(const Eigen::VectorXd& v, const std::vector<std::string>& nam
   std::ostringstream os;
   os.precision(6);
   os << "(";
-  for (Eigen::Index i = 0; i < v.size(); ++i)
-    os << (i ? ", " : "") << (i < (Eigen::Index)names.size() ? names[i] + "=" : "") << v(i);
+  for (Eigen::Index i = 0; i < v.size(); ++i) {
+    const double x = std::abs(v(i)) < 1e-12 ? 0.0 : v(i);  // print round-off as 0
+    os << (i ? ", " : "") << (i < (Eigen::Index)names.size() ? names[i] + "=" : "") << x;
+  }
   os << ")";
   return os.str();
 }
@@ -182,15 +184,39 @@ class Explainer {
         // Went round the loop without the right side holding.
         std::string s = "'" + pb_.NodeString(n.right) + "' never holds from " + run_.Where(pos) +
                         " on, through the loop forever";
+        // The propositional part of the right side (all of it, or the propositional
+        // conjuncts of a conjunction such as `pole1 & F pole2`).
+        int core = -1;
         if (f.IsPropositional(n.right)) {
-          // Closest approach: the position where the right side misses by the least.
+          core = n.right;
+        } else {
+          std::vector<int> stack{n.right};
+          while (!stack.empty()) {
+            int c = stack.back();
+            stack.pop_back();
+            const FormulaNode& cn = f.node(c);
+            if (f.IsPropositional(c)) core = core < 0 ? c : pb_.formula.node(core).kind == NodeKind::kTrue ? c : core;
+            else if (cn.kind == NodeKind::kAnd) stack.insert(stack.end(), {cn.right, cn.left});
+            if (core >= 0) break;
+          }
+        }
+        bool core_ever = false;
+        for (int q = 0; core >= 0 && q < P && !core_ever; ++q) core_ever = ev_.Holds(core, q);
+        if (core >= 0 && !core_ever) {
+          // Closest approach: the position where the propositional part misses by the least.
           int best = -1;
           double best_margin = -1e300;
-          for (int q = pos; q < P; ++q) {
-            double mgn = BestMargin(n.right, q);
+          for (int q = 0; q < P; ++q) {
+            double mgn = BestMargin(core, q);
             if (mgn > best_margin) best_margin = mgn, best = q;
           }
-          if (best >= 0) s += "; closest at " + run_.Where(best) + ": " + ExplainState(n.right, best, v);
+          if (best >= 0) {
+            if (core != n.right) s += "; '" + pb_.NodeString(core) + "' never holds";
+            s += "; closest: " + ExplainState(core, best, v);
+          }
+        } else if (ev_.loop_start()) {
+          // It fails in particular where the repeating lap starts: say why there.
+          s += "; for instance " + Explain(n.right, *ev_.loop_start(), v);
         }
         return s;
       }
@@ -221,54 +247,81 @@ class Explainer {
   }
 
  private:
-  // Largest literal margin that would help a propositional node (for "closest" reports).
-  double BestMargin(int node, int pos) {
-    Belief b = run_.BeliefAt(pos);
-    double best = -1e300;
-    for (const Literal& l : pb_.formula.LiteralsUnder(node))
-      best = std::max(best, LiteralMargin(pb_.atoms[l.atom], l.negated, b.mean, b.covariance));
-    return best;
+  // Robustness of a propositional node at a belief: a literal's margin, min over a
+  // conjunction, max over a disjunction (> 0 iff the node holds).
+  double Robustness(int node, const Belief& b) const {
+    const FormulaNode& n = pb_.formula.node(node);
+    switch (n.kind) {
+      case NodeKind::kTrue: return 1e300;
+      case NodeKind::kFalse: return -1e300;
+      case NodeKind::kLiteral:
+        return LiteralMargin(pb_.atoms[n.literal.atom], n.literal.negated, b.mean, b.covariance);
+      case NodeKind::kAnd: return std::min(Robustness(n.left, b), Robustness(n.right, b));
+      case NodeKind::kOr: return std::max(Robustness(n.left, b), Robustness(n.right, b));
+      default: return -1e300;
+    }
   }
 
+  double BestMargin(int node, int pos) const { return Robustness(node, run_.BeliefAt(pos)); }
+
+  // Why a propositional node is false at a position: descend to the literal that decides
+  // (the worst conjunct, the best disjunct) and give its numbers.
   std::string ExplainState(int node, int pos, Violation* v) {
     const Formula& f = pb_.formula;
     Belief b = run_.BeliefAt(pos);
-    // Descend through conjunctions to a false conjunct; report a false disjunction whole.
+    std::string prefix;
     int cur = node;
-    while (f.node(cur).kind == NodeKind::kAnd) {
+    for (;;) {
       const FormulaNode& n = f.node(cur);
-      cur = HoldsAtBelief(pb_, n.left, b) ? n.right : n.left;
+      if (n.kind == NodeKind::kAnd) {
+        cur = Robustness(n.left, b) <= Robustness(n.right, b) ? n.left : n.right;
+      } else if (n.kind == NodeKind::kOr) {
+        if (prefix.empty()) prefix = "'" + pb_.NodeString(cur) + "' is false; closest: ";
+        cur = Robustness(n.left, b) >= Robustness(n.right, b) ? n.left : n.right;
+      } else {
+        break;
+      }
     }
     auto [step, lap] = run_.StepOf(pos);
     v->position = step;
     v->lap = lap;
-    std::vector<Literal> lits = f.LiteralsUnder(cur);
-    Literal best{};
-    double best_margin = -1e300;
-    for (const Literal& l : lits) {
-      double mgn = LiteralMargin(pb_.atoms[l.atom], l.negated, b.mean, b.covariance);
-      if (mgn > best_margin) best_margin = mgn, best = l;
-    }
-    if (lits.empty()) return "'" + pb_.NodeString(cur) + "' is false at " + run_.Where(pos);
+    const FormulaNode& n = f.node(cur);
+    if (n.kind != NodeKind::kLiteral) return prefix + "'" + pb_.NodeString(cur) + "' is false at " + run_.Where(pos);
+    const Literal best = n.literal;
     const Atom& a = pb_.atoms[best.atom];
+    const double margin = LiteralMargin(a, best.negated, b.mean, b.covariance);
     const double hm = a.h.dot(b.mean);
     const double sd = std::sqrt(std::max(0.0, a.h.dot(b.covariance * a.h)));
     std::string lit = (best.negated ? "!" : "") + a.name;
     v->atom = lit;
-    v->amount = best_margin;
+    v->amount = margin;
     std::ostringstream os;
     os.precision(6);
-    os << "at " << run_.Where(pos) << " atom '" << lit << "' is false by " << -best_margin << " (";
-    if (!best.negated)
+    os << "at " << run_.Where(pos) << " atom '" << lit << "' is false by " << -margin << " (";
+    // A box face (h = +-e_i) reads best in terms of its state.
+    Eigen::Index axis = -1;
+    const bool unit = a.h.cwiseAbs().maxCoeff(&axis) == 1.0 && a.h.cwiseAbs().sum() == 1.0;
+    if (unit) {
+      const std::string& x = pb_.system.state_names[axis];
+      const double sign = a.h(axis);  // +1: x < a; -1: x > -a
+      const bool upper = (sign > 0) != best.negated;  // the literal asks x < bound
+      const double bound = sign > 0 ? a.a : -a.a;
+      const double xm = b.mean(axis);
+      if (upper)
+        os << x << " + q*sd = " << xm << " + " << a.q << "*" << sd << " = " << xm + a.q * sd
+           << " must be < " << bound;
+      else
+        os << x << " - q*sd = " << xm << " - " << a.q << "*" << sd << " = " << xm - a.q * sd
+           << " must be > " << bound;
+    } else if (!best.negated) {
       os << "h'm + q*sd = " << hm << " + " << a.q << "*" << sd << " = " << hm + a.q * sd
          << " must be < " << a.a;
-    else
+    } else {
       os << "h'm - q*sd = " << hm << " - " << a.q << "*" << sd << " = " << hm - a.q * sd
          << " must be > " << a.a;
+    }
     os << "; mean " << VecStr(b.mean, pb_.system.state_names) << ")";
-    std::string s = os.str();
-    if (lits.size() > 1) s = "'" + pb_.NodeString(cur) + "' is false; closest: " + s;
-    return s;
+    return prefix + os.str();
   }
 
   const Problem& pb_;

@@ -1,0 +1,148 @@
+#pragma once
+// The discrete layer (paper section III-A, Algorithm 4's BMC): bounded model checking of the
+// belief abstraction of design/abstraction.md with Z3, in (K,L)-loop form.
+//
+// DiscretePlanner proposes abstract paths (AbstractPath: destuttered cells, minimized
+// required sets, loop) that satisfy the problem's formula, from the shortest bound upwards,
+// and accepts counterexamples that exclude paths from every later answer. The encoding is
+// the linear one of Latvala, Biere, Heljanko and Junttila (LMCS 2006), unrolled
+// incrementally on one solver; see docs/discrete_layer.md for the details and the reasons.
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "idprtl/abstract_path.h"
+#include "idprtl/problem.h"
+
+namespace idprtl {
+
+/// A path the search could not realize, to be excluded from later answers.
+struct Counterexample {
+  enum class Kind {
+    /// Exclude exactly this lasso of cells (its `labels` and `loop`; `required` is ignored):
+    /// every encoding of it, with any stuttering, any unrolling of the loop and any rotation
+    /// of the loop start. Other lassos through the same cells stay allowed.
+    kExactLasso,
+    /// "Reaching cell `failed_cell` along these cells failed": exclude every path whose first
+    /// failed_cell + 1 destuttered cells can be required to hold at least
+    /// path.required[0..failed_cell] (position by position). Blocking is on required sets:
+    /// a later path is proposed only with required sets that do not contain the failed ones
+    /// at some position <= failed_cell, so the search never receives a prefix at least as
+    /// hard as one it failed on. `path` must be a path returned by Next() (destuttered).
+    kPrefix,
+  };
+  Kind kind = Kind::kExactLasso;
+  AbstractPath path;
+  int failed_cell = -1;  // j, kPrefix only: 0 <= j < path.size()
+
+  static Counterexample ExactLasso(AbstractPath p) { return {Kind::kExactLasso, std::move(p), -1}; }
+  static Counterexample Prefix(AbstractPath p, int j) { return {Kind::kPrefix, std::move(p), j}; }
+};
+
+/// Proposes abstract paths of one Problem. Holds a Z3 solver and the unrolling built so far;
+/// not copyable or movable, not thread safe. The Problem must outlive the planner.
+class DiscretePlanner {
+ public:
+  struct Options {
+    /// Largest bound K tried: positions 0..K of the encoding, so a lasso of at most K cells
+    /// or a finite path of at most K + 1 cells. Must be >= 0.
+    int max_bound = 20;
+    /// First bound tried by the first Next(). 0 <= initial_bound <= max_bound.
+    int initial_bound = 2;
+    /// After an unsatisfiable bound K the next one is max(K + 1, ceil(K * growth)), capped at
+    /// max_bound. Stuttering makes the answer monotone in K, so geometric growth loses no
+    /// path; growth = 1 tries every bound. Must be >= 1.
+    double growth = 2.0;
+    /// Wall-clock seconds one Next() may spend (Z3's timeout is set to what is left); <= 0
+    /// means no limit. When it runs out, Next() returns kUnknown.
+    double time_budget_seconds = 60.0;
+    /// Hand the search minimized required sets (design/abstraction.md); false leaves
+    /// required = labels minus the constant `true`.
+    bool minimize = true;
+
+    /// True iff the options are usable; otherwise names the field and the rule in `error`.
+    bool IsValid(std::string* error) const;
+  };
+
+  enum class Status {
+    kPath,       // `path` satisfies the formula; found at bound `bound`
+    kExhausted,  // no (further) path up to bound `bound` (= max_bound): a sound verdict
+    kUnknown,    // Z3 gave up or the time budget ran out; see `message`
+  };
+
+  struct Statistics {
+    int bound = 0;              // the bound of the last check of this call
+    int checks = 0;             // Z3 check() calls made by this call
+    double z3_seconds = 0.0;    // seconds spent inside Z3 (encoding and checks) by this call
+    double total_seconds = 0.0; // wall clock of this call
+  };
+
+  struct Result {
+    Status status = Status::kUnknown;
+    std::optional<AbstractPath> path;  // kPath only
+    int bound = 0;  // kPath: bound of the path; kExhausted: bound proved path-free
+    /// kExhausted only: true when the constraints independent of the bound are already
+    /// unsatisfiable, which proves that the abstraction has no path at any bound.
+    bool no_path_at_any_bound = false;
+    std::string message;  // kUnknown: the reason (e.g. "z3: timeout"); otherwise a summary
+    Statistics statistics;
+
+    bool has_path() const { return status == Status::kPath; }
+  };
+
+  /// Throws std::invalid_argument if the options are invalid (message from IsValid).
+  DiscretePlanner(const Problem& problem, const Options& options);
+  explicit DiscretePlanner(const Problem& problem);
+  ~DiscretePlanner();
+  DiscretePlanner(const DiscretePlanner&) = delete;
+  DiscretePlanner& operator=(const DiscretePlanner&) = delete;
+
+  /// The next path not excluded by the blocks so far, at the smallest bound >= the current
+  /// one (bounds only grow). Without a Block() in between, the same path may come again.
+  Result Next();
+
+  /// Excludes paths from every later answer, at every bound (blocks persist). Throws
+  /// std::invalid_argument for a malformed counterexample (cells that are not sets of state
+  /// subformulas, a failed_cell out of range, a loop start out of range).
+  void Block(const Counterexample& counterexample);
+
+  /// The label of the initial belief (with its covariance): cell 0 of every path.
+  const std::vector<int>& initial_label() const;
+  /// The state subformulas (the formula nodes that cells are made of).
+  const std::vector<int>& state_subformulas() const;
+  /// Sum of Statistics over every call so far.
+  const Statistics& cumulative_statistics() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Minimal required sets for a lasso of cells (design/abstraction.md): starting from
+/// `start[k]`, greedily drops every state subformula whose removal keeps the formula true on
+/// the lasso of sets, checked with the LTL evaluator (ltl.h). The constant `true` is never
+/// listed. Requires the formula to hold on `start`.
+std::vector<std::vector<int>> MinimizeRequired(const Formula& formula,
+                                               const std::vector<std::vector<int>>& start,
+                                               std::optional<int> loop);
+
+/// What `idprtl check SPEC --paths N` shows: the first N paths, each blocked as an exact
+/// lasso after it is found, and how the listing ended.
+struct PathListing {
+  std::vector<AbstractPath> paths;
+  /// The result of the call that ended the listing early (kExhausted or kUnknown), if any.
+  std::optional<DiscretePlanner::Result> end;
+};
+PathListing FirstPaths(const Problem& problem, int count, const DiscretePlanner::Options& options);
+
+/// The text `idprtl check --paths N` prints for a listing, one block per path:
+///   path 1: bound 4, 3 cells, loop from cell 2
+///     cell 0: label {!line, home}; required {!line}
+///     ...
+/// then, if the listing ended early, "no further path up to bound K" or
+/// "unknown after N paths: REASON".
+std::string FormatPaths(const Problem& problem, const PathListing& listing);
+
+}  // namespace idprtl

@@ -1,0 +1,143 @@
+#pragma once
+// The continuous layer of idPRTL: belief-space Sparse-RRT feasibility search along an abstract
+// path (paper section III-B, Algorithms 2 and 3; design/abstraction.md, "What the search
+// receives"). See docs/feasibility_search.md.
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "idprtl/abstract_path.h"
+#include "idprtl/plan.h"
+#include "idprtl/problem.h"
+
+namespace idprtl {
+
+/// Finds inputs whose MLO belief run goes through the cells of an abstract path in order and,
+/// for a lasso, closes the loop; or reports how far it got.
+///
+/// "Goes through the cells": each position k of the run has a cell index I(k), I(0) = 0,
+/// non-decreasing in steps of 0 or 1, I(H) = K for a finite path; every subformula in
+/// required[I(k)] holds at belief k (on its chance atoms). With a loop to L, positions
+/// l..H-1 cover cells L..K, the mean closes exactly (m[H] = m[l]) and the covariance
+/// condition holds over the infinite run (checked lap by lap until the lap-start covariance
+/// converges, then confirmed by VerifyPlan).
+///
+/// One object per Problem. Trees are kept between calls: a later Search whose required sets
+/// share a prefix R_0..R_j with an earlier path continues from that tree's vertices in cells
+/// 0..j (they depend on nothing else) instead of searching the prefix again.
+///
+/// Not copyable (it owns the trees); movable. Not thread-safe: one Search at a time.
+class FeasibilitySearch {
+ public:
+  struct Options {
+    /// N: iterations per cell; a call runs at most N (K + 1) iterations of Algorithm 2.
+    int samples_per_cell = 2000;
+    /// delta_BN: BestNearest returns the cheapest active vertex within this belief distance of
+    /// the sample, else the nearest one. Distances are the 2-Wasserstein bound of
+    /// docs/feasibility_search.md, in state units.
+    double near_radius = 0.4;
+    /// delta_s: radius of a witness in Drain; a new vertex within it of a witness whose
+    /// representative is cheaper is dropped. 0 keeps every vertex.
+    double drain_radius = 0.08;
+    /// Longest propagation T in steps; each propagation draws T uniformly from 1..this.
+    int max_propagation_steps = 30;
+    /// LQR weights: Q = lqr_state_weight I, R = lqr_input_weight I.
+    double lqr_state_weight = 1.0;
+    double lqr_input_weight = 1.0;
+    /// Run the belief-LQR pass of Algorithm 3 (lines 16-19) after the LQR run.
+    bool belief_lqr = true;
+    /// Weight of sum_k tr S_k in the belief-LQR cost, against the tracking cost.
+    double belief_lqr_weight = 50.0;
+    /// Largest pull (state units) of the covariance term on any step of the belief-LQR pass.
+    double belief_lqr_max_shift = 0.5;
+    /// Chance that Propagate aims at cell k + 1 rather than cell k.
+    double next_cell_probability = 0.5;
+    /// Chance that a sampled target mean is moved to the nearest equilibrium (if that is still
+    /// in the cell), so that steering can come to rest there.
+    double equilibrium_target_probability = 0.5;
+    /// Loop closing: most steps of a closing segment (it starts with n steps and adds more
+    /// when the minimum-norm inputs leave the input bounds).
+    int max_closing_steps = 60;
+    /// One-cell loops: most steps of hovering at the equilibrium while the covariance settles.
+    int max_hover_steps = 2000;
+    /// Loop closing: loop-start positions tried per new vertex in cell K (L < K).
+    int loop_start_candidates = 3;
+    /// Laps unrolled by the loop's covariance check before giving up on convergence.
+    int max_laps = 2000;
+    /// Seed of the one random engine (std::mt19937_64) of a call.
+    std::uint64_t seed = 0;
+    /// Wall-clock budget of one call, seconds.
+    double time_budget = 30.0;
+    /// Keep trees between calls and reuse the vertices of a shared required-set prefix.
+    bool reuse_trees = true;
+    /// Trees kept for reuse (least recently used dropped first).
+    int max_cached_trees = 4;
+
+    /// True iff every field is in range; otherwise names the field and the rule in `error`.
+    bool IsValid(std::string* error) const;
+  };
+
+  enum class Status {
+    kFeasible,   // a verified plan
+    kExhausted,  // the N (K + 1) iterations ran out
+    kTimeout,    // the time budget ran out
+    kStopped,    // the external stop flag was raised
+  };
+
+  struct Result {
+    Status status = Status::kExhausted;
+    std::string message;
+    /// Present iff status is kFeasible: passes VerifyPlan, with beliefs and cells (the index
+    /// function I; with a loop, cells[H] = L, since position H is the next lap's position l).
+    std::optional<Plan> plan;
+    /// Largest cell index reached by any vertex (-1 if the initial belief misses R_0).
+    int deepest_cell = -1;
+    /// True iff cell K was reached but no loop could be closed: only the loop failed, so the
+    /// exact lasso is the counterexample, not a prefix.
+    bool only_loop_failed = false;
+    int iterations = 0;
+    long long vertices = 0;         // vertices in the tree at the end (active and inactive)
+    long long active_vertices = 0;
+    long long reused_vertices = 0;  // vertices taken over from an earlier call
+    int reused_cells = 0;           // length of the required-set prefix shared with it
+    int closing_attempts = 0;
+    int verification_failures = 0;  // candidate plans VerifyPlan rejected (never returned)
+    double seconds = 0.0;
+
+    bool success() const { return status == Status::kFeasible; }
+    explicit operator bool() const { return success(); }
+    /// One line: status, deepest cell, vertices, time.
+    std::string BriefReport() const;
+  };
+
+  /// Copies the problem. Throws std::invalid_argument if (A, B) is not stabilizable.
+  explicit FeasibilitySearch(const Problem& problem);
+  ~FeasibilitySearch();
+  FeasibilitySearch(const FeasibilitySearch&) = delete;
+  FeasibilitySearch& operator=(const FeasibilitySearch&) = delete;
+  FeasibilitySearch(FeasibilitySearch&&) noexcept;
+  FeasibilitySearch& operator=(FeasibilitySearch&&) noexcept;
+
+  /// Algorithm 2 on `path`. Throws std::invalid_argument for invalid options or a malformed
+  /// path (empty, loop out of range, a required node that is not a propositional node of the
+  /// problem's formula). Search outcomes are statuses, never exceptions. `stop`, if given, is
+  /// polled every iteration.
+  Result Search(const AbstractPath& path, const Options& options,
+                const std::atomic<bool>* stop = nullptr);
+
+  /// Drops every kept tree.
+  void ClearCache();
+  const Problem& problem() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+const char* ToString(FeasibilitySearch::Status status);
+
+}  // namespace idprtl

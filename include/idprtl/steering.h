@@ -1,0 +1,131 @@
+#pragma once
+// Steering of Gaussian beliefs for the feasibility search (paper Algorithm 3, `Propagate`):
+// the discrete algebraic Riccati equation and the LQR gain, the L1-closest admissible input,
+// minimum-norm exact steering of the mean (loop closing), the nearest equilibrium, and LQR /
+// belief-LQR steering runs under the MLO belief dynamics (belief.h).
+
+#include <Eigen/Dense>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "idprtl/belief.h"
+#include "idprtl/problem.h"
+
+namespace idprtl {
+
+/// Solves the discrete algebraic Riccati equation
+///   P = A'PA - A'PB (R + B'PB)^-1 B'PA + Q
+/// by the structured doubling algorithm (quadratic convergence). Q symmetric PSD, R symmetric
+/// positive definite, (A, B) stabilizable. Returns nullopt if the iteration does not converge
+/// to relative change `tolerance` within `max_iterations` doublings.
+std::optional<Eigen::MatrixXd> SolveDiscreteRiccati(const Eigen::MatrixXd& A,
+                                                    const Eigen::MatrixXd& B,
+                                                    const Eigen::MatrixXd& Q,
+                                                    const Eigen::MatrixXd& R,
+                                                    int max_iterations = 100,
+                                                    double tolerance = 1e-13);
+
+/// The LQR gain F = (R + B'PB)^-1 B'PA for the control law u = -F x.
+Eigen::MatrixXd LqrGain(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
+                        const Eigen::MatrixXd& R, const Eigen::MatrixXd& P);
+
+/// The L1-closest admissible input: argmin ||u - reference||_1 subject to H u <= c
+/// (Algorithm 3's projection). A box is clipped; a polytope is solved as a small LP over GLPK,
+/// and the LP's answer is pulled towards the polytope's Chebyshev center by the few 1e-9 it
+/// may stick out, so every returned input satisfies InputBounds::Contains. Copyable;
+/// const methods may be called from several threads.
+class InputProjector {
+ public:
+  explicit InputProjector(const InputBounds& bounds);
+  Eigen::VectorXd Project(const Eigen::VectorXd& reference) const;
+  /// A point well inside the admissible set (the box center or the Chebyshev center).
+  const Eigen::VectorXd& center() const { return center_; }
+
+ private:
+  InputBounds bounds_;
+  Eigen::VectorXd center_;
+};
+
+/// Minimum-norm inputs u[0..steps-1] that move the mean exactly from `from` to `to`:
+///   U = C^+ (to - A^steps from),  C = [A^{steps-1} B, ..., A B, B]
+/// (the paper's loop closing, Algorithm 3 line 3). Returns nullopt if `to` is not reachable in
+/// `steps` steps (relative residual above 1e-10).
+std::optional<std::vector<Eigen::VectorXd>> MinimumNormSteering(const Eigen::MatrixXd& A,
+                                                                const Eigen::MatrixXd& B,
+                                                                const Eigen::VectorXd& from,
+                                                                const Eigen::VectorXd& to,
+                                                                int steps);
+
+/// Equilibria of the mean dynamics: pairs (x, u) with A x + B u = x. Copyable.
+class EquilibriumSet {
+ public:
+  EquilibriumSet(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B);
+  /// True when the only equilibrium is the origin with zero input.
+  bool empty() const { return basis_.cols() == 0; }
+  /// The equilibrium whose state is closest to x in the Euclidean norm, with its input (the
+  /// minimum-norm one for that state).
+  void Nearest(const Eigen::VectorXd& x, Eigen::VectorXd* state, Eigen::VectorXd* input) const;
+
+ private:
+  int n_ = 0;
+  Eigen::MatrixXd basis_;  // (n + m) x r, orthonormal basis of null([A - I, B])
+  Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> state_part_;
+};
+
+/// Quadratic weights of the steering controllers (Q = state I, R = input I).
+struct LqrWeights {
+  double state = 1.0;
+  double input = 1.0;
+};
+
+/// A steering run: inputs u[0..T-1] and beliefs b[0..T] (b[0] is the start).
+struct SteeringRun {
+  std::vector<Eigen::VectorXd> inputs;
+  std::vector<Belief> beliefs;
+};
+
+/// LQR and belief-LQR steering of beliefs for one Problem. Holds a BeliefDynamics, so one
+/// instance must not be used from two threads at once. Copyable.
+class BeliefSteering {
+ public:
+  /// Throws std::invalid_argument if the Riccati equation for the weights has no solution
+  /// ((A, B) not stabilizable).
+  BeliefSteering(const Problem& problem, const LqrWeights& weights);
+
+  /// Algorithm 3 lines 11-15: T steps of u_k = Proj(u_eq - F (m_k - target)) from `start`,
+  /// where u_eq is the equilibrium input of `target` (`target_input`, zero if the target is not
+  /// an equilibrium).
+  SteeringRun SteerLqr(const Belief& start, const Eigen::VectorXd& target,
+                       const Eigen::VectorXd& target_input, int steps) const;
+
+  /// Algorithm 3 lines 16-19, the belief-LQR pass (after Platt et al. 2010): one
+  /// time-varying LQR step linearized about `nominal` (a run from SteerLqr) for the cost
+  ///   sum_k (m_k - target)'Q(m_k - target) + u_k'R u_k + covariance_weight * tr S_k,
+  /// with tr S_k linearized in the mean through W(m): d tr S_k = sum_i (K_k'K_k)_ii dW_ii, the
+  /// derivative of W by central differences. The pull of the covariance term on each step is
+  /// limited to `max_shift` (state units) so the linearization stays local. The result
+  /// trades tracking for a smaller covariance where the noise depends on the state; with
+  /// constant noise it equals the nominal run.
+  SteeringRun SteerBeliefLqr(const Belief& start, const Eigen::VectorXd& target,
+                             const Eigen::VectorXd& target_input, const SteeringRun& nominal,
+                             double covariance_weight, double max_shift) const;
+
+  const Eigen::MatrixXd& gain() const { return gain_; }
+  const Eigen::MatrixXd& riccati() const { return riccati_; }
+  const BeliefDynamics& dynamics() const { return dynamics_; }
+  const InputProjector& projector() const { return projector_; }
+
+ private:
+  // Gradient of tr S' with respect to the measurement point m' for the update S -> S'.
+  Eigen::VectorXd CovarianceTraceGradient(const Eigen::MatrixXd& S,
+                                          const Eigen::VectorXd& next_mean) const;
+
+  BeliefDynamics dynamics_;
+  InputProjector projector_;
+  Eigen::MatrixXd Q_, R_, riccati_, gain_;
+  std::vector<int> noise_variables_;  // states named in the noise expressions
+};
+
+}  // namespace idprtl

@@ -1,0 +1,93 @@
+#pragma once
+// A dynamic Euclidean point index over nanoflann (private to the search): points are added
+// and removed one at a time; nearest and radius queries stay logarithmic at 1e5 points.
+
+#include <nanoflann.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <memory>
+#include <utility>
+#include <vector>
+
+namespace idprtl::internal {
+
+class PointIndex {
+ public:
+  explicit PointIndex(int dim)
+      : cloud_{dim, {}},
+        tree_(std::make_unique<Tree>(dim, cloud_, nanoflann::KDTreeSingleIndexAdaptorParams(16),
+                                     1u << 24)) {}
+  PointIndex(const PointIndex&) = delete;
+  PointIndex& operator=(const PointIndex&) = delete;
+
+  int dim() const { return cloud_.dim; }
+  int size() const { return live_; }
+
+  /// Adds a point carrying `owner`; returns its id.
+  std::size_t Add(const double* point, int owner) {
+    const std::size_t id = owner_.size();
+    cloud_.data.insert(cloud_.data.end(), point, point + cloud_.dim);
+    owner_.push_back(owner);
+    tree_->addPoints(id, id);
+    ++live_;
+    return id;
+  }
+
+  void Remove(std::size_t id) {
+    if (id < owner_.size() && owner_[id] >= 0) {
+      tree_->removePoint(id);
+      owner_[id] = -1;
+      --live_;
+    }
+  }
+
+  /// Owner of the nearest live point (or -1 if empty) and its distance.
+  int Nearest(const double* query, double* distance) const {
+    if (live_ == 0) return -1;
+    std::size_t index = 0;
+    double dist2 = 0.0;
+    nanoflann::KNNResultSet<double, std::size_t> result(1);
+    result.init(&index, &dist2);
+    tree_->findNeighbors(result, query, nanoflann::SearchParams());
+    if (result.size() == 0) return -1;
+    if (distance) *distance = std::sqrt(dist2);
+    return owner_[index];
+  }
+
+  /// Owners of the live points within `radius` of the query, with their distances, in
+  /// increasing distance (ties by id, so the order is deterministic).
+  void Within(const double* query, double radius, std::vector<std::pair<int, double>>* out) const {
+    out->clear();
+    if (live_ == 0) return;
+    std::vector<std::pair<std::size_t, double>> found;
+    nanoflann::RadiusResultSet<double, std::size_t> result(radius * radius, found);
+    tree_->findNeighbors(result, query, nanoflann::SearchParams());
+    std::sort(found.begin(), found.end(), [](const auto& a, const auto& b) {
+      return a.second != b.second ? a.second < b.second : a.first < b.first;
+    });
+    for (const auto& [index, dist2] : found) out->emplace_back(owner_[index], std::sqrt(dist2));
+  }
+
+ private:
+  struct Cloud {
+    int dim;
+    std::vector<double> data;
+    std::size_t kdtree_get_point_count() const { return data.size() / dim; }
+    double kdtree_get_pt(std::size_t index, std::size_t d) const { return data[index * dim + d]; }
+    template <class Box>
+    bool kdtree_get_bbox(Box&) const {
+      return false;
+    }
+  };
+  using Tree = nanoflann::KDTreeSingleIndexDynamicAdaptor<
+      nanoflann::L2_Simple_Adaptor<double, Cloud>, Cloud, -1, std::size_t>;
+
+  Cloud cloud_;
+  std::unique_ptr<Tree> tree_;
+  std::vector<int> owner_;  // -1 once removed
+  int live_ = 0;
+};
+
+}  // namespace idprtl::internal
