@@ -303,11 +303,13 @@ TEST(LoadSpec, VeryLongNamesDoNotCrash) {
   // YAML limits implicit keys to 1024 characters; an explicit key (`? KEY`) has no limit.
   const std::string long_name(200000, 'p');
   const std::string slow = "  slow: {h: [0, 1], a: 0.5}";
-  const std::string body = "\n    : {h: [0, 1], a: 0.5}";
-  Problem pb = SpecFromText(SmallWith(slow, "  ? " + long_name + body));
+  const std::string body = "\n  : {h: [0, 1], a: 0.5}";
+  const std::string text = Replace(SmallWith(slow, "  ? " + long_name + body), "G slow",
+                                   "G " + long_name);
+  Problem pb = SpecFromText(text);
   EXPECT_EQ(pb.predicates[1].name, long_name);
-  EXPECT_EQ(pb.warnings, (std::vector<std::string>{"predicate '" + long_name +
-                                                   "' is not used by the formula"}));
+  EXPECT_EQ(pb.atoms[2].name, long_name);
+  EXPECT_TRUE(pb.warnings.empty());
   const std::string bad = long_name + "-";
   EXPECT_EQ(ErrorOf([&] { SpecFromText(SmallWith(slow, "  ? " + bad + body)); }),
             "test.yaml: predicates." + bad + ": '" + bad + "' is not a name ([A-Za-z_][A-Za-z0-9_]*)");

@@ -1,0 +1,2 @@
+# expect: spec is empty
+# a file with nothing but comments
