@@ -279,11 +279,15 @@ class Parser {
     return static_cast<int>(syn_.size()) - 1;
   }
 
-  // Guards the recursion depth of the descent itself.
+  // Guards the recursion depth of the descent itself. One level of parentheses costs three
+  // frames (formula, binary, unary), so the bound allows kMaxFormulaDepth nested parentheses
+  // (counted in ParseUnary, which names the offending one); operator nesting is bounded by
+  // the tree height in Make, and this guard stops the descent before Make sees the height.
+  static constexpr int kMaxRecursion = 3 * kMaxFormulaDepth + 3;
   struct DepthGuard {
     Parser* p;
     bool ok;
-    explicit DepthGuard(Parser* parser) : p(parser), ok(++parser->depth_ <= kMaxFormulaDepth) {
+    explicit DepthGuard(Parser* parser) : p(parser), ok(++parser->depth_ <= kMaxRecursion) {
       if (!ok)
         p->Fail(p->Peek().column,
                 "formula nested deeper than " + std::to_string(kMaxFormulaDepth) + " levels");
@@ -361,8 +365,14 @@ class Parser {
         return inner < 0 ? -1 : Make(Syn::kNot, inner, -1, t.column);
       }
       case Token::kLParen: {
+        if (paren_depth_ >= kMaxFormulaDepth) {
+          Fail(t.column, "formula nested deeper than " + std::to_string(kMaxFormulaDepth) + " levels");
+          return -1;
+        }
         ++pos_;
+        ++paren_depth_;
         int inner = ParseFormulaRule();
+        --paren_depth_;
         if (inner < 0) return -1;
         if (Peek().kind != Token::kRParen) {
           Fail(Peek().column, "expected ')' to close '(' at column " + std::to_string(t.column) +
@@ -456,6 +466,7 @@ class Parser {
   std::vector<int> memo_;
   size_t pos_ = 0;
   int depth_ = 0;
+  int paren_depth_ = 0;  // open parentheses around the current position
 };
 
 }  // namespace
