@@ -2,7 +2,10 @@
 
 #include <iostream>
 
+#include "idprtl/error.h"
+
 #include "idprtl/plan.h"
+#include "idprtl/plot.h"
 #include "idprtl/spec.h"
 #include "idprtl/verify.h"
 
@@ -54,6 +57,26 @@ int Verify(const std::string& spec_path, const std::string& plan_path) {
   return r.valid ? 0 : 1;
 }
 
+int Plot(const std::string& spec_path, const std::string& plan_path, const std::string& out,
+         const std::string& dims) {
+  Problem pb = LoadSpec(spec_path);
+  PlanFile pf = ReadPlanFile(plan_path);
+  PlotOptions opt;
+  if (!dims.empty()) opt.views.push_back(ParseDims(pb, dims));
+  if (pf.plan) {
+    if (pf.plan->inputs.size() && pf.plan->inputs[0].size() != pb.system.m())
+      throw SpecError(plan_path, "plan.inputs", "inputs do not match the spec's " +
+                                                   std::to_string(pb.system.m()) + " inputs");
+    if (!pf.plan->beliefs.empty() && pf.plan->beliefs[0].mean.size() != pb.system.n())
+      throw SpecError(plan_path, "plan.means", "means do not match the spec's " +
+                                                  std::to_string(pb.system.n()) + " states");
+  }
+  opt.title = pb.name + " (" + ToString(pf.status) + ")";
+  WriteFileAtomically(out, PlotSvg(pb, pf.plan ? &*pf.plan : nullptr, opt));
+  std::cout << "wrote " << out << "\n";
+  return 0;
+}
+
 }  // namespace
 
 void Commands::Register(CLI::App& app) {
@@ -65,6 +88,13 @@ void Commands::Register(CLI::App& app) {
   verify->add_option("SPEC", spec_, "problem spec (YAML)")->required();
   verify->add_option("PLAN", plan_, "plan file (JSON)")->required();
   verify->callback([this] { chosen_ = [this] { return Verify(spec_, plan_); }; });
+
+  CLI::App* plot = app.add_subcommand("plot", "Draw regions, mean path and covariance ellipses (SVG)");
+  plot->add_option("SPEC", spec_, "problem spec (YAML)")->required();
+  plot->add_option("PLAN", plan_, "plan file (JSON)")->required();
+  plot->add_option("-o,--output", out_, "SVG file to write")->required();
+  plot->add_option("--dims", dims_, "two state names, e.g. px,py (default: top and side views)");
+  plot->callback([this] { chosen_ = [this] { return Plot(spec_, plan_, out_, dims_); }; });
 }
 
 int Commands::Run() { return chosen_ ? chosen_() : 2; }

@@ -1,0 +1,823 @@
+// Bounded model checking of the belief abstraction (design/abstraction.md) with Z3.
+//
+// Encoding (docs/discrete_layer.md has the long version). Positions k = 0..K carry
+//   label[k][s]  the cell: which state subformulas s hold at the position's means,
+//   req[k][s]    a required set, req ⊆ label, on which the formula is evaluated,
+//   st[k]        stutter: the cell repeats position k-1 without a transition,
+//   init[k]      positions 0..k are all the initial state (position 0 and its stutters),
+//   adv[k]       the destuttered index advances at k (a new block of the cell sequence),
+// and per transition fresh witnesses z (in R(label[k-1]), or the initial mean exactly),
+// u (H u <= c) and y = A z + B u (in R(label[k])). Atoms at the mean are strict linear
+// inequalities with exact rational coefficients.
+//
+// The formula is unrolled with the linear encoding of Latvala, Biere, Heljanko and Junttila
+// (LMCS 2006) in positive polarity only (NNF has no negation above literals): [[f]]_k
+// implies its one-step expansion, position K+1 stands for the successor of K, and the
+// bound-specific constraints (loop selectors l_i meaning "position i-1 is the same state as
+// position K", the K+1 copy, the eventualities of U) sit behind an activation literal per
+// bound. Everything else is permanent, so learned clauses and blocking clauses carry over.
+
+#include <z3++.h>
+
+#include <algorithm>
+#include <chrono>
+#include <climits>
+#include <cmath>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+
+#include "abstraction/exact_real.h"
+#include "idprtl/belief.h"
+#include "idprtl/bmc.h"
+#include "idprtl/ltl.h"
+
+namespace idprtl {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double SecondsSince(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// A lasso of cells in canonical form: merged repeats from position 1 on (across the
+// wrap-around too), the loop's minimal period and the shortest prefix. Two lassos denote
+// the same infinite destuttered sequence iff their canonical forms are equal.
+template <class T>
+struct Lasso {
+  std::vector<T> cells;
+  std::optional<int> loop;
+};
+
+template <class T>
+std::vector<T> DestutterFromOne(const std::vector<T>& in) {
+  std::vector<T> out;
+  for (size_t i = 0; i < in.size(); ++i) {
+    if (i >= 2 && in[i] == out.back()) continue;
+    out.push_back(in[i]);
+  }
+  return out;
+}
+
+template <class T>
+Lasso<T> Canonical(const std::vector<T>& cells, std::optional<int> loop) {
+  if (!loop) return {DestutterFromOne(cells), std::nullopt};
+  std::vector<T> p = DestutterFromOne(std::vector<T>(cells.begin(), cells.begin() + *loop));
+  std::vector<T> q;
+  for (size_t i = *loop; i < cells.size(); ++i)
+    if (q.empty() || !(cells[i] == q.back())) q.push_back(cells[i]);
+  while (q.size() > 1 && q.back() == q.front()) q.pop_back();
+  if (p.size() >= 2 && p.back() == q.front()) p.pop_back();
+  const size_t n = q.size();
+  for (size_t period = 1; period < n; ++period) {
+    if (n % period != 0) continue;
+    bool periodic = true;
+    for (size_t i = 0; i < n && periodic; ++i) periodic = q[i] == q[(i + period) % n];
+    if (periodic) {
+      q.resize(period);
+      break;
+    }
+  }
+  while (p.size() >= 2 && p.back() == q.back()) {
+    p.pop_back();
+    std::rotate(q.begin(), q.end() - 1, q.end());
+  }
+  Lasso<T> out;
+  out.loop = static_cast<int>(p.size());
+  out.cells = std::move(p);
+  out.cells.insert(out.cells.end(), q.begin(), q.end());
+  return out;
+}
+
+// A cell together with the required set chosen for it by the solver.
+struct CellAndRequired {
+  std::vector<int> label, required;
+  bool operator==(const CellAndRequired&) const = default;
+};
+
+bool LeafHolds(const Formula& formula, int node, const std::vector<int>& set) {
+  const NodeKind kind = formula.node(node).kind;
+  if (kind == NodeKind::kTrue) return true;
+  if (kind == NodeKind::kFalse) return false;
+  return std::binary_search(set.begin(), set.end(), node);
+}
+
+bool HoldsOnSets(const Formula& formula, const std::vector<std::vector<int>>& sets,
+                 std::optional<int> loop) {
+  return HoldsOnLasso(formula, static_cast<int>(sets.size()), loop, LeafLevel::kStateSubformulas,
+                      [&](int node, int k) { return LeafHolds(formula, node, sets[k]); });
+}
+
+}  // namespace
+
+std::vector<std::vector<int>> MinimizeRequired(const Formula& formula,
+                                               const std::vector<std::vector<int>>& start,
+                                               std::optional<int> loop) {
+  std::vector<std::vector<int>> sets = start;
+  for (auto& set : sets) {
+    std::sort(set.begin(), set.end());
+    set.erase(std::unique(set.begin(), set.end()), set.end());
+    std::erase_if(set, [&](int node) { return formula.node(node).kind == NodeKind::kTrue; });
+  }
+  if (!HoldsOnSets(formula, sets, loop))
+    throw std::invalid_argument("MinimizeRequired: the formula does not hold on the start sets");
+  for (auto& set : sets) {
+    for (size_t i = 0; i < set.size();) {
+      const int removed = set[i];
+      set.erase(set.begin() + i);
+      if (HoldsOnSets(formula, sets, loop)) continue;  // not needed here
+      set.insert(set.begin() + i, removed);
+      ++i;
+    }
+  }
+  return sets;
+}
+
+bool DiscretePlanner::Options::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& message) {
+    if (error) *error = message;
+    return false;
+  };
+  if (max_bound < 0) return fail("max_bound: must be >= 0, got " + std::to_string(max_bound));
+  if (initial_bound < 0 || initial_bound > max_bound)
+    return fail("initial_bound: must be in [0, max_bound = " + std::to_string(max_bound) +
+                "], got " + std::to_string(initial_bound));
+  if (!(growth >= 1.0) || !std::isfinite(growth))
+    return fail("growth: must be a finite number >= 1");
+  if (std::isnan(time_budget_seconds)) return fail("time_budget_seconds: must not be NaN");
+  return true;
+}
+
+struct DiscretePlanner::Impl {
+  // Per position of the unrolling.
+  struct Position {
+    std::vector<z3::expr> label, req;  // per state subformula (by index)
+    z3::expr st, init, adv;
+    explicit Position(z3::context& c)
+        : st(c.bool_val(false)), init(c.bool_val(true)), adv(c.bool_val(false)) {}
+  };
+  struct Bound {
+    z3::expr act;
+    std::vector<z3::expr> select;  // select[i], i = 1..K: the loop starts at position i
+    z3::expr loop;
+  };
+  // "Reaching cell j with these requirements failed": a[k][t] is forced when the first t+1
+  // destuttered blocks up to position k have required sets containing req[0..t].
+  struct PrefixBlock {
+    std::vector<std::vector<int>> req;  // subformula indices, t = 0..j
+    std::vector<std::vector<z3::expr>> a;
+  };
+  // An exact lasso (canonical): e[k][t] is forced when the destuttered cells up to position k
+  // are exactly d_0.. of the lasso's infinite sequence, the current one being d_t.
+  struct ExactBlock {
+    std::vector<std::vector<char>> cells;  // membership per subformula index
+    std::optional<int> loop;
+    bool vacuous = false;  // d_0 differs from the initial label: blocks nothing
+    std::vector<std::vector<z3::expr>> e;
+  };
+
+  const Problem& problem;
+  const Formula& formula;
+  Options options;
+  std::vector<int> subformulas;
+  std::vector<int> sf_index;  // node -> index in subformulas, or -1
+  std::vector<int> temporal;  // reachable non-propositional nodes, children first
+  std::vector<int> temporal_index;
+  std::vector<char> sink;  // truth of every node on the all-literals-false sink
+  std::vector<int> initial_label;
+  std::vector<char> initial_bits;
+
+  z3::context ctx;
+  z3::solver solver;
+  int fresh_counter = 0;
+  std::vector<z3::expr> A, B, H, c, m0, lower, upper;  // exact data (row-major matrices)
+  std::vector<char> has_lower, has_upper;
+  std::vector<z3::expr> atom_offset;             // a
+  std::vector<std::vector<z3::expr>> atom_normal;  // h (zeros as 0)
+  std::vector<Position> positions;
+  std::vector<std::vector<z3::expr>> fvars;  // [k][temporal index]
+  std::map<int, Bound> bounds;
+  std::vector<PrefixBlock> prefix_blocks;
+  std::vector<ExactBlock> exact_blocks;
+  int current_bound = -1;
+  Statistics cumulative;
+
+  Impl(const Problem& p, const Options& o)
+      : problem(p), formula(p.formula), options(o), solver(ctx) {
+    std::string error;
+    if (!options.IsValid(&error)) throw std::invalid_argument("DiscretePlanner::Options: " + error);
+    subformulas = formula.StateSubformulas();
+    sf_index.assign(formula.size(), -1);
+    for (size_t i = 0; i < subformulas.size(); ++i) sf_index[subformulas[i]] = static_cast<int>(i);
+    temporal_index.assign(formula.size(), -1);
+    sink.assign(formula.size(), 0);
+    for (int id : formula.Reachable()) {
+      const FormulaNode& n = formula.node(id);
+      switch (n.kind) {
+        case NodeKind::kTrue: sink[id] = 1; break;
+        case NodeKind::kFalse:
+        case NodeKind::kLiteral: sink[id] = 0; break;
+        case NodeKind::kAnd: sink[id] = sink[n.left] && sink[n.right]; break;
+        case NodeKind::kOr: sink[id] = sink[n.left] || sink[n.right]; break;
+        case NodeKind::kUntil:
+        case NodeKind::kRelease: sink[id] = sink[n.right]; break;  // on a constant sequence
+      }
+      if (!formula.IsPropositional(id)) {
+        temporal_index[id] = static_cast<int>(temporal.size());
+        temporal.push_back(id);
+      }
+    }
+    initial_bits.assign(subformulas.size(), 0);
+    for (size_t i = 0; i < subformulas.size(); ++i) {
+      const NodeKind kind = formula.node(subformulas[i]).kind;
+      const bool holds = kind == NodeKind::kTrue ||
+                         (kind != NodeKind::kFalse &&
+                          HoldsAtBelief(problem, subformulas[i], problem.initial));
+      initial_bits[i] = holds;
+      if (holds) initial_label.push_back(subformulas[i]);
+    }
+    const LinearSystem& sys = problem.system;
+    const int n = sys.n(), m = sys.m();
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) A.push_back(internal::ExactReal(ctx, sys.A(i, j)));
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < m; ++j) B.push_back(internal::ExactReal(ctx, sys.B(i, j)));
+    const InputBounds& ib = problem.input_bounds;
+    for (int i = 0; i < ib.H.rows(); ++i) {
+      for (int j = 0; j < m; ++j) H.push_back(internal::ExactReal(ctx, ib.H(i, j)));
+      c.push_back(internal::ExactReal(ctx, ib.c(i)));
+    }
+    for (int i = 0; i < n; ++i) {
+      m0.push_back(internal::ExactReal(ctx, problem.initial.mean(i)));
+      const double lo = problem.state_bounds.lower(i), hi = problem.state_bounds.upper(i);
+      has_lower.push_back(std::isfinite(lo));
+      has_upper.push_back(std::isfinite(hi));
+      lower.push_back(internal::ExactReal(ctx, std::isfinite(lo) ? lo : 0.0));
+      upper.push_back(internal::ExactReal(ctx, std::isfinite(hi) ? hi : 0.0));
+    }
+    for (const Atom& atom : problem.atoms) {
+      atom_offset.push_back(internal::ExactReal(ctx, atom.a));
+      std::vector<z3::expr> h;
+      for (int i = 0; i < n; ++i) h.push_back(internal::ExactReal(ctx, atom.h(i)));
+      atom_normal.push_back(std::move(h));
+    }
+  }
+
+  z3::expr Fresh(const char* prefix) {
+    return ctx.bool_const((std::string(prefix) + "!" + std::to_string(fresh_counter++)).c_str());
+  }
+  z3::expr FreshReal(const char* prefix) {
+    return ctx.real_const((std::string(prefix) + "!" + std::to_string(fresh_counter++)).c_str());
+  }
+  z3::expr And(const std::vector<z3::expr>& xs) {
+    z3::expr_vector v(ctx);
+    for (const auto& x : xs) v.push_back(x);
+    return xs.empty() ? ctx.bool_val(true) : z3::mk_and(v);
+  }
+  bool IsConstant(int s) const {
+    const NodeKind kind = formula.node(subformulas[s]).kind;
+    return kind == NodeKind::kTrue || kind == NodeKind::kFalse;
+  }
+
+  // Truth of a propositional node at the point x (zero covariance, strict atoms).
+  z3::expr AtPoint(int node, const std::vector<z3::expr>& x, std::map<int, z3::expr>* memo) {
+    auto it = memo->find(node);
+    if (it != memo->end()) return it->second;
+    const FormulaNode& n = formula.node(node);
+    z3::expr result = ctx.bool_val(true);
+    switch (n.kind) {
+      case NodeKind::kTrue: break;
+      case NodeKind::kFalse: result = ctx.bool_val(false); break;
+      case NodeKind::kLiteral: {
+        const int a = n.literal.atom;
+        z3::expr margin = atom_offset[a];  // a - h'x
+        for (size_t i = 0; i < x.size(); ++i)
+          if (problem.atoms[a].h(i) != 0.0) margin = margin - atom_normal[a][i] * x[i];
+        result = n.literal.negated ? margin < 0 : margin > 0;
+        break;
+      }
+      case NodeKind::kAnd:
+        result = AtPoint(n.left, x, memo) && AtPoint(n.right, x, memo);
+        break;
+      case NodeKind::kOr:
+        result = AtPoint(n.left, x, memo) || AtPoint(n.right, x, memo);
+        break;
+      default: throw std::logic_error("AtPoint: temporal node");
+    }
+    memo->emplace(node, result);
+    return result;
+  }
+
+  // The mean label of x is exactly `label` (x is in the region R(label)).
+  z3::expr LabelIs(const std::vector<z3::expr>& label, const std::vector<z3::expr>& x) {
+    std::map<int, z3::expr> memo;
+    std::vector<z3::expr> parts;
+    for (size_t s = 0; s < subformulas.size(); ++s)
+      if (!IsConstant(static_cast<int>(s))) parts.push_back(label[s] == AtPoint(subformulas[s], x, &memo));
+    return And(parts);
+  }
+  z3::expr InBounds(const std::vector<z3::expr>& x) {
+    std::vector<z3::expr> parts;
+    for (size_t i = 0; i < x.size(); ++i) {
+      if (has_lower[i]) parts.push_back(x[i] >= lower[i]);
+      if (has_upper[i]) parts.push_back(x[i] <= upper[i]);
+    }
+    return And(parts);
+  }
+
+  void EnsureFormulaVars(int k) {
+    while (static_cast<int>(fvars.size()) <= k) {
+      std::vector<z3::expr> v;
+      for (size_t i = 0; i < temporal.size(); ++i) v.push_back(Fresh("f"));
+      fvars.push_back(std::move(v));
+    }
+  }
+  z3::expr Value(int node, int k) {
+    const int s = sf_index[node];
+    if (s >= 0) return positions[k].req[s];
+    return fvars[k][temporal_index[node]];
+  }
+
+  z3::expr ReqContains(int k, const std::vector<int>& req) {
+    std::vector<z3::expr> parts;
+    for (int s : req) parts.push_back(positions[k].req[s]);
+    return And(parts);
+  }
+  z3::expr CellEquals(int k, const std::vector<char>& cell) {
+    std::vector<z3::expr> parts;
+    for (size_t s = 0; s < subformulas.size(); ++s)
+      parts.push_back(cell[s] ? positions[k].label[s] : !positions[k].label[s]);
+    return And(parts).simplify();
+  }
+  z3::expr SameState(int i, int k) {
+    std::vector<z3::expr> parts;
+    for (size_t s = 0; s < subformulas.size(); ++s) {
+      if (IsConstant(static_cast<int>(s))) continue;
+      parts.push_back(positions[i].label[s] == positions[k].label[s]);
+      parts.push_back(positions[i].req[s] == positions[k].req[s]);
+    }
+    return And(parts);
+  }
+
+  void AddPosition() {
+    const int k = static_cast<int>(positions.size());
+    EnsureFormulaVars(k + 1);
+    Position p(ctx);
+    for (size_t s = 0; s < subformulas.size(); ++s) {
+      const NodeKind kind = formula.node(subformulas[s]).kind;
+      if (kind == NodeKind::kTrue || kind == NodeKind::kFalse) {
+        p.label.push_back(ctx.bool_val(kind == NodeKind::kTrue));
+        p.req.push_back(ctx.bool_val(kind == NodeKind::kTrue));
+        continue;
+      }
+      if (k == 0) {
+        p.label.push_back(ctx.bool_val(initial_bits[s] != 0));
+        p.req.push_back(initial_bits[s] ? Fresh("r") : ctx.bool_val(false));
+      } else {
+        p.label.push_back(Fresh("l"));
+        p.req.push_back(Fresh("r"));
+        solver.add(z3::implies(p.req.back(), p.label.back()));
+      }
+    }
+    if (k >= 1) {
+      p.st = Fresh("st");
+      p.init = Fresh("init");
+      p.adv = Fresh("adv");
+    }
+    positions.push_back(p);
+    if (k >= 1) AddTransition(k);
+    for (int id : temporal) {
+      const FormulaNode& n = formula.node(id);
+      const z3::expr v = fvars[k][temporal_index[id]];
+      z3::expr def = ctx.bool_val(true);
+      switch (n.kind) {
+        case NodeKind::kAnd: def = Value(n.left, k) && Value(n.right, k); break;
+        case NodeKind::kOr: def = Value(n.left, k) || Value(n.right, k); break;
+        case NodeKind::kUntil:
+          def = Value(n.right, k) || (Value(n.left, k) && fvars[k + 1][temporal_index[id]]);
+          break;
+        case NodeKind::kRelease:
+          def = Value(n.right, k) && (Value(n.left, k) || fvars[k + 1][temporal_index[id]]);
+          break;
+        default: throw std::logic_error("temporal node of a propositional kind");
+      }
+      solver.add(z3::implies(v, def));
+    }
+    if (k == 0) solver.add(Value(formula.root(), 0));
+    for (PrefixBlock& b : prefix_blocks) ExtendPrefixBlock(&b, k);
+    for (ExactBlock& b : exact_blocks) ExtendExactBlock(&b, k);
+  }
+
+  void AddTransition(int k) {
+    const Position& q = positions[k - 1];
+    const Position& p = positions[k];
+    std::vector<z3::expr> same;
+    for (size_t s = 0; s < subformulas.size(); ++s)
+      if (!IsConstant(static_cast<int>(s))) same.push_back(p.label[s] == q.label[s]);
+    const z3::expr eq = And(same);
+    solver.add(p.init == (q.init && p.st));
+    solver.add(p.adv == z3::ite(q.init, !p.st, !eq));
+    solver.add(z3::implies(p.st, eq));
+    // Required sets are constant along a destuttered block (a union would do as well).
+    for (size_t s = 0; s < subformulas.size(); ++s)
+      if (!IsConstant(static_cast<int>(s))) solver.add(z3::implies(!p.adv, p.req[s] == q.req[s]));
+
+    const int n = problem.system.n(), m = problem.system.m();
+    std::vector<z3::expr> z, u, y;
+    for (int i = 0; i < n; ++i) z.push_back(FreshReal("z"));
+    for (int j = 0; j < m; ++j) u.push_back(FreshReal("u"));
+    for (int i = 0; i < n; ++i) y.push_back(FreshReal("y"));
+    for (int i = 0; i < n; ++i) {
+      z3::expr next = ctx.real_val(0);
+      for (int j = 0; j < n; ++j)
+        if (problem.system.A(i, j) != 0.0) next = next + A[i * n + j] * z[j];
+      for (int j = 0; j < m; ++j)
+        if (problem.system.B(i, j) != 0.0) next = next + B[i * m + j] * u[j];
+      solver.add(y[i] == next);
+    }
+    std::vector<z3::expr> at_m0;
+    for (int i = 0; i < n; ++i) at_m0.push_back(z[i] == m0[i]);
+    std::vector<z3::expr> admissible;
+    for (size_t r = 0; r < c.size(); ++r) {
+      z3::expr hu = ctx.real_val(0);
+      for (int j = 0; j < m; ++j)
+        if (problem.input_bounds.H(r, j) != 0.0) hu = hu + H[r * m + j] * u[j];
+      admissible.push_back(hu <= c[r]);
+    }
+    solver.add(z3::implies(!p.st && q.init, And(at_m0)));
+    solver.add(z3::implies(!p.st && !q.init, InBounds(z) && LabelIs(q.label, z)));
+    solver.add(z3::implies(!p.st, And(admissible) && InBounds(y) && LabelIs(p.label, y)));
+  }
+
+  void AddBound(int K) {
+    while (static_cast<int>(positions.size()) <= K) AddPosition();
+    Bound b{Fresh("act"), {}, ctx.bool_val(false)};
+    const z3::expr& act = b.act;
+    std::vector<z3::expr> inloop{ctx.bool_val(false)};
+    b.select.push_back(ctx.bool_val(false));  // index 0 unused
+    for (int i = 1; i <= K; ++i) {
+      b.select.push_back(Fresh("sel"));
+      inloop.push_back(Fresh("inloop"));
+      solver.add(z3::implies(act, inloop[i] == (inloop[i - 1] || b.select[i])));
+      solver.add(z3::implies(act, z3::implies(b.select[i], !inloop[i - 1])));
+    }
+    b.loop = inloop[K];
+    // ns[i]: some position in i..K is a real transition (a loop made of stutters alone would
+    // invent a self loop that no step witnesses).
+    std::vector<z3::expr> ns(K + 2, ctx.bool_val(false));
+    for (int i = K; i >= 1; --i) {
+      ns[i] = Fresh("ns");
+      solver.add(z3::implies(act, z3::implies(ns[i], !positions[i].st || ns[i + 1])));
+    }
+    for (int i = 1; i <= K; ++i) {
+      if (i == 1) {  // position 0 is the initial state, never the state before a loop start
+        solver.add(z3::implies(act, !b.select[1]));
+        continue;
+      }
+      solver.add(z3::implies(
+          act, z3::implies(b.select[i], SameState(i - 1, K) && !positions[i - 1].init && ns[i])));
+    }
+    // Position K+1, the successor of K: the loop start, or the all-literals-false sink.
+    for (int id : temporal) {
+      const FormulaNode& n = formula.node(id);
+      if (n.kind != NodeKind::kUntil && n.kind != NodeKind::kRelease) continue;
+      const int ti = temporal_index[id];
+      const z3::expr next = fvars[K + 1][ti];
+      if (!sink[id]) solver.add(z3::implies(act && !b.loop, !next));
+      for (int i = 2; i <= K; ++i)
+        solver.add(z3::implies(act && b.select[i] && next, fvars[i][ti]));
+      if (n.kind == NodeKind::kUntil) {  // the eventuality is fulfilled inside the loop
+        z3::expr previous = ctx.bool_val(false);
+        for (int i = 1; i <= K; ++i) {
+          z3::expr ev = Fresh("ev");
+          solver.add(z3::implies(act, z3::implies(ev, previous || (inloop[i] && Value(n.right, i)))));
+          previous = ev;
+        }
+        solver.add(z3::implies(act && b.loop && next, previous));
+      }
+    }
+    bounds.emplace(K, b);
+    for (const ExactBlock& e : exact_blocks) AddExactBoundConstraint(e, K);
+  }
+
+  void ExtendPrefixBlock(PrefixBlock* b, int k) {
+    const int j = static_cast<int>(b->req.size()) - 1;
+    if (k == 0) {
+      if (j == 0) {
+        solver.add(!ReqContains(0, b->req[0]));
+        return;
+      }
+      z3::expr a0 = Fresh("pa");
+      solver.add(z3::implies(ReqContains(0, b->req[0]), a0));
+      std::vector<z3::expr> row{a0};
+      for (int t = 1; t < j; ++t) row.push_back(ctx.bool_val(false));
+      b->a.push_back(row);
+      return;
+    }
+    if (j == 0) return;
+    const Position& p = positions[k];
+    const std::vector<z3::expr>& prev = b->a[k - 1];
+    std::vector<z3::expr> row;
+    for (int t = 0; t < j; ++t) {
+      if (t > k) {
+        row.push_back(ctx.bool_val(false));
+        continue;
+      }
+      z3::expr a = Fresh("pa");
+      solver.add(z3::implies(prev[t] && !p.adv, a));
+      if (t >= 1) solver.add(z3::implies(prev[t - 1] && p.adv && ReqContains(k, b->req[t]), a));
+      row.push_back(a);
+    }
+    solver.add(!(prev[j - 1] && p.adv && ReqContains(k, b->req[j])));
+    b->a.push_back(row);
+  }
+
+  void ExtendExactBlock(ExactBlock* b, int k) {
+    if (b->vacuous) return;
+    const int size = static_cast<int>(b->cells.size());
+    if (k == 0) {
+      std::vector<z3::expr> row{ctx.bool_val(true)};
+      for (int t = 1; t < size; ++t) row.push_back(ctx.bool_val(false));
+      b->e.push_back(row);
+      return;
+    }
+    const Position& p = positions[k];
+    const std::vector<z3::expr>& prev = b->e[k - 1];
+    std::vector<z3::expr> row;
+    for (int t = 0; t < size; ++t) row.push_back(t <= k ? Fresh("ea") : ctx.bool_val(false));
+    for (int t = 0; t < size && t <= k; ++t) {
+      if (t < k) solver.add(z3::implies(prev[t] && !p.adv, row[t]));
+      int next = t + 1;
+      if (next == size) {
+        if (!b->loop) continue;
+        next = *b->loop;
+      }
+      if (next > k) continue;
+      solver.add(z3::implies(prev[t] && p.adv && CellEquals(k, b->cells[next]), row[next]));
+    }
+    b->e.push_back(row);
+  }
+
+  void AddExactBoundConstraint(const ExactBlock& b, int K) {
+    if (b.vacuous) return;
+    const Bound& bound = bounds.at(K);
+    const int size = static_cast<int>(b.cells.size());
+    if (!b.loop) {
+      solver.add(z3::implies(bound.act, bound.loop || !b.e[K][size - 1]));
+      return;
+    }
+    for (int i = 2; i <= K; ++i)
+      for (int t = *b.loop; t < size; ++t)
+        solver.add(z3::implies(bound.act, !(bound.select[i] && b.e[i - 1][t] && b.e[K][t])));
+  }
+
+  std::vector<char> Bits(const std::vector<int>& cell, const char* what) {
+    std::vector<char> bits(subformulas.size(), 0);
+    for (int node : cell) {
+      if (node < 0 || node >= formula.size() || sf_index[node] < 0)
+        throw std::invalid_argument(std::string("DiscretePlanner::Block: ") + what + ": node " +
+                                    std::to_string(node) + " is not a state subformula");
+      bits[sf_index[node]] = 1;
+    }
+    return bits;
+  }
+
+  void Block(const Counterexample& cx) {
+    const AbstractPath& path = cx.path;
+    if (cx.kind == Counterexample::Kind::kPrefix) {
+      const int j = cx.failed_cell;
+      if (j < 0 || j >= path.size())
+        throw std::invalid_argument("DiscretePlanner::Block: failed_cell " + std::to_string(j) +
+                                    " is not a cell of the path (" + std::to_string(path.size()) +
+                                    " cells)");
+      PrefixBlock b;
+      for (int t = 0; t <= j; ++t) {
+        std::vector<char> bits = Bits(path.required[t], "required");
+        std::vector<int> req;
+        for (size_t s = 0; s < bits.size(); ++s)
+          if (bits[s] && !IsConstant(static_cast<int>(s))) req.push_back(static_cast<int>(s));
+        // A requirement of `false`, or (at cell 0) outside the initial label, is never met.
+        for (size_t s = 0; s < bits.size(); ++s)
+          if (bits[s] && formula.node(subformulas[s]).kind == NodeKind::kFalse) return;
+        b.req.push_back(req);
+      }
+      prefix_blocks.push_back(std::move(b));
+      PrefixBlock& added = prefix_blocks.back();
+      for (int k = 0; k < static_cast<int>(positions.size()); ++k) ExtendPrefixBlock(&added, k);
+      return;
+    }
+    if (path.labels.empty()) throw std::invalid_argument("DiscretePlanner::Block: empty path");
+    if (path.loop && (*path.loop < 1 || *path.loop >= static_cast<int>(path.labels.size())))
+      throw std::invalid_argument("DiscretePlanner::Block: loop start " +
+                                  std::to_string(*path.loop) + " out of range [1, " +
+                                  std::to_string(path.labels.size() - 1) + "]");
+    std::vector<std::vector<char>> cells;
+    for (const auto& label : path.labels) cells.push_back(Bits(label, "labels"));
+    Lasso<std::vector<char>> canonical = Canonical(cells, path.loop);
+    ExactBlock b;
+    b.cells = std::move(canonical.cells);
+    b.loop = canonical.loop;
+    b.vacuous = b.cells[0] != initial_bits;
+    for (size_t s = 0; s < subformulas.size() && !b.vacuous; ++s)
+      if (IsConstant(static_cast<int>(s)))
+        for (const auto& cell : b.cells)
+          if (cell[s] != (formula.node(subformulas[s]).kind == NodeKind::kTrue)) b.vacuous = true;
+    exact_blocks.push_back(std::move(b));
+    ExactBlock& added = exact_blocks.back();
+    for (int k = 0; k < static_cast<int>(positions.size()); ++k) ExtendExactBlock(&added, k);
+    for (const auto& [K, bound] : bounds)
+      if (K >= current_bound) AddExactBoundConstraint(added, K);
+  }
+
+  AbstractPath Extract(const z3::model& model, int K) {
+    auto holds = [&](const z3::expr& e) { return model.eval(e, true).is_true(); };
+    const Bound& bound = bounds.at(K);
+    std::optional<int> select;
+    for (int i = 1; i <= K; ++i)
+      if (holds(bound.select[i])) select = i;
+    const int last = select ? K - 1 : K;  // with a loop, position K repeats position L-1
+    std::vector<CellAndRequired> items;
+    std::optional<int> loop;
+    for (int k = 0; k <= last; ++k) {
+      if (k >= 1 && holds(positions[k].init)) continue;  // a stutter of the initial state
+      if (select && k == *select - 1) loop = static_cast<int>(items.size());
+      CellAndRequired item;
+      for (size_t s = 0; s < subformulas.size(); ++s) {
+        if (holds(positions[k].label[s])) item.label.push_back(subformulas[s]);
+        if (!IsConstant(static_cast<int>(s)) && holds(positions[k].req[s]))
+          item.required.push_back(subformulas[s]);
+      }
+      items.push_back(std::move(item));
+    }
+    Lasso<CellAndRequired> canonical = Canonical(items, loop);
+    AbstractPath path;
+    path.loop = canonical.loop;
+    path.bound = K;
+    for (auto& item : canonical.cells) {
+      path.labels.push_back(std::move(item.label));
+      path.required.push_back(std::move(item.required));
+    }
+    if (!HoldsOnSets(formula, path.required, path.loop))
+      throw std::logic_error("DiscretePlanner: internal error: the solver's required sets do not "
+                             "satisfy the formula");
+    if (options.minimize) path.required = MinimizeRequired(formula, path.required, path.loop);
+    return path;
+  }
+
+  int NextBound(int K) const {
+    const int grown = static_cast<int>(std::ceil(K * options.growth - 1e-9));
+    return std::min(options.max_bound, std::max(K + 1, grown));
+  }
+
+  Result Next() {
+    const auto t0 = Clock::now();
+    Result result;
+    Statistics& st = result.statistics;
+    auto finish = [&]() {
+      st.total_seconds = SecondsSince(t0);
+      cumulative.checks += st.checks;
+      cumulative.z3_seconds += st.z3_seconds;
+      cumulative.total_seconds += st.total_seconds;
+      cumulative.bound = st.bound;
+      return result;
+    };
+    try {
+      if (current_bound < 0) current_bound = options.initial_bound;
+      while (true) {
+        const int K = current_bound;
+        st.bound = K;
+        if (!bounds.count(K)) {
+          const auto te = Clock::now();
+          AddBound(K);
+          st.z3_seconds += SecondsSince(te);
+        }
+        unsigned timeout_ms = UINT_MAX;
+        if (options.time_budget_seconds > 0) {
+          const double left = options.time_budget_seconds - SecondsSince(t0);
+          if (left <= 0) {
+            result.status = Status::kUnknown;
+            result.bound = K;
+            result.message = "time budget of " + std::to_string(options.time_budget_seconds) +
+                             " s exhausted at bound " + std::to_string(K);
+            return finish();
+          }
+          timeout_ms = static_cast<unsigned>(std::min(left * 1000.0 + 1.0, 4.0e9));
+        }
+        z3::params params(ctx);
+        params.set("timeout", timeout_ms);
+        solver.set(params);
+        z3::expr_vector assumptions(ctx);
+        assumptions.push_back(bounds.at(K).act);
+        const auto tc = Clock::now();
+        const z3::check_result answer = solver.check(assumptions);
+        st.z3_seconds += SecondsSince(tc);
+        ++st.checks;
+        if (answer == z3::sat) {
+          result.path = Extract(solver.get_model(), K);
+          result.status = Status::kPath;
+          result.bound = K;
+          result.message = "path of " + std::to_string(result.path->size()) + " cells at bound " +
+                           std::to_string(K);
+          return finish();
+        }
+        if (answer == z3::unknown) {
+          result.status = Status::kUnknown;
+          result.bound = K;
+          result.message = "z3: " + solver.reason_unknown() + " at bound " + std::to_string(K);
+          return finish();
+        }
+        if (solver.unsat_core().empty()) {
+          result.status = Status::kExhausted;
+          result.bound = options.max_bound;
+          result.no_path_at_any_bound = true;
+          result.message = "no path at any bound: the bound-independent constraints are "
+                           "unsatisfiable";
+          return finish();
+        }
+        if (K >= options.max_bound) {
+          result.status = Status::kExhausted;
+          result.bound = K;
+          result.message = "no path up to bound " + std::to_string(K);
+          return finish();
+        }
+        current_bound = NextBound(K);
+      }
+    } catch (const z3::exception& e) {
+      result.status = Status::kUnknown;
+      result.path.reset();
+      result.message = std::string("z3 error: ") + e.msg();
+      return finish();
+    }
+  }
+};
+
+DiscretePlanner::DiscretePlanner(const Problem& problem, const Options& options)
+    : impl_(std::make_unique<Impl>(problem, options)) {}
+DiscretePlanner::DiscretePlanner(const Problem& problem) : DiscretePlanner(problem, Options()) {}
+DiscretePlanner::~DiscretePlanner() = default;
+
+DiscretePlanner::Result DiscretePlanner::Next() { return impl_->Next(); }
+
+void DiscretePlanner::Block(const Counterexample& counterexample) {
+  try {
+    impl_->Block(counterexample);
+  } catch (const z3::exception& e) {
+    throw std::runtime_error(std::string("DiscretePlanner::Block: z3 error: ") + e.msg());
+  }
+}
+
+const std::vector<int>& DiscretePlanner::initial_label() const { return impl_->initial_label; }
+const std::vector<int>& DiscretePlanner::state_subformulas() const { return impl_->subformulas; }
+const DiscretePlanner::Statistics& DiscretePlanner::cumulative_statistics() const {
+  return impl_->cumulative;
+}
+
+PathListing FirstPaths(const Problem& problem, int count, const DiscretePlanner::Options& options) {
+  DiscretePlanner planner(problem, options);
+  PathListing listing;
+  for (int i = 0; i < count; ++i) {
+    DiscretePlanner::Result r = planner.Next();
+    if (!r.has_path()) {
+      listing.end = std::move(r);
+      break;
+    }
+    planner.Block(Counterexample::ExactLasso(*r.path));
+    listing.paths.push_back(std::move(*r.path));
+  }
+  return listing;
+}
+
+namespace {
+std::string Braced(const Problem& problem, const std::vector<int>& cell) {
+  std::string out = "{";
+  const std::vector<std::string> names = CellNames(problem, cell);
+  for (size_t i = 0; i < names.size(); ++i) out += (i ? ", " : "") + names[i];
+  return out + "}";
+}
+}  // namespace
+
+std::string FormatPaths(const Problem& problem, const PathListing& listing) {
+  std::ostringstream out;
+  for (size_t i = 0; i < listing.paths.size(); ++i) {
+    const AbstractPath& p = listing.paths[i];
+    out << "path " << i + 1 << ": bound " << p.bound << ", " << p.size()
+        << (p.size() == 1 ? " cell" : " cells");
+    if (p.loop)
+      out << ", loop from cell " << *p.loop << "\n";
+    else
+      out << ", no loop\n";
+    for (int k = 0; k < p.size(); ++k)
+      out << "  cell " << k << ": label " << Braced(problem, p.labels[k]) << "; required "
+          << Braced(problem, p.required[k]) << "\n";
+  }
+  if (listing.end) {
+    if (listing.end->status == DiscretePlanner::Status::kExhausted)
+      out << "no further path up to bound " << listing.end->bound << "\n";
+    else
+      out << "unknown after " << listing.paths.size() << " paths: " << listing.end->message
+          << "\n";
+  }
+  return out.str();
+}
+
+}  // namespace idprtl

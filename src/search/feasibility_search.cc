@@ -1,0 +1,888 @@
+// Belief-space Sparse-RRT along an abstract path (paper Algorithm 2, fSearch) with the
+// propagation of Algorithm 3 (LQR then belief-LQR steering, loop closing by minimum-norm
+// steering). Notation: cells 0..K of the path, R_k = path.required[k], b = N(m, S).
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <list>
+#include <random>
+#include <sstream>
+#include <stdexcept>
+
+#include "idprtl/belief.h"
+#include "idprtl/search.h"
+#include "idprtl/steering.h"
+#include "idprtl/verify.h"
+#include "search/point_index.h"
+
+namespace idprtl {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+
+// A vertex of the search tree: the belief at the end of the segment from its parent. All
+// positions of the segment but the last are in the parent's cell; the last is in `cell`.
+struct Vertex {
+  int parent = -1;
+  int cell = 0;
+  int depth = 0;  // position of the vertex in the run (steps from the root)
+  Belief belief;
+  std::vector<Eigen::VectorXd> inputs;  // the segment from the parent
+  double cost = 0.0;
+  bool alive = true;
+  bool active = false;
+  int children = 0;
+  std::size_t active_point = 0;  // id in the cell's active index while active
+};
+
+struct Cell {
+  std::unique_ptr<internal::PointIndex> active;     // active vertices
+  std::unique_ptr<internal::PointIndex> witnesses;  // Drain's witnesses
+  std::vector<int> representative;                  // per witness: its vertex, or -1
+};
+
+// A tree valid for the required-set prefix `required` (its cells 0..size-1).
+struct Tree {
+  std::vector<std::vector<int>> required;
+  std::vector<Vertex> vertices;
+  std::vector<Cell> cells;
+  long long alive = 0;
+};
+
+// Bounding box of the means at which a propositional node can hold (axis-aligned literals
+// only; others leave the box unbounded). An empty box has lower > upper somewhere.
+void NodeBox(const Problem& pb, int node, Eigen::VectorXd* lower, Eigen::VectorXd* upper) {
+  const int n = pb.system.n();
+  const FormulaNode& f = pb.formula.node(node);
+  lower->setConstant(n, -kInfinity);
+  upper->setConstant(n, kInfinity);
+  switch (f.kind) {
+    case NodeKind::kTrue:
+      return;
+    case NodeKind::kFalse:
+      lower->setConstant(n, 1.0);
+      upper->setConstant(n, -1.0);
+      return;
+    case NodeKind::kLiteral: {
+      const Atom& atom = pb.atoms[f.literal.atom];
+      int nonzero = -1, count = 0;
+      for (int j = 0; j < n; ++j)
+        if (atom.h(j) != 0.0) {
+          nonzero = j;
+          ++count;
+        }
+      if (count != 1) return;
+      // Holds at a mean iff h_j x_j < a (negated: h_j x_j > a).
+      const double bound = atom.a / atom.h(nonzero);
+      const bool upper_bound = (atom.h(nonzero) > 0.0) != f.literal.negated;
+      if (upper_bound) (*upper)(nonzero) = bound;
+      else (*lower)(nonzero) = bound;
+      return;
+    }
+    case NodeKind::kAnd:
+    case NodeKind::kOr: {
+      Eigen::VectorXd l1, u1, l2, u2;
+      NodeBox(pb, f.left, &l1, &u1);
+      NodeBox(pb, f.right, &l2, &u2);
+      if (f.kind == NodeKind::kAnd) {
+        *lower = l1.cwiseMax(l2);
+        *upper = u1.cwiseMin(u2);
+      } else {
+        const bool empty1 = (l1.array() > u1.array()).any();
+        const bool empty2 = (l2.array() > u2.array()).any();
+        if (empty1) { *lower = l2; *upper = u2; return; }
+        if (empty2) { *lower = l1; *upper = u1; return; }
+        *lower = l1.cwiseMin(l2);
+        *upper = u1.cwiseMax(u2);
+      }
+      return;
+    }
+    default:
+      return;  // not propositional; rejected by the path check
+  }
+}
+
+// The embedding of a belief for the nearest-neighbour index: [m; sqrt(diag S)]. Its Euclidean
+// distance is the 2-Wasserstein distance between the product-of-marginals Gaussians, a lower
+// bound of the 2-Wasserstein distance of the beliefs (any coupling of the joints couples the
+// marginals).
+void Embed(const Belief& b, std::vector<double>* point) {
+  const int n = static_cast<int>(b.mean.size());
+  point->resize(2 * n);
+  for (int i = 0; i < n; ++i) {
+    (*point)[i] = b.mean(i);
+    (*point)[n + i] = std::sqrt(std::max(0.0, b.covariance(i, i)));
+  }
+}
+
+double VertexCost(const Belief& b, int depth) {
+  // Feasibility, not optimality, is the goal: the representative of a witness is the most
+  // certain belief near it; the step count only breaks ties.
+  return b.covariance.trace() + 1e-6 * depth;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+
+bool FeasibilitySearch::Options::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& why) {
+    if (error) *error = why;
+    return false;
+  };
+  if (samples_per_cell < 1) return fail("samples_per_cell: must be >= 1");
+  if (!(near_radius > 0.0) || !std::isfinite(near_radius))
+    return fail("near_radius: must be positive and finite");
+  if (!(drain_radius >= 0.0) || !std::isfinite(drain_radius))
+    return fail("drain_radius: must be >= 0 and finite");
+  if (max_propagation_steps < 1) return fail("max_propagation_steps: must be >= 1");
+  if (!(lqr_state_weight > 0.0) || !std::isfinite(lqr_state_weight))
+    return fail("lqr_state_weight: must be positive and finite");
+  if (!(lqr_input_weight > 0.0) || !std::isfinite(lqr_input_weight))
+    return fail("lqr_input_weight: must be positive and finite");
+  if (!(belief_lqr_weight >= 0.0) || !std::isfinite(belief_lqr_weight))
+    return fail("belief_lqr_weight: must be >= 0 and finite");
+  if (!(belief_lqr_max_shift > 0.0) || !std::isfinite(belief_lqr_max_shift))
+    return fail("belief_lqr_max_shift: must be positive and finite");
+  if (!(next_cell_probability >= 0.0 && next_cell_probability <= 1.0))
+    return fail("next_cell_probability: must be in [0, 1]");
+  if (!(equilibrium_target_probability >= 0.0 && equilibrium_target_probability <= 1.0))
+    return fail("equilibrium_target_probability: must be in [0, 1]");
+  if (max_closing_steps < 1) return fail("max_closing_steps: must be >= 1");
+  if (max_hover_steps < 0) return fail("max_hover_steps: must be >= 0");
+  if (loop_start_candidates < 1) return fail("loop_start_candidates: must be >= 1");
+  if (max_laps < 1) return fail("max_laps: must be >= 1");
+  if (!(time_budget > 0.0)) return fail("time_budget: must be positive");
+  if (max_cached_trees < 1) return fail("max_cached_trees: must be >= 1");
+  return true;
+}
+
+const char* ToString(FeasibilitySearch::Status status) {
+  switch (status) {
+    case FeasibilitySearch::Status::kFeasible: return "feasible";
+    case FeasibilitySearch::Status::kExhausted: return "exhausted";
+    case FeasibilitySearch::Status::kTimeout: return "timeout";
+    case FeasibilitySearch::Status::kStopped: return "stopped";
+  }
+  return "?";
+}
+
+std::string FeasibilitySearch::Result::BriefReport() const {
+  std::ostringstream os;
+  os << ToString(status) << ": deepest cell " << deepest_cell;
+  if (only_loop_failed) os << " (only the loop failed)";
+  os << ", " << iterations << " iterations, " << vertices << " vertices (" << active_vertices
+     << " active), " << seconds << " s";
+  if (plan) os << ", plan of " << plan->steps() << " steps";
+  return os.str();
+}
+
+// ---------------------------------------------------------------------------------------------
+
+struct FeasibilitySearch::Impl {
+  explicit Impl(const Problem& pb)
+      : problem(pb),
+        dynamics(problem),
+        equilibria(problem.system.A, problem.system.B),
+        projector(problem.input_bounds) {
+    // Fail early (and as documented) for a system LQR cannot steer.
+    BeliefSteering check(problem, LqrWeights{});
+  }
+
+  Problem problem;
+  BeliefDynamics dynamics;
+  EquilibriumSet equilibria;
+  InputProjector projector;
+  std::list<std::unique_ptr<Tree>> cache;  // most recently used first
+
+  Result Run(const AbstractPath& path, const Options& options, const std::atomic<bool>* stop);
+};
+
+namespace {
+
+// Everything one call of Search works with.
+class SearchCall {
+ public:
+  SearchCall(const Problem& problem, const BeliefDynamics& dynamics,
+             const EquilibriumSet& equilibria, const InputProjector& projector,
+             const AbstractPath& path, const FeasibilitySearch::Options& options,
+             const std::atomic<bool>* stop, Tree* tree, FeasibilitySearch::Result* result)
+      : pb_(problem),
+        dynamics_(dynamics),
+        equilibria_(equilibria),
+        projector_(projector),
+        path_(path),
+        opt_(options),
+        stop_(stop),
+        tree_(*tree),
+        result_(*result),
+        steering_(problem, LqrWeights{options.lqr_state_weight, options.lqr_input_weight}),
+        rng_(options.seed),
+        n_(problem.system.n()),
+        K_(path.size() - 1),
+        start_(Clock::now()) {
+    // Sampling boxes of the cells: the state bounds cut by the axis-aligned literals that the
+    // required sets force; infinite bounds are replaced by a window around the initial mean.
+    boxes_lower_.resize(K_ + 1);
+    boxes_upper_.resize(K_ + 1);
+    for (int k = 0; k <= K_; ++k) {
+      Eigen::VectorXd lo = pb_.state_bounds.lower, hi = pb_.state_bounds.upper;
+      for (int node : path_.required[k]) {
+        Eigen::VectorXd l, u;
+        NodeBox(pb_, node, &l, &u);
+        lo = lo.cwiseMax(l);
+        hi = hi.cwiseMin(u);
+      }
+      for (int j = 0; j < n_; ++j) {
+        const double m0 = pb_.initial.mean(j);
+        const double window = 10.0 + 10.0 * std::abs(m0);
+        if (!std::isfinite(lo(j))) lo(j) = std::min(m0, hi(j)) - window;
+        if (!std::isfinite(hi(j))) hi(j) = std::max(m0, lo(j)) + window;
+      }
+      boxes_lower_[k] = lo;
+      boxes_upper_[k] = hi;
+    }
+  }
+
+  void Run();
+
+ private:
+  bool Holds(int cell, const Belief& b) const {
+    for (int node : path_.required[cell])
+      if (!HoldsAtBelief(pb_, node, b)) return false;
+    return true;
+  }
+  bool HoldsMean(int cell, const Eigen::VectorXd& m) const {
+    for (int node : path_.required[cell])
+      if (!HoldsAtMean(pb_, node, m)) return false;
+    return true;
+  }
+  bool OutOfTime() {
+    if (stop_ && stop_->load(std::memory_order_relaxed)) {
+      stopped_ = true;
+      return true;
+    }
+    if (Seconds() > opt_.time_budget) {
+      timed_out_ = true;
+      return true;
+    }
+    return false;
+  }
+  double Seconds() const {
+    return std::chrono::duration<double>(Clock::now() - start_).count();
+  }
+  double Uniform() { return std::uniform_real_distribution<double>(0.0, 1.0)(rng_); }
+
+  std::optional<Eigen::VectorXd> SampleMean(int cell);
+  int ChooseCell();
+  int BestNearest(int cell, const std::vector<double>& query);
+  void Expand(int vertex, int target_cell, Eigen::VectorXd target);
+  int AddVertex(int parent, int cell, const Belief& b, std::vector<Eigen::VectorXd> inputs);
+  void MakeInactive(int v);
+  void Prune(int v);
+  void InsertActive(int v);
+
+  // Run positions of the branch root..v.
+  void Branch(int v, std::vector<Eigen::VectorXd>* inputs, std::vector<int>* cells) const;
+  bool TryCloseLoop(int v);
+  bool CloseOneCellLoop(int v);
+  bool CloseLoopTo(int v, const std::vector<Eigen::VectorXd>& inputs,
+                   const std::vector<int>& cells, const std::vector<Belief>& beliefs, int l);
+  bool SteerExactly(const Belief& from, const Eigen::VectorXd& to, int cell,
+                    std::vector<Eigen::VectorXd>* inputs, std::vector<Belief>* beliefs);
+  bool LapsHold(const Plan& plan, const std::vector<Belief>& beliefs);
+  bool Accept(Plan plan);
+
+  const Problem& pb_;
+  const BeliefDynamics& dynamics_;
+  const EquilibriumSet& equilibria_;
+  const InputProjector& projector_;
+  const AbstractPath& path_;
+  const FeasibilitySearch::Options& opt_;
+  const std::atomic<bool>* stop_;
+  Tree& tree_;
+  FeasibilitySearch::Result& result_;
+  BeliefSteering steering_;
+  std::mt19937_64 rng_;
+  const int n_;
+  const int K_;
+  const Clock::time_point start_;
+  std::vector<Eigen::VectorXd> boxes_lower_, boxes_upper_;
+  bool stopped_ = false, timed_out_ = false, done_ = false;
+  std::vector<double> point_;
+  std::vector<std::pair<int, double>> near_;
+};
+
+std::optional<Eigen::VectorXd> SearchCall::SampleMean(int cell) {
+  const Eigen::VectorXd& lo = boxes_lower_[cell];
+  const Eigen::VectorXd& hi = boxes_upper_[cell];
+  if ((lo.array() > hi.array()).any()) return std::nullopt;
+  Eigen::VectorXd m(n_);
+  for (int attempt = 0; attempt < 100; ++attempt) {
+    for (int j = 0; j < n_; ++j) m(j) = lo(j) + (hi(j) - lo(j)) * Uniform();
+    if (HoldsMean(cell, m)) return m;
+  }
+  return std::nullopt;
+}
+
+int SearchCall::ChooseCell() {
+  // Sample: cell k with probability proportional to 1 / (active vertices in k), over the
+  // cells that have active vertices.
+  double total = 0.0;
+  for (int k = 0; k <= K_; ++k) {
+    const int count = tree_.cells[k].active->size();
+    if (count > 0) total += 1.0 / count;
+  }
+  double r = Uniform() * total;
+  int last = 0;
+  for (int k = 0; k <= K_; ++k) {
+    const int count = tree_.cells[k].active->size();
+    if (count == 0) continue;
+    last = k;
+    r -= 1.0 / count;
+    if (r < 0.0) return k;
+  }
+  return last;
+}
+
+int SearchCall::BestNearest(int cell, const std::vector<double>& query) {
+  const internal::PointIndex& index = *tree_.cells[cell].active;
+  index.Within(query.data(), opt_.near_radius, &near_);
+  int best = -1;
+  for (const auto& [v, dist] : near_)
+    if (best < 0 || tree_.vertices[v].cost < tree_.vertices[best].cost) best = v;
+  if (best >= 0) return best;
+  return index.Nearest(query.data(), nullptr);
+}
+
+void SearchCall::InsertActive(int v) {
+  Vertex& vx = tree_.vertices[v];
+  Embed(vx.belief, &point_);
+  vx.active = true;
+  vx.active_point = tree_.cells[vx.cell].active->Add(point_.data(), v);
+}
+
+void SearchCall::MakeInactive(int v) {
+  Vertex& vx = tree_.vertices[v];
+  if (!vx.active) return;
+  tree_.cells[vx.cell].active->Remove(vx.active_point);
+  vx.active = false;
+  if (vx.children == 0) Prune(v);
+}
+
+void SearchCall::Prune(int v) {
+  // Remove inactive leaves, and then their inactive parents that became leaves (SST).
+  while (v > 0) {
+    Vertex& vx = tree_.vertices[v];
+    if (vx.active || vx.children > 0 || !vx.alive) return;
+    vx.alive = false;
+    vx.inputs.clear();
+    vx.inputs.shrink_to_fit();
+    --tree_.alive;
+    const int parent = vx.parent;
+    --tree_.vertices[parent].children;
+    v = parent;
+  }
+}
+
+// Drain (Littlefield et al. 2013, Algorithm "is_node_locally_the_best" and pruning): the new
+// belief is kept iff it is the cheapest near its witness. Returns the vertex or -1.
+int SearchCall::AddVertex(int parent, int cell, const Belief& b,
+                          std::vector<Eigen::VectorXd> inputs) {
+  Cell& c = tree_.cells[cell];
+  Embed(b, &point_);
+  const int depth = tree_.vertices[parent].depth + static_cast<int>(inputs.size());
+  const double cost = VertexCost(b, depth);
+  double dist = kInfinity;
+  int witness = c.witnesses->Nearest(point_.data(), &dist);
+  if (witness < 0 || dist > opt_.drain_radius) {
+    witness = static_cast<int>(c.representative.size());
+    c.witnesses->Add(point_.data(), witness);
+    c.representative.push_back(-1);
+  }
+  const int peer = c.representative[witness];
+  if (peer >= 0 && tree_.vertices[peer].cost <= cost) return -1;
+  Vertex vx;
+  vx.parent = parent;
+  vx.cell = cell;
+  vx.depth = depth;
+  vx.belief = b;
+  vx.inputs = std::move(inputs);
+  vx.cost = cost;
+  const int v = static_cast<int>(tree_.vertices.size());
+  tree_.vertices.push_back(std::move(vx));
+  ++tree_.vertices[parent].children;
+  ++tree_.alive;
+  InsertActive(v);
+  c.representative[witness] = v;
+  if (peer >= 0) MakeInactive(peer);
+  return v;
+}
+
+// Propagate (Algorithm 3, lines 10-20) from `vertex` towards `target` in `target_cell`, then
+// the walk that keeps the valid part: it stops at the first step that leaves the current cell
+// (or the state bounds), and ends with a vertex at the first entry into the next cell.
+void SearchCall::Expand(int vertex, int target_cell, Eigen::VectorXd target) {
+  const Vertex& from = tree_.vertices[vertex];
+  const int cell = from.cell;
+  Eigen::VectorXd eq_state, eq_input;
+  equilibria_.Nearest(target, &eq_state, &eq_input);
+  if (Uniform() < opt_.equilibrium_target_probability && HoldsMean(target_cell, eq_state) &&
+      pb_.state_bounds.Contains(eq_state) && pb_.input_bounds.Contains(eq_input)) {
+    target = eq_state;
+  }
+  const int steps = std::uniform_int_distribution<int>(1, opt_.max_propagation_steps)(rng_);
+  const Belief start = from.belief;  // copy: the vertex vector may grow below
+  SteeringRun run = steering_.SteerLqr(start, target, eq_input, steps);
+  if (opt_.belief_lqr) {
+    run = steering_.SteerBeliefLqr(start, target, eq_input, run, opt_.belief_lqr_weight,
+                                   opt_.belief_lqr_max_shift);
+  }
+  int last_valid = 0;
+  int end_cell = cell;
+  for (int j = 1; j <= steps; ++j) {
+    const Belief& b = run.beliefs[j];
+    if (!pb_.state_bounds.Contains(b.mean)) break;
+    if (cell < K_ && Holds(cell + 1, b)) {
+      last_valid = j;
+      end_cell = cell + 1;
+      break;
+    }
+    if (!Holds(cell, b)) break;
+    last_valid = j;
+  }
+  if (last_valid == 0) return;
+  std::vector<Eigen::VectorXd> inputs(run.inputs.begin(), run.inputs.begin() + last_valid);
+  const int v = AddVertex(vertex, end_cell, run.beliefs[last_valid], std::move(inputs));
+  if (v < 0) return;
+  result_.deepest_cell = std::max(result_.deepest_cell, end_cell);
+  if (end_cell == K_) {
+    if (!path_.loop) {
+      Plan plan;
+      Branch(v, &plan.inputs, &plan.cells);
+      if (Accept(std::move(plan))) done_ = true;
+    } else if (TryCloseLoop(v)) {
+      done_ = true;
+    }
+  }
+}
+
+void SearchCall::Branch(int v, std::vector<Eigen::VectorXd>* inputs,
+                        std::vector<int>* cells) const {
+  std::vector<int> chain;
+  for (int w = v; w >= 0; w = tree_.vertices[w].parent) chain.push_back(w);
+  std::reverse(chain.begin(), chain.end());
+  inputs->clear();
+  cells->assign(1, 0);
+  for (size_t i = 1; i < chain.size(); ++i) {
+    const Vertex& w = tree_.vertices[chain[i]];
+    const int parent_cell = tree_.vertices[w.parent].cell;
+    for (size_t s = 0; s < w.inputs.size(); ++s) {
+      inputs->push_back(w.inputs[s]);
+      cells->push_back(s + 1 == w.inputs.size() ? w.cell : parent_cell);
+    }
+  }
+}
+
+// Exact steering of the mean to `to` (minimum-norm inputs over n steps, or more when the
+// input bounds demand it); every position but the last must satisfy R_cell and the state
+// bounds. Appends the inputs and the beliefs after `from`.
+bool SearchCall::SteerExactly(const Belief& from, const Eigen::VectorXd& to, int cell,
+                              std::vector<Eigen::VectorXd>* inputs,
+                              std::vector<Belief>* beliefs) {
+  const LinearSystem& s = pb_.system;
+  if ((from.mean - to).cwiseAbs().maxCoeff() <= 1e-12 * std::max(1.0, to.cwiseAbs().maxCoeff()))
+    return true;  // already there
+  for (int steps = std::max(1, n_ / std::max(1, s.m())); steps <= opt_.max_closing_steps;
+       ++steps) {
+    std::optional<std::vector<Eigen::VectorXd>> U =
+        MinimumNormSteering(s.A, s.B, from.mean, to, steps);
+    if (!U) continue;
+    bool admissible = true;
+    for (const Eigen::VectorXd& u : *U)
+      if (!pb_.input_bounds.Contains(u)) {
+        admissible = false;
+        break;
+      }
+    if (!admissible) continue;
+    std::vector<Belief> run;
+    Belief b = from;
+    bool ok = true;
+    for (int k = 0; k < steps && ok; ++k) {
+      dynamics_.Step(b, (*U)[k], &b);
+      if (!pb_.state_bounds.Contains(b.mean)) ok = false;
+      if (k + 1 < steps && !Holds(cell, b)) ok = false;
+      run.push_back(b);
+    }
+    if (!ok) return false;  // more steps take much the same route
+    inputs->insert(inputs->end(), U->begin(), U->end());
+    beliefs->insert(beliefs->end(), run.begin(), run.end());
+    return true;
+  }
+  return false;
+}
+
+bool SearchCall::TryCloseLoop(int v) {
+  ++result_.closing_attempts;
+  const int L = *path_.loop;
+  if (L == K_) return CloseOneCellLoop(v);
+  std::vector<Eigen::VectorXd> inputs;
+  std::vector<int> cells;
+  Branch(v, &inputs, &cells);
+  std::vector<Belief> beliefs = SimulatePlan(pb_, inputs);
+  std::vector<int> candidates;
+  for (int p = 0; p < static_cast<int>(cells.size()); ++p)
+    if (cells[p] == L) candidates.push_back(p);
+  if (candidates.empty()) return false;
+  // The first entry into cell L, then random others.
+  std::vector<int> tried{candidates.front()};
+  for (int t = 1; t < opt_.loop_start_candidates && t < static_cast<int>(candidates.size());
+       ++t) {
+    tried.push_back(candidates[std::uniform_int_distribution<size_t>(
+        0, candidates.size() - 1)(rng_)]);
+  }
+  for (int l : tried)
+    if (CloseLoopTo(v, inputs, cells, beliefs, l)) return true;
+  return false;
+}
+
+bool SearchCall::CloseLoopTo(int v, const std::vector<Eigen::VectorXd>& branch_inputs,
+                             const std::vector<int>& branch_cells,
+                             const std::vector<Belief>& branch_beliefs, int l) {
+  (void)v;
+  Plan plan;
+  plan.inputs = branch_inputs;
+  plan.cells = branch_cells;
+  std::vector<Belief> beliefs = branch_beliefs;
+  const size_t before = plan.inputs.size();
+  if (!SteerExactly(beliefs.back(), branch_beliefs[l].mean, K_, &plan.inputs, &beliefs))
+    return false;
+  if (plan.inputs.size() == before) return false;  // a loop needs at least one step
+  // Positions after the vertex are in cell K; the last one is position l of the next lap.
+  for (size_t k = before + 1; k < plan.inputs.size(); ++k) plan.cells.push_back(K_);
+  plan.cells.push_back(*path_.loop);
+  plan.loop_start = l;
+  if (!LapsHold(plan, beliefs)) return false;
+  return Accept(std::move(plan));
+}
+
+// One-cell loop (L = K): steer exactly to an equilibrium in cell K, hover there with its input
+// until the covariance settles, and loop on the last hover step.
+bool SearchCall::CloseOneCellLoop(int v) {
+  std::vector<Eigen::VectorXd> inputs;
+  std::vector<int> cells;
+  Branch(v, &inputs, &cells);
+  const std::vector<Belief> beliefs0 = SimulatePlan(pb_, inputs);
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    Eigen::VectorXd aim = beliefs0.back().mean;
+    if (attempt > 0) {
+      std::optional<Eigen::VectorXd> sample = SampleMean(K_);
+      if (!sample) continue;
+      aim = *sample;
+    }
+    Eigen::VectorXd x_eq, u_eq;
+    equilibria_.Nearest(aim, &x_eq, &u_eq);
+    if (!HoldsMean(K_, x_eq) || !pb_.state_bounds.Contains(x_eq) ||
+        !pb_.input_bounds.Contains(u_eq))
+      continue;
+    Plan plan;
+    plan.inputs = inputs;
+    plan.cells = cells;
+    std::vector<Belief> beliefs = beliefs0;
+    const size_t before = plan.inputs.size();
+    if (!SteerExactly(beliefs.back(), x_eq, K_, &plan.inputs, &beliefs)) continue;
+    if (plan.inputs.size() > before && !Holds(K_, beliefs.back())) continue;
+    // Hover: the mean stays at x_eq (A x_eq + B u_eq = x_eq); the covariance follows the
+    // Riccati recursion towards its fixed point.
+    bool ok = true;
+    int hovered = 0;
+    while (true) {
+      Belief next;
+      dynamics_.Step(beliefs.back(), u_eq, &next);
+      plan.inputs.push_back(u_eq);
+      const double change = (next.covariance - beliefs.back().covariance).norm();
+      beliefs.push_back(std::move(next));
+      ++hovered;
+      if (!Holds(K_, beliefs.back()) || !pb_.state_bounds.Contains(beliefs.back().mean)) {
+        ok = false;
+        break;
+      }
+      if (change <= 1e-10 * std::max(1e-300, beliefs.back().covariance.norm()) ||
+          hovered >= std::max(1, opt_.max_hover_steps))
+        break;
+    }
+    if (!ok) continue;
+    plan.cells.resize(plan.inputs.size() + 1, K_);
+    plan.loop_start = static_cast<int>(plan.inputs.size()) - 1;
+    if (!LapsHold(plan, beliefs)) continue;
+    if (Accept(std::move(plan))) return true;
+  }
+  return false;
+}
+
+// The covariance condition over the infinite run: lap after lap (the means are periodic,
+// positions l..H-1), every position must satisfy its cell's required set, until the lap-start
+// covariance converges or a lap starts no less certain than the first (S[H] <= S[l] in the
+// PSD order; the Riccati map is monotone, so later laps are no worse).
+bool SearchCall::LapsHold(const Plan& plan, const std::vector<Belief>& beliefs) {
+  const int l = *plan.loop_start;
+  const int H = plan.steps();
+  Eigen::MatrixXd S = beliefs[H].covariance;
+  {
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(beliefs[l].covariance - S);
+    if (es.eigenvalues().minCoeff() >= 0.0) return true;
+  }
+  Belief b;
+  for (int lap = 0; lap < opt_.max_laps; ++lap) {
+    const Eigen::MatrixXd lap_start = S;
+    for (int pos = l; pos < H; ++pos) {
+      b.mean = beliefs[pos].mean;
+      b.covariance = S;
+      if (!Holds(plan.cells[pos], b)) return false;
+      const Eigen::VectorXd& next_mean = pos + 1 < H ? beliefs[pos + 1].mean : beliefs[l].mean;
+      dynamics_.CovarianceStep(b.covariance, next_mean, &S);
+    }
+    if ((S - lap_start).norm() <= 1e-13 * std::max(1e-300, S.norm())) return true;
+    if ((lap & 15) == 15 && OutOfTime()) return false;
+  }
+  return false;
+}
+
+// The last gate: the plan is simulated and verified; only a valid plan becomes the result.
+bool SearchCall::Accept(Plan plan) {
+  plan.beliefs = SimulatePlan(pb_, plan.inputs);
+  VerifyResult check = VerifyPlan(pb_, plan);
+  if (!check.valid) {
+    ++result_.verification_failures;
+    result_.message = "a candidate plan failed verification (" + check.message + ")";
+    return false;
+  }
+  result_.plan = std::move(plan);
+  return true;
+}
+
+void SearchCall::Run() {
+  const int max_iterations =
+      static_cast<int>(std::min<long long>(static_cast<long long>(opt_.samples_per_cell) *
+                                               (K_ + 1),
+                                           std::numeric_limits<int>::max()));
+  // A reused tree may already hold vertices in cell K: give the loop (or the finite path) a
+  // chance from its most recent active ones first.
+  {
+    std::vector<int> in_last;
+    for (int v = static_cast<int>(tree_.vertices.size()) - 1; v >= 0 && in_last.size() < 20;
+         --v) {
+      const Vertex& vx = tree_.vertices[v];
+      if (vx.alive && vx.active && vx.cell == K_) in_last.push_back(v);
+    }
+    for (int v : in_last) {
+      if (OutOfTime()) break;
+      if (!path_.loop) {
+        Plan plan;
+        Branch(v, &plan.inputs, &plan.cells);
+        if (Accept(std::move(plan))) done_ = true;
+      } else if (TryCloseLoop(v)) {
+        done_ = true;
+      }
+      if (done_) break;
+    }
+  }
+  // The root alone may already finish a path of one cell.
+  if (!done_ && K_ == 0 && tree_.vertices.size() == 1) {
+    if (!path_.loop) {
+      Plan plan;
+      plan.cells = {0};
+      if (Accept(std::move(plan))) done_ = true;
+    } else if (TryCloseLoop(0)) {
+      done_ = true;
+    }
+  }
+  std::vector<double> query(2 * n_, 0.0);
+  int it = 0;
+  for (; it < max_iterations && !done_; ++it) {
+    if (OutOfTime()) break;
+    const int cell = ChooseCell();
+    std::optional<Eigen::VectorXd> m_rand = SampleMean(cell);
+    if (!m_rand) continue;
+    // The sample is the certain belief N(m_rand, 0): nearest favours certain vertices.
+    std::fill(query.begin(), query.end(), 0.0);
+    for (int j = 0; j < n_; ++j) query[j] = (*m_rand)(j);
+    const int vertex = BestNearest(cell, query);
+    if (vertex < 0) continue;
+    int target_cell = cell;
+    Eigen::VectorXd target = *m_rand;
+    if (cell < K_ && Uniform() < opt_.next_cell_probability) {
+      std::optional<Eigen::VectorXd> next = SampleMean(cell + 1);
+      if (next) {
+        target_cell = cell + 1;
+        target = *next;
+      }
+    }
+    Expand(vertex, target_cell, std::move(target));
+  }
+  result_.iterations = it;
+  if (done_) {
+    result_.status = FeasibilitySearch::Status::kFeasible;
+    std::ostringstream os;
+    os << "plan of " << result_.plan->steps() << " steps";
+    if (result_.plan->loop_start) os << ", loop from step " << *result_.plan->loop_start;
+    result_.message = os.str();
+  } else {
+    result_.status = stopped_     ? FeasibilitySearch::Status::kStopped
+                     : timed_out_ ? FeasibilitySearch::Status::kTimeout
+                                  : FeasibilitySearch::Status::kExhausted;
+    std::ostringstream os;
+    os << (stopped_ ? "stopped" : timed_out_ ? "time budget exhausted" : "samples exhausted")
+       << " after " << it << " iterations; deepest cell " << result_.deepest_cell << " of " << K_;
+    if (result_.deepest_cell == K_ && path_.loop) os << "; the loop could not be closed";
+    if (result_.verification_failures > 0) os << "; " << result_.message;
+    result_.message = os.str();
+    result_.only_loop_failed = path_.loop.has_value() && result_.deepest_cell == K_;
+  }
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+
+FeasibilitySearch::FeasibilitySearch(const Problem& problem)
+    : impl_(std::make_unique<Impl>(problem)) {}
+FeasibilitySearch::~FeasibilitySearch() = default;
+FeasibilitySearch::FeasibilitySearch(FeasibilitySearch&&) noexcept = default;
+FeasibilitySearch& FeasibilitySearch::operator=(FeasibilitySearch&&) noexcept = default;
+
+const Problem& FeasibilitySearch::problem() const { return impl_->problem; }
+void FeasibilitySearch::ClearCache() { impl_->cache.clear(); }
+
+FeasibilitySearch::Result FeasibilitySearch::Search(const AbstractPath& path,
+                                                    const Options& options,
+                                                    const std::atomic<bool>* stop) {
+  return impl_->Run(path, options, stop);
+}
+
+namespace {
+
+void CheckPath(const Problem& pb, const AbstractPath& path) {
+  if (path.required.empty()) throw std::invalid_argument("abstract path: no cells");
+  if (path.loop && (*path.loop < 0 || *path.loop >= path.size()))
+    throw std::invalid_argument("abstract path: loop " + std::to_string(*path.loop) +
+                                " is out of range (the path has " +
+                                std::to_string(path.size()) + " cells)");
+  for (int k = 0; k < path.size(); ++k)
+    for (int node : path.required[k])
+      if (node < 0 || node >= pb.formula.size() || !pb.formula.IsPropositional(node))
+        throw std::invalid_argument("abstract path: required[" + std::to_string(k) +
+                                    "] holds node " + std::to_string(node) +
+                                    ", which is not a propositional node of the formula");
+}
+
+void AddCells(Tree* tree, int count, int dim) {
+  while (static_cast<int>(tree->cells.size()) < count) {
+    Cell c;
+    c.active = std::make_unique<internal::PointIndex>(dim);
+    c.witnesses = std::make_unique<internal::PointIndex>(dim);
+    tree->cells.push_back(std::move(c));
+  }
+}
+
+}  // namespace
+
+FeasibilitySearch::Result FeasibilitySearch::Impl::Run(const AbstractPath& path,
+                                                       const Options& options,
+                                                       const std::atomic<bool>* stop) {
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument("FeasibilitySearch::Options: " + why);
+  CheckPath(problem, path);
+  const auto start = Clock::now();
+  const int dim = 2 * problem.system.n();
+  Result result;
+
+  // The cached tree with the longest shared required-set prefix.
+  std::unique_ptr<Tree> tree;
+  int shared = 0;
+  if (options.reuse_trees) {
+    auto best = cache.end();
+    for (auto it = cache.begin(); it != cache.end(); ++it) {
+      int j = 0;
+      const auto& req = (*it)->required;
+      while (j < path.size() && j < static_cast<int>(req.size()) && req[j] == path.required[j])
+        ++j;
+      if (j > shared) {
+        shared = j;
+        best = it;
+      }
+    }
+    if (best != cache.end()) {
+      tree = std::move(*best);
+      cache.erase(best);
+    }
+  } else {
+    cache.clear();
+  }
+  if (tree) {
+    // Keep cells 0..shared-1: their vertices were checked against R_0..R_{shared-1} only.
+    for (size_t v = 0; v < tree->vertices.size(); ++v) {
+      Vertex& vx = tree->vertices[v];
+      if (vx.alive && vx.cell >= shared) {
+        vx.alive = false;
+        vx.active = false;
+        vx.inputs.clear();
+        --tree->alive;
+        if (vx.parent >= 0) --tree->vertices[vx.parent].children;
+      }
+    }
+    tree->cells.resize(shared);
+    result.reused_cells = shared;
+    result.reused_vertices = tree->alive;
+  } else {
+    tree = std::make_unique<Tree>();
+  }
+  AddCells(tree.get(), path.size(), dim);
+  tree->required = path.required;
+  if (tree->vertices.empty()) {
+    // A fresh tree: the root is the initial belief in cell 0, the first witness of cell 0.
+    Vertex root;
+    root.belief = problem.initial;
+    root.cost = VertexCost(root.belief, 0);
+    root.active = true;
+    std::vector<double> p;
+    Embed(root.belief, &p);
+    Cell& c0 = tree->cells[0];
+    c0.witnesses->Add(p.data(), 0);
+    c0.representative.push_back(0);
+    root.active_point = c0.active->Add(p.data(), 0);
+    tree->vertices.push_back(std::move(root));
+    tree->alive = 1;
+  }
+
+  bool initial_ok = true;
+  for (int node : path.required[0])
+    if (!HoldsAtBelief(problem, node, problem.initial)) initial_ok = false;
+  if (!initial_ok) {
+    result.status = Status::kExhausted;
+    result.deepest_cell = -1;
+    result.message = "the initial belief does not satisfy the required set of cell 0";
+  } else {
+    for (const Vertex& vx : tree->vertices)
+      if (vx.alive) result.deepest_cell = std::max(result.deepest_cell, vx.cell);
+    SearchCall call(problem, dynamics, equilibria, projector, path, options, stop, tree.get(),
+                    &result);
+    call.Run();
+  }
+  result.vertices = tree->alive;
+  long long active = 0;
+  for (const Cell& c : tree->cells) active += c.active->size();
+  result.active_vertices = active;
+  result.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  if (options.reuse_trees) {
+    cache.push_front(std::move(tree));
+    while (static_cast<int>(cache.size()) > options.max_cached_trees) cache.pop_back();
+  }
+  return result;
+}
+
+}  // namespace idprtl
