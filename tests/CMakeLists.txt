@@ -27,3 +27,7 @@ endforeach()
 # The generator of the reference plans in specs/plans/ (not a test).
 add_executable(make_reference_plans tools/make_reference_plans.cc)
 target_link_libraries(make_reference_plans PRIVATE idprtl)
+
+if(IDPRTL_FUZZ)
+  add_subdirectory(fuzz)
+endif()
