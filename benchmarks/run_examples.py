@@ -1,0 +1,114 @@
+#!/usr/bin/env python3
+"""Benchmark harness for the example suite (stdlib only).
+
+Runs `idprtl solve` on every example spec over S seeds with a time limit, verifies every
+feasible plan with `idprtl verify`, and writes a CSV of the runs plus a Markdown table of
+status counts, median / min / max time, iterations and plan length per example.
+
+  python3 benchmarks/run_examples.py [--seeds 10] [--time-limit 30] [--out build/bench]
+                                     [--idprtl build/bin/idprtl] [SPEC ...]
+
+Without SPEC arguments it runs specs/quadrotor_inspection*.yaml and specs/examples/*.yaml.
+Exit status 1 if any plan reported feasible fails the verifier (that would be a bug).
+"""
+import argparse
+import csv
+import glob
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+
+def run_one(idprtl, spec, seed, time_limit, workdir):
+    plan = os.path.join(workdir, 'plan-%s-%d.json' % (os.path.basename(spec), seed))
+    t0 = time.monotonic()
+    p = subprocess.run([idprtl, 'solve', spec, '-o', plan, '--seed', str(seed),
+                        '--time-limit', str(time_limit), '--quiet'],
+                       stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    wall = time.monotonic() - t0
+    row = {'spec': os.path.relpath(spec), 'seed': seed, 'exit': p.returncode, 'wall_seconds': round(wall, 4),
+           'status': '', 'reason': '', 'total_seconds': '', 'iterations': '', 'bound': '', 'steps': '',
+           'loop_start': '', 'verified': ''}
+    if os.path.exists(plan):
+        with open(plan) as f:
+            data = json.load(f)
+        row['status'] = data.get('status', '')
+        row['reason'] = data.get('reason', '')
+        stats = data.get('stats', {})
+        row['total_seconds'] = stats.get('total_seconds', '')
+        row['iterations'] = stats.get('iterations', '')
+        row['bound'] = stats.get('bound', '')
+        if data.get('plan'):
+            row['steps'] = data['plan'].get('steps', '')
+            row['loop_start'] = data['plan'].get('loop_start', '')
+        if row['status'] == 'feasible':
+            v = subprocess.run([idprtl, 'verify', spec, plan], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+            row['verified'] = 'yes' if v.returncode == 0 else 'NO: ' + (v.stdout + v.stderr).strip()
+        os.remove(plan)
+    else:
+        row['status'] = 'error'
+        row['reason'] = (p.stderr or p.stdout).strip()[:200]
+    return row
+
+
+def summarize(rows):
+    by_spec = {}
+    for r in rows:
+        by_spec.setdefault(r['spec'], []).append(r)
+    lines = ['| example | runs | feasible | infeasible | unknown | other | median s | min s | max s | median iterations | median steps |',
+             '| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |']
+    for spec, rs in by_spec.items():
+        counts = {k: sum(1 for r in rs if r['status'] == k) for k in ('feasible', 'infeasible', 'unknown')}
+        other = len(rs) - sum(counts.values())
+        times = [float(r['total_seconds']) for r in rs if r['total_seconds'] != '']
+        its = [int(r['iterations']) for r in rs if r['iterations'] != '']
+        steps = [int(r['steps']) for r in rs if r['steps'] != '']
+        med = lambda xs, fmt='%.3f': (fmt % statistics.median(xs)) if xs else '-'
+        lines.append('| %s | %d | %d | %d | %d | %d | %s | %s | %s | %s | %s |' % (
+            spec, len(rs), counts['feasible'], counts['infeasible'], counts['unknown'], other,
+            med(times), ('%.3f' % min(times)) if times else '-', ('%.3f' % max(times)) if times else '-',
+            med(its, '%g'), med(steps, '%g')))
+    return '\n'.join(lines) + '\n'
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument('specs', nargs='*')
+    ap.add_argument('--seeds', type=int, default=10)
+    ap.add_argument('--time-limit', type=float, default=30)
+    ap.add_argument('--out', default='build/bench')
+    ap.add_argument('--idprtl', default='build/bin/idprtl')
+    a = ap.parse_args()
+    specs = a.specs or sorted(glob.glob('specs/quadrotor_inspection*.yaml')) + sorted(glob.glob('specs/examples/*.yaml'))
+    os.makedirs(a.out, exist_ok=True)
+    rows = []
+    with tempfile.TemporaryDirectory() as work:
+        for spec in specs:
+            for seed in range(a.seeds):
+                r = run_one(a.idprtl, spec, seed, a.time_limit, work)
+                rows.append(r)
+                print('%-45s seed %2d: %-10s %7.3f s %s' % (r['spec'], seed, r['status'], r['wall_seconds'],
+                                                         '' if r['verified'] in ('', 'yes') else r['verified']),
+                      file=sys.stderr, flush=True)
+    csv_path = os.path.join(a.out, 'examples.csv')
+    with open(csv_path, 'w', newline='') as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
+        w.writeheader()
+        w.writerows(rows)
+    table = summarize(rows)
+    md_path = os.path.join(a.out, 'examples.md')
+    with open(md_path, 'w') as f:
+        f.write('Command: `python3 benchmarks/run_examples.py --seeds %d --time-limit %g`\n\n' % (a.seeds, a.time_limit))
+        f.write(table)
+    print(table)
+    print('wrote %s and %s' % (csv_path, md_path))
+    bad = [r for r in rows if r['status'] == 'feasible' and r['verified'] != 'yes']
+    return 1 if bad else 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
