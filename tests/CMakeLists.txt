@@ -31,3 +31,8 @@ target_link_libraries(make_reference_plans PRIVATE idprtl)
 if(IDPRTL_FUZZ)
   add_subdirectory(fuzz)
 endif()
+
+# The embedding example builds against the installed package and solves a spec.
+add_test(NAME EmbeddingExampleBuildsAgainstInstalledPackage
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/embedding_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(EmbeddingExampleBuildsAgainstInstalledPackage PROPERTIES TIMEOUT 600)
