@@ -73,10 +73,10 @@ class DiscretePlanner {
   };
 
   struct Statistics {
-    int bound = 0;              // the bound of the last check of this call
-    int checks = 0;             // Z3 check() calls made by this call
-    double z3_seconds = 0.0;    // seconds spent inside Z3 (encoding and checks) by this call
-    double total_seconds = 0.0; // wall clock of this call
+    int bound = 0;               // the bound of the last check of this call
+    int checks = 0;              // Z3 check() calls made by this call
+    double z3_seconds = 0.0;     // seconds spent inside Z3 (encoding and checks) by this call
+    double total_seconds = 0.0;  // wall clock of this call
   };
 
   struct Result {
@@ -107,6 +107,9 @@ class DiscretePlanner {
   /// std::invalid_argument for a malformed counterexample (cells that are not sets of state
   /// subformulas, a failed_cell out of range, a loop start out of range).
   void Block(const Counterexample& counterexample);
+
+  /// Sets Options::time_budget_seconds for the following Next() calls (<= 0: no limit).
+  void set_time_budget(double seconds);
 
   /// The label of the initial belief (with its covariance): cell 0 of every path.
   const std::vector<int>& initial_label() const;

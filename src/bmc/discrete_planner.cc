@@ -160,6 +160,7 @@ struct DiscretePlanner::Impl {
     z3::expr act;
     std::vector<z3::expr> select;  // select[i], i = 1..K: the loop starts at position i
     z3::expr loop;
+    std::vector<z3::expr> advances;  // advances[i]: some position in i..K advances (exactly)
   };
   // "Reaching cell j with these requirements failed": a[k][t] is forced when the first t+1
   // destuttered blocks up to position k have required sets containing req[0..t].
@@ -192,7 +193,7 @@ struct DiscretePlanner::Impl {
   int fresh_counter = 0;
   std::vector<z3::expr> A, B, H, c, m0, lower, upper;  // exact data (row-major matrices)
   std::vector<char> has_lower, has_upper;
-  std::vector<z3::expr> atom_offset;             // a
+  std::vector<z3::expr> atom_offset;               // a
   std::vector<std::vector<z3::expr>> atom_normal;  // h (zeros as 0)
   std::vector<Position> positions;
   std::vector<std::vector<z3::expr>> fvars;  // [k][temporal index]
@@ -214,13 +215,23 @@ struct DiscretePlanner::Impl {
     for (int id : formula.Reachable()) {
       const FormulaNode& n = formula.node(id);
       switch (n.kind) {
-        case NodeKind::kTrue: sink[id] = 1; break;
+        case NodeKind::kTrue:
+          sink[id] = 1;
+          break;
         case NodeKind::kFalse:
-        case NodeKind::kLiteral: sink[id] = 0; break;
-        case NodeKind::kAnd: sink[id] = sink[n.left] && sink[n.right]; break;
-        case NodeKind::kOr: sink[id] = sink[n.left] || sink[n.right]; break;
+        case NodeKind::kLiteral:
+          sink[id] = 0;
+          break;
+        case NodeKind::kAnd:
+          sink[id] = sink[n.left] && sink[n.right];
+          break;
+        case NodeKind::kOr:
+          sink[id] = sink[n.left] || sink[n.right];
+          break;
         case NodeKind::kUntil:
-        case NodeKind::kRelease: sink[id] = sink[n.right]; break;  // on a constant sequence
+        case NodeKind::kRelease:
+          sink[id] = sink[n.right];
+          break;  // on a constant sequence
       }
       if (!formula.IsPropositional(id)) {
         temporal_index[id] = static_cast<int>(temporal.size());
@@ -230,9 +241,9 @@ struct DiscretePlanner::Impl {
     initial_bits.assign(subformulas.size(), 0);
     for (size_t i = 0; i < subformulas.size(); ++i) {
       const NodeKind kind = formula.node(subformulas[i]).kind;
-      const bool holds = kind == NodeKind::kTrue ||
-                         (kind != NodeKind::kFalse &&
-                          HoldsAtBelief(problem, subformulas[i], problem.initial));
+      const bool holds =
+          kind == NodeKind::kTrue ||
+          (kind != NodeKind::kFalse && HoldsAtBelief(problem, subformulas[i], problem.initial));
       initial_bits[i] = holds;
       if (holds) initial_label.push_back(subformulas[i]);
     }
@@ -286,8 +297,11 @@ struct DiscretePlanner::Impl {
     const FormulaNode& n = formula.node(node);
     z3::expr result = ctx.bool_val(true);
     switch (n.kind) {
-      case NodeKind::kTrue: break;
-      case NodeKind::kFalse: result = ctx.bool_val(false); break;
+      case NodeKind::kTrue:
+        break;
+      case NodeKind::kFalse:
+        result = ctx.bool_val(false);
+        break;
       case NodeKind::kLiteral: {
         const int a = n.literal.atom;
         z3::expr margin = atom_offset[a];  // a - h'x
@@ -302,7 +316,8 @@ struct DiscretePlanner::Impl {
       case NodeKind::kOr:
         result = AtPoint(n.left, x, memo) || AtPoint(n.right, x, memo);
         break;
-      default: throw std::logic_error("AtPoint: temporal node");
+      default:
+        throw std::logic_error("AtPoint: temporal node");
     }
     memo->emplace(node, result);
     return result;
@@ -313,7 +328,8 @@ struct DiscretePlanner::Impl {
     std::map<int, z3::expr> memo;
     std::vector<z3::expr> parts;
     for (size_t s = 0; s < subformulas.size(); ++s)
-      if (!IsConstant(static_cast<int>(s))) parts.push_back(label[s] == AtPoint(subformulas[s], x, &memo));
+      if (!IsConstant(static_cast<int>(s)))
+        parts.push_back(label[s] == AtPoint(subformulas[s], x, &memo));
     return And(parts);
   }
   z3::expr InBounds(const std::vector<z3::expr>& x) {
@@ -391,15 +407,20 @@ struct DiscretePlanner::Impl {
       const z3::expr v = fvars[k][temporal_index[id]];
       z3::expr def = ctx.bool_val(true);
       switch (n.kind) {
-        case NodeKind::kAnd: def = Value(n.left, k) && Value(n.right, k); break;
-        case NodeKind::kOr: def = Value(n.left, k) || Value(n.right, k); break;
+        case NodeKind::kAnd:
+          def = Value(n.left, k) && Value(n.right, k);
+          break;
+        case NodeKind::kOr:
+          def = Value(n.left, k) || Value(n.right, k);
+          break;
         case NodeKind::kUntil:
           def = Value(n.right, k) || (Value(n.left, k) && fvars[k + 1][temporal_index[id]]);
           break;
         case NodeKind::kRelease:
           def = Value(n.right, k) && (Value(n.left, k) || fvars[k + 1][temporal_index[id]]);
           break;
-        default: throw std::logic_error("temporal node of a propositional kind");
+        default:
+          throw std::logic_error("temporal node of a propositional kind");
       }
       solver.add(z3::implies(v, def));
     }
@@ -451,7 +472,7 @@ struct DiscretePlanner::Impl {
 
   void AddBound(int K) {
     while (static_cast<int>(positions.size()) <= K) AddPosition();
-    Bound b{Fresh("act"), {}, ctx.bool_val(false)};
+    Bound b{Fresh("act"), {}, ctx.bool_val(false), {}};
     const z3::expr& act = b.act;
     std::vector<z3::expr> inloop{ctx.bool_val(false)};
     b.select.push_back(ctx.bool_val(false));  // index 0 unused
@@ -468,6 +489,11 @@ struct DiscretePlanner::Impl {
     for (int i = K; i >= 1; --i) {
       ns[i] = Fresh("ns");
       solver.add(z3::implies(act, z3::implies(ns[i], !positions[i].st || ns[i + 1])));
+    }
+    b.advances.assign(K + 2, ctx.bool_val(false));
+    for (int i = K; i >= 1; --i) {
+      b.advances[i] = Fresh("as");
+      solver.add(z3::implies(act, b.advances[i] == (positions[i].adv || b.advances[i + 1])));
     }
     for (int i = 1; i <= K; ++i) {
       if (i == 1) {  // position 0 is the initial state, never the state before a loop start
@@ -490,7 +516,8 @@ struct DiscretePlanner::Impl {
         z3::expr previous = ctx.bool_val(false);
         for (int i = 1; i <= K; ++i) {
           z3::expr ev = Fresh("ev");
-          solver.add(z3::implies(act, z3::implies(ev, previous || (inloop[i] && Value(n.right, i)))));
+          solver.add(
+              z3::implies(act, z3::implies(ev, previous || (inloop[i] && Value(n.right, i)))));
           previous = ev;
         }
         solver.add(z3::implies(act && b.loop && next, previous));
@@ -566,9 +593,17 @@ struct DiscretePlanner::Impl {
       solver.add(z3::implies(bound.act, bound.loop || !b.e[K][size - 1]));
       return;
     }
+    // The monitor is at the same index of the lasso at L-1 and at K, and (unless the lasso's
+    // loop is a single cell) the encoding's loop L..K moves on at least once: then the
+    // encoding repeats the lasso's loop forever. A loop of one block that stops at a cell of
+    // a longer lasso loop is another lasso.
+    const bool single_cell_loop = size - *b.loop == 1;
     for (int i = 2; i <= K; ++i)
-      for (int t = *b.loop; t < size; ++t)
-        solver.add(z3::implies(bound.act, !(bound.select[i] && b.e[i - 1][t] && b.e[K][t])));
+      for (int t = *b.loop; t < size; ++t) {
+        z3::expr same = bound.select[i] && b.e[i - 1][t] && b.e[K][t];
+        if (!single_cell_loop) same = same && bound.advances[i];
+        solver.add(z3::implies(bound.act, !same));
+      }
   }
 
   std::vector<char> Bits(const std::vector<int>& cell, const char* what) {
@@ -658,8 +693,9 @@ struct DiscretePlanner::Impl {
       path.required.push_back(std::move(item.required));
     }
     if (!HoldsOnSets(formula, path.required, path.loop))
-      throw std::logic_error("DiscretePlanner: internal error: the solver's required sets do not "
-                             "satisfy the formula");
+      throw std::logic_error(
+          "DiscretePlanner: internal error: the solver's required sets do not "
+          "satisfy the formula");
     if (options.minimize) path.required = MinimizeRequired(formula, path.required, path.loop);
     return path;
   }
@@ -730,8 +766,9 @@ struct DiscretePlanner::Impl {
           result.status = Status::kExhausted;
           result.bound = options.max_bound;
           result.no_path_at_any_bound = true;
-          result.message = "no path at any bound: the bound-independent constraints are "
-                           "unsatisfiable";
+          result.message =
+              "no path at any bound: the bound-independent constraints are "
+              "unsatisfiable";
           return finish();
         }
         if (K >= options.max_bound) {
@@ -764,6 +801,10 @@ void DiscretePlanner::Block(const Counterexample& counterexample) {
   } catch (const z3::exception& e) {
     throw std::runtime_error(std::string("DiscretePlanner::Block: z3 error: ") + e.msg());
   }
+}
+
+void DiscretePlanner::set_time_budget(double seconds) {
+  impl_->options.time_budget_seconds = std::isnan(seconds) ? 0.0 : seconds;
 }
 
 const std::vector<int>& DiscretePlanner::initial_label() const { return impl_->initial_label; }
@@ -814,8 +855,7 @@ std::string FormatPaths(const Problem& problem, const PathListing& listing) {
     if (listing.end->status == DiscretePlanner::Status::kExhausted)
       out << "no further path up to bound " << listing.end->bound << "\n";
     else
-      out << "unknown after " << listing.paths.size() << " paths: " << listing.end->message
-          << "\n";
+      out << "unknown after " << listing.paths.size() << " paths: " << listing.end->message << "\n";
   }
   return out.str();
 }

@@ -1,0 +1,269 @@
+// Soundness and completeness of the discrete layer at each bound, against brute force:
+// random small problems, every lasso of the explicit abstraction (ExplicitAbstraction: its
+// own Z3 query per cell and per transition, apart from the BMC encoding) up to bound 4,
+// checked with the LTL evaluator; the BMC must find a path at bound K exactly when brute
+// force finds one, and never return a blocked lasso again.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <chrono>
+#include <map>
+#include <optional>
+#include <random>
+#include <set>
+#include <sstream>
+#include <string>
+
+#include "idprtl/abstraction.h"
+#include "idprtl/bmc.h"
+#include "idprtl/ltl.h"
+#include "test_util.h"
+
+namespace idprtl {
+namespace {
+
+using Cell = std::vector<int>;
+
+// Identity of a lasso: finite or not, and its destuttered sequence (merged from position 1
+// on), unrolled far enough to tell apart any two lassos of at most 5 positions.
+using Key = std::pair<bool, std::vector<Cell>>;
+
+Key KeyOf(const std::vector<Cell>& cells, std::optional<int> loop) {
+  std::vector<Cell> out;
+  const int n = static_cast<int>(cells.size());
+  const int steps = loop ? 64 : n;
+  for (int i = 0, k = 0; i < steps; ++i) {
+    const Cell& c = cells[k];
+    if (!(out.size() >= 2 && out.back() == c)) out.push_back(c);
+    if (out.size() >= 24) break;
+    k = k + 1 < n ? k + 1 : (loop ? *loop : n);
+    if (k == n) break;
+  }
+  return {loop.has_value(), out};
+}
+
+bool Holds(const Formula& f, const std::vector<Cell>& cells, std::optional<int> loop) {
+  return HoldsOnLasso(f, static_cast<int>(cells.size()), loop, LeafLevel::kStateSubformulas,
+                      [&](int node, int k) {
+                        if (f.node(node).kind == NodeKind::kTrue) return true;
+                        return std::binary_search(cells[k].begin(), cells[k].end(), node);
+                      });
+}
+
+// Every satisfying lasso of the explicit abstraction up to bound `max_bound`, by key, with
+// the smallest bound that encodes it (a loop of n positions needs K = n, a finite path of n
+// positions K = n - 1).
+std::map<Key, int> BruteForce(const Problem& p, const ExplicitAbstraction& abs, int max_bound) {
+  std::map<Key, int> found;
+  const auto& cells = abs.cells();
+  std::vector<int> seq;  // cell indices of positions 1..
+  auto labels_of = [&]() {
+    std::vector<Cell> out{abs.initial_label()};
+    for (int i : seq) out.push_back(cells[i]);
+    return out;
+  };
+  auto record = [&](const std::vector<Cell>& lasso, std::optional<int> loop, int bound) {
+    if (!Holds(p.formula, lasso, loop)) return;
+    Key key = KeyOf(lasso, loop);
+    auto it = found.find(key);
+    if (it == found.end() || it->second > bound) found[key] = bound;
+  };
+  std::function<void()> extend = [&]() {
+    const int positions = 1 + static_cast<int>(seq.size());
+    const std::vector<Cell> lasso = labels_of();
+    if (positions - 1 <= max_bound) record(lasso, std::nullopt, positions - 1);
+    if (positions <= max_bound && !seq.empty()) {
+      for (int J = 1; J < positions; ++J) {  // close the loop: last -> position J
+        const auto& succ = abs.successors()[seq.back()];
+        if (std::binary_search(succ.begin(), succ.end(), seq[J - 1])) record(lasso, J, positions);
+      }
+    }
+    if (positions - 1 >= max_bound) return;
+    const std::vector<int>& next =
+        seq.empty() ? abs.initial_successors() : abs.successors()[seq.back()];
+    for (int c : next) {
+      seq.push_back(c);
+      extend();
+      seq.pop_back();
+    }
+  };
+  extend();
+  return found;
+}
+
+std::string CellText(const Cell& c) {
+  std::string out = "{";
+  for (int n : c) out += std::to_string(n) + " ";
+  return out + "}";
+}
+
+std::string Describe(const std::map<Key, int>& brute, const std::set<Key>& blocked) {
+  std::string out;
+  for (const auto& [key, bound] : brute) {
+    out += (blocked.count(key) ? "blocked " : "        ") +
+           std::string(key.first ? "loop " : "fin  ") + "bound " + std::to_string(bound) + ": ";
+    for (const Cell& c : key.second) out += CellText(c);
+    out += "\n";
+  }
+  return out;
+}
+
+std::string RandomFormula(std::mt19937& rng, int names, int depth) {
+  std::uniform_int_distribution<int> pick(0, 9);
+  auto name = [&]() {
+    return "p" + std::to_string(std::uniform_int_distribution<int>(0, names - 1)(rng));
+  };
+  if (depth <= 0) return name();
+  const int op = pick(rng);
+  auto sub = [&]() { return RandomFormula(rng, names, depth - 1); };
+  switch (op) {
+    case 0:
+      return name();
+    case 1:
+      return "!" + name();
+    case 2:
+      return "(" + sub() + " & " + sub() + ")";
+    case 3:
+      return "(" + sub() + " | " + sub() + ")";
+    case 4:
+      return "(" + sub() + " U " + sub() + ")";
+    case 5:
+      return "(" + sub() + " R " + sub() + ")";
+    case 6:
+      return "F " + sub();
+    case 7:
+      return "G " + sub();
+    case 8:
+      return "F G " + sub();
+    default:
+      return "G F " + sub();
+  }
+}
+
+// Coordinates on a coarse grid (multiples of 0.5) on purpose: boundaries that coincide and
+// steps that exactly reach a face test the exact, strict arithmetic of both sides.
+double Grid(std::mt19937& rng, double lo, double hi) {
+  const int steps = static_cast<int>((hi - lo) * 2);
+  return lo + 0.5 * std::uniform_int_distribution<int>(0, steps)(rng);
+}
+
+std::string RandomSpec(std::mt19937& rng, int dims, int predicates, std::string* formula) {
+  std::ostringstream s;
+  const double size = dims == 1 ? 6.0 : 4.0;
+  const double umax = 0.5 * std::uniform_int_distribution<int>(1, 3)(rng);
+  s << "name: random\nsystem:\n";
+  if (dims == 1) {
+    s << "  A: [[1]]\n  B: [[1]]\n  C: [[1]]\n  disturbance: [[0.0001]]\n  noise: [[0.01]]\n"
+      << "  input_bounds: {lower: [" << -umax << "], upper: [" << umax << "]}\n"
+      << "  state_bounds: {lower: [0], upper: [" << size << "]}\n";
+  } else {
+    s << "  A: [[1, 0], [0, 1]]\n  B: [[1, 0], [0, 1]]\n  C: [[1, 0], [0, 1]]\n"
+      << "  disturbance: {diagonal: [0.0001, 0.0001]}\n  noise: {diagonal: [0.01, 0.01]}\n"
+      << "  input_bounds: {lower: [" << -umax << ", " << -umax << "], upper: [" << umax << ", "
+      << umax << "]}\n"
+      << "  state_bounds: {lower: [0, 0], upper: [" << size << ", " << size << "]}\n";
+  }
+  s << "initial:\n  mean: [" << Grid(rng, 0, size);
+  if (dims == 2) s << ", " << Grid(rng, 0, size);
+  const double variance = std::uniform_int_distribution<int>(0, 2)(rng) == 0 ? 0.04 : 0.0;
+  s << "]\n  covariance: "
+    << (dims == 1
+            ? "[[" + std::to_string(variance) + "]]"
+            : "{diagonal: [" + std::to_string(variance) + ", " + std::to_string(variance) + "]}")
+    << "\n";
+  s << "predicates:\n";
+  for (int i = 0; i < predicates; ++i) {
+    s << "  p" << i << ": ";
+    if (std::uniform_int_distribution<int>(0, 2)(rng) == 0) {
+      // Half-space h'x <= a with a small integer normal.
+      std::uniform_int_distribution<int> coef(-2, 2);
+      int h0 = coef(rng), h1 = dims == 2 ? coef(rng) : 0;
+      if (h0 == 0 && h1 == 0) h0 = 1;
+      s << "{h: [" << h0 << (dims == 2 ? ", " + std::to_string(h1) : "")
+        << "], a: " << Grid(rng, -1, size) << "}\n";
+    } else {
+      double lo0 = Grid(rng, 0, size - 0.5), hi0 = lo0 + Grid(rng, 0.5, 2.5);
+      s << "{box: {x0: [" << lo0 << ", " << hi0 << "]";
+      if (dims == 2) {
+        double lo1 = Grid(rng, 0, size - 0.5), hi1 = lo1 + Grid(rng, 0.5, 2.5);
+        s << ", x1: [" << lo1 << ", " << hi1 << "]";
+      }
+      s << "}}\n";
+    }
+  }
+  *formula = RandomFormula(rng, predicates, std::uniform_int_distribution<int>(1, 4)(rng));
+  s << "formula: \"" << *formula << "\"\n";
+  return s.str();
+}
+
+TEST(DiscretePlannerRandom, AgreesWithBruteForceAtEveryBoundUpToFour) {
+  constexpr int kInstances = 520;
+  constexpr int kMaxBound = 4;
+  std::mt19937 rng(20261213);
+  int with_path = 0, exhausted = 0, blocked_checks = 0, loops = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int instance = 0; instance < kInstances; ++instance) {
+    const int dims = instance % 2 == 0 ? 1 : 2;
+    const int predicates = std::uniform_int_distribution<int>(2, dims == 1 ? 4 : 3)(rng);
+    std::string formula;
+    const std::string spec = RandomSpec(rng, dims, predicates, &formula);
+    SCOPED_TRACE("instance " + std::to_string(instance) + "\n" + spec);
+    Problem p;
+    try {
+      p = testing::SpecFromText(spec);
+    } catch (const std::exception& e) {
+      FAIL() << "generator wrote a bad spec: " << e.what();
+    }
+    ExplicitAbstraction abs(p);
+    std::map<Key, int> brute = BruteForce(p, abs, kMaxBound);
+
+    DiscretePlanner::Options o;
+    o.max_bound = kMaxBound;
+    o.initial_bound = 0;
+    o.growth = 1.0;
+    o.time_budget_seconds = 30;
+    DiscretePlanner planner(p, o);
+    std::set<Key> blocked;
+    for (int round = 0; round < 3; ++round) {
+      int expected = -1;  // smallest bound of a lasso not blocked yet
+      for (const auto& [key, bound] : brute)
+        if (!blocked.count(key) && (expected < 0 || bound < expected)) expected = bound;
+      DiscretePlanner::Result r = planner.Next();
+      ASSERT_NE(r.status, DiscretePlanner::Status::kUnknown) << r.message;
+      if (expected < 0) {
+        EXPECT_EQ(r.status, DiscretePlanner::Status::kExhausted)
+            << "BMC found a path brute force does not have, round " << round;
+        ++exhausted;
+        break;
+      }
+      ASSERT_EQ(r.status, DiscretePlanner::Status::kPath)
+          << "brute force has a path at bound " << expected << ", round " << round << "\n"
+          << Describe(brute, blocked);
+      const AbstractPath& path = *r.path;
+      EXPECT_EQ(r.bound, expected) << "round " << round;
+      EXPECT_TRUE(Holds(p.formula, path.labels, path.loop));
+      EXPECT_TRUE(Holds(p.formula, path.required, path.loop));
+      const Key key = KeyOf(path.labels, path.loop);
+      EXPECT_TRUE(brute.count(key)) << "not a lasso of the explicit abstraction, round " << round;
+      EXPECT_FALSE(blocked.count(key)) << "a blocked lasso came back, round " << round;
+      if (round == 0) ++with_path;
+      if (round > 0) ++blocked_checks;
+      if (path.loop) ++loops;
+      blocked.insert(key);
+      planner.Block(Counterexample::ExactLasso(path));
+    }
+    if (HasFatalFailure() || HasFailure()) return;
+  }
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::cout << kInstances << " instances in " << seconds << " s: " << with_path << " with a path, "
+            << exhausted << " exhausted runs, " << blocked_checks << " answers after blocking, "
+            << loops << " loop paths\n";
+  // The generator must exercise both outcomes and loops.
+  EXPECT_GT(with_path, kInstances / 10);
+  EXPECT_GT(exhausted, kInstances / 10);
+  EXPECT_GT(loops, 20);
+}
+
+}  // namespace
+}  // namespace idprtl
