@@ -100,7 +100,7 @@ class FeasibilitySearch {
     /// exact lasso is the counterexample, not a prefix.
     bool only_loop_failed = false;
     int iterations = 0;
-    long long vertices = 0;         // vertices in the tree at the end (active and inactive)
+    long long vertices = 0;  // vertices in the tree at the end (active and inactive)
     long long active_vertices = 0;
     long long reused_vertices = 0;  // vertices taken over from an earlier call
     int reused_cells = 0;           // length of the required-set prefix shared with it

@@ -20,12 +20,9 @@ namespace idprtl {
 /// by the structured doubling algorithm (quadratic convergence). Q symmetric PSD, R symmetric
 /// positive definite, (A, B) stabilizable. Returns nullopt if the iteration does not converge
 /// to relative change `tolerance` within `max_iterations` doublings.
-std::optional<Eigen::MatrixXd> SolveDiscreteRiccati(const Eigen::MatrixXd& A,
-                                                    const Eigen::MatrixXd& B,
-                                                    const Eigen::MatrixXd& Q,
-                                                    const Eigen::MatrixXd& R,
-                                                    int max_iterations = 100,
-                                                    double tolerance = 1e-13);
+std::optional<Eigen::MatrixXd> SolveDiscreteRiccati(
+    const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& Q,
+    const Eigen::MatrixXd& R, int max_iterations = 100, double tolerance = 1e-13);
 
 /// The LQR gain F = (R + B'PB)^-1 B'PA for the control law u = -F x.
 Eigen::MatrixXd LqrGain(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,

@@ -79,8 +79,10 @@ void NodeBox(const Problem& pb, int node, Eigen::VectorXd* lower, Eigen::VectorX
       // Holds at a mean iff h_j x_j < a (negated: h_j x_j > a).
       const double bound = atom.a / atom.h(nonzero);
       const bool upper_bound = (atom.h(nonzero) > 0.0) != f.literal.negated;
-      if (upper_bound) (*upper)(nonzero) = bound;
-      else (*lower)(nonzero) = bound;
+      if (upper_bound)
+        (*upper)(nonzero) = bound;
+      else
+        (*lower)(nonzero) = bound;
       return;
     }
     case NodeKind::kAnd:
@@ -94,8 +96,16 @@ void NodeBox(const Problem& pb, int node, Eigen::VectorXd* lower, Eigen::VectorX
       } else {
         const bool empty1 = (l1.array() > u1.array()).any();
         const bool empty2 = (l2.array() > u2.array()).any();
-        if (empty1) { *lower = l2; *upper = u2; return; }
-        if (empty2) { *lower = l1; *upper = u1; return; }
+        if (empty1) {
+          *lower = l2;
+          *upper = u2;
+          return;
+        }
+        if (empty2) {
+          *lower = l1;
+          *upper = u1;
+          return;
+        }
         *lower = l1.cwiseMin(l2);
         *upper = u1.cwiseMax(u2);
       }
@@ -163,10 +173,14 @@ bool FeasibilitySearch::Options::IsValid(std::string* error) const {
 
 const char* ToString(FeasibilitySearch::Status status) {
   switch (status) {
-    case FeasibilitySearch::Status::kFeasible: return "feasible";
-    case FeasibilitySearch::Status::kExhausted: return "exhausted";
-    case FeasibilitySearch::Status::kTimeout: return "timeout";
-    case FeasibilitySearch::Status::kStopped: return "stopped";
+    case FeasibilitySearch::Status::kFeasible:
+      return "feasible";
+    case FeasibilitySearch::Status::kExhausted:
+      return "exhausted";
+    case FeasibilitySearch::Status::kTimeout:
+      return "timeout";
+    case FeasibilitySearch::Status::kStopped:
+      return "stopped";
   }
   return "?";
 }
@@ -272,9 +286,7 @@ class SearchCall {
     }
     return false;
   }
-  double Seconds() const {
-    return std::chrono::duration<double>(Clock::now() - start_).count();
-  }
+  double Seconds() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
   double Uniform() { return std::uniform_real_distribution<double>(0.0, 1.0)(rng_); }
 
   std::optional<Eigen::VectorXd> SampleMean(int cell);
@@ -290,8 +302,8 @@ class SearchCall {
   void Branch(int v, std::vector<Eigen::VectorXd>* inputs, std::vector<int>* cells) const;
   bool TryCloseLoop(int v);
   bool CloseOneCellLoop(int v);
-  bool CloseLoopTo(int v, const std::vector<Eigen::VectorXd>& inputs,
-                   const std::vector<int>& cells, const std::vector<Belief>& beliefs, int l);
+  bool CloseLoopTo(int v, const std::vector<Eigen::VectorXd>& inputs, const std::vector<int>& cells,
+                   const std::vector<Belief>& beliefs, int l);
   bool SteerExactly(const Belief& from, const Eigen::VectorXd& to, int cell,
                     std::vector<Eigen::VectorXd>* inputs, std::vector<Belief>* beliefs);
   bool LapsHold(const Plan& plan, const std::vector<Belief>& beliefs);
@@ -492,13 +504,11 @@ void SearchCall::Branch(int v, std::vector<Eigen::VectorXd>* inputs,
 // input bounds demand it); every position but the last must satisfy R_cell and the state
 // bounds. Appends the inputs and the beliefs after `from`.
 bool SearchCall::SteerExactly(const Belief& from, const Eigen::VectorXd& to, int cell,
-                              std::vector<Eigen::VectorXd>* inputs,
-                              std::vector<Belief>* beliefs) {
+                              std::vector<Eigen::VectorXd>* inputs, std::vector<Belief>* beliefs) {
   const LinearSystem& s = pb_.system;
   if ((from.mean - to).cwiseAbs().maxCoeff() <= 1e-12 * std::max(1.0, to.cwiseAbs().maxCoeff()))
     return true;  // already there
-  for (int steps = std::max(1, n_ / std::max(1, s.m())); steps <= opt_.max_closing_steps;
-       ++steps) {
+  for (int steps = std::max(1, n_ / std::max(1, s.m())); steps <= opt_.max_closing_steps; ++steps) {
     std::optional<std::vector<Eigen::VectorXd>> U =
         MinimumNormSteering(s.A, s.B, from.mean, to, steps);
     if (!U) continue;
@@ -540,10 +550,9 @@ bool SearchCall::TryCloseLoop(int v) {
   if (candidates.empty()) return false;
   // The first entry into cell L, then random others.
   std::vector<int> tried{candidates.front()};
-  for (int t = 1; t < opt_.loop_start_candidates && t < static_cast<int>(candidates.size());
-       ++t) {
-    tried.push_back(candidates[std::uniform_int_distribution<size_t>(
-        0, candidates.size() - 1)(rng_)]);
+  for (int t = 1; t < opt_.loop_start_candidates && t < static_cast<int>(candidates.size()); ++t) {
+    tried.push_back(
+        candidates[std::uniform_int_distribution<size_t>(0, candidates.size() - 1)(rng_)]);
   }
   for (int l : tried)
     if (CloseLoopTo(v, inputs, cells, beliefs, l)) return true;
@@ -666,16 +675,13 @@ bool SearchCall::Accept(Plan plan) {
 }
 
 void SearchCall::Run() {
-  const int max_iterations =
-      static_cast<int>(std::min<long long>(static_cast<long long>(opt_.samples_per_cell) *
-                                               (K_ + 1),
-                                           std::numeric_limits<int>::max()));
+  const int max_iterations = static_cast<int>(std::min<long long>(
+      static_cast<long long>(opt_.samples_per_cell) * (K_ + 1), std::numeric_limits<int>::max()));
   // A reused tree may already hold vertices in cell K: give the loop (or the finite path) a
   // chance from its most recent active ones first.
   {
     std::vector<int> in_last;
-    for (int v = static_cast<int>(tree_.vertices.size()) - 1; v >= 0 && in_last.size() < 20;
-         --v) {
+    for (int v = static_cast<int>(tree_.vertices.size()) - 1; v >= 0 && in_last.size() < 20; --v) {
       const Vertex& vx = tree_.vertices[v];
       if (vx.alive && vx.active && vx.cell == K_) in_last.push_back(v);
     }
@@ -736,7 +742,9 @@ void SearchCall::Run() {
                      : timed_out_ ? FeasibilitySearch::Status::kTimeout
                                   : FeasibilitySearch::Status::kExhausted;
     std::ostringstream os;
-    os << (stopped_ ? "stopped" : timed_out_ ? "time budget exhausted" : "samples exhausted")
+    os << (stopped_     ? "stopped"
+           : timed_out_ ? "time budget exhausted"
+                        : "samples exhausted")
        << " after " << it << " iterations; deepest cell " << result_.deepest_cell << " of " << K_;
     if (result_.deepest_cell == K_ && path_.loop) os << "; the loop could not be closed";
     if (result_.verification_failures > 0) os << "; " << result_.message;
@@ -770,8 +778,8 @@ void CheckPath(const Problem& pb, const AbstractPath& path) {
   if (path.required.empty()) throw std::invalid_argument("abstract path: no cells");
   if (path.loop && (*path.loop < 0 || *path.loop >= path.size()))
     throw std::invalid_argument("abstract path: loop " + std::to_string(*path.loop) +
-                                " is out of range (the path has " +
-                                std::to_string(path.size()) + " cells)");
+                                " is out of range (the path has " + std::to_string(path.size()) +
+                                " cells)");
   for (int k = 0; k < path.size(); ++k)
     for (int node : path.required[k])
       if (node < 0 || node >= pb.formula.size() || !pb.formula.IsPropositional(node))
@@ -809,8 +817,7 @@ FeasibilitySearch::Result FeasibilitySearch::Impl::Run(const AbstractPath& path,
     for (auto it = cache.begin(); it != cache.end(); ++it) {
       int j = 0;
       const auto& req = (*it)->required;
-      while (j < path.size() && j < static_cast<int>(req.size()) && req[j] == path.required[j])
-        ++j;
+      while (j < path.size() && j < static_cast<int>(req.size()) && req[j] == path.required[j]) ++j;
       if (j > shared) {
         shared = j;
         best = it;

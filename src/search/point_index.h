@@ -2,12 +2,11 @@
 // A dynamic Euclidean point index over nanoflann (private to the search): points are added
 // and removed one at a time; nearest and radius queries stay logarithmic at 1e5 points.
 
-#include <nanoflann.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <memory>
+#include <nanoflann.hpp>
 #include <utility>
 #include <vector>
 
@@ -81,8 +80,9 @@ class PointIndex {
       return false;
     }
   };
-  using Tree = nanoflann::KDTreeSingleIndexDynamicAdaptor<
-      nanoflann::L2_Simple_Adaptor<double, Cloud>, Cloud, -1, std::size_t>;
+  using Tree =
+      nanoflann::KDTreeSingleIndexDynamicAdaptor<nanoflann::L2_Simple_Adaptor<double, Cloud>, Cloud,
+                                                 -1, std::size_t>;
 
   Cloud cloud_;
   std::unique_ptr<Tree> tree_;

@@ -24,8 +24,8 @@ std::optional<Eigen::MatrixXd> SolveDiscreteRiccati(const Eigen::MatrixXd& A,
   const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(n, n);
   for (int it = 0; it < max_iterations; ++it) {
     Eigen::PartialPivLU<Eigen::MatrixXd> W(I + Gk * Hk);
-    const Eigen::MatrixXd WA = W.solve(Ak);             // (I + G H)^-1 A
-    const Eigen::MatrixXd WG = W.solve(Gk);             // (I + G H)^-1 G
+    const Eigen::MatrixXd WA = W.solve(Ak);  // (I + G H)^-1 A
+    const Eigen::MatrixXd WG = W.solve(Gk);  // (I + G H)^-1 G
     Eigen::MatrixXd H_next = Hk + Ak.transpose() * Hk * WA;
     Eigen::MatrixXd G_next = Gk + Ak * WG * Ak.transpose();
     Eigen::MatrixXd A_next = Ak * WA;
@@ -63,7 +63,8 @@ InputProjector::InputProjector(const InputBounds& bounds) : bounds_(bounds) {
   A.col(m) = bounds_.H.rowwise().norm();
   Eigen::VectorXd cost = Eigen::VectorXd::Zero(m + 1);
   cost(m) = -1.0;
-  Eigen::VectorXd lower = Eigen::VectorXd::Constant(m + 1, -std::numeric_limits<double>::infinity());
+  Eigen::VectorXd lower =
+      Eigen::VectorXd::Constant(m + 1, -std::numeric_limits<double>::infinity());
   Eigen::VectorXd upper = Eigen::VectorXd::Constant(m + 1, std::numeric_limits<double>::infinity());
   lower(m) = 0.0;
   upper(m) = 1e6;
@@ -101,8 +102,7 @@ Eigen::VectorXd InputProjector::Project(const Eigen::VectorXd& reference) const 
   if (r.status != internal::LpStatus::kOptimal) return center_;  // cannot happen: feasible
   Eigen::VectorXd u = r.x.head(m);
   // The simplex answer may stick out by its feasibility tolerance: pull it inwards.
-  for (int attempt = 0; attempt < 60 && (bounds_.H * u - bounds_.c).maxCoeff() > 0.0;
-       ++attempt) {
+  for (int attempt = 0; attempt < 60 && (bounds_.H * u - bounds_.c).maxCoeff() > 0.0; ++attempt) {
     const double shrink = 1e-12 * std::pow(4.0, attempt);
     u = center_ + (1.0 - std::min(1.0, shrink)) * (u - center_);
   }
@@ -275,16 +275,16 @@ SteeringRun BeliefSteering::SteerBeliefLqr(const Belief& start, const Eigen::Vec
   const double q_limit = Q_(0, 0) * max_shift;
   std::vector<Eigen::VectorXd> q(steps + 1, Eigen::VectorXd::Zero(s.n()));
   for (int k = 1; k <= steps; ++k) {
-    Eigen::VectorXd g = 0.5 * covariance_weight *
-                        CovarianceTraceGradient(nominal.beliefs[k - 1].covariance,
-                                                nominal.beliefs[k].mean);
+    Eigen::VectorXd g =
+        0.5 * covariance_weight *
+        CovarianceTraceGradient(nominal.beliefs[k - 1].covariance, nominal.beliefs[k].mean);
     const double norm = g.norm();
     if (norm > q_limit) g *= q_limit / norm;
     q[k] = g;
   }
-  // Error dynamics e = m - target: e' = A e + B v + d, v = u - u_eq, d = A target + B u_eq - target.
-  // With terminal weight P (the DARE solution) the quadratic part stays P and the gain stays F;
-  // only the affine terms vary:  v_k = -F e_k - f_k,  f_k = S^-1 B'(P d + p_{k+1}),
+  // Error dynamics e = m - target: e' = A e + B v + d, v = u - u_eq, d = A target + B u_eq -
+  // target. With terminal weight P (the DARE solution) the quadratic part stays P and the gain
+  // stays F; only the affine terms vary:  v_k = -F e_k - f_k,  f_k = S^-1 B'(P d + p_{k+1}),
   //   p_k = q_k + F'R f_k + (A - BF)'(P (d - B f_k) + p_{k+1}),  p_T = q_T.
   const Eigen::VectorXd d = A * target + B * target_input - target;
   const Eigen::MatrixXd& P = riccati_;

@@ -1,0 +1,375 @@
+// Tests of the continuous layer: steering primitives (DARE, L1 projection, minimum-norm
+// steering, belief-LQR) and the Sparse-RRT feasibility search on fixed abstract paths.
+
+#include "idprtl/search.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <random>
+
+#include "idprtl/belief.h"
+#include "idprtl/spec.h"
+#include "idprtl/steering.h"
+#include "idprtl/verify.h"
+#include "test_util.h"
+
+namespace idprtl {
+namespace {
+
+using testing::SourcePath;
+using testing::SpecFromText;
+
+Eigen::MatrixXd DoubleIntegrator(double dt) {
+  Eigen::MatrixXd A(2, 2);
+  A << 1, dt, 0, 1;
+  return A;
+}
+
+// --- Riccati and LQR ------------------------------------------------------------------------
+
+TEST(SolveDiscreteRiccati, MatchesALongRiccatiIteration) {
+  Eigen::MatrixXd A(3, 3), B(3, 2);
+  A << 1.0, 0.2, 0.0, 0.0, 1.0, 0.2, 0.1, 0.0, 0.9;
+  B << 0.0, 0.1, 0.2, 0.0, 0.05, 0.3;
+  const Eigen::MatrixXd Q = Eigen::Vector3d(1.0, 2.0, 0.5).asDiagonal();
+  const Eigen::MatrixXd R = Eigen::Vector2d(0.3, 1.5).asDiagonal();
+  std::optional<Eigen::MatrixXd> P = SolveDiscreteRiccati(A, B, Q, R);
+  ASSERT_TRUE(P.has_value());
+  // Independent: value iteration of the Riccati difference equation from zero.
+  Eigen::MatrixXd X = Eigen::MatrixXd::Zero(3, 3);
+  for (int k = 0; k < 20000; ++k) {
+    const Eigen::MatrixXd S = R + B.transpose() * X * B;
+    X = Q + A.transpose() * X * A - A.transpose() * X * B * S.inverse() * B.transpose() * X * A;
+  }
+  EXPECT_LT((*P - X).norm(), 1e-9 * X.norm());
+  const Eigen::MatrixXd F = LqrGain(A, B, R, *P);
+  const Eigen::MatrixXd F_iter = (R + B.transpose() * X * B).inverse() * B.transpose() * X * A;
+  EXPECT_LT((F - F_iter).norm(), 1e-9 * F_iter.norm());
+  // The closed loop is stable.
+  Eigen::EigenSolver<Eigen::MatrixXd> es(A - B * F);
+  EXPECT_LT(es.eigenvalues().cwiseAbs().maxCoeff(), 1.0);
+}
+
+TEST(SolveDiscreteRiccati, MatchesTheClosedFormForTheScalarIntegrator) {
+  // x' = x + u, Q = q, R = r: P^2 - q P - q r = 0, P = (q + sqrt(q^2 + 4 q r)) / 2.
+  const double q = 2.0, r = 0.5;
+  Eigen::MatrixXd A(1, 1), B(1, 1), Q(1, 1), R(1, 1);
+  A << 1.0;
+  B << 1.0;
+  Q << q;
+  R << r;
+  std::optional<Eigen::MatrixXd> P = SolveDiscreteRiccati(A, B, Q, R);
+  ASSERT_TRUE(P.has_value());
+  EXPECT_NEAR((*P)(0, 0), (q + std::sqrt(q * q + 4 * q * r)) / 2.0, 1e-12);
+}
+
+TEST(SolveDiscreteRiccati, DoubleIntegratorSatisfiesTheEquation) {
+  const Eigen::MatrixXd A = DoubleIntegrator(0.2);
+  Eigen::MatrixXd B(2, 1);
+  B << 0.02, 0.2;
+  const Eigen::MatrixXd Q = Eigen::MatrixXd::Identity(2, 2), R = Eigen::MatrixXd::Identity(1, 1);
+  std::optional<Eigen::MatrixXd> P = SolveDiscreteRiccati(A, B, Q, R);
+  ASSERT_TRUE(P.has_value());
+  const Eigen::MatrixXd residual =
+      A.transpose() * *P * A -
+      A.transpose() * *P * B * (R + B.transpose() * *P * B).inverse() * B.transpose() * *P * A + Q -
+      *P;
+  EXPECT_LT(residual.norm(), 1e-10 * P->norm());
+}
+
+// --- L1 projection --------------------------------------------------------------------------
+
+InputBounds Box(Eigen::VectorXd lower, Eigen::VectorXd upper) {
+  InputBounds b;
+  b.is_box = true;
+  b.lower = lower;
+  b.upper = upper;
+  const int m = static_cast<int>(lower.size());
+  b.H = Eigen::MatrixXd::Zero(2 * m, m);
+  b.c.resize(2 * m);
+  for (int i = 0; i < m; ++i) {
+    b.H(2 * i, i) = 1.0;
+    b.c(2 * i) = upper(i);
+    b.H(2 * i + 1, i) = -1.0;
+    b.c(2 * i + 1) = -lower(i);
+  }
+  return b;
+}
+
+TEST(InputProjector, ClipsOnABoxAndMatchesBruteForce) {
+  InputProjector projector(Box(Eigen::Vector2d(-1, -0.5), Eigen::Vector2d(1, 2)));
+  const Eigen::Vector2d reference(1.7, -3.0);
+  const Eigen::VectorXd u = projector.Project(reference);
+  EXPECT_DOUBLE_EQ(u(0), 1.0);
+  EXPECT_DOUBLE_EQ(u(1), -0.5);
+  double best = 1e300;
+  for (int i = 0; i <= 400; ++i)
+    for (int j = 0; j <= 500; ++j) {
+      const Eigen::Vector2d v(-1 + 2.0 * i / 400, -0.5 + 2.5 * j / 500);
+      best = std::min(best, (v - reference).lpNorm<1>());
+    }
+  EXPECT_NEAR((u - reference).lpNorm<1>(), best, 1e-9);
+}
+
+TEST(InputProjector, SolvesTheL1ProblemOnAPolytopeAsBruteForceDoes) {
+  // A pentagon.
+  InputBounds bounds;
+  bounds.is_box = false;
+  bounds.H.resize(5, 2);
+  bounds.c.resize(5);
+  bounds.H << 1, 1, -1, 2, -1, -1, 2, -1, 0, -1;
+  bounds.c << 1.0, 2.0, 1.0, 1.5, 0.8;
+  InputProjector projector(bounds);
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> uni(-3.0, 3.0);
+  for (int trial = 0; trial < 6; ++trial) {
+    const Eigen::Vector2d reference(uni(rng), uni(rng));
+    const Eigen::VectorXd u = projector.Project(reference);
+    EXPECT_TRUE(bounds.Contains(u)) << u.transpose();
+    double best = 1e300;
+    for (int i = 0; i <= 600; ++i)
+      for (int j = 0; j <= 600; ++j) {
+        const Eigen::Vector2d v(-3.0 + 6.0 * i / 600, -3.0 + 6.0 * j / 600);
+        if ((bounds.H * v - bounds.c).maxCoeff() <= 0.0)
+          best = std::min(best, (v - reference).lpNorm<1>());
+      }
+    // The grid has spacing 0.01: the optimum is at most 2 * 0.01 better than the grid's.
+    EXPECT_LE((u - reference).lpNorm<1>(), best + 1e-9);
+    EXPECT_GE((u - reference).lpNorm<1>(), best - 0.02);
+  }
+  // Inside points are returned unchanged.
+  const Eigen::Vector2d inside(0.1, 0.1);
+  EXPECT_EQ(projector.Project(inside), Eigen::VectorXd(inside));
+}
+
+// --- Minimum-norm steering and equilibria --------------------------------------------------
+
+TEST(MinimumNormSteering, LandsOnTheTargetToOneInABillion) {
+  Eigen::MatrixXd A = Eigen::MatrixXd::Identity(6, 6);
+  Eigen::MatrixXd B = Eigen::MatrixXd::Zero(6, 3);
+  for (int i = 0; i < 3; ++i) {
+    A(i, 3 + i) = 0.2;
+    B(i, i) = 0.02;
+    B(3 + i, i) = 0.2;
+  }
+  Eigen::VectorXd from(6), to(6);
+  from << 0.75, 0.75, 0.75, 0.3, -0.2, 0.1;
+  to << 2.0, 5.0, 3.4, 0, 0, 0;
+  for (int steps : {2, 6, 20}) {
+    std::optional<std::vector<Eigen::VectorXd>> U = MinimumNormSteering(A, B, from, to, steps);
+    ASSERT_TRUE(U.has_value()) << steps;
+    Eigen::VectorXd x = from;
+    for (const Eigen::VectorXd& u : *U) x = A * x + B * u;
+    EXPECT_LT((x - to).cwiseAbs().maxCoeff(), 1e-9 * to.cwiseAbs().maxCoeff()) << steps;
+  }
+  // One step cannot reach an arbitrary state of a double integrator.
+  EXPECT_FALSE(MinimumNormSteering(A, B, from, to, 1).has_value());
+}
+
+TEST(MinimumNormSteering, IsTheMinimumNormSolution) {
+  const Eigen::MatrixXd A = DoubleIntegrator(1.0);
+  Eigen::MatrixXd B(2, 1);
+  B << 0.5, 1.0;
+  const Eigen::Vector2d from(0, 0), to(1, 0);
+  std::optional<std::vector<Eigen::VectorXd>> U = MinimumNormSteering(A, B, from, to, 3);
+  ASSERT_TRUE(U.has_value());
+  // Any other solution differs by a null vector of C; perturbing along it only adds norm.
+  Eigen::MatrixXd C(2, 3);
+  C << (A * A * B), (A * B), B;
+  Eigen::FullPivLU<Eigen::MatrixXd> lu(C);
+  const Eigen::VectorXd null = lu.kernel().col(0);
+  Eigen::Vector3d u((*U)[0](0), (*U)[1](0), (*U)[2](0));
+  EXPECT_NEAR(u.dot(null), 0.0, 1e-12);
+}
+
+TEST(EquilibriumSet, DoubleIntegratorEquilibriaHaveZeroVelocity) {
+  Eigen::MatrixXd A = Eigen::MatrixXd::Identity(4, 4), B = Eigen::MatrixXd::Zero(4, 2);
+  A(0, 2) = A(1, 3) = 0.1;
+  B(0, 0) = B(1, 1) = 0.005;
+  B(2, 0) = B(3, 1) = 0.1;
+  EquilibriumSet eq(A, B);
+  Eigen::VectorXd x, u;
+  eq.Nearest(Eigen::Vector4d(1.0, -2.0, 0.5, 0.3), &x, &u);
+  EXPECT_LT((x - Eigen::Vector4d(1.0, -2.0, 0, 0)).norm(), 1e-12);
+  EXPECT_LT(u.norm(), 1e-12);
+  EXPECT_LT((A * x + B * u - x).norm(), 1e-14);
+}
+
+// --- Belief-LQR -----------------------------------------------------------------------------
+
+// A 2-D double integrator whose measurement noise is small only near the line y = 2.
+const char* kStripSpec = R"yaml(
+name: strip
+system:
+  states: [px, py, vx, vy]
+  inputs: [ax, ay]
+  A: [[1, 0, 0.2, 0], [0, 1, 0, 0.2], [0, 0, 1, 0], [0, 0, 0, 1]]
+  B: [[0.02, 0], [0, 0.02], [0.2, 0], [0, 0.2]]
+  C: [[1, 0, 0, 0], [0, 1, 0, 0]]
+  disturbance: {diagonal: [0.0004, 0.0004, 0.0025, 0.0025]}
+  noise: {diagonal: ["min(1, 0.1 * (py - 2)^2 + 0.0004)", "min(1, 0.1 * (py - 2)^2 + 0.0004)"]}
+  input_bounds: {lower: [-1, -1], upper: [1, 1]}
+  state_bounds: {lower: [-1, -1, -2, -2], upper: [11, 5, 2, 2]}
+initial:
+  mean: [0, 0, 0, 0]
+  covariance: {diagonal: [0.25, 0.25, 0.01, 0.01]}
+predicates:
+  goal: {box: {px: [7.5, 8.5], py: [-0.5, 0.5]}, eps: 0.05}
+  tight: {box: {px: [7.7, 8.3], py: [-0.3, 0.3]}, eps: 0.05}
+formula: "F G tight"
+)yaml";
+
+TEST(BeliefSteering, BeliefLqrEndsWithASmallerCovarianceThanLqr) {
+  const Problem pb = SpecFromText(kStripSpec);
+  BeliefSteering steering(pb, LqrWeights{1.0, 1.0});
+  const Eigen::Vector4d target(8.0, 0.0, 0.0, 0.0);
+  const Eigen::Vector2d u_eq(0.0, 0.0);
+  const SteeringRun lqr = steering.SteerLqr(pb.initial, target, u_eq, 40);
+  const SteeringRun blqr = steering.SteerBeliefLqr(pb.initial, target, u_eq, lqr, 50.0, 0.5);
+  const double trace_lqr = lqr.beliefs.back().covariance.trace();
+  const double trace_blqr = blqr.beliefs.back().covariance.trace();
+  EXPECT_LT(trace_blqr, 0.9 * trace_lqr) << trace_lqr << " vs " << trace_blqr;
+  // It went towards the informative line y = 2 on the way.
+  double max_y = -1e9;
+  for (const Belief& b : blqr.beliefs) max_y = std::max(max_y, b.mean(1));
+  EXPECT_GT(max_y, 0.3);
+  for (const Eigen::VectorXd& u : blqr.inputs) EXPECT_TRUE(pb.input_bounds.Contains(u));
+}
+
+TEST(BeliefSteering, ConstantNoiseLeavesTheLqrRunUnchanged) {
+  std::string spec = kStripSpec;
+  const std::string noisy =
+      R"x(noise: {diagonal: ["min(1, 0.1 * (py - 2)^2 + 0.0004)", "min(1, 0.1 * (py - 2)^2 + 0.0004)"]})x";
+  spec.replace(spec.find(noisy), noisy.size(), "noise: {diagonal: [0.25, 0.25]}");
+  const Problem pb = SpecFromText(spec);
+  BeliefSteering steering(pb, LqrWeights{});
+  const Eigen::Vector4d target(3.0, 1.0, 0.0, 0.0);
+  const SteeringRun lqr = steering.SteerLqr(pb.initial, target, Eigen::Vector2d::Zero(), 10);
+  const SteeringRun blqr =
+      steering.SteerBeliefLqr(pb.initial, target, Eigen::Vector2d::Zero(), lqr, 50.0, 0.5);
+  ASSERT_EQ(blqr.inputs.size(), lqr.inputs.size());
+  for (size_t k = 0; k < lqr.inputs.size(); ++k) EXPECT_EQ(blqr.inputs[k], lqr.inputs[k]);
+}
+
+// --- Feasibility search -------------------------------------------------------------------
+
+int Node(const Problem& pb, const std::string& predicate, bool negated = false) {
+  const int i = pb.PredicateIndex(predicate);
+  EXPECT_GE(i, 0) << predicate;
+  return negated ? pb.predicates[i].negated_node : pb.predicates[i].node;
+}
+
+std::vector<int> Sorted(std::vector<int> v) {
+  std::sort(v.begin(), v.end());
+  return v;
+}
+
+void ExpectValid(const Problem& pb, const FeasibilitySearch::Result& r, const AbstractPath& path) {
+  ASSERT_TRUE(r.success()) << r.BriefReport() << ": " << r.message;
+  ASSERT_TRUE(r.plan.has_value());
+  const Plan& plan = *r.plan;
+  VerifyResult v = VerifyPlan(pb, plan);
+  EXPECT_TRUE(v.valid) << v.message;
+  // The index function: from 0, steps of 0 or 1, every required set holds.
+  ASSERT_EQ(static_cast<int>(plan.cells.size()), plan.steps() + 1);
+  ASSERT_EQ(static_cast<int>(plan.beliefs.size()), plan.steps() + 1);
+  EXPECT_EQ(plan.cells.front(), 0);
+  const int last = path.loop ? plan.steps() - 1 : plan.steps();
+  for (int k = 0; k <= last; ++k) {
+    if (k > 0) {
+      EXPECT_GE(plan.cells[k] - plan.cells[k - 1], 0) << k;
+      EXPECT_LE(plan.cells[k] - plan.cells[k - 1], 1) << k;
+    }
+    for (int node : path.required[plan.cells[k]])
+      EXPECT_TRUE(HoldsAtBelief(pb, node, plan.beliefs[k])) << "position " << k;
+  }
+  EXPECT_EQ(plan.cells[last], path.size() - 1);
+  if (path.loop) {
+    ASSERT_TRUE(plan.loop_start.has_value());
+    EXPECT_EQ(plan.cells[*plan.loop_start], *path.loop);
+    EXPECT_EQ(plan.cells.back(), *path.loop);
+    const Eigen::VectorXd gap = plan.beliefs.back().mean - plan.beliefs[*plan.loop_start].mean;
+    EXPECT_LT(gap.cwiseAbs().maxCoeff(), 1e-9);
+  }
+}
+
+const char* kLineSpec = R"yaml(
+name: line
+system:
+  A: [[1]]
+  B: [[0.5]]
+  C: [[1]]
+  disturbance: [[0.0001]]
+  noise: [[0.01]]
+  input_bounds: {lower: [-1], upper: [1]}
+  state_bounds: {lower: [-1], upper: [11]}
+initial:
+  mean: [0]
+  covariance: [[0.01]]
+predicates:
+  a: {box: {x0: [-0.5, 4.5]}}
+  b: {box: {x0: [4, 6.5]}}
+  c: {box: {x0: [6, 10]}}
+formula: "a & F (b & F c)"
+)yaml";
+
+TEST(FeasibilitySearch, SingleIntegratorGoesThroughThreeCells) {
+  const Problem pb = SpecFromText(kLineSpec);
+  AbstractPath path;
+  path.required = {{Node(pb, "a")}, {Node(pb, "b")}, {Node(pb, "c")}};
+  FeasibilitySearch search(pb);
+  FeasibilitySearch::Options options;
+  options.seed = 3;
+  const FeasibilitySearch::Result r = search.Search(path, options);
+  ExpectValid(pb, r, path);
+  EXPECT_EQ(r.deepest_cell, 2);
+  EXPECT_FALSE(r.plan->loop_start.has_value());
+}
+
+TEST(FeasibilitySearch, CovarianceThatCanNeverFitFailsAndReportsTheDeepestCell) {
+  // Cell 2 wants x in [6, 6.09] with 95%: sd < 0.027, but the steady-state sd of the filter
+  // is 0.031 (P^2 + R P - R W = 0 with R = 1e-4, W = 0.01).
+  std::string spec = kLineSpec;
+  const std::string c = "c: {box: {x0: [6, 10]}}";
+  spec.replace(spec.find(c), c.size(), "c: {box: {x0: [6, 6.09]}}");
+  const Problem pb = SpecFromText(spec);
+  AbstractPath path;
+  path.required = {{Node(pb, "a")}, {Node(pb, "b")}, {Node(pb, "c")}};
+  FeasibilitySearch search(pb);
+  FeasibilitySearch::Options options;
+  options.samples_per_cell = 300;
+  const FeasibilitySearch::Result r = search.Search(path, options);
+  EXPECT_FALSE(r.success());
+  EXPECT_EQ(r.status, FeasibilitySearch::Status::kExhausted);
+  EXPECT_EQ(r.deepest_cell, 1);
+  EXPECT_FALSE(r.only_loop_failed);
+  EXPECT_FALSE(r.plan.has_value());
+  EXPECT_EQ(r.iterations, 900);
+}
+
+// The paper's quadrotor along home -> ... -> pole1 -> ... -> pole2 -> ... -> home (loop).
+AbstractPath QuadrotorPath(const Problem& pb) {
+  const int safe = Node(pb, "line", true);
+  AbstractPath path;
+  path.required = {{safe}, Sorted({safe, Node(pb, "pole1")}),
+                   {safe}, Sorted({safe, Node(pb, "pole2")}),
+                   {safe}, Sorted({safe, Node(pb, "home")})};
+  path.loop = 5;
+  return path;
+}
+
+TEST(FeasibilitySearch, QuadrotorVisitsBothPolesAndHoversAtHome) {
+  const Problem pb = LoadSpec(SourcePath("specs/quadrotor_inspection_both.yaml"));
+  const AbstractPath path = QuadrotorPath(pb);
+  FeasibilitySearch search(pb);
+  FeasibilitySearch::Options options;
+  options.seed = 1;
+  const FeasibilitySearch::Result r = search.Search(path, options);
+  ExpectValid(pb, r, path);
+  std::cerr << r.BriefReport() << "\n";
+}
+
+}  // namespace
+}  // namespace idprtl
