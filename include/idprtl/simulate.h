@@ -1,0 +1,162 @@
+#pragma once
+// Closed-loop execution of a plan under real noise (Monte Carlo), to measure how often the task
+// is really achieved when the maximum-likelihood-observation (MLO) assumption of planning is
+// dropped (paper section IV).
+//
+// Each run samples the true initial state x0 ~ N(m0, S0), the disturbance w ~ N(0, R) and each
+// measurement y ~ N(C x, W(x)) at the true state. A Kalman filter (the planning equations, but
+// with the measurement actually received and W evaluated at its own predicted mean) tracks the
+// belief. The input is the nominal one plus LQR feedback on the deviation of the filtered mean
+// from the nominal mean, projected onto the admissible inputs. The formula is then evaluated
+// (a) on the filter's beliefs with the chance atoms and (b) on the true states with deterministic
+// atoms (h'x < a, the contract's semantics at zero covariance), the last executed lap taken as
+// the repeating loop. See docs/simulate.md.
+
+#include <Eigen/Dense>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "idprtl/formula.h"
+#include "idprtl/plan.h"
+#include "idprtl/problem.h"
+
+namespace idprtl {
+
+struct SimulateOptions {
+  /// Number of independent runs (>= 1).
+  int runs = 1000;
+  /// Seed of the whole batch. Run i draws from its own generator, seeded by SplitMix64 from
+  /// (seed, i), so the result depends on (seed, runs) only, never on `threads`.
+  std::uint64_t seed = 0;
+  /// Laps of the loop executed after the prefix (>= 1). Unset: the laps the nominal MLO
+  /// covariance needs to settle (relative change of the lap-start covariance over one lap
+  /// below `settle_tolerance`), at most `max_default_laps`. Ignored for a plan without loop.
+  std::optional<int> laps;
+  double settle_tolerance = 1e-6;
+  int max_default_laps = 1000;
+  /// Worker threads (>= 1); 0: std::thread::hardware_concurrency().
+  int threads = 0;
+  /// LQR feedback on the filtered-mean deviation. Weights: Q = state_weight * I (n x n),
+  /// R = input_weight * I (m x m); the gain solves the discrete algebraic Riccati equation by
+  /// fixed-point iteration. Without feedback the nominal inputs are applied open loop.
+  bool feedback = true;
+  double state_weight = 1.0;
+  double input_weight = 1.0;
+  /// True trajectories kept (runs 0..sample_paths-1), for plots.
+  int sample_paths = 30;
+  /// Positions listed in SimulationResult::worst.
+  int worst_positions = 10;
+  /// File name used in messages about the plan (SpecError keys "plan.inputs" etc.).
+  std::string plan_source = "plan";
+  /// Called now and then with (runs done, runs in total), from a worker thread, never from two
+  /// threads at once.
+  std::function<void(int done, int total)> progress;
+
+  /// False, with the field and the rule broken in `why`, if an option is out of range.
+  bool IsValid(std::string* why) const;
+};
+
+/// k successes out of n with the 95% Wilson score interval.
+struct Proportion {
+  long long successes = 0;
+  long long trials = 0;
+  double fraction() const { return trials ? static_cast<double>(successes) / trials : 0.0; }
+  double low = 0.0, high = 1.0;
+  static Proportion Wilson(long long successes, long long trials, double z = 1.959963984540054);
+};
+
+/// A literal the nominal plan needs at one position of the run (see RequiredLiterals).
+struct RequiredLiteral {
+  Literal literal;
+  int position = 0;
+};
+
+/// How often one required literal held over all its required positions and runs.
+struct LiteralFigures {
+  std::string name;      // "home.px.hi" or "!line.py.lo"
+  double target = 0.95;  // 1 - eps of its atom
+  int positions = 0;     // required positions
+  Proportion on_true;    // the deterministic literal on the true state
+  Proportion on_belief;  // the chance literal on the filter's belief
+  int worst_position = -1;
+  double worst_fraction = 1.0;  // lowest per-position fraction on the true state
+};
+
+/// One required (literal, position) pair.
+struct PositionFigures {
+  std::string literal;
+  int position = 0, step = 0, lap = 0;  // lap 0: the prefix; >= 1: lap of the loop
+  double target = 0.95;
+  Proportion on_true, on_belief;
+};
+
+struct SimulationResult {
+  int runs = 0;
+  std::uint64_t seed = 0;
+  int threads = 0;
+  int laps = 0;                      // executed laps (0 without loop)
+  int positions = 0;                 // positions of each executed run
+  std::optional<int> loop_position;  // start of the repeating (last) lap
+  /// The nominal plan under the spec semantics (VerifyPlan).
+  bool nominal_valid = false;
+  std::string nominal_message;
+  /// Controller: u = u_nom + gain (m_filtered - m_nom), then projected.
+  Eigen::MatrixXd gain;  // m x n (zero without feedback)
+  int dare_iterations = 0;
+  std::string controller_note;  // e.g. why the feedback is off
+  /// Fractions of runs satisfying the formula.
+  Proportion on_belief;  // (a) chance atoms on the executed beliefs
+  Proportion on_true;    // (b) deterministic atoms on the true states
+  /// Per run (index = run): 1 if satisfied.
+  std::vector<char> run_on_belief, run_on_true;
+  /// Steps whose input had to be projected onto the admissible set, over all runs.
+  Proportion projected_inputs;
+  /// Runs whose filtered mean left state_bounds at some position.
+  Proportion left_state_bounds;
+  /// Where the required literals come from (plan cells, or the nominal run's witness).
+  std::string required_source;
+  std::vector<RequiredLiteral> required;
+  std::vector<LiteralFigures> literals;  // by literal, in atom order
+  std::vector<PositionFigures> worst;    // lowest true-state fraction first
+  /// True trajectories of the first runs (positions 0..positions-1).
+  std::vector<std::vector<Eigen::VectorXd>> sample_paths;
+  double wall_seconds = 0.0;
+
+  /// A few lines for people.
+  std::string BriefReport() const;
+  /// The JSON report (format "idprtl-simulation/1"); `timing` adds wall_seconds and threads,
+  /// the only fields that depend on the machine and the thread count.
+  std::string ToJson(const Problem& problem, bool timing = true) const;
+};
+
+/// LQR gain K (m x n, u = K x) of the discrete algebraic Riccati equation
+///   P = Q + A'PA - A'PB (R + B'PB)^-1 B'PA,   K = -(R + B'PB)^-1 B'PA,
+/// by fixed-point iteration from P = Q (relative change below 1e-12, at most 100000
+/// iterations). Returns std::nullopt when it does not converge (A, B not stabilizable).
+std::optional<Eigen::MatrixXd> LqrGain(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
+                                       const Eigen::MatrixXd& Q, const Eigen::MatrixXd& R,
+                                       int* iterations = nullptr);
+
+/// The literals the nominal plan needs and where, over a run of `positions` positions with the
+/// loop repeating from `loop_position`. With plan cells (`discrete_cells` non-empty and
+/// plan.cells set), the atom names of each position's cell (names that are no literal are
+/// skipped). Otherwise a witness of the formula on the nominal MLO run: the literal
+/// positions a proof of the formula uses (for a disjunction of literals, the one with the
+/// largest margin; for U, the first position where the right side holds). `source` says
+/// which.
+std::vector<RequiredLiteral> RequiredLiterals(
+    const Problem& problem, const Plan& plan,
+    const std::vector<std::vector<std::string>>& discrete_cells,
+    const std::vector<Belief>& nominal_run, std::optional<int> loop_position, std::string* source);
+
+/// Runs the batch. Throws SpecError (file options.plan_source or problem.source) when the plan
+/// does not fit the problem (sizes, loop start, non-finite numbers) or the options are invalid
+/// (file "simulate", key the option), and when the noise model fails at a sampled state.
+SimulationResult Simulate(const Problem& problem, const Plan& plan,
+                          const SimulateOptions& options = {},
+                          const std::vector<std::vector<std::string>>& discrete_cells = {});
+
+}  // namespace idprtl

@@ -1,0 +1,111 @@
+#include "cli/simulate_command.h"
+
+#include <chrono>
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "idprtl/error.h"
+#include "idprtl/plan.h"
+#include "idprtl/plot.h"
+#include "idprtl/simulate.h"
+#include "idprtl/spec.h"
+
+namespace idprtl::cli {
+namespace {
+
+struct SimulateArgs {
+  std::string spec, plan, out, plot;
+  int runs = 1000;
+  std::optional<std::uint64_t> seed;
+  std::optional<int> laps;
+  int threads = 0;
+  bool no_feedback = false, quiet = false;
+};
+
+int RunSimulate(const SimulateArgs& a) {
+  Problem pb = LoadSpec(a.spec);
+  PlanFile pf = ReadPlanFile(a.plan);
+  if (!pf.plan)
+    throw SpecError(a.plan, "plan",
+                    std::string("the file has no plan (status '") + ToString(pf.status) + "')");
+  SimulateOptions opt;
+  opt.runs = a.runs;
+  opt.seed = a.seed ? *a.seed : pb.solver.seed.value_or(0);
+  opt.laps = a.laps;
+  opt.threads = a.threads;
+  opt.feedback = !a.no_feedback;
+  opt.plan_source = a.plan;
+  // Progress for long batches: a line at most every second, after the first second.
+  const auto start = std::chrono::steady_clock::now();
+  double last = 0.0;
+  if (!a.quiet)
+    opt.progress = [&](int done, int total) {
+      const double t =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      if (t < 1.0 || t - last < 1.0) return;
+      last = t;
+      std::fprintf(stderr, "[%7.2fs] %d/%d runs\n", t, done, total);
+    };
+  SimulationResult r = Simulate(pb, *pf.plan, opt, pf.discrete_cells);
+
+  // Render everything first, then write: no partial output on failure.
+  const std::string report = r.ToJson(pb);
+  std::string svg;
+  if (!a.plot.empty()) {
+    PlotOptions po;
+    po.title = pb.name + ": " + std::to_string(r.sample_paths.size()) + " of " +
+               std::to_string(r.runs) + " simulated runs";
+    po.extra_paths = r.sample_paths;
+    svg = PlotSvg(pb, &*pf.plan, po);
+  }
+  bool wrote_report = false;
+  const bool report_existed = !a.out.empty() && std::filesystem::exists(a.out);
+  try {
+    if (!a.out.empty()) {
+      WriteFileAtomically(a.out, report);
+      wrote_report = true;
+    }
+    if (!a.plot.empty()) WriteFileAtomically(a.plot, svg);
+  } catch (const SpecError&) {
+    if (wrote_report && !report_existed) std::remove(a.out.c_str());
+    throw;
+  }
+  // After the run, so that bad input still gives exactly one stderr line.
+  if (!pf.spec.empty() && pf.spec != pb.name)
+    std::cerr << "warning: plan was made for spec '" << pf.spec << "', simulated against '"
+              << pb.name << "'\n";
+  std::cout << r.BriefReport();
+  if (!a.out.empty()) std::cout << "report written to " << a.out << "\n";
+  if (!a.plot.empty()) std::cout << "plot written to " << a.plot << "\n";
+  return 0;
+}
+
+}  // namespace
+
+void RegisterSimulate(CLI::App& app, std::function<int()>* chosen) {
+  auto args = std::make_shared<SimulateArgs>();
+  CLI::App* sim = app.add_subcommand(
+      "simulate", "Execute a plan in closed loop under real noise; report how often it succeeds");
+  sim->add_option("SPEC", args->spec, "problem spec (YAML)")->required();
+  sim->add_option("PLAN", args->plan, "plan file (JSON)")->required();
+  sim->add_option("--runs", args->runs, "number of runs (default 1000)")
+      ->check(CLI::PositiveNumber);
+  sim->add_option("--seed", args->seed, "random seed (default: the spec's solver.seed, else 0)");
+  sim->add_option("--laps", args->laps,
+                  "laps of the loop after the prefix (default: until the covariance settles)")
+      ->check(CLI::PositiveNumber);
+  sim->add_option("--threads", args->threads, "worker threads (default: all cores)")
+      ->check(CLI::NonNegativeNumber);
+  sim->add_option("-o,--out", args->out, "JSON report to write (atomically)");
+  sim->add_option("--plot", args->plot, "SVG of sampled true trajectories over the plan");
+  sim->add_flag("--no-feedback", args->no_feedback, "apply the nominal inputs open loop");
+  sim->add_flag("--quiet,-q", args->quiet, "no progress lines on stderr");
+  sim->callback([args, chosen] { *chosen = [args] { return RunSimulate(*args); }; });
+}
+
+}  // namespace idprtl::cli
