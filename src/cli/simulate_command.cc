@@ -24,6 +24,7 @@ struct SimulateArgs {
   std::optional<std::uint64_t> seed;
   std::optional<int> laps;
   int threads = 0;
+  double state_weight = 1.0, input_weight = 1.0;
   bool no_feedback = false, quiet = false;
 };
 
@@ -39,6 +40,8 @@ int RunSimulate(const SimulateArgs& a) {
   opt.laps = a.laps;
   opt.threads = a.threads;
   opt.feedback = !a.no_feedback;
+  opt.state_weight = a.state_weight;
+  opt.input_weight = a.input_weight;
   opt.plan_source = a.plan;
   // Progress for long batches: a line at most every second, after the first second.
   const auto start = std::chrono::steady_clock::now();
@@ -103,6 +106,10 @@ void RegisterSimulate(CLI::App& app, std::function<int()>* chosen) {
       ->check(CLI::NonNegativeNumber);
   sim->add_option("-o,--out", args->out, "JSON report to write (atomically)");
   sim->add_option("--plot", args->plot, "SVG of sampled true trajectories over the plan");
+  sim->add_option("--state-weight", args->state_weight, "LQR state weight: Q = w I (default 1)")
+      ->check(CLI::PositiveNumber);
+  sim->add_option("--input-weight", args->input_weight, "LQR input weight: R = w I (default 1)")
+      ->check(CLI::PositiveNumber);
   sim->add_flag("--no-feedback", args->no_feedback, "apply the nominal inputs open loop");
   sim->add_flag("--quiet,-q", args->quiet, "no progress lines on stderr");
   sim->callback([args, chosen] { *chosen = [args] { return RunSimulate(*args); }; });

@@ -248,8 +248,15 @@ class Witness {
 // Truth of every literal at every position: [pos * 2 * atoms + 2 * atom + negated].
 class TruthTable {
  public:
-  TruthTable(int atoms, int positions) : lits_(2 * atoms), t_(lits_ * positions, 0) {}
-  char& at(int pos, const Literal& l) { return t_[pos * lits_ + 2 * l.atom + (l.negated ? 1 : 0)]; }
+  TruthTable(const Problem& pb, int positions)
+      : lits_(2 * static_cast<int>(pb.atoms.size())), t_(lits_ * positions, 0) {
+    // Box faces have h = +-e_i: their variance h'Sh is S(i, i).
+    for (const Atom& a : pb.atoms) {
+      Eigen::Index i = 0;
+      const bool unit = a.h.cwiseAbs().maxCoeff(&i) == 1.0 && a.h.cwiseAbs().sum() == 1.0;
+      axis_.push_back(unit ? static_cast<int>(i) : -1);
+    }
+  }
   char at(int pos, const Literal& l) const {
     return t_[pos * lits_ + 2 * l.atom + (l.negated ? 1 : 0)];
   }
@@ -257,7 +264,14 @@ class TruthTable {
     for (int a = 0; a < static_cast<int>(pb.atoms.size()); ++a) {
       const Atom& atom = pb.atoms[a];
       const double hm = atom.h.dot(m);
-      const double sd = std::sqrt(std::max(0.0, atom.h.dot(S * atom.h)));
+      double var;
+      if (axis_[a] >= 0) {
+        var = S(axis_[a], axis_[a]);
+      } else {
+        Sh_.noalias() = S * atom.h;
+        var = atom.h.dot(Sh_);
+      }
+      const double sd = std::sqrt(std::max(0.0, var));
       // As LiteralMargin: s (a - h'm) - q sd > 0.
       t_[pos * lits_ + 2 * a] = (atom.a - hm) - atom.q * sd > 0.0;
       t_[pos * lits_ + 2 * a + 1] = (hm - atom.a) - atom.q * sd > 0.0;
@@ -280,6 +294,8 @@ class TruthTable {
  private:
   int lits_;
   std::vector<char> t_;
+  std::vector<int> axis_;
+  Eigen::VectorXd Sh_;
 };
 
 std::mutex g_lp_mutex;  // GLPK is not known to be thread-safe
@@ -344,8 +360,8 @@ class Executor {
   explicit Executor(const Shared& sh)
       : sh_(sh),
         sys_(sh.pb.system),
-        truth_belief_(static_cast<int>(sh.pb.atoms.size()), sh.lay.positions),
-        truth_true_(static_cast<int>(sh.pb.atoms.size()), sh.lay.positions) {
+        truth_belief_(sh.pb, sh.lay.positions),
+        truth_true_(sh.pb, sh.lay.positions) {
     tally_.req_true.assign(sh.required.size(), 0);
     tally_.req_belief.assign(sh.required.size(), 0);
   }
@@ -562,7 +578,7 @@ std::vector<RequiredLiteral> RequiredLiterals(const Problem& pb, const Plan& pla
     if (source) *source = "the atoms of the plan's discrete-path cells";
     return out;
   }
-  TruthTable table(static_cast<int>(pb.atoms.size()), P);
+  TruthTable table(pb, P);
   for (int pos = 0; pos < P; ++pos) table.SetBelief(pb, pos, run[pos].mean, run[pos].covariance);
   LassoEvaluation ev(pb.formula, P, loop_position, LeafLevel::kLiterals, [&](int node, int pos) {
     return table.at(pos, pb.formula.node(node).literal) != 0;
