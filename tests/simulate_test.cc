@@ -109,6 +109,13 @@ TEST(Simulate, TinyNoiseRunsStayOnTheNominalPlanAndAlwaysSucceed) {
   EXPECT_EQ(r.loop_position, 7);
   EXPECT_EQ(r.on_belief.successes, 200);
   EXPECT_EQ(r.on_true.successes, 200);
+  ASSERT_EQ(r.conjuncts.size(), 2u);
+  EXPECT_EQ(r.conjuncts[0].formula, "G safe");
+  EXPECT_EQ(r.conjuncts[1].formula, "F G goal");
+  for (const ConjunctFigures& c : r.conjuncts) {
+    EXPECT_EQ(c.on_true.successes, 200) << c.formula;
+    EXPECT_EQ(c.on_belief.successes, 200) << c.formula;
+  }
   ASSERT_EQ(r.sample_paths.size(), 30u);
   const double nominal[] = {0, 1, 2, 3, 3, 3, 3, 3};
   for (const auto& path : r.sample_paths) {
@@ -181,6 +188,7 @@ void ExpectClosedForm(bool feedback) {
   EXPECT_LT(e.p_true, 0.95);
   EXPECT_GT(e.p_belief, 0.05);
   EXPECT_LT(e.p_belief, 0.6);
+  EXPECT_TRUE(r.conjuncts.empty());  // the root F G low is no conjunction
   EXPECT_LE(r.on_true.low, e.p_true) << "measured " << r.on_true.fraction();
   EXPECT_GE(r.on_true.high, e.p_true) << "measured " << r.on_true.fraction();
   EXPECT_LE(r.on_belief.low, e.p_belief) << "measured " << r.on_belief.fraction();

@@ -93,6 +93,12 @@ struct PositionFigures {
   Proportion on_true, on_belief;
 };
 
+/// How often one top-level conjunct of the formula held.
+struct ConjunctFigures {
+  std::string formula;  // as Problem::NodeString
+  Proportion on_true, on_belief;
+};
+
 struct SimulationResult {
   int runs = 0;
   std::uint64_t seed = 0;
@@ -112,6 +118,8 @@ struct SimulationResult {
   Proportion on_true;    // (b) deterministic atoms on the true states
   /// Per run (index = run): 1 if satisfied.
   std::vector<char> run_on_belief, run_on_true;
+  /// The same per top-level conjunct of the formula (none if the root is no conjunction).
+  std::vector<ConjunctFigures> conjuncts;
   /// Steps whose input had to be projected onto the admissible set, over all runs.
   Proportion projected_inputs;
   /// Runs whose filtered mean left state_bounds at some position.

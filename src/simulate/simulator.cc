@@ -285,10 +285,14 @@ class TruthTable {
       t_[pos * lits_ + 2 * a + 1] = hx - pb.atoms[a].a > 0.0;
     }
   }
-  bool Holds(const Problem& pb, int positions, std::optional<int> loop) const {
-    return HoldsOnLasso(pb.formula, positions, loop, LeafLevel::kLiterals, [&](int node, int pos) {
+  // Truth at position 0 of each node in `nodes` (the root first).
+  void Evaluate(const Problem& pb, int positions, std::optional<int> loop,
+                const std::vector<int>& nodes, std::vector<char>* holds) const {
+    LassoEvaluation ev(pb.formula, positions, loop, LeafLevel::kLiterals, [&](int node, int pos) {
       return at(pos, pb.formula.node(node).literal) != 0;
     });
+    holds->resize(nodes.size());
+    for (size_t i = 0; i < nodes.size(); ++i) (*holds)[i] = ev.Holds(nodes[i], 0);
   }
 
  private:
@@ -336,6 +340,7 @@ bool Project(const InputBounds& ib, Eigen::VectorXd* u) {
 // What one worker accumulates; integers only, so that the sums do not depend on the split.
 struct Tally {
   std::vector<long long> req_true, req_belief;
+  std::vector<long long> conj_true, conj_belief;
   long long belief_ok = 0, true_ok = 0, projected = 0, steps = 0, left_bounds = 0;
 };
 
@@ -346,6 +351,7 @@ struct Shared {
   const Layout& lay;
   const std::vector<Belief>& nominal;  // the plan's MLO beliefs b[0..H]
   const std::vector<RequiredLiteral>& required;
+  std::vector<int> nodes;  // the root, then its top-level conjuncts
   Eigen::MatrixXd gain;
   Eigen::MatrixXd sqrt_R, sqrt_S0;
   bool feedback = false;
@@ -364,6 +370,8 @@ class Executor {
         truth_true_(sh.pb, sh.lay.positions) {
     tally_.req_true.assign(sh.required.size(), 0);
     tally_.req_belief.assign(sh.required.size(), 0);
+    tally_.conj_true.assign(sh.nodes.size(), 0);
+    tally_.conj_belief.assign(sh.nodes.size(), 0);
   }
 
   void Run(int index) {
@@ -430,8 +438,13 @@ class Executor {
       S_.noalias() += tmp2_ * M_;
       S_ = (0.5 * (S_ + S_.transpose())).eval();
     }
-    const bool ok_belief = truth_belief_.Holds(pb, P, sh_.lay.loop_position);
-    const bool ok_true = truth_true_.Holds(pb, P, sh_.lay.loop_position);
+    truth_belief_.Evaluate(pb, P, sh_.lay.loop_position, sh_.nodes, &holds_belief_);
+    truth_true_.Evaluate(pb, P, sh_.lay.loop_position, sh_.nodes, &holds_true_);
+    for (size_t i = 0; i < sh_.nodes.size(); ++i) {
+      tally_.conj_belief[i] += holds_belief_[i];
+      tally_.conj_true[i] += holds_true_[i];
+    }
+    const bool ok_belief = holds_belief_[0], ok_true = holds_true_[0];
     (*sh_.run_belief)[index] = ok_belief;
     (*sh_.run_true)[index] = ok_true;
     tally_.belief_ok += ok_belief;
@@ -450,6 +463,7 @@ class Executor {
   const Shared& sh_;
   LinearSystem sys_;
   TruthTable truth_belief_, truth_true_;
+  std::vector<char> holds_belief_, holds_true_;
   Tally tally_;
   Eigen::VectorXd zn_, zp_, x_, xn_, m_, mp_, u_, y_, r_;
   Eigen::MatrixXd S_, G_, W_true_, W_filter_, CG_, innovation_, M_, IKC_, tmp_, tmp2_;
@@ -473,6 +487,24 @@ void CheckPlan(const Problem& pb, const Plan& plan, const std::string& file) {
     throw SpecError(file, "plan.means",
                     "expected " + std::to_string(n) + " states (the spec's), got " +
                         std::to_string(plan.beliefs[0].mean.size()));
+}
+
+// The root, then the top-level conjuncts of the formula: its And tree, descended through
+// temporal conjunctions only (a box's faces stay together).
+std::vector<int> Conjuncts(const Problem& pb) {
+  std::vector<int> out{pb.formula.root()}, stack{pb.formula.root()};
+  while (!stack.empty()) {
+    const int c = stack.back();
+    stack.pop_back();
+    const FormulaNode& n = pb.formula.node(c);
+    if (n.kind == NodeKind::kAnd && !pb.formula.IsPropositional(c)) {
+      stack.push_back(n.right);
+      stack.push_back(n.left);
+    } else if (c != pb.formula.root()) {
+      out.push_back(c);
+    }
+  }
+  return out;
 }
 
 using Json = nlohmann::ordered_json;
@@ -637,6 +669,7 @@ SimulationResult Simulate(const Problem& pb, const Plan& plan, const SimulateOpt
             lay,
             beliefs,
             res.required,
+            Conjuncts(pb),
             Eigen::MatrixXd::Zero(m, n),
             PsdSqrt(pb.system.disturbance),
             PsdSqrt(pb.initial.covariance),
@@ -724,7 +757,17 @@ SimulationResult Simulate(const Problem& pb, const Plan& plan, const SimulateOpt
       total.req_true[i] += t.req_true[i];
       total.req_belief[i] += t.req_belief[i];
     }
+    total.conj_true.resize(sh.nodes.size(), 0);
+    total.conj_belief.resize(sh.nodes.size(), 0);
+    for (size_t i = 0; i < sh.nodes.size(); ++i) {
+      total.conj_true[i] += t.conj_true[i];
+      total.conj_belief[i] += t.conj_belief[i];
+    }
   }
+  for (size_t i = 1; i < sh.nodes.size(); ++i)
+    res.conjuncts.push_back({pb.NodeString(sh.nodes[i]),
+                             Proportion::Wilson(total.conj_true[i], opt.runs),
+                             Proportion::Wilson(total.conj_belief[i], opt.runs)});
   res.on_belief = Proportion::Wilson(total.belief_ok, opt.runs);
   res.on_true = Proportion::Wilson(total.true_ok, opt.runs);
   res.projected_inputs = Proportion::Wilson(total.projected, total.steps);
@@ -793,6 +836,9 @@ std::string SimulationResult::BriefReport() const {
   if (!controller_note.empty()) os << "  controller: " << controller_note << "\n";
   os << "  formula on the filter's beliefs (chance atoms):    " << prop(on_belief) << "\n";
   os << "  formula on the true states (deterministic atoms): " << prop(on_true) << "\n";
+  for (const ConjunctFigures& c : conjuncts)
+    os << "    conjunct " << c.formula << ": true states " << c.on_true.fraction() << ", beliefs "
+       << c.on_belief.fraction() << "\n";
   os << "  inputs projected onto the admissible set: " << prop(projected_inputs) << "\n";
   if (left_state_bounds.successes)
     os << "  runs whose filtered mean left state_bounds: " << prop(left_state_bounds) << "\n";
@@ -831,6 +877,12 @@ std::string SimulationResult::ToJson(const Problem& pb, bool timing) const {
   }
   j["controller"] = {{"gain", g}, {"dare_iterations", dare_iterations}, {"note", controller_note}};
   j["satisfied"] = {{"belief", ProportionJson(on_belief)}, {"true_state", ProportionJson(on_true)}};
+  Json conj = Json::array();
+  for (const ConjunctFigures& c : conjuncts)
+    conj.push_back({{"formula", c.formula},
+                    {"true_state", ProportionJson(c.on_true)},
+                    {"belief", ProportionJson(c.on_belief)}});
+  j["conjuncts"] = conj;
   j["projected_inputs"] = ProportionJson(projected_inputs);
   j["left_state_bounds"] = ProportionJson(left_state_bounds);
   Json lits = Json::array();
