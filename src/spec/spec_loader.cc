@@ -155,6 +155,7 @@ class Reader {
       YAML::Node d = Required(n, key, "diagonal");
       Eigen::VectorXd v = Vector(d, key + ".diagonal", -1);
       if (v.size() == 0) Fail(key + ".diagonal", "expected at least one number, got an empty list");
+      CheckDimension(key, v.size(), v.size());
       M = v.asDiagonal();
     } else if (n.IsSequence()) {
       const size_t r = n.size();
@@ -170,6 +171,7 @@ class Reader {
                         std::to_string(i) + " has " + std::to_string(n[i].size()) + ")");
       }
       if (c == 0) Fail(key, "expected a matrix, got empty rows");
+      CheckDimension(key, static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(c));
       M.resize(r, c);
       for (size_t i = 0; i < r; ++i)
         for (size_t j = 0; j < c; ++j)
@@ -184,6 +186,12 @@ class Reader {
       Fail(key, "expected " + want + ", got " + Shape(M.rows(), M.cols()));
     }
     return M;
+  }
+
+  void CheckDimension(const std::string& key, Eigen::Index rows, Eigen::Index cols) const {
+    if (rows > kMaxSpecDimension || cols > kMaxSpecDimension)
+      Fail(key, "matrix is " + Shape(rows, cols) + "; at most " + std::to_string(kMaxSpecDimension) +
+                    " rows and columns are supported");
   }
 
   // Symmetric, and positive semidefinite (strict = definite).
