@@ -315,6 +315,31 @@ TEST(LoadSpec, VeryLongNamesDoNotCrash) {
             "test.yaml: predicates." + bad + ": '" + bad + "' is not a name ([A-Za-z_][A-Za-z0-9_]*)");
 }
 
+// A short text must not make the loader build huge matrices: rows given by a YAML alias.
+TEST(LoadSpec, RejectsAHugeMatrixMadeOfAliasedRows) {
+  std::string row = "&r [0";
+  for (int i = 1; i < 600; ++i) row += ", 0";
+  row += "]";
+  std::string rows = row;
+  for (int i = 1; i < 600; ++i) rows += ", *r";
+  EXPECT_EQ(ErrorOf([&] { SpecFromText(SmallWith("  A: [[1, 0.1], [0, 1]]", "  A: [" + rows + "]")); }),
+            "test.yaml: system.A: matrix is 600 x 600; at most 500 rows and columns are supported");
+}
+
+TEST(LoadSpec, DeeplyNestedYamlFailsCleanly) {
+  const std::string text = "name: " + std::string(100000, '[') + std::string(100000, ']') + "\n";
+  const std::string message = ErrorOf([&] { SpecFromText(text); });
+  EXPECT_EQ(message.rfind("test.yaml: line 1, column ", 0), 0u) << message;
+  EXPECT_NE(message.find(": YAML syntax error: nested deeper than 500 levels"), std::string::npos)
+      << message;
+}
+
+TEST(LoadSpec, DeeplyNestedFormulaFailsCleanly) {
+  const std::string deep = std::string(100000, '(') + "goal" + std::string(100000, ')');
+  EXPECT_EQ(ErrorOf([&] { SpecFromText(SmallWith("\"F goal & G slow\"", "\"" + deep + "\"")); }),
+            "test.yaml: formula: formula nested deeper than 500 levels at column 501");
+}
+
 // --- Noise expressions -------------------------------------------------------------------------
 
 std::string WithNoise(const std::string& C, const std::string& noise) {
@@ -395,6 +420,14 @@ TEST(NoiseModel, ExpressionThatFailsAtTheInitialMeanIsRejectedAtLoad) {
   EXPECT_EQ(ErrorOf([] { SpecFromText(WithNoise("[[1, 0]]", "{diagonal: [\"x - 1\"]}")); }),
             "test.yaml: system.noise.diagonal[0]: expression 'x - 1' gives variance -1 (not "
             "positive) at state (x=0, v=0)");
+}
+
+TEST(NoiseModel, LongExpressionsAreCutInMessages) {
+  const std::string expression = "x + " + std::string(100, 'y');
+  EXPECT_EQ(ErrorOf([&] { SpecFromText(WithNoise("[[1, 0]]", "{diagonal: [\"" + expression + "\"]}")); }),
+            "test.yaml: system.noise.diagonal[0]: bad expression 'x + " + std::string(56, 'y') +
+                "...' (104 characters): unknown variable '" + std::string(100, 'y') +
+                "' (variables are the state names)");
 }
 
 TEST(NoiseModel, ComparisonsAreNotMistakenForAssignments) {

@@ -7,6 +7,15 @@
 #include "idprtl/problem.h"
 
 namespace idprtl {
+namespace {
+// An expression as quoted in messages: long ones are cut, so a message stays one readable line.
+std::string Quote(const std::string& expression) {
+  constexpr size_t kShown = 60;
+  if (expression.size() <= kShown) return "'" + expression + "'";
+  return "'" + expression.substr(0, kShown) + "...' (" + std::to_string(expression.size()) +
+         " characters)";
+}
+}  // namespace
 
 // Each distinct expression is compiled once by muParser and bound to one buffer of state
 // values; identical expressions (the common case of a shared camera model) are evaluated once.
@@ -52,13 +61,13 @@ struct NoiseModel::Impl {
           if (ex[c] != '=' || comparison) continue;
           std::string op = "=";
           if (c > 0 && std::string("+-*/").find(ex[c - 1]) != std::string::npos) op.insert(0, 1, ex[c - 1]);
-          throw SpecError(file, where, "bad expression '" + ex + "': assignment ('" + op + "') is not allowed");
+          throw SpecError(file, where, "bad expression " + Quote(ex) + ": assignment ('" + op + "') is not allowed");
         }
         try {
           parser->SetExpr(expressions[i]);
           parser->Eval();  // parses now, so errors surface at load time
           if (parser->GetNumResults() != 1)
-            throw SpecError(file, where, "bad expression '" + ex + "': expected one value, got " +
+            throw SpecError(file, where, "bad expression " + Quote(ex) + ": expected one value, got " +
                                              std::to_string(parser->GetNumResults()) +
                                              " comma-separated values");
         } catch (const mu::Parser::exception_type& e) {
@@ -77,7 +86,7 @@ struct NoiseModel::Impl {
           }
           else
             reason = e.GetMsg();
-          throw SpecError(file, where, "bad expression '" + expressions[i] + "': " + reason);
+          throw SpecError(file, where, "bad expression " + Quote(ex) + ": " + reason);
         }
         parsers.push_back(std::move(parser));
       }
@@ -155,7 +164,7 @@ void NoiseModel::Evaluate(const Eigen::VectorXd& x, Eigen::MatrixXd* W) const {
     if (!(std::isfinite(v) && v > 0.0)) {
       std::ostringstream os;
       os.precision(6);
-      os << "expression '" << im.expressions[i] << "' gives variance ";
+      os << "expression " << Quote(im.expressions[i]) << " gives variance ";
       if (std::isnan(v))
         os << "nan";  // not "-nan": the sign of a NaN means nothing to the user
       else

@@ -1,6 +1,7 @@
 // Spec loader: YAML (yaml-cpp) -> Problem, checking every rule of spec format v1.
 // Every error is a SpecError `FILE: KEY: REASON`, thrown at the first breach found.
 
+#include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
@@ -533,6 +534,12 @@ Problem ParseSpec(const std::string& yaml_text, const std::string& file_name) {
   YAML::Node root;
   try {
     root = YAML::Load(yaml_text);
+  } catch (const YAML::DeepRecursion& e) {
+    // yaml-cpp's own message for this is "bad file".
+    throw SpecError(file_name, "line " + std::to_string(e.mark.line + 1) + ", column " +
+                                   std::to_string(e.mark.column + 1),
+                    "YAML syntax error: nested deeper than " + std::to_string(e.depth()) +
+                        " levels");
   } catch (const YAML::ParserException& e) {
     throw SpecError(file_name, "line " + std::to_string(e.mark.line + 1) + ", column " +
                                    std::to_string(e.mark.column + 1),
