@@ -403,7 +403,10 @@ TEST(SimulateCli, BadInputExitsTwoWithOneLineAndNoFile) {
   EXPECT_FALSE(std::filesystem::exists(dir + "/r.json"));
   r = RunCli("simulate " + spec + " " + plan + " --runs 0");
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_FALSE(r.err.empty());
+  EXPECT_EQ(r.err, "simulate: --runs: must be at least 1, got 0\n");
+  r = RunCli("simulate " + spec + " " + plan + " --state-weight -1");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err, "simulate: --state-weight: must be positive and finite\n");
   // An unwritable report path.
   r = RunCli("simulate " + spec + " " + plan + " --runs 2 --out " + dir + "/no/such/dir/r.json");
   EXPECT_EQ(r.exit_code, 2);

@@ -94,22 +94,18 @@ void RegisterSimulate(CLI::App& app, std::function<int()>* chosen) {
   auto args = std::make_shared<SimulateArgs>();
   CLI::App* sim = app.add_subcommand(
       "simulate", "Execute a plan in closed loop under real noise; report how often it succeeds");
+  // Ranges are checked by SimulateOptions::IsValid: `simulate: --runs: must be at least 1, ...`.
   sim->add_option("SPEC", args->spec, "problem spec (YAML)")->required();
   sim->add_option("PLAN", args->plan, "plan file (JSON)")->required();
-  sim->add_option("--runs", args->runs, "number of runs (default 1000)")
-      ->check(CLI::PositiveNumber);
+  sim->add_option("--runs", args->runs, "number of runs (default 1000)");
   sim->add_option("--seed", args->seed, "random seed (default: the spec's solver.seed, else 0)");
   sim->add_option("--laps", args->laps,
-                  "laps of the loop after the prefix (default: until the covariance settles)")
-      ->check(CLI::PositiveNumber);
-  sim->add_option("--threads", args->threads, "worker threads (default: all cores)")
-      ->check(CLI::NonNegativeNumber);
+                  "laps of the loop after the prefix (default: until the covariance settles)");
+  sim->add_option("--threads", args->threads, "worker threads (default 0: all cores)");
   sim->add_option("-o,--out", args->out, "JSON report to write (atomically)");
   sim->add_option("--plot", args->plot, "SVG of sampled true trajectories over the plan");
-  sim->add_option("--state-weight", args->state_weight, "LQR state weight: Q = w I (default 1)")
-      ->check(CLI::PositiveNumber);
-  sim->add_option("--input-weight", args->input_weight, "LQR input weight: R = w I (default 1)")
-      ->check(CLI::PositiveNumber);
+  sim->add_option("--state-weight", args->state_weight, "LQR state weight: Q = w I (default 1)");
+  sim->add_option("--input-weight", args->input_weight, "LQR input weight: R = w I (default 1)");
   sim->add_flag("--no-feedback", args->no_feedback, "apply the nominal inputs open loop");
   sim->add_flag("--quiet,-q", args->quiet, "no progress lines on stderr");
   sim->callback([args, chosen] { *chosen = [args] { return RunSimulate(*args); }; });

@@ -636,7 +636,9 @@ SimulationResult Simulate(const Problem& pb, const Plan& plan, const SimulateOpt
   std::string why;
   if (!opt.IsValid(&why)) {
     const auto colon = why.find(':');
-    throw SpecError("simulate", "--" + why.substr(0, colon), why.substr(colon + 2));
+    std::string key = why.substr(0, colon);
+    std::replace(key.begin(), key.end(), '_', '-');  // the command line's spelling
+    throw SpecError("simulate", "--" + key, why.substr(colon + 2));
   }
   CheckPlan(pb, plan, opt.plan_source);
   SimulationResult res;
