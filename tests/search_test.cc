@@ -7,7 +7,9 @@
 
 #include <atomic>
 #include <cmath>
+#include <fstream>
 #include <random>
+#include <sstream>
 
 #include "idprtl/belief.h"
 #include "idprtl/spec.h"
@@ -199,49 +201,36 @@ TEST(EquilibriumSet, DoubleIntegratorEquilibriaHaveZeroVelocity) {
 
 // --- Belief-LQR -----------------------------------------------------------------------------
 
-// A 2-D double integrator whose measurement noise is small only near the line y = 2.
-const char* kStripSpec = R"yaml(
-name: strip
-system:
-  states: [px, py, vx, vy]
-  inputs: [ax, ay]
-  A: [[1, 0, 0.2, 0], [0, 1, 0, 0.2], [0, 0, 1, 0], [0, 0, 0, 1]]
-  B: [[0.02, 0], [0, 0.02], [0.2, 0], [0, 0.2]]
-  C: [[1, 0, 0, 0], [0, 1, 0, 0]]
-  disturbance: {diagonal: [0.0004, 0.0004, 0.0025, 0.0025]}
-  noise: {diagonal: ["min(1, 0.1 * (py - 2)^2 + 0.0004)", "min(1, 0.1 * (py - 2)^2 + 0.0004)"]}
-  input_bounds: {lower: [-1, -1], upper: [1, 1]}
-  state_bounds: {lower: [-1, -1, -2, -2], upper: [11, 5, 2, 2]}
-initial:
-  mean: [0, 0, 0, 0]
-  covariance: {diagonal: [0.25, 0.25, 0.01, 0.01]}
-predicates:
-  goal: {box: {px: [7.5, 8.5], py: [-0.5, 0.5]}, eps: 0.05}
-  tight: {box: {px: [7.7, 8.3], py: [-0.3, 0.3]}, eps: 0.05}
-formula: "F G tight"
-)yaml";
+// A 2-D double integrator whose measurement noise is small only near the line py = 1
+// (benchmarks/specs/search_strip.yaml).
+std::string StripSpecText() {
+  std::ifstream in(SourcePath("benchmarks/specs/search_strip.yaml"));
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
 
 TEST(BeliefSteering, BeliefLqrEndsWithASmallerCovarianceThanLqr) {
-  const Problem pb = SpecFromText(kStripSpec);
+  const Problem pb = SpecFromText(StripSpecText());
   BeliefSteering steering(pb, LqrWeights{1.0, 1.0});
   const Eigen::Vector4d target(8.0, 0.0, 0.0, 0.0);
   const Eigen::Vector2d u_eq(0.0, 0.0);
-  const SteeringRun lqr = steering.SteerLqr(pb.initial, target, u_eq, 40);
+  const SteeringRun lqr = steering.SteerLqr(pb.initial, target, u_eq, 30);
   const SteeringRun blqr = steering.SteerBeliefLqr(pb.initial, target, u_eq, lqr, 50.0, 0.5);
   const double trace_lqr = lqr.beliefs.back().covariance.trace();
   const double trace_blqr = blqr.beliefs.back().covariance.trace();
-  EXPECT_LT(trace_blqr, 0.9 * trace_lqr) << trace_lqr << " vs " << trace_blqr;
-  // It went towards the informative line y = 2 on the way.
+  EXPECT_LT(trace_blqr, 0.75 * trace_lqr) << trace_lqr << " vs " << trace_blqr;
+  // It went towards the informative line py = 1 on the way (LQR alone stays on py = 0).
   double max_y = -1e9;
   for (const Belief& b : blqr.beliefs) max_y = std::max(max_y, b.mean(1));
-  EXPECT_GT(max_y, 0.3);
+  EXPECT_GT(max_y, 0.2);
   for (const Eigen::VectorXd& u : blqr.inputs) EXPECT_TRUE(pb.input_bounds.Contains(u));
 }
 
 TEST(BeliefSteering, ConstantNoiseLeavesTheLqrRunUnchanged) {
-  std::string spec = kStripSpec;
+  std::string spec = StripSpecText();
   const std::string noisy =
-      R"x(noise: {diagonal: ["min(1, 0.1 * (py - 2)^2 + 0.0004)", "min(1, 0.1 * (py - 2)^2 + 0.0004)"]})x";
+      R"x(noise: {diagonal: ["min(4, (py - 1)^2 + 0.0004)", "min(4, (py - 1)^2 + 0.0004)"]})x";
   spec.replace(spec.find(noisy), noisy.size(), "noise: {diagonal: [0.25, 0.25]}");
   const Problem pb = SpecFromText(spec);
   BeliefSteering steering(pb, LqrWeights{});

@@ -42,7 +42,7 @@ class FeasibilitySearch {
     double near_radius = 0.4;
     /// delta_s: radius of a witness in Drain; a new vertex within it of a witness whose
     /// representative is cheaper is dropped. 0 keeps every vertex.
-    double drain_radius = 0.08;
+    double drain_radius = 0.2;
     /// Longest propagation T in steps; each propagation draws T uniformly from 1..this.
     int max_propagation_steps = 30;
     /// LQR weights: Q = lqr_state_weight I, R = lqr_input_weight I.
@@ -50,7 +50,12 @@ class FeasibilitySearch {
     double lqr_input_weight = 1.0;
     /// Run the belief-LQR pass of Algorithm 3 (lines 16-19) after the LQR run.
     bool belief_lqr = true;
-    /// Weight of sum_k tr S_k in the belief-LQR cost, against the tracking cost.
+    /// With the belief-LQR pass on, also offer the LQR run it was linearized about as a
+    /// candidate segment (the paper keeps only the belief-LQR run). The two trade off
+    /// differently: the LQR run tracks the target, the belief-LQR run is more certain.
+    bool keep_nominal_run = true;
+    /// Weight of the covariance at the end of a propagation (tr S_T) in the belief-LQR cost,
+    /// against the tracking cost.
     double belief_lqr_weight = 50.0;
     /// Largest pull (state units) of the covariance term on any step of the belief-LQR pass.
     double belief_lqr_max_shift = 0.5;
@@ -104,6 +109,9 @@ class FeasibilitySearch {
     long long active_vertices = 0;
     long long reused_vertices = 0;  // vertices taken over from an earlier call
     int reused_cells = 0;           // length of the required-set prefix shared with it
+    int propagations = 0;           // Propagate calls
+    int empty_propagations = 0;     // ... whose first step already left the cell
+    int drained = 0;                // new beliefs dropped by Drain
     int closing_attempts = 0;
     int verification_failures = 0;  // candidate plans VerifyPlan rejected (never returned)
     double seconds = 0.0;

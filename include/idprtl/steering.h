@@ -99,15 +99,18 @@ class BeliefSteering {
 
   /// Algorithm 3 lines 16-19, the belief-LQR pass (after Platt et al. 2010): one
   /// time-varying LQR step linearized about `nominal` (a run from SteerLqr) for the cost
-  ///   sum_k (m_k - target)'Q(m_k - target) + u_k'R u_k + covariance_weight * tr S_k,
-  /// with tr S_k linearized in the mean through W(m): d tr S_k = sum_i (K_k'K_k)_ii dW_ii, the
-  /// derivative of W by central differences. The pull of the covariance term on each step is
-  /// limited to `max_shift` (state units) so the linearization stays local. The result
-  /// trades tracking for a smaller covariance where the noise depends on the state; with
-  /// constant noise it equals the nominal run.
+  ///   sum_k (m_k - target)'Q(m_k - target) + u_k'R u_k
+  ///     + covariance_weight * (tr S_T + running_weight * sum_k tr S_k),
+  /// the covariance terms linearized in the means along the nominal run, through W(m) and the
+  /// Riccati recursion (so an informative state early in the run counts for all later steps);
+  /// dW/dm by central differences. The pull of the covariance term on each step is limited to
+  /// `max_shift` (state units) so the linearization stays local. The result trades tracking
+  /// for a smaller covariance where the noise depends on the state; with constant noise it
+  /// equals the nominal run.
   SteeringRun SteerBeliefLqr(const Belief& start, const Eigen::VectorXd& target,
                              const Eigen::VectorXd& target_input, const SteeringRun& nominal,
-                             double covariance_weight, double max_shift) const;
+                             double covariance_weight, double max_shift,
+                             double running_weight = 0.0) const;
 
   const Eigen::MatrixXd& gain() const { return gain_; }
   const Eigen::MatrixXd& riccati() const { return riccati_; }
@@ -115,9 +118,10 @@ class BeliefSteering {
   const InputProjector& projector() const { return projector_; }
 
  private:
-  // Gradient of tr S' with respect to the measurement point m' for the update S -> S'.
-  Eigen::VectorXd CovarianceTraceGradient(const Eigen::MatrixXd& S,
-                                          const Eigen::VectorXd& next_mean) const;
+  // Gradients dJ/dm_k (k = 1..T; entry 0 unused) of J = tr S_T + running_weight sum_k tr S_k
+  // along `nominal`, through W(m) and the Riccati recursion (an adjoint pass).
+  void CovarianceGradients(const SteeringRun& nominal, double running_weight,
+                           std::vector<Eigen::VectorXd>* gradients) const;
 
   BeliefDynamics dynamics_;
   InputProjector projector_;

@@ -190,7 +190,8 @@ std::string FeasibilitySearch::Result::BriefReport() const {
   os << ToString(status) << ": deepest cell " << deepest_cell;
   if (only_loop_failed) os << " (only the loop failed)";
   os << ", " << iterations << " iterations, " << vertices << " vertices (" << active_vertices
-     << " active), " << seconds << " s";
+     << " active), " << propagations << " propagations (" << empty_propagations << " empty, "
+     << drained << " drained), " << seconds << " s";
   if (plan) os << ", plan of " << plan->steps() << " steps";
   return os.str();
 }
@@ -293,6 +294,7 @@ class SearchCall {
   int ChooseCell();
   int BestNearest(int cell, const std::vector<double>& query);
   void Expand(int vertex, int target_cell, Eigen::VectorXd target);
+  void Walk(int vertex, int cell, const SteeringRun& run);
   int AddVertex(int parent, int cell, const Belief& b, std::vector<Eigen::VectorXd> inputs);
   void MakeInactive(int v);
   void Prune(int v);
@@ -417,7 +419,10 @@ int SearchCall::AddVertex(int parent, int cell, const Belief& b,
     c.representative.push_back(-1);
   }
   const int peer = c.representative[witness];
-  if (peer >= 0 && tree_.vertices[peer].cost <= cost) return -1;
+  if (peer >= 0 && tree_.vertices[peer].cost <= cost) {
+    ++result_.drained;
+    return -1;
+  }
   Vertex vx;
   vx.parent = parent;
   vx.cell = cell;
@@ -451,9 +456,16 @@ void SearchCall::Expand(int vertex, int target_cell, Eigen::VectorXd target) {
   const Belief start = from.belief;  // copy: the vertex vector may grow below
   SteeringRun run = steering_.SteerLqr(start, target, eq_input, steps);
   if (opt_.belief_lqr) {
-    run = steering_.SteerBeliefLqr(start, target, eq_input, run, opt_.belief_lqr_weight,
-                                   opt_.belief_lqr_max_shift);
+    SteeringRun informed = steering_.SteerBeliefLqr(
+        start, target, eq_input, run, opt_.belief_lqr_weight, opt_.belief_lqr_max_shift);
+    if (opt_.keep_nominal_run && !done_) Walk(vertex, cell, run);
+    run = std::move(informed);
   }
+  if (!done_) Walk(vertex, cell, run);
+}
+
+void SearchCall::Walk(int vertex, int cell, const SteeringRun& run) {
+  const int steps = static_cast<int>(run.inputs.size());
   int last_valid = 0;
   int end_cell = cell;
   for (int j = 1; j <= steps; ++j) {
@@ -467,7 +479,11 @@ void SearchCall::Expand(int vertex, int target_cell, Eigen::VectorXd target) {
     if (!Holds(cell, b)) break;
     last_valid = j;
   }
-  if (last_valid == 0) return;
+  ++result_.propagations;
+  if (last_valid == 0) {
+    ++result_.empty_propagations;
+    return;
+  }
   std::vector<Eigen::VectorXd> inputs(run.inputs.begin(), run.inputs.begin() + last_valid);
   const int v = AddVertex(vertex, end_cell, run.beliefs[last_valid], std::move(inputs));
   if (v < 0) return;
@@ -711,24 +727,19 @@ void SearchCall::Run() {
   int it = 0;
   for (; it < max_iterations && !done_; ++it) {
     if (OutOfTime()) break;
+    // Sample (Algorithm 2 line 4): a cell k by 1 / (active vertices in k); the target mean in
+    // cell k or k + 1 (Algorithm 3 line 10). The sample is the certain belief N(m, 0), so
+    // BestNearest favours certain vertices of cell k near it.
     const int cell = ChooseCell();
-    std::optional<Eigen::VectorXd> m_rand = SampleMean(cell);
-    if (!m_rand) continue;
-    // The sample is the certain belief N(m_rand, 0): nearest favours certain vertices.
+    int target_cell = cell;
+    if (cell < K_ && Uniform() < opt_.next_cell_probability) target_cell = cell + 1;
+    std::optional<Eigen::VectorXd> target = SampleMean(target_cell);
+    if (!target) continue;
     std::fill(query.begin(), query.end(), 0.0);
-    for (int j = 0; j < n_; ++j) query[j] = (*m_rand)(j);
+    for (int j = 0; j < n_; ++j) query[j] = (*target)(j);
     const int vertex = BestNearest(cell, query);
     if (vertex < 0) continue;
-    int target_cell = cell;
-    Eigen::VectorXd target = *m_rand;
-    if (cell < K_ && Uniform() < opt_.next_cell_probability) {
-      std::optional<Eigen::VectorXd> next = SampleMean(cell + 1);
-      if (next) {
-        target_cell = cell + 1;
-        target = *next;
-      }
-    }
-    Expand(vertex, target_cell, std::move(target));
+    Expand(vertex, target_cell, std::move(*target));
   }
   result_.iterations = it;
   if (done_) {

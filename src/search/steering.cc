@@ -238,46 +238,63 @@ SteeringRun BeliefSteering::SteerLqr(const Belief& start, const Eigen::VectorXd&
   return run;
 }
 
-Eigen::VectorXd BeliefSteering::CovarianceTraceGradient(const Eigen::MatrixXd& S,
-                                                        const Eigen::VectorXd& next_mean) const {
+void BeliefSteering::CovarianceGradients(const SteeringRun& nominal, double running_weight,
+                                         std::vector<Eigen::VectorXd>* gradients) const {
+  // Along the nominal run S_k = f(S_{k-1}, W(m_k)). At fixed W the update's derivative in the
+  // prior is dS_k = Phi_k dS_{k-1} Phi_k' with Phi_k = (I - K_k C) A; in W it is
+  // dS_k = K_k dW K_k'. The adjoint of J = tr S_T + running_weight * sum_k tr S_k is
+  //   Lambda_T = (1 + running_weight) I,
+  //   Lambda_k = running_weight I + Phi_{k+1}' Lambda_{k+1} Phi_{k+1},
+  // so dJ/dm_k,j = sum_i (K_k' Lambda_k K_k)_ii dW_ii/dm_j (W diagonal when state dependent).
   const LinearSystem& s = dynamics_.system();
   const int n = s.n();
-  Eigen::VectorXd gradient = Eigen::VectorXd::Zero(n);
-  const Eigen::MatrixXd G = s.A * S * s.A.transpose() + s.disturbance;
-  const Eigen::MatrixXd W = s.noise.Evaluate(next_mean);
-  const Eigen::MatrixXd innovation = s.C * G * s.C.transpose() + W;
-  // K' = innovation^-1 C G; (K'K)_ii = squared norm of row i of K'.
-  const Eigen::MatrixXd Kt = innovation.llt().solve(s.C * G);
-  const Eigen::VectorXd weight = Kt.rowwise().squaredNorm();
-  for (int j : noise_variables_) {
-    const double h = 1e-6 * (1.0 + std::abs(next_mean(j)));
-    Eigen::VectorXd plus = next_mean, minus = next_mean;
-    plus(j) += h;
-    minus(j) -= h;
-    const Eigen::VectorXd dW =
-        (s.noise.Evaluate(plus).diagonal() - s.noise.Evaluate(minus).diagonal()) / (2.0 * h);
-    gradient(j) = weight.dot(dW);
+  const int steps = static_cast<int>(nominal.inputs.size());
+  const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(n, n);
+  std::vector<Eigen::MatrixXd> gains(steps + 1), phis(steps + 1), jacobians(steps + 1);
+  for (int k = 1; k <= steps; ++k) {
+    const Eigen::VectorXd& m = nominal.beliefs[k].mean;
+    const Eigen::MatrixXd G =
+        s.A * nominal.beliefs[k - 1].covariance * s.A.transpose() + s.disturbance;
+    const Eigen::MatrixXd innovation = s.C * G * s.C.transpose() + s.noise.Evaluate(m);
+    gains[k] = innovation.llt().solve(s.C * G).transpose();  // K = G C' innovation^-1
+    phis[k] = (I - gains[k] * s.C) * s.A;
+    // dW_ii/dm_j for the states named in the noise expressions (central differences).
+    jacobians[k] = Eigen::MatrixXd::Zero(s.p(), n);
+    for (int j : noise_variables_) {
+      const double h = 1e-6 * (1.0 + std::abs(m(j)));
+      Eigen::VectorXd plus = m, minus = m;
+      plus(j) += h;
+      minus(j) -= h;
+      jacobians[k].col(j) =
+          (s.noise.Evaluate(plus).diagonal() - s.noise.Evaluate(minus).diagonal()) / (2.0 * h);
+    }
   }
-  return gradient;
+  gradients->assign(steps + 1, Eigen::VectorXd::Zero(n));
+  Eigen::MatrixXd lambda = (1.0 + running_weight) * I;
+  for (int k = steps; k >= 1; --k) {
+    const Eigen::MatrixXd KtLK = gains[k].transpose() * lambda * gains[k];
+    (*gradients)[k] = jacobians[k].transpose() * KtLK.diagonal();
+    lambda = running_weight * I + phis[k].transpose() * lambda * phis[k];
+  }
 }
 
 SteeringRun BeliefSteering::SteerBeliefLqr(const Belief& start, const Eigen::VectorXd& target,
                                            const Eigen::VectorXd& target_input,
                                            const SteeringRun& nominal, double covariance_weight,
-                                           double max_shift) const {
+                                           double max_shift, double running_weight) const {
   const LinearSystem& s = dynamics_.system();
   const int steps = static_cast<int>(nominal.inputs.size());
   if (!s.noise.state_dependent() || covariance_weight == 0.0 || steps == 0) return nominal;
   const Eigen::MatrixXd& A = s.A;
   const Eigen::MatrixXd& B = s.B;
-  // Linear cost terms q_k = (w / 2) grad tr S_k (k = 1..T), each limited so that its pull
+  // Linear cost terms q_k = (w / 2) dJ/dm_k (k = 1..T), each limited so that its pull
   // -Q^-1 q_k has length at most max_shift.
   const double q_limit = Q_(0, 0) * max_shift;
+  std::vector<Eigen::VectorXd> gradients;
+  CovarianceGradients(nominal, running_weight, &gradients);
   std::vector<Eigen::VectorXd> q(steps + 1, Eigen::VectorXd::Zero(s.n()));
   for (int k = 1; k <= steps; ++k) {
-    Eigen::VectorXd g =
-        0.5 * covariance_weight *
-        CovarianceTraceGradient(nominal.beliefs[k - 1].covariance, nominal.beliefs[k].mean);
+    Eigen::VectorXd g = 0.5 * covariance_weight * gradients[k];
     const double norm = g.norm();
     if (norm > q_limit) g *= q_limit / norm;
     q[k] = g;

@@ -1,0 +1,158 @@
+// Feasibility-search benchmark: success rate, median time, median plan length and median final
+// covariance trace over many seeds, with and without the belief-LQR pass, on three fixed
+// abstract paths (the quadrotor hand-written path and two 2-D paths).
+//
+//   search_benchmark [--seeds N] [--only NAME] [--budget SECONDS] [--verbose]
+//                    [--drain R] [--near R] [--steps T] [--samples N] [--blqr-weight W]
+//                    [--blqr-shift D]   (option overrides; defaults are the library's)
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "idprtl/search.h"
+#include "idprtl/spec.h"
+#include "idprtl/verify.h"
+
+namespace {
+
+using idprtl::AbstractPath;
+using idprtl::FeasibilitySearch;
+using idprtl::Problem;
+
+int Node(const Problem& pb, const char* name, bool negated = false) {
+  const int i = pb.PredicateIndex(name);
+  if (i < 0) {
+    std::fprintf(stderr, "no predicate %s\n", name);
+    std::exit(2);
+  }
+  return negated ? pb.predicates[i].negated_node : pb.predicates[i].node;
+}
+
+std::vector<int> Sorted(std::vector<int> v) {
+  std::sort(v.begin(), v.end());
+  return v;
+}
+
+struct Scenario {
+  const char* name;
+  const char* spec;  // relative to the source tree
+  std::function<AbstractPath(const Problem&)> path;
+};
+
+std::vector<Scenario> Scenarios() {
+  return {
+      {"quadrotor", "specs/quadrotor_inspection_both.yaml",
+       [](const Problem& pb) {
+         // {!line}, {!line, pole1}, {!line}, {!line, pole2}, {!line}, {!line, home} loop.
+         const int safe = Node(pb, "line", true);
+         AbstractPath p;
+         p.required = {{safe}, Sorted({safe, Node(pb, "pole1")}),
+                       {safe}, Sorted({safe, Node(pb, "pole2")}),
+                       {safe}, Sorted({safe, Node(pb, "home")})};
+         p.loop = 5;
+         return p;
+       }},
+      {"reach-avoid", "benchmarks/specs/search_reach_avoid.yaml",
+       [](const Problem& pb) {
+         const int safe = Node(pb, "obstacle", true);
+         AbstractPath p;
+         p.required = {{safe}, Sorted({safe, Node(pb, "goal")})};
+         p.loop = 1;
+         return p;
+       }},
+      {"strip-detour", "benchmarks/specs/search_strip.yaml",
+       [](const Problem& pb) {
+         AbstractPath p;
+         p.required = {{}, {Node(pb, "target")}};
+         return p;
+       }},
+  };
+}
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int seeds = 50;
+  double budget = 5.0;
+  std::string only;
+  bool verbose = false;
+  FeasibilitySearch::Options base;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--seeds") && i + 1 < argc)
+      seeds = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--only") && i + 1 < argc)
+      only = argv[++i];
+    else if (!std::strcmp(argv[i], "--verbose"))
+      verbose = true;
+    else if (!std::strcmp(argv[i], "--drain") && i + 1 < argc)
+      base.drain_radius = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--near") && i + 1 < argc)
+      base.near_radius = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--steps") && i + 1 < argc)
+      base.max_propagation_steps = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--samples") && i + 1 < argc)
+      base.samples_per_cell = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--blqr-weight") && i + 1 < argc)
+      base.belief_lqr_weight = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--blqr-shift") && i + 1 < argc)
+      base.belief_lqr_max_shift = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--budget") && i + 1 < argc)
+      budget = std::atof(argv[++i]);
+    else {
+      std::fprintf(stderr,
+                   "usage: %s [--seeds N] [--only NAME] [--budget SECONDS] [--verbose] [--drain R] "
+                   "[--near R] [--steps T] [--samples N] [--blqr-weight W] [--blqr-shift D]\n",
+                   argv[0]);
+      return 2;
+    }
+  }
+  std::printf("| path | belief-LQR | success | median s | median steps | median final tr S |\n");
+  std::printf("| --- | --- | --- | --- | --- | --- |\n");
+  int invalid = 0;
+  for (const Scenario& sc : Scenarios()) {
+    if (!only.empty() && only != sc.name) continue;
+    const Problem pb = idprtl::LoadSpec(std::string(IDPRTL_SOURCE_DIR) + "/" + sc.spec);
+    const AbstractPath path = sc.path(pb);
+    for (bool blqr : {true, false}) {
+      int ok = 0;
+      std::vector<double> seconds, steps, traces;
+      for (int seed = 0; seed < seeds; ++seed) {
+        FeasibilitySearch search(pb);
+        FeasibilitySearch::Options options = base;
+        options.seed = static_cast<std::uint64_t>(seed);
+        options.belief_lqr = blqr;
+        options.time_budget = budget;
+        const FeasibilitySearch::Result r = search.Search(path, options);
+        seconds.push_back(r.seconds);
+        if (verbose)
+          std::fprintf(stderr, "%s seed %d: %s\n", sc.name, seed, r.BriefReport().c_str());
+        if (r.success()) {
+          if (!idprtl::VerifyPlan(pb, *r.plan).valid) ++invalid;  // never expected
+          ++ok;
+          steps.push_back(r.plan->steps());
+          traces.push_back(r.plan->beliefs.back().covariance.trace());
+        }
+      }
+      std::printf("| %s | %s | %d/%d | %.3f | %.0f | %.4g |\n", sc.name, blqr ? "on" : "off", ok,
+                  seeds, Median(seconds), Median(steps), Median(traces));
+      std::fflush(stdout);
+    }
+  }
+  if (invalid > 0) {
+    std::printf("%d returned plans failed verification\n", invalid);
+    return 1;
+  }
+  return 0;
+}
