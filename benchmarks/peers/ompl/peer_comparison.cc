@@ -80,6 +80,11 @@ struct Row {
   double seconds = 0.0;
   int steps = 0;
   std::string loop_start;  // idprtl: the loop start, if any
+  // idprtl's statistics: abstract paths tried, seconds in the discrete layer and in the search.
+  int iterations = 0;
+  double bmc_seconds = 0.0;
+  double search_seconds = 0.0;
+  double verify_seconds = 0.0;  // the harness's own VerifyPlan call (outside `seconds`)
   std::string message;
 };
 
@@ -94,14 +99,15 @@ std::string CsvField(const std::string& text) {
 
 const char* kCsvHeader =
     "problem,variant,tool,seed,order,solved,verified,checked,success,seconds,steps,loop_start,"
-    "message";
+    "iterations,bmc_seconds,search_seconds,verify_seconds,message";
 
 std::string CsvLine(const Row& r) {
   std::ostringstream out;
   out << r.problem << ',' << r.variant << ',' << r.tool << ',' << r.seed << ',' << r.order << ','
       << (r.solved ? "yes" : "no") << ',' << r.verified << ',' << (r.checked ? "yes" : "no") << ','
       << (r.success ? "yes" : "no") << ',' << std::setprecision(6) << std::fixed << r.seconds
-      << ',' << r.steps << ',' << r.loop_start << ',' << CsvField(r.message);
+      << ',' << r.steps << ',' << r.loop_start << ',' << r.iterations << ',' << r.bmc_seconds << ','
+      << r.search_seconds << ',' << r.verify_seconds << ',' << CsvField(r.message);
   return out.str();
 }
 
@@ -137,12 +143,14 @@ std::vector<Row> ReadCsv(const std::string& path) {
   while (std::getline(in, line)) {
     if (line.empty()) continue;
     const std::vector<std::string> f = SplitCsvLine(line);
-    if (f.size() != 13) throw std::runtime_error(path + ": bad row: " + line);
+    if (f.size() != 17) throw std::runtime_error(path + ": bad row: " + line);
     Row r;
     r.problem = f[0], r.variant = f[1], r.tool = f[2], r.seed = std::stoull(f[3]);
     r.order = std::stoi(f[4]), r.solved = f[5] == "yes", r.verified = f[6];
     r.checked = f[7] == "yes", r.success = f[8] == "yes", r.seconds = std::stod(f[9]);
-    r.steps = std::stoi(f[10]), r.loop_start = f[11], r.message = f[12];
+    r.steps = std::stoi(f[10]), r.loop_start = f[11], r.iterations = std::stoi(f[12]);
+    r.bmc_seconds = std::stod(f[13]), r.search_seconds = std::stod(f[14]), r.verify_seconds = std::stod(f[15]);
+    r.message = f[16];
     rows.push_back(r);
   }
   return rows;
@@ -164,11 +172,16 @@ Row RunIdprtl(const Problem& problem, const DeterministicTask& task, std::uint64
     row.seconds = std::chrono::duration<double>(Clock::now() - start).count();
     row.solved = result.success() && result.plan.has_value();
     row.message = std::string(ToString(result.status)) + ": " + result.message;
+    row.iterations = result.statistics.iterations;
+    row.bmc_seconds = result.statistics.bmc_seconds;
+    row.search_seconds = result.statistics.search_seconds;
     if (!row.solved) return row;
     const Plan& plan = *result.plan;
     row.steps = plan.steps();
     if (plan.loop_start) row.loop_start = std::to_string(*plan.loop_start);
+    const Clock::time_point verify_start = Clock::now();
     const VerifyResult verdict = VerifyPlan(problem, plan);
+    row.verify_seconds = std::chrono::duration<double>(Clock::now() - verify_start).count();
     row.verified = verdict.valid ? "yes" : "no";
     std::vector<ReportedState> reported;
     for (std::size_t k = 0; k < plan.beliefs.size(); ++k)
@@ -284,6 +297,32 @@ std::string Summary(const std::vector<Row>& rows, double time_limit) {
         << ratios.size() << ") | " << Number(Median(ompl_s), 1) << " | "
         << Number(Median(idprtl_s), 1) << " | " << Rate(belief_ok, belief.size()) << " | "
         << Number(Median(belief_t)) << " | " << Number(Median(belief_s), 1) << " |\n";
+  }
+  out << "\nWhere idprtl's time goes (medians over its successful runs): iterations = abstract "
+         "paths tried, discrete = the discrete layer's Next() calls (BMC with Z3), search = the "
+         "feasibility search, other = the rest of Solve() (building the discrete layer and the "
+         "search, the final VerifyPlan); VerifyPlan = the harness's own call, for scale.\n\n"
+      << "| problem | variant | idprtl median s | median iterations | median discrete s | "
+         "median search s | median other s | median VerifyPlan s |\n"
+         "|---|---|---|---|---|---|---|---|\n";
+  for (const ComparedProblem& p : ComparedProblems()) {
+    for (const std::string variant : {"deterministic", "belief"}) {
+      std::vector<double> total, iterations, bmc, search, other, verify;
+      for (const Row& r : rows) {
+        if (r.problem != p.key || r.variant != variant || r.tool != "idprtl" || !r.success) continue;
+        total.push_back(r.seconds);
+        iterations.push_back(r.iterations);
+        bmc.push_back(r.bmc_seconds);
+        search.push_back(r.search_seconds);
+        other.push_back(r.seconds - r.bmc_seconds - r.search_seconds);
+        verify.push_back(r.verify_seconds);
+      }
+      if (total.empty()) continue;
+      out << "| " << p.key << " | " << variant << " | " << Number(Median(total)) << " | "
+          << Number(Median(iterations), 1) << " | " << Number(Median(bmc)) << " | "
+          << Number(Median(search)) << " | " << Number(Median(other)) << " | "
+          << Number(Median(verify)) << " |\n";
+    }
   }
   out << "\nTimes and steps: medians over the successful runs only; budget " << time_limit
       << " s per run. Success = solved within the budget, and the plan passed the harness's "
