@@ -280,6 +280,34 @@ TEST(LoadSpec, ReadsAPolytopeOfInputs) {
   EXPECT_FALSE(pb.input_bounds.Contains(Eigen::VectorXd::Constant(1, 0.6)));
 }
 
+// Regression (found by running crafted inputs through fuzz_spec): GLPK aborted the process
+// with "invalid scale factor" on polytopes whose coefficients span hundreds of orders of
+// magnitude. The check now normalizes the rows first.
+TEST(LoadSpec, BadlyScaledInputPolytopesAreCheckedWithoutAborting) {
+  auto with = [](const std::string& bounds) {
+    return SmallWith("input_bounds: {lower: [-1], upper: [1]}", "input_bounds: " + bounds);
+  };
+  // u <= 1, -u <= 1, 1e-200 u <= 1, 1e200 u <= 1: the interval [-1, 1e-200].
+  Problem pb = SpecFromText(with("{H: [[1], [-1], [1e-200], [1e200]], c: [1, 1, 1, 1]}"));
+  EXPECT_FALSE(pb.input_bounds.is_box);
+  EXPECT_EQ(pb.input_bounds.H.rows(), 4);
+  EXPECT_EQ(pb.input_bounds.H(3, 0), 1e200);  // the spec's own H is kept as written
+  // |u| <= 1e-300: not full-dimensional.
+  EXPECT_EQ(ErrorOf([&] { SpecFromText(with("{H: [[1e300], [-1e300]], c: [1, 1]}")); }),
+            "test.yaml: system.input_bounds: the input polytope H u <= c is not full-dimensional");
+  // |u| <= 1e600: beyond the doubles, so unbounded.
+  EXPECT_EQ(ErrorOf([&] { SpecFromText(with("{H: [[1e-300], [-1e-300]], c: [1e300, 1e300]}")); }),
+            "test.yaml: system.input_bounds: the input polytope H u <= c is unbounded: input 'a' "
+            "has no lower bound");
+  // Two inputs, one coefficient negligible next to the other.
+  std::string two = SmallWith("  B: [[0.005], [0.1]]", "  B: [[0.005, 0], [0.1, 0]]");
+  two = Replace(two, "inputs: [a]", "inputs: [a, b]");
+  two = Replace(two, "input_bounds: {lower: [-1], upper: [1]}",
+                "input_bounds: {H: [[1, 1e-300], [-1, 0], [0, 1e300], [0, -1e300]], c: [1, 1, 1e300, 1e300]}");
+  Problem pb2 = SpecFromText(two);
+  EXPECT_EQ(pb2.input_bounds.H.cols(), 2);
+}
+
 TEST(LoadSpec, ReportsAFileThatCannotBeOpened) {
   EXPECT_EQ(ErrorOf([] { LoadSpec("/nonexistent/spec.yaml"); }),
             "/nonexistent/spec.yaml: cannot open file");

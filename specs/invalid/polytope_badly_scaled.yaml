@@ -1,0 +1,21 @@
+# expect: system.input_bounds: the input polytope H u <= c is not full-dimensional
+# coefficients of 1e300 (GLPK used to abort the process on them: 'invalid scale factor'); the polytope is |u| <= 1e-300
+name: invalid-example
+system:
+  states: [x, v]
+  inputs: [a]
+  A: [[1, 0.1], [0, 1]]
+  B: [[0.005], [0.1]]
+  C: [[1, 0]]
+  disturbance: {diagonal: [0.0001, 0.0001]}
+  noise: [[0.01]]
+  input_bounds: {H: [[1e300], [-1e300]], c: [1, 1]}
+  state_bounds: {lower: [-10, -2], upper: [10, 2]}
+initial:
+  mean: [0, 0]
+  covariance: {diagonal: [0.01, 0.01]}
+eps: 0.05
+predicates:
+  goal: {box: {x: [4, 5]}}
+  slow: {h: [0, 1], a: 0.5}
+formula: "F goal & G slow"
