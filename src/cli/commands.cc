@@ -1,18 +1,25 @@
 #include "cli/commands.h"
 
+#include "cli/simulate_command.h"
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
 #include <iostream>
 
+#include "idprtl/bmc.h"
 #include "idprtl/error.h"
 
 #include "idprtl/plan.h"
 #include "idprtl/plot.h"
 #include "idprtl/spec.h"
+#include "idprtl/synthesis.h"
 #include "idprtl/verify.h"
 
 namespace idprtl::cli {
 namespace {
 
-int Check(const std::string& spec_path) {
+int Check(const std::string& spec_path, int paths) {
   Problem pb = LoadSpec(spec_path);
   std::ostream& o = std::cout;
   o << "spec " << spec_path << ": '" << pb.name << "' is valid\n";
@@ -38,6 +45,13 @@ int Check(const std::string& spec_path) {
   for (int s : pb.formula.StateSubformulas()) o << " [" << pb.NodeString(s) << "]";
   o << "\n";
   for (const auto& w : pb.warnings) o << "  warning: " << w << "\n";
+  if (paths > 0) {
+    DiscretePlanner::Options bmc;
+    if (pb.solver.max_bound) bmc.max_bound = *pb.solver.max_bound;
+    bmc.initial_bound = std::min(bmc.initial_bound, bmc.max_bound);
+    if (pb.solver.time_limit) bmc.time_budget_seconds = *pb.solver.time_limit;
+    o << FormatPaths(pb, FirstPaths(pb, paths, bmc));
+  }
   return 0;
 }
 
@@ -77,17 +91,80 @@ int Plot(const std::string& spec_path, const std::string& plan_path, const std::
   return 0;
 }
 
+std::atomic<bool> g_interrupted{false};
+
+extern "C" void OnSigint(int) {
+  g_interrupted.store(true);
+  std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C ends the program at once
+}
+
+int Solve(const SolveArgs& a) {
+  Problem pb = LoadSpec(a.spec);
+  Synthesizer::Options opt = Synthesizer::Options::FromProblem(pb);
+  if (a.seed) opt.seed = *a.seed;
+  if (a.time_limit) opt.time_limit = *a.time_limit;
+  if (a.max_bound) opt.max_bound = *a.max_bound;
+  if (a.samples) opt.samples = *a.samples;
+  std::string why;
+  if (!opt.IsValid(&why)) throw SpecError("idprtl solve", "", why);
+  opt.stop = &g_interrupted;
+  g_interrupted.store(false);
+  std::signal(SIGINT, OnSigint);
+
+  Synthesizer synth(pb, opt);
+  if (!a.quiet)
+    synth.set_progress([](const Synthesizer::Iteration& it) {
+      std::fprintf(stderr, "[%7.2fs] iteration %d: bound %d, %d cells, deepest cell %d, %lld vertices: %s\n",
+                   it.elapsed, it.index, it.bound, it.cells, it.deepest_cell, it.vertices,
+                   it.outcome.c_str());
+      if (!it.path.empty()) std::fprintf(stderr, "           path %s\n", it.path.c_str());
+    });
+  Synthesizer::Result r = synth.Solve();
+  std::signal(SIGINT, SIG_DFL);
+  if (!a.out.empty()) WritePlanFile(r.ToPlanFile(pb), a.out);
+  if (!a.plot.empty()) {
+    PlotOptions po;
+    po.title = pb.name + " (" + ToString(r.status) + ")";
+    WriteFileAtomically(a.plot, PlotSvg(pb, r.plan ? &*r.plan : nullptr, po));
+  }
+  std::cout << r.BriefReport() << "\n";
+  if (!a.out.empty()) std::cout << "plan written to " << a.out << "\n";
+  if (!a.plot.empty()) std::cout << "plot written to " << a.plot << "\n";
+  switch (r.status) {
+    case Synthesizer::Status::kFeasible: return 0;
+    case Synthesizer::Status::kInfeasible: return 1;
+    case Synthesizer::Status::kUnknown: return 3;
+  }
+  return 3;
+}
+
 }  // namespace
 
 void Commands::Register(CLI::App& app) {
   CLI::App* check = app.add_subcommand("check", "Validate a spec; print sizes, atoms and the NNF formula");
   check->add_option("SPEC", spec_, "problem spec (YAML)")->required();
-  check->callback([this] { chosen_ = [this] { return Check(spec_); }; });
+  check->add_option("--paths", paths_, "also print the first N minimized abstract paths of the discrete layer")
+      ->check(CLI::NonNegativeNumber);
+  check->callback([this] { chosen_ = [this] { return Check(spec_, paths_); }; });
 
   CLI::App* verify = app.add_subcommand("verify", "Re-simulate a plan and check it against the spec");
   verify->add_option("SPEC", spec_, "problem spec (YAML)")->required();
   verify->add_option("PLAN", plan_, "plan file (JSON)")->required();
   verify->callback([this] { chosen_ = [this] { return Verify(spec_, plan_); }; });
+
+  CLI::App* solve = app.add_subcommand("solve", "Synthesize a plan (progress on stderr, summary on stdout)");
+  solve->add_option("SPEC", solve_.spec, "problem spec (YAML)")->required();
+  solve->add_option("-o,--output", solve_.out, "plan file to write (JSON, written atomically)");
+  solve->add_option("--seed", solve_.seed, "random seed (default: the spec's solver.seed, else 0)");
+  solve->add_option("--time-limit", solve_.time_limit, "seconds for the whole solve (default: solver.time_limit, else 60)")
+      ->check(CLI::PositiveNumber);
+  solve->add_option("--max-bound", solve_.max_bound, "largest discrete path bound K (default: solver.max_bound, else 20)")
+      ->check(CLI::PositiveNumber);
+  solve->add_option("--samples", solve_.samples, "feasibility-search samples per cell (default: solver.samples, else 2000)")
+      ->check(CLI::PositiveNumber);
+  solve->add_option("--plot", solve_.plot, "also write an SVG plot of the plan");
+  solve->add_flag("--quiet,-q", solve_.quiet, "no progress lines on stderr");
+  solve->callback([this] { chosen_ = [this] { return Solve(solve_); }; });
 
   CLI::App* plot = app.add_subcommand("plot", "Draw regions, mean path and covariance ellipses (SVG)");
   plot->add_option("SPEC", spec_, "problem spec (YAML)")->required();
@@ -95,6 +172,8 @@ void Commands::Register(CLI::App& app) {
   plot->add_option("-o,--output", out_, "SVG file to write")->required();
   plot->add_option("--dims", dims_, "two state names, e.g. px,py (default: top and side views)");
   plot->callback([this] { chosen_ = [this] { return Plot(spec_, plan_, out_, dims_); }; });
+
+  RegisterSimulate(app, &chosen_);
 }
 
 int Commands::Run() { return chosen_ ? chosen_() : 2; }

@@ -1,9 +1,19 @@
 #pragma once
 #include <CLI/CLI.hpp>
+#include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 
 namespace idprtl::cli {
+
+struct SolveArgs {
+  std::string spec, out, plot;
+  std::optional<std::uint64_t> seed;
+  std::optional<double> time_limit;
+  std::optional<int> max_bound, samples;
+  bool quiet = false;
+};
 
 // Registers the subcommands and runs the one that was chosen.
 class Commands {
@@ -15,6 +25,7 @@ class Commands {
   std::function<int()> chosen_;
   std::string spec_, plan_, out_, dims_;
   int paths_ = 0;
+  SolveArgs solve_;
 };
 
 }  // namespace idprtl::cli

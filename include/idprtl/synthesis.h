@@ -1,0 +1,95 @@
+#pragma once
+// idPRTL end to end (paper Algorithm 4): the counterexample-guided loop between the discrete
+// layer (DiscretePlanner, bmc.h), which proposes abstract paths, and the feasibility search
+// (FeasibilitySearch, search.h), which realizes them or reports how far it got.
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+
+#include "idprtl/abstract_path.h"
+#include "idprtl/plan.h"
+#include "idprtl/problem.h"
+
+namespace idprtl {
+
+class Synthesizer {
+ public:
+  struct Options {
+    /// Seed of the search; iteration i searches with seed + i. Same seed, same result.
+    std::uint64_t seed = 0;
+    /// Wall-clock seconds for the whole solve, every phase included.
+    double time_limit = 60.0;
+    /// Largest discrete path bound K tried.
+    int max_bound = 20;
+    /// N: feasibility-search samples per cell of each abstract path.
+    int samples = 2000;
+    /// Raised from outside (e.g. by SIGINT) to stop the solve; polled often.
+    const std::atomic<bool>* stop = nullptr;
+
+    /// The options of a spec: its `solver:` section over these defaults.
+    static Options FromProblem(const Problem& problem);
+    /// True iff usable; otherwise names the field and the rule in `error`.
+    bool IsValid(std::string* error) const;
+  };
+
+  enum class Status { kFeasible, kInfeasible, kUnknown };
+
+  struct Statistics {
+    int bound = 0;           // bound of the last abstract path (or of the exhausted check)
+    int iterations = 0;      // abstract paths tried by the search
+    int blocked = 0;         // counterexamples handed back to the discrete layer
+    long long tree_nodes = 0;
+    double bmc_seconds = 0.0;
+    double search_seconds = 0.0;
+    double total_seconds = 0.0;
+  };
+
+  /// One line per iteration, for progress reports.
+  struct Iteration {
+    int index = 0;
+    int bound = 0;
+    std::string path;  // the cells, readable
+    int cells = 0;
+    int deepest_cell = -1;
+    long long vertices = 0;
+    bool success = false;
+    std::string outcome;  // "feasible", "prefix blocked at cell 3", ...
+    double elapsed = 0.0;
+  };
+
+  struct Result {
+    Status status = Status::kUnknown;
+    std::string message;                // the reason for infeasible / unknown; a summary otherwise
+    std::optional<Plan> plan;           // iff feasible: verified
+    std::optional<AbstractPath> path;   // the abstract path of the plan
+    Statistics statistics;
+
+    bool success() const { return status == Status::kFeasible; }
+    /// status, plan length, loop, time, iterations on one line.
+    std::string BriefReport() const;
+    /// The plan file of the contract for this result.
+    PlanFile ToPlanFile(const Problem& problem) const;
+  };
+
+  /// Throws std::invalid_argument for invalid options.
+  Synthesizer(const Problem& problem, const Options& options);
+  Synthesizer(const Synthesizer&) = delete;
+  Synthesizer& operator=(const Synthesizer&) = delete;
+
+  /// Called after every iteration (for progress lines); may be empty.
+  void set_progress(std::function<void(const Iteration&)> progress) { progress_ = std::move(progress); }
+
+  Result Solve();
+
+ private:
+  const Problem& problem_;
+  Options options_;
+  std::function<void(const Iteration&)> progress_;
+};
+
+const char* ToString(Synthesizer::Status status);
+
+}  // namespace idprtl

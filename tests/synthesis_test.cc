@@ -1,0 +1,180 @@
+// idPRTL end to end: the library entry point and `idprtl solve` through the CLI.
+#include <gtest/gtest.h>
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <algorithm>
+#include <filesystem>
+#include <thread>
+
+#include "idprtl/plan.h"
+#include "idprtl/spec.h"
+#include "idprtl/synthesis.h"
+#include "idprtl/verify.h"
+#include "test_util.h"
+
+namespace idprtl {
+namespace {
+
+using testing::RunCli;
+using testing::SourcePath;
+using testing::TempDir;
+
+TEST(Synthesizer, SolvesTheQuadrotorExampleAndThePlanVerifies) {
+  Problem pb = LoadSpec(SourcePath("specs/quadrotor_inspection_both.yaml"));
+  Synthesizer::Options opt = Synthesizer::Options::FromProblem(pb);
+  opt.seed = 1;
+  opt.time_limit = 60;
+  Synthesizer synth(pb, opt);
+  Synthesizer::Result r = synth.Solve();
+  ASSERT_EQ(r.status, Synthesizer::Status::kFeasible) << r.message;
+  ASSERT_TRUE(r.plan);
+  EXPECT_TRUE(VerifyPlan(pb, *r.plan).valid);
+  ASSERT_TRUE(r.path);
+  EXPECT_EQ(static_cast<int>(r.plan->cells.size()), r.plan->steps() + 1);
+  PlanFile f = r.ToPlanFile(pb);
+  EXPECT_EQ(f.status, PlanStatus::kFeasible);
+  EXPECT_EQ(f.discrete_cells.size(), r.path->required.size());
+}
+
+TEST(Synthesizer, TooSmallBoundIsInfeasibleUpToThatBound) {
+  Problem pb = LoadSpec(SourcePath("specs/quadrotor_inspection_both.yaml"));
+  Synthesizer::Options opt = Synthesizer::Options::FromProblem(pb);
+  opt.max_bound = 2;
+  Synthesizer::Result r = Synthesizer(pb, opt).Solve();
+  EXPECT_EQ(r.status, Synthesizer::Status::kInfeasible);
+  EXPECT_EQ(r.message, "no abstract path satisfies the formula up to bound 2");
+}
+
+TEST(Synthesizer, InfeasibleByAbstractionIsProvedQuickly) {
+  Problem pb = LoadSpec(SourcePath("specs/examples/infeasible_by_abstraction.yaml"));
+  Synthesizer synth(pb, Synthesizer::Options::FromProblem(pb));
+  Synthesizer::Result r = synth.Solve();
+  EXPECT_EQ(r.status, Synthesizer::Status::kInfeasible) << r.message;
+  EXPECT_FALSE(r.plan);
+  EXPECT_EQ(r.statistics.iterations, 0);
+}
+
+TEST(Synthesizer, InfeasibleByUncertaintyIsNeverFeasible) {
+  Problem pb = LoadSpec(SourcePath("specs/examples/infeasible_by_uncertainty.yaml"));
+  Synthesizer::Options opt = Synthesizer::Options::FromProblem(pb);
+  opt.time_limit = 5;
+  Synthesizer synth(pb, opt);
+  Synthesizer::Result r = synth.Solve();
+  EXPECT_NE(r.status, Synthesizer::Status::kFeasible);
+  EXPECT_FALSE(r.plan);
+}
+
+TEST(Synthesizer, SameSeedSamePlan) {
+  Problem pb = LoadSpec(SourcePath("specs/examples/reach_avoid.yaml"));
+  Synthesizer::Options opt = Synthesizer::Options::FromProblem(pb);
+  opt.seed = 3;
+  Synthesizer::Result a = Synthesizer(pb, opt).Solve();
+  Synthesizer::Result b = Synthesizer(pb, opt).Solve();
+  ASSERT_EQ(a.status, Synthesizer::Status::kFeasible) << a.message;
+  ASSERT_EQ(b.status, Synthesizer::Status::kFeasible) << b.message;
+  ASSERT_EQ(a.plan->steps(), b.plan->steps());
+  for (int k = 0; k < a.plan->steps(); ++k) ASSERT_EQ(a.plan->inputs[k], b.plan->inputs[k]) << k;
+}
+
+TEST(Synthesizer, OptionsAreValidated) {
+  Synthesizer::Options o;
+  std::string why;
+  EXPECT_TRUE(o.IsValid(&why));
+  o.time_limit = 0;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_EQ(why, "time_limit must be positive");
+}
+
+TEST(SolveCli, QuadrotorSolvesAndTheWrittenPlanVerifies) {
+  const std::string dir = TempDir();
+  const std::string spec = SourcePath("specs/quadrotor_inspection.yaml");
+  auto r = RunCli("solve " + spec + " -o " + dir + "/plan.json --plot " + dir + "/plan.svg --seed 2 --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_EQ(r.err, "");  // --quiet
+  EXPECT_EQ(r.out.rfind("feasible: ", 0), 0u) << r.out;
+  auto v = RunCli("verify " + spec + " " + dir + "/plan.json");
+  EXPECT_EQ(v.exit_code, 0) << v.out << v.err;
+  EXPECT_TRUE(std::filesystem::exists(dir + "/plan.svg"));
+  std::filesystem::remove_all(dir);
+}
+
+TEST(SolveCli, ProgressGoesToStderrOneLinePerIteration) {
+  auto r = RunCli("solve " + SourcePath("specs/examples/reach_avoid.yaml") + " --seed 0");
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.err.find("iteration 1: bound"), std::string::npos) << r.err;
+}
+
+TEST(SolveCli, InfeasibleExitsOneAndWritesThePlanFile) {
+  const std::string dir = TempDir();
+  auto r = RunCli("solve " + SourcePath("specs/examples/infeasible_by_abstraction.yaml") + " -o " + dir + "/p.json --quiet");
+  EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
+  PlanFile f = ReadPlanFile(dir + "/p.json");
+  EXPECT_EQ(f.status, PlanStatus::kInfeasible);
+  EXPECT_FALSE(f.plan);
+  EXPECT_FALSE(f.reason.empty());
+  std::filesystem::remove_all(dir);
+}
+
+TEST(SolveCli, TooSmallBudgetExitsThreeWithinTheTimeLimit) {
+  const std::string dir = TempDir();
+  auto t0 = std::chrono::steady_clock::now();
+  auto r = RunCli("solve " + SourcePath("specs/quadrotor_inspection_both.yaml") + " -o " + dir +
+                  "/p.json --quiet --samples 2 --time-limit 1");
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(r.exit_code, 3) << r.out << r.err;
+  PlanFile f = ReadPlanFile(dir + "/p.json");
+  EXPECT_EQ(f.status, PlanStatus::kUnknown);
+  EXPECT_NE(f.reason.find("time limit"), std::string::npos) << f.reason;
+  EXPECT_LT(wall, 1.0 + 3.0);  // the limit plus start-up and a generous margin for a loaded machine
+  std::filesystem::remove_all(dir);
+}
+
+TEST(SolveCli, EveryInvalidSpecExitsTwoAndLeavesNoPlanFile) {
+  const std::string dir = TempDir();
+  int count = 0;
+  for (const auto& e : std::filesystem::directory_iterator(SourcePath("specs/invalid"))) {
+    if (e.path().extension() != ".yaml") continue;
+    ++count;
+    auto r = RunCli("solve " + e.path().string() + " -o " + dir + "/p.json --quiet");
+    EXPECT_EQ(r.exit_code, 2) << e.path();
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << e.path() << ": " << r.err;
+    EXPECT_FALSE(std::filesystem::exists(dir + "/p.json")) << e.path();
+  }
+  EXPECT_GE(count, 30);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(SolveCli, SigintStopsCleanlyWithStatusUnknownAndAPlanFile) {
+  const std::string dir = TempDir();
+  const std::string plan = dir + "/p.json";
+  pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    // A solve that cannot finish soon: the uncertainty-infeasible example with a long limit.
+    freopen("/dev/null", "w", stdout);
+    freopen("/dev/null", "w", stderr);
+    execl(IDPRTL_CLI, IDPRTL_CLI, "solve", SourcePath("specs/examples/infeasible_by_uncertainty.yaml").c_str(),
+          "-o", plan.c_str(), "--time-limit", "120", "--max-bound", "40", "--quiet", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  kill(pid, SIGINT);
+  int status = 0;
+  auto t0 = std::chrono::steady_clock::now();
+  waitpid(pid, &status, 0);
+  double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 3);
+  EXPECT_LT(waited, 10.0);
+  PlanFile f = ReadPlanFile(plan);
+  EXPECT_EQ(f.status, PlanStatus::kUnknown);
+  EXPECT_EQ(f.reason, "interrupted");
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace idprtl
