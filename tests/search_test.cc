@@ -360,5 +360,202 @@ TEST(FeasibilitySearch, QuadrotorVisitsBothPolesAndHoversAtHome) {
   std::cerr << r.BriefReport() << "\n";
 }
 
+TEST(FeasibilitySearch, SameSeedGivesTheSamePlanBitForBit) {
+  const Problem pb = LoadSpec(SourcePath("specs/quadrotor_inspection_both.yaml"));
+  const AbstractPath path = QuadrotorPath(pb);
+  FeasibilitySearch::Options options;
+  options.seed = 5;
+  FeasibilitySearch first(pb), second(pb);
+  const FeasibilitySearch::Result a = first.Search(path, options);
+  const FeasibilitySearch::Result b = second.Search(path, options);
+  ASSERT_TRUE(a.success()) << a.BriefReport();
+  ASSERT_TRUE(b.success()) << b.BriefReport();
+  ASSERT_EQ(a.plan->steps(), b.plan->steps());
+  EXPECT_EQ(a.plan->loop_start, b.plan->loop_start);
+  EXPECT_EQ(a.plan->cells, b.plan->cells);
+  for (int k = 0; k < a.plan->steps(); ++k) {
+    ASSERT_EQ(a.plan->inputs[k].size(), b.plan->inputs[k].size());
+    for (Eigen::Index i = 0; i < a.plan->inputs[k].size(); ++i)
+      ASSERT_EQ(a.plan->inputs[k](i), b.plan->inputs[k](i)) << "step " << k;
+  }
+  EXPECT_EQ(a.iterations, b.iterations);
+  EXPECT_EQ(a.vertices, b.vertices);
+  // Another seed explores differently.
+  options.seed = 6;
+  FeasibilitySearch third(pb);
+  const FeasibilitySearch::Result c = third.Search(path, options);
+  EXPECT_NE(c.iterations, a.iterations);
+}
+
+TEST(FeasibilitySearch, LoopOverTwoCellsClosesExactly) {
+  // Back and forth between a and b forever: the loop covers cells 0..1 and closes on a mean
+  // in cell 0.
+  std::string spec = kLineSpec;
+  const std::string f = "formula: \"a & F (b & F c)\"";
+  spec.replace(spec.find(f), f.size(), "formula: \"G F a & G F b\"");
+  const Problem pb = SpecFromText(spec);
+  AbstractPath path;
+  path.required = {{Node(pb, "a")}, {Node(pb, "b")}};
+  path.loop = 0;
+  FeasibilitySearch search(pb);
+  FeasibilitySearch::Options options;
+  options.seed = 2;
+  const FeasibilitySearch::Result r = search.Search(path, options);
+  ExpectValid(pb, r, path);
+  EXPECT_GT(r.closing_attempts, 0);
+}
+
+TEST(FeasibilitySearch, OneCellLoopHoversUntilTheCovarianceSettles) {
+  std::string spec = kLineSpec;
+  const std::string f = "formula: \"a & F (b & F c)\"";
+  spec.replace(spec.find(f), f.size(), "formula: \"F G b\"");
+  const Problem pb = SpecFromText(spec);
+  AbstractPath path;
+  path.required = {{}, {Node(pb, "b")}};
+  path.loop = 1;
+  FeasibilitySearch search(pb);
+  FeasibilitySearch::Options options;
+  options.seed = 4;
+  const FeasibilitySearch::Result r = search.Search(path, options);
+  ExpectValid(pb, r, path);
+  const Plan& plan = *r.plan;
+  // The loop is one hover step at an equilibrium whose covariance has settled.
+  EXPECT_EQ(*plan.loop_start, plan.steps() - 1);
+  const Eigen::MatrixXd& S_l = plan.beliefs[*plan.loop_start].covariance;
+  const Eigen::MatrixXd& S_H = plan.beliefs.back().covariance;
+  EXPECT_LT((S_H - S_l).norm(), 1e-9 * S_l.norm());
+}
+
+TEST(FeasibilitySearch, ReusesTheTreeOfASharedRequiredPrefix) {
+  std::string spec = kLineSpec;
+  const std::string f = "formula: \"a & F (b & F c)\"";
+  spec.replace(spec.find(f), f.size(), "formula: \"a & F (b & F (c | d))\"");
+  spec.replace(spec.find("formula:"), 0, "  d: {box: {x0: [6.2, 8]}}\n");
+  const Problem pb = SpecFromText(spec);
+  AbstractPath first;
+  first.required = {{Node(pb, "a")}, {Node(pb, "b")}, {Node(pb, "c")}};
+  // The second path shares R_0 and R_1, then asks for d instead of c.
+  AbstractPath second;
+  second.required = {{Node(pb, "a")}, {Node(pb, "b")}, {Node(pb, "d")}};
+  FeasibilitySearch search(pb);
+  FeasibilitySearch::Options options;
+  options.seed = 8;
+  const FeasibilitySearch::Result r1 = search.Search(first, options);
+  ExpectValid(pb, r1, first);
+  EXPECT_EQ(r1.reused_cells, 0);
+  EXPECT_EQ(r1.reused_vertices, 0);
+  const FeasibilitySearch::Result r2 = search.Search(second, options);
+  EXPECT_EQ(r2.reused_cells, 2);
+  EXPECT_GT(r2.reused_vertices, 1);
+  // Reused vertices are in cells 0 and 1 only: cell 2 of the plan satisfies d, not c.
+  ExpectValid(pb, r2, second);
+  // Without reuse nothing is kept.
+  FeasibilitySearch fresh(pb);
+  options.reuse_trees = false;
+  EXPECT_EQ(fresh.Search(first, options).reused_cells, 0);
+  EXPECT_EQ(fresh.Search(second, options).reused_cells, 0);
+}
+
+TEST(FeasibilitySearch, StopsWhenTheStopFlagIsRaised) {
+  const Problem pb = LoadSpec(SourcePath("specs/quadrotor_inspection_both.yaml"));
+  FeasibilitySearch search(pb);
+  std::atomic<bool> stop{true};
+  const FeasibilitySearch::Result r = search.Search(QuadrotorPath(pb), {}, &stop);
+  EXPECT_EQ(r.status, FeasibilitySearch::Status::kStopped);
+  EXPECT_EQ(r.iterations, 0);
+  EXPECT_FALSE(r.plan.has_value());
+}
+
+TEST(FeasibilitySearch, RespectsTheTimeBudget) {
+  // The impossible path with a huge sample budget: only the clock ends it.
+  std::string spec = kLineSpec;
+  const std::string c = "c: {box: {x0: [6, 10]}}";
+  spec.replace(spec.find(c), c.size(), "c: {box: {x0: [6, 6.09]}}");
+  const Problem pb = SpecFromText(spec);
+  AbstractPath path;
+  path.required = {{Node(pb, "a")}, {Node(pb, "b")}, {Node(pb, "c")}};
+  FeasibilitySearch search(pb);
+  FeasibilitySearch::Options options;
+  options.samples_per_cell = 100000000;
+  options.time_budget = 0.3;
+  const FeasibilitySearch::Result r = search.Search(path, options);
+  EXPECT_EQ(r.status, FeasibilitySearch::Status::kTimeout);
+  EXPECT_GE(r.seconds, 0.3);
+  EXPECT_LT(r.seconds, 0.6);
+}
+
+TEST(FeasibilitySearchOptions, DefaultsAreValid) {
+  std::string error;
+  EXPECT_TRUE(FeasibilitySearch::Options{}.IsValid(&error)) << error;
+}
+
+TEST(FeasibilitySearchOptions, InvalidFieldsAreNamed) {
+  FeasibilitySearch::Options options;
+  options.samples_per_cell = 0;
+  std::string error;
+  EXPECT_FALSE(options.IsValid(&error));
+  EXPECT_EQ(error, "samples_per_cell: must be >= 1");
+  options = {};
+  options.next_cell_probability = 1.5;
+  EXPECT_FALSE(options.IsValid(&error));
+  EXPECT_EQ(error, "next_cell_probability: must be in [0, 1]");
+  options = {};
+  options.time_budget = 0.0;
+  EXPECT_FALSE(options.IsValid(&error));
+  EXPECT_EQ(error, "time_budget: must be positive");
+  const Problem pb = SpecFromText(kLineSpec);
+  FeasibilitySearch search(pb);
+  AbstractPath path;
+  path.required = {{Node(pb, "a")}};
+  try {
+    search.Search(path, options);
+    FAIL() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "FeasibilitySearch::Options: time_budget: must be positive");
+  }
+}
+
+TEST(FeasibilitySearch, MalformedPathsThrowWithAMessage) {
+  const Problem pb = SpecFromText(kLineSpec);
+  FeasibilitySearch search(pb);
+  AbstractPath path;
+  try {
+    search.Search(path, {});
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "abstract path: no cells");
+  }
+  path.required = {{Node(pb, "a")}};
+  path.loop = 1;
+  try {
+    search.Search(path, {});
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "abstract path: loop 1 is out of range (the path has 1 cells)");
+  }
+  path.loop.reset();
+  path.required = {{pb.formula.root()}};
+  try {
+    search.Search(path, {});
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()), "abstract path: required[0] holds node " +
+                                         std::to_string(pb.formula.root()) +
+                                         ", which is not a propositional node of the formula");
+  }
+}
+
+TEST(FeasibilitySearch, InitialBeliefOutsideTheFirstCellFailsAtOnce) {
+  const Problem pb = SpecFromText(kLineSpec);
+  AbstractPath path;
+  path.required = {{Node(pb, "b")}, {Node(pb, "c")}};
+  FeasibilitySearch search(pb);
+  const FeasibilitySearch::Result r = search.Search(path, {});
+  EXPECT_FALSE(r.success());
+  EXPECT_EQ(r.deepest_cell, -1);
+  EXPECT_EQ(r.iterations, 0);
+  EXPECT_EQ(r.message, "the initial belief does not satisfy the required set of cell 0");
+}
+
 }  // namespace
 }  // namespace idprtl
