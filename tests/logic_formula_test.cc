@@ -178,6 +178,7 @@ TEST_F(FormulaParser, ErrorsNameTheColumn) {
   EXPECT_EQ(Error("a $ b"), "unexpected character '$' at column 3");
   EXPECT_EQ(Error("a - b"), "unexpected character '-' at column 3");
   EXPECT_EQ(Error("a\x01"), "unexpected non-printable character at column 2");
+  EXPECT_EQ(Error("a & \xc3\xa9"), "unexpected non-ASCII character at column 5");
   EXPECT_EQ(Error("-> a"), "unexpected '->' at column 1");
   EXPECT_EQ(Error("a ->"), "unexpected end of formula at column 5");
   EXPECT_EQ(Error("F"), "unexpected end of formula at column 2");

@@ -254,8 +254,9 @@ class Parser {
           break;
         default: break;
       }
-      std::string shown = c < 0x20 || c >= 0x7f ? "non-printable character"
-                                                : std::string("character '") + (char)c + "'";
+      std::string shown = c >= 0x80 ? "non-ASCII character"
+                          : c < 0x20 || c == 0x7f ? "non-printable character"
+                                                  : std::string("character '") + (char)c + "'";
       return Fail(col, "unexpected " + shown);
     }
     tokens_.push_back({Token::kEnd, "end of formula", static_cast<int>(text_.size()) + 1});

@@ -11,9 +11,11 @@ namespace {
 // An expression as quoted in messages: long ones are cut, so a message stays one readable line.
 std::string Quote(const std::string& expression) {
   constexpr size_t kShown = 60;
-  if (expression.size() <= kShown) return "'" + expression + "'";
-  return "'" + expression.substr(0, kShown) + "...' (" + std::to_string(expression.size()) +
-         " characters)";
+  std::string quoted = "'";
+  if (expression.size() <= kShown) return quoted + expression + "'";
+  quoted += expression.substr(0, kShown);
+  quoted += "...' (" + std::to_string(expression.size()) + " characters)";
+  return quoted;
 }
 }  // namespace
 
@@ -45,12 +47,17 @@ struct NoiseModel::Impl {
         distinct.push_back(expressions[i]);
         auto parser = std::make_unique<mu::Parser>();
         const std::string where = key + "[" + std::to_string(i) + "]";
-        try {
-          for (size_t s = 0; s < state_names.size(); ++s)
+        for (size_t s = 0; s < state_names.size(); ++s) {
+          try {
             parser->DefineVar(state_names[s], &vars[s]);
-        } catch (const mu::Parser::exception_type& e) {
-          throw SpecError(file, key,
-                          "state name cannot be used in noise expressions: " + e.GetMsg());
+          } catch (const mu::Parser::exception_type& e) {
+            std::string reason = "state '";
+            reason += state_names[s];
+            reason += "' cannot be a variable of noise expressions (muParser: ";
+            reason += e.GetMsg();
+            reason += "); rename it";
+            throw SpecError(file, key, reason);
+          }
         }
         // muParser also knows assignments (`=`, `+=`, ...), which would overwrite the state
         // buffer, and comma-separated lists; neither is an expression of the contract.

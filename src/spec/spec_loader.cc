@@ -4,7 +4,9 @@
 #include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/yaml.h>
 
+#include <cerrno>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <limits>
 #include <set>
@@ -100,6 +102,16 @@ class Reader {
     double v;
     if (!YAML::convert<double>::decode(n, v) || n.Tag() == "!") {
       // Quoted scalars have tag "!" in yaml-cpp; a number must be written as a number.
+      if (n.Tag() != "!") {
+        // yaml-cpp does not decode numbers beyond the doubles (1e400); say so.
+        const std::string& text = n.Scalar();
+        char* end = nullptr;
+        errno = 0;
+        const double parsed = std::strtod(text.c_str(), &end);
+        if (!text.empty() && end == text.c_str() + text.size() && errno == ERANGE &&
+            std::isinf(parsed))
+          Fail(key, "expected a finite number, got " + Describe(n) + " (beyond the range of doubles)");
+      }
       Fail(key, "expected a number, got " + Describe(n));
     }
     if (std::isnan(v)) Fail(key, "expected a finite number, got " + Describe(n));
