@@ -73,10 +73,11 @@ class DiscretePlanner {
   };
 
   struct Statistics {
-    int bound = 0;               // the bound of the last check of this call
-    int checks = 0;              // Z3 check() calls made by this call
-    double z3_seconds = 0.0;     // seconds spent inside Z3 (encoding and checks) by this call
-    double total_seconds = 0.0;  // wall clock of this call
+    int bound = 0;                  // the bound of the last check of this call
+    int checks = 0;                 // Z3 check() calls made by this call
+    double z3_seconds = 0.0;        // seconds spent inside Z3 (encoding and checks) by this call
+    double encoding_seconds = 0.0;  // the part of z3_seconds spent building the unrolling
+    double total_seconds = 0.0;     // wall clock of this call
   };
 
   struct Result {
