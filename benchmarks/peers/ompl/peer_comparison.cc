@@ -292,11 +292,11 @@ std::string Summary(const std::vector<Row>& rows, double time_limit) {
         ratios.push_back(r->seconds / o->second->seconds);
     }
     out << "| " << p.key << " | " << planner << " | " << Rate(ompl_ok, ompl.size()) << " | "
-        << Rate(idprtl_ok, idprtl.size()) << " | " << Number(Median(ompl_t)) << " | "
-        << Number(Median(idprtl_t)) << " | " << Number(Median(ratios), 2) << " (n = "
+        << Rate(idprtl_ok, idprtl.size()) << " | " << Number(Median(ompl_t), 4) << " | "
+        << Number(Median(idprtl_t), 4) << " | " << Number(Median(ratios), 2) << " (n = "
         << ratios.size() << ") | " << Number(Median(ompl_s), 1) << " | "
         << Number(Median(idprtl_s), 1) << " | " << Rate(belief_ok, belief.size()) << " | "
-        << Number(Median(belief_t)) << " | " << Number(Median(belief_s), 1) << " |\n";
+        << Number(Median(belief_t), 4) << " | " << Number(Median(belief_s), 1) << " |\n";
   }
   out << "\nWhere idprtl's time goes (medians over its successful runs): iterations = abstract "
          "paths tried, discrete = the discrete layer's Next() calls (BMC with Z3), search = the "
@@ -318,10 +318,10 @@ std::string Summary(const std::vector<Row>& rows, double time_limit) {
         verify.push_back(r.verify_seconds);
       }
       if (total.empty()) continue;
-      out << "| " << p.key << " | " << variant << " | " << Number(Median(total)) << " | "
-          << Number(Median(iterations), 1) << " | " << Number(Median(bmc)) << " | "
-          << Number(Median(search)) << " | " << Number(Median(other)) << " | "
-          << Number(Median(verify)) << " |\n";
+      out << "| " << p.key << " | " << variant << " | " << Number(Median(total), 4) << " | "
+          << Number(Median(iterations), 1) << " | " << Number(Median(bmc), 4) << " | "
+          << Number(Median(search), 4) << " | " << Number(Median(other), 4) << " | "
+          << Number(Median(verify), 4) << " |\n";
     }
   }
   out << "\nTimes and steps: medians over the successful runs only; budget " << time_limit
