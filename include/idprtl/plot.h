@@ -20,6 +20,8 @@ struct PlotOptions {
   /// Extra trajectories (for example simulated runs), drawn thin beneath the plan.
   std::vector<std::vector<Eigen::VectorXd>> extra_paths;
   std::string title;
+  /// Names of the discrete cells (plan file `discrete_path.cells`), for the legend.
+  std::vector<std::string> cell_names;
 };
 
 /// The SVG text. `plan` may be null (regions only). Throws SpecError for unknown state names

@@ -86,6 +86,11 @@ int Plot(const std::string& spec_path, const std::string& plan_path, const std::
                                                   std::to_string(pb.system.n()) + " states");
   }
   opt.title = pb.name + " (" + ToString(pf.status) + ")";
+  for (const auto& cell : pf.discrete_cells) {
+    std::string names;
+    for (const auto& n : cell) names += (names.empty() ? "" : ", ") + n;
+    opt.cell_names.push_back("{" + names + "}");
+  }
   WriteFileAtomically(out, PlotSvg(pb, pf.plan ? &*pf.plan : nullptr, opt));
   std::cout << "wrote " << out << "\n";
   return 0;
@@ -125,6 +130,12 @@ int Solve(const SolveArgs& a) {
   if (!a.plot.empty()) {
     PlotOptions po;
     po.title = pb.name + " (" + ToString(r.status) + ")";
+    if (r.path)
+      for (const auto& cell : r.path->required) {
+        std::string names;
+        for (const auto& n : CellNames(pb, cell)) names += (names.empty() ? "" : ", ") + n;
+        po.cell_names.push_back("{" + names + "}");
+      }
     WriteFileAtomically(a.plot, PlotSvg(pb, r.plan ? &*r.plan : nullptr, po));
   }
   std::cout << r.BriefReport() << "\n";

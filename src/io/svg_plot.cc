@@ -10,6 +10,9 @@
 namespace idprtl {
 namespace {
 
+// Cells get darker tones than the (translucent) regions, so that the two never read alike.
+const char* kCellPalette[] = {"#1f3b73", "#b35806", "#1b7837", "#a50026", "#542788",
+                              "#01665e", "#8c510a", "#c51b7d", "#4d4d4d", "#2166ac"};
 const char* kPalette[] = {"#4e79a7", "#f28e2b", "#59a14f", "#e15759", "#b07aa1",
                           "#76b7b2", "#edc948", "#ff9da7", "#9c755f", "#bab0ac"};
 
@@ -106,7 +109,8 @@ std::string PlotSvg(const Problem& pb, const Plan* plan, const PlotOptions& opt)
   const int H = plan ? plan->steps() : 0;
   const double q = ChanceQuantile(pb.eps);
 
-  const double panel = 460, margin = 50, legend_h = 24 * (pb.predicates.size() / 4 + 1) + 60;
+  const double panel = 460, margin = 50,
+               legend_h = 22 * ((pb.predicates.size() + 3) / 4) + 18 * ((opt.cell_names.size() + 3) / 4) + 60;
   const double width = views.size() * (panel + margin) + margin;
   const double height = panel + 2 * margin + legend_h;
   std::ostringstream o;
@@ -202,7 +206,7 @@ std::string PlotSvg(const Problem& pb, const Plan* plan, const PlotOptions& opt)
         if (!mark) continue;
         const Belief& b = beliefs[k];
         const int cell = k < (int)plan->cells.size() ? plan->cells[k] : 0;
-        const char* color = kPalette[cell % 10];
+        const char* color = kCellPalette[cell % 10];
         if (ix < 0) {
           double sd = std::sqrt(std::max(0.0, b.covariance(iy, iy)));
           o << "<line x1=\"" << F(fr.X(k)) << "\" x2=\"" << F(fr.X(k)) << "\" y1=\"" << F(fr.Y(b.mean(iy) - q * sd))
@@ -230,7 +234,7 @@ std::string PlotSvg(const Problem& pb, const Plan* plan, const PlotOptions& opt)
         auto px = [&](int i) { return ix < 0 ? double(i) : beliefs[i].mean(ix); };
         o << "<line x1=\"" << F(fr.X(px(k))) << "\" y1=\"" << F(fr.Y(beliefs[k].mean(iy))) << "\" x2=\""
           << F(fr.X(px(k + 1))) << "\" y2=\"" << F(fr.Y(beliefs[k + 1].mean(iy))) << "\" stroke=\""
-          << kPalette[cell % 10] << "\" stroke-width=\"2\"/>\n";
+          << kCellPalette[cell % 10] << "\" stroke-width=\"2\"/>\n";
       }
       auto marker = [&](int k, const char* fill, const char* label, double dy) {
         double x = fr.X(ix < 0 ? double(k) : beliefs[k].mean(ix)), y = fr.Y(beliefs[k].mean(iy));
@@ -250,6 +254,13 @@ std::string PlotSvg(const Problem& pb, const Plan* plan, const PlotOptions& opt)
     o << "<rect x=\"" << F(lx) << "\" y=\"" << F(yy - 10) << "\" width=\"14\" height=\"14\" fill=\"" << kPalette[p % 10]
       << "\" opacity=\"0.5\"/><text x=\"" << F(lx + 20) << "\" y=\"" << F(yy + 2) << "\">" << Esc(pb.predicates[p].name)
       << "</text>\n";
+  }
+  double cy = ly + ((pb.predicates.size() + 3) / 4) * 22 + 4;
+  for (size_t c = 0; c < opt.cell_names.size(); ++c) {
+    const double lx = margin + (c % 4) * 170, yy = cy + (c / 4) * 18;
+    o << "<line x1=\"" << F(lx) << "\" x2=\"" << F(lx + 14) << "\" y1=\"" << F(yy - 4) << "\" y2=\"" << F(yy - 4)
+      << "\" stroke=\"" << kCellPalette[c % 10] << "\" stroke-width=\"3\"/><text x=\"" << F(lx + 20) << "\" y=\""
+      << F(yy) << "\" font-size=\"11\">cell " << c << ": " << Esc(opt.cell_names[c]) << "</text>\n";
   }
   o << "<text x=\"" << F(margin) << "\" y=\"" << F(height - 10) << "\" fill=\"#555\">"
     << "mean path coloured by discrete cell; ellipses: covariance at the chance level q = " << F(q) << " (eps "
