@@ -304,6 +304,55 @@ predicates:
 formula: "a & F (b & F c)"
 )yaml";
 
+TEST(FeasibilitySearch, FindsTheTargetThatPlainLqrSteeringNeverReaches) {
+  const Problem pb = SpecFromText(StripSpecText());
+  const int target = Node(pb, "target");
+  // Plain LQR steering from the start, however long, never certifies the target: the
+  // steady-state deviation on the direct route is too large.
+  BeliefSteering steering(pb, LqrWeights{});
+  const SteeringRun direct =
+      steering.SteerLqr(pb.initial, Eigen::Vector4d(8, 0, 0, 0), Eigen::Vector2d::Zero(), 300);
+  for (const Belief& b : direct.beliefs) ASSERT_FALSE(HoldsAtBelief(pb, target, b));
+  // The search (belief-LQR on) finds a plan; it detours through the informative strip.
+  AbstractPath path;
+  path.required = {{}, {target}};
+  FeasibilitySearch search(pb);
+  FeasibilitySearch::Options options;
+  options.seed = 1;
+  const FeasibilitySearch::Result r = search.Search(path, options);
+  ExpectValid(pb, r, path);
+  double max_y = -1e9;
+  for (const Belief& b : r.plan->beliefs) max_y = std::max(max_y, b.mean(1));
+  EXPECT_GT(max_y, 0.5);
+}
+
+TEST(FeasibilitySearch, BeliefLqrSolvesMoreSeedsThanPlainLqrOnASmallBudget) {
+  // The strip problem with a tall workspace, so that random targets rarely fall in the strip;
+  // 20 iterations per cell. Deterministic counts (measured: 25 and 21 of 30); the margin is
+  // modest because random targets also find the strip.
+  std::string spec = StripSpecText();
+  const std::string bounds = "upper: [10, 5, 2, 2]";
+  spec.replace(spec.find(bounds), bounds.size(), "upper: [10, 30, 2, 2]");
+  const Problem pb = SpecFromText(spec);
+  AbstractPath path;
+  path.required = {{}, {Node(pb, "target")}};
+  int solved[2] = {0, 0};
+  for (int with_blqr = 0; with_blqr < 2; ++with_blqr)
+    for (int seed = 0; seed < 30; ++seed) {
+      FeasibilitySearch search(pb);
+      FeasibilitySearch::Options options;
+      options.seed = seed;
+      options.samples_per_cell = 20;
+      options.belief_lqr = with_blqr == 1;
+      const FeasibilitySearch::Result r = search.Search(path, options);
+      if (r.success()) {
+        ++solved[with_blqr];
+        EXPECT_TRUE(VerifyPlan(pb, *r.plan).valid);
+      }
+    }
+  EXPECT_GT(solved[1], solved[0]) << "belief-LQR " << solved[1] << ", LQR " << solved[0];
+}
+
 TEST(FeasibilitySearch, SingleIntegratorGoesThroughThreeCells) {
   const Problem pb = SpecFromText(kLineSpec);
   AbstractPath path;
@@ -358,6 +407,34 @@ TEST(FeasibilitySearch, QuadrotorVisitsBothPolesAndHoversAtHome) {
   const FeasibilitySearch::Result r = search.Search(path, options);
   ExpectValid(pb, r, path);
   std::cerr << r.BriefReport() << "\n";
+}
+
+TEST(FeasibilitySearch, QuadrotorFollowsThePaperFormulasPath) {
+  // G !line & F((pole1 | pline) U pole2) & F G home along
+  // {!line}, {!line, pole1 | pline}, {!line, pole2}, {!line}, {!line, home} (loop).
+  const Problem pb = LoadSpec(SourcePath("specs/quadrotor_inspection.yaml"));
+  const int pole1 = Node(pb, "pole1"), pline = Node(pb, "pline");
+  int either = -1;
+  for (int node : pb.formula.StateSubformulas()) {
+    const FormulaNode& f = pb.formula.node(node);
+    if (f.kind == NodeKind::kOr &&
+        ((f.left == pole1 && f.right == pline) || (f.left == pline && f.right == pole1)))
+      either = node;
+  }
+  ASSERT_GE(either, 0);
+  const int safe = Node(pb, "line", true);
+  AbstractPath path;
+  path.required = {{safe},
+                   Sorted({safe, either}),
+                   Sorted({safe, Node(pb, "pole2")}),
+                   {safe},
+                   Sorted({safe, Node(pb, "home")})};
+  path.loop = 4;
+  FeasibilitySearch search(pb);
+  FeasibilitySearch::Options options;
+  options.seed = 2;
+  const FeasibilitySearch::Result r = search.Search(path, options);
+  ExpectValid(pb, r, path);
 }
 
 TEST(FeasibilitySearch, SameSeedGivesTheSamePlanBitForBit) {
