@@ -101,7 +101,8 @@ CheckResult CheckRun(const DeterministicTask& task, const std::vector<Eigen::Vec
       if (!std::isfinite(u[i]) ||
           u[i] < task.input_lower[i] - kBoundTolerance * (1 + std::abs(task.input_lower[i])) ||
           u[i] > task.input_upper[i] + kBoundTolerance * (1 + std::abs(task.input_upper[i])))
-        return fail("input " + std::to_string(k) + " " + VectorText(u) + " is outside the input box");
+        return fail("input " + std::to_string(k) + " " + VectorText(u) +
+                    " is outside the input box");
     }
     x.push_back(task.Step(x.back(), u));
   }
@@ -118,8 +119,8 @@ CheckResult CheckRun(const DeterministicTask& task, const std::vector<Eigen::Vec
     if (r.step < 0 || r.step > result.steps)
       return fail("reported state at step " + std::to_string(r.step) + " is out of range");
     const double scale = 1.0 + x[r.step].cwiseAbs().maxCoeff();
-    if (r.state.size() != task.n() || !((r.state - x[r.step]).cwiseAbs().maxCoeff() <=
-                                        kReportedTolerance * scale))
+    if (r.state.size() != task.n() ||
+        !((r.state - x[r.step]).cwiseAbs().maxCoeff() <= kReportedTolerance * scale))
       return fail("reported state at step " + std::to_string(r.step) + " " + VectorText(r.state) +
                   " differs from the re-simulated " + VectorText(x[r.step]));
   }
@@ -137,8 +138,9 @@ CheckResult CheckRun(const DeterministicTask& task, const std::vector<Eigen::Vec
   std::ostringstream visits;
   for (const Box& target : task.sequence) {
     while (position <= result.steps && !target.StrictlyContains(x[position])) ++position;
-    if (position > result.steps) return fail("target '" + target.name + "' is never reached" +
-                                             (visits.str().empty() ? "" : " after " + visits.str()));
+    if (position > result.steps)
+      return fail("target '" + target.name + "' is never reached" +
+                  (visits.str().empty() ? "" : " after " + visits.str()));
     visits << (visits.str().empty() ? "" : ", ") << target.name << " at " << position;
   }
   const int avoid_until = task.avoid_always ? result.steps : position - 1;

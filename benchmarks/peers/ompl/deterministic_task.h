@@ -46,7 +46,9 @@ struct DeterministicTask {
 
   int n() const { return static_cast<int>(A.rows()); }
   int m() const { return static_cast<int>(B.cols()); }
-  Eigen::VectorXd Step(const Eigen::VectorXd& x, const Eigen::VectorXd& u) const { return A * x + B * u; }
+  Eigen::VectorXd Step(const Eigen::VectorXd& x, const Eigen::VectorXd& u) const {
+    return A * x + B * u;
+  }
 };
 
 /// The task of `problem` (its dynamics, input box, state box, initial mean) with the named

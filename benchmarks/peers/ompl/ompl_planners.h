@@ -27,10 +27,10 @@ struct OmplSettings {
 };
 
 struct OmplRun {
-  bool solved = false;     // an exact solution (not an approximate one)
-  double seconds = 0.0;    // wall clock of setup + solve, up to the first exact solution
-  std::string planner;     // "SST" or "LTLPlanner"
-  std::string message;     // PlannerStatus as text, and details
+  bool solved = false;   // an exact solution (not an approximate one)
+  double seconds = 0.0;  // wall clock of setup + solve, up to the first exact solution
+  std::string planner;   // "SST" or "LTLPlanner"
+  std::string message;   // PlannerStatus as text, and details
   /// The solution expanded to one input per discrete step, and the states OMPL reports at
   /// the end of each of its controls (for the re-simulation check).
   std::vector<Eigen::VectorXd> inputs;

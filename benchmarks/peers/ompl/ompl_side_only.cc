@@ -22,9 +22,12 @@ int main(int argc, char** argv) {
   std::string source_dir = IDPRTL_SOURCE_DIR;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string flag = argv[i];
-    if (flag == "--seeds") seeds = std::stoi(argv[i + 1]);
-    else if (flag == "--time-limit") time_limit = std::stod(argv[i + 1]);
-    else if (flag == "--source-dir") source_dir = argv[i + 1];
+    if (flag == "--seeds")
+      seeds = std::stoi(argv[i + 1]);
+    else if (flag == "--time-limit")
+      time_limit = std::stod(argv[i + 1]);
+    else if (flag == "--source-dir")
+      source_dir = argv[i + 1];
     else {
       std::cerr << "usage: ompl_side_only [--seeds N] [--time-limit T] [--source-dir DIR]\n";
       return 2;

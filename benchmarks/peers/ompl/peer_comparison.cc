@@ -54,13 +54,26 @@ struct ComparedProblem {
 
 const std::vector<ComparedProblem>& ComparedProblems() {
   static const std::vector<ComparedProblem> problems = {
-      {"reach-avoid", "benchmarks/peers/ompl/specs/reach_avoid_deterministic.yaml",
-       "specs/examples/reach_avoid.yaml", {"obstacle"}, {"goal"}, false, OmplPlanner::kSst},
-      {"narrow-passage", "benchmarks/peers/ompl/specs/narrow_passage_deterministic.yaml",
-       "benchmarks/peers/ompl/specs/narrow_passage_belief.yaml", {"wall1", "wall2"}, {"goal"},
-       false, OmplPlanner::kSst},
-      {"sequencing", "benchmarks/peers/ompl/specs/sequencing_deterministic.yaml",
-       "benchmarks/peers/ompl/specs/sequencing_belief.yaml", {"obstacle"}, {"a", "b", "c"}, true,
+      {"reach-avoid",
+       "benchmarks/peers/ompl/specs/reach_avoid_deterministic.yaml",
+       "specs/examples/reach_avoid.yaml",
+       {"obstacle"},
+       {"goal"},
+       false,
+       OmplPlanner::kSst},
+      {"narrow-passage",
+       "benchmarks/peers/ompl/specs/narrow_passage_deterministic.yaml",
+       "benchmarks/peers/ompl/specs/narrow_passage_belief.yaml",
+       {"wall1", "wall2"},
+       {"goal"},
+       false,
+       OmplPlanner::kSst},
+      {"sequencing",
+       "benchmarks/peers/ompl/specs/sequencing_deterministic.yaml",
+       "benchmarks/peers/ompl/specs/sequencing_belief.yaml",
+       {"obstacle"},
+       {"a", "b", "c"},
+       true,
        OmplPlanner::kLtl},
   };
   return problems;
@@ -105,8 +118,8 @@ std::string CsvLine(const Row& r) {
   std::ostringstream out;
   out << r.problem << ',' << r.variant << ',' << r.tool << ',' << r.seed << ',' << r.order << ','
       << (r.solved ? "yes" : "no") << ',' << r.verified << ',' << (r.checked ? "yes" : "no") << ','
-      << (r.success ? "yes" : "no") << ',' << std::setprecision(6) << std::fixed << r.seconds
-      << ',' << r.steps << ',' << r.loop_start << ',' << r.iterations << ',' << r.bmc_seconds << ','
+      << (r.success ? "yes" : "no") << ',' << std::setprecision(6) << std::fixed << r.seconds << ','
+      << r.steps << ',' << r.loop_start << ',' << r.iterations << ',' << r.bmc_seconds << ','
       << r.search_seconds << ',' << r.verify_seconds << ',' << CsvField(r.message);
   return out.str();
 }
@@ -118,9 +131,12 @@ std::vector<std::string> SplitCsvLine(const std::string& line) {
   for (std::size_t i = 0; i < line.size(); ++i) {
     const char c = line[i];
     if (quoted) {
-      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') field += '"', ++i;
-      else if (c == '"') quoted = false;
-      else field += c;
+      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"')
+        field += '"', ++i;
+      else if (c == '"')
+        quoted = false;
+      else
+        field += c;
     } else if (c == '"') {
       quoted = true;
     } else if (c == ',') {
@@ -149,7 +165,8 @@ std::vector<Row> ReadCsv(const std::string& path) {
     r.order = std::stoi(f[4]), r.solved = f[5] == "yes", r.verified = f[6];
     r.checked = f[7] == "yes", r.success = f[8] == "yes", r.seconds = std::stod(f[9]);
     r.steps = std::stoi(f[10]), r.loop_start = f[11], r.iterations = std::stoi(f[12]);
-    r.bmc_seconds = std::stod(f[13]), r.search_seconds = std::stod(f[14]), r.verify_seconds = std::stod(f[15]);
+    r.bmc_seconds = std::stod(f[13]), r.search_seconds = std::stod(f[14]),
+    r.verify_seconds = std::stod(f[15]);
     r.message = f[16];
     rows.push_back(r);
   }
@@ -189,8 +206,8 @@ Row RunIdprtl(const Problem& problem, const DeterministicTask& task, std::uint64
     const CheckResult check = CheckRun(task, plan.inputs, reported, plan.loop_start);
     row.checked = check.ok;
     row.success = verdict.valid && check.ok;
-    row.message = (verdict.valid ? "" : "VERIFIER: " + verdict.message + "; ") + "check " +
-                  check.message;
+    row.message =
+        (verdict.valid ? "" : "VERIFIER: " + verdict.message + "; ") + "check " + check.message;
   } catch (const std::exception& e) {
     row.message = std::string("error: ") + e.what();
   }
@@ -206,9 +223,8 @@ Row RunOmpl(const ComparedProblem& compared, const DeterministicTask& task, std:
   try {
     // OMPL seeds must be positive.
     const auto ompl_seed = static_cast<std::uint32_t>(seed + 1);
-    const OmplRun run = compared.planner == OmplPlanner::kSst
-                            ? RunSst(task, ompl_seed, time_limit)
-                            : RunLtl(task, ompl_seed, time_limit);
+    const OmplRun run = compared.planner == OmplPlanner::kSst ? RunSst(task, ompl_seed, time_limit)
+                                                              : RunLtl(task, ompl_seed, time_limit);
     row.seconds = run.seconds;
     row.solved = run.solved;
     row.message = run.message;
@@ -261,9 +277,12 @@ std::string Summary(const std::vector<Row>& rows, double time_limit) {
     std::string planner = p.planner == OmplPlanner::kSst ? "SST" : "LTLPlanner";
     for (const Row& r : rows) {
       if (r.problem != p.key) continue;
-      if (r.variant == "belief") belief[r.seed] = &r;
-      else if (r.tool == "idprtl") idprtl[r.seed] = &r;
-      else ompl[r.seed] = &r;
+      if (r.variant == "belief")
+        belief[r.seed] = &r;
+      else if (r.tool == "idprtl")
+        idprtl[r.seed] = &r;
+      else
+        ompl[r.seed] = &r;
       if (r.solved && !r.success) {
         ++flagged;
         failures << "- " << r.problem << " " << r.variant << " " << r.tool << " seed " << r.seed
@@ -293,8 +312,8 @@ std::string Summary(const std::vector<Row>& rows, double time_limit) {
     }
     out << "| " << p.key << " | " << planner << " | " << Rate(ompl_ok, ompl.size()) << " | "
         << Rate(idprtl_ok, idprtl.size()) << " | " << Number(Median(ompl_t), 4) << " | "
-        << Number(Median(idprtl_t), 4) << " | " << Number(Median(ratios), 2) << " (n = "
-        << ratios.size() << ") | " << Number(Median(ompl_s), 1) << " | "
+        << Number(Median(idprtl_t), 4) << " | " << Number(Median(ratios), 2)
+        << " (n = " << ratios.size() << ") | " << Number(Median(ompl_s), 1) << " | "
         << Number(Median(idprtl_s), 1) << " | " << Rate(belief_ok, belief.size()) << " | "
         << Number(Median(belief_t), 4) << " | " << Number(Median(belief_s), 1) << " |\n";
   }
@@ -309,7 +328,8 @@ std::string Summary(const std::vector<Row>& rows, double time_limit) {
     for (const std::string variant : {"deterministic", "belief"}) {
       std::vector<double> total, iterations, bmc, search, other, verify;
       for (const Row& r : rows) {
-        if (r.problem != p.key || r.variant != variant || r.tool != "idprtl" || !r.success) continue;
+        if (r.problem != p.key || r.variant != variant || r.tool != "idprtl" || !r.success)
+          continue;
         total.push_back(r.seconds);
         iterations.push_back(r.iterations);
         bmc.push_back(r.bmc_seconds);
@@ -362,18 +382,27 @@ Arguments Parse(int argc, char** argv) {
       return argv[++i];
     };
     try {
-      if (flag == "--seeds") a.seeds = std::stoi(value());
-      else if (flag == "--first-seed") a.first_seed = std::stoull(value());
-      else if (flag == "--time-limit") a.time_limit = std::stod(value());
-      else if (flag == "--no-belief") a.belief = false;
-      else if (flag == "--csv") a.csv = value();
-      else if (flag == "--markdown") a.markdown = value();
-      else if (flag == "--source-dir") a.source_dir = value();
-      else if (flag == "--summarize") a.summarize = value();
+      if (flag == "--seeds")
+        a.seeds = std::stoi(value());
+      else if (flag == "--first-seed")
+        a.first_seed = std::stoull(value());
+      else if (flag == "--time-limit")
+        a.time_limit = std::stod(value());
+      else if (flag == "--no-belief")
+        a.belief = false;
+      else if (flag == "--csv")
+        a.csv = value();
+      else if (flag == "--markdown")
+        a.markdown = value();
+      else if (flag == "--source-dir")
+        a.source_dir = value();
+      else if (flag == "--summarize")
+        a.summarize = value();
       else if (flag == "--problems") {
         std::stringstream list(value());
         for (std::string key; std::getline(list, key, ',');) a.problems.push_back(key);
-      } else Usage("unknown flag " + flag);
+      } else
+        Usage("unknown flag " + flag);
     } catch (const std::logic_error&) {
       Usage("bad value for " + flag);
     }
@@ -382,7 +411,8 @@ Arguments Parse(int argc, char** argv) {
   if (!(a.time_limit > 0)) Usage("--time-limit must be positive");
   for (const std::string& key : a.problems) {
     const auto& all = ComparedProblems();
-    if (std::none_of(all.begin(), all.end(), [&](const ComparedProblem& p) { return p.key == key; }))
+    if (std::none_of(all.begin(), all.end(),
+                     [&](const ComparedProblem& p) { return p.key == key; }))
       Usage("unknown problem " + key);
   }
   return a;
@@ -413,8 +443,11 @@ int Main(int argc, char** argv) {
     if (!args.problems.empty() &&
         std::find(args.problems.begin(), args.problems.end(), p.key) == args.problems.end())
       continue;
-    Loaded l{&p, LoadSpec(args.source_dir + "/" + p.deterministic_spec),
-             LoadSpec(args.source_dir + "/" + p.belief_spec), {}, {}};
+    Loaded l{&p,
+             LoadSpec(args.source_dir + "/" + p.deterministic_spec),
+             LoadSpec(args.source_dir + "/" + p.belief_spec),
+             {},
+             {}};
     l.task = MakeTask(l.deterministic, p.avoid, p.sequence, p.avoid_always);
     l.belief_task = MakeTask(l.belief, p.avoid, p.sequence, p.avoid_always);
     loaded.push_back(std::move(l));
