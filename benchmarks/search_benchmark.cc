@@ -7,6 +7,8 @@
 //                    [--blqr-shift D]   (option overrides; defaults are the library's)
 
 #include <algorithm>
+#include <chrono>
+#include <random>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -17,6 +19,7 @@
 #include "idprtl/search.h"
 #include "idprtl/spec.h"
 #include "idprtl/verify.h"
+#include "search/point_index.h"
 
 namespace {
 
@@ -74,6 +77,42 @@ std::vector<Scenario> Scenarios() {
   };
 }
 
+// Nearest-neighbour queries of the belief index (12-D: a 6-state mean and its deviations) at
+// 1e5 points, as the search makes them: one nearest and one radius query per iteration.
+// `spread` is the extent of the 9 coordinates other than the 3 positions: beliefs of a tree lie
+// near a low-dimensional set (spread 0.5), uniform points (spread 10) are the worst case.
+void IndexBenchmark(double spread) {
+  constexpr int kDim = 12, kPoints = 100000, kQueries = 5000;
+  idprtl::internal::PointIndex index(kDim);
+  std::mt19937_64 rng(1);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  std::vector<double> p(kDim);
+  auto draw = [&] {
+    for (int d = 0; d < kDim; ++d) p[d] = (d < 3 ? 10.0 : spread) * uni(rng);
+  };
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int i = 0; i < kPoints; ++i) {
+    draw();
+    index.Add(p.data(), i);
+    if (i % 10 == 9) index.Remove(static_cast<std::size_t>(i - 5));
+  }
+  const auto t1 = std::chrono::steady_clock::now();
+  std::vector<std::pair<int, double>> near;
+  long long found = 0;
+  for (int q = 0; q < kQueries; ++q) {
+    draw();
+    double d = 0.0;
+    found += index.Nearest(p.data(), &d) >= 0;
+    index.Within(p.data(), 0.4, &near);
+    found += static_cast<long long>(near.size());
+  }
+  const auto t2 = std::chrono::steady_clock::now();
+  std::printf("point index (spread %g): %d points (%d live) added in %.3f s; nearest + radius "
+              "0.4 query %.1f us (%lld hits)\n",
+              spread, kPoints, index.size(), std::chrono::duration<double>(t1 - t0).count(),
+              1e6 * std::chrono::duration<double>(t2 - t1).count() / kQueries, found);
+}
+
 double Median(std::vector<double> v) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
@@ -118,6 +157,11 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
+  if (only.empty() || only == "index") {
+    IndexBenchmark(0.5);
+    IndexBenchmark(10.0);
+  }
+  if (only == "index") return 0;
   std::printf("| path | belief-LQR | success | median s | median steps | median final tr S |\n");
   std::printf("| --- | --- | --- | --- | --- | --- |\n");
   int invalid = 0;
