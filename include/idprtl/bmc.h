@@ -54,7 +54,7 @@ class DiscretePlanner {
     /// After an unsatisfiable bound K the next one is max(K + 1, ceil(K * growth)), capped at
     /// max_bound. Stuttering makes the answer monotone in K, so geometric growth loses no
     /// path; growth = 1 tries every bound. Must be >= 1.
-    double growth = 2.0;
+    double growth = 1.5;
     /// Wall-clock seconds one Next() may spend (Z3's timeout is set to what is left); <= 0
     /// means no limit. When it runs out, Next() returns kUnknown.
     double time_budget_seconds = 60.0;
