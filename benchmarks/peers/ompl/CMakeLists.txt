@@ -47,3 +47,8 @@ add_executable(peer_comparison peer_comparison.cc)
 target_link_libraries(peer_comparison PRIVATE ompl_peers)
 target_compile_definitions(peer_comparison PRIVATE IDPRTL_SOURCE_DIR="${IDPRTL_ROOT}")
 target_compile_options(peer_comparison PRIVATE -Wall -Wextra)
+
+# The independent check's own test (run by run.sh before the comparison).
+add_executable(deterministic_task_test deterministic_task_test.cc)
+target_link_libraries(deterministic_task_test PRIVATE ompl_peers)
+target_compile_options(deterministic_task_test PRIVATE -Wall -Wextra)

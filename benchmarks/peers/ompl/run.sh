@@ -21,7 +21,9 @@ if ! dpkg-query -W -f='${Status}' libompl-dev 2>/dev/null | grep -q "install ok 
 fi
 
 cmake -S "$ROOT/benchmarks/peers/ompl" -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release
-cmake --build "$BUILD_DIR" -j"$JOBS" --target peer_comparison
+cmake --build "$BUILD_DIR" -j"$JOBS" --target peer_comparison deterministic_task_test
+# The independent plan check must reject what it should before it judges anyone's plans.
+"$BUILD_DIR/deterministic_task_test" > /dev/null
 
 mkdir -p "$OUT_DIR"
 # One process, single-threaded planners on both sides: at most one core.
