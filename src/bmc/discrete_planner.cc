@@ -810,8 +810,13 @@ struct DiscretePlanner::Impl {
   }
 };
 
-DiscretePlanner::DiscretePlanner(const Problem& problem, const Options& options)
-    : impl_(std::make_unique<Impl>(problem, options)) {}
+DiscretePlanner::DiscretePlanner(const Problem& problem, const Options& options) {
+  try {
+    impl_ = std::make_unique<Impl>(problem, options);
+  } catch (const z3::exception& e) {
+    throw std::runtime_error(std::string("DiscretePlanner: z3 error: ") + e.msg());
+  }
+}
 DiscretePlanner::DiscretePlanner(const Problem& problem) : DiscretePlanner(problem, Options()) {}
 DiscretePlanner::~DiscretePlanner() = default;
 
