@@ -607,8 +607,12 @@ std::vector<RequiredLiteral> RequiredLiterals(const Problem& pb, const Plan& pla
                             return a.literal == b.literal && a.position == b.position;
                           }),
               out.end());
-    if (source) *source = "the atoms of the plan's discrete-path cells";
-    return out;
+    if (!out.empty()) {
+      if (source) *source = "the atoms of the plan's discrete-path cells";
+      return out;
+    }
+    // Cells written as subformulas (the solver's `!line`, `pole1 | pline`) name no single
+    // literal: fall back to a witness of the formula, below.
   }
   TruthTable table(pb, P);
   for (int pos = 0; pos < P; ++pos) table.SetBelief(pb, pos, run[pos].mean, run[pos].covariance);
