@@ -200,7 +200,7 @@ TEST(DiscretePlannerRandom, AgreesWithBruteForceAtEveryBoundUpToFour) {
   constexpr int kInstances = 520;
   constexpr int kMaxBound = 4;
   std::mt19937 rng(20261213);
-  int with_path = 0, exhausted = 0, blocked_checks = 0, loops = 0;
+  int with_path = 0, exhausted = 0, blocked_checks = 0, loops = 0, prefix_checks = 0;
   const auto t0 = std::chrono::steady_clock::now();
   for (int instance = 0; instance < kInstances; ++instance) {
     const int dims = instance % 2 == 0 ? 1 : 2;
@@ -224,7 +224,9 @@ TEST(DiscretePlannerRandom, AgreesWithBruteForceAtEveryBoundUpToFour) {
     o.time_budget_seconds = 30;
     DiscretePlanner planner(p, o);
     std::set<Key> blocked;
+    std::optional<AbstractPath> last;
     for (int round = 0; round < 3; ++round) {
+      last.reset();
       int expected = -1;  // smallest bound of a lasso not blocked yet
       for (const auto& [key, bound] : brute)
         if (!blocked.count(key) && (expected < 0 || bound < expected)) expected = bound;
@@ -250,19 +252,60 @@ TEST(DiscretePlannerRandom, AgreesWithBruteForceAtEveryBoundUpToFour) {
       if (round > 0) ++blocked_checks;
       if (path.loop) ++loops;
       blocked.insert(key);
+      last = path;
       planner.Block(Counterexample::ExactLasso(path));
     }
     if (HasFatalFailure() || HasFailure()) return;
+    if (last) {
+      // Then a prefix block on required sets. A lasso whose first j + 1 cells do not even
+      // contain the failed sets stays available; no answer may require the failed sets.
+      const int j = std::uniform_int_distribution<int>(0, last->size() - 1)(rng);
+      const std::vector<Cell> failed(last->required.begin(), last->required.begin() + j + 1);
+      auto contains_failed = [&](const std::vector<Cell>& cells) {
+        if (static_cast<int>(cells.size()) <= j) return false;
+        for (int t = 0; t <= j; ++t)
+          if (!std::includes(cells[t].begin(), cells[t].end(), failed[t].begin(), failed[t].end()))
+            return false;
+        return true;
+      };
+      planner.Block(Counterexample::Prefix(*last, j));
+      int lower = -1, available = -1;
+      for (const auto& [key, bound] : brute) {
+        if (blocked.count(key)) continue;
+        if (lower < 0 || bound < lower) lower = bound;
+        if (!contains_failed(key.second) && (available < 0 || bound < available)) available = bound;
+      }
+      DiscretePlanner::Result r = planner.Next();
+      ASSERT_NE(r.status, DiscretePlanner::Status::kUnknown) << r.message;
+      if (available >= 0)
+        ASSERT_EQ(r.status, DiscretePlanner::Status::kPath)
+            << "a lasso not touched by the prefix block exists at bound " << available;
+      if (r.has_path()) {
+        ++prefix_checks;
+        const AbstractPath& path = *r.path;
+        EXPECT_GE(r.bound, std::max(lower, last->bound));
+        if (available >= 0) EXPECT_LE(r.bound, std::max(available, last->bound));
+        EXPECT_TRUE(Holds(p.formula, path.required, path.loop));
+        const Key key = KeyOf(path.labels, path.loop);
+        EXPECT_TRUE(brute.count(key))
+            << "not a lasso of the explicit abstraction after a prefix block";
+        EXPECT_FALSE(blocked.count(key)) << "a blocked lasso came back after a prefix block";
+        EXPECT_FALSE(contains_failed(path.required))
+            << "requires a failed prefix (j = " << j << ")";
+      }
+      if (HasFatalFailure() || HasFailure()) return;
+    }
   }
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::cout << kInstances << " instances in " << seconds << " s: " << with_path << " with a path, "
             << exhausted << " exhausted runs, " << blocked_checks << " answers after blocking, "
-            << loops << " loop paths\n";
+            << loops << " loop paths, " << prefix_checks << " answers after a prefix block\n";
   // The generator must exercise both outcomes and loops.
   EXPECT_GT(with_path, kInstances / 10);
   EXPECT_GT(exhausted, kInstances / 10);
   EXPECT_GT(loops, 20);
+  EXPECT_GT(prefix_checks, 20);
 }
 
 }  // namespace
