@@ -452,7 +452,9 @@ VerifyResult VerifyPlan(const Problem& pb, const Plan& plan, const VerifyOptions
   res.valid = true;
   std::ostringstream os;
   os << "valid: " << H << " steps";
-  if (plan.loop_start) os << ", loop from step " << *plan.loop_start << " (" << res.laps << " laps to converge)";
+  if (plan.loop_start)
+    os << ", loop from step " << *plan.loop_start << " (" << res.laps << (res.laps == 1 ? " lap" : " laps")
+       << " to converge)";
   else os << ", no loop";
   res.message = os.str();
   return res;
