@@ -8,11 +8,11 @@
 
 #include <algorithm>
 #include <chrono>
-#include <random>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <functional>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -107,10 +107,11 @@ void IndexBenchmark(double spread) {
     found += static_cast<long long>(near.size());
   }
   const auto t2 = std::chrono::steady_clock::now();
-  std::printf("point index (spread %g): %d points (%d live) added in %.3f s; nearest + radius "
-              "0.4 query %.1f us (%lld hits)\n",
-              spread, kPoints, index.size(), std::chrono::duration<double>(t1 - t0).count(),
-              1e6 * std::chrono::duration<double>(t2 - t1).count() / kQueries, found);
+  std::printf(
+      "point index (spread %g): %d points (%d live) added in %.3f s; nearest + radius "
+      "0.4 query %.1f us (%lld hits)\n",
+      spread, kPoints, index.size(), std::chrono::duration<double>(t1 - t0).count(),
+      1e6 * std::chrono::duration<double>(t2 - t1).count() / kQueries, found);
 }
 
 double Median(std::vector<double> v) {
@@ -162,8 +163,10 @@ int main(int argc, char** argv) {
     IndexBenchmark(10.0);
   }
   if (only == "index") return 0;
-  std::printf("| path | belief-LQR | success | median s | median steps | median final tr S |\n");
-  std::printf("| --- | --- | --- | --- | --- | --- |\n");
+  std::printf(
+      "| path | belief-LQR | success | median s | median steps | median final tr S | median min "
+      "tr S |\n");
+  std::printf("| --- | --- | --- | --- | --- | --- | --- |\n");
   int invalid = 0;
   for (const Scenario& sc : Scenarios()) {
     if (!only.empty() && only != sc.name) continue;
@@ -171,7 +174,7 @@ int main(int argc, char** argv) {
     const AbstractPath path = sc.path(pb);
     for (bool blqr : {true, false}) {
       int ok = 0;
-      std::vector<double> seconds, steps, traces;
+      std::vector<double> seconds, steps, traces, min_traces;
       for (int seed = 0; seed < seeds; ++seed) {
         FeasibilitySearch search(pb);
         FeasibilitySearch::Options options = base;
@@ -187,10 +190,14 @@ int main(int argc, char** argv) {
           ++ok;
           steps.push_back(r.plan->steps());
           traces.push_back(r.plan->beliefs.back().covariance.trace());
+          double least = r.plan->beliefs.front().covariance.trace();
+          for (const idprtl::Belief& b : r.plan->beliefs)
+            least = std::min(least, b.covariance.trace());
+          min_traces.push_back(least);
         }
       }
-      std::printf("| %s | %s | %d/%d | %.3f | %.0f | %.4g |\n", sc.name, blqr ? "on" : "off", ok,
-                  seeds, Median(seconds), Median(steps), Median(traces));
+      std::printf("| %s | %s | %d/%d | %.3f | %.0f | %.4g | %.4g |\n", sc.name, blqr ? "on" : "off",
+                  ok, seeds, Median(seconds), Median(steps), Median(traces), Median(min_traces));
       std::fflush(stdout);
     }
   }

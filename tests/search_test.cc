@@ -503,6 +503,20 @@ TEST(FeasibilitySearch, OneCellLoopHoversUntilTheCovarianceSettles) {
   EXPECT_LT((S_H - S_l).norm(), 1e-9 * S_l.norm());
 }
 
+TEST(FeasibilitySearch, SingleCellLoopCanStartAtTheRoot) {
+  std::string spec = kLineSpec;
+  const std::string f = "formula: \"a & F (b & F c)\"";
+  spec.replace(spec.find(f), f.size(), "formula: \"G a\"");
+  const Problem pb = SpecFromText(spec);
+  AbstractPath path;
+  path.required = {{Node(pb, "a")}};
+  path.loop = 0;
+  FeasibilitySearch search(pb);
+  const FeasibilitySearch::Result r = search.Search(path, {});
+  ExpectValid(pb, r, path);
+  EXPECT_EQ(r.iterations, 0);  // closed from the root before any sampling
+}
+
 TEST(FeasibilitySearch, ReusesTheTreeOfASharedRequiredPrefix) {
   std::string spec = kLineSpec;
   const std::string f = "formula: \"a & F (b & F c)\"";

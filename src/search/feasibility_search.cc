@@ -693,8 +693,8 @@ bool SearchCall::Accept(Plan plan) {
 void SearchCall::Run() {
   const int max_iterations = static_cast<int>(std::min<long long>(
       static_cast<long long>(opt_.samples_per_cell) * (K_ + 1), std::numeric_limits<int>::max()));
-  // A reused tree may already hold vertices in cell K: give the loop (or the finite path) a
-  // chance from its most recent active ones first.
+  // The tree may already hold vertices in cell K (a reused tree, or the root when K = 0): give
+  // the loop (or the finite path) a chance from its most recent active ones first.
   {
     std::vector<int> in_last;
     for (int v = static_cast<int>(tree_.vertices.size()) - 1; v >= 0 && in_last.size() < 20; --v) {
@@ -711,16 +711,6 @@ void SearchCall::Run() {
         done_ = true;
       }
       if (done_) break;
-    }
-  }
-  // The root alone may already finish a path of one cell.
-  if (!done_ && K_ == 0 && tree_.vertices.size() == 1) {
-    if (!path_.loop) {
-      Plan plan;
-      plan.cells = {0};
-      if (Accept(std::move(plan))) done_ = true;
-    } else if (TryCloseLoop(0)) {
-      done_ = true;
     }
   }
   std::vector<double> query(2 * n_, 0.0);
