@@ -277,14 +277,17 @@ TEST(DiscretePlannerRandom, AgreesWithBruteForceAtEveryBoundUpToFour) {
       }
       DiscretePlanner::Result r = planner.Next();
       ASSERT_NE(r.status, DiscretePlanner::Status::kUnknown) << r.message;
-      if (available >= 0)
+      if (available >= 0) {
         ASSERT_EQ(r.status, DiscretePlanner::Status::kPath)
             << "a lasso not touched by the prefix block exists at bound " << available;
+      }
       if (r.has_path()) {
         ++prefix_checks;
         const AbstractPath& path = *r.path;
         EXPECT_GE(r.bound, std::max(lower, last->bound));
-        if (available >= 0) EXPECT_LE(r.bound, std::max(available, last->bound));
+        if (available >= 0) {
+          EXPECT_LE(r.bound, std::max(available, last->bound));
+        }
         EXPECT_TRUE(Holds(p.formula, path.required, path.loop));
         const Key key = KeyOf(path.labels, path.loop);
         EXPECT_TRUE(brute.count(key))
