@@ -111,7 +111,9 @@ std::string Describe(const std::map<Key, int>& brute, const std::set<Key>& block
 std::string RandomFormula(std::mt19937& rng, int names, int depth) {
   std::uniform_int_distribution<int> pick(0, 9);
   auto name = [&]() {
-    return "p" + std::to_string(std::uniform_int_distribution<int>(0, names - 1)(rng));
+    std::string n = "p";  // (not "p" + ...: g++ 12 warns falsely with -Wrestrict)
+    n += std::to_string(std::uniform_int_distribution<int>(0, names - 1)(rng));
+    return n;
   };
   if (depth <= 0) return name();
   const int op = pick(rng);

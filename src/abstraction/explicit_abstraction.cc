@@ -30,8 +30,11 @@ class Queries {
   }
   std::vector<z3::expr> Input() {
     std::vector<z3::expr> u;
-    for (int j = 0; j < problem_.system.m(); ++j)
-      u.push_back(ctx_.real_const(("u" + std::to_string(j)).c_str()));
+    for (int j = 0; j < problem_.system.m(); ++j) {
+      std::string name = "u";  // (not "u" + ...: g++ 12 warns falsely with -Wrestrict)
+      name += std::to_string(j);
+      u.push_back(ctx_.real_const(name.c_str()));
+    }
     return u;
   }
   z3::expr Num(double v) { return internal::ExactReal(ctx_, v); }
