@@ -172,7 +172,8 @@ Synthesizer::Result Synthesizer::Solve() {
       }
       return finish(Status::kUnknown, "bound exhausted: every abstract path up to bound " + std::to_string(proposal.bound) +
                                           " failed in the feasibility search (" + std::to_string(st.blocked) +
-                                          " counterexamples); raise --max-bound or --samples");
+                                          (st.blocked == 1 ? " counterexample" : " counterexamples") +
+                                          "); raise --max-bound or --samples");
     }
     const AbstractPath& proposed = *proposal.path;
     std::vector<int> first_cell;
