@@ -437,6 +437,35 @@ TEST(FeasibilitySearch, QuadrotorFollowsThePaperFormulasPath) {
   ExpectValid(pb, r, path);
 }
 
+TEST(FeasibilitySearch, PolytopeInputBoundsAreRespectedAlongTheWholePlan) {
+  // Reach-avoid with the diamond |ax| + |ay| <= 1 as input set: the L1 projection is an LP and
+  // the loop closing must find admissible minimum-norm inputs.
+  std::ifstream in(SourcePath("benchmarks/specs/search_reach_avoid.yaml"));
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string spec = text.str();
+  const std::string box = "input_bounds: {lower: [-1, -1], upper: [1, 1]}";
+  spec.replace(spec.find(box), box.size(),
+               "input_bounds: {H: [[1, 1], [1, -1], [-1, 1], [-1, -1]], c: [1, 1, 1, 1]}");
+  const Problem pb = SpecFromText(spec);
+  ASSERT_FALSE(pb.input_bounds.is_box);
+  const int safe = Node(pb, "obstacle", true);
+  AbstractPath path;
+  path.required = {{safe}, Sorted({safe, Node(pb, "goal")})};
+  path.loop = 1;
+  FeasibilitySearch search(pb);
+  FeasibilitySearch::Options options;
+  options.seed = 3;
+  const FeasibilitySearch::Result r = search.Search(path, options);
+  ExpectValid(pb, r, path);
+  bool saturated = false;
+  for (const Eigen::VectorXd& u : r.plan->inputs) {
+    EXPECT_TRUE(pb.input_bounds.Contains(u));
+    saturated = saturated || u.lpNorm<1>() > 1.0 - 1e-6;
+  }
+  EXPECT_TRUE(saturated);  // the bounds were active somewhere, so the LP mattered
+}
+
 TEST(FeasibilitySearch, SameSeedGivesTheSamePlanBitForBit) {
   const Problem pb = LoadSpec(SourcePath("specs/quadrotor_inspection_both.yaml"));
   const AbstractPath path = QuadrotorPath(pb);
