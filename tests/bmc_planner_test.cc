@@ -362,6 +362,24 @@ TEST(QuadrotorPaths, FirstFivePathsSatisfyTheFormula) {
   EXPECT_NE(text.find("  cell 0: label {"), std::string::npos) << text;
 }
 
+TEST(QuadrotorPaths, ShortestOptionFindsThePathAtTheSmallestBound) {
+  Problem p = LoadSpec(SourcePath("specs/quadrotor_inspection.yaml"));
+  DiscretePlanner::Options every = Bounded(24, 0, 1.0);
+  DiscretePlanner stepwise(p, every);
+  DiscretePlanner::Result smallest = stepwise.Next();
+  ASSERT_TRUE(smallest.has_path()) << smallest.message;
+
+  DiscretePlanner::Options o = Bounded(24, 2, 3.0);
+  o.shortest = true;
+  DiscretePlanner planner(p, o);
+  DiscretePlanner::Result r = planner.Next();
+  ASSERT_TRUE(r.has_path()) << r.message;
+  ExpectValidPath(p, *r.path);
+  EXPECT_EQ(r.bound, smallest.bound);
+  EXPECT_EQ(r.path->bound, smallest.bound);
+  EXPECT_LE(r.path->size(), smallest.bound + 1);
+}
+
 TEST(QuadrotorPaths, ListingEndsWhenTheBoundIsExhausted) {
   Problem p =
       SpecFromText(Line("  a: {box: {x0: [1, 2]}}\n  b: {box: {x0: [6, 10]}}\n", "G a & F b", 1.5));

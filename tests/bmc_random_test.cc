@@ -221,8 +221,12 @@ TEST(DiscretePlannerRandom, AgreesWithBruteForceAtEveryBoundUpToFour) {
 
     DiscretePlanner::Options o;
     o.max_bound = kMaxBound;
-    o.initial_bound = 0;
-    o.growth = 1.0;
+    // Every bound in turn, or (every other pair of instances) a jump 1 -> 3 -> 4 with the
+    // bisection of Options::shortest, which must land on the same smallest bounds.
+    const bool jump = (instance / 2) % 2 == 1;
+    o.initial_bound = jump ? 1 : 0;
+    o.growth = jump ? 3.0 : 1.0;
+    o.shortest = jump;
     o.time_budget_seconds = 30;
     DiscretePlanner planner(p, o);
     std::set<Key> blocked;

@@ -61,6 +61,10 @@ class DiscretePlanner {
     /// Hand the search minimized required sets (design/abstraction.md); false leaves
     /// required = labels minus the constant `true`.
     bool minimize = true;
+    /// After a path is found at bound K, look for a path at the smallest bound above the
+    /// last unsatisfiable one (bisection, a few more checks): fewer cells for the search,
+    /// at some cost in time. AbstractPath::bound is then that smallest bound.
+    bool shortest = false;
 
     /// True iff the options are usable; otherwise names the field and the rule in `error`.
     bool IsValid(std::string* error) const;

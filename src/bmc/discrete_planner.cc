@@ -205,6 +205,7 @@ struct DiscretePlanner::Impl {
   std::vector<PrefixBlock> prefix_blocks;
   std::vector<ExactBlock> exact_blocks;
   int current_bound = -1;
+  int largest_unsat_bound = -1;  // no path up to this bound (blocks only remove paths)
   Statistics cumulative;
 
   Impl(const Problem& p, const Options& o)
@@ -722,6 +723,41 @@ struct DiscretePlanner::Impl {
     return path;
   }
 
+  // Options::shortest: the smallest bound b in (largest_unsat_bound, K] with a path, by
+  // bisection on the number of stutters forced in front (K - b of them make the unrolling of
+  // bound K one of bound b). Keeps the best model; a check that does not answer sat or unsat
+  // (time budget) ends the search with what was found.
+  int Shorten(int K, Clock::time_point t0, z3::model* model, Statistics* st) {
+    int lo = largest_unsat_bound + 1, hi = K;
+    while (lo < hi) {
+      const int mid = lo + (hi - lo) / 2;
+      unsigned timeout_ms = UINT_MAX;
+      if (options.time_budget_seconds > 0) {
+        const double left = options.time_budget_seconds - SecondsSince(t0);
+        if (left <= 0) break;
+        timeout_ms = static_cast<unsigned>(std::min(left * 1000.0 + 1.0, 4.0e9));
+      }
+      SetSolverParams(timeout_ms);
+      z3::expr_vector assumptions(ctx);
+      assumptions.push_back(bounds.at(K).act);
+      for (int k = 1; k <= K - mid; ++k) assumptions.push_back(positions[k].st);
+      const auto tc = Clock::now();
+      const z3::check_result answer = solver.check(assumptions);
+      st->z3_seconds += SecondsSince(tc);
+      ++st->checks;
+      if (answer == z3::sat) {
+        hi = mid;
+        *model = solver.get_model();
+      } else if (answer == z3::unsat) {
+        lo = mid + 1;
+        largest_unsat_bound = std::max(largest_unsat_bound, mid);
+      } else {
+        break;
+      }
+    }
+    return hi;
+  }
+
   int NextBound(int K) const {
     const int grown = static_cast<int>(std::ceil(K * options.growth - 1e-9));
     return std::min(options.max_bound, std::max(K + 1, grown));
@@ -771,9 +807,13 @@ struct DiscretePlanner::Impl {
         st.z3_seconds += SecondsSince(tc);
         ++st.checks;
         if (answer == z3::sat) {
-          result.path = Extract(solver.get_model(), K);
+          z3::model model = solver.get_model();
+          int found_bound = K;
+          if (options.shortest) found_bound = Shorten(K, t0, &model, &st);
+          result.path = Extract(model, K);
+          result.path->bound = found_bound;
           result.status = Status::kPath;
-          result.bound = K;
+          result.bound = found_bound;
           result.message = "path of " + std::to_string(result.path->size()) + " cells at bound " +
                            std::to_string(K);
           return finish();
@@ -793,6 +833,7 @@ struct DiscretePlanner::Impl {
               "unsatisfiable";
           return finish();
         }
+        largest_unsat_bound = std::max(largest_unsat_bound, K);
         if (K >= options.max_bound) {
           result.status = Status::kExhausted;
           result.bound = K;
