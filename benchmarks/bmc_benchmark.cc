@@ -1,6 +1,8 @@
 // The discrete layer: time to the first abstract path, and to "exhausted up to K".
 //
 //   Quadrotor/FirstPath        specs/quadrotor_inspection.yaml, default options
+//   QuadrotorShortestFirstPath the same with Options::shortest
+//   QuadrotorFivePaths         FirstPaths(5): each path blocked as an exact lasso
 //   VisitInOrder/FirstPath/r   2-D single integrator, r unit boxes on a grid, the formula
 //                              F(b1 & F(b2 & ... F(br & F G home))), default options
 //                              (initial bound 2, growth 2)
@@ -60,6 +62,20 @@ void BM_QuadrotorFirstPath(benchmark::State& state) {
   Report(state, last);
 }
 BENCHMARK(BM_QuadrotorFirstPath)->Unit(benchmark::kMillisecond);
+
+void BM_QuadrotorShortestFirstPath(benchmark::State& state) {
+  const Problem p = LoadSpec(std::string(IDPRTL_SOURCE_DIR) + "/specs/quadrotor_inspection.yaml");
+  DiscretePlanner::Options o;
+  o.shortest = true;
+  DiscretePlanner::Result last;
+  for (auto _ : state) {
+    DiscretePlanner planner(p, o);
+    last = planner.Next();
+    if (!last.has_path()) state.SkipWithError(last.message.c_str());
+  }
+  Report(state, last);
+}
+BENCHMARK(BM_QuadrotorShortestFirstPath)->Unit(benchmark::kMillisecond);
 
 void BM_QuadrotorFivePaths(benchmark::State& state) {
   const Problem p = LoadSpec(std::string(IDPRTL_SOURCE_DIR) + "/specs/quadrotor_inspection.yaml");
