@@ -64,8 +64,8 @@ class FeasibilitySearch {
     /// Chance that a sampled target mean is moved to the nearest equilibrium (if that is still
     /// in the cell), so that steering can come to rest there.
     double equilibrium_target_probability = 0.5;
-    /// Loop closing: most steps of a closing segment (it starts with n steps and adds more
-    /// when the minimum-norm inputs leave the input bounds).
+    /// Loop closing: most steps of a closing segment (it starts with n / m steps and adds more
+    /// while the target is unreachable or the minimum-norm inputs leave the input bounds).
     int max_closing_steps = 60;
     /// One-cell loops: most steps of hovering at the equilibrium while the covariance settles.
     int max_hover_steps = 2000;

@@ -23,6 +23,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
+// One-cell loop closing: equilibria sampled per attempt, and how many of the best are tried.
+constexpr int kSampledEquilibria = 8;
+constexpr int kTriedEquilibria = 3;
 
 // A vertex of the search tree: the belief at the end of the segment from its parent. All
 // positions of the segment but the last are in the parent's cell; the last is in `cell`.
@@ -271,6 +274,29 @@ class SearchCall {
       if (!HoldsAtBelief(pb_, node, b)) return false;
     return true;
   }
+  // Robustness of R_cell at b: literal margins, min over and, max over or, min over the set.
+  double Robustness(int cell, const Belief& b) const {
+    double r = kInfinity;
+    for (int node : path_.required[cell]) r = std::min(r, NodeRobustness(node, b));
+    return r;
+  }
+  double NodeRobustness(int node, const Belief& b) const {
+    const FormulaNode& f = pb_.formula.node(node);
+    switch (f.kind) {
+      case NodeKind::kTrue:
+        return kInfinity;
+      case NodeKind::kFalse:
+        return -kInfinity;
+      case NodeKind::kLiteral:
+        return LiteralMargin(pb_.atoms[f.literal.atom], f.literal.negated, b.mean, b.covariance);
+      case NodeKind::kAnd:
+        return std::min(NodeRobustness(f.left, b), NodeRobustness(f.right, b));
+      case NodeKind::kOr:
+        return std::max(NodeRobustness(f.left, b), NodeRobustness(f.right, b));
+      default:
+        return -kInfinity;
+    }
+  }
   bool HoldsMean(int cell, const Eigen::VectorXd& m) const {
     for (int node : path_.required[cell])
       if (!HoldsAtMean(pb_, node, m)) return false;
@@ -295,16 +321,18 @@ class SearchCall {
   int BestNearest(int cell, const std::vector<double>& query);
   void Expand(int vertex, int target_cell, Eigen::VectorXd target);
   void Walk(int vertex, int cell, const SteeringRun& run);
-  int AddVertex(int parent, int cell, const Belief& b, std::vector<Eigen::VectorXd> inputs);
+  int AddVertex(int parent, int cell, const Belief& b, const std::vector<Eigen::VectorXd>& inputs);
   void MakeInactive(int v);
   void Prune(int v);
   void InsertActive(int v);
 
   // Run positions of the branch root..v.
   void Branch(int v, std::vector<Eigen::VectorXd>* inputs, std::vector<int>* cells) const;
+  // Loop closing from the end of a branch (its inputs and index function, ending in cell K).
   bool TryCloseLoop(int v);
-  bool CloseOneCellLoop(int v);
-  bool CloseLoopTo(int v, const std::vector<Eigen::VectorXd>& inputs, const std::vector<int>& cells,
+  bool TryCloseLoop(const std::vector<Eigen::VectorXd>& inputs, const std::vector<int>& cells);
+  bool CloseOneCellLoop(const std::vector<Eigen::VectorXd>& inputs, const std::vector<int>& cells);
+  bool CloseLoopTo(const std::vector<Eigen::VectorXd>& inputs, const std::vector<int>& cells,
                    const std::vector<Belief>& beliefs, int l);
   bool SteerExactly(const Belief& from, const Eigen::VectorXd& to, int cell,
                     std::vector<Eigen::VectorXd>* inputs, std::vector<Belief>* beliefs);
@@ -406,7 +434,7 @@ void SearchCall::Prune(int v) {
 // Drain (Littlefield et al. 2013, Algorithm "is_node_locally_the_best" and pruning): the new
 // belief is kept iff it is the cheapest near its witness. Returns the vertex or -1.
 int SearchCall::AddVertex(int parent, int cell, const Belief& b,
-                          std::vector<Eigen::VectorXd> inputs) {
+                          const std::vector<Eigen::VectorXd>& inputs) {
   Cell& c = tree_.cells[cell];
   Embed(b, &point_);
   const int depth = tree_.vertices[parent].depth + static_cast<int>(inputs.size());
@@ -428,7 +456,7 @@ int SearchCall::AddVertex(int parent, int cell, const Belief& b,
   vx.cell = cell;
   vx.depth = depth;
   vx.belief = b;
-  vx.inputs = std::move(inputs);
+  vx.inputs = inputs;
   vx.cost = cost;
   const int v = static_cast<int>(tree_.vertices.size());
   tree_.vertices.push_back(std::move(vx));
@@ -485,18 +513,30 @@ void SearchCall::Walk(int vertex, int cell, const SteeringRun& run) {
     return;
   }
   std::vector<Eigen::VectorXd> inputs(run.inputs.begin(), run.inputs.begin() + last_valid);
-  const int v = AddVertex(vertex, end_cell, run.beliefs[last_valid], std::move(inputs));
-  if (v < 0) return;
-  result_.deepest_cell = std::max(result_.deepest_cell, end_cell);
-  if (end_cell == K_) {
-    if (!path_.loop) {
-      Plan plan;
-      Branch(v, &plan.inputs, &plan.cells);
-      if (Accept(std::move(plan))) done_ = true;
-    } else if (TryCloseLoop(v)) {
-      done_ = true;
-    }
+  const int v = AddVertex(vertex, end_cell, run.beliefs[last_valid], inputs);
+  if (v >= 0) result_.deepest_cell = std::max(result_.deepest_cell, end_cell);
+  if (end_cell != K_) return;
+  if (!path_.loop) {
+    if (v < 0) return;
+    Plan plan;
+    Branch(v, &plan.inputs, &plan.cells);
+    if (Accept(std::move(plan))) done_ = true;
+    return;
   }
+  if (v >= 0) {
+    if (TryCloseLoop(v)) done_ = true;
+    return;
+  }
+  // Drain dropped the belief, but it is in cell K: the loop may still close from it (Drain
+  // judges beliefs for growing the tree, not for closing).
+  std::vector<Eigen::VectorXd> branch_inputs;
+  std::vector<int> branch_cells;
+  Branch(vertex, &branch_inputs, &branch_cells);
+  for (int j = 0; j < last_valid; ++j) {
+    branch_inputs.push_back(inputs[j]);
+    branch_cells.push_back(j + 1 == last_valid ? end_cell : cell);
+  }
+  if (TryCloseLoop(branch_inputs, branch_cells)) done_ = true;
 }
 
 void SearchCall::Branch(int v, std::vector<Eigen::VectorXd>* inputs,
@@ -553,12 +593,17 @@ bool SearchCall::SteerExactly(const Belief& from, const Eigen::VectorXd& to, int
 }
 
 bool SearchCall::TryCloseLoop(int v) {
-  ++result_.closing_attempts;
-  const int L = *path_.loop;
-  if (L == K_) return CloseOneCellLoop(v);
   std::vector<Eigen::VectorXd> inputs;
   std::vector<int> cells;
   Branch(v, &inputs, &cells);
+  return TryCloseLoop(inputs, cells);
+}
+
+bool SearchCall::TryCloseLoop(const std::vector<Eigen::VectorXd>& inputs,
+                              const std::vector<int>& cells) {
+  ++result_.closing_attempts;
+  const int L = *path_.loop;
+  if (L == K_) return CloseOneCellLoop(inputs, cells);
   std::vector<Belief> beliefs = SimulatePlan(pb_, inputs);
   std::vector<int> candidates;
   for (int p = 0; p < static_cast<int>(cells.size()); ++p)
@@ -571,14 +616,13 @@ bool SearchCall::TryCloseLoop(int v) {
         candidates[std::uniform_int_distribution<size_t>(0, candidates.size() - 1)(rng_)]);
   }
   for (int l : tried)
-    if (CloseLoopTo(v, inputs, cells, beliefs, l)) return true;
+    if (CloseLoopTo(inputs, cells, beliefs, l)) return true;
   return false;
 }
 
-bool SearchCall::CloseLoopTo(int v, const std::vector<Eigen::VectorXd>& branch_inputs,
+bool SearchCall::CloseLoopTo(const std::vector<Eigen::VectorXd>& branch_inputs,
                              const std::vector<int>& branch_cells,
                              const std::vector<Belief>& branch_beliefs, int l) {
-  (void)v;
   Plan plan;
   plan.inputs = branch_inputs;
   plan.cells = branch_cells;
@@ -597,23 +641,39 @@ bool SearchCall::CloseLoopTo(int v, const std::vector<Eigen::VectorXd>& branch_i
 
 // One-cell loop (L = K): steer exactly to an equilibrium in cell K, hover there with its input
 // until the covariance settles, and loop on the last hover step.
-bool SearchCall::CloseOneCellLoop(int v) {
-  std::vector<Eigen::VectorXd> inputs;
-  std::vector<int> cells;
-  Branch(v, &inputs, &cells);
+bool SearchCall::CloseOneCellLoop(const std::vector<Eigen::VectorXd>& inputs,
+                                  const std::vector<int>& cells) {
   const std::vector<Belief> beliefs0 = SimulatePlan(pb_, inputs);
-  for (int attempt = 0; attempt < 3; ++attempt) {
+  // Candidate equilibria: the nearest one, then sampled ones of cell K; tried in order of
+  // their robustness (how far the required set is from failing) at the vertex's covariance,
+  // so that hovering, as the covariance settles, has room.
+  struct Candidate {
+    Eigen::VectorXd state, input;
+    double robustness;
+  };
+  std::vector<Candidate> candidates;
+  for (int c = 0; c < 1 + kSampledEquilibria; ++c) {
     Eigen::VectorXd aim = beliefs0.back().mean;
-    if (attempt > 0) {
+    if (c > 0) {
       std::optional<Eigen::VectorXd> sample = SampleMean(K_);
       if (!sample) continue;
       aim = *sample;
     }
-    Eigen::VectorXd x_eq, u_eq;
-    equilibria_.Nearest(aim, &x_eq, &u_eq);
-    if (!HoldsMean(K_, x_eq) || !pb_.state_bounds.Contains(x_eq) ||
-        !pb_.input_bounds.Contains(u_eq))
+    Candidate cand;
+    equilibria_.Nearest(aim, &cand.state, &cand.input);
+    if (!HoldsMean(K_, cand.state) || !pb_.state_bounds.Contains(cand.state) ||
+        !pb_.input_bounds.Contains(cand.input))
       continue;
+    cand.robustness = Robustness(K_, Belief{cand.state, beliefs0.back().covariance});
+    candidates.push_back(std::move(cand));
+  }
+  std::stable_sort(
+      candidates.begin(), candidates.end(),
+      [](const Candidate& a, const Candidate& b) { return a.robustness > b.robustness; });
+  if (static_cast<int>(candidates.size()) > kTriedEquilibria) candidates.resize(kTriedEquilibria);
+  for (const Candidate& cand : candidates) {
+    const Eigen::VectorXd& x_eq = cand.state;
+    const Eigen::VectorXd& u_eq = cand.input;
     Plan plan;
     plan.inputs = inputs;
     plan.cells = cells;
