@@ -15,6 +15,7 @@
 #include "idprtl/spec.h"
 #include "idprtl/steering.h"
 #include "idprtl/verify.h"
+#include "search/point_index.h"
 #include "test_util.h"
 
 namespace idprtl {
@@ -197,6 +198,54 @@ TEST(EquilibriumSet, DoubleIntegratorEquilibriaHaveZeroVelocity) {
   EXPECT_LT((x - Eigen::Vector4d(1.0, -2.0, 0, 0)).norm(), 1e-12);
   EXPECT_LT(u.norm(), 1e-12);
   EXPECT_LT((A * x + B * u - x).norm(), 1e-14);
+}
+
+// --- Point index ---------------------------------------------------------------------------
+
+TEST(PointIndex, NearestAndRadiusQueriesMatchBruteForceWithRemovals) {
+  constexpr int kDim = 6;
+  internal::PointIndex index(kDim);
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  std::vector<std::vector<double>> points;
+  std::vector<bool> live;
+  for (int i = 0; i < 3000; ++i) {
+    std::vector<double> p(kDim);
+    for (double& x : p) x = uni(rng);
+    EXPECT_EQ(index.Add(p.data(), i), static_cast<std::size_t>(i));
+    points.push_back(p);
+    live.push_back(true);
+    if (i % 3 == 2) {
+      index.Remove(i - 1);
+      live[i - 1] = false;
+    }
+  }
+  EXPECT_EQ(index.size(), 2000);
+  auto dist = [&](const std::vector<double>& a, const std::vector<double>& b) {
+    double d = 0.0;
+    for (int k = 0; k < kDim; ++k) d += (a[k] - b[k]) * (a[k] - b[k]);
+    return std::sqrt(d);
+  };
+  std::vector<std::pair<int, double>> within;
+  for (int q = 0; q < 50; ++q) {
+    std::vector<double> query(kDim);
+    for (double& x : query) x = uni(rng);
+    int best = -1;
+    std::vector<int> expected;
+    for (int i = 0; i < static_cast<int>(points.size()); ++i) {
+      if (!live[i]) continue;
+      if (best < 0 || dist(points[i], query) < dist(points[best], query)) best = i;
+      if (dist(points[i], query) <= 0.25) expected.push_back(i);
+    }
+    double d = 0.0;
+    EXPECT_EQ(index.Nearest(query.data(), &d), best);
+    EXPECT_NEAR(d, dist(points[best], query), 1e-12);
+    index.Within(query.data(), 0.25, &within);
+    std::vector<int> got;
+    for (const auto& [owner, dd] : within) got.push_back(owner);
+    std::sort(got.begin(), got.end());
+    EXPECT_EQ(got, expected);
+  }
 }
 
 // --- Belief-LQR -----------------------------------------------------------------------------
