@@ -455,7 +455,6 @@ TEST(FeasibilitySearch, QuadrotorVisitsBothPolesAndHoversAtHome) {
   options.seed = 1;
   const FeasibilitySearch::Result r = search.Search(path, options);
   ExpectValid(pb, r, path);
-  std::cerr << r.BriefReport() << "\n";
 }
 
 TEST(FeasibilitySearch, QuadrotorFollowsThePaperFormulasPath) {
