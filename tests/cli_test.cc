@@ -43,5 +43,14 @@ TEST(CheckCli, MissingSpecIsOneLineAndExitTwo) {
   EXPECT_EQ(r.out, "");
 }
 
+TEST(VerifyCli, PlanForAnotherSystemIsBadInput) {
+  // The quadrotor's plan (3 inputs) against a 2-input spec.
+  auto r = RunCli("verify " + SourcePath("specs/examples/reach_avoid.yaml") + " " +
+                  SourcePath("specs/plans/quadrotor_inspection_both.json"));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err, SourcePath("specs/plans/quadrotor_inspection_both.json") +
+                       ": plan.inputs[0]: expected 2 inputs (the spec's), got 3\n");
+}
+
 }  // namespace
 }  // namespace idprtl

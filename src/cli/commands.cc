@@ -63,6 +63,16 @@ int Verify(const std::string& spec_path, const std::string& plan_path) {
               << "'" << (pf.reason.empty() ? "" : ": " + pf.reason) << ")\n";
     return 1;
   }
+  // A plan whose sizes do not fit the spec is bad input (exit 2), not an invalid plan.
+  for (size_t k = 0; k < pf.plan->inputs.size(); ++k)
+    if (pf.plan->inputs[k].size() != pb.system.m())
+      throw SpecError(plan_path, "plan.inputs[" + std::to_string(k) + "]",
+                      "expected " + std::to_string(pb.system.m()) + " inputs (the spec's), got " +
+                          std::to_string(pf.plan->inputs[k].size()));
+  if (!pf.plan->beliefs.empty() && pf.plan->beliefs[0].mean.size() != pb.system.n())
+    throw SpecError(plan_path, "plan.means", "expected " + std::to_string(pb.system.n()) +
+                                                 " states (the spec's), got " +
+                                                 std::to_string(pf.plan->beliefs[0].mean.size()));
   if (!pf.spec.empty() && pf.spec != pb.name)
     std::cerr << "warning: plan was made for spec '" << pf.spec << "', checking against '"
               << pb.name << "'\n";
