@@ -60,4 +60,6 @@ LpResult SolveLp(const Eigen::VectorXd& c, const Eigen::MatrixXd& A, const Eigen
   return r;
 }
 
+void ReleaseLpThreadResources() { glp_free_env(); }
+
 }  // namespace idprtl::internal

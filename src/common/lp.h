@@ -17,4 +17,8 @@ struct LpResult {
 LpResult SolveLp(const Eigen::VectorXd& c, const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
                  const Eigen::VectorXd& lower, const Eigen::VectorXd& upper);
 
+/// Frees GLPK's per-thread environment. Call at the end of a thread that solved LPs (GLPK keeps
+/// one environment per thread and never frees it by itself).
+void ReleaseLpThreadResources();
+
 }  // namespace idprtl::internal

@@ -718,6 +718,10 @@ SimulationResult Simulate(const Problem& pb, const Plan& plan, const SimulateOpt
   const int report_every = std::max(1, opt.runs / 100);
   constexpr int kChunk = 8;
   auto work = [&](int t) {
+    // GLPK (the polytope projection) keeps an environment per thread: free it on the way out.
+    struct LpCleanup {
+      ~LpCleanup() { internal::ReleaseLpThreadResources(); }
+    } cleanup;
     for (;;) {
       const int begin = next.fetch_add(kChunk);
       if (begin >= opt.runs || stop.load()) return;
