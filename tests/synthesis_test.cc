@@ -119,17 +119,32 @@ TEST(SolveCli, InfeasibleExitsOneAndWritesThePlanFile) {
   std::filesystem::remove_all(dir);
 }
 
-TEST(SolveCli, TooSmallBudgetExitsThreeWithinTheTimeLimit) {
+TEST(SolveCli, TooSmallTimeLimitExitsThreeWithinTheLimit) {
+  // The uncertainty-infeasible example with a huge sample budget: the search of its first
+  // abstract path runs until the time limit stops it.
   const std::string dir = TempDir();
   auto t0 = std::chrono::steady_clock::now();
-  auto r = RunCli("solve " + SourcePath("specs/quadrotor_inspection_both.yaml") + " -o " + dir +
-                  "/p.json --quiet --samples 2 --time-limit 1");
+  auto r = RunCli("solve " + SourcePath("specs/examples/infeasible_by_uncertainty.yaml") + " -o " + dir +
+                  "/p.json --quiet --max-bound 40 --samples 1000000 --time-limit 1");
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_EQ(r.exit_code, 3) << r.out << r.err;
   PlanFile f = ReadPlanFile(dir + "/p.json");
   EXPECT_EQ(f.status, PlanStatus::kUnknown);
   EXPECT_NE(f.reason.find("time limit"), std::string::npos) << f.reason;
   EXPECT_LT(wall, 1.0 + 3.0);  // the limit plus start-up and a generous margin for a loaded machine
+  std::filesystem::remove_all(dir);
+}
+
+TEST(SolveCli, TooSmallSampleBudgetExitsThree) {
+  // Two samples per cell cannot realize the quadrotor's paths: every path up to the bound is
+  // tried and blocked, and the solve ends unknown (never infeasible: search failures are no proof).
+  const std::string dir = TempDir();
+  auto r = RunCli("solve " + SourcePath("specs/quadrotor_inspection_both.yaml") + " -o " + dir +
+                  "/p.json --quiet --samples 2 --max-bound 8 --time-limit 60");
+  EXPECT_EQ(r.exit_code, 3) << r.out << r.err;
+  PlanFile f = ReadPlanFile(dir + "/p.json");
+  EXPECT_EQ(f.status, PlanStatus::kUnknown);
+  EXPECT_NE(f.reason.find("bound exhausted"), std::string::npos) << f.reason;
   std::filesystem::remove_all(dir);
 }
 
