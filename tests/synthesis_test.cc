@@ -169,11 +169,13 @@ TEST(SolveCli, SigintStopsCleanlyWithStatusUnknownAndAPlanFile) {
   pid_t pid = fork();
   ASSERT_GE(pid, 0);
   if (pid == 0) {
-    // A solve that cannot finish soon: the uncertainty-infeasible example with a long limit.
+    // A solve that cannot finish soon: the uncertainty-infeasible example with a long limit and
+    // a huge sample budget, so that its first search runs until it is stopped.
     freopen("/dev/null", "w", stdout);
     freopen("/dev/null", "w", stderr);
     execl(IDPRTL_CLI, IDPRTL_CLI, "solve", SourcePath("specs/examples/infeasible_by_uncertainty.yaml").c_str(),
-          "-o", plan.c_str(), "--time-limit", "120", "--max-bound", "40", "--quiet", static_cast<char*>(nullptr));
+          "-o", plan.c_str(), "--time-limit", "120", "--max-bound", "40", "--samples", "1000000", "--quiet",
+          static_cast<char*>(nullptr));
     _exit(127);
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));
