@@ -415,15 +415,25 @@ TEST(FeasibilitySearch, SingleIntegratorGoesThroughThreeCells) {
   EXPECT_FALSE(r.plan->loop_start.has_value());
 }
 
-TEST(FeasibilitySearch, CovarianceThatCanNeverFitFailsAndReportsTheDeepestCell) {
-  // Cell 2 wants x in [6, 6.09] with 95%: sd < 0.027, but the steady-state sd of the filter
-  // is 0.031 (P^2 + R P - R W = 0 with R = 1e-4, W = 0.01).
+// The line spec with cell c narrowed to [6, 6.09]: no belief can ever be certain enough for it.
+Problem NarrowCellProblem() {
   std::string spec = kLineSpec;
   const std::string c = "c: {box: {x0: [6, 10]}}";
   spec.replace(spec.find(c), c.size(), "c: {box: {x0: [6, 6.09]}}");
-  const Problem pb = SpecFromText(spec);
+  return SpecFromText(spec);
+}
+
+AbstractPath ThreeCellPath(const Problem& pb) {
   AbstractPath path;
   path.required = {{Node(pb, "a")}, {Node(pb, "b")}, {Node(pb, "c")}};
+  return path;
+}
+
+TEST(FeasibilitySearch, CovarianceThatCanNeverFitFailsAndReportsTheDeepestCell) {
+  // Cell 2 wants x in [6, 6.09] with 95%: sd < 0.027, but the steady-state sd of the filter
+  // is 0.031 (P^2 + R P - R W = 0 with R = 1e-4, W = 0.01).
+  const Problem pb = NarrowCellProblem();
+  const AbstractPath path = ThreeCellPath(pb);
   FeasibilitySearch search(pb);
   FeasibilitySearch::Options options;
   options.samples_per_cell = 300;
@@ -636,12 +646,8 @@ TEST(FeasibilitySearch, StopsWhenTheStopFlagIsRaised) {
 
 TEST(FeasibilitySearch, RespectsTheTimeBudget) {
   // The impossible path with a huge sample budget: only the clock ends it.
-  std::string spec = kLineSpec;
-  const std::string c = "c: {box: {x0: [6, 10]}}";
-  spec.replace(spec.find(c), c.size(), "c: {box: {x0: [6, 6.09]}}");
-  const Problem pb = SpecFromText(spec);
-  AbstractPath path;
-  path.required = {{Node(pb, "a")}, {Node(pb, "b")}, {Node(pb, "c")}};
+  const Problem pb = NarrowCellProblem();
+  const AbstractPath path = ThreeCellPath(pb);
   FeasibilitySearch search(pb);
   FeasibilitySearch::Options options;
   options.samples_per_cell = 100000000;
