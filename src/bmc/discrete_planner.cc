@@ -192,6 +192,11 @@ struct DiscretePlanner::Impl {
   std::vector<int> initial_label;
   std::vector<char> initial_bits;
 
+  // One fresh context per planner. Reusing contexts across planners saves about 1 ms a
+  // planner (creating a Z3 4.8 context initializes some 17 MB of tables), but Z3 recycles
+  // expression ids, so a reused context changes the order of its search and with it the
+  // paths proposed: the same problem and seed would give different plans depending on what
+  // the process solved before (measured: 40 of 63 listings differed).
   z3::context ctx;
   z3::solver solver;
   int fresh_counter = 0;
@@ -209,7 +214,7 @@ struct DiscretePlanner::Impl {
   Statistics cumulative;
 
   Impl(const Problem& p, const Options& o)
-      : problem(p), formula(p.formula), options(o), solver(ctx) {
+      : problem(p), formula(p.formula), options(o), solver(ctx, z3::solver::simple()) {
     SetSolverParams(UINT_MAX);
     std::string error;
     if (!options.IsValid(&error)) throw std::invalid_argument("DiscretePlanner::Options: " + error);
@@ -280,6 +285,9 @@ struct DiscretePlanner::Impl {
     }
   }
 
+  // The solver is Z3's incremental SMT core itself ("simple"): every check has assumptions,
+  // so the default combined solver would use that core anyway, after a set-up on the first
+  // assertion that costs about 3 ms here, more than a whole first check of a small problem.
   // The old simplex (arith.solver 2) without relevancy filtering is about 2.5x faster than
   // Z3 4.8.12's defaults on these unrollings (many strict bounds, Boolean-heavy search).
   void SetSolverParams(unsigned timeout_ms) {
