@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <random>
 
 #include "idprtl/belief.h"
@@ -110,6 +112,62 @@ TEST(BeliefDynamics, CovarianceStaysSymmetricPositiveDefiniteOverTenThousandStep
     Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(b.covariance);
     ASSERT_GT(es.eigenvalues().minCoeff(), 0.0) << "step " << k;
     ASSERT_TRUE(b.covariance.allFinite());
+  }
+}
+
+// Constant noise: CovarianceStep remembers results by the bits of S. The same noise written
+// as expressions takes the uncached path; both must give bit-identical beliefs, for
+// covariances that repeat (a tree grown from one root), for more distinct covariances than
+// the cache holds, and when the output aliases the input.
+TEST(BeliefDynamics, CachedCovarianceStepIsBitIdenticalToTheComputedOne) {
+  Problem pb = LoadSpec(SourcePath("specs/examples/reach_avoid.yaml"));
+  ASSERT_FALSE(pb.system.noise.state_dependent());
+  LinearSystem uncached_system = pb.system;
+  const Eigen::MatrixXd W = pb.system.noise.Evaluate(pb.initial.mean);
+  std::vector<std::string> expressions;
+  for (int i = 0; i < W.rows(); ++i) {
+    char text[64];
+    std::snprintf(text, sizeof text, "%.17g", W(i, i));
+    expressions.push_back(text);
+  }
+  uncached_system.noise = NoiseModel(expressions, pb.system.state_names, "test", "noise");
+  ASSERT_TRUE(uncached_system.noise.state_dependent());
+  const BeliefDynamics cached(pb);
+  const BeliefDynamics computed(uncached_system);
+
+  auto same_bits = [](const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+    return a.rows() == b.rows() && a.cols() == b.cols() &&
+           std::memcmp(a.data(), b.data(), sizeof(double) * a.size()) == 0;
+  };
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> du(-1.0, 1.0);
+  std::uniform_int_distribution<int> restart(0, 40);
+  // Repeating covariances: random walks that restart at the initial belief.
+  Belief a = pb.initial, b = pb.initial;
+  for (int k = 0; k < 3000; ++k) {
+    if (restart(rng) == 0) a = b = pb.initial;
+    Eigen::VectorXd u(2);
+    u << du(rng), du(rng);
+    Belief next_a, next_b;
+    cached.Step(a, u, &next_a);
+    computed.Step(b, u, &next_b);
+    ASSERT_TRUE(same_bits(next_a.covariance, next_b.covariance)) << "step " << k;
+    ASSERT_TRUE(same_bits(next_a.mean, next_b.mean)) << "step " << k;
+    // Aliased output.
+    cached.Step(a, u, &a);
+    ASSERT_TRUE(same_bits(a.covariance, next_a.covariance)) << "step " << k;
+    b = next_b;
+  }
+  // More distinct covariances than the cache holds, each asked twice in a row.
+  for (std::size_t k = 0; k < BeliefDynamics::kCovarianceCacheEntries + 500; ++k) {
+    Eigen::MatrixXd L = Eigen::MatrixXd::Random(4, 4);
+    const Eigen::MatrixXd S = L * L.transpose() + 1e-3 * Eigen::MatrixXd::Identity(4, 4);
+    Eigen::MatrixXd from_cache, from_computation;
+    cached.CovarianceStep(S, pb.initial.mean, &from_cache);
+    computed.CovarianceStep(S, pb.initial.mean, &from_computation);
+    ASSERT_TRUE(same_bits(from_cache, from_computation)) << "covariance " << k;
+    cached.CovarianceStep(S, pb.initial.mean, &from_cache);
+    ASSERT_TRUE(same_bits(from_cache, from_computation)) << "covariance " << k << ", again";
   }
 }
 

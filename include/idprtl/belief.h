@@ -7,6 +7,9 @@
 // algebraically equal, and it keeps S symmetric positive semidefinite in floating point.
 
 #include <Eigen/Dense>
+#include <cstdint>
+#include <unordered_map>
+#include <vector>
 
 #include "idprtl/formula.h"
 #include "idprtl/problem.h"
@@ -15,6 +18,12 @@ namespace idprtl {
 
 /// Steps beliefs of one Problem. Holds a copy of the system and reusable workspace, so an
 /// instance must not be used from two threads at once (make one per thread). Copyable.
+///
+/// With constant measurement noise the covariance update does not depend on the mean, and
+/// a search tree grown from one initial belief meets the same few covariances over and over
+/// (one per depth). CovarianceStep then remembers its results, keyed by the exact bits of S:
+/// a repeated S gets the bit-identical S' without the matrix work. The memory is bounded
+/// (kCovarianceCacheEntries results; the cache starts over when it is full).
 class BeliefDynamics {
  public:
   explicit BeliefDynamics(const Problem& problem);
@@ -30,9 +39,21 @@ class BeliefDynamics {
 
   const LinearSystem& system() const { return system_; }
 
+  /// Most covariance results remembered (constant noise only).
+  static constexpr std::size_t kCovarianceCacheEntries = 4096;
+
  private:
+  void ComputeCovarianceStep(const Eigen::MatrixXd& S, const Eigen::VectorXd& next_mean,
+                             Eigen::MatrixXd* out) const;
+
+  struct CachedStep {
+    Eigen::MatrixXd before, after;
+  };
   LinearSystem system_;
+  bool constant_noise_ = false;
   mutable Eigen::MatrixXd W_, G_, CG_, M_, IKC_, tmp_;
+  mutable std::unordered_map<std::uint64_t, std::vector<CachedStep>> cache_;  // by hash of S
+  mutable std::size_t cache_entries_ = 0;
 };
 
 /// Margin of a literal at N(m, S): s (a - h'm) - q sqrt(h'S h), s = -1 for a negation.

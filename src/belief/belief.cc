@@ -2,16 +2,67 @@
 
 #include <boost/math/distributions/normal.hpp>
 #include <cmath>
+#include <cstring>
 
 #include "idprtl/error.h"
 
 namespace idprtl {
 
 BeliefDynamics::BeliefDynamics(const Problem& problem) : BeliefDynamics(problem.system) {}
-BeliefDynamics::BeliefDynamics(const LinearSystem& system) : system_(system) {}
+BeliefDynamics::BeliefDynamics(const LinearSystem& system)
+    : system_(system), constant_noise_(!system.noise.state_dependent()) {}
+
+namespace {
+
+// A multiplicative hash over the 64-bit patterns of the entries (and the size).
+std::uint64_t HashBits(const Eigen::MatrixXd& S) {
+  std::uint64_t h = 0x9E3779B97F4A7C15ull ^ static_cast<std::uint64_t>(S.rows() * 1000003 + S.cols());
+  const double* data = S.data();
+  for (Eigen::Index i = 0; i < S.size(); ++i) {
+    std::uint64_t w;
+    std::memcpy(&w, data + i, sizeof w);
+    h = (h ^ w) * 0xBF58476D1CE4E5B9ull;
+    h ^= h >> 31;
+  }
+  return h;
+}
+
+bool SameBits(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  return a.rows() == b.rows() && a.cols() == b.cols() &&
+         std::memcmp(a.data(), b.data(), sizeof(double) * static_cast<std::size_t>(a.size())) ==
+             0;
+}
+
+}  // namespace
 
 void BeliefDynamics::CovarianceStep(const Eigen::MatrixXd& S, const Eigen::VectorXd& next_mean,
                                     Eigen::MatrixXd* out) const {
+  if (!constant_noise_) {
+    ComputeCovarianceStep(S, next_mean, out);
+    return;
+  }
+  const std::uint64_t key = HashBits(S);
+  auto it = cache_.find(key);
+  if (it != cache_.end())
+    for (const CachedStep& c : it->second)
+      if (SameBits(c.before, S)) {
+        *out = c.after;
+        return;
+      }
+  CachedStep entry{S, Eigen::MatrixXd()};  // copy first: `out` may alias `S`
+  ComputeCovarianceStep(S, next_mean, &entry.after);
+  *out = entry.after;
+  if (cache_entries_ >= kCovarianceCacheEntries) {
+    cache_.clear();
+    cache_entries_ = 0;
+  }
+  cache_[key].push_back(std::move(entry));
+  ++cache_entries_;
+}
+
+void BeliefDynamics::ComputeCovarianceStep(const Eigen::MatrixXd& S,
+                                           const Eigen::VectorXd& next_mean,
+                                           Eigen::MatrixXd* out) const {
   const LinearSystem& s = system_;
   // Prediction G = A S A' + R.
   tmp_.noalias() = s.A * S;
