@@ -6,10 +6,12 @@
 #include <iostream>
 
 #include "cli/commands.h"
+#include "cli/heap_setup.h"
 #include "idprtl/error.h"
 #include "idprtl/version.h"
 
 int main(int argc, char** argv) {
+  idprtl::cli::PrepareHeap();
   CLI::App app{"idprtl: task and motion planning with active perception for PRTL tasks"};
   app.set_version_flag("--version", std::string("idprtl ") + idprtl::kVersion);
   app.require_subcommand(1);
