@@ -16,7 +16,8 @@ namespace {
 
 // A multiplicative hash over the 64-bit patterns of the entries (and the size).
 std::uint64_t HashBits(const Eigen::MatrixXd& S) {
-  std::uint64_t h = 0x9E3779B97F4A7C15ull ^ static_cast<std::uint64_t>(S.rows() * 1000003 + S.cols());
+  std::uint64_t h =
+      0x9E3779B97F4A7C15ull ^ static_cast<std::uint64_t>(S.rows() * 1000003 + S.cols());
   const double* data = S.data();
   for (Eigen::Index i = 0; i < S.size(); ++i) {
     std::uint64_t w;

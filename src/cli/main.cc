@@ -6,12 +6,12 @@
 #include <iostream>
 
 #include "cli/commands.h"
-#include "cli/heap_setup.h"
+#include "idprtl/allocator.h"
 #include "idprtl/error.h"
 #include "idprtl/version.h"
 
 int main(int argc, char** argv) {
-  idprtl::cli::PrepareHeap();
+  idprtl::TuneProcessAllocator();  // see allocator.h: Z3 contexts, page faults
   CLI::App app{"idprtl: task and motion planning with active perception for PRTL tasks"};
   app.set_version_flag("--version", std::string("idprtl ") + idprtl::kVersion);
   app.require_subcommand(1);

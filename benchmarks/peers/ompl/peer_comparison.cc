@@ -2,7 +2,8 @@
 // side in one process (issue 7, docs/benchmarks.md).
 //
 //   peer_comparison [--seeds 50] [--first-seed 0] [--time-limit 10] [--problems a,b,c]
-//                   [--no-belief] [--csv FILE] [--markdown FILE] [--source-dir DIR]
+//                   [--no-belief] [--tune-allocator] [--csv FILE] [--markdown FILE]
+//                   [--source-dir DIR]
 //   peer_comparison --summarize FILE.csv [--markdown FILE]
 //
 // For every seed and problem it runs idprtl (Synthesizer on the vanishing-noise spec) and the
@@ -10,6 +11,8 @@
 // the belief-space spec. Every idprtl plan goes through VerifyPlan; every plan of either tool
 // goes through the harness's own re-simulation check (deterministic_task.h). One CSV row per
 // run is written (and flushed) as it finishes; the summary table is printed at the end.
+// --tune-allocator calls idprtl::TuneProcessAllocator() (idprtl/allocator.h) first, as
+// `idprtl solve` does; it is process-wide, so it applies to both tools alike.
 
 #include <algorithm>
 #include <chrono>
@@ -27,6 +30,7 @@
 #include <vector>
 
 #include "deterministic_task.h"
+#include "idprtl/allocator.h"
 #include "idprtl/spec.h"
 #include "idprtl/synthesis.h"
 #include "idprtl/verify.h"
@@ -358,6 +362,7 @@ struct Arguments {
   double time_limit = 10.0;
   std::vector<std::string> problems;
   bool belief = true;
+  bool tune_allocator = false;
   std::string csv = "peer_comparison.csv";
   std::string markdown;
   std::string source_dir = IDPRTL_SOURCE_DIR;
@@ -367,8 +372,8 @@ struct Arguments {
 [[noreturn]] void Usage(const std::string& error) {
   std::cerr << "peer_comparison: " << error << "\n"
             << "usage: peer_comparison [--seeds N] [--first-seed S] [--time-limit T] "
-               "[--problems reach-avoid,narrow-passage,sequencing] [--no-belief] [--csv FILE] "
-               "[--markdown FILE] [--source-dir DIR]\n"
+               "[--problems reach-avoid,narrow-passage,sequencing] [--no-belief] "
+               "[--tune-allocator] [--csv FILE] [--markdown FILE] [--source-dir DIR]\n"
                "       peer_comparison --summarize FILE.csv [--time-limit T] [--markdown FILE]\n";
   std::exit(2);
 }
@@ -390,6 +395,8 @@ Arguments Parse(int argc, char** argv) {
         a.time_limit = std::stod(value());
       else if (flag == "--no-belief")
         a.belief = false;
+      else if (flag == "--tune-allocator")
+        a.tune_allocator = true;
       else if (flag == "--csv")
         a.csv = value();
       else if (flag == "--markdown")
@@ -429,6 +436,8 @@ void WriteSummary(const std::string& summary, const std::string& markdown) {
 
 int Main(int argc, char** argv) {
   const Arguments args = Parse(argc, argv);
+  if (args.tune_allocator && !TuneProcessAllocator())
+    std::cerr << "peer_comparison: --tune-allocator: not available with this C library\n";
   if (!args.summarize.empty()) {
     WriteSummary(Summary(ReadCsv(args.summarize), args.time_limit), args.markdown);
     return 0;

@@ -1,4 +1,4 @@
-#include "cli/heap_setup.h"
+#include "idprtl/allocator.h"
 
 #include <cstdint>
 #include <cstdlib>  // first: defines __GLIBC__ on glibc
@@ -9,16 +9,16 @@
 #include <unistd.h>
 #endif
 
-namespace idprtl::cli {
+namespace idprtl {
 
-void PrepareHeap() {
+bool TuneProcessAllocator() {
 #if defined(__GLIBC__) && defined(__linux__)
   constexpr std::size_t kMiB = std::size_t{1} << 20;
   constexpr std::size_t kHugePage = 2 * kMiB;
   // A fixed mmap threshold at glibc's largest (this also turns the adaptive one off) and a
   // trim threshold far above it: blocks below 32 MiB come from the heap and stay there when
   // freed.
-  if (mallopt(M_MMAP_THRESHOLD, static_cast<int>(32 * kMiB)) != 1) return;
+  if (mallopt(M_MMAP_THRESHOLD, static_cast<int>(32 * kMiB)) != 1) return false;
   mallopt(M_TRIM_THRESHOLD, static_cast<int>(512 * kMiB));
   // Grow the heap by 64 MiB at once (top pad) and mark that space for huge pages; nothing is
   // touched, so it costs no memory until it is used.
@@ -28,7 +28,7 @@ void PrepareHeap() {
   mallopt(M_TOP_PAD, static_cast<int>(128 * 1024));  // glibc's default again
   if (block == nullptr || top == reinterpret_cast<void*>(-1)) {
     std::free(block);
-    return;
+    return true;
   }
   const std::uintptr_t first = reinterpret_cast<std::uintptr_t>(block);
   const std::uintptr_t last = reinterpret_cast<std::uintptr_t>(top);
@@ -37,7 +37,10 @@ void PrepareHeap() {
   if (last > first && end > begin && last - first <= 256 * kMiB)
     madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
   std::free(block);
+  return true;
+#else
+  return false;
 #endif
 }
 
-}  // namespace idprtl::cli
+}  // namespace idprtl
