@@ -1,4 +1,5 @@
 // Embedding idprtl: load a spec, synthesize a plan, check it with the verifier, report.
+#include <idprtl/allocator.h>
 #include <idprtl/error.h>
 #include <idprtl/spec.h>
 #include <idprtl/synthesis.h>
@@ -11,6 +12,8 @@ int main(int argc, char** argv) {
     std::cerr << "usage: solve_spec SPEC\n";
     return 2;
   }
+  // Optional: glibc settings that keep Z3's context tables in the heap (see allocator.h).
+  idprtl::TuneProcessAllocator();
   try {
     idprtl::Problem problem = idprtl::LoadSpec(argv[1]);
     idprtl::Synthesizer::Options options = idprtl::Synthesizer::Options::FromProblem(problem);
