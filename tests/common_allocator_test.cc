@@ -13,7 +13,16 @@
 #include "idprtl/spec.h"
 #include "test_util.h"
 
-#if defined(__GLIBC__) && defined(__linux__) && !defined(__SANITIZE_ADDRESS__)
+#if defined(__SANITIZE_ADDRESS__)
+#define IDPRTL_SANITIZER_ALLOCATOR 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(memory_sanitizer) || \
+    __has_feature(thread_sanitizer)
+#define IDPRTL_SANITIZER_ALLOCATOR 1
+#endif
+#endif
+
+#if defined(__GLIBC__) && defined(__linux__) && !defined(IDPRTL_SANITIZER_ALLOCATOR)
 #define IDPRTL_GLIBC_ALLOCATOR 1
 #include <malloc.h>
 #include <sys/resource.h>
@@ -89,7 +98,9 @@ TEST(TuneProcessAllocator, CanBeCalledAgain) {
 
 #else
 
-TEST(TuneProcessAllocator, DoesNothingWithoutGlibc) { EXPECT_FALSE(TuneProcessAllocator()); }
+// Without glibc's allocator (another C library, or AddressSanitizer's allocator, whose
+// mallopt() accepts nothing) the settings do not apply and the call says so.
+TEST(TuneProcessAllocator, ReportsThatItDoesNotApply) { EXPECT_FALSE(TuneProcessAllocator()); }
 
 #endif
 
