@@ -171,6 +171,23 @@ TEST(BeliefDynamics, CachedCovarianceStepIsBitIdenticalToTheComputedOne) {
   }
 }
 
+TEST(BeliefDynamics, CovarianceCacheIsBoundedInBytesForLargeSystems) {
+  Problem small = LoadSpec(SourcePath("specs/examples/reach_avoid.yaml"));
+  EXPECT_EQ(BeliefDynamics(small).covariance_cache_capacity(),
+            BeliefDynamics::kCovarianceCacheEntries);
+  Problem active = LoadSpec(SourcePath("specs/quadrotor_inspection.yaml"));
+  EXPECT_EQ(BeliefDynamics(active).covariance_cache_capacity(), 0u);  // state-dependent noise
+  LinearSystem large = small.system;
+  const int n = 500;
+  large.A = Eigen::MatrixXd::Identity(n, n);
+  large.B = Eigen::MatrixXd::Zero(n, 1);
+  large.C = Eigen::MatrixXd::Identity(2, n);
+  large.disturbance = Eigen::MatrixXd::Identity(n, n);
+  const std::size_t capacity = BeliefDynamics(large).covariance_cache_capacity();
+  EXPECT_GE(capacity, 1u);
+  EXPECT_LE(capacity * 2 * n * n * sizeof(double), BeliefDynamics::kCovarianceCacheBytes);
+}
+
 TEST(BeliefDynamics, NonPositiveVarianceIsAnErrorNamingExpressionAndState) {
   Problem pb = SpecFromText(R"(
 name: bad-noise

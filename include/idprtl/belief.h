@@ -23,7 +23,8 @@ namespace idprtl {
 /// a search tree grown from one initial belief meets the same few covariances over and over
 /// (one per depth). CovarianceStep then remembers its results, keyed by the exact bits of S:
 /// a repeated S gets the bit-identical S' without the matrix work. The memory is bounded
-/// (kCovarianceCacheEntries results; the cache starts over when it is full).
+/// (at most kCovarianceCacheEntries results and kCovarianceCacheBytes of matrices; the
+/// cache starts over when it is full).
 class BeliefDynamics {
  public:
   explicit BeliefDynamics(const Problem& problem);
@@ -39,8 +40,12 @@ class BeliefDynamics {
 
   const LinearSystem& system() const { return system_; }
 
-  /// Most covariance results remembered (constant noise only).
+  /// Most covariance results remembered (constant noise only), and most bytes they take.
   static constexpr std::size_t kCovarianceCacheEntries = 4096;
+  static constexpr std::size_t kCovarianceCacheBytes = std::size_t{32} << 20;
+  /// Results this instance remembers at most: 0 with state-dependent noise, otherwise
+  /// min(kCovarianceCacheEntries, kCovarianceCacheBytes / (2 n^2 doubles)), at least 1.
+  std::size_t covariance_cache_capacity() const { return constant_noise_ ? cache_capacity_ : 0; }
 
  private:
   void ComputeCovarianceStep(const Eigen::MatrixXd& S, const Eigen::VectorXd& next_mean,
@@ -51,6 +56,7 @@ class BeliefDynamics {
   };
   LinearSystem system_;
   bool constant_noise_ = false;
+  std::size_t cache_capacity_ = 0;  // entries, from the two limits and n
   mutable Eigen::MatrixXd W_, G_, CG_, M_, IKC_, tmp_;
   mutable std::unordered_map<std::uint64_t, std::vector<CachedStep>> cache_;  // by hash of S
   mutable std::size_t cache_entries_ = 0;

@@ -1,6 +1,7 @@
 #include "idprtl/belief.h"
 
 #include <boost/math/distributions/normal.hpp>
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -10,7 +11,12 @@ namespace idprtl {
 
 BeliefDynamics::BeliefDynamics(const Problem& problem) : BeliefDynamics(problem.system) {}
 BeliefDynamics::BeliefDynamics(const LinearSystem& system)
-    : system_(system), constant_noise_(!system.noise.state_dependent()) {}
+    : system_(system), constant_noise_(!system.noise.state_dependent()) {
+  const std::size_t n = static_cast<std::size_t>(std::max(1, system_.n()));
+  const std::size_t entry_bytes = 2 * n * n * sizeof(double);
+  cache_capacity_ =
+      std::clamp<std::size_t>(kCovarianceCacheBytes / entry_bytes, 1, kCovarianceCacheEntries);
+}
 
 namespace {
 
@@ -53,7 +59,7 @@ void BeliefDynamics::CovarianceStep(const Eigen::MatrixXd& S, const Eigen::Vecto
   CachedStep entry{S, Eigen::MatrixXd()};  // copy first: `out` may alias `S`
   ComputeCovarianceStep(S, next_mean, &entry.after);
   *out = entry.after;
-  if (cache_entries_ >= kCovarianceCacheEntries) {
+  if (cache_entries_ >= cache_capacity_) {
     cache_.clear();
     cache_entries_ = 0;
   }
