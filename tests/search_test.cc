@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "idprtl/belief.h"
+#include "idprtl/bmc.h"
 #include "idprtl/spec.h"
 #include "idprtl/steering.h"
 #include "idprtl/verify.h"
@@ -522,6 +523,35 @@ TEST(FeasibilitySearch, PolytopeInputBoundsAreRespectedAlongTheWholePlan) {
     saturated = saturated || u.lpNorm<1>() > 1.0 - 1e-6;
   }
   EXPECT_TRUE(saturated);  // the bounds were active somewhere, so the LP mattered
+}
+
+// With constant noise the belief-LQR pass would return the LQR run itself, so the search
+// skips it: with the pass on or off it does exactly the same work (a second walk of the same
+// run would add propagations and drained beliefs).
+TEST(FeasibilitySearch, BeliefLqrPassIsSkippedWhereItCannotChangeTheRun) {
+  const Problem pb = LoadSpec(SourcePath("specs/examples/narrow_passage.yaml"));
+  ASSERT_FALSE(pb.system.noise.state_dependent());
+  DiscretePlanner planner(pb);
+  const DiscretePlanner::Result proposal = planner.Next();
+  ASSERT_TRUE(proposal.has_path()) << proposal.message;
+  for (std::uint64_t seed = 0; seed < 5; ++seed) {
+    FeasibilitySearch::Options on, off;
+    on.seed = off.seed = seed;
+    on.belief_lqr = true;
+    off.belief_lqr = false;
+    const FeasibilitySearch::Result a = FeasibilitySearch(pb).Search(*proposal.path, on);
+    const FeasibilitySearch::Result b = FeasibilitySearch(pb).Search(*proposal.path, off);
+    ASSERT_EQ(a.success(), b.success()) << "seed " << seed;
+    EXPECT_EQ(a.iterations, b.iterations) << "seed " << seed;
+    EXPECT_EQ(a.propagations, b.propagations) << "seed " << seed;
+    EXPECT_EQ(a.drained, b.drained) << "seed " << seed;
+    EXPECT_EQ(a.vertices, b.vertices) << "seed " << seed;
+    if (a.success()) {
+      ASSERT_EQ(a.plan->steps(), b.plan->steps()) << "seed " << seed;
+      for (int k = 0; k < a.plan->steps(); ++k)
+        ASSERT_TRUE(a.plan->inputs[k] == b.plan->inputs[k]) << "seed " << seed << ", step " << k;
+    }
+  }
 }
 
 TEST(FeasibilitySearch, SameSeedGivesTheSamePlanBitForBit) {

@@ -48,7 +48,8 @@ class FeasibilitySearch {
     /// LQR weights: Q = lqr_state_weight I, R = lqr_input_weight I.
     double lqr_state_weight = 1.0;
     double lqr_input_weight = 1.0;
-    /// Run the belief-LQR pass of Algorithm 3 (lines 16-19) after the LQR run.
+    /// Run the belief-LQR pass of Algorithm 3 (lines 16-19) after the LQR run. Skipped where
+    /// it cannot change the run: constant measurement noise or belief_lqr_weight = 0.
     bool belief_lqr = true;
     /// With the belief-LQR pass on, also offer the LQR run it was linearized about as a
     /// candidate segment (the paper keeps only the belief-LQR run). The two trade off
