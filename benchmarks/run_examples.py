@@ -3,7 +3,9 @@
 
 Runs `idprtl solve` on every example spec over S seeds with a time limit, verifies every
 feasible plan with `idprtl verify`, and writes a CSV of the runs plus a Markdown table of
-status counts, median / min / max time, iterations and plan length per example.
+status counts, median / min / max solver time (the plan's stats.total_seconds), the median
+wall clock of the whole `idprtl solve` process (start-up, spec loading and plan writing
+included), iterations and plan length per example.
 
   python3 benchmarks/run_examples.py [--seeds 10] [--time-limit 30] [--out build/bench]
                                      [--idprtl build/bin/idprtl] [SPEC ...]
@@ -59,19 +61,20 @@ def summarize(rows):
     by_spec = {}
     for r in rows:
         by_spec.setdefault(r['spec'], []).append(r)
-    lines = ['| example | runs | feasible | infeasible | unknown | other | median s | min s | max s | median iterations | median steps |',
-             '| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |']
+    lines = ['| example | runs | feasible | infeasible | unknown | other | median s | min s | max s | median wall s | median iterations | median steps |',
+             '| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |']
     for spec, rs in by_spec.items():
         counts = {k: sum(1 for r in rs if r['status'] == k) for k in ('feasible', 'infeasible', 'unknown')}
         other = len(rs) - sum(counts.values())
         times = [float(r['total_seconds']) for r in rs if r['total_seconds'] != '']
         its = [int(r['iterations']) for r in rs if r['iterations'] != '']
         steps = [int(r['steps']) for r in rs if r['steps'] != '']
+        walls = [float(r['wall_seconds']) for r in rs]
         med = lambda xs, fmt='%.3f': (fmt % statistics.median(xs)) if xs else '-'
-        lines.append('| %s | %d | %d | %d | %d | %d | %s | %s | %s | %s | %s |' % (
+        lines.append('| %s | %d | %d | %d | %d | %d | %s | %s | %s | %s | %s | %s |' % (
             spec, len(rs), counts['feasible'], counts['infeasible'], counts['unknown'], other,
             med(times), ('%.3f' % min(times)) if times else '-', ('%.3f' % max(times)) if times else '-',
-            med(its, '%g'), med(steps, '%g')))
+            med(walls), med(its, '%g'), med(steps, '%g')))
     return '\n'.join(lines) + '\n'
 
 
