@@ -112,6 +112,10 @@ class BeliefSteering {
                              double covariance_weight, double max_shift,
                              double running_weight = 0.0) const;
 
+  /// True iff SteerBeliefLqr with this covariance weight can differ from its nominal run:
+  /// the noise depends on the state and the weight is not 0.
+  bool BeliefLqrCanChangeRun(double covariance_weight) const;
+
   const Eigen::MatrixXd& gain() const { return gain_; }
   const Eigen::MatrixXd& riccati() const { return riccati_; }
   const BeliefDynamics& dynamics() const { return dynamics_; }

@@ -483,10 +483,9 @@ void SearchCall::Expand(int vertex, int target_cell, Eigen::VectorXd target) {
   const int steps = std::uniform_int_distribution<int>(1, opt_.max_propagation_steps)(rng_);
   const Belief start = from.belief;  // copy: the vertex vector may grow below
   SteeringRun run = steering_.SteerLqr(start, target, eq_input, steps);
-  // With constant noise (or weight 0) the belief-LQR run is the LQR run itself: walking it
-  // a second time would only find its own vertex again.
-  const bool informative = pb_.system.noise.state_dependent() && opt_.belief_lqr_weight != 0.0;
-  if (opt_.belief_lqr && informative) {
+  // Where the belief-LQR run would be the LQR run itself (constant noise, weight 0), walking
+  // it a second time would only find its own vertex again.
+  if (opt_.belief_lqr && steering_.BeliefLqrCanChangeRun(opt_.belief_lqr_weight)) {
     SteeringRun informed = steering_.SteerBeliefLqr(
         start, target, eq_input, run, opt_.belief_lqr_weight, opt_.belief_lqr_max_shift);
     if (opt_.keep_nominal_run && !done_) Walk(vertex, cell, run);

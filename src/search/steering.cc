@@ -278,13 +278,17 @@ void BeliefSteering::CovarianceGradients(const SteeringRun& nominal, double runn
   }
 }
 
+bool BeliefSteering::BeliefLqrCanChangeRun(double covariance_weight) const {
+  return dynamics_.system().noise.state_dependent() && covariance_weight != 0.0;
+}
+
 SteeringRun BeliefSteering::SteerBeliefLqr(const Belief& start, const Eigen::VectorXd& target,
                                            const Eigen::VectorXd& target_input,
                                            const SteeringRun& nominal, double covariance_weight,
                                            double max_shift, double running_weight) const {
   const LinearSystem& s = dynamics_.system();
   const int steps = static_cast<int>(nominal.inputs.size());
-  if (!s.noise.state_dependent() || covariance_weight == 0.0 || steps == 0) return nominal;
+  if (!BeliefLqrCanChangeRun(covariance_weight) || steps == 0) return nominal;
   const Eigen::MatrixXd& A = s.A;
   const Eigen::MatrixXd& B = s.B;
   // Linear cost terms q_k = (w / 2) dJ/dm_k (k = 1..T), each limited so that its pull
