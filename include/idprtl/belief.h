@@ -45,7 +45,7 @@ class BeliefDynamics {
   static constexpr std::size_t kCovarianceCacheBytes = std::size_t{32} << 20;
   /// Results this instance remembers at most: 0 with state-dependent noise, otherwise
   /// min(kCovarianceCacheEntries, kCovarianceCacheBytes / (2 n^2 doubles)), at least 1.
-  std::size_t covariance_cache_capacity() const { return constant_noise_ ? cache_capacity_ : 0; }
+  std::size_t covariance_cache_capacity() const { return cache_capacity_; }
 
  private:
   void ComputeCovarianceStep(const Eigen::MatrixXd& S, const Eigen::VectorXd& next_mean,
@@ -55,8 +55,7 @@ class BeliefDynamics {
     Eigen::MatrixXd before, after;
   };
   LinearSystem system_;
-  bool constant_noise_ = false;
-  std::size_t cache_capacity_ = 0;  // entries, from the two limits and n
+  std::size_t cache_capacity_ = 0;  // entries; 0: no cache (state-dependent noise)
   mutable Eigen::MatrixXd W_, G_, CG_, M_, IKC_, tmp_;
   mutable std::unordered_map<std::uint64_t, std::vector<CachedStep>> cache_;  // by hash of S
   mutable std::size_t cache_entries_ = 0;

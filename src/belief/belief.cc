@@ -10,8 +10,8 @@
 namespace idprtl {
 
 BeliefDynamics::BeliefDynamics(const Problem& problem) : BeliefDynamics(problem.system) {}
-BeliefDynamics::BeliefDynamics(const LinearSystem& system)
-    : system_(system), constant_noise_(!system.noise.state_dependent()) {
+BeliefDynamics::BeliefDynamics(const LinearSystem& system) : system_(system) {
+  if (system_.noise.state_dependent()) return;  // S' depends on the mean: nothing to reuse
   const std::size_t n = static_cast<std::size_t>(std::max(1, system_.n()));
   const std::size_t entry_bytes = 2 * n * n * sizeof(double);
   cache_capacity_ =
@@ -44,7 +44,7 @@ bool SameBits(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
 
 void BeliefDynamics::CovarianceStep(const Eigen::MatrixXd& S, const Eigen::VectorXd& next_mean,
                                     Eigen::MatrixXd* out) const {
-  if (!constant_noise_) {
+  if (cache_capacity_ == 0) {
     ComputeCovarianceStep(S, next_mean, out);
     return;
   }
