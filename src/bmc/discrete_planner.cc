@@ -192,11 +192,12 @@ struct DiscretePlanner::Impl {
   std::vector<int> initial_label;
   std::vector<char> initial_bits;
 
-  // One fresh context per planner. Reusing contexts across planners saves about 1 ms a
-  // planner (creating a Z3 4.8 context initializes some 17 MB of tables), but Z3 recycles
-  // expression ids, so a reused context changes the order of its search and with it the
-  // paths proposed: the same problem and seed would give different plans depending on what
-  // the process solved before (measured: 40 of 63 listings differed).
+  // One fresh context per planner. Reusing contexts across planners would save about 1.7 ms
+  // a planner (creating a Z3 4.8 context, which initializes some 17 MB of tables, ~0.55 ms;
+  // deleting it with its solver ~1.2 ms), but Z3 recycles expression ids, so a reused context
+  // changes the order of its search and with it the paths proposed: the same problem and seed
+  // would give different plans depending on what the process solved before (measured: 40 of
+  // 63 listings differed).
   z3::context ctx;
   z3::solver solver;
   int fresh_counter = 0;
