@@ -17,9 +17,13 @@ option(IDPRTL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitiz
 option(IDPRTL_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
 set(IDPRTL_SKIP_MODULES "" CACHE STRING "Source modules (and their tests) to leave out, for work in progress")
 
+# The sanitizers of IDPRTL_SANITIZE; programs linked against the instrumented library need
+# them too (tests/CMakeLists.txt passes them to the embedding example).
+set(IDPRTL_SANITIZER_FLAGS "")
 if(IDPRTL_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
-  add_link_options(-fsanitize=address,undefined)
+  set(IDPRTL_SANITIZER_FLAGS -fsanitize=address,undefined)
+  add_compile_options(${IDPRTL_SANITIZER_FLAGS} -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(${IDPRTL_SANITIZER_FLAGS})
 endif()
 
 include(GNUInstallDirs)

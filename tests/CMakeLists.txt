@@ -28,11 +28,7 @@ if(IDPRTL_FUZZ)
 endif()
 
 # The embedding example builds against the installed package and solves a spec.
-set(IDPRTL_EMBEDDING_FLAGS "")
-if(IDPRTL_SANITIZE)
-  set(IDPRTL_EMBEDDING_FLAGS "-fsanitize=address,undefined")
-endif()
 add_test(NAME EmbeddingExampleBuildsAgainstInstalledPackage
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/embedding_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
-          "${IDPRTL_EMBEDDING_FLAGS}")
+          "${IDPRTL_SANITIZER_FLAGS}")
 set_tests_properties(EmbeddingExampleBuildsAgainstInstalledPackage PROPERTIES TIMEOUT 600)
