@@ -108,27 +108,14 @@ void BM_VisitInOrder(benchmark::State& state, int mode) {
   }
   Report(state, last);
 }
-BENCHMARK_CAPTURE(BM_VisitInOrder, FirstPath, 0)
-    ->Arg(2)
-    ->Arg(4)
-    ->Arg(8)
-    ->Arg(16)
-    ->Arg(32)
-    ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_VisitInOrder, FirstPathAtKnownBound, 1)
-    ->Arg(2)
-    ->Arg(4)
-    ->Arg(8)
-    ->Arg(16)
-    ->Arg(32)
-    ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_VisitInOrder, ExhaustedBelowBound, 2)
-    ->Arg(2)
-    ->Arg(4)
-    ->Arg(8)
-    ->Arg(16)
-    ->Arg(32)
-    ->Unit(benchmark::kMillisecond);
+// r = 2, 4, ..., 32 boxes, in milliseconds.
+void VisitInOrderSizes(benchmark::internal::Benchmark* b) {
+  for (int r : {2, 4, 8, 16, 32}) b->Arg(r);
+  b->Unit(benchmark::kMillisecond);
+}
+BENCHMARK_CAPTURE(BM_VisitInOrder, FirstPath, 0)->Apply(VisitInOrderSizes);
+BENCHMARK_CAPTURE(BM_VisitInOrder, FirstPathAtKnownBound, 1)->Apply(VisitInOrderSizes);
+BENCHMARK_CAPTURE(BM_VisitInOrder, ExhaustedBelowBound, 2)->Apply(VisitInOrderSizes);
 
 }  // namespace
 }  // namespace idprtl

@@ -243,6 +243,19 @@ void Expand(const oc::PathControl& path, const DeterministicTask& task, OmplRun*
   }
 }
 
+/// Sets the planner up and runs it for what is left of `time_limit` since `start_time`;
+/// records time and status in `run`. True iff it found an exact solution.
+bool SolveWithinBudget(ob::Planner* planner, Clock::time_point start_time, double time_limit,
+                       OmplRun* run) {
+  planner->setup();
+  const double remaining = std::max(0.0, time_limit - SecondsSince(start_time));
+  const ob::PlannerStatus status = planner->solve(ob::timedPlannerTerminationCondition(remaining));
+  run->seconds = SecondsSince(start_time);
+  run->message = status.asString();
+  run->solved = status == ob::PlannerStatus::EXACT_SOLUTION;
+  return run->solved;
+}
+
 void Quiet() { ompl::msg::setLogLevel(ompl::msg::LOG_NONE); }
 
 /// OMPL seeds every RNG it creates from one seed generator; reseeding it before each run
@@ -297,13 +310,8 @@ OmplRun RunSst(const DeterministicTask& task, std::uint32_t seed, double time_li
   planner.setSelectionRadius(settings.sst_selection_radius);
   planner.setPruningRadius(settings.sst_pruning_radius);
   planner.setGoalBias(settings.sst_goal_bias);
-  planner.setup();
-  const double remaining = std::max(0.0, time_limit - SecondsSince(start_time));
-  const ob::PlannerStatus status = planner.solve(ob::timedPlannerTerminationCondition(remaining));
-  run.seconds = SecondsSince(start_time);
-  run.message = status.asString();
-  run.solved = status == ob::PlannerStatus::EXACT_SOLUTION;
-  if (run.solved) Expand(*pdef->getSolutionPath()->as<oc::PathControl>(), task, &run);
+  if (SolveWithinBudget(&planner, start_time, time_limit, &run))
+    Expand(*pdef->getSolutionPath()->as<oc::PathControl>(), task, &run);
   return run;
 }
 
@@ -346,13 +354,8 @@ OmplRun RunLtl(const DeterministicTask& task, std::uint32_t seed, double time_li
   pdef->addLowerStartState(start.get());
   oc::LTLPlanner planner(ltlsi, product);
   planner.setProblemDefinition(pdef);
-  planner.setup();
-  const double remaining = std::max(0.0, time_limit - SecondsSince(start_time));
-  const ob::PlannerStatus status = planner.solve(ob::timedPlannerTerminationCondition(remaining));
-  run.seconds = SecondsSince(start_time);
-  run.message = status.asString();
-  run.solved = status == ob::PlannerStatus::EXACT_SOLUTION;
-  if (run.solved) Expand(*pdef->getLowerSolutionPath()->as<oc::PathControl>(), task, &run);
+  if (SolveWithinBudget(&planner, start_time, time_limit, &run))
+    Expand(*pdef->getLowerSolutionPath()->as<oc::PathControl>(), task, &run);
   return run;
 }
 
