@@ -77,6 +77,20 @@ DiscretePlanner::Options Bounded(int max_bound, int initial = 1, double growth =
   return o;
 }
 
+// The hand-made problems below run twice: with the explicit first path (the default) and with
+// Z3 from the first call. Both must give the same verdicts.
+class DiscretePlannerBothWays : public ::testing::TestWithParam<bool> {
+ protected:
+  DiscretePlanner::Options WithMode(DiscretePlanner::Options o) const {
+    o.explicit_first_path = GetParam();
+    return o;
+  }
+};
+INSTANTIATE_TEST_SUITE_P(FirstPath, DiscretePlannerBothWays, ::testing::Bool(),
+                         [](const ::testing::TestParamInfo<bool>& info) {
+                           return info.param ? "Explicit" : "Z3";
+                         });
+
 TEST(DiscretePlannerOptions, DefaultsAreValid) {
   std::string error;
   EXPECT_TRUE(DiscretePlanner::Options().IsValid(&error)) << error;
@@ -100,13 +114,13 @@ TEST(DiscretePlannerOptions, InvalidFieldsAreNamed) {
   EXPECT_THROW(DiscretePlanner(p, o), std::invalid_argument);
 }
 
-TEST(DiscretePlanner, ThinWallIsJumpedInOneStep) {
+TEST_P(DiscretePlannerBothWays, ThinWallIsJumpedInOneStep) {
   // Left of the wall is {!wall}, right of it {!wall, goal}; a step of 1 jumps the 0.2 wall.
   // (The goal box reaches past the workspace so that no point on the right, not even x = 10,
   // has the label {!wall}: that cell is exactly [0, 4.9).)
   Problem p = SpecFromText(Line("  wall: {box: {x0: [4.9, 5.1]}}\n  goal: {box: {x0: [5.1, 12]}}\n",
                                 "G !wall & F goal", 1.0));
-  DiscretePlanner planner(p, Bounded(8));
+  DiscretePlanner planner(p, WithMode(Bounded(8)));
   DiscretePlanner::Result r = planner.Next();
   ASSERT_EQ(r.status, DiscretePlanner::Status::kPath) << r.message;
   ExpectValidPath(p, *r.path);
@@ -116,20 +130,20 @@ TEST(DiscretePlanner, ThinWallIsJumpedInOneStep) {
   EXPECT_TRUE(reaches_goal);
 }
 
-TEST(DiscretePlanner, ThickWallCannotBeCrossed) {
+TEST_P(DiscretePlannerBothWays, ThickWallCannotBeCrossed) {
   Problem p = SpecFromText(
       Line("  wall: {box: {x0: [4, 6]}}\n  goal: {box: {x0: [6, 12]}}\n", "G !wall & F goal", 1.0));
-  DiscretePlanner planner(p, Bounded(16));
+  DiscretePlanner planner(p, WithMode(Bounded(16)));
   DiscretePlanner::Result r = planner.Next();
   EXPECT_EQ(r.status, DiscretePlanner::Status::kExhausted) << r.message;
   EXPECT_EQ(r.bound, 16);
 }
 
-TEST(DiscretePlanner, DisjointGloballyAndEventuallyHaveNoPathAtAnyBound) {
+TEST_P(DiscretePlannerBothWays, DisjointGloballyAndEventuallyHaveNoPathAtAnyBound) {
   Problem p =
       SpecFromText(Line("  a: {box: {x0: [0, 4]}}\n  b: {box: {x0: [6, 10]}}\n", "G a & F b", 2.0));
   for (int max_bound : {0, 1, 3, 8, 24}) {
-    DiscretePlanner planner(p, Bounded(max_bound, std::min(1, max_bound), 1.0));
+    DiscretePlanner planner(p, WithMode(Bounded(max_bound, std::min(1, max_bound), 1.0)));
     DiscretePlanner::Result r = planner.Next();
     EXPECT_EQ(r.status, DiscretePlanner::Status::kExhausted) << r.message;
     EXPECT_EQ(r.bound, max_bound);
@@ -137,29 +151,29 @@ TEST(DiscretePlanner, DisjointGloballyAndEventuallyHaveNoPathAtAnyBound) {
   }
 }
 
-TEST(DiscretePlanner, InitialLabelUsesTheInitialCovariance) {
+TEST_P(DiscretePlannerBothWays, InitialLabelUsesTheInitialCovariance) {
   // The mean 1.5 is inside a = [1, 2], but with variance 1 the chance atom fails at b_0:
   // a propositional formula can then never hold, whatever the bound.
   Problem p = SpecFromText(Line("  a: {box: {x0: [1, 2]}}\n", "a", 1.5, 1.0, 1.0));
-  DiscretePlanner planner(p, Bounded(6));
+  DiscretePlanner planner(p, WithMode(Bounded(6)));
   EXPECT_TRUE(planner.initial_label().empty() || !Contains(planner.initial_label(), Node(p, "a")));
   DiscretePlanner::Result r = planner.Next();
   EXPECT_EQ(r.status, DiscretePlanner::Status::kExhausted);
   EXPECT_TRUE(r.no_path_at_any_bound);
 
   Problem certain = SpecFromText(Line("  a: {box: {x0: [1, 2]}}\n", "a", 1.5));
-  DiscretePlanner planner2(certain, Bounded(6));
+  DiscretePlanner planner2(certain, WithMode(Bounded(6)));
   DiscretePlanner::Result r2 = planner2.Next();
   ASSERT_EQ(r2.status, DiscretePlanner::Status::kPath);
   ExpectValidPath(certain, *r2.path);
   EXPECT_EQ(r2.path->required[0], std::vector<int>{Node(certain, "a")});
 }
 
-TEST(DiscretePlanner, FirstTransitionStartsAtTheInitialMean) {
+TEST_P(DiscretePlannerBothWays, FirstTransitionStartsAtTheInitialMean) {
   // From x0 = 0.5 with |u| <= 1 the first step reaches at most 1.5 < 2: the cell b = (2, 3)
   // needs two steps, although the initial label {} is also the label of points near b.
   Problem p = SpecFromText(Line("  b: {box: {x0: [2, 3]}}\n", "F b", 0.5));
-  DiscretePlanner planner(p, Bounded(8, 1, 1.0));
+  DiscretePlanner planner(p, WithMode(Bounded(8, 1, 1.0)));
   DiscretePlanner::Result r = planner.Next();
   ASSERT_EQ(r.status, DiscretePlanner::Status::kPath) << r.message;
   EXPECT_EQ(r.bound, 2);
@@ -167,10 +181,10 @@ TEST(DiscretePlanner, FirstTransitionStartsAtTheInitialMean) {
   ExpectValidPath(p, *r.path);
 }
 
-TEST(DiscretePlanner, InfinitelyOftenTwoRegionsNeedsALoop) {
+TEST_P(DiscretePlannerBothWays, InfinitelyOftenTwoRegionsNeedsALoop) {
   Problem p = SpecFromText(
       Line("  a: {box: {x0: [1, 2]}}\n  b: {box: {x0: [3, 4]}}\n", "G F a & G F b", 5.0));
-  DiscretePlanner planner(p, Bounded(12));
+  DiscretePlanner planner(p, WithMode(Bounded(12)));
   DiscretePlanner::Result r = planner.Next();
   ASSERT_EQ(r.status, DiscretePlanner::Status::kPath) << r.message;
   ExpectValidPath(p, *r.path);
@@ -184,9 +198,9 @@ TEST(DiscretePlanner, InfinitelyOftenTwoRegionsNeedsALoop) {
   EXPECT_TRUE(b_in_loop);
 }
 
-TEST(DiscretePlanner, EventuallyAlwaysHomeIsAOneCellSelfLoop) {
+TEST_P(DiscretePlannerBothWays, EventuallyAlwaysHomeIsAOneCellSelfLoop) {
   Problem p = SpecFromText(Line("  home: {box: {x0: [1, 2]}}\n", "F G home", 5.0));
-  DiscretePlanner planner(p, Bounded(12));
+  DiscretePlanner planner(p, WithMode(Bounded(12)));
   DiscretePlanner::Result r = planner.Next();
   ASSERT_EQ(r.status, DiscretePlanner::Status::kPath) << r.message;
   ExpectValidPath(p, *r.path);
@@ -196,7 +210,7 @@ TEST(DiscretePlanner, EventuallyAlwaysHomeIsAOneCellSelfLoop) {
   for (int k = 0; k + 1 < r.path->size(); ++k) EXPECT_TRUE(r.path->required[k].empty());
 }
 
-TEST(DiscretePlanner, SelfLoopNeedsAStepThatStaysInTheCell) {
+TEST_P(DiscretePlannerBothWays, SelfLoopNeedsAStepThatStaysInTheCell) {
   // The home region (1, 1.0001) is thinner than nothing: a step can stay in it with u = 0,
   // but a region no step can stay in has no self loop. With A = 2 (x' = 2x + u, |u| <= 0.1)
   // the point set {x : 1 < x < 1.01} maps to (1.9, 2.12): no mean stays, so F G home fails.
@@ -208,15 +222,15 @@ TEST(DiscretePlanner, SelfLoopNeedsAStepThatStaysInTheCell) {
       "predicates:\n  home: {box: {x0: [1, 1.01]}}\n"
       "formula: \"F G home\"\n";
   Problem p = SpecFromText(spec);
-  DiscretePlanner planner(p, Bounded(10, 1, 1.0));
+  DiscretePlanner planner(p, WithMode(Bounded(10, 1, 1.0)));
   DiscretePlanner::Result r = planner.Next();
   EXPECT_EQ(r.status, DiscretePlanner::Status::kExhausted) << r.message;
 }
 
-TEST(DiscretePlanner, BlockingALassoChangesTheNextAnswer) {
+TEST_P(DiscretePlannerBothWays, BlockingALassoChangesTheNextAnswer) {
   Problem p =
       SpecFromText(Line("  a: {box: {x0: [1, 2]}}\n  b: {box: {x0: [7, 8]}}\n", "F a | F b", 5.0));
-  DiscretePlanner planner(p, Bounded(8));
+  DiscretePlanner planner(p, WithMode(Bounded(8)));
   DiscretePlanner::Result first = planner.Next();
   ASSERT_TRUE(first.has_path());
   DiscretePlanner::Result again = planner.Next();
@@ -324,7 +338,9 @@ TEST(MinimizeRequired, DropsWhatTheFormulaDoesNotNeed) {
 
 TEST(DiscretePlanner, StatisticsCountChecksAndSeconds) {
   Problem p = SpecFromText(Line("  a: {box: {x0: [1, 2]}}\n", "F a", 5.0));
-  DiscretePlanner planner(p, Bounded(8, 1, 1.0));
+  DiscretePlanner::Options o = Bounded(8, 1, 1.0);
+  o.explicit_first_path = false;
+  DiscretePlanner planner(p, o);
   DiscretePlanner::Result r = planner.Next();
   ASSERT_TRUE(r.has_path());
   EXPECT_EQ(r.statistics.bound, r.bound);
@@ -338,8 +354,93 @@ TEST(DiscretePlanner, TinyTimeBudgetGivesUnknown) {
   Problem p = LoadSpec(SourcePath("specs/quadrotor_inspection.yaml"));
   DiscretePlanner::Options o;
   o.time_budget_seconds = 1e-9;
+  o.explicit_first_path = false;
   DiscretePlanner planner(p, o);
   DiscretePlanner::Result r = planner.Next();
+  EXPECT_EQ(r.status, DiscretePlanner::Status::kUnknown);
+  EXPECT_NE(r.message.find("time budget"), std::string::npos) << r.message;
+}
+
+// F a1 | ... | F a13 on a line: 13 state subformulas, more than the explicit search takes.
+std::string ThirteenTargets() {
+  std::string predicates, formula;
+  for (int i = 1; i <= 13; ++i) {
+    const std::string name = "a" + std::to_string(i);
+    predicates += "  " + name + ": {box: {x0: [" + std::to_string(0.5 * i) + ", " +
+                  std::to_string(0.5 * i + 0.25) + "]}}\n";
+    formula += (i > 1 ? " | F " : "F ") + name;
+  }
+  return Line(predicates, formula, 0.1);
+}
+
+TEST(DiscretePlanner, ExplicitFirstPathAnswersWithoutZ3UntilABlock) {
+  Problem p = SpecFromText(
+      Line("  a: {box: {x0: [1, 2]}}\n  b: {box: {x0: [7, 8]}}\n", "F a | F b", 5.0));
+  DiscretePlanner::Options z3_only = Bounded(8, 1, 1.0);
+  z3_only.explicit_first_path = false;
+  DiscretePlanner reference(p, z3_only);
+  const DiscretePlanner::Result expected = reference.Next();
+  ASSERT_TRUE(expected.has_path());
+
+  DiscretePlanner planner(p, Bounded(8, 1, 1.0));
+  const DiscretePlanner::Result first = planner.Next();
+  ASSERT_TRUE(first.has_path()) << first.message;
+  ExpectValidPath(p, *first.path);
+  EXPECT_NE(first.message.find("explicit search"), std::string::npos) << first.message;
+  EXPECT_EQ(first.statistics.checks, 0);
+  EXPECT_EQ(first.statistics.z3_seconds, 0.0);
+  EXPECT_GT(first.statistics.explicit_seconds, 0.0);
+  EXPECT_LE(first.statistics.explicit_seconds, first.statistics.total_seconds + 1e-9);
+  EXPECT_EQ(first.bound, expected.bound);  // both the smallest bound with a path
+  // Asked again without a block: the same answer, still without Z3.
+  const DiscretePlanner::Result again = planner.Next();
+  ASSERT_TRUE(again.has_path());
+  EXPECT_EQ(again.path->labels, first.path->labels);
+  EXPECT_EQ(planner.cumulative_statistics().checks, 0);
+  // After a block Z3 answers, from the explicit path's bound on, and the block holds.
+  planner.Block(Counterexample::ExactLasso(*first.path));
+  const DiscretePlanner::Result second = planner.Next();
+  ASSERT_TRUE(second.has_path()) << second.message;
+  ExpectValidPath(p, *second.path);
+  EXPECT_GE(second.statistics.checks, 1);
+  EXPECT_EQ(second.message.find("explicit search"), std::string::npos) << second.message;
+  EXPECT_TRUE(second.path->labels != first.path->labels || second.path->loop != first.path->loop);
+  EXPECT_GE(second.bound, first.bound);
+  EXPECT_EQ(planner.cumulative_statistics().checks, second.statistics.checks);
+}
+
+TEST(DiscretePlanner, BlocksGivenBeforeTheFirstCallReachZ3) {
+  // A block before any Next(): the explicit search is skipped and Z3 applies the block.
+  Problem p = SpecFromText(Line("  a: {box: {x0: [1, 2]}}\n", "F a", 5.0));
+  DiscretePlanner probe(p, Bounded(8, 1, 1.0));
+  const DiscretePlanner::Result first = probe.Next();
+  ASSERT_TRUE(first.has_path());
+  DiscretePlanner planner(p, Bounded(8, 1, 1.0));
+  planner.Block(Counterexample::ExactLasso(*first.path));
+  const DiscretePlanner::Result r = planner.Next();
+  EXPECT_GE(r.statistics.checks, 1);
+  if (r.has_path())
+    EXPECT_TRUE(r.path->labels != first.path->labels || r.path->loop != first.path->loop);
+}
+
+TEST(DiscretePlanner, ExplicitSearchLeavesLargeProblemsToZ3) {
+  Problem p = SpecFromText(ThirteenTargets());
+  DiscretePlanner planner(p, Bounded(20, 1, 1.5));
+  const DiscretePlanner::Result r = planner.Next();
+  ASSERT_TRUE(r.has_path()) << r.message;
+  ExpectValidPath(p, *r.path);
+  EXPECT_GE(r.statistics.checks, 1);
+  EXPECT_NE(r.message.find("explicit search: more than 12 state subformulas"), std::string::npos)
+      << r.message;
+}
+
+TEST(DiscretePlanner, TimeBudgetCountsTheExplicitSearchToo) {
+  // The explicit search gives up here, and Z3 then has no time left.
+  Problem p = SpecFromText(ThirteenTargets());
+  DiscretePlanner::Options o = Bounded(20, 1, 1.5);
+  o.time_budget_seconds = 1e-9;
+  DiscretePlanner planner(p, o);
+  const DiscretePlanner::Result r = planner.Next();
   EXPECT_EQ(r.status, DiscretePlanner::Status::kUnknown);
   EXPECT_NE(r.message.find("time budget"), std::string::npos) << r.message;
 }

@@ -203,6 +203,7 @@ TEST(DiscretePlannerRandom, AgreesWithBruteForceAtEveryBoundUpToFour) {
   constexpr int kMaxBound = 4;
   std::mt19937 rng(20261213);
   int with_path = 0, exhausted = 0, blocked_checks = 0, loops = 0, prefix_checks = 0;
+  int explicit_first = 0, explicit_answers = 0;
   const auto t0 = std::chrono::steady_clock::now();
   for (int instance = 0; instance < kInstances; ++instance) {
     const int dims = instance % 2 == 0 ? 1 : 2;
@@ -228,6 +229,9 @@ TEST(DiscretePlannerRandom, AgreesWithBruteForceAtEveryBoundUpToFour) {
     o.growth = jump ? 3.0 : 1.0;
     o.shortest = jump;
     o.time_budget_seconds = 30;
+    // Two instances in three answer the first call with the explicit search, the third with
+    // Z3 from the start; later calls (after blocks) are Z3's in every instance.
+    o.explicit_first_path = instance % 3 != 0;
     DiscretePlanner planner(p, o);
     std::set<Key> blocked;
     std::optional<AbstractPath> last;
@@ -255,6 +259,11 @@ TEST(DiscretePlannerRandom, AgreesWithBruteForceAtEveryBoundUpToFour) {
       EXPECT_TRUE(brute.count(key)) << "not a lasso of the explicit abstraction, round " << round;
       EXPECT_FALSE(blocked.count(key)) << "a blocked lasso came back, round " << round;
       if (round == 0) ++with_path;
+      if (round == 0 && o.explicit_first_path) {
+        ++explicit_first;
+        if (r.message.find("(explicit search, ") != std::string::npos) ++explicit_answers;
+      }
+      if (round > 0) EXPECT_EQ(r.message.find("explicit search"), std::string::npos) << r.message;
       if (round > 0) ++blocked_checks;
       if (path.loop) ++loops;
       blocked.insert(key);
@@ -309,12 +318,17 @@ TEST(DiscretePlannerRandom, AgreesWithBruteForceAtEveryBoundUpToFour) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::cout << kInstances << " instances in " << seconds << " s: " << with_path << " with a path, "
             << exhausted << " exhausted runs, " << blocked_checks << " answers after blocking, "
-            << loops << " loop paths, " << prefix_checks << " answers after a prefix block\n";
+            << loops << " loop paths, " << prefix_checks << " answers after a prefix block, "
+            << explicit_answers << " of " << explicit_first
+            << " first paths with the explicit search on found by it\n";
   // The generator must exercise both outcomes and loops.
   EXPECT_GT(with_path, kInstances / 10);
   EXPECT_GT(exhausted, kInstances / 10);
   EXPECT_GT(loops, 20);
   EXPECT_GT(prefix_checks, 20);
+  // These problems are well inside the explicit search's limits: it must find (nearly) every
+  // first path itself, and each of them was checked above against brute force, bound included.
+  EXPECT_GE(explicit_answers, explicit_first * 95 / 100);
 }
 
 }  // namespace

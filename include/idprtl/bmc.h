@@ -41,8 +41,9 @@ struct Counterexample {
   static Counterexample Prefix(AbstractPath p, int j) { return {Kind::kPrefix, std::move(p), j}; }
 };
 
-/// Proposes abstract paths of one Problem. Holds a Z3 solver and the unrolling built so far;
-/// not copyable or movable, not thread safe. The Problem must outlive the planner.
+/// Proposes abstract paths of one Problem. Holds a Z3 solver (created on first need) and the
+/// unrolling built so far; not copyable or movable, not thread safe. The Problem must outlive
+/// the planner.
 class DiscretePlanner {
  public:
   struct Options {
@@ -56,7 +57,9 @@ class DiscretePlanner {
     /// path; growth = 1 tries every bound. Must be >= 1.
     double growth = 1.5;
     /// Wall-clock seconds one Next() may spend (Z3's timeout is set to what is left); <= 0
-    /// means no limit. When it runs out, Next() returns kUnknown.
+    /// means no limit. When it runs out, Next() returns kUnknown. The explicit first-path
+    /// search (below) is not interrupted: its work is bounded by fixed limits instead (a few
+    /// milliseconds), and a path it finds is returned even if that took longer than the budget.
     double time_budget_seconds = 60.0;
     /// Hand the search minimized required sets (design/abstraction.md); false leaves
     /// required = labels minus the constant `true`.
@@ -65,6 +68,13 @@ class DiscretePlanner {
     /// last unsatisfiable one (bisection, a few more checks): fewer cells for the search,
     /// at some cost in time. AbstractPath::bound is then that smallest bound.
     bool shortest = false;
+    /// Answer the first Next() (before any Block()) with an explicit-state search of the
+    /// abstraction instead of Z3 when the problem is small enough (docs/discrete_layer.md,
+    /// "Explicit first path"): it returns a path of the smallest bound it can see, or gives up
+    /// within fixed work limits and leaves the question to Z3. Z3 is set up only when it is
+    /// needed, so a problem solved on its first path never creates a Z3 context. Never gives
+    /// a verdict of its own: kExhausted always comes from Z3. false: Z3 from the first call.
+    bool explicit_first_path = true;
 
     /// True iff the options are usable; otherwise names the field and the rule in `error`.
     bool IsValid(std::string* error) const;
@@ -81,6 +91,7 @@ class DiscretePlanner {
     int checks = 0;                 // Z3 check() calls made by this call
     double z3_seconds = 0.0;        // seconds spent inside Z3 (encoding and checks) by this call
     double encoding_seconds = 0.0;  // the part of z3_seconds spent building the unrolling
+    double explicit_seconds = 0.0;  // seconds spent in the explicit first-path search
     double total_seconds = 0.0;     // wall clock of this call
   };
 

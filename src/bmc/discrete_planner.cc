@@ -24,10 +24,12 @@
 #include <climits>
 #include <cmath>
 #include <map>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
 
 #include "abstraction/exact_real.h"
+#include "bmc/explicit_first_path.h"
 #include "idprtl/belief.h"
 #include "idprtl/bmc.h"
 #include "idprtl/ltl.h"
@@ -148,7 +150,15 @@ bool DiscretePlanner::Options::IsValid(std::string* error) const {
   return true;
 }
 
-struct DiscretePlanner::Impl {
+namespace {
+
+// The Z3 side of the planner: the incremental unrolling and its blocks.
+struct Z3Planner {
+  using Options = DiscretePlanner::Options;
+  using Status = DiscretePlanner::Status;
+  using Statistics = DiscretePlanner::Statistics;
+  using Result = DiscretePlanner::Result;
+
   // Per position of the unrolling.
   struct Position {
     std::vector<z3::expr> label, req;  // per state subformula (by index)
@@ -212,9 +222,8 @@ struct DiscretePlanner::Impl {
   std::vector<ExactBlock> exact_blocks;
   int current_bound = -1;
   int largest_unsat_bound = -1;  // no path up to this bound (blocks only remove paths)
-  Statistics cumulative;
 
-  Impl(const Problem& p, const Options& o)
+  Z3Planner(const Problem& p, const Options& o)
       : problem(p), formula(p.formula), options(o), solver(ctx, z3::solver::simple()) {
     SetSolverParams(UINT_MAX);
     std::string error;
@@ -772,17 +781,12 @@ struct DiscretePlanner::Impl {
     return std::min(options.max_bound, std::max(K + 1, grown));
   }
 
-  Result Next() {
-    const auto t0 = Clock::now();
+  // One call; the time budget counts from t0.
+  Result Next(Clock::time_point t0) {
     Result result;
     Statistics& st = result.statistics;
     auto finish = [&]() {
       st.total_seconds = SecondsSince(t0);
-      cumulative.checks += st.checks;
-      cumulative.z3_seconds += st.z3_seconds;
-      cumulative.encoding_seconds += st.encoding_seconds;
-      cumulative.total_seconds += st.total_seconds;
-      cumulative.bound = st.bound;
       return result;
     };
     try {
@@ -858,27 +862,209 @@ struct DiscretePlanner::Impl {
       return finish();
     }
   }
+
+  // The following Next() calls look for paths from this bound on (bounds only grow).
+  void StartAt(int bound) {
+    current_bound = std::max(current_bound < 0 ? options.initial_bound : current_bound, bound);
+  }
 };
 
-DiscretePlanner::DiscretePlanner(const Problem& problem, const Options& options) {
-  try {
-    impl_ = std::make_unique<Impl>(problem, options);
-  } catch (const z3::exception& e) {
-    throw std::runtime_error(std::string("DiscretePlanner: z3 error: ") + e.msg());
+}  // namespace
+
+// The planner proper: answers the first Next() by the explicit search when it can
+// (bmc/explicit_first_path.h) and creates the Z3 planner only when it is needed, replaying the
+// blocks received until then.
+struct DiscretePlanner::Impl {
+  const Problem& problem;
+  Options options;
+  std::vector<int> subformulas;
+  std::vector<int> sf_index;
+  std::vector<char> initial_bits;
+  std::vector<int> initial_label;
+  std::unique_ptr<Z3Planner> z3;
+  std::vector<Counterexample> pending;  // blocks received before Z3 was needed
+  bool explicit_tried = false;
+  int explicit_bound = -1;  // the bound of the explicit path, if one was returned
+  std::string explicit_outcome;  // how the explicit search ended
+  std::optional<Result> explicit_answer;  // repeated by Next() until the first Block()
+  Statistics cumulative;
+
+  Impl(const Problem& p, const Options& o) : problem(p), options(o) {
+    std::string error;
+    if (!options.IsValid(&error)) throw std::invalid_argument("DiscretePlanner::Options: " + error);
+    const Formula& formula = problem.formula;
+    subformulas = formula.StateSubformulas();
+    sf_index.assign(formula.size(), -1);
+    for (size_t i = 0; i < subformulas.size(); ++i) sf_index[subformulas[i]] = static_cast<int>(i);
+    for (int node : subformulas) {
+      const NodeKind kind = formula.node(node).kind;
+      const bool holds = kind == NodeKind::kTrue ||
+                         (kind != NodeKind::kFalse && HoldsAtBelief(problem, node, problem.initial));
+      initial_bits.push_back(holds);
+      if (holds) initial_label.push_back(node);
+    }
   }
-}
+
+  Z3Planner& EnsureZ3() {
+    if (z3) return *z3;
+    try {
+      z3 = std::make_unique<Z3Planner>(problem, options);
+      if (explicit_bound >= 0) z3->StartAt(explicit_bound);
+      for (const Counterexample& cx : pending) z3->Block(cx);
+      pending.clear();
+    } catch (const z3::exception& e) {
+      z3.reset();
+      throw std::runtime_error(std::string("DiscretePlanner: z3 error: ") + e.msg());
+    }
+    return *z3;
+  }
+
+  // The same checks Z3Planner::Block makes, so that a malformed counterexample is reported
+  // when it is given, not when Z3 is created later.
+  void Validate(const Counterexample& cx) const {
+    const AbstractPath& path = cx.path;
+    auto check_cell = [&](const std::vector<int>& cell, const char* what) {
+      for (int node : cell)
+        if (node < 0 || node >= problem.formula.size() || sf_index[node] < 0)
+          throw std::invalid_argument(std::string("DiscretePlanner::Block: ") + what + ": node " +
+                                      std::to_string(node) + " is not a state subformula");
+    };
+    if (cx.kind == Counterexample::Kind::kPrefix) {
+      const int j = cx.failed_cell;
+      if (j < 0 || j >= path.size())
+        throw std::invalid_argument("DiscretePlanner::Block: failed_cell " + std::to_string(j) +
+                                    " is not a cell of the path (" + std::to_string(path.size()) +
+                                    " cells)");
+      for (int t = 0; t <= j; ++t) check_cell(path.required[t], "required");
+      return;
+    }
+    if (path.labels.empty()) throw std::invalid_argument("DiscretePlanner::Block: empty path");
+    if (path.loop && (*path.loop < 1 || *path.loop >= static_cast<int>(path.labels.size())))
+      throw std::invalid_argument("DiscretePlanner::Block: loop start " +
+                                  std::to_string(*path.loop) + " out of range [1, " +
+                                  std::to_string(path.labels.size() - 1) + "]");
+    for (const auto& label : path.labels) check_cell(label, "labels");
+  }
+
+  void Block(const Counterexample& cx) {
+    Validate(cx);
+    explicit_answer.reset();
+    if (z3) {
+      try {
+        z3->Block(cx);
+      } catch (const z3::exception& e) {
+        throw std::runtime_error(std::string("DiscretePlanner::Block: z3 error: ") + e.msg());
+      }
+    } else {
+      pending.push_back(cx);
+    }
+  }
+
+  // The explicit search's path as a Result, or nullopt.
+  std::optional<Result> ExplicitFirst() {
+    const auto t0 = Clock::now();
+    const internal::ExplicitPathSearch search = internal::FindExplicitFirstPath(
+        problem, subformulas, initial_bits, options.max_bound, internal::ExplicitPathLimits());
+    explicit_outcome = search.outcome + " after " + std::to_string(search.lps) + " LPs";
+    if (!search.path) return std::nullopt;
+    const Formula& formula = problem.formula;
+    Lasso<std::vector<int>> canonical = Canonical(search.path->labels, search.path->loop);
+    AbstractPath path;
+    path.labels = std::move(canonical.cells);
+    path.loop = canonical.loop;
+    const int cells = static_cast<int>(path.labels.size());
+    const int natural = path.loop ? cells : cells - 1;
+    if (natural > options.max_bound) return std::nullopt;
+    path.bound = options.shortest ? natural : std::max(natural, options.initial_bound);
+    if (!HoldsOnSets(formula, path.labels, path.loop))
+      throw std::logic_error("DiscretePlanner: internal error: the explicit path does not satisfy "
+                             "the formula");
+    if (options.minimize) {
+      path.required = MinimizeRequired(formula, path.labels, path.loop);
+    } else {
+      for (const auto& label : path.labels) {
+        std::vector<int> req;
+        for (int node : label)
+          if (formula.node(node).kind != NodeKind::kTrue) req.push_back(node);
+        path.required.push_back(std::move(req));
+      }
+    }
+    Result result;
+    result.status = Status::kPath;
+    result.bound = path.bound;
+    result.message = "path of " + std::to_string(path.size()) + " cells at bound " +
+                     std::to_string(path.bound) + " (explicit search, " +
+                     std::to_string(search.lps) + " LPs)";
+    result.path = std::move(path);
+    result.statistics.bound = result.bound;
+    result.statistics.explicit_seconds = SecondsSince(t0);
+    return result;
+  }
+
+  Result Next() {
+    const auto t0 = Clock::now();
+    Result result;
+    std::string explicit_note;
+    if (!z3 && pending.empty() && options.explicit_first_path) {
+      if (!explicit_tried) {
+        explicit_tried = true;
+        std::optional<Result> found = ExplicitFirst();
+        if (found) {
+          explicit_bound = found->bound;
+          explicit_answer = std::move(found);
+          Statistics& st = explicit_answer->statistics;
+          st.total_seconds = SecondsSince(t0);
+          Add(st);
+          return *explicit_answer;
+        }
+        result.statistics.explicit_seconds = SecondsSince(t0);
+        explicit_note = " (explicit search: " + explicit_outcome + ")";
+      }
+      if (explicit_answer) {
+        result = *explicit_answer;
+        result.statistics = Statistics();
+        result.statistics.bound = result.bound;
+        result.statistics.total_seconds = SecondsSince(t0);
+        Add(result.statistics);
+        return result;
+      }
+    }
+    const double explicit_seconds = result.statistics.explicit_seconds;
+    try {
+      // The budget counts from the start of this call, the explicit search included.
+      Z3Planner& z3 = EnsureZ3();
+      z3.options.time_budget_seconds = options.time_budget_seconds;
+      result = z3.Next(t0);
+    } catch (const std::runtime_error& e) {
+      result = Result();
+      result.status = Status::kUnknown;
+      result.message = e.what();
+    }
+    result.message += explicit_note;
+    result.statistics.explicit_seconds = explicit_seconds;
+    result.statistics.total_seconds = SecondsSince(t0);
+    Add(result.statistics);
+    return result;
+  }
+
+  void Add(const Statistics& st) {
+    cumulative.checks += st.checks;
+    cumulative.z3_seconds += st.z3_seconds;
+    cumulative.encoding_seconds += st.encoding_seconds;
+    cumulative.explicit_seconds += st.explicit_seconds;
+    cumulative.total_seconds += st.total_seconds;
+    cumulative.bound = st.bound;
+  }
+};
+
+DiscretePlanner::DiscretePlanner(const Problem& problem, const Options& options)
+    : impl_(std::make_unique<Impl>(problem, options)) {}
 DiscretePlanner::DiscretePlanner(const Problem& problem) : DiscretePlanner(problem, Options()) {}
 DiscretePlanner::~DiscretePlanner() = default;
 
 DiscretePlanner::Result DiscretePlanner::Next() { return impl_->Next(); }
 
-void DiscretePlanner::Block(const Counterexample& counterexample) {
-  try {
-    impl_->Block(counterexample);
-  } catch (const z3::exception& e) {
-    throw std::runtime_error(std::string("DiscretePlanner::Block: z3 error: ") + e.msg());
-  }
-}
+void DiscretePlanner::Block(const Counterexample& counterexample) { impl_->Block(counterexample); }
 
 void DiscretePlanner::set_time_budget(double seconds) {
   impl_->options.time_budget_seconds = std::isnan(seconds) ? 0.0 : seconds;

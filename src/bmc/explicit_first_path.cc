@@ -1,0 +1,691 @@
+// Explicit-state first path of the discrete layer; see explicit_first_path.h.
+
+#include "bmc/explicit_first_path.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <map>
+#include <set>
+#include <utility>
+
+#include "common/lp.h"
+#include "idprtl/ltl.h"
+
+namespace idprtl::internal {
+namespace {
+
+constexpr double kMargin = 1e-9;  // strict atoms must hold by this much (state-space distance)
+
+// h'x < a (strict) or h'x <= a over the state, with |h| = 1.
+struct StateRow {
+  Eigen::VectorXd h;
+  double a = 0.0;
+  bool strict = false;
+};
+using Term = std::vector<StateRow>;  // a conjunction
+using Dnf = std::vector<Term>;       // a disjunction of conjunctions
+
+// A limit was reached: the search ends without an answer.
+struct LimitReached {
+  std::string what;
+};
+
+// The minimal monotone DNF of a positive Boolean function of the U/R subformulas: each term a
+// set of them (bits), no term a superset of another. {} is false, {0} is true.
+using Obligation = std::vector<std::uint64_t>;
+
+Obligation Normalize(Obligation f) {
+  std::sort(f.begin(), f.end(), [](std::uint64_t x, std::uint64_t y) {
+    const int px = __builtin_popcountll(x), py = __builtin_popcountll(y);
+    return px != py ? px < py : x < y;
+  });
+  f.erase(std::unique(f.begin(), f.end()), f.end());
+  Obligation out;
+  for (std::uint64_t t : f) {
+    bool absorbed = false;
+    for (std::uint64_t s : out) absorbed = absorbed || (s & t) == s;
+    if (!absorbed) out.push_back(t);
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+Obligation Or(const Obligation& x, const Obligation& y) {
+  Obligation f = x;
+  f.insert(f.end(), y.begin(), y.end());
+  return Normalize(std::move(f));
+}
+Obligation And(const Obligation& x, const Obligation& y) {
+  Obligation f;
+  for (std::uint64_t s : x)
+    for (std::uint64_t t : y) f.push_back(s | t);
+  return Normalize(std::move(f));
+}
+
+class Search {
+ public:
+  Search(const Problem& problem, const std::vector<int>& subformulas,
+         const std::vector<char>& initial_bits, const ExplicitPathLimits& limits,
+         ExplicitPathSearch* out)
+      : problem_(problem), formula_(problem.formula), limits_(limits), out_(out) {
+    const int size = formula_.size();
+    sf_index_.assign(size, -1);
+    for (size_t s = 0; s < subformulas.size(); ++s) {
+      const NodeKind kind = formula_.node(subformulas[s]).kind;
+      if (kind == NodeKind::kTrue || kind == NodeKind::kFalse) {
+        if (kind == NodeKind::kTrue) true_nodes_.push_back(subformulas[s]);
+        continue;
+      }
+      sf_index_[subformulas[s]] = static_cast<int>(nodes_.size());
+      nodes_.push_back(subformulas[s]);
+      if (initial_bits[s]) initial_mask_ |= std::uint64_t{1} << (nodes_.size() - 1);
+    }
+    all_subformulas_ = subformulas;
+    temporal_bit_.assign(size, -1);
+    sink_.assign(size, 0);
+    for (int id : formula_.Reachable()) {
+      const FormulaNode& n = formula_.node(id);
+      switch (n.kind) {
+        case NodeKind::kTrue: sink_[id] = 1; break;
+        case NodeKind::kFalse:
+        case NodeKind::kLiteral: sink_[id] = 0; break;
+        case NodeKind::kAnd: sink_[id] = sink_[n.left] && sink_[n.right]; break;
+        case NodeKind::kOr: sink_[id] = sink_[n.left] || sink_[n.right]; break;
+        case NodeKind::kUntil:
+        case NodeKind::kRelease:
+          sink_[id] = sink_[n.right];
+          temporal_bit_[id] = static_cast<int>(temporal_.size());
+          temporal_.push_back(id);
+          break;
+      }
+    }
+  }
+
+  // Returns false (with out_->outcome set) when the problem is outside the limits.
+  bool Prepare() {
+    if (static_cast<int>(nodes_.size()) > limits_.max_subformulas)
+      return Fail("more than " + std::to_string(limits_.max_subformulas) + " state subformulas");
+    if (static_cast<int>(temporal_.size()) > std::min(limits_.max_temporal, 63))
+      return Fail("more than " + std::to_string(limits_.max_temporal) + " U/R subformulas");
+    for (int node : nodes_) {
+      std::optional<std::vector<Dnf>> yes = LevelsOf(node, true), no = LevelsOf(node, false);
+      if (!yes || !no)
+        return Fail("a disjunction with more than " + std::to_string(limits_.max_terms) +
+                    " DNF terms in a state subformula");
+      levels_true_.push_back(std::move(*yes));
+      levels_false_.push_back(std::move(*no));
+    }
+    const LinearSystem& sys = problem_.system;
+    n_ = sys.n();
+    m_ = sys.m();
+    admissible_zero_ = (problem_.input_bounds.c.array() >= 0.0).all();
+    return true;
+  }
+
+  void Run(int max_bound) {
+    // Layer 0: the initial state (cell index -1) with the formula progressed over its label.
+    std::vector<std::vector<int>> layers(1);
+    states_.push_back({-1, ProgressRoot(initial_mask_), -1});
+    layers[0].push_back(0);
+    seen_[{-1, states_[0].obligation}] = 0;
+    for (int K = 0; K <= max_bound; ++K) {
+      // Finite paths of K + 1 cells end in a state of layer K.
+      if (K > 0) {
+        std::vector<int> next;
+        for (int index : layers[K - 1]) Expand(index, K, &next);
+        layers.push_back(std::move(next));
+      }
+      for (int index : layers[K])
+        if (SinkHolds(states_[index].obligation)) return Found(index, {}, std::nullopt);
+      // Lassos of K cells: prefix c_0..c_{L-1} (a state of layer L-1), loop c_L..c_{K-1}.
+      // Short loops first: they are cheap to enumerate and the usual answer (F G, a self loop).
+      for (int L = K - 1; L >= 1; --L)
+        for (int index : layers[L - 1])
+          if (CloseLoops(index, L, K)) return;
+    }
+    out_->outcome = "no path up to bound " + std::to_string(max_bound) + " in the explicit search";
+  }
+
+ private:
+  struct State {
+    int cell;  // index into cells_, or -1 for the initial point
+    Obligation obligation;  // what the rest of the run must satisfy after this cell
+    int parent;
+  };
+  struct Cell {
+    std::uint64_t mask = 0;
+    Eigen::VectorXd witness;  // a mean with this label
+  };
+
+  bool Fail(const std::string& why) {
+    out_->outcome = why;
+    return false;
+  }
+
+  // ---- propositional layer: DNF of the state subformulas ----
+
+  // The node (or its negation) as a conjunction of disjunctions ("levels"): a conjunction
+  // keeps its operands' levels apart, only a disjunction is multiplied out into one DNF.
+  std::optional<std::vector<Dnf>> LevelsOf(int node, bool positive) {
+    const FormulaNode& n = formula_.node(node);
+    const bool binary = n.kind == NodeKind::kAnd || n.kind == NodeKind::kOr;
+    if (binary && (n.kind == NodeKind::kAnd) == positive) {
+      std::optional<std::vector<Dnf>> l = LevelsOf(n.left, positive), r = LevelsOf(n.right, positive);
+      if (!l || !r) return std::nullopt;
+      l->insert(l->end(), r->begin(), r->end());
+      return l;
+    }
+    std::optional<Dnf> dnf = ToDnf(node, positive);
+    if (!dnf) return std::nullopt;
+    return std::vector<Dnf>{std::move(*dnf)};
+  }
+
+  std::optional<Dnf> ToDnf(int node, bool positive) {
+    const FormulaNode& n = formula_.node(node);
+    switch (n.kind) {
+      case NodeKind::kTrue: return positive ? Dnf{Term{}} : Dnf{};
+      case NodeKind::kFalse: return positive ? Dnf{} : Dnf{Term{}};
+      case NodeKind::kLiteral: {
+        const Atom& atom = problem_.atoms[n.literal.atom];
+        // The literal holds at x iff a - h'x > 0 (negated: < 0); its negation non-strictly.
+        const bool holds_below = !n.literal.negated;  // h'x < a
+        const bool below = positive ? holds_below : !holds_below;
+        StateRow row;
+        const double norm = atom.h.norm();
+        row.strict = positive;
+        if (norm == 0.0) {
+          const double margin = atom.a;  // a - h'x = a everywhere
+          const bool holds = positive ? (n.literal.negated ? margin < 0 : margin > 0)
+                                      : (n.literal.negated ? margin >= 0 : margin <= 0);
+          return holds ? Dnf{Term{}} : Dnf{};
+        }
+        row.h = (below ? 1.0 : -1.0) * atom.h / norm;
+        row.a = (below ? 1.0 : -1.0) * atom.a / norm;
+        return Dnf{Term{row}};
+      }
+      case NodeKind::kAnd:
+      case NodeKind::kOr: {
+        std::optional<Dnf> l = ToDnf(n.left, positive), r = ToDnf(n.right, positive);
+        if (!l || !r) return std::nullopt;
+        const bool conjunction = (n.kind == NodeKind::kAnd) == positive;
+        Dnf out;
+        if (conjunction) {
+          if (l->size() * r->size() > static_cast<size_t>(limits_.max_terms)) return std::nullopt;
+          for (const Term& x : *l)
+            for (const Term& y : *r) {
+              Term t = x;
+              t.insert(t.end(), y.begin(), y.end());
+              out.push_back(std::move(t));
+            }
+        } else {
+          out = *l;
+          out.insert(out.end(), r->begin(), r->end());
+          if (out.size() > static_cast<size_t>(limits_.max_terms)) return std::nullopt;
+        }
+        return out;
+      }
+      default:
+        return std::nullopt;  // not propositional: cannot happen for a state subformula
+    }
+  }
+
+  // The mask of the subformulas true at the mean x, or nullopt if x is outside the state
+  // bounds or within kMargin of an atom's boundary (then the point decides nothing).
+  std::optional<std::uint64_t> LabelAt(const Eigen::VectorXd& x) const {
+    const StateBounds& b = problem_.state_bounds;
+    for (int i = 0; i < n_; ++i)
+      if (x(i) < b.lower(i) || x(i) > b.upper(i)) return std::nullopt;
+    std::vector<signed char> atom_truth(problem_.atoms.size(), -1);
+    for (size_t a = 0; a < problem_.atoms.size(); ++a) {
+      const Atom& atom = problem_.atoms[a];
+      const double norm = atom.h.norm();
+      const double margin = atom.a - atom.h.dot(x);
+      if (norm > 0.0 && std::abs(margin) <= kMargin * norm) return std::nullopt;
+      atom_truth[a] = margin > 0 ? 1 : 0;
+    }
+    std::uint64_t mask = 0;
+    for (size_t j = 0; j < nodes_.size(); ++j)
+      if (PointHolds(nodes_[j], atom_truth)) mask |= std::uint64_t{1} << j;
+    return mask;
+  }
+  bool PointHolds(int node, const std::vector<signed char>& atom_truth) const {
+    const FormulaNode& n = formula_.node(node);
+    switch (n.kind) {
+      case NodeKind::kTrue: return true;
+      case NodeKind::kFalse: return false;
+      case NodeKind::kLiteral: {
+        const Atom& atom = problem_.atoms[n.literal.atom];
+        if (atom.h.norm() == 0.0) return n.literal.negated ? atom.a < 0 : atom.a > 0;
+        return n.literal.negated ? atom_truth[n.literal.atom] == 0 : atom_truth[n.literal.atom] == 1;
+      }
+      case NodeKind::kAnd: return PointHolds(n.left, atom_truth) && PointHolds(n.right, atom_truth);
+      case NodeKind::kOr: return PointHolds(n.left, atom_truth) || PointHolds(n.right, atom_truth);
+      default: return false;
+    }
+  }
+
+  // ---- linear programs: variables x, state-level rows mapped by s = M x + d ----
+
+  struct Program {
+    Eigen::VectorXd lower, upper;  // bounds of x
+    std::vector<Eigen::VectorXd> g;  // rows g'x (<|<=) rhs
+    std::vector<double> rhs;
+    std::vector<char> strict;
+    void Add(const Eigen::VectorXd& row, double b, bool is_strict) {
+      g.push_back(row);
+      rhs.push_back(b);
+      strict.push_back(is_strict);
+    }
+    void Truncate(size_t size) {
+      g.resize(size);
+      rhs.resize(size);
+      strict.resize(size);
+    }
+  };
+  struct Level {  // one disjunction: pick a term, its rows mapped by (M, d)
+    const Dnf* dnf;
+    const Eigen::MatrixXd* M;
+    const Eigen::VectorXd* d;
+  };
+
+  // The box of x given by the variable bounds and the rows in one variable (closed: an
+  // over-approximation of the feasible set).
+  void Box(const Program& p, Eigen::VectorXd* lo, Eigen::VectorXd* hi) const {
+    *lo = p.lower;
+    *hi = p.upper;
+    for (size_t r = 0; r < p.g.size(); ++r) {
+      int var = -1, count = 0;
+      for (int j = 0; j < p.g[r].size(); ++j)
+        if (p.g[r](j) != 0.0) var = j, ++count;
+      if (count != 1) continue;
+      const double bound = p.rhs[r] / p.g[r](var);
+      if (p.g[r](var) > 0)
+        (*hi)(var) = std::min((*hi)(var), bound);
+      else
+        (*lo)(var) = std::max((*lo)(var), bound);
+    }
+  }
+  // True when interval arithmetic over Box() shows that some row cannot hold: no LP needed.
+  bool IntervalInfeasible(const Program& p, const Eigen::VectorXd& lo,
+                          const Eigen::VectorXd& hi) const {
+    for (int j = 0; j < lo.size(); ++j)
+      if (lo(j) > hi(j)) return true;
+    for (size_t r = 0; r < p.g.size(); ++r) {
+      double least = 0.0;  // min of g'x over the box
+      for (int j = 0; j < p.g[r].size(); ++j) {
+        const double g = p.g[r](j);
+        if (g == 0.0) continue;
+        least += g > 0 ? g * lo(j) : g * hi(j);
+      }
+      if (std::isnan(least)) continue;  // inf - inf: says nothing
+      if (p.strict[r] ? least >= p.rhs[r] - kMargin : least > p.rhs[r]) return true;
+    }
+    return false;
+  }
+
+  // A point of the program's feasible set with every strict row holding by kMargin, or nullopt.
+  // Interval arithmetic and the box's centre settle most programs here without an LP.
+  std::optional<Eigen::VectorXd> SolveProgram(const Program& p) {
+    Eigen::VectorXd lo, hi;
+    Box(p, &lo, &hi);
+    if (IntervalInfeasible(p, lo, hi)) return std::nullopt;
+    Eigen::VectorXd centre(lo.size());
+    for (int j = 0; j < lo.size(); ++j) {
+      const bool l = std::isfinite(lo(j)), h = std::isfinite(hi(j));
+      centre(j) = l && h ? 0.5 * (lo(j) + hi(j)) : l ? lo(j) + 1.0 : h ? hi(j) - 1.0 : 0.0;
+    }
+    if (RowsHoldAt(p, 0, centre)) return centre;
+    if (++out_->lps > limits_.max_lps) throw LimitReached{"more than " + std::to_string(limits_.max_lps) + " linear programs"};
+    const int nx = static_cast<int>(p.lower.size());
+    const int rows = static_cast<int>(p.g.size());
+    Eigen::VectorXd c = Eigen::VectorXd::Zero(nx + 1);
+    c(nx) = -1.0;  // maximize the margin t of the strict rows
+    Eigen::MatrixXd A = Eigen::MatrixXd::Zero(rows, nx + 1);
+    Eigen::VectorXd b(rows);
+    for (int r = 0; r < rows; ++r) {
+      A.row(r).head(nx) = p.g[r].transpose();
+      A(r, nx) = p.strict[r] ? 1.0 : 0.0;
+      b(r) = p.rhs[r];
+    }
+    Eigen::VectorXd lower(nx + 1), upper(nx + 1);
+    lower << p.lower, -1.0;
+    upper << p.upper, 1.0;
+    const LpResult result = SolveLp(c, A, b, lower, upper);
+    if (result.status != LpStatus::kOptimal || !(result.x(nx) > kMargin)) return std::nullopt;
+    return Eigen::VectorXd(result.x.head(nx));
+  }
+  bool RowsHoldAt(const Program& p, size_t from, const Eigen::VectorXd& x) const {
+    for (size_t r = from; r < p.g.size(); ++r) {
+      const double v = p.g[r].dot(x);
+      if (p.strict[r] ? !(v < p.rhs[r] - kMargin) : !(v <= p.rhs[r])) return false;
+    }
+    return true;
+  }
+  // Levels with fewer terms first: the unconditional constraints (conjunctions) narrow the box
+  // before any choice, so that interval arithmetic refutes most dead branches early.
+  static void OrderLevels(std::vector<Level>* levels) {
+    std::stable_sort(levels->begin(), levels->end(), [](const Level& x, const Level& y) {
+      return x.dnf->size() < y.dnf->size();
+    });
+  }
+  // Branch and bound over one term per level; on success `witness` is a feasible point.
+  bool Branch(Program* p, const std::vector<Level>& levels, size_t i, Eigen::VectorXd* witness,
+              bool have_witness) {
+    if (i == levels.size()) {
+      if (have_witness) return true;
+      std::optional<Eigen::VectorXd> x = SolveProgram(*p);
+      if (!x) return false;
+      *witness = *x;
+      return true;
+    }
+    const Level& level = levels[i];
+    for (const Term& term : *level.dnf) {
+      const size_t mark = p->g.size();
+      for (const StateRow& row : term)
+        p->Add(level.M->transpose() * row.h, row.a - row.h.dot(*level.d), row.strict);
+      Eigen::VectorXd x = *witness;
+      bool ok = false;
+      if (have_witness && RowsHoldAt(*p, mark, x)) {
+        ok = Branch(p, levels, i + 1, &x, true);
+      } else if (std::optional<Eigen::VectorXd> y = SolveProgram(*p)) {
+        x = *y;
+        ok = Branch(p, levels, i + 1, &x, true);
+      }
+      p->Truncate(mark);
+      if (ok) {
+        *witness = x;
+        return true;
+      }
+    }
+    return false;
+  }
+  void AddLevels(std::uint64_t mask, const Eigen::MatrixXd* M, const Eigen::VectorXd* d,
+                 std::vector<Level>* levels) const {
+    for (size_t j = 0; j < nodes_.size(); ++j)
+      for (const Dnf& dnf : (mask >> j & 1) ? levels_true_[j] : levels_false_[j])
+        levels->push_back({&dnf, M, d});
+  }
+  void AddStateBounds(const Eigen::MatrixXd& M, const Eigen::VectorXd& d, Program* p) const {
+    const StateBounds& b = problem_.state_bounds;
+    for (int i = 0; i < n_; ++i) {
+      if (std::isfinite(b.upper(i))) p->Add(M.row(i).transpose(), b.upper(i) - d(i), false);
+      if (std::isfinite(b.lower(i))) p->Add(-M.row(i).transpose(), d(i) - b.lower(i), false);
+    }
+  }
+
+  // ---- cells and transitions, computed on demand ----
+
+  // Index of the realizable cell with this mask, or -1 if R(mask) is empty.
+  int CellOf(std::uint64_t mask) {
+    auto it = cell_index_.find(mask);
+    if (it != cell_index_.end()) return it->second;
+    Program p;
+    p.lower.resize(n_);
+    p.upper.resize(n_);
+    for (int i = 0; i < n_; ++i) {
+      p.lower(i) = problem_.state_bounds.lower(i);
+      p.upper(i) = problem_.state_bounds.upper(i);
+    }
+    const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(n_, n_);
+    const Eigen::VectorXd zero = Eigen::VectorXd::Zero(n_);
+    std::vector<Level> levels;
+    AddLevels(mask, &I, &zero, &levels);
+    Eigen::VectorXd witness(n_);
+    OrderLevels(&levels);
+    const int index = Branch(&p, levels, 0, &witness, false) ? AddCell(mask, witness) : -1;
+    cell_index_[mask] = index;
+    return index;
+  }
+  int AddCell(std::uint64_t mask, const Eigen::VectorXd& witness) {
+    cells_.push_back({mask, witness});
+    const int index = static_cast<int>(cells_.size()) - 1;
+    cell_index_[mask] = index;
+    return index;
+  }
+
+  // The successor labels seen by sampling: from the cell's witness (or the initial mean) with
+  // u = 0, when admissible. Cheap, and often enough for the first steps of a path.
+  void Sample(int from) {
+    if (!sampled_.emplace(from).second || !admissible_zero_) return;
+    const Eigen::VectorXd z = from < 0 ? Eigen::VectorXd(problem_.initial.mean) : cells_[from].witness;
+    const Eigen::VectorXd y = problem_.system.A * z;
+    const std::optional<std::uint64_t> mask = LabelAt(y);
+    if (!mask) return;
+    auto it = cell_index_.find(*mask);
+    const int to = it != cell_index_.end() && it->second >= 0 ? it->second : AddCell(*mask, y);
+    edges_[{from, to}] = true;
+  }
+
+  bool Edge(int from, int to) {
+    Sample(from);
+    auto it = edges_.find({from, to});
+    if (it != edges_.end()) return it->second;
+    const LinearSystem& sys = problem_.system;
+    const InputBounds& ib = problem_.input_bounds;
+    Program p;
+    std::vector<Level> levels;
+    Eigen::MatrixXd Mz, My;
+    Eigen::VectorXd dz = Eigen::VectorXd::Zero(n_), dy;
+    int u0 = 0;  // offset of u in x
+    if (from < 0) {  // x = u, y = A m0 + B u
+      p.lower = Eigen::VectorXd::Constant(m_, -std::numeric_limits<double>::infinity());
+      p.upper = Eigen::VectorXd::Constant(m_, std::numeric_limits<double>::infinity());
+      My = sys.B;
+      dy = sys.A * problem_.initial.mean;
+    } else {  // x = (z, u), y = A z + B u
+      u0 = n_;
+      p.lower = Eigen::VectorXd::Constant(n_ + m_, -std::numeric_limits<double>::infinity());
+      p.upper = Eigen::VectorXd::Constant(n_ + m_, std::numeric_limits<double>::infinity());
+      for (int i = 0; i < n_; ++i) {
+        p.lower(i) = problem_.state_bounds.lower(i);
+        p.upper(i) = problem_.state_bounds.upper(i);
+      }
+      Mz = Eigen::MatrixXd::Zero(n_, n_ + m_);
+      Mz.leftCols(n_).setIdentity();
+      My.resize(n_, n_ + m_);
+      My << sys.A, sys.B;
+      dy = Eigen::VectorXd::Zero(n_);
+      AddLevels(cells_[from].mask, &Mz, &dz, &levels);
+    }
+    for (int r = 0; r < ib.H.rows(); ++r) {
+      Eigen::VectorXd row = Eigen::VectorXd::Zero(p.lower.size());
+      row.segment(u0, m_) = ib.H.row(r).transpose();
+      p.Add(row, ib.c(r), false);
+    }
+    AddStateBounds(My, dy, &p);
+    AddLevels(cells_[to].mask, &My, &dy, &levels);
+    Eigen::VectorXd witness(p.lower.size());
+    OrderLevels(&levels);
+    const bool exists = Branch(&p, levels, 0, &witness, false);
+    edges_[{from, to}] = exists;
+    return exists;
+  }
+
+  // ---- the formula: progression of obligations over cell labels ----
+
+  Obligation Progress(int node, std::uint64_t mask, std::map<int, Obligation>* memo) {
+    auto it = memo->find(node);
+    if (it != memo->end()) return it->second;
+    const FormulaNode& n = formula_.node(node);
+    Obligation result;
+    if (n.kind == NodeKind::kTrue) {
+      result = {0};
+    } else if (n.kind == NodeKind::kFalse) {
+      result = {};
+    } else if (sf_index_[node] >= 0) {
+      result = (mask >> sf_index_[node] & 1) ? Obligation{0} : Obligation{};
+    } else {
+      const Obligation l = Progress(n.left, mask, memo), r = Progress(n.right, mask, memo);
+      auto self = [&]() { return Obligation{std::uint64_t{1} << temporal_bit_[node]}; };
+      switch (n.kind) {
+        case NodeKind::kAnd: result = And(l, r); break;
+        case NodeKind::kOr: result = Or(l, r); break;
+        case NodeKind::kUntil: result = Or(r, And(l, self())); break;
+        case NodeKind::kRelease: result = And(r, Or(l, self())); break;
+        default: break;  // a propositional node that is not a state subformula: unreachable
+      }
+    }
+    memo->emplace(node, result);
+    return result;
+  }
+  Obligation ProgressRoot(std::uint64_t mask) {
+    std::map<int, Obligation> memo;
+    return Progress(formula_.root(), mask, &memo);
+  }
+  // The obligation f, due from the next cell on, progressed over a cell with this mask.
+  Obligation ProgressObligation(const Obligation& f, std::uint64_t mask) {
+    auto key = std::make_pair(f, mask);
+    auto it = progress_memo_.find(key);
+    if (it != progress_memo_.end()) return it->second;
+    std::map<int, Obligation> memo;
+    Obligation result;
+    for (std::uint64_t term : f) {
+      Obligation t{0};
+      for (size_t b = 0; b < temporal_.size(); ++b)
+        if (term >> b & 1) t = And(t, Progress(temporal_[b], mask, &memo));
+      result = Or(result, t);
+    }
+    progress_memo_.emplace(std::move(key), result);
+    return result;
+  }
+  bool SinkHolds(const Obligation& f) const {
+    for (std::uint64_t term : f) {
+      bool all = true;
+      for (size_t b = 0; b < temporal_.size() && all; ++b)
+        if (term >> b & 1) all = sink_[temporal_[b]] != 0;
+      if (all) return true;
+    }
+    return false;
+  }
+
+  // ---- the search ----
+
+  // The candidate next masks: every label (cells are found lazily).
+  std::uint64_t MaskCount() const { return std::uint64_t{1} << nodes_.size(); }
+
+  void Expand(int index, int position, std::vector<int>* next) {
+    const State state = states_[index];
+    for (std::uint64_t mask = 0; mask < MaskCount(); ++mask) {
+      if (position >= 2 && cells_[state.cell].mask == mask) continue;  // destuttered
+      Obligation f = ProgressObligation(state.obligation, mask);
+      if (f.empty()) continue;  // no continuation satisfies the formula
+      const int to = CellOf(mask);
+      if (to < 0 || !Edge(state.cell, to)) continue;
+      auto key = std::make_pair(to, f);
+      if (seen_.count(key)) continue;
+      if (static_cast<int>(states_.size()) >= limits_.max_states)
+        throw LimitReached{"more than " + std::to_string(limits_.max_states) + " search states"};
+      seen_[key] = static_cast<int>(states_.size());
+      states_.push_back({to, std::move(f), index});
+      next->push_back(static_cast<int>(states_.size()) - 1);
+    }
+  }
+
+  // Loops c_L..c_{K-1} after the prefix ending in state `index` (position L - 1).
+  bool CloseLoops(int index, int L, int K) {
+    std::vector<int> loop;
+    return ExtendLoop(index, L, K, states_[index].cell, states_[index].obligation, &loop);
+  }
+  bool ExtendLoop(int index, int L, int K, int previous, const Obligation& f,
+                  std::vector<int>* loop) {
+    const int position = L + static_cast<int>(loop->size());
+    if (position == K) {
+      // Close the loop: c_{K-1} -> c_L, and the formula on the whole lasso.
+      if (!Edge(loop->back(), loop->front())) return false;
+      if (++out_->evaluations > limits_.max_evaluations)
+        throw LimitReached{"more than " + std::to_string(limits_.max_evaluations) + " lassos evaluated"};
+      std::vector<std::uint64_t> masks = PrefixMasks(index);
+      for (int c : *loop) masks.push_back(cells_[c].mask);
+      const bool holds = HoldsOnLasso(
+          formula_, static_cast<int>(masks.size()), L, LeafLevel::kStateSubformulas,
+          [&](int node, int k) { return (masks[k] >> sf_index_[node] & 1) != 0; });
+      if (holds) Found(index, *loop, L);
+      return holds;
+    }
+    for (std::uint64_t mask = 0; mask < MaskCount(); ++mask) {
+      if (position >= 2 && previous >= 0 && cells_[previous].mask == mask) continue;
+      // The last cell of a loop of two or more differs from its first (else it is shorter).
+      if (position == K - 1 && !loop->empty() && cells_[loop->front()].mask == mask) continue;
+      if (++out_->cycle_nodes > limits_.max_cycle_nodes)
+        throw LimitReached{"more than " + std::to_string(limits_.max_cycle_nodes) + " loop cells tried"};
+      Obligation g = ProgressObligation(f, mask);
+      if (g.empty()) continue;
+      const int to = CellOf(mask);
+      if (to < 0 || !Edge(previous, to)) continue;
+      loop->push_back(to);
+      const bool found = ExtendLoop(index, L, K, to, g, loop);
+      loop->pop_back();
+      if (found) return true;
+    }
+    return false;
+  }
+
+  std::vector<std::uint64_t> PrefixMasks(int index) const {
+    std::vector<std::uint64_t> masks;
+    for (int i = index; i >= 0; i = states_[i].parent)
+      masks.push_back(states_[i].cell < 0 ? initial_mask_ : cells_[states_[i].cell].mask);
+    std::reverse(masks.begin(), masks.end());
+    return masks;
+  }
+
+  void Found(int index, const std::vector<int>& loop, std::optional<int> loop_start) {
+    std::vector<std::uint64_t> masks = PrefixMasks(index);
+    for (int c : loop) masks.push_back(cells_[c].mask);
+    ExplicitPath path;
+    for (std::uint64_t mask : masks) {
+      std::vector<int> label;
+      for (int node : all_subformulas_) {
+        const int j = sf_index_[node];
+        if (j < 0 ? formula_.node(node).kind == NodeKind::kTrue : (mask >> j & 1) != 0)
+          label.push_back(node);
+      }
+      path.labels.push_back(std::move(label));
+    }
+    path.loop = loop_start;
+    out_->path = std::move(path);
+    out_->outcome = "path";
+  }
+
+  const Problem& problem_;
+  const Formula& formula_;
+  const ExplicitPathLimits& limits_;
+  ExplicitPathSearch* out_;
+  int n_ = 0, m_ = 0;
+  bool admissible_zero_ = false;
+  std::vector<int> all_subformulas_;
+  std::vector<int> nodes_;  // non-constant state subformulas; bit j of a mask is nodes_[j]
+  std::vector<int> true_nodes_;
+  std::vector<int> sf_index_;
+  std::uint64_t initial_mask_ = 0;
+  std::vector<int> temporal_;  // U and R nodes; bit b of an obligation term is temporal_[b]
+  std::vector<int> temporal_bit_;
+  std::vector<char> sink_;
+  std::vector<std::vector<Dnf>> levels_true_, levels_false_;  // per subformula and polarity
+  std::vector<Cell> cells_;
+  std::map<std::uint64_t, int> cell_index_;
+  std::map<std::pair<int, int>, bool> edges_;
+  std::set<int> sampled_;
+  std::vector<State> states_;
+  std::map<std::pair<int, Obligation>, int> seen_;
+  std::map<std::pair<Obligation, std::uint64_t>, Obligation> progress_memo_;
+};
+
+}  // namespace
+
+ExplicitPathSearch FindExplicitFirstPath(const Problem& problem, const std::vector<int>& subformulas,
+                                         const std::vector<char>& initial_bits, int max_bound,
+                                         const ExplicitPathLimits& limits) {
+  ExplicitPathSearch out;
+  Search search(problem, subformulas, initial_bits, limits, &out);
+  if (!search.Prepare()) return out;
+  try {
+    search.Run(std::min(max_bound, limits.max_bound));
+  } catch (const LimitReached& limit) {
+    out.path.reset();
+    out.outcome = limit.what;
+  }
+  return out;
+}
+
+}  // namespace idprtl::internal

@@ -1,0 +1,60 @@
+#pragma once
+// The discrete layer's first proposal without Z3 (private to the library; docs/discrete_layer.md,
+// "Explicit first path").
+//
+// For small abstractions an explicit-state search answers the first Next() faster than setting
+// up Z3 (a context costs about 1.7 ms to create and delete, a first check about 1.8 ms, while
+// the whole solve of a small reach-avoid task can take less). It builds only the part of the
+// abstraction of design/abstraction.md that it visits:
+//   - cells are realizable labels, each found by a small branch-and-bound over the disjunctive
+//     normal forms of the state subformulas with GLPK linear programs (strict atoms by a
+//     positive margin), or by evaluating the label of a sampled point;
+//   - transitions c -> c' the same way, over a witness (z, u) with A z + B u in R(c');
+//   - the formula by progression over the cells (an obligation is a positive Boolean
+//     combination of the U and R subformulas, kept as a minimal monotone DNF), which prunes
+//     every prefix that no continuation can satisfy and decides finite paths; a lasso is
+//     accepted by the LTL evaluator (ltl.h) on its cells.
+// Breadth first over (cell, obligation) states, lassos closed by bounded cycle search, in
+// order of the BMC bound, so the first path found has the smallest bound of every path the
+// search can see.
+//
+// It never proves that no path exists: floating-point LPs can miss a transition on a boundary,
+// and every limit below ends the search. Then, and after the first Block(), DiscretePlanner
+// uses Z3 as before. Everything is counted, nothing timed, so the answer is deterministic.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "idprtl/problem.h"
+
+namespace idprtl::internal {
+
+struct ExplicitPathLimits {
+  int max_subformulas = 12;   // non-constant state subformulas
+  int max_temporal = 60;      // U and R subformulas (bits of an obligation)
+  int max_terms = 64;         // DNF terms of one disjunction in a subformula or its negation
+  int max_bound = 16;         // largest bound searched (also at most DiscretePlanner's)
+  int max_lps = 400;          // linear programs solved
+  int max_states = 4000;      // (cell, obligation) states kept
+  int max_cycle_nodes = 4000;  // cells tried while closing loops
+  int max_evaluations = 2000;   // lassos checked with the LTL evaluator
+};
+
+struct ExplicitPath {
+  std::vector<std::vector<int>> labels;  // full labels: sorted node ids, `true` nodes included
+  std::optional<int> loop;               // loop start (>= 1), or none for a finite path
+};
+
+struct ExplicitPathSearch {
+  std::optional<ExplicitPath> path;
+  std::string outcome;  // "path", or why none was returned (a limit, or none up to a bound)
+  int lps = 0, states = 0, cycle_nodes = 0, evaluations = 0;
+};
+
+/// `initial_bits[s]`: whether subformulas[s] holds at the initial belief (its label).
+ExplicitPathSearch FindExplicitFirstPath(const Problem& problem, const std::vector<int>& subformulas,
+                                         const std::vector<char>& initial_bits, int max_bound,
+                                         const ExplicitPathLimits& limits);
+
+}  // namespace idprtl::internal
