@@ -226,6 +226,31 @@ TEST(ChanceAtoms, QuantileMatchesNormalTables) {
   EXPECT_NEAR(ChanceQuantile(0.001), 3.090232306167813, 1e-12);
 }
 
+TEST(ChanceAtoms, MarginUsesTheVarianceAlongTheNormal) {
+  // g - q sqrt(h'S h) for a dense normal, a sparse one and a zero one, against Eigen's h'S h.
+  std::mt19937 rng(7);
+  std::normal_distribution<double> normal;
+  for (int trial = 0; trial < 50; ++trial) {
+    Atom atom;
+    atom.h = Eigen::VectorXd::Zero(4);
+    for (int i = 0; i < 4; ++i)
+      if (trial % 3 == 0 || i == trial % 4) atom.h(i) = normal(rng);
+    if (trial % 10 == 9) atom.h.setZero();
+    atom.a = normal(rng);
+    atom.q = 1.6448536269514722;
+    Eigen::MatrixXd L = Eigen::MatrixXd::Zero(4, 4);
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j <= i; ++j) L(i, j) = normal(rng);
+    const Eigen::MatrixXd S = L * L.transpose();
+    Eigen::VectorXd m(4);
+    for (int i = 0; i < 4; ++i) m(i) = normal(rng);
+    const double sd = std::sqrt(std::max(0.0, atom.h.dot(S * atom.h)));
+    const double g = atom.a - atom.h.dot(m);
+    EXPECT_NEAR(LiteralMargin(atom, false, m, S), g - atom.q * sd, 1e-12 * (1 + S.norm()));
+    EXPECT_NEAR(LiteralMargin(atom, true, m, S), -g - atom.q * sd, 1e-12 * (1 + S.norm()));
+  }
+}
+
 TEST(ChanceAtoms, MarginOfAtomAndNegation) {
   Problem pb = SpecFromText(kScalarSpec);
   const Atom& a = pb.atoms[0];  // x < 2 with eps 0.05

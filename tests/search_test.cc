@@ -292,6 +292,30 @@ TEST(BeliefSteering, ConstantNoiseLeavesTheLqrRunUnchanged) {
   for (size_t k = 0; k < lqr.inputs.size(); ++k) EXPECT_EQ(blqr.inputs[k], lqr.inputs[k]);
 }
 
+TEST(BeliefSteering, AStoppedRunIsThePrefixOfTheFullRun) {
+  const Problem pb = SpecFromText(StripSpecText());
+  BeliefSteering steering(pb, LqrWeights{1.0, 1.0});
+  const Eigen::Vector4d target(8.0, 0.5, 0.0, 0.0);
+  const SteeringRun full = steering.SteerLqr(pb.initial, target, Eigen::Vector2d::Zero(), 40);
+  ASSERT_EQ(full.inputs.size(), 40u);
+  for (int stop_at : {1, 7, 40}) {
+    int calls = 0;
+    const SteeringRun stopped = steering.SteerLqr(
+        pb.initial, target, Eigen::Vector2d::Zero(), 40, [&](const Belief& b) {
+          ++calls;
+          EXPECT_EQ(b.mean, full.beliefs[calls].mean);  // asked about b_1, b_2, ... in order
+          return calls == stop_at;
+        });
+    ASSERT_EQ(stopped.inputs.size(), static_cast<size_t>(stop_at));
+    ASSERT_EQ(stopped.beliefs.size(), static_cast<size_t>(stop_at) + 1);
+    for (int k = 0; k < stop_at; ++k) {
+      EXPECT_EQ(stopped.inputs[k], full.inputs[k]);  // bit for bit
+      EXPECT_EQ(stopped.beliefs[k + 1].mean, full.beliefs[k + 1].mean);
+      EXPECT_EQ(stopped.beliefs[k + 1].covariance, full.beliefs[k + 1].covariance);
+    }
+  }
+}
+
 // --- Feasibility search -------------------------------------------------------------------
 
 int Node(const Problem& pb, const std::string& predicate, bool negated = false) {

@@ -8,6 +8,7 @@
 #include <optional>
 #include <random>
 #include <string>
+#include <functional>
 #include <vector>
 
 #include "idprtl/belief.h"
@@ -96,6 +97,11 @@ class BeliefSteering {
   /// an equilibrium).
   SteeringRun SteerLqr(const Belief& start, const Eigen::VectorXd& target,
                        const Eigen::VectorXd& target_input, int steps) const;
+  /// The same run, ended early: after the first belief b_k (k >= 1) with `stop(b_k)` true.
+  /// Its inputs and beliefs are exactly the first k of the full run's.
+  SteeringRun SteerLqr(const Belief& start, const Eigen::VectorXd& target,
+                       const Eigen::VectorXd& target_input, int steps,
+                       const std::function<bool(const Belief&)>& stop) const;
 
   /// Algorithm 3 lines 16-19, the belief-LQR pass (after Platt et al. 2010): one
   /// time-varying LQR step linearized about `nominal` (a run from SteerLqr) for the cost
@@ -131,6 +137,7 @@ class BeliefSteering {
   InputProjector projector_;
   Eigen::MatrixXd Q_, R_, riccati_, gain_;
   std::vector<int> noise_variables_;  // states named in the noise expressions
+  mutable Eigen::VectorXd error_, reference_;  // scratch of SteerLqr (one thread at a time)
 };
 
 }  // namespace idprtl

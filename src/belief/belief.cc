@@ -104,11 +104,18 @@ void BeliefDynamics::ComputeCovarianceStep(const Eigen::MatrixXd& S,
 }
 
 void BeliefDynamics::Step(const Belief& b, const Eigen::VectorXd& u, Belief* out) const {
-  Eigen::VectorXd next = system_.A * b.mean + system_.B * u;
-  Eigen::MatrixXd S;
-  CovarianceStep(b.covariance, next, &S);
-  out->mean = std::move(next);
-  out->covariance = std::move(S);
+  if (out == &b) {  // in place: the covariance step reads the old belief
+    Eigen::VectorXd next = system_.A * b.mean + system_.B * u;
+    Eigen::MatrixXd S;
+    CovarianceStep(b.covariance, next, &S);
+    out->mean = std::move(next);
+    out->covariance = std::move(S);
+    return;
+  }
+  // Straight into `out`, reusing its storage when it has the right size.
+  out->mean.noalias() = system_.A * b.mean;
+  out->mean.noalias() += system_.B * u;
+  CovarianceStep(b.covariance, out->mean, &out->covariance);
 }
 
 Belief BeliefDynamics::Step(const Belief& b, const Eigen::VectorXd& u) const {
@@ -120,7 +127,18 @@ Belief BeliefDynamics::Step(const Belief& b, const Eigen::VectorXd& u) const {
 double LiteralMargin(const Atom& atom, bool negated, const Eigen::VectorXd& mean,
                      const Eigen::MatrixXd& covariance) {
   const double hm = atom.h.dot(mean);
-  const double var = atom.h.dot(covariance * atom.h);
+  // h'S h over the nonzero entries of h (a box face has one), without a temporary vector:
+  // this runs for every literal at every belief the search and the verifier look at.
+  const Eigen::Index n = atom.h.size();
+  double var = 0.0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double hi = atom.h(i);
+    if (hi == 0.0) continue;
+    double row = 0.0;
+    for (Eigen::Index j = 0; j < n; ++j)
+      if (atom.h(j) != 0.0) row += covariance(i, j) * atom.h(j);
+    var += hi * row;
+  }
   const double sd = std::sqrt(std::max(0.0, var));
   const double g = negated ? hm - atom.a : atom.a - hm;
   return g - atom.q * sd;

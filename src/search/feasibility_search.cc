@@ -321,6 +321,7 @@ class SearchCall {
   int BestNearest(int cell, const std::vector<double>& query);
   void Expand(int vertex, int target_cell, Eigen::VectorXd target);
   void Walk(int vertex, int cell, const SteeringRun& run);
+  bool WalkStopsAt(int cell, const Belief& b) const;
   int AddVertex(int parent, int cell, const Belief& b, const std::vector<Eigen::VectorXd>& inputs);
   void MakeInactive(int v);
   void Prune(int v);
@@ -482,16 +483,27 @@ void SearchCall::Expand(int vertex, int target_cell, Eigen::VectorXd target) {
   }
   const int steps = std::uniform_int_distribution<int>(1, opt_.max_propagation_steps)(rng_);
   const Belief start = from.belief;  // copy: the vertex vector may grow below
-  SteeringRun run = steering_.SteerLqr(start, target, eq_input, steps);
   // Where the belief-LQR run would be the LQR run itself (constant noise, weight 0), walking
-  // it a second time would only find its own vertex again.
-  if (opt_.belief_lqr && steering_.BeliefLqrCanChangeRun(opt_.belief_lqr_weight)) {
-    SteeringRun informed = steering_.SteerBeliefLqr(
-        start, target, eq_input, run, opt_.belief_lqr_weight, opt_.belief_lqr_max_shift);
-    if (opt_.keep_nominal_run && !done_) Walk(vertex, cell, run);
-    run = std::move(informed);
+  // it a second time would only find its own vertex again; and since Walk() keeps nothing
+  // after the first belief where it stops, the run ends there (same inputs, fewer steps).
+  if (!opt_.belief_lqr || !steering_.BeliefLqrCanChangeRun(opt_.belief_lqr_weight)) {
+    const SteeringRun run = steering_.SteerLqr(
+        start, target, eq_input, steps, [&](const Belief& b) { return WalkStopsAt(cell, b); });
+    if (!done_) Walk(vertex, cell, run);
+    return;
   }
-  if (!done_) Walk(vertex, cell, run);
+  // The belief-LQR pass linearizes about the whole nominal run.
+  const SteeringRun nominal = steering_.SteerLqr(start, target, eq_input, steps);
+  const SteeringRun informed = steering_.SteerBeliefLqr(
+      start, target, eq_input, nominal, opt_.belief_lqr_weight, opt_.belief_lqr_max_shift);
+  if (opt_.keep_nominal_run && !done_) Walk(vertex, cell, nominal);
+  if (!done_) Walk(vertex, cell, informed);
+}
+
+// Walk() ends at this belief: out of the state bounds, in the next cell, or out of this one.
+bool SearchCall::WalkStopsAt(int cell, const Belief& b) const {
+  return !pb_.state_bounds.Contains(b.mean) || (cell < K_ && Holds(cell + 1, b)) ||
+         !Holds(cell, b);
 }
 
 void SearchCall::Walk(int vertex, int cell, const SteeringRun& run) {

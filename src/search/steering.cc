@@ -224,16 +224,26 @@ BeliefSteering::BeliefSteering(const Problem& problem, const LqrWeights& weights
 
 SteeringRun BeliefSteering::SteerLqr(const Belief& start, const Eigen::VectorXd& target,
                                      const Eigen::VectorXd& target_input, int steps) const {
+  return SteerLqr(start, target, target_input, steps, [](const Belief&) { return false; });
+}
+
+SteeringRun BeliefSteering::SteerLqr(const Belief& start, const Eigen::VectorXd& target,
+                                     const Eigen::VectorXd& target_input, int steps,
+                                     const std::function<bool(const Belief&)>& stop) const {
   SteeringRun run;
   run.inputs.reserve(steps);
   run.beliefs.reserve(steps + 1);
   run.beliefs.push_back(start);
   for (int k = 0; k < steps; ++k) {
     const Belief& b = run.beliefs.back();
-    run.inputs.push_back(projector_.Project(target_input - gain_ * (b.mean - target)));
+    error_ = b.mean - target;  // scratch: no temporaries in this loop but what the run keeps
+    reference_ = target_input;
+    reference_.noalias() -= gain_ * error_;
+    run.inputs.push_back(projector_.Project(reference_));
     Belief next;
     dynamics_.Step(b, run.inputs.back(), &next);
     run.beliefs.push_back(std::move(next));
+    if (stop(run.beliefs.back())) break;
   }
   return run;
 }
