@@ -53,12 +53,19 @@ class BeliefDynamics {
 
   struct CachedStep {
     Eigen::MatrixXd before, after;
+    int next = -1;  // the entry whose `before` is this `after`, once looked up
   };
+  int FindCached(const Eigen::MatrixXd& S, std::uint64_t key) const;
+  int AddCached(const Eigen::MatrixXd& S, std::uint64_t key, const Eigen::VectorXd& next_mean) const;
+
   LinearSystem system_;
   std::size_t cache_capacity_ = 0;  // entries; 0: no cache (state-dependent noise)
   mutable Eigen::MatrixXd W_, G_, CG_, M_, IKC_, tmp_;
-  mutable std::unordered_map<std::uint64_t, std::vector<CachedStep>> cache_;  // by hash of S
-  mutable std::size_t cache_entries_ = 0;
+  mutable std::vector<CachedStep> entries_;
+  mutable std::unordered_map<std::uint64_t, std::vector<int>> index_;  // by hash of S
+  // The entry of the last result: a run feeds each result back in, so the next lookup is
+  // usually this entry's `next`, found without hashing.
+  mutable int last_ = -1;
 };
 
 /// Margin of a literal at N(m, S): s (a - h'm) - q sqrt(h'S h), s = -1 for a negation.

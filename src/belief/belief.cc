@@ -42,29 +42,56 @@ bool SameBits(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
 
 }  // namespace
 
+int BeliefDynamics::FindCached(const Eigen::MatrixXd& S, std::uint64_t key) const {
+  auto it = index_.find(key);
+  if (it != index_.end())
+    for (int i : it->second)
+      if (SameBits(entries_[i].before, S)) return i;
+  return -1;
+}
+
+int BeliefDynamics::AddCached(const Eigen::MatrixXd& S, std::uint64_t key,
+                              const Eigen::VectorXd& next_mean) const {
+  CachedStep entry{S, Eigen::MatrixXd(), -1};  // copy first: the caller's `out` may alias `S`
+  ComputeCovarianceStep(S, next_mean, &entry.after);
+  if (entries_.size() >= cache_capacity_) {  // full: start over
+    entries_.clear();
+    index_.clear();
+    last_ = -1;
+  }
+  entries_.push_back(std::move(entry));
+  const int i = static_cast<int>(entries_.size()) - 1;
+  index_[key].push_back(i);
+  return i;
+}
+
 void BeliefDynamics::CovarianceStep(const Eigen::MatrixXd& S, const Eigen::VectorXd& next_mean,
                                     Eigen::MatrixXd* out) const {
   if (cache_capacity_ == 0) {
     ComputeCovarianceStep(S, next_mean, out);
     return;
   }
-  const std::uint64_t key = HashBits(S);
-  auto it = cache_.find(key);
-  if (it != cache_.end())
-    for (const CachedStep& c : it->second)
-      if (SameBits(c.before, S)) {
-        *out = c.after;
+  int found = -1;
+  const int previous = last_;
+  const bool continues = previous >= 0 && SameBits(entries_[previous].after, S);
+  if (continues && entries_[previous].next >= 0) {
+    found = entries_[previous].next;
+  } else {
+    const std::uint64_t key = HashBits(S);
+    found = FindCached(S, key);
+    if (found < 0) {
+      const std::size_t size_before = entries_.size();
+      found = AddCached(S, key, next_mean);
+      if (entries_.size() <= size_before) {  // the cache started over: `previous` is gone
+        last_ = found;
+        *out = entries_[found].after;
         return;
       }
-  CachedStep entry{S, Eigen::MatrixXd()};  // copy first: `out` may alias `S`
-  ComputeCovarianceStep(S, next_mean, &entry.after);
-  *out = entry.after;
-  if (cache_entries_ >= cache_capacity_) {
-    cache_.clear();
-    cache_entries_ = 0;
+    }
+    if (continues) entries_[previous].next = found;
   }
-  cache_[key].push_back(std::move(entry));
-  ++cache_entries_;
+  last_ = found;
+  *out = entries_[found].after;
 }
 
 void BeliefDynamics::ComputeCovarianceStep(const Eigen::MatrixXd& S,
