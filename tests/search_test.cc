@@ -335,6 +335,17 @@ void ExpectValid(const Problem& pb, const FeasibilitySearch::Result& r, const Ab
   const Plan& plan = *r.plan;
   VerifyResult v = VerifyPlan(pb, plan);
   EXPECT_TRUE(v.valid) << v.message;
+  // The verdict the search returns is the verifier's on this very plan.
+  ASSERT_TRUE(r.verification.has_value());
+  EXPECT_TRUE(r.verification->valid);
+  EXPECT_EQ(r.verification->message, v.message);
+  // Its beliefs are SimulatePlan's, bit for bit (the search takes them from its warm cache).
+  const std::vector<Belief> simulated = SimulatePlan(pb, plan.inputs);
+  ASSERT_EQ(simulated.size(), plan.beliefs.size());
+  for (size_t k = 0; k < simulated.size(); ++k) {
+    EXPECT_EQ(plan.beliefs[k].mean, simulated[k].mean) << k;
+    EXPECT_EQ(plan.beliefs[k].covariance, simulated[k].covariance) << k;
+  }
   // The index function: from 0, steps of 0 or 1, every required set holds.
   ASSERT_EQ(static_cast<int>(plan.cells.size()), plan.steps() + 1);
   ASSERT_EQ(static_cast<int>(plan.beliefs.size()), plan.steps() + 1);

@@ -13,6 +13,7 @@
 #include "idprtl/abstract_path.h"
 #include "idprtl/plan.h"
 #include "idprtl/problem.h"
+#include "idprtl/verify.h"
 
 namespace idprtl {
 
@@ -100,6 +101,8 @@ class FeasibilitySearch {
     /// Present iff status is kFeasible: passes VerifyPlan, with beliefs and cells (the index
     /// function I; with a loop, cells[H] = L, since position H is the next lap's position l).
     std::optional<Plan> plan;
+    /// Present iff `plan` is: VerifyPlan's verdict on exactly that plan (valid).
+    std::optional<VerifyResult> verification;
     /// Largest cell index reached by any vertex (-1 if the initial belief misses R_0).
     int deepest_cell = -1;
     /// True iff cell K was reached but no loop could be closed: only the loop failed, so the

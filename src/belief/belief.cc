@@ -132,7 +132,9 @@ void BeliefDynamics::ComputeCovarianceStep(const Eigen::MatrixXd& S,
 
 void BeliefDynamics::Step(const Belief& b, const Eigen::VectorXd& u, Belief* out) const {
   if (out == &b) {  // in place: the covariance step reads the old belief
-    Eigen::VectorXd next = system_.A * b.mean + system_.B * u;
+    Eigen::VectorXd next(system_.n());  // the same arithmetic as below, bit for bit
+    next.noalias() = system_.A * b.mean;
+    next.noalias() += system_.B * u;
     Eigen::MatrixXd S;
     CovarianceStep(b.covariance, next, &S);
     out->mean = std::move(next);

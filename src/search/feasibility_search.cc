@@ -753,7 +753,17 @@ bool SearchCall::LapsHold(const Plan& plan, const std::vector<Belief>& beliefs) 
 
 // The last gate: the plan is simulated and verified; only a valid plan becomes the result.
 bool SearchCall::Accept(Plan plan) {
-  plan.beliefs = SimulatePlan(pb_, plan.inputs);
+  // The beliefs as SimulatePlan computes them (the same BeliefDynamics steps, bit for bit),
+  // with the steering's dynamics: the covariances along the branch are in its cache already.
+  const BeliefDynamics& dynamics = steering_.dynamics();
+  plan.beliefs.clear();
+  plan.beliefs.reserve(plan.inputs.size() + 1);
+  plan.beliefs.push_back(pb_.initial);
+  for (const Eigen::VectorXd& u : plan.inputs) {
+    Belief next;
+    dynamics.Step(plan.beliefs.back(), u, &next);
+    plan.beliefs.push_back(std::move(next));
+  }
   VerifyResult check = VerifyPlan(pb_, plan);
   if (!check.valid) {
     ++result_.verification_failures;
@@ -761,6 +771,7 @@ bool SearchCall::Accept(Plan plan) {
     return false;
   }
   result_.plan = std::move(plan);
+  result_.verification = std::move(check);
   return true;
 }
 

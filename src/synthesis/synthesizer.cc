@@ -199,10 +199,12 @@ Synthesizer::Result Synthesizer::Solve() {
     it.success = found.success();
 
     if (found.success()) {
-      // The search verifies its plans; check once more here, where the verdict is made.
-      VerifyResult check = VerifyPlan(problem_, *found.plan);
-      if (!check.valid)
-        throw std::logic_error("internal error: the search returned a plan that fails the verifier: " + check.message);
+      // The search returns a plan only with VerifyPlan's verdict on exactly that plan (the
+      // plan is not changed after it): that verdict is the one given here, rather than a
+      // second verification of the same plan (about 0.1 ms of a 0.5 ms reach-avoid solve).
+      if (!found.verification || !found.verification->valid)
+        throw std::logic_error("internal error: the search returned a plan without a valid verdict of the verifier");
+      const VerifyResult& check = *found.verification;
       it.outcome = "feasible";
       it.elapsed = Since(start);
       if (progress_) progress_(it);
