@@ -351,7 +351,7 @@ class Search {
     Eigen::VectorXd lower(nx + 1), upper(nx + 1);
     lower << p.lower, -1.0;
     upper << p.upper, 1.0;
-    const LpResult result = SolveLp(c, A, b, lower, upper);
+    const LpResult result = SolveLp(c, A, b, lower, upper, /*presolve=*/false);
     if (result.status != LpStatus::kOptimal || !(result.x(nx) > kMargin)) return std::nullopt;
     return Eigen::VectorXd(result.x.head(nx));
   }

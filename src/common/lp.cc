@@ -8,7 +8,7 @@
 namespace idprtl::internal {
 
 LpResult SolveLp(const Eigen::VectorXd& c, const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
-                 const Eigen::VectorXd& lower, const Eigen::VectorXd& upper) {
+                 const Eigen::VectorXd& lower, const Eigen::VectorXd& upper, bool presolve) {
   const int n = static_cast<int>(c.size());
   const int m = static_cast<int>(A.rows());
   glp_term_out(GLP_OFF);
@@ -36,7 +36,7 @@ LpResult SolveLp(const Eigen::VectorXd& c, const Eigen::MatrixXd& A, const Eigen
   glp_smcp parm;
   glp_init_smcp(&parm);
   parm.msg_lev = GLP_MSG_OFF;
-  parm.presolve = GLP_ON;
+  parm.presolve = presolve ? GLP_ON : GLP_OFF;
   LpResult r;
   int rc = glp_simplex(lp, &parm);
   if (rc == GLP_ENOPFS || rc == GLP_ENODFS) {

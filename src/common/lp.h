@@ -14,8 +14,11 @@ struct LpResult {
   Eigen::VectorXd x;
 };
 
+/// `presolve`: GLPK's LP presolver, which pays off on larger programs; on programs of a few
+/// rows and columns it costs more than the simplex itself.
 LpResult SolveLp(const Eigen::VectorXd& c, const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
-                 const Eigen::VectorXd& lower, const Eigen::VectorXd& upper);
+                 const Eigen::VectorXd& lower, const Eigen::VectorXd& upper,
+                 bool presolve = true);
 
 /// Frees GLPK's per-thread environment. Call at the end of a thread that solved LPs (GLPK keeps
 /// one environment per thread and never frees it by itself).
