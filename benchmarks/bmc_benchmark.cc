@@ -8,8 +8,12 @@
 //                              (initial bound 2, growth 2)
 //   VisitInOrder/FirstPathAtKnownBound/r   the same with initial bound = the bound needed
 //   VisitInOrder/ExhaustedBelowBound/r     max bound = the needed bound - 1, one check
+//   FirstPath/<spec>_explicit, _z3   the first path of an example spec with the explicit
+//                              search (the default, Options::explicit_first_path) and with Z3
+//                              from the first call
 //
-// Counters: bound (of the answer), checks, z3_s (seconds inside Z3), cells (of the path).
+// Counters: bound (of the answer), checks, z3_s (seconds inside Z3), cells (of the path),
+// explicit (1 if the explicit search gave the answer), explicit_s (seconds it took).
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -49,6 +53,8 @@ void Report(benchmark::State& state, const DiscretePlanner::Result& r) {
   state.counters["checks"] = r.statistics.checks;
   state.counters["z3_s"] = r.statistics.z3_seconds;
   state.counters["cells"] = r.path ? r.path->size() : 0;
+  state.counters["explicit"] = r.has_path() && r.statistics.checks == 0 ? 1 : 0;
+  state.counters["explicit_s"] = r.statistics.explicit_seconds;
 }
 
 void BM_QuadrotorFirstPath(benchmark::State& state) {
@@ -116,6 +122,30 @@ void VisitInOrderSizes(benchmark::internal::Benchmark* b) {
 BENCHMARK_CAPTURE(BM_VisitInOrder, FirstPath, 0)->Apply(VisitInOrderSizes);
 BENCHMARK_CAPTURE(BM_VisitInOrder, FirstPathAtKnownBound, 1)->Apply(VisitInOrderSizes);
 BENCHMARK_CAPTURE(BM_VisitInOrder, ExhaustedBelowBound, 2)->Apply(VisitInOrderSizes);
+
+void BM_FirstPath(benchmark::State& state, const char* spec, bool explicit_first) {
+  const Problem p = LoadSpec(std::string(IDPRTL_SOURCE_DIR) + "/" + spec);
+  DiscretePlanner::Options o;
+  o.explicit_first_path = explicit_first;
+  DiscretePlanner::Result last;
+  for (auto _ : state) {
+    DiscretePlanner planner(p, o);
+    last = planner.Next();
+    if (!last.has_path()) state.SkipWithError(last.message.c_str());
+  }
+  Report(state, last);
+}
+#define IDPRTL_FIRST_PATH(name, spec)                                              \
+  BENCHMARK_CAPTURE(BM_FirstPath, name##_explicit, spec, true)->Unit(benchmark::kMillisecond); \
+  BENCHMARK_CAPTURE(BM_FirstPath, name##_z3, spec, false)->Unit(benchmark::kMillisecond)
+IDPRTL_FIRST_PATH(reach_avoid, "specs/examples/reach_avoid.yaml");
+IDPRTL_FIRST_PATH(narrow_passage, "specs/examples/narrow_passage.yaml");
+IDPRTL_FIRST_PATH(stepping_stones, "specs/examples/stepping_stones.yaml");
+IDPRTL_FIRST_PATH(either_or, "specs/examples/either_or.yaml");
+IDPRTL_FIRST_PATH(door_puzzle, "specs/examples/door_puzzle.yaml");
+IDPRTL_FIRST_PATH(multi_target, "specs/examples/multi_target.yaml");
+IDPRTL_FIRST_PATH(quadrotor, "specs/quadrotor_inspection.yaml");
+#undef IDPRTL_FIRST_PATH
 
 }  // namespace
 }  // namespace idprtl

@@ -579,6 +579,7 @@ class Search {
       seen_[key] = static_cast<int>(states_.size());
       states_.push_back({to, std::move(f), index});
       next->push_back(static_cast<int>(states_.size()) - 1);
+      out_->states = static_cast<int>(states_.size());
     }
   }
 
