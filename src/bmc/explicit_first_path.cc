@@ -56,7 +56,14 @@ Obligation Or(const Obligation& x, const Obligation& y) {
   f.insert(f.end(), y.begin(), y.end());
   return Normalize(std::move(f));
 }
+// Obligations stay small for the formulas people write; a conjunction of many disjunctive
+// eventualities could multiply out, so their size is a limit too.
+constexpr std::size_t kMaxObligationTerms = 1024;
+
 Obligation And(const Obligation& x, const Obligation& y) {
+  if (x.size() * y.size() > kMaxObligationTerms)
+    throw LimitReached{"an obligation of more than " + std::to_string(kMaxObligationTerms) +
+                       " terms"};
   Obligation f;
   for (std::uint64_t s : x)
     for (std::uint64_t t : y) f.push_back(s | t);
@@ -73,10 +80,7 @@ class Search {
     sf_index_.assign(size, -1);
     for (size_t s = 0; s < subformulas.size(); ++s) {
       const NodeKind kind = formula_.node(subformulas[s]).kind;
-      if (kind == NodeKind::kTrue || kind == NodeKind::kFalse) {
-        if (kind == NodeKind::kTrue) true_nodes_.push_back(subformulas[s]);
-        continue;
-      }
+      if (kind == NodeKind::kTrue || kind == NodeKind::kFalse) continue;  // constants: no bit
       sf_index_[subformulas[s]] = static_cast<int>(nodes_.size());
       nodes_.push_back(subformulas[s]);
       if (initial_bits[s]) initial_mask_ |= std::uint64_t{1} << (nodes_.size() - 1);
@@ -656,7 +660,6 @@ class Search {
   bool admissible_zero_ = false;
   std::vector<int> all_subformulas_;
   std::vector<int> nodes_;  // non-constant state subformulas; bit j of a mask is nodes_[j]
-  std::vector<int> true_nodes_;
   std::vector<int> sf_index_;
   std::uint64_t initial_mask_ = 0;
   std::vector<int> temporal_;  // U and R nodes; bit b of an obligation term is temporal_[b]
