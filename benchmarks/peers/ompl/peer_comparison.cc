@@ -322,9 +322,10 @@ std::string Summary(const std::vector<Row>& rows, double time_limit) {
         << Number(Median(belief_t), 4) << " | " << Number(Median(belief_s), 1) << " |\n";
   }
   out << "\nWhere idprtl's time goes (medians over its successful runs): iterations = abstract "
-         "paths tried, discrete = the discrete layer's Next() calls (BMC with Z3), search = the "
-         "feasibility search, other = the rest of Solve() (building the discrete layer and the "
-         "search, the final VerifyPlan); VerifyPlan = the harness's own call, for scale.\n\n"
+         "paths tried, discrete = the discrete layer's Next() calls (its explicit first path, "
+         "or BMC with Z3), search = the feasibility search (which verifies the plan it returns), "
+         "other = the rest of Solve() (building the discrete layer and the search, and "
+         "destroying them); VerifyPlan = the harness's own call, for scale.\n\n"
       << "| problem | variant | idprtl median s | median iterations | median discrete s | "
          "median search s | median other s | median VerifyPlan s |\n"
          "|---|---|---|---|---|---|---|---|\n";
