@@ -587,6 +587,32 @@ class Search {
     }
   }
 
+  // Loops are searched over successor lists when there are at most this many labels; with
+  // more, computing every transition out of a cell costs more than it saves.
+  static constexpr std::uint64_t kSuccessorListMasks = 64;
+
+  // Every realizable cell, in mask order (computed once).
+  const std::vector<int>& AllCells() {
+    if (!all_cells_) {
+      all_cells_.emplace();
+      for (std::uint64_t mask = 0; mask < MaskCount(); ++mask)
+        if (const int c = CellOf(mask); c >= 0) all_cells_->push_back(c);
+      std::sort(all_cells_->begin(), all_cells_->end(),
+                [&](int x, int y) { return cells_[x].mask < cells_[y].mask; });
+    }
+    return *all_cells_;
+  }
+  // The cells reachable in one step from `from` (-1: the initial mean), in mask order. Loops
+  // are searched over these, so a loop cell costs one successor, not one try per label.
+  const std::vector<int>& Successors(int from) {
+    auto it = successors_.find(from);
+    if (it != successors_.end()) return it->second;
+    std::vector<int> next;
+    for (int to : AllCells())
+      if (Edge(from, to)) next.push_back(to);
+    return successors_.emplace(from, std::move(next)).first->second;
+  }
+
   // Loops c_L..c_{K-1} after the prefix ending in state `index` (position L - 1).
   bool CloseLoops(int index, int L, int K) {
     std::vector<int> loop;
@@ -608,20 +634,37 @@ class Search {
       if (holds) Found(index, *loop, L);
       return holds;
     }
-    for (std::uint64_t mask = 0; mask < MaskCount(); ++mask) {
-      if (position >= 2 && previous >= 0 && cells_[previous].mask == mask) continue;
-      // The last cell of a loop of two or more differs from its first (else it is shorter).
-      if (position == K - 1 && !loop->empty() && cells_[loop->front()].mask == mask) continue;
-      if (++out_->cycle_nodes > limits_.max_cycle_nodes)
-        throw LimitReached{"more than " + std::to_string(limits_.max_cycle_nodes) + " loop cells tried"};
-      Obligation g = ProgressObligation(f, mask);
-      if (g.empty()) continue;
-      const int to = CellOf(mask);
-      if (to < 0 || !Edge(previous, to)) continue;
+    // One more loop cell `to`: the destuttering rules, the obligation, then deeper.
+    auto extend = [&](int to, const Obligation& g) {
       loop->push_back(to);
       const bool found = ExtendLoop(index, L, K, to, g, loop);
       loop->pop_back();
-      if (found) return true;
+      return found;
+    };
+    auto allowed = [&](std::uint64_t mask) {
+      if (position >= 2 && previous >= 0 && cells_[previous].mask == mask) return false;
+      // The last cell of a loop of two or more differs from its first (else it is shorter).
+      if (position == K - 1 && !loop->empty() && cells_[loop->front()].mask == mask) return false;
+      if (++out_->cycle_nodes > limits_.max_cycle_nodes)
+        throw LimitReached{"more than " + std::to_string(limits_.max_cycle_nodes) + " loop cells tried"};
+      return true;
+    };
+    if (MaskCount() <= kSuccessorListMasks) {
+      // Few labels: over the successors of the previous cell (all transitions out of it).
+      for (int to : Successors(previous)) {
+        if (!allowed(cells_[to].mask)) continue;
+        const Obligation g = ProgressObligation(f, cells_[to].mask);
+        if (!g.empty() && extend(to, g)) return true;
+      }
+      return false;
+    }
+    // Many labels: over every label, with the obligation checked before any transition.
+    for (std::uint64_t mask = 0; mask < MaskCount(); ++mask) {
+      if (!allowed(mask)) continue;
+      const Obligation g = ProgressObligation(f, mask);
+      if (g.empty()) continue;
+      const int to = CellOf(mask);
+      if (to >= 0 && Edge(previous, to) && extend(to, g)) return true;
     }
     return false;
   }
@@ -669,6 +712,8 @@ class Search {
   std::vector<Cell> cells_;
   std::map<std::uint64_t, int> cell_index_;
   std::map<std::pair<int, int>, bool> edges_;
+  std::optional<std::vector<int>> all_cells_;
+  std::map<int, std::vector<int>> successors_;
   std::set<int> sampled_;
   std::vector<State> states_;
   std::map<std::pair<int, Obligation>, int> seen_;

@@ -37,7 +37,7 @@ struct ExplicitPathLimits {
   int max_bound = 16;         // largest bound searched (also at most DiscretePlanner's)
   int max_lps = 400;          // linear programs solved
   int max_states = 4000;      // (cell, obligation) states kept
-  int max_cycle_nodes = 4000;  // cells tried while closing loops
+  int max_cycle_nodes = 2000;  // loop cells tried while closing loops
   int max_evaluations = 2000;   // lassos checked with the LTL evaluator
 };
 
