@@ -423,6 +423,34 @@ TEST(DiscretePlanner, BlocksGivenBeforeTheFirstCallReachZ3) {
     EXPECT_TRUE(r.path->labels != first.path->labels || r.path->loop != first.path->loop);
 }
 
+TEST(DiscretePlanner, ExplicitSearchWithManyLabelsFindsTheShortestLasso) {
+  // Seven state subformulas (six walls and home): 128 labels, more than the successor lists
+  // are built for, so loops are searched label by label. The shortest lasso: start, home.
+  std::string predicates, formula;
+  for (int i = 1; i <= 6; ++i) {
+    predicates += "  w" + std::to_string(i) + ": {box: {x0: [" + std::to_string(5.0 + 0.5 * i) +
+                  ", " + std::to_string(5.2 + 0.5 * i) + "]}}\n";
+    formula += "G !w" + std::to_string(i) + " & ";
+  }
+  predicates += "  home: {box: {x0: [2, 3]}}\n";
+  Problem p = SpecFromText(Line(predicates, formula + "F G home", 1.0));
+  DiscretePlanner::Options shortest = Bounded(12, 0, 1.0);
+  shortest.shortest = true;
+  shortest.explicit_first_path = false;
+  DiscretePlanner reference(p, shortest);
+  const DiscretePlanner::Result expected = reference.Next();
+  ASSERT_TRUE(expected.has_path()) << expected.message;
+
+  DiscretePlanner planner(p, Bounded(12, 0, 1.0));
+  const DiscretePlanner::Result r = planner.Next();
+  ASSERT_TRUE(r.has_path()) << r.message;
+  EXPECT_NE(r.message.find("(explicit search, "), std::string::npos) << r.message;
+  ExpectValidPath(p, *r.path);
+  ASSERT_TRUE(r.path->loop.has_value());
+  EXPECT_EQ(r.bound, expected.bound);
+  EXPECT_TRUE(Contains(r.path->required.back(), Node(p, "home")));  // with the six !w
+}
+
 TEST(DiscretePlanner, ExplicitSearchLeavesLargeProblemsToZ3) {
   Problem p = SpecFromText(ThirteenTargets());
   DiscretePlanner planner(p, Bounded(20, 1, 1.5));
