@@ -112,7 +112,11 @@ void WriteFileAtomically(const std::string& path, const std::string& text) {
   namespace fs = std::filesystem;
   fs::path target(path);
   fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
-  std::string tmpl = (dir / ("." + target.filename().string() + ".tmpXXXXXX")).string();
+  // Built by appending: g++ 12 warns (-Wrestrict, a false positive) on "." + std::string&&.
+  std::string hidden = ".";
+  hidden += target.filename().string();
+  hidden += ".tmpXXXXXX";
+  std::string tmpl = (dir / hidden).string();
   std::vector<char> name(tmpl.begin(), tmpl.end());
   name.push_back('\0');
   int fd = mkstemp(name.data());

@@ -155,7 +155,7 @@ std::string Formula::ToString(int node, const std::vector<std::string>& names,
     case NodeKind::kLiteral: {
       std::string name = n.literal.atom >= 0 && n.literal.atom < (int)names.size()
                              ? names[n.literal.atom]
-                             : "a" + std::to_string(n.literal.atom);
+                             : std::string("a").append(std::to_string(n.literal.atom));
       return (n.literal.negated ? "!" : "") + name;
     }
     case NodeKind::kAnd: return sub(n.left, 2) + " & " + sub(n.right, 2);

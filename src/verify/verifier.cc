@@ -276,7 +276,8 @@ class Explainer {
       if (n.kind == NodeKind::kAnd) {
         cur = Robustness(n.left, b) <= Robustness(n.right, b) ? n.left : n.right;
       } else if (n.kind == NodeKind::kOr) {
-        if (prefix.empty()) prefix = "'" + pb_.NodeString(cur) + "' is false; closest: ";
+        if (prefix.empty())
+          prefix.append("'").append(pb_.NodeString(cur)).append("' is false; closest: ");
         cur = Robustness(n.left, b) >= Robustness(n.right, b) ? n.left : n.right;
       } else {
         break;
