@@ -63,7 +63,9 @@ class Formula {
   /// Literals occurring under `node`, sorted and unique.
   std::vector<Literal> LiteralsUnder(int node) const;
 
-  /// Truth of a propositional node when every literal is false (an uncertain belief).
+  /// Truth of a node when every literal is false (an uncertain belief) at every position: the
+  /// all-literals-false sink of ltl.h. For a propositional node its value under that
+  /// valuation; on the constant sequence `f U g` and `f R g` both hold iff `g` does.
   bool HoldsWithAllLiteralsFalse(int node) const;
 
   /// Truth of a propositional node under a literal valuation.

@@ -194,13 +194,13 @@ struct Z3Planner {
   const Problem& problem;
   const Formula& formula;
   Options options;
-  std::vector<int> subformulas;
-  std::vector<int> sf_index;  // node -> index in subformulas, or -1
+  // The planner's (DiscretePlanner::Impl), which owns this object and outlives it.
+  const std::vector<int>& subformulas;
+  const std::vector<int>& sf_index;  // node -> index in subformulas, or -1
+  const std::vector<char>& initial_bits;  // per subformula: holds at the initial belief
   std::vector<int> temporal;  // reachable non-propositional nodes, children first
   std::vector<int> temporal_index;
   std::vector<char> sink;  // truth of every node on the all-literals-false sink
-  std::vector<int> initial_label;
-  std::vector<char> initial_bits;
 
   // One fresh context per planner. Reusing contexts across planners would save about 1.7 ms
   // a planner (creating a Z3 4.8 context, which initializes some 17 MB of tables, ~0.55 ms;
@@ -223,50 +223,25 @@ struct Z3Planner {
   int current_bound = -1;
   int largest_unsat_bound = -1;  // no path up to this bound (blocks only remove paths)
 
-  Z3Planner(const Problem& p, const Options& o)
-      : problem(p), formula(p.formula), options(o), solver(ctx, z3::solver::simple()) {
+  // `o` is valid (DiscretePlanner checked it); the vectors are the planner's, computed once.
+  Z3Planner(const Problem& p, const Options& o, const std::vector<int>& state_subformulas,
+            const std::vector<int>& subformula_index, const std::vector<char>& initial)
+      : problem(p),
+        formula(p.formula),
+        options(o),
+        subformulas(state_subformulas),
+        sf_index(subformula_index),
+        initial_bits(initial),
+        solver(ctx, z3::solver::simple()) {
     SetSolverParams(UINT_MAX);
-    std::string error;
-    if (!options.IsValid(&error)) throw std::invalid_argument("DiscretePlanner::Options: " + error);
-    subformulas = formula.StateSubformulas();
-    sf_index.assign(formula.size(), -1);
-    for (size_t i = 0; i < subformulas.size(); ++i) sf_index[subformulas[i]] = static_cast<int>(i);
     temporal_index.assign(formula.size(), -1);
     sink.assign(formula.size(), 0);
     for (int id : formula.Reachable()) {
-      const FormulaNode& n = formula.node(id);
-      switch (n.kind) {
-        case NodeKind::kTrue:
-          sink[id] = 1;
-          break;
-        case NodeKind::kFalse:
-        case NodeKind::kLiteral:
-          sink[id] = 0;
-          break;
-        case NodeKind::kAnd:
-          sink[id] = sink[n.left] && sink[n.right];
-          break;
-        case NodeKind::kOr:
-          sink[id] = sink[n.left] || sink[n.right];
-          break;
-        case NodeKind::kUntil:
-        case NodeKind::kRelease:
-          sink[id] = sink[n.right];
-          break;  // on a constant sequence
-      }
+      sink[id] = formula.HoldsWithAllLiteralsFalse(id);
       if (!formula.IsPropositional(id)) {
         temporal_index[id] = static_cast<int>(temporal.size());
         temporal.push_back(id);
       }
-    }
-    initial_bits.assign(subformulas.size(), 0);
-    for (size_t i = 0; i < subformulas.size(); ++i) {
-      const NodeKind kind = formula.node(subformulas[i]).kind;
-      const bool holds =
-          kind == NodeKind::kTrue ||
-          (kind != NodeKind::kFalse && HoldsAtBelief(problem, subformulas[i], problem.initial));
-      initial_bits[i] = holds;
-      if (holds) initial_label.push_back(subformulas[i]);
     }
     const LinearSystem& sys = problem.system;
     const int n = sys.n(), m = sys.m();
@@ -647,28 +622,22 @@ struct Z3Planner {
       }
   }
 
-  std::vector<char> Bits(const std::vector<int>& cell, const char* what) {
+  // Membership per subformula index. Cells of a counterexample are state subformulas
+  // (DiscretePlanner::Impl::Validate checked them).
+  std::vector<char> Bits(const std::vector<int>& cell) const {
     std::vector<char> bits(subformulas.size(), 0);
-    for (int node : cell) {
-      if (node < 0 || node >= formula.size() || sf_index[node] < 0)
-        throw std::invalid_argument(std::string("DiscretePlanner::Block: ") + what + ": node " +
-                                    std::to_string(node) + " is not a state subformula");
-      bits[sf_index[node]] = 1;
-    }
+    for (int node : cell) bits[sf_index[node]] = 1;
     return bits;
   }
 
+  // `cx` has passed DiscretePlanner::Impl::Validate.
   void Block(const Counterexample& cx) {
     const AbstractPath& path = cx.path;
     if (cx.kind == Counterexample::Kind::kPrefix) {
       const int j = cx.failed_cell;
-      if (j < 0 || j >= path.size())
-        throw std::invalid_argument("DiscretePlanner::Block: failed_cell " + std::to_string(j) +
-                                    " is not a cell of the path (" + std::to_string(path.size()) +
-                                    " cells)");
       PrefixBlock b;
       for (int t = 0; t <= j; ++t) {
-        std::vector<char> bits = Bits(path.required[t], "required");
+        std::vector<char> bits = Bits(path.required[t]);
         std::vector<int> req;
         for (size_t s = 0; s < bits.size(); ++s)
           if (bits[s] && !IsConstant(static_cast<int>(s))) req.push_back(static_cast<int>(s));
@@ -682,13 +651,8 @@ struct Z3Planner {
       for (int k = 0; k < static_cast<int>(positions.size()); ++k) ExtendPrefixBlock(&added, k);
       return;
     }
-    if (path.labels.empty()) throw std::invalid_argument("DiscretePlanner::Block: empty path");
-    if (path.loop && (*path.loop < 1 || *path.loop >= static_cast<int>(path.labels.size())))
-      throw std::invalid_argument("DiscretePlanner::Block: loop start " +
-                                  std::to_string(*path.loop) + " out of range [1, " +
-                                  std::to_string(path.labels.size() - 1) + "]");
     std::vector<std::vector<char>> cells;
-    for (const auto& label : path.labels) cells.push_back(Bits(label, "labels"));
+    for (const auto& label : path.labels) cells.push_back(Bits(label));
     Lasso<std::vector<char>> canonical = Canonical(cells, path.loop);
     ExactBlock b;
     b.cells = std::move(canonical.cells);
@@ -908,7 +872,7 @@ struct DiscretePlanner::Impl {
   Z3Planner& EnsureZ3() {
     if (z3) return *z3;
     try {
-      z3 = std::make_unique<Z3Planner>(problem, options);
+      z3 = std::make_unique<Z3Planner>(problem, options, subformulas, sf_index, initial_bits);
       if (explicit_bound >= 0) z3->StartAt(explicit_bound);
       for (const Counterexample& cx : pending) z3->Block(cx);
       pending.clear();
@@ -919,8 +883,7 @@ struct DiscretePlanner::Impl {
     return *z3;
   }
 
-  // The same checks Z3Planner::Block makes, so that a malformed counterexample is reported
-  // when it is given, not when Z3 is created later.
+  // The one check of a counterexample, when it is given (Z3 may be created only later).
   void Validate(const Counterexample& cx) const {
     const AbstractPath& path = cx.path;
     auto check_cell = [&](const std::vector<int>& cell, const char* what) {

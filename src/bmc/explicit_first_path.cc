@@ -11,6 +11,7 @@
 #include <utility>
 
 #include "common/lp.h"
+#include "idprtl/belief.h"
 #include "idprtl/ltl.h"
 
 namespace idprtl::internal {
@@ -87,22 +88,12 @@ class Search {
     }
     all_subformulas_ = subformulas;
     temporal_bit_.assign(size, -1);
-    sink_.assign(size, 0);
     for (int id : formula_.Reachable()) {
-      const FormulaNode& n = formula_.node(id);
-      switch (n.kind) {
-        case NodeKind::kTrue: sink_[id] = 1; break;
-        case NodeKind::kFalse:
-        case NodeKind::kLiteral: sink_[id] = 0; break;
-        case NodeKind::kAnd: sink_[id] = sink_[n.left] && sink_[n.right]; break;
-        case NodeKind::kOr: sink_[id] = sink_[n.left] || sink_[n.right]; break;
-        case NodeKind::kUntil:
-        case NodeKind::kRelease:
-          sink_[id] = sink_[n.right];
-          temporal_bit_[id] = static_cast<int>(temporal_.size());
-          temporal_.push_back(id);
-          break;
-      }
+      const NodeKind kind = formula_.node(id).kind;
+      if (kind != NodeKind::kUntil && kind != NodeKind::kRelease) continue;
+      temporal_bit_[id] = static_cast<int>(temporal_.size());
+      temporal_.push_back(id);
+      temporal_sink_.push_back(formula_.HoldsWithAllLiteralsFalse(id));
     }
   }
 
@@ -237,36 +228,18 @@ class Search {
   // The mask of the subformulas true at the mean x, or nullopt if x is outside the state
   // bounds or within kMargin of an atom's boundary (then the point decides nothing).
   std::optional<std::uint64_t> LabelAt(const Eigen::VectorXd& x) const {
+    // Exactly inside (StateBounds::Contains allows a tolerance; the abstraction does not).
     const StateBounds& b = problem_.state_bounds;
     for (int i = 0; i < n_; ++i)
       if (x(i) < b.lower(i) || x(i) > b.upper(i)) return std::nullopt;
-    std::vector<signed char> atom_truth(problem_.atoms.size(), -1);
-    for (size_t a = 0; a < problem_.atoms.size(); ++a) {
-      const Atom& atom = problem_.atoms[a];
+    for (const Atom& atom : problem_.atoms) {
       const double norm = atom.h.norm();
-      const double margin = atom.a - atom.h.dot(x);
-      if (norm > 0.0 && std::abs(margin) <= kMargin * norm) return std::nullopt;
-      atom_truth[a] = margin > 0 ? 1 : 0;
+      if (norm > 0.0 && std::abs(atom.a - atom.h.dot(x)) <= kMargin * norm) return std::nullopt;
     }
     std::uint64_t mask = 0;
     for (size_t j = 0; j < nodes_.size(); ++j)
-      if (PointHolds(nodes_[j], atom_truth)) mask |= std::uint64_t{1} << j;
+      if (HoldsAtMean(problem_, nodes_[j], x)) mask |= std::uint64_t{1} << j;
     return mask;
-  }
-  bool PointHolds(int node, const std::vector<signed char>& atom_truth) const {
-    const FormulaNode& n = formula_.node(node);
-    switch (n.kind) {
-      case NodeKind::kTrue: return true;
-      case NodeKind::kFalse: return false;
-      case NodeKind::kLiteral: {
-        const Atom& atom = problem_.atoms[n.literal.atom];
-        if (atom.h.norm() == 0.0) return n.literal.negated ? atom.a < 0 : atom.a > 0;
-        return n.literal.negated ? atom_truth[n.literal.atom] == 0 : atom_truth[n.literal.atom] == 1;
-      }
-      case NodeKind::kAnd: return PointHolds(n.left, atom_truth) && PointHolds(n.right, atom_truth);
-      case NodeKind::kOr: return PointHolds(n.left, atom_truth) || PointHolds(n.right, atom_truth);
-      default: return false;
-    }
   }
 
   // ---- linear programs: variables x, state-level rows mapped by s = M x + d ----
@@ -557,7 +530,7 @@ class Search {
     for (std::uint64_t term : f) {
       bool all = true;
       for (size_t b = 0; b < temporal_.size() && all; ++b)
-        if (term >> b & 1) all = sink_[temporal_[b]] != 0;
+        if (term >> b & 1) all = temporal_sink_[b] != 0;
       if (all) return true;
     }
     return false;
@@ -707,7 +680,7 @@ class Search {
   std::uint64_t initial_mask_ = 0;
   std::vector<int> temporal_;  // U and R nodes; bit b of an obligation term is temporal_[b]
   std::vector<int> temporal_bit_;
-  std::vector<char> sink_;
+  std::vector<char> temporal_sink_;  // truth of temporal_[b] on the all-literals-false sink
   std::vector<std::vector<Dnf>> levels_true_, levels_false_;  // per subformula and polarity
   std::vector<Cell> cells_;
   std::map<std::uint64_t, int> cell_index_;

@@ -118,7 +118,17 @@ bool Formula::EvaluatePropositional(int node,
 }
 
 bool Formula::HoldsWithAllLiteralsFalse(int node) const {
-  return EvaluatePropositional(node, [](const Literal&) { return false; });
+  const FormulaNode& n = nodes_[node];
+  switch (n.kind) {
+    case NodeKind::kTrue: return true;
+    case NodeKind::kFalse:
+    case NodeKind::kLiteral: return false;
+    case NodeKind::kAnd: return HoldsWithAllLiteralsFalse(n.left) && HoldsWithAllLiteralsFalse(n.right);
+    case NodeKind::kOr: return HoldsWithAllLiteralsFalse(n.left) || HoldsWithAllLiteralsFalse(n.right);
+    case NodeKind::kUntil:
+    case NodeKind::kRelease: return HoldsWithAllLiteralsFalse(n.right);  // a constant sequence
+  }
+  return false;
 }
 
 namespace {
