@@ -24,6 +24,12 @@ struct Plan {
 /// Beliefs of a plan from the problem's initial belief (H + 1 entries).
 std::vector<Belief> SimulatePlan(const Problem& problem, const std::vector<Eigen::VectorXd>& inputs);
 
+class BeliefDynamics;
+/// The same steps with a caller's BeliefDynamics, whose covariance cache may already hold them;
+/// bit-identical to the above for the same system and initial belief.
+std::vector<Belief> SimulatePlan(const BeliefDynamics& dynamics, const Belief& initial,
+                                 const std::vector<Eigen::VectorXd>& inputs);
+
 enum class PlanStatus { kFeasible, kInfeasible, kUnknown };
 const char* ToString(PlanStatus status);
 

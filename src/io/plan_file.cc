@@ -29,11 +29,15 @@ const char* ToString(PlanStatus status) {
 }
 
 std::vector<Belief> SimulatePlan(const Problem& problem, const std::vector<Eigen::VectorXd>& inputs) {
-  BeliefDynamics dyn(problem);
+  return SimulatePlan(BeliefDynamics(problem), problem.initial, inputs);
+}
+
+std::vector<Belief> SimulatePlan(const BeliefDynamics& dynamics, const Belief& initial,
+                                 const std::vector<Eigen::VectorXd>& inputs) {
   std::vector<Belief> out;
   out.reserve(inputs.size() + 1);
-  out.push_back(problem.initial);
-  for (const auto& u : inputs) out.push_back(dyn.Step(out.back(), u));
+  out.push_back(initial);
+  for (const auto& u : inputs) out.push_back(dynamics.Step(out.back(), u));
   return out;
 }
 

@@ -618,7 +618,7 @@ bool SearchCall::TryCloseLoop(const std::vector<Eigen::VectorXd>& inputs,
   ++result_.closing_attempts;
   const int L = *path_.loop;
   if (L == K_) return CloseOneCellLoop(inputs, cells);
-  std::vector<Belief> beliefs = SimulatePlan(pb_, inputs);
+  std::vector<Belief> beliefs = SimulatePlan(steering_.dynamics(), pb_.initial, inputs);
   std::vector<int> candidates;
   for (int p = 0; p < static_cast<int>(cells.size()); ++p)
     if (cells[p] == L) candidates.push_back(p);
@@ -657,7 +657,7 @@ bool SearchCall::CloseLoopTo(const std::vector<Eigen::VectorXd>& branch_inputs,
 // until the covariance settles, and loop on the last hover step.
 bool SearchCall::CloseOneCellLoop(const std::vector<Eigen::VectorXd>& inputs,
                                   const std::vector<int>& cells) {
-  const std::vector<Belief> beliefs0 = SimulatePlan(pb_, inputs);
+  const std::vector<Belief> beliefs0 = SimulatePlan(steering_.dynamics(), pb_.initial, inputs);
   // Candidate equilibria: the nearest one, then sampled ones of cell K; tried in order of
   // their robustness (how far the required set is from failing) at the vertex's covariance,
   // so that hovering, as the covariance settles, has room.
@@ -753,17 +753,8 @@ bool SearchCall::LapsHold(const Plan& plan, const std::vector<Belief>& beliefs) 
 
 // The last gate: the plan is simulated and verified; only a valid plan becomes the result.
 bool SearchCall::Accept(Plan plan) {
-  // The beliefs as SimulatePlan computes them (the same BeliefDynamics steps, bit for bit),
-  // with the steering's dynamics: the covariances along the branch are in its cache already.
-  const BeliefDynamics& dynamics = steering_.dynamics();
-  plan.beliefs.clear();
-  plan.beliefs.reserve(plan.inputs.size() + 1);
-  plan.beliefs.push_back(pb_.initial);
-  for (const Eigen::VectorXd& u : plan.inputs) {
-    Belief next;
-    dynamics.Step(plan.beliefs.back(), u, &next);
-    plan.beliefs.push_back(std::move(next));
-  }
+  // With the steering's dynamics: the covariances along the branch are in its cache already.
+  plan.beliefs = SimulatePlan(steering_.dynamics(), pb_.initial, plan.inputs);
   VerifyResult check = VerifyPlan(pb_, plan);
   if (!check.valid) {
     ++result_.verification_failures;
