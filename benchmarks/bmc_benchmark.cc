@@ -57,29 +57,28 @@ void Report(benchmark::State& state, const DiscretePlanner::Result& r) {
   state.counters["explicit_s"] = r.statistics.explicit_seconds;
 }
 
-void BM_QuadrotorFirstPath(benchmark::State& state) {
-  const Problem p = LoadSpec(std::string(IDPRTL_SOURCE_DIR) + "/specs/quadrotor_inspection.yaml");
+// A fresh planner and its first path per iteration; the path must exist.
+void TimeFirstPath(benchmark::State& state, const std::string& spec,
+                   const DiscretePlanner::Options& options) {
+  const Problem p = LoadSpec(std::string(IDPRTL_SOURCE_DIR) + "/" + spec);
   DiscretePlanner::Result last;
   for (auto _ : state) {
-    DiscretePlanner planner(p);
+    DiscretePlanner planner(p, options);
     last = planner.Next();
     if (!last.has_path()) state.SkipWithError(last.message.c_str());
   }
   Report(state, last);
 }
+
+void BM_QuadrotorFirstPath(benchmark::State& state) {
+  TimeFirstPath(state, "specs/quadrotor_inspection.yaml", DiscretePlanner::Options());
+}
 BENCHMARK(BM_QuadrotorFirstPath)->Unit(benchmark::kMillisecond);
 
 void BM_QuadrotorShortestFirstPath(benchmark::State& state) {
-  const Problem p = LoadSpec(std::string(IDPRTL_SOURCE_DIR) + "/specs/quadrotor_inspection.yaml");
   DiscretePlanner::Options o;
   o.shortest = true;
-  DiscretePlanner::Result last;
-  for (auto _ : state) {
-    DiscretePlanner planner(p, o);
-    last = planner.Next();
-    if (!last.has_path()) state.SkipWithError(last.message.c_str());
-  }
-  Report(state, last);
+  TimeFirstPath(state, "specs/quadrotor_inspection.yaml", o);
 }
 BENCHMARK(BM_QuadrotorShortestFirstPath)->Unit(benchmark::kMillisecond);
 
@@ -124,16 +123,9 @@ BENCHMARK_CAPTURE(BM_VisitInOrder, FirstPathAtKnownBound, 1)->Apply(VisitInOrder
 BENCHMARK_CAPTURE(BM_VisitInOrder, ExhaustedBelowBound, 2)->Apply(VisitInOrderSizes);
 
 void BM_FirstPath(benchmark::State& state, const char* spec, bool explicit_first) {
-  const Problem p = LoadSpec(std::string(IDPRTL_SOURCE_DIR) + "/" + spec);
   DiscretePlanner::Options o;
   o.explicit_first_path = explicit_first;
-  DiscretePlanner::Result last;
-  for (auto _ : state) {
-    DiscretePlanner planner(p, o);
-    last = planner.Next();
-    if (!last.has_path()) state.SkipWithError(last.message.c_str());
-  }
-  Report(state, last);
+  TimeFirstPath(state, spec, o);
 }
 #define IDPRTL_FIRST_PATH(name, spec)                                              \
   BENCHMARK_CAPTURE(BM_FirstPath, name##_explicit, spec, true)->Unit(benchmark::kMillisecond); \
