@@ -289,4 +289,22 @@ TEST(FormulaOfTheQuadrotorSpec, StateSubformulasAreThoseOfThePaper) {
 }
 
 }  // namespace
+// The truth of a node on the constant all-literals-false sequence (ltl.h's sink).
+TEST(Formula, HoldsWithAllLiteralsFalseOnTheConstantSequence) {
+  Formula f;
+  const int a = f.Lit({0, false}), not_b = f.Lit({1, true});
+  EXPECT_FALSE(f.HoldsWithAllLiteralsFalse(a));
+  EXPECT_FALSE(f.HoldsWithAllLiteralsFalse(not_b));  // a negated literal is a literal too
+  EXPECT_TRUE(f.HoldsWithAllLiteralsFalse(f.True()));
+  EXPECT_TRUE(f.HoldsWithAllLiteralsFalse(f.Or(a, f.True())));
+  EXPECT_FALSE(f.HoldsWithAllLiteralsFalse(f.And(a, f.True())));
+  // U and R: the right operand decides.
+  EXPECT_FALSE(f.HoldsWithAllLiteralsFalse(f.Until(f.True(), a)));    // F a
+  EXPECT_TRUE(f.HoldsWithAllLiteralsFalse(f.Until(a, f.True())));
+  EXPECT_FALSE(f.HoldsWithAllLiteralsFalse(f.Release(f.False(), a)));  // G a
+  EXPECT_TRUE(f.HoldsWithAllLiteralsFalse(f.Release(a, f.Or(a, f.True()))));
+  EXPECT_TRUE(f.HoldsWithAllLiteralsFalse(
+      f.Or(f.Until(f.True(), a), f.Release(f.False(), f.True()))));  // F a | G true
+}
+
 }  // namespace idprtl
