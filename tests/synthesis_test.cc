@@ -40,13 +40,15 @@ TEST(Synthesizer, SolvesTheQuadrotorExampleAndThePlanVerifies) {
   EXPECT_EQ(f.discrete_cells.size(), r.path->required.size());
 }
 
-TEST(Synthesizer, TooSmallBoundIsInfeasibleUpToThatBound) {
+TEST(Synthesizer, TooSmallBoundIsUnknownNotInfeasible) {
   Problem pb = LoadSpec(SourcePath("specs/quadrotor_inspection_both.yaml"));
   Synthesizer::Options opt = Synthesizer::Options::FromProblem(pb);
   opt.max_bound = 2;
   Synthesizer::Result r = Synthesizer(pb, opt).Solve();
-  EXPECT_EQ(r.status, Synthesizer::Status::kInfeasible);
-  EXPECT_EQ(r.message, "no abstract path satisfies the formula up to bound 2");
+  EXPECT_EQ(r.status, Synthesizer::Status::kUnknown);
+  EXPECT_EQ(r.message.rfind("no abstract path up to bound 2 (a bounded result, not a proof)", 0), 0u) << r.message;
+  EXPECT_TRUE(r.proof.empty());
+  EXPECT_EQ(r.ToPlanFile(pb).status, PlanStatus::kUnknown);
 }
 
 TEST(Synthesizer, InfeasibleByAbstractionIsProvedQuickly) {
@@ -54,6 +56,8 @@ TEST(Synthesizer, InfeasibleByAbstractionIsProvedQuickly) {
   Synthesizer synth(pb, Synthesizer::Options::FromProblem(pb));
   Synthesizer::Result r = synth.Solve();
   EXPECT_EQ(r.status, Synthesizer::Status::kInfeasible) << r.message;
+  EXPECT_EQ(r.proof, "abstraction-empty");
+  EXPECT_FALSE(r.proof_detail.empty());
   EXPECT_FALSE(r.plan);
   EXPECT_EQ(r.statistics.iterations, 0);
 }
@@ -64,7 +68,9 @@ TEST(Synthesizer, InfeasibleByUncertaintyIsNeverFeasible) {
   opt.time_limit = 5;
   Synthesizer synth(pb, opt);
   Synthesizer::Result r = synth.Solve();
-  EXPECT_NE(r.status, Synthesizer::Status::kFeasible);
+  EXPECT_EQ(r.status, Synthesizer::Status::kInfeasible) << r.message;
+  EXPECT_EQ(r.proof, "covariance-lower-bound");
+  EXPECT_NE(r.proof_detail.find("`goal` holds at no belief after step 0"), std::string::npos) << r.proof_detail;
   EXPECT_FALSE(r.plan);
 }
 
@@ -114,6 +120,9 @@ TEST(SolveCli, InfeasibleExitsOneAndWritesThePlanFile) {
   EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
   PlanFile f = ReadPlanFile(dir + "/p.json");
   EXPECT_EQ(f.status, PlanStatus::kInfeasible);
+  EXPECT_EQ(f.proof, "abstraction-empty");
+  EXPECT_FALSE(f.proof_detail.empty());
+  EXPECT_NE(r.out.find("[proof: abstraction-empty"), std::string::npos) << r.out;
   EXPECT_FALSE(f.plan);
   EXPECT_FALSE(f.reason.empty());
   std::filesystem::remove_all(dir);

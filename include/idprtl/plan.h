@@ -48,6 +48,8 @@ struct PlanFile {
   std::string spec;  // the spec's `name`
   PlanStatus status = PlanStatus::kUnknown;
   std::string reason;
+  std::string proof;         // plan-format 1.1: tag of the infeasibility argument ("" = none)
+  std::string proof_detail;  // free text, with `proof`
   std::string formula;  // NNF text
   std::vector<std::vector<std::string>> discrete_cells;  // atom/subformula names per cell
   std::optional<int> discrete_loop;

@@ -17,13 +17,17 @@ namespace idprtl {
 
 class Synthesizer {
  public:
+  /// The bound BMC tries first when Options::max_bound is automatic.
+  static constexpr int kDefaultBound = 20;
   struct Options {
     /// Seed of the search; iteration i searches with seed + i. Same seed, same result.
     std::uint64_t seed = 0;
     /// Wall-clock seconds for the whole solve, every phase included.
     double time_limit = 60.0;
-    /// Largest discrete path bound K tried.
-    int max_bound = 20;
+    /// Largest discrete path bound K tried. 0 (the default): automatic, i.e. kDefaultBound
+    /// unless the abstraction needs more (the emptiness check's witness, emptiness.h). With a
+    /// user's bound a path-free bound is a bounded result: `unknown`, never `infeasible`.
+    int max_bound = 0;
     /// N: feasibility-search samples per cell of each abstract path.
     int samples = 2000;
     /// Raised from outside (e.g. by SIGINT) to stop the solve; polled often.
@@ -43,6 +47,7 @@ class Synthesizer {
     int blocked = 0;         // counterexamples handed back to the discrete layer
     long long tree_nodes = 0;
     double bmc_seconds = 0.0;
+    double emptiness_seconds = 0.0;  // the unbounded emptiness check (emptiness.h), if run
     double search_seconds = 0.0;
     double total_seconds = 0.0;
   };
@@ -63,6 +68,11 @@ class Synthesizer {
   struct Result {
     Status status = Status::kUnknown;
     std::string message;                // the reason for infeasible / unknown; a summary otherwise
+    /// kInfeasible only (always set then): a short tag of the argument that excludes every
+    /// plan of every length, e.g. "abstraction-empty" or "covariance-lower-bound"
+    /// (plan-format.md 1.1, `proof`), and free text naming what no plan can reach.
+    std::string proof;
+    std::string proof_detail;
     std::optional<Plan> plan;           // iff feasible: verified
     std::optional<AbstractPath> path;   // the abstract path of the plan
     Statistics statistics;

@@ -179,7 +179,7 @@ void Commands::Register(CLI::App& app) {
   solve->add_option("--seed", solve_.seed, "random seed (default: the spec's solver.seed, else 0)");
   solve->add_option("--time-limit", solve_.time_limit, "seconds for the whole solve (default: solver.time_limit, else 60)")
       ->check(CLI::PositiveNumber);
-  solve->add_option("--max-bound", solve_.max_bound, "largest discrete path bound K (default: solver.max_bound, else 20)")
+  solve->add_option("--max-bound", solve_.max_bound, "largest discrete path bound K (default: solver.max_bound, else automatic: 20, or deeper if the abstraction needs it)")
       ->check(CLI::PositiveNumber);
   solve->add_option("--samples", solve_.samples, "feasibility-search samples per cell (default: solver.samples, else 2000)")
       ->check(CLI::PositiveNumber);

@@ -78,6 +78,10 @@ std::string PlanFileToJson(const PlanFile& f) {
   os << "  \"spec\": " << Str(f.spec) << ",\n";
   os << "  \"status\": " << Str(ToString(f.status)) << ",\n";
   os << "  \"reason\": " << Str(f.reason) << ",\n";
+  if (!f.proof.empty()) {
+    os << "  \"proof\": " << Str(f.proof) << ",\n";
+    os << "  \"proof_detail\": " << Str(f.proof_detail) << ",\n";
+  }
   os << "  \"formula\": " << Str(f.formula) << ",\n";
   os << "  \"discrete_path\": {\n    \"cells\": [";
   for (size_t i = 0; i < f.discrete_cells.size(); ++i) {
@@ -212,6 +216,9 @@ PlanFile ParsePlanFile(const std::string& text, const std::string& file_name) {
     else if (st == "unknown") f.status = PlanStatus::kUnknown;
     else rd.Fail("status", "unknown status '" + st + "'");
     if (j.contains("reason") && j["reason"].is_string()) f.reason = j["reason"].get<std::string>();
+    if (j.contains("proof") && j["proof"].is_string()) f.proof = j["proof"].get<std::string>();
+    if (j.contains("proof_detail") && j["proof_detail"].is_string())
+      f.proof_detail = j["proof_detail"].get<std::string>();
     if (j.contains("formula") && j["formula"].is_string()) f.formula = j["formula"].get<std::string>();
     if (j.contains("discrete_path") && j["discrete_path"].is_object()) {
       const json& d = j["discrete_path"];

@@ -2,18 +2,20 @@
 // counterexamples (a prefix up to the cell that was not reached, or the exact lasso when only
 // the loop failed), bounds deepen inside the discrete layer up to max_bound.
 //
-// Verdicts: `infeasible` only when the discrete layer proves that no abstract path exists up
-// to the bound before any counterexample was added (a search failure is not a proof, so once
-// a path has been blocked, running out of paths is `unknown`).
+// Verdicts (plan-format 1.1): `infeasible` only with a proof that holds for every plan of
+// every length (Result::proof names it); "no abstract path up to bound K" is `unknown`, and so
+// is running out of paths after a counterexample (a search failure is not a proof).
 
 #include "idprtl/synthesis.h"
 
 #include <chrono>
+#include <memory>
 #include <vector>
 #include <sstream>
 #include <stdexcept>
 
 #include "idprtl/bmc.h"
+#include "idprtl/emptiness.h"
 #include "idprtl/search.h"
 #include "idprtl/verify.h"
 
@@ -81,7 +83,7 @@ Synthesizer::Options Synthesizer::Options::FromProblem(const Problem& problem) {
 
 bool Synthesizer::Options::IsValid(std::string* error) const {
   if (!(time_limit > 0)) return *error = "time_limit must be positive", false;
-  if (max_bound < 1) return *error = "max_bound must be at least 1", false;
+  if (max_bound < 0) return *error = "max_bound must be at least 1 (or 0: automatic)", false;
   if (samples < 1) return *error = "samples must be at least 1", false;
   return true;
 }
@@ -103,6 +105,7 @@ std::string Synthesizer::Result::BriefReport() const {
   } else if (!message.empty()) {
     os << ": " << message;
   }
+  if (!proof.empty()) os << " [proof: " << proof << (proof_detail.empty() ? "" : ": " + proof_detail) << "]";
   os << "; " << statistics.total_seconds << " s, " << statistics.iterations << " iteration"
      << (statistics.iterations == 1 ? "" : "s") << ", bound " << statistics.bound;
   return os.str();
@@ -115,6 +118,10 @@ PlanFile Synthesizer::Result::ToPlanFile(const Problem& problem) const {
              : status == Status::kInfeasible ? PlanStatus::kInfeasible
                                              : PlanStatus::kUnknown;
   f.reason = status == Status::kFeasible ? "" : message;
+  if (status == Status::kInfeasible) {
+    f.proof = proof;
+    f.proof_detail = proof_detail;
+  }
   f.formula = problem.FormulaString();
   if (path) {
     for (const auto& cell : path->required) f.discrete_cells.push_back(CellNames(problem, cell));
@@ -143,20 +150,43 @@ Synthesizer::Result Synthesizer::Solve() {
   auto remaining = [&] { return options_.time_limit - Since(start); };
   auto stopped = [&] { return options_.stop && options_.stop->load(); };
 
+  // max_bound 0: automatic. BMC starts with kDefaultBound; if it runs out before any
+  // counterexample, the emptiness check (emptiness.h) decides: no run of the abstraction at
+  // all is a proof, and otherwise its witness says how deep BMC must look.
+  const bool automatic_bound = options_.max_bound == 0;
   DiscretePlanner::Options bmc_options;
-  bmc_options.max_bound = options_.max_bound;
-  bmc_options.initial_bound = std::min(2, options_.max_bound);
+  bmc_options.max_bound = automatic_bound ? kDefaultBound : options_.max_bound;
+  bmc_options.initial_bound = std::min(2, bmc_options.max_bound);
   bmc_options.time_budget_seconds = options_.time_limit;
-  DiscretePlanner planner(problem_, bmc_options);
+  auto planner = std::make_unique<DiscretePlanner>(problem_, bmc_options);
   FeasibilitySearch search(problem_);
+  std::optional<EmptinessResult> emptiness;
+  // The unbounded check, run at most once: when BMC runs out, or when the first proposal
+  // fails in the search (then the solve is not a quick one anyway). Returns true if it
+  // proved the problem infeasible.
+  auto check_emptiness = [&]() -> bool {
+    if (emptiness) return false;
+    const Clock::time_point t0 = Clock::now();
+    emptiness = CheckEmptiness(problem_);
+    st.emptiness_seconds += Since(t0);
+    if (emptiness->status != EmptinessResult::Status::kEmpty) return false;
+    result.proof = emptiness->proof;
+    result.proof_detail = emptiness->proof_detail;
+    return true;
+  };
+  auto infeasible_by_proof = [&] {
+    return finish(Status::kInfeasible, result.proof == "covariance-lower-bound"
+                                           ? "no belief of any plan can satisfy the formula (covariance lower bound)"
+                                           : "the abstraction has no run that satisfies the formula, of any length");
+  };
 
   for (int iteration = 0;; ++iteration) {
     if (stopped()) return finish(Status::kUnknown, "interrupted");
     if (remaining() <= 0) return finish(Status::kUnknown, "time limit of " + std::to_string(options_.time_limit) + " s reached");
 
     Clock::time_point t = Clock::now();
-    planner.set_time_budget(remaining());
-    DiscretePlanner::Result proposal = planner.Next();
+    planner->set_time_budget(remaining());
+    DiscretePlanner::Result proposal = planner->Next();
     st.bmc_seconds += Since(t);
     st.bound = proposal.bound;
     if (proposal.status == DiscretePlanner::Status::kUnknown) {
@@ -166,10 +196,32 @@ Synthesizer::Result Synthesizer::Solve() {
     }
     if (proposal.status == DiscretePlanner::Status::kExhausted) {
       if (st.blocked == 0) {
-        if (proposal.no_path_at_any_bound)
+        // Only a bound-free argument is a proof (plan-format 1.1); "none up to K" is unknown.
+        if (check_emptiness()) return infeasible_by_proof();
+        if (automatic_bound && emptiness->status == EmptinessResult::Status::kNonEmpty &&
+            emptiness->witness->bound > bmc_options.max_bound) {
+          // The abstraction has a path, deeper than BMC looked: look as deep as it needs.
+          bmc_options.initial_bound = bmc_options.max_bound + 1;
+          bmc_options.max_bound = emptiness->witness->bound + kDefaultBound / 2;
+          planner = std::make_unique<DiscretePlanner>(problem_, bmc_options);
+          continue;
+        }
+        if (proposal.no_path_at_any_bound) {
+          result.proof = "abstraction-empty";
+          result.proof_detail = "the bound-independent constraints of the BMC encoding are unsatisfiable, so the "
+                                "abstraction has no path that satisfies the formula at any bound";
           return finish(Status::kInfeasible, "the abstraction has no path that satisfies the formula, at any bound");
-        return finish(Status::kInfeasible, "no abstract path satisfies the formula up to bound " + std::to_string(proposal.bound));
+        }
+        std::string why = "no abstract path up to bound " + std::to_string(proposal.bound) +
+                          " (a bounded result, not a proof)";
+        if (emptiness->status == EmptinessResult::Status::kNonEmpty)
+          why += "; the abstraction has a path at bound " + std::to_string(emptiness->witness->bound) +
+                 ", raise --max-bound";
+        else
+          why += "; " + emptiness->message;
+        return finish(Status::kUnknown, why);
       }
+      if (check_emptiness()) return infeasible_by_proof();
       return finish(Status::kUnknown, "bound exhausted: every abstract path up to bound " + std::to_string(proposal.bound) +
                                           " failed in the feasibility search (" + std::to_string(st.blocked) +
                                           (st.blocked == 1 ? " counterexample" : " counterexamples") +
@@ -224,12 +276,18 @@ Synthesizer::Result Synthesizer::Solve() {
     // Counterexample: the exact lasso when only the loop failed, else the prefix up to the
     // first cell that was not reached.
     // Indices are mapped back from the merged cells to the proposed path's cells.
+    if (st.blocked == 0 && check_emptiness()) {
+      it.outcome = "proof found";
+      it.elapsed = Since(start);
+      if (progress_) progress_(it);
+      return infeasible_by_proof();
+    }
     const int failed = found.deepest_cell + 1;
     if (found.only_loop_failed || failed >= path.size()) {
-      planner.Block(Counterexample::ExactLasso(proposed));
+      planner->Block(Counterexample::ExactLasso(proposed));
       it.outcome = "lasso blocked (loop not closed)";
     } else {
-      planner.Block(Counterexample::Prefix(proposed, first_cell[failed]));
+      planner->Block(Counterexample::Prefix(proposed, first_cell[failed]));
       it.outcome = "prefix blocked at cell " + std::to_string(failed);
     }
     ++st.blocked;

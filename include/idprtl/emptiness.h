@@ -1,0 +1,73 @@
+#pragma once
+// Unbounded emptiness of the belief abstraction (design/abstraction.md): does any run of the
+// abstraction, of any length, satisfy the formula? "No" proves that no plan exists.
+//
+// The check builds the reachable part of an explicit product: cells of the abstraction
+// (discovered from the initial mean, each transition decided exactly by Z3 over the
+// rationals of the spec's doubles) times the states of a tableau automaton of the NNF formula
+// (a state is the set of U/R subformulas the run still owes from the next position). It then
+// looks for a reachable node whose obligations hold on the all-literals-false sink (a finite
+// plan) or a reachable fair SCC (a lasso): a non-trivial SCC that, for every U subformula,
+// holds a node not owing it. Neither exists => every plan is excluded.
+//
+// Soundness against the verifier (docs/discrete_layer.md, "Unbounded emptiness"):
+// transitions are over-approximated by the verifier's tolerances (inputs and state bounds
+// 1e-9 (1 + |bound|), the loop closure 1e-6 max(1, |m|)), so every plan the verifier accepts
+// has its run in the product. Optionally, atoms after position 0 are tightened by a proven
+// covariance lower bound (belief_bound.h).
+//
+// All work is counted (cells, product nodes, automaton alternatives); beyond a limit the
+// answer is kTooLarge, never a verdict.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "idprtl/abstract_path.h"
+#include "idprtl/problem.h"
+
+namespace idprtl {
+
+struct EmptinessOptions {
+  /// Shift every atom at positions >= 1 by q * sd_lb (CovarianceLowerBound); off: the plain
+  /// mean abstraction.
+  bool covariance_tightening = true;
+  /// Inflate transitions by the verifier's tolerances (off only for tests of the exact
+  /// abstraction).
+  bool verifier_tolerances = true;
+  /// When the coarse labels (state subformulas) leave a run, try again with every
+  /// disjunctive state subformula split into its DNF terms (convex pieces: a negated box
+  /// into its half-spaces, a union of stones into the stones) as extra label propositions.
+  bool refine = true;
+  int max_cells = 400;                // realizable cells reached
+  long long max_product_nodes = 200000;
+  int max_alternatives = 4096;        // automaton successors of one node on one cell
+};
+
+struct EmptinessResult {
+  enum class Status { kEmpty, kNonEmpty, kTooLarge };
+  Status status = Status::kTooLarge;
+  std::string message;  // kTooLarge: the limit; otherwise a summary
+  /// kEmpty: "abstraction-empty" (also empty without the covariance tightening) or
+  /// "covariance-lower-bound" (empty only with it), and a readable detail.
+  std::string proof;
+  std::string proof_detail;
+  /// kNonEmpty: a run of the product that satisfies the formula, as a lasso of cell labels
+  /// (labels = required = the mean labels, constant `true` kept out of `required`);
+  /// destuttered; `bound` is the BMC bound at which this lasso can be encoded.
+  std::optional<AbstractPath> witness;
+  int cells = 0;                 // realizable cells reached (plus the initial state)
+  long long transitions = 0;     // cell transitions decided
+  long long product_nodes = 0;
+  double seconds = 0.0;
+};
+
+/// Decides emptiness. Throws std::runtime_error only if Z3 itself fails.
+EmptinessResult CheckEmptiness(const Problem& problem, const EmptinessOptions& options = {});
+
+/// Per atom (index into Problem::atoms): a lower bound on sqrt(h' S_k h) that every plan's
+/// covariance S_k satisfies at every position k >= 1, or 0 where none is proven.
+/// `how` (optional) says how W was bounded.
+std::vector<double> CovarianceLowerBoundSd(const Problem& problem, std::string* how = nullptr);
+
+}  // namespace idprtl

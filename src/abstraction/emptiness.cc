@@ -1,0 +1,715 @@
+// Unbounded emptiness of the belief abstraction: explicit product of the reachable cells
+// (transitions decided exactly by Z3, inflated by the verifier's tolerances) with a tableau
+// automaton of the NNF formula, then an SCC check. See emptiness.h and docs/discrete_layer.md.
+
+#include "idprtl/emptiness.h"
+
+#include <z3++.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <deque>
+#include <functional>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+
+#include "abstraction/exact_real.h"
+#include "idprtl/belief.h"
+#include "idprtl/ltl.h"
+
+namespace idprtl {
+namespace {
+
+using Set = std::vector<int>;  // sorted node ids
+
+Set Union(const Set& a, const Set& b) {
+  Set out;
+  std::set_union(a.begin(), a.end(), b.begin(), b.end(), std::back_inserter(out));
+  return out;
+}
+
+// Keeps the subset-minimal sets (owing less is never harder), sorted.
+void Minimize(std::vector<Set>* sets) {
+  std::sort(sets->begin(), sets->end(), [](const Set& a, const Set& b) {
+    return a.size() != b.size() ? a.size() < b.size() : a < b;
+  });
+  std::vector<Set> out;
+  for (const Set& s : *sets) {
+    bool dominated = false;
+    for (const Set& t : out)
+      if (std::includes(s.begin(), s.end(), t.begin(), t.end())) {
+        dominated = true;
+        break;
+      }
+    if (!dominated) out.push_back(s);
+  }
+  std::sort(out.begin(), out.end());
+  *sets = std::move(out);
+}
+
+struct TooLarge {
+  std::string what;
+};
+
+// Exact one-step queries over the rationals (as ExplicitAbstraction, with the verifier's
+// tolerances and the covariance tightening on top).
+class Queries {
+ public:
+  // `refine`: the labels also carry the DNF terms (convex pieces) of every state subformula
+  // with a disjunction, as extra propositions with ids formula.size() + j.
+  Queries(const Problem& pb, const EmptinessOptions& opt, std::vector<double> sd, bool refine)
+      : pb_(pb), opt_(opt), sd_(std::move(sd)), subformulas_(pb.formula.StateSubformulas()) {
+    props_ = subformulas_;
+    if (!refine) return;
+    for (int node : subformulas_) {
+      std::vector<std::vector<Literal>> dnf;
+      if (!Dnf(node, &dnf) || dnf.size() < 2) continue;
+      refined_.push_back(node);
+      for (auto& term : dnf) {
+        props_.push_back(pb.formula.size() + static_cast<int>(terms_.size()));
+        terms_.push_back(std::move(term));
+      }
+    }
+  }
+  const Set& refined() const { return refined_; }
+  int terms() const { return static_cast<int>(terms_.size()); }
+
+  // DNF of a propositional node, at most 64 terms (false if more).
+  bool Dnf(int node, std::vector<std::vector<Literal>>* out) {
+    const FormulaNode& n = pb_.formula.node(node);
+    out->clear();
+    switch (n.kind) {
+      case NodeKind::kTrue: out->push_back({}); return true;
+      case NodeKind::kFalse: return true;
+      case NodeKind::kLiteral: out->push_back({n.literal}); return true;
+      case NodeKind::kOr: {
+        std::vector<std::vector<Literal>> a, b;
+        if (!Dnf(n.left, &a) || !Dnf(n.right, &b)) return false;
+        *out = a;
+        out->insert(out->end(), b.begin(), b.end());
+        return out->size() <= 64;
+      }
+      case NodeKind::kAnd: {
+        std::vector<std::vector<Literal>> a, b;
+        if (!Dnf(n.left, &a) || !Dnf(n.right, &b) || a.size() * b.size() > 64) return false;
+        for (const auto& x : a)
+          for (const auto& y : b) {
+            std::vector<Literal> t = x;
+            t.insert(t.end(), y.begin(), y.end());
+            out->push_back(t);
+          }
+        return true;
+      }
+      default: return false;
+    }
+  }
+
+  z3::expr PropTruth(int id, const std::vector<z3::expr>& x, double scale) {
+    if (id < pb_.formula.size()) return Truth(id, x, scale);
+    z3::expr t = ctx_.bool_val(true);
+    for (const Literal& lit : terms_[id - pb_.formula.size()]) t = t && LiteralTruth(lit, x, scale);
+    return t;
+  }
+
+  z3::context& ctx() { return ctx_; }
+  const Set& subformulas() const { return subformulas_; }
+
+  std::vector<z3::expr> Vars(const std::string& name, int count) {
+    std::vector<z3::expr> x;
+    for (int i = 0; i < count; ++i) x.push_back(ctx_.real_const((name + std::to_string(i)).c_str()));
+    return x;
+  }
+  z3::expr Num(double v) { return internal::ExactReal(ctx_, v); }
+
+  // Truth of a propositional node at x (zero covariance), atoms shifted by q * sd * scale.
+  z3::expr Truth(int node, const std::vector<z3::expr>& x, double scale) {
+    const FormulaNode& n = pb_.formula.node(node);
+    switch (n.kind) {
+      case NodeKind::kTrue: return ctx_.bool_val(true);
+      case NodeKind::kFalse: return ctx_.bool_val(false);
+      case NodeKind::kLiteral: return LiteralTruth(n.literal, x, scale);
+      case NodeKind::kAnd: return Truth(n.left, x, scale) && Truth(n.right, x, scale);
+      case NodeKind::kOr: return Truth(n.left, x, scale) || Truth(n.right, x, scale);
+      default: throw std::logic_error("CheckEmptiness: temporal node in a state subformula");
+    }
+  }
+
+  z3::expr LiteralTruth(const Literal& lit, const std::vector<z3::expr>& x, double scale) {
+    const Atom& atom = pb_.atoms[lit.atom];
+    z3::expr hx = ctx_.real_val(0);
+    for (size_t i = 0; i < x.size(); ++i)
+      if (atom.h(i) != 0) hx = hx + Num(atom.h(i)) * x[i];
+    const double shift = scale * atom.q * sd_[lit.atom];
+    // s (a - h'x) > shift: h'x < a - shift, or for a negation h'x > a + shift.
+    return lit.negated ? hx > Num(atom.a + shift) : hx < Num(atom.a - shift);
+  }
+
+  double Tol(double bound) const { return opt_.verifier_tolerances ? 1e-9 * (1.0 + std::abs(bound)) : 0.0; }
+
+  void AddInBounds(z3::solver& s, const std::vector<z3::expr>& x) {
+    for (size_t i = 0; i < x.size(); ++i) {
+      const double lo = pb_.state_bounds.lower(i), hi = pb_.state_bounds.upper(i);
+      if (std::isfinite(lo)) s.add(x[i] >= Num(lo - Tol(lo)));
+      if (std::isfinite(hi)) s.add(x[i] <= Num(hi + Tol(hi)));
+    }
+  }
+
+  // y' within the loop-closure tolerance of A z + B u: |A z + B u - y'|_inf <= 1e-6 max(1, |y'|_inf).
+  void AddStep(z3::solver& s, const std::vector<z3::expr>& z, const std::vector<z3::expr>& u,
+               const std::vector<z3::expr>& y) {
+    const InputBounds& ib = pb_.input_bounds;
+    for (int r = 0; r < ib.H.rows(); ++r) {
+      z3::expr hu = ctx_.real_val(0);
+      for (size_t j = 0; j < u.size(); ++j)
+        if (ib.H(r, j) != 0) hu = hu + Num(ib.H(r, j)) * u[j];
+      s.add(hu <= Num(ib.c(r) + Tol(ib.c(r))));
+    }
+    const int n = pb_.system.n();
+    std::vector<z3::expr> step;
+    for (int i = 0; i < n; ++i) {
+      z3::expr v = ctx_.real_val(0);
+      for (size_t j = 0; j < z.size(); ++j)
+        if (pb_.system.A(i, j) != 0) v = v + Num(pb_.system.A(i, j)) * z[j];
+      for (size_t j = 0; j < u.size(); ++j)
+        if (pb_.system.B(i, j) != 0) v = v + Num(pb_.system.B(i, j)) * u[j];
+      step.push_back(v);
+    }
+    if (!opt_.verifier_tolerances) {
+      for (int i = 0; i < n; ++i) s.add(y[i] == step[i]);
+      return;
+    }
+    // t = max(1, |y'|_inf): with finite bounds the largest magnitude inside them is a
+    // sound (larger) stand-in; otherwise t is pinned to the maximum by a disjunction.
+    double big = 1.0;
+    bool finite = true;
+    for (int i = 0; i < n; ++i) {
+      const double lo = pb_.state_bounds.lower(i), hi = pb_.state_bounds.upper(i);
+      if (!std::isfinite(lo) || !std::isfinite(hi)) finite = false;
+      else big = std::max({big, std::abs(lo) + Tol(lo), std::abs(hi) + Tol(hi)});
+    }
+    z3::expr t = finite ? Num(big) : ctx_.real_const("t_loop");
+    if (!finite) {
+      z3::expr_vector is_max(ctx_);
+      s.add(t >= 1);
+      is_max.push_back(t == 1);
+      for (int i = 0; i < n; ++i) {
+        s.add(t >= y[i] && t >= -y[i]);
+        is_max.push_back(t == y[i]);
+        is_max.push_back(t == -y[i]);
+      }
+      s.add(z3::mk_or(is_max));
+    }
+    const z3::expr tol = Num(1e-6) * t;
+    for (int i = 0; i < n; ++i) s.add(step[i] - y[i] <= tol && y[i] - step[i] <= tol);
+  }
+
+  // Every label y can take in a model of s (all-SAT over the subformula truths).
+  std::vector<Set> AllLabels(z3::solver& s, const std::vector<z3::expr>& y, int* checks) {
+    std::vector<z3::expr> truths;
+    for (int id : props_) truths.push_back(PropTruth(id, y, 1.0));
+    std::vector<Set> labels;
+    while (true) {
+      ++*checks;
+      const z3::check_result r = s.check();
+      if (r == z3::unknown) throw std::runtime_error("CheckEmptiness: z3: " + s.reason_unknown());
+      if (r == z3::unsat) break;
+      z3::model model = s.get_model();
+      Set label;
+      z3::expr_vector differs(ctx_);
+      for (size_t i = 0; i < props_.size(); ++i) {
+        const bool holds = model.eval(truths[i], true).is_true();
+        if (holds) label.push_back(props_[i]);
+        differs.push_back(holds ? !truths[i] : truths[i]);
+      }
+      labels.push_back(label);
+      if (differs.empty()) break;
+      s.add(z3::mk_or(differs));
+    }
+    std::sort(labels.begin(), labels.end());
+    return labels;
+  }
+
+  // Successor labels of a cell (nullptr: the initial mean exactly).
+  std::vector<Set> Successors(const Set* from, int* checks) {
+    z3::solver s(ctx_, z3::solver::simple());
+    const int n = pb_.system.n();
+    std::vector<z3::expr> z = Vars("z", n), u = Vars("u", pb_.system.m()), y = Vars("y", n);
+    if (from) {
+      AddInBounds(s, z);
+      for (int id : props_) {
+        const z3::expr t = PropTruth(id, z, 1.0);
+        s.add(std::binary_search(from->begin(), from->end(), id) ? t : !t);
+      }
+    } else {
+      for (int i = 0; i < n; ++i) s.add(z[i] == Num(pb_.initial.mean(i)));
+    }
+    AddStep(s, z, u, y);
+    AddInBounds(s, y);
+    return AllLabels(s, y, checks);
+  }
+
+  // Is the propositional node true at some mean in the bounds, atoms shifted by `scale`?
+  bool Realizable(int node, double scale) {
+    z3::solver s(ctx_, z3::solver::simple());
+    std::vector<z3::expr> x = Vars("x", pb_.system.n());
+    AddInBounds(s, x);
+    s.add(Truth(node, x, scale));
+    const z3::check_result r = s.check();
+    if (r == z3::unknown) throw std::runtime_error("CheckEmptiness: z3: " + s.reason_unknown());
+    return r == z3::sat;
+  }
+
+ private:
+  const Problem& pb_;
+  const EmptinessOptions& opt_;
+  std::vector<double> sd_;
+  Set subformulas_;
+  Set props_;                               // subformulas, then term ids
+  std::vector<std::vector<Literal>> terms_;
+  Set refined_;
+  z3::context ctx_;
+};
+
+// The tableau: Expand(node, label) = the minimal sets of U/R subformulas owed from the next
+// position for `node` to hold now, given the label (true state subformulas) of this position.
+class Tableau {
+ public:
+  Tableau(const Formula& f, int max_alternatives) : f_(f), max_(max_alternatives) {}
+
+  const std::vector<Set>& Expand(int node, int cell, const Set& label) {
+    auto key = std::make_pair(node, cell);
+    auto it = memo_.find(key);
+    if (it != memo_.end()) return it->second;
+    std::vector<Set> out;
+    const FormulaNode& n = f_.node(node);
+    if (f_.IsPropositional(node)) {
+      const bool holds = n.kind == NodeKind::kTrue ||
+                         (n.kind != NodeKind::kFalse && std::binary_search(label.begin(), label.end(), node));
+      if (holds) out.push_back({});
+    } else if (n.kind == NodeKind::kAnd) {
+      out = Product(Expand(n.left, cell, label), Expand(n.right, cell, label));
+    } else if (n.kind == NodeKind::kOr) {
+      out = Expand(n.left, cell, label);
+      const auto& r = Expand(n.right, cell, label);
+      out.insert(out.end(), r.begin(), r.end());
+      Minimize(&out);
+    } else if (n.kind == NodeKind::kUntil) {  // g | (f & X(f U g))
+      out = Expand(n.right, cell, label);
+      for (const Set& s : Expand(n.left, cell, label)) out.push_back(Union(s, {node}));
+      Minimize(&out);
+    } else if (n.kind == NodeKind::kRelease) {  // g & (f | X(f R g))
+      std::vector<Set> now = Expand(n.left, cell, label);
+      now.push_back({node});
+      Minimize(&now);
+      out = Product(Expand(n.right, cell, label), now);
+    }
+    Check(out);
+    return memo_[key] = std::move(out);
+  }
+
+  // Successors of an automaton state (a set owed from this position) on this cell.
+  std::vector<Set> Step(const Set& owed, int cell, const Set& label) {
+    std::vector<Set> out{{}};
+    for (int node : owed) {
+      out = Product(out, Expand(node, cell, label));
+      if (out.empty()) break;
+    }
+    return out;
+  }
+
+ private:
+  std::vector<Set> Product(const std::vector<Set>& a, const std::vector<Set>& b) {
+    std::vector<Set> out;
+    for (const Set& x : a)
+      for (const Set& y : b) out.push_back(Union(x, y));
+    Minimize(&out);
+    Check(out);
+    return out;
+  }
+  void Check(const std::vector<Set>& s) const {
+    if (static_cast<int>(s.size()) > max_)
+      throw TooLarge{"more than " + std::to_string(max_) + " automaton alternatives"};
+  }
+  const Formula& f_;
+  int max_;
+  std::map<std::pair<int, int>, std::vector<Set>> memo_;
+};
+
+// Tarjan's SCCs, iteratively. comp[v] = component id (reverse topological order).
+std::vector<int> Scc(const std::vector<std::vector<int>>& adj, int* count) {
+  const int n = static_cast<int>(adj.size());
+  std::vector<int> index(n, -1), low(n, 0), comp(n, -1), stack;
+  std::vector<char> on(n, 0);
+  std::vector<std::pair<int, size_t>> call;
+  int next = 0, c = 0;
+  for (int root = 0; root < n; ++root) {
+    if (index[root] >= 0) continue;
+    call.push_back({root, 0});
+    index[root] = low[root] = next++;
+    stack.push_back(root);
+    on[root] = 1;
+    while (!call.empty()) {
+      auto& [v, i] = call.back();
+      if (i < adj[v].size()) {
+        const int w = adj[v][i++];
+        if (index[w] < 0) {
+          index[w] = low[w] = next++;
+          stack.push_back(w);
+          on[w] = 1;
+          call.push_back({w, 0});
+        } else if (on[w]) {
+          low[v] = std::min(low[v], index[w]);
+        }
+      } else {
+        const int done = v;
+        call.pop_back();
+        if (!call.empty()) low[call.back().first] = std::min(low[call.back().first], low[done]);
+        if (low[done] == index[done]) {
+          while (true) {
+            const int w = stack.back();
+            stack.pop_back();
+            on[w] = 0;
+            comp[w] = c;
+            if (w == done) break;
+          }
+          ++c;
+        }
+      }
+    }
+  }
+  *count = c;
+  return comp;
+}
+
+// Shortest path inside the nodes allowed by `ok` from `from` to a node satisfying `goal`
+// (at least one edge if `nonempty`); returns the nodes after `from`, ending at the goal.
+std::optional<std::vector<int>> Bfs(const std::vector<std::vector<int>>& adj, int from,
+                                    const std::function<bool(int)>& ok,
+                                    const std::function<bool(int)>& goal, bool nonempty) {
+  if (!nonempty && goal(from)) return std::vector<int>{};
+  std::map<int, int> parent;
+  std::deque<int> queue{from};
+  parent[from] = -1;
+  while (!queue.empty()) {
+    const int v = queue.front();
+    queue.pop_front();
+    for (int w : adj[v]) {
+      if (!ok(w)) continue;
+      if (goal(w)) {
+        std::vector<int> path{w};
+        for (int x = v; x != from; x = parent[x]) path.push_back(x);
+        std::reverse(path.begin(), path.end());
+        return path;
+      }
+      if (parent.count(w)) continue;
+      parent[w] = v;
+      queue.push_back(w);
+    }
+  }
+  return std::nullopt;
+}
+
+// Destutters a lasso of labels (merges equal neighbours from position 1 on, across the wrap).
+AbstractPath Canonical(std::vector<Set> seq, std::optional<int> loop) {
+  std::vector<Set> out;
+  std::optional<int> L;
+  for (int k = 0; k < static_cast<int>(seq.size()); ++k) {
+    const bool merge = k >= 2 && seq[k] == seq[k - 1];
+    if (loop && *loop == k) {
+      L = merge ? static_cast<int>(out.size()) - 1 : static_cast<int>(out.size());
+      if (!merge) out.push_back(seq[k]);
+      continue;
+    }
+    if (!merge) out.push_back(seq[k]);
+  }
+  if (L) {
+    while (static_cast<int>(out.size()) - *L >= 2 && out.back() == out[*L]) out.pop_back();
+  }
+  AbstractPath p;
+  p.labels = out;
+  p.loop = L;
+  p.bound = L ? static_cast<int>(out.size()) : static_cast<int>(out.size()) - 1;
+  return p;
+}
+
+}  // namespace
+
+namespace {
+
+EmptinessResult Run(const Problem& pb, const EmptinessOptions& opt, bool tighten, bool refine,
+                    std::string* refined_text) {
+  EmptinessResult res;
+  const Formula& f = pb.formula;
+  std::vector<double> sd(pb.atoms.size(), 0.0);
+  if (tighten) sd = CovarianceLowerBoundSd(pb);
+
+  std::vector<int> untils;
+  for (int node : f.Reachable())
+    if (f.node(node).kind == NodeKind::kUntil) untils.push_back(node);
+
+  try {
+    Queries q(pb, opt, sd, refine);
+    if (refine && q.refined().empty()) {
+      res.message = "nothing to refine";
+      return res;
+    }
+    if (refined_text) {
+      refined_text->clear();
+      for (int node : q.refined()) {
+        const std::vector<std::string> names = CellNames(pb, {node});
+        *refined_text += (refined_text->empty() ? "`" : ", `") + (names.empty() ? "?" : names[0]) + "`";
+      }
+    }
+    Tableau tableau(f, opt.max_alternatives);
+    // Cells: index 0 is the initial state (label with the initial covariance, at m0 exactly).
+    std::vector<Set> cell_label;
+    std::vector<std::optional<std::vector<int>>> cell_succ;
+    std::map<Set, int> cell_index;
+    Set init_label;
+    for (int node : q.subformulas()) {
+      const NodeKind kind = f.node(node).kind;
+      if (kind == NodeKind::kTrue || (kind != NodeKind::kFalse && HoldsAtBelief(pb, node, pb.initial)))
+        init_label.push_back(node);
+    }
+    cell_label.push_back(init_label);
+    cell_succ.emplace_back();
+    int checks = 0;
+    auto successors = [&](int c) -> const std::vector<int>& {
+      if (!cell_succ[c]) {
+        std::vector<Set> labels = q.Successors(c == 0 ? nullptr : &cell_label[c], &checks);
+        std::vector<int> out;
+        for (Set& l : labels) {
+          auto it = cell_index.find(l);
+          int id;
+          if (it == cell_index.end()) {
+            if (static_cast<int>(cell_index.size()) >= opt.max_cells)
+              throw TooLarge{"more than " + std::to_string(opt.max_cells) + " cells"};
+            id = static_cast<int>(cell_label.size());
+            cell_index[l] = id;
+            cell_label.push_back(l);
+            cell_succ.emplace_back();
+          } else {
+            id = it->second;
+          }
+          out.push_back(id);
+        }
+        res.transitions += static_cast<long long>(out.size());
+        cell_succ[c] = std::move(out);
+      }
+      return *cell_succ[c];
+    };
+
+    // Product nodes (cell, owed set).
+    std::map<Set, int> q_index;
+    std::vector<Set> q_sets;
+    auto intern_q = [&](Set s) {
+      auto it = q_index.find(s);
+      if (it != q_index.end()) return it->second;
+      const int id = static_cast<int>(q_sets.size());
+      q_index[s] = id;
+      q_sets.push_back(std::move(s));
+      return id;
+    };
+    std::map<std::pair<int, int>, int> node_index;
+    std::vector<std::pair<int, int>> nodes;  // (cell, q)
+    std::vector<std::vector<int>> adj;
+    std::vector<int> parent;
+    std::deque<int> work;
+    auto intern_node = [&](int cell, int qs, int from) {
+      auto key = std::make_pair(cell, qs);
+      auto it = node_index.find(key);
+      if (it != node_index.end()) return it->second;
+      if (static_cast<long long>(nodes.size()) >= opt.max_product_nodes)
+        throw TooLarge{"more than " + std::to_string(opt.max_product_nodes) + " product nodes"};
+      const int id = static_cast<int>(nodes.size());
+      node_index[key] = id;
+      nodes.push_back(key);
+      adj.emplace_back();
+      parent.push_back(from);
+      work.push_back(id);
+      return id;
+    };
+    for (const Set& s : tableau.Expand(f.root(), 0, init_label)) intern_node(0, intern_q(s), -1);
+    while (!work.empty()) {
+      const int v = work.front();
+      work.pop_front();
+      const auto [cell, qs] = nodes[v];
+      const std::vector<int> succ = successors(cell);  // copy: successors() may grow the tables
+      const Set owed = q_sets[qs];
+      for (int c2 : succ) {
+        for (Set& s : tableau.Step(owed, c2, cell_label[c2])) {
+          const int w = intern_node(c2, intern_q(std::move(s)), v);
+          adj[v].push_back(w);
+        }
+      }
+    }
+    res.cells = static_cast<int>(cell_label.size());
+    res.product_nodes = static_cast<long long>(nodes.size());
+
+    // A finite plan: obligations that hold on the all-literals-false sink.
+    auto sink_ok = [&](int v) {
+      for (int node : q_sets[nodes[v].second])
+        if (!f.HoldsWithAllLiteralsFalse(node)) return false;
+      return true;
+    };
+    auto trace = [&](int v) {
+      std::vector<int> path;
+      for (int x = v; x >= 0; x = parent[x]) path.push_back(x);
+      std::reverse(path.begin(), path.end());
+      return path;
+    };
+    auto labels_of = [&](const std::vector<int>& path) {
+      std::vector<Set> out;
+      for (int v : path) out.push_back(cell_label[nodes[v].first]);
+      return out;
+    };
+    std::optional<AbstractPath> witness;
+    for (int v = 0; v < static_cast<int>(nodes.size()) && !witness; ++v)
+      if (sink_ok(v)) witness = Canonical(labels_of(trace(v)), std::nullopt);
+    std::optional<AbstractPath> lasso;
+    int ncomp = 0;
+    const std::vector<int> comp = Scc(adj, &ncomp);
+    {
+      std::vector<char> nontrivial(ncomp, 0);
+      std::vector<std::vector<char>> fulfils(ncomp, std::vector<char>(untils.size(), 0));
+      for (int v = 0; v < static_cast<int>(nodes.size()); ++v) {
+        for (int w : adj[v])
+          if (comp[w] == comp[v]) nontrivial[comp[v]] = 1;
+        const Set& owed = q_sets[nodes[v].second];
+        for (size_t i = 0; i < untils.size(); ++i)
+          if (!std::binary_search(owed.begin(), owed.end(), untils[i])) fulfils[comp[v]][i] = 1;
+      }
+      auto fair = [&](int c) {
+        return nontrivial[c] && std::all_of(fulfils[c].begin(), fulfils[c].end(), [](char x) { return x != 0; });
+      };
+      // Entry: the fair-SCC node found first by the BFS (the shortest prefix).
+      for (int v = 0; v < static_cast<int>(nodes.size()); ++v) {
+        if (!fair(comp[v])) continue;
+        const int c = comp[v];
+        auto in = [&](int w) { return comp[w] == c; };
+        std::vector<int> cycle;
+        int at = v;
+        for (size_t i = 0; i < untils.size(); ++i) {
+          const int u = untils[i];
+          auto p = Bfs(adj, at, in, [&](int w) {
+            const Set& o = q_sets[nodes[w].second];
+            return !std::binary_search(o.begin(), o.end(), u);
+          }, false);
+          if (!p) throw std::logic_error("CheckEmptiness: fair SCC without its fulfilling node");
+          cycle.insert(cycle.end(), p->begin(), p->end());
+          if (!p->empty()) at = p->back();
+        }
+        auto back = Bfs(adj, at, in, [&](int w) { return w == v; }, true);
+        if (!back) throw std::logic_error("CheckEmptiness: SCC not strongly connected");
+        cycle.insert(cycle.end(), back->begin(), back->end());
+        std::vector<int> path = trace(v);
+        const int L = static_cast<int>(path.size()) - 1;
+        path.insert(path.end(), cycle.begin(), cycle.end() - 1);  // the last is v again
+        lasso = Canonical(labels_of(path), L);
+        break;
+      }
+    }
+    if (lasso && (!witness || lasso->bound < witness->bound)) witness = lasso;
+    std::ostringstream summary;
+    summary << res.cells - 1 << " cells reached, " << res.transitions << " transitions, "
+            << res.product_nodes << " product nodes (" << checks << " Z3 checks)";
+    if (witness) {
+      res.status = EmptinessResult::Status::kNonEmpty;
+      for (Set& l : witness->labels) l.erase(std::lower_bound(l.begin(), l.end(), f.size()), l.end());
+      for (const Set& l : witness->labels) {
+        Set req;
+        for (int node : l)
+          if (f.node(node).kind != NodeKind::kTrue) req.push_back(node);
+        witness->required.push_back(req);
+      }
+      res.witness = witness;
+      res.message = "the abstraction has a path that satisfies the formula at bound " +
+                    std::to_string(witness->bound) + "; " + summary.str();
+    } else {
+      res.status = EmptinessResult::Status::kEmpty;
+      res.message = "no run of the abstraction satisfies the formula; " + summary.str();
+    }
+  } catch (const TooLarge& t) {
+    res.status = EmptinessResult::Status::kTooLarge;
+    res.message = "emptiness check gave up: " + t.what;
+  } catch (const z3::exception& e) {
+    throw std::runtime_error(std::string("CheckEmptiness: z3 error: ") + e.msg());
+  }
+  return res;
+}
+
+// Subformulas that hold somewhere in the bounds without the tightening but nowhere with it,
+// with the largest fraction of the shifts they tolerate (bisection).
+std::string CovarianceDetail(const Problem& pb, const EmptinessOptions& opt) {
+  const Formula& f = pb.formula;
+  std::vector<double> sd = CovarianceLowerBoundSd(pb);
+  Queries q(pb, opt, sd, false);
+  std::ostringstream d;
+  d.precision(4);
+  for (int node : q.subformulas()) {
+    if (f.node(node).kind == NodeKind::kTrue || f.node(node).kind == NodeKind::kFalse) continue;
+    if (q.Realizable(node, 1.0) || !q.Realizable(node, 0.0)) continue;
+    double lo = 0.0, hi = 1.0;
+    for (int it = 0; it < 30; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (q.Realizable(node, mid) ? lo : hi) = mid;
+    }
+    const std::vector<std::string> names = CellNames(pb, {node});
+    d << "; `" << (names.empty() ? std::to_string(node) : names[0]) << "` holds at no belief after step 0:";
+    for (const Literal& lit : f.LiteralsUnder(node)) {
+      const Atom& a = pb.atoms[lit.atom];
+      if (sd[lit.atom] <= 0) continue;
+      d << " " << (lit.negated ? "!" : "") << a.name << " best sd " << sd[lit.atom] << ", needs sd < "
+        << lo * sd[lit.atom] << ";";
+    }
+  }
+  return d.str();
+}
+
+}  // namespace
+
+EmptinessResult CheckEmptiness(const Problem& pb, const EmptinessOptions& opt) {
+  const auto start = std::chrono::steady_clock::now();
+  using S = EmptinessResult::Status;
+  std::string how;
+  const std::vector<double> sd = CovarianceLowerBoundSd(pb, &how);
+  const bool tighten = opt.covariance_tightening && std::any_of(sd.begin(), sd.end(), [](double v) { return v > 0; });
+  std::string refined;
+  bool refine = false;
+  EmptinessResult res = Run(pb, opt, tighten, false, nullptr);
+  if (res.status == S::kNonEmpty && opt.refine) {
+    // Lazy refinement: only when the coarse labels leave a run, split the non-convex state
+    // subformulas into their convex DNF terms and ask again.
+    EmptinessResult fine = Run(pb, opt, tighten, true, &refined);
+    if (fine.status == S::kEmpty) {
+      res = fine;
+      refine = true;
+    }
+  }
+  try {
+    if (res.status == S::kEmpty) {
+      const std::string pieces = refine ? "; refined into convex pieces: " + refined : "";
+      const bool plain_empty = !tighten || Run(pb, opt, false, refine, nullptr).status == S::kEmpty;
+      if (plain_empty) {
+        res.proof = "abstraction-empty";
+        res.proof_detail = "the product of the abstraction (" + res.message.substr(res.message.find("; ") + 2) +
+                           pieces + ") with the formula's tableau automaton has no accepting run: no finite or "
+                           "lasso-shaped run of cells, of any length, satisfies the formula";
+      } else {
+        res.proof = "covariance-lower-bound";
+        res.proof_detail = "with every atom after step 0 tightened by the covariance lower bound (" + how +
+                           "), no run of the abstraction satisfies the formula (" +
+                           res.message.substr(res.message.find("; ") + 2) + pieces + ")" +
+                           CovarianceDetail(pb, opt);
+      }
+    }
+  } catch (const z3::exception& e) {
+    throw std::runtime_error(std::string("CheckEmptiness: z3 error: ") + e.msg());
+  }
+  res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return res;
+}
+
+}  // namespace idprtl
