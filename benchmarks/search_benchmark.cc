@@ -4,7 +4,8 @@
 //
 //   search_benchmark [--seeds N] [--only NAME] [--budget SECONDS] [--verbose]
 //                    [--drain R] [--near R] [--steps T] [--samples N] [--blqr-weight W]
-//                    [--blqr-shift D]   (option overrides; defaults are the library's)
+//                    [--blqr-shift D] [--blqr-running W] [--blqr-iterations N]
+//                    [--blqr on|off|both]   (option overrides; defaults are the library's)
 
 #include <algorithm>
 #include <chrono>
@@ -16,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "idprtl/belief.h"
 #include "idprtl/search.h"
 #include "idprtl/spec.h"
 #include "idprtl/verify.h"
@@ -74,6 +76,29 @@ std::vector<Scenario> Scenarios() {
          p.required = {{}, {Node(pb, "target")}};
          return p;
        }},
+      // The beacon example: a beacon line at px = 7.5 (specs/examples/reach_avoid_active.yaml).
+      {"beacon", "specs/examples/reach_avoid_active.yaml",
+       [](const Problem& pb) {
+         AbstractPath p;
+         p.required = {{Node(pb, "obstacle", true)}, {Node(pb, "goal")}};
+         return p;
+       }},
+      // A smooth (Gaussian-shaped) beacon field, tuned on.
+      {"beacon-smooth", "benchmarks/specs/search_beacon_smooth.yaml",
+       [](const Problem& pb) {
+         AbstractPath p;
+         p.required = {{}, {Node(pb, "target")}};
+         return p;
+       }},
+      // A smooth beacon field, held out: never tuned on.
+      {"beacon-untuned", "benchmarks/specs/search_beacon_untuned.yaml",
+       [](const Problem& pb) {
+         const int safe = Node(pb, "wall", true);
+         AbstractPath p;
+         p.required = {{safe}, Sorted({safe, Node(pb, "a")}), {safe}, Sorted({safe, Node(pb, "b")})};
+         p.loop = 3;
+         return p;
+       }},
   };
 }
 
@@ -121,6 +146,12 @@ double Median(std::vector<double> v) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
+std::string Format(const char* format, double x) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, format, x);
+  return buffer;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -128,6 +159,7 @@ int main(int argc, char** argv) {
   double budget = 5.0;
   std::string only;
   bool verbose = false;
+  std::vector<bool> blqr_modes = {true, false};
   FeasibilitySearch::Options base;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--seeds") && i + 1 < argc)
@@ -148,12 +180,21 @@ int main(int argc, char** argv) {
       base.belief_lqr_weight = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--blqr-shift") && i + 1 < argc)
       base.belief_lqr_max_shift = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--blqr-running") && i + 1 < argc)
+      base.belief_lqr_running_weight = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--blqr-iterations") && i + 1 < argc)
+      base.belief_lqr_iterations = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--blqr") && i + 1 < argc)
+      blqr_modes = !std::strcmp(argv[++i], "on") ? std::vector<bool>{true}
+                   : !std::strcmp(argv[i], "off") ? std::vector<bool>{false}
+                                                  : std::vector<bool>{true, false};
     else if (!std::strcmp(argv[i], "--budget") && i + 1 < argc)
       budget = std::atof(argv[++i]);
     else {
       std::fprintf(stderr,
                    "usage: %s [--seeds N] [--only NAME] [--budget SECONDS] [--verbose] [--drain R] "
-                   "[--near R] [--steps T] [--samples N] [--blqr-weight W] [--blqr-shift D]\n",
+                   "[--near R] [--steps T] [--samples N] [--blqr-weight W] [--blqr-shift D] "
+                   "[--blqr-running W] [--blqr-iterations N] [--blqr on|off|both]\n",
                    argv[0]);
       return 2;
     }
@@ -165,16 +206,17 @@ int main(int argc, char** argv) {
   if (only == "index") return 0;
   std::printf(
       "| path | belief-LQR | success | median s | median steps | median final tr S | median min "
-      "tr S |\n");
-  std::printf("| --- | --- | --- | --- | --- | --- | --- |\n");
+      "tr S | median tr S entering cells 1.. |\n");
+  std::printf("| --- | --- | --- | --- | --- | --- | --- | --- |\n");
   int invalid = 0;
   for (const Scenario& sc : Scenarios()) {
     if (!only.empty() && only != sc.name) continue;
     const Problem pb = idprtl::LoadSpec(std::string(IDPRTL_SOURCE_DIR) + "/" + sc.spec);
     const AbstractPath path = sc.path(pb);
-    for (bool blqr : {true, false}) {
+    for (bool blqr : blqr_modes) {
       int ok = 0;
       std::vector<double> seconds, steps, traces, min_traces;
+      std::vector<std::vector<double>> entry_traces(path.size());
       for (int seed = 0; seed < seeds; ++seed) {
         FeasibilitySearch search(pb);
         FeasibilitySearch::Options options = base;
@@ -194,10 +236,26 @@ int main(int argc, char** argv) {
           for (const idprtl::Belief& b : r.plan->beliefs)
             least = std::min(least, b.covariance.trace());
           min_traces.push_back(least);
+          // tr S where the plan first enters each target cell j >= 1 (in order).
+          size_t k = 0;
+          for (int j = 1; j < path.size(); ++j) {
+            auto holds = [&](const idprtl::Belief& b) {
+              for (int node : path.required[j])
+                if (!idprtl::HoldsAtBelief(pb, node, b)) return false;
+              return true;
+            };
+            while (k < r.plan->beliefs.size() && !holds(r.plan->beliefs[k])) ++k;
+            if (k < r.plan->beliefs.size())
+              entry_traces[j].push_back(r.plan->beliefs[k].covariance.trace());
+          }
         }
       }
-      std::printf("| %s | %s | %d/%d | %.3f | %.0f | %.4g | %.4g |\n", sc.name, blqr ? "on" : "off",
-                  ok, seeds, Median(seconds), Median(steps), Median(traces), Median(min_traces));
+std::string entries;
+      for (int j = 1; j < path.size(); ++j)
+        entries += (j > 1 ? " / " : "") + Format("%.3g", Median(entry_traces[j]));
+      std::printf("| %s | %s | %d/%d | %.3f | %.0f | %.4g | %.4g | %s |\n", sc.name,
+                  blqr ? "on" : "off", ok, seeds, Median(seconds), Median(steps), Median(traces),
+                  Median(min_traces), entries.c_str());
       std::fflush(stdout);
     }
   }

@@ -59,8 +59,14 @@ class FeasibilitySearch {
     /// Weight of the covariance at the end of a propagation (tr S_T) in the belief-LQR cost,
     /// against the tracking cost.
     double belief_lqr_weight = 50.0;
-    /// Largest pull (state units) of the covariance term on any step of the belief-LQR pass.
+    /// Weight of each covariance along the propagation (sum_k tr S_k) in the belief-LQR cost.
+    double belief_lqr_running_weight = 0.0;
+    /// Trust region of the belief-LQR iterations: largest change (state units, infinity norm)
+    /// of any mean in one iLQR round.
     double belief_lqr_max_shift = 0.5;
+    /// Most iLQR rounds of the belief-LQR pass (it also stops when a round improves the cost
+    /// by less than 1e-4 relative, or no step size lowers it).
+    int belief_lqr_iterations = 5;
     /// Chance that Propagate aims at cell k + 1 rather than cell k.
     double next_cell_probability = 0.5;
     /// Chance that a sampled target mean is moved to the nearest equilibrium (if that is still

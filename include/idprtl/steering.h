@@ -103,20 +103,20 @@ class BeliefSteering {
                        const Eigen::VectorXd& target_input, int steps,
                        const std::function<bool(const Belief&)>& stop) const;
 
-  /// Algorithm 3 lines 16-19, the belief-LQR pass (after Platt et al. 2010): one
-  /// time-varying LQR step linearized about `nominal` (a run from SteerLqr) for the cost
-  ///   sum_k (m_k - target)'Q(m_k - target) + u_k'R u_k
-  ///     + covariance_weight * (tr S_T + running_weight * sum_k tr S_k),
-  /// the covariance terms linearized in the means along the nominal run, through W(m) and the
-  /// Riccati recursion (so an informative state early in the run counts for all later steps);
-  /// dW/dm by central differences. The pull of the covariance term on each step is limited to
-  /// `max_shift` (state units) so the linearization stays local. The result trades tracking
-  /// for a smaller covariance where the noise depends on the state; with constant noise it
-  /// equals the nominal run.
+  /// Algorithm 3 lines 16-19, belief-LQR (B-LQR, after Platt et al. 2010): iLQR over the
+  /// belief state (m, vech S) linearized along the run, from `nominal` (a run from SteerLqr
+  /// that starts at `start`), for the cost
+  ///   sum_k (m_k - target)'Q(m_k - target) + (u_k - u_eq)'R(u_k - u_eq) + (m_T - target)'P(m_T - target)
+  ///     + covariance_weight * tr S_T + running_weight * sum_{k>=1} tr S_k
+  /// (P the DARE solution), dS'/dm through W(m) with dW/dm by central differences. Each of at
+  /// most `iterations` rounds is accepted only if it lowers the true cost and moves no mean by
+  /// more than `max_shift` (infinity norm) from the previous round (line search on the
+  /// feed-forward step). Inputs always satisfy the input bounds. With constant noise or zero
+  /// weights it returns the nominal run. Details: src/search/belief_lqr.h.
   SteeringRun SteerBeliefLqr(const Belief& start, const Eigen::VectorXd& target,
                              const Eigen::VectorXd& target_input, const SteeringRun& nominal,
                              double covariance_weight, double max_shift,
-                             double running_weight = 0.0) const;
+                             double running_weight = 0.0, int iterations = 5) const;
 
   /// True iff SteerBeliefLqr with this covariance weight can differ from its nominal run:
   /// the noise depends on the state and the weight is not 0.
@@ -127,12 +127,10 @@ class BeliefSteering {
   const BeliefDynamics& dynamics() const { return dynamics_; }
   const InputProjector& projector() const { return projector_; }
 
- private:
-  // Gradients dJ/dm_k (k = 1..T; entry 0 unused) of J = tr S_T + running_weight sum_k tr S_k
-  // along `nominal`, through W(m) and the Riccati recursion (an adjoint pass).
-  void CovarianceGradients(const SteeringRun& nominal, double running_weight,
-                           std::vector<Eigen::VectorXd>* gradients) const;
+ /// States named in the noise expressions (W(m) depends on no other).
+  const std::vector<int>& noise_variables() const { return noise_variables_; }
 
+ private:
   BeliefDynamics dynamics_;
   InputProjector projector_;
   Eigen::MatrixXd Q_, R_, riccati_, gain_;

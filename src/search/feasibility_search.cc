@@ -161,6 +161,9 @@ bool FeasibilitySearch::Options::IsValid(std::string* error) const {
     return fail("belief_lqr_weight: must be >= 0 and finite");
   if (!(belief_lqr_max_shift > 0.0) || !std::isfinite(belief_lqr_max_shift))
     return fail("belief_lqr_max_shift: must be positive and finite");
+  if (!(belief_lqr_running_weight >= 0.0) || !std::isfinite(belief_lqr_running_weight))
+    return fail("belief_lqr_running_weight: must be >= 0 and finite");
+  if (belief_lqr_iterations < 1) return fail("belief_lqr_iterations: must be at least 1");
   if (!(next_cell_probability >= 0.0 && next_cell_probability <= 1.0))
     return fail("next_cell_probability: must be in [0, 1]");
   if (!(equilibrium_target_probability >= 0.0 && equilibrium_target_probability <= 1.0))
@@ -486,7 +489,7 @@ void SearchCall::Expand(int vertex, int target_cell, Eigen::VectorXd target) {
   // Where the belief-LQR run would be the LQR run itself (constant noise, weight 0), walking
   // it a second time would only find its own vertex again; and since Walk() keeps nothing
   // after the first belief where it stops, the run ends there (same inputs, fewer steps).
-  if (!opt_.belief_lqr || !steering_.BeliefLqrCanChangeRun(opt_.belief_lqr_weight)) {
+  if (!opt_.belief_lqr || !steering_.BeliefLqrCanChangeRun(opt_.belief_lqr_weight + opt_.belief_lqr_running_weight)) {
     const SteeringRun run = steering_.SteerLqr(
         start, target, eq_input, steps, [&](const Belief& b) { return WalkStopsAt(cell, b); });
     if (!done_) Walk(vertex, cell, run);
@@ -495,7 +498,8 @@ void SearchCall::Expand(int vertex, int target_cell, Eigen::VectorXd target) {
   // The belief-LQR pass linearizes about the whole nominal run.
   const SteeringRun nominal = steering_.SteerLqr(start, target, eq_input, steps);
   const SteeringRun informed = steering_.SteerBeliefLqr(
-      start, target, eq_input, nominal, opt_.belief_lqr_weight, opt_.belief_lqr_max_shift);
+      start, target, eq_input, nominal, opt_.belief_lqr_weight, opt_.belief_lqr_max_shift,
+      opt_.belief_lqr_running_weight, opt_.belief_lqr_iterations);
   if (opt_.keep_nominal_run && !done_) Walk(vertex, cell, nominal);
   if (!done_) Walk(vertex, cell, informed);
 }

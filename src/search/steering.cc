@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "common/lp.h"
+#include "search/belief_lqr.h"
 
 namespace idprtl {
 
@@ -248,46 +249,6 @@ SteeringRun BeliefSteering::SteerLqr(const Belief& start, const Eigen::VectorXd&
   return run;
 }
 
-void BeliefSteering::CovarianceGradients(const SteeringRun& nominal, double running_weight,
-                                         std::vector<Eigen::VectorXd>* gradients) const {
-  // Along the nominal run S_k = f(S_{k-1}, W(m_k)). At fixed W the update's derivative in the
-  // prior is dS_k = Phi_k dS_{k-1} Phi_k' with Phi_k = (I - K_k C) A; in W it is
-  // dS_k = K_k dW K_k'. The adjoint of J = tr S_T + running_weight * sum_k tr S_k is
-  //   Lambda_T = (1 + running_weight) I,
-  //   Lambda_k = running_weight I + Phi_{k+1}' Lambda_{k+1} Phi_{k+1},
-  // so dJ/dm_k,j = sum_i (K_k' Lambda_k K_k)_ii dW_ii/dm_j (W diagonal when state dependent).
-  const LinearSystem& s = dynamics_.system();
-  const int n = s.n();
-  const int steps = static_cast<int>(nominal.inputs.size());
-  const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(n, n);
-  std::vector<Eigen::MatrixXd> gains(steps + 1), phis(steps + 1), jacobians(steps + 1);
-  for (int k = 1; k <= steps; ++k) {
-    const Eigen::VectorXd& m = nominal.beliefs[k].mean;
-    const Eigen::MatrixXd G =
-        s.A * nominal.beliefs[k - 1].covariance * s.A.transpose() + s.disturbance;
-    const Eigen::MatrixXd innovation = s.C * G * s.C.transpose() + s.noise.Evaluate(m);
-    gains[k] = innovation.llt().solve(s.C * G).transpose();  // K = G C' innovation^-1
-    phis[k] = (I - gains[k] * s.C) * s.A;
-    // dW_ii/dm_j for the states named in the noise expressions (central differences).
-    jacobians[k] = Eigen::MatrixXd::Zero(s.p(), n);
-    for (int j : noise_variables_) {
-      const double h = 1e-6 * (1.0 + std::abs(m(j)));
-      Eigen::VectorXd plus = m, minus = m;
-      plus(j) += h;
-      minus(j) -= h;
-      jacobians[k].col(j) =
-          (s.noise.Evaluate(plus).diagonal() - s.noise.Evaluate(minus).diagonal()) / (2.0 * h);
-    }
-  }
-  gradients->assign(steps + 1, Eigen::VectorXd::Zero(n));
-  Eigen::MatrixXd lambda = (1.0 + running_weight) * I;
-  for (int k = steps; k >= 1; --k) {
-    const Eigen::MatrixXd KtLK = gains[k].transpose() * lambda * gains[k];
-    (*gradients)[k] = jacobians[k].transpose() * KtLK.diagonal();
-    lambda = running_weight * I + phis[k].transpose() * lambda * phis[k];
-  }
-}
-
 bool BeliefSteering::BeliefLqrCanChangeRun(double covariance_weight) const {
   return dynamics_.system().noise.state_dependent() && covariance_weight != 0.0;
 }
@@ -295,51 +256,17 @@ bool BeliefSteering::BeliefLqrCanChangeRun(double covariance_weight) const {
 SteeringRun BeliefSteering::SteerBeliefLqr(const Belief& start, const Eigen::VectorXd& target,
                                            const Eigen::VectorXd& target_input,
                                            const SteeringRun& nominal, double covariance_weight,
-                                           double max_shift, double running_weight) const {
-  const LinearSystem& s = dynamics_.system();
-  const int steps = static_cast<int>(nominal.inputs.size());
-  if (!BeliefLqrCanChangeRun(covariance_weight) || steps == 0) return nominal;
-  const Eigen::MatrixXd& A = s.A;
-  const Eigen::MatrixXd& B = s.B;
-  // Linear cost terms q_k = (w / 2) dJ/dm_k (k = 1..T), each limited so that its pull
-  // -Q^-1 q_k has length at most max_shift.
-  const double q_limit = Q_(0, 0) * max_shift;
-  std::vector<Eigen::VectorXd> gradients;
-  CovarianceGradients(nominal, running_weight, &gradients);
-  std::vector<Eigen::VectorXd> q(steps + 1, Eigen::VectorXd::Zero(s.n()));
-  for (int k = 1; k <= steps; ++k) {
-    Eigen::VectorXd g = 0.5 * covariance_weight * gradients[k];
-    const double norm = g.norm();
-    if (norm > q_limit) g *= q_limit / norm;
-    q[k] = g;
-  }
-  // Error dynamics e = m - target: e' = A e + B v + d, v = u - u_eq, d = A target + B u_eq -
-  // target. With terminal weight P (the DARE solution) the quadratic part stays P and the gain
-  // stays F; only the affine terms vary:  v_k = -F e_k - f_k,  f_k = S^-1 B'(P d + p_{k+1}),
-  //   p_k = q_k + F'R f_k + (A - BF)'(P (d - B f_k) + p_{k+1}),  p_T = q_T.
-  const Eigen::VectorXd d = A * target + B * target_input - target;
-  const Eigen::MatrixXd& P = riccati_;
-  const Eigen::MatrixXd& F = gain_;
-  const Eigen::LLT<Eigen::MatrixXd> S_llt(R_ + B.transpose() * P * B);
-  const Eigen::MatrixXd closed = A - B * F;
-  std::vector<Eigen::VectorXd> f(steps);
-  Eigen::VectorXd p = q[steps];
-  for (int k = steps - 1; k >= 0; --k) {
-    f[k] = S_llt.solve(B.transpose() * (P * d + p));
-    p = q[k] + F.transpose() * (R_ * f[k]) + closed.transpose() * (P * (d - B * f[k]) + p);
-  }
-  SteeringRun run;
-  run.inputs.reserve(steps);
-  run.beliefs.reserve(steps + 1);
-  run.beliefs.push_back(start);
-  for (int k = 0; k < steps; ++k) {
-    const Belief& b = run.beliefs.back();
-    run.inputs.push_back(projector_.Project(target_input - F * (b.mean - target) - f[k]));
-    Belief next;
-    dynamics_.Step(b, run.inputs.back(), &next);
-    run.beliefs.push_back(std::move(next));
-  }
-  return run;
+                                           double max_shift, double running_weight,
+                                           int iterations) const {
+  (void)start;  // the nominal run starts there
+  internal::BeliefLqrOptions options;
+  options.max_shift = max_shift;
+  options.max_iterations = iterations;
+  const internal::BeliefLqr blqr(*this, LqrWeights{Q_(0, 0), R_(0, 0)});
+  return blqr
+      .Optimize(target, target_input, nominal,
+                internal::BeliefLqrWeights{covariance_weight, running_weight}, options)
+      .run;
 }
 
 }  // namespace idprtl
