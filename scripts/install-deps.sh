@@ -8,7 +8,7 @@ set -euo pipefail
 packages=(
   build-essential cmake pkg-config
   libeigen3-dev libz3-dev libyaml-cpp-dev libmuparser-dev libboost-dev
-  nlohmann-json3-dev libcli11-dev libnanoflann-dev libglpk-dev
+  nlohmann-json3-dev libcli11-dev libnanoflann-dev libglpk-dev coinor-libclp-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 librsvg2-bin
 )

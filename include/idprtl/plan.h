@@ -40,6 +40,11 @@ struct PlanStats {
   double bmc_seconds = 0.0;
   double search_seconds = 0.0;
   double total_seconds = 0.0;
+  /// Which stage produced the plan: "convex" (the LP stage, trajopt.h) or "sparse_rrt"; empty
+  /// without a plan. Written as the optional key `stage`.
+  std::string stage;
+  /// Seconds in the convex stage (optional key `convex_seconds`, written when positive).
+  double convex_seconds = 0.0;
 };
 
 /// The whole plan file.

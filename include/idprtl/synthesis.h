@@ -26,6 +26,11 @@ class Synthesizer {
     int max_bound = 20;
     /// N: feasibility-search samples per cell of each abstract path.
     int samples = 2000;
+    /// Portfolio (docs/feasibility_search.md): try the convex LP stage (trajopt.h) on each
+    /// abstract path before the belief Sparse-RRT. With constant noise, a path whose LP without
+    /// disjunctions is infeasible at cell j for every duration tried is blocked at cell j
+    /// without running the Sparse-RRT; otherwise the Sparse-RRT is the fallback.
+    bool convex_stage = true;
     /// Raised from outside (e.g. by SIGINT) to stop the solve; polled often.
     const std::atomic<bool>* stop = nullptr;
 
@@ -43,8 +48,13 @@ class Synthesizer {
     int blocked = 0;         // counterexamples handed back to the discrete layer
     long long tree_nodes = 0;
     double bmc_seconds = 0.0;
-    double search_seconds = 0.0;
+    double search_seconds = 0.0;    // Sparse-RRT
+    double convex_seconds = 0.0;    // convex stage
+    int convex_plans = 0;           // abstract paths the convex stage tried
+    int convex_blocked = 0;         // counterexamples named by the convex stage
     double total_seconds = 0.0;
+    /// The stage that produced the plan: "convex" or "sparse_rrt" (empty without a plan).
+    std::string stage;
   };
 
   /// One line per iteration, for progress reports.

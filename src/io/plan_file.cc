@@ -107,7 +107,10 @@ std::string PlanFileToJson(const PlanFile& f) {
   os << "  \"stats\": {\"bound\": " << s.bound << ", \"iterations\": " << s.iterations
      << ", \"tree_nodes\": " << s.tree_nodes << ", \"bmc_seconds\": " << w.Number(s.bmc_seconds)
      << ", \"search_seconds\": " << w.Number(s.search_seconds)
-     << ", \"total_seconds\": " << w.Number(s.total_seconds) << "}\n";
+     << ", \"total_seconds\": " << w.Number(s.total_seconds);
+  if (!s.stage.empty()) os << ", \"stage\": " << json(s.stage).dump();
+  if (s.convex_seconds > 0) os << ", \"convex_seconds\": " << w.Number(s.convex_seconds);
+  os << "}\n";
   os << "}\n";
   return os.str();
 }
@@ -277,6 +280,8 @@ PlanFile ParsePlanFile(const std::string& text, const std::string& file_name) {
       f.stats.bmc_seconds = num("bmc_seconds", 0);
       f.stats.search_seconds = num("search_seconds", 0);
       f.stats.total_seconds = num("total_seconds", 0);
+      if (s.contains("stage") && s["stage"].is_string()) f.stats.stage = s["stage"].get<std::string>();
+      f.stats.convex_seconds = num("convex_seconds", 0);
     }
     return f;
   } catch (const json::exception& e) {

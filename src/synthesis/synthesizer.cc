@@ -15,6 +15,7 @@
 
 #include "idprtl/bmc.h"
 #include "idprtl/search.h"
+#include "idprtl/trajopt.h"
 #include "idprtl/verify.h"
 
 namespace idprtl {
@@ -127,6 +128,8 @@ PlanFile Synthesizer::Result::ToPlanFile(const Problem& problem) const {
   f.stats.bmc_seconds = statistics.bmc_seconds;
   f.stats.search_seconds = statistics.search_seconds;
   f.stats.total_seconds = statistics.total_seconds;
+  f.stats.stage = statistics.stage;
+  f.stats.convex_seconds = statistics.convex_seconds;
   return f;
 }
 
@@ -149,6 +152,8 @@ Synthesizer::Result Synthesizer::Solve() {
   bmc_options.time_budget_seconds = options_.time_limit;
   DiscretePlanner planner(problem_, bmc_options);
   FeasibilitySearch search(problem_);
+  ConvexStage convex(problem_);
+  const bool constant_noise = !problem_.system.noise.state_dependent();
 
   for (int iteration = 0;; ++iteration) {
     if (stopped()) return finish(Status::kUnknown, "interrupted");
@@ -179,6 +184,57 @@ Synthesizer::Result Synthesizer::Solve() {
     std::vector<int> first_cell;
     const AbstractPath path = MergeRepeatedCells(proposed, &first_cell);
 
+    Iteration it;
+    it.index = iteration + 1;
+    it.bound = proposal.bound;
+    it.path = PathText(problem_, path);
+    it.cells = path.size();
+
+    // Portfolio: the convex stage first.
+    std::string convex_note;
+    if (options_.convex_stage) {
+      ConvexStage::Options co;
+      co.time_budget = std::max(1e-3, remaining());
+      t = Clock::now();
+      ConvexStage::Result lp = convex.Solve(path, co, options_.stop);
+      st.convex_seconds += Since(t);
+      ++st.convex_plans;
+      if (lp.success()) {
+        if (!lp.verification || !lp.verification->valid)
+          throw std::logic_error("internal error: the convex stage returned a plan without a valid verdict of the verifier");
+        st.iterations = iteration + 1;
+        st.stage = "convex";
+        it.deepest_cell = path.size() - 1;
+        it.success = true;
+        it.outcome = "feasible (convex stage)";
+        it.elapsed = Since(start);
+        if (progress_) progress_(it);
+        result.plan = lp.plan;
+        result.path = path;
+        return finish(Status::kFeasible, "plan found by the convex stage and verified: " + lp.verification->message);
+      }
+      if (stopped()) return finish(Status::kUnknown, "interrupted");
+      if (lp.status == ConvexStage::Status::kInfeasible && constant_noise && lp.failed_cell >= 0) {
+        // Exact for the durations tried: the LP without disjunctive constraints has no solution.
+        st.iterations = iteration + 1;
+        it.deepest_cell = lp.failed_cell - 1;
+        if (lp.only_loop_failed || lp.failed_cell >= path.size()) {
+          planner.Block(Counterexample::ExactLasso(proposed));
+          it.outcome = "lasso blocked by the convex stage (" + lp.message + ")";
+        } else {
+          planner.Block(Counterexample::Prefix(proposed, first_cell[lp.failed_cell]));
+          it.outcome = "prefix blocked at cell " + std::to_string(lp.failed_cell) + " by the convex stage";
+        }
+        ++st.blocked;
+        ++st.convex_blocked;
+        it.elapsed = Since(start);
+        if (progress_) progress_(it);
+        continue;
+      }
+      if (remaining() <= 0) return finish(Status::kUnknown, "time limit of " + std::to_string(options_.time_limit) + " s reached in the convex stage");
+      convex_note = std::string("convex stage ") + ToString(lp.status) + ": " + lp.message + "; ";
+    }
+
     FeasibilitySearch::Options so;
     so.samples_per_cell = options_.samples;
     so.seed = options_.seed + static_cast<std::uint64_t>(iteration);
@@ -189,11 +245,6 @@ Synthesizer::Result Synthesizer::Solve() {
     st.iterations = iteration + 1;
     st.tree_nodes += found.vertices;
 
-    Iteration it;
-    it.index = iteration + 1;
-    it.bound = proposal.bound;
-    it.path = PathText(problem_, path);
-    it.cells = path.size();
     it.deepest_cell = found.deepest_cell;
     it.vertices = found.vertices;
     it.success = found.success();
@@ -205,11 +256,12 @@ Synthesizer::Result Synthesizer::Solve() {
       if (!found.verification || !found.verification->valid)
         throw std::logic_error("internal error: the search returned a plan without a valid verdict of the verifier");
       const VerifyResult& check = *found.verification;
-      it.outcome = "feasible";
+      it.outcome = convex_note + "feasible";
       it.elapsed = Since(start);
       if (progress_) progress_(it);
       result.plan = found.plan;
       result.path = path;
+      st.stage = "sparse_rrt";
       return finish(Status::kFeasible, "plan found and verified: " + check.message);
     }
     if (found.status == FeasibilitySearch::Status::kStopped) return finish(Status::kUnknown, "interrupted");
@@ -227,10 +279,10 @@ Synthesizer::Result Synthesizer::Solve() {
     const int failed = found.deepest_cell + 1;
     if (found.only_loop_failed || failed >= path.size()) {
       planner.Block(Counterexample::ExactLasso(proposed));
-      it.outcome = "lasso blocked (loop not closed)";
+      it.outcome = convex_note + "lasso blocked (loop not closed)";
     } else {
       planner.Block(Counterexample::Prefix(proposed, first_cell[failed]));
-      it.outcome = "prefix blocked at cell " + std::to_string(failed);
+      it.outcome = convex_note + "prefix blocked at cell " + std::to_string(failed);
     }
     ++st.blocked;
     it.elapsed = Since(start);

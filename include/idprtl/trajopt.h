@@ -1,0 +1,126 @@
+#pragma once
+// The convex trajectory stage (docs/feasibility_search.md, "Convex stage"): realizes an abstract
+// path by linear programs over the inputs and means, before the belief Sparse-RRT is tried.
+//
+// With constant measurement noise the MLO covariances S_k do not depend on the inputs, so each
+// chance literal at position k is the linear constraint s h'm_k < s a - q sqrt(h' S_k h) on the
+// mean (docs/atoms.md). For a fixed number of positions per cell the whole problem is then one
+// LP: dynamics m_{k+1} = A m_k + B u_k, input bounds, state bounds, the required literals of the
+// cell of each position with their back-offs, loop closure m[H] = m[l] as an equality, and the
+// objective minimum L1 input effort sum_k |u_k|_1.
+//
+//   - Durations: cell by cell, the number of positions of cell j-1 before cell j is the least
+//     one (exponential growth, then bisection) for which the LP of cells 0..j is feasible,
+//     earlier durations kept; if none up to max_steps_per_cell works, the earlier durations are
+//     doubled once and the cell tried again. A loop is then closed with the least number of
+//     positions of cell K before m[H] = m[l].
+//   - Disjunctions (non-convex required sets, e.g. the outside of a box): each required
+//     subformula is put in DNF; a single conjunction is convex and exact. Otherwise a disjunct
+//     is chosen per position: the LP without the disjunctive constraints gives a reference run;
+//     where it satisfies a disjunct, the one with the largest margin is kept; each stretch of
+//     positions where it satisfies none gets one disjunct for the whole stretch, tried in order
+//     of the smallest worst violation along the stretch, the first feasible LP kept. This is a
+//     heuristic (a failure is not a proof); the LP without disjunctions is a relaxation, so its
+//     infeasibility is exact for those durations.
+//   - Loops: the covariance continues lap after lap; a loop position's back-off is the largest
+//     over the laps until the lap-start covariance converges. The plan is then verified; if the
+//     covariance does not settle, the loop is lengthened twice before the path is handed over.
+//   - State-dependent noise: the covariances are computed along the previous LP's means (first
+//     along the initial mean held still), the LP solved again, until the plan verifies or
+//     `noise_rounds` rounds fail.
+//
+// Every plan returned has passed VerifyPlan.
+
+#include <atomic>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "idprtl/abstract_path.h"
+#include "idprtl/plan.h"
+#include "idprtl/problem.h"
+#include "idprtl/verify.h"
+
+namespace idprtl {
+
+class ConvexStage {
+ public:
+  enum class LpSolver { kClp, kGlpk };
+
+  struct Options {
+    /// LP solver. CLP's dual simplex is the default: docs/feasibility_search.md measures both.
+    LpSolver solver = LpSolver::kClp;
+    /// Most positions of one cell tried by the duration search.
+    int max_steps_per_cell = 400;
+    /// Find the least duration per cell (bisection after the exponential growth); false keeps
+    /// the first feasible duration of the growth (at most twice the least, fewer LPs).
+    bool minimal_durations = true;
+    /// State-dependent noise: rounds of (covariances along the means, LP) before giving up.
+    int noise_rounds = 4;
+    /// Laps of the loop's covariance unrolled at most for the loop back-offs.
+    int max_laps = 1000;
+    /// Relative change of the lap-start covariance at which the laps stop.
+    double lap_tolerance = 1e-12;
+    /// A required subformula whose DNF has more disjuncts is handed over (not tried).
+    int max_disjuncts = 64;
+    /// Margin added to every strict chance inequality: s h'm <= s a - q sigma - margin (1 + |a|).
+    double margin = 1e-7;
+    /// Wall-clock budget of one Solve, seconds.
+    double time_budget = 10.0;
+
+    bool IsValid(std::string* error) const;
+  };
+
+  enum class Status {
+    kFeasible,    // a verified plan
+    kInfeasible,  // the LP without disjunctive constraints is infeasible for every duration
+                  // tried at `failed_cell` (exact for those durations; not a proof over all)
+    kFailed,      // a heuristic step failed: disjunct choice, covariance rounds, loop settling
+    kTimeout,     // the time budget ran out (or the stop flag was raised)
+  };
+
+  struct Result {
+    Status status = Status::kFailed;
+    std::string message;
+    std::optional<Plan> plan;                  // iff kFeasible
+    std::optional<VerifyResult> verification;  // iff kFeasible: VerifyPlan's verdict on `plan`
+    /// The cell that could not be reached (kInfeasible / kFailed), or -1.
+    int failed_cell = -1;
+    /// Every cell was reached; only closing the loop (or its covariance) failed.
+    bool only_loop_failed = false;
+    /// Positions per cell of the last LP tried (of the plan, when feasible).
+    std::vector<int> durations;
+    int lp_solves = 0;
+    int noise_rounds = 0;  // covariance rounds used (1 for constant noise)
+    double seconds = 0.0;
+
+    bool success() const { return status == Status::kFeasible; }
+  };
+
+  /// Copies the problem.
+  explicit ConvexStage(const Problem& problem);
+  ~ConvexStage();
+  ConvexStage(const ConvexStage&) = delete;
+  ConvexStage& operator=(const ConvexStage&) = delete;
+
+  /// Chooses the durations and solves. Throws std::invalid_argument for invalid options or a
+  /// malformed path (as FeasibilitySearch::Search).
+  Result Solve(const AbstractPath& path, const Options& options,
+               const std::atomic<bool>* stop = nullptr);
+
+  /// One LP (and its disjunct choice) for given positions per cell (durations[j] >= 1; with a
+  /// loop, position H = sum durations is position l again). When it is infeasible, the least
+  /// j whose prefix of cells 0..j is already infeasible without the disjunctive constraints
+  /// is `failed_cell` (K with only_loop_failed when only the loop closure makes it so).
+  Result SolveWithDurations(const AbstractPath& path, const std::vector<int>& durations,
+                            const Options& options);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+const char* ToString(ConvexStage::Status status);
+
+}  // namespace idprtl

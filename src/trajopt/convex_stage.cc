@@ -1,0 +1,722 @@
+// The convex trajectory stage (include/idprtl/trajopt.h): abstract path -> durations -> LP
+// over inputs and means -> plan -> VerifyPlan.
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+#include "idprtl/belief.h"
+#include "idprtl/trajopt.h"
+#include "trajopt/chance_covariances.h"
+#include "trajopt/sparse_lp.h"
+
+namespace idprtl {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using internal::SparseLp;
+using internal::SparseLpStatus;
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+struct TimeUp {};
+
+// A required subformula that is not a single conjunction: its disjuncts (conjunctions).
+struct Item {
+  int node = -1;
+  std::vector<std::vector<Literal>> disjuncts;
+};
+
+struct CellInfo {
+  std::vector<Literal> convex;  // conjunction of the single-conjunction subformulas
+  std::vector<Item> items;
+  bool unsatisfiable = false;   // a required subformula is false
+  bool too_many_disjuncts = false;
+};
+
+// DNF of a propositional node; false if it would have more than `cap` disjuncts.
+bool Dnf(const Formula& f, int node, int cap, std::vector<std::vector<Literal>>* out) {
+  const FormulaNode& nd = f.node(node);
+  out->clear();
+  switch (nd.kind) {
+    case NodeKind::kTrue: out->push_back({}); return true;
+    case NodeKind::kFalse: return true;
+    case NodeKind::kLiteral: out->push_back({nd.literal}); return true;
+    case NodeKind::kOr: {
+      std::vector<std::vector<Literal>> a, b;
+      if (!Dnf(f, nd.left, cap, &a) || !Dnf(f, nd.right, cap, &b)) return false;
+      *out = std::move(a);
+      for (auto& c : b)
+        if (std::find(out->begin(), out->end(), c) == out->end()) out->push_back(std::move(c));
+      return static_cast<int>(out->size()) <= cap;
+    }
+    case NodeKind::kAnd: {
+      std::vector<std::vector<Literal>> a, b;
+      if (!Dnf(f, nd.left, cap, &a) || !Dnf(f, nd.right, cap, &b)) return false;
+      if (static_cast<long long>(a.size()) * static_cast<long long>(b.size()) > cap) return false;
+      for (const auto& x : a)
+        for (const auto& y : b) {
+          std::vector<Literal> c = x;
+          c.insert(c.end(), y.begin(), y.end());
+          std::sort(c.begin(), c.end());
+          c.erase(std::unique(c.begin(), c.end()), c.end());
+          bool contradictory = false;  // l and !l: P(h'x<=a) > 1-eps and P(h'x>a) > 1-eps
+          for (std::size_t i = 0; i + 1 < c.size(); ++i)
+            if (c[i].atom == c[i + 1].atom) contradictory = true;
+          if (!contradictory && std::find(out->begin(), out->end(), c) == out->end()) out->push_back(std::move(c));
+        }
+      return true;
+    }
+    default: return false;  // U / R: not propositional
+  }
+}
+
+// Positions of one LP: the cell of each constrained position. Finite: positions 0..H all
+// constrained. Loop: positions 0..H-1, and m[H] = m[l].
+struct Layout {
+  int H = 0;
+  std::optional<int> loop;  // l
+  std::vector<int> cell_of;
+  int positions() const { return static_cast<int>(cell_of.size()); }
+};
+
+Layout MakeLayout(const std::vector<int>& durations, int cells, bool loop, int loop_cell) {
+  Layout L;
+  for (int j = 0; j < cells; ++j) {
+    if (loop && j == loop_cell) L.loop = L.positions();
+    for (int t = 0; t < durations[j]; ++t) L.cell_of.push_back(j);
+  }
+  L.H = loop ? L.positions() : L.positions() - 1;
+  return L;
+}
+
+}  // namespace
+
+const char* ToString(ConvexStage::Status status) {
+  switch (status) {
+    case ConvexStage::Status::kFeasible: return "feasible";
+    case ConvexStage::Status::kInfeasible: return "infeasible";
+    case ConvexStage::Status::kFailed: return "failed";
+    case ConvexStage::Status::kTimeout: return "timeout";
+  }
+  return "failed";
+}
+
+bool ConvexStage::Options::IsValid(std::string* error) const {
+  if (max_steps_per_cell < 1) return *error = "max_steps_per_cell must be at least 1", false;
+  if (noise_rounds < 1) return *error = "noise_rounds must be at least 1", false;
+  if (max_laps < 1) return *error = "max_laps must be at least 1", false;
+  if (!(lap_tolerance > 0)) return *error = "lap_tolerance must be positive", false;
+  if (max_disjuncts < 1) return *error = "max_disjuncts must be at least 1", false;
+  if (!(margin >= 0)) return *error = "margin must be non-negative", false;
+  if (!(time_budget > 0)) return *error = "time_budget must be positive", false;
+  return true;
+}
+
+struct ConvexStage::Impl {
+  Problem problem;
+  BeliefDynamics dynamics;
+  int n = 0, m = 0;
+  bool constant_noise = true;
+  std::vector<std::vector<int>> atom_support;  // nonzero entries of each atom's h
+
+  // Per call.
+  Options options;
+  const std::atomic<bool>* stop = nullptr;
+  Clock::time_point start;
+  AbstractPath path;
+  std::vector<CellInfo> cells;
+  int lp_solves = 0;
+  // Reference means for state-dependent noise (the last LP's), empty: the initial mean.
+  std::vector<Eigen::VectorXd> reference;
+  // Constant noise: first-pass back-offs sqrt(h' S_k h) per position and atom.
+  std::vector<Eigen::VectorXd> first_pass_sigma;
+
+  explicit Impl(const Problem& pb) : problem(pb), dynamics(pb) {
+    n = problem.system.n();
+    m = problem.system.m();
+    constant_noise = !problem.system.noise.state_dependent();
+    for (const Atom& a : problem.atoms) {
+      std::vector<int> s;
+      for (int i = 0; i < a.h.size(); ++i)
+        if (a.h(i) != 0.0) s.push_back(i);
+      atom_support.push_back(std::move(s));
+    }
+  }
+
+  void CheckTime() const {
+    if ((stop && stop->load()) ||
+        std::chrono::duration<double>(Clock::now() - start).count() > options.time_budget)
+      throw TimeUp{};
+  }
+
+  void Prepare(const AbstractPath& p, const Options& o, const std::atomic<bool>* s) {
+    std::string why;
+    if (!o.IsValid(&why)) throw std::invalid_argument("ConvexStage::Options: " + why);
+    if (p.required.empty()) throw std::invalid_argument("abstract path: no cells");
+    if (p.loop && (*p.loop < 0 || *p.loop >= p.size()))
+      throw std::invalid_argument("abstract path: loop " + std::to_string(*p.loop) + " out of range");
+    options = o;
+    stop = s;
+    start = Clock::now();
+    path = p;
+    lp_solves = 0;
+    reference.clear();
+    cells.assign(p.size(), {});
+    for (int k = 0; k < p.size(); ++k) {
+      for (int node : p.required[k]) {
+        if (node < 0 || node >= problem.formula.size() || !problem.formula.IsPropositional(node))
+          throw std::invalid_argument("abstract path: required[" + std::to_string(k) + "] holds node " +
+                                      std::to_string(node) + ", not a propositional node of the formula");
+        std::vector<std::vector<Literal>> dnf;
+        if (!Dnf(problem.formula, node, o.max_disjuncts, &dnf)) {
+          cells[k].too_many_disjuncts = true;
+        } else if (dnf.empty()) {
+          cells[k].unsatisfiable = true;
+        } else if (dnf.size() == 1) {
+          for (const Literal& l : dnf[0]) cells[k].convex.push_back(l);
+        } else {
+          cells[k].items.push_back({node, std::move(dnf)});
+        }
+      }
+      std::sort(cells[k].convex.begin(), cells[k].convex.end());
+      cells[k].convex.erase(std::unique(cells[k].convex.begin(), cells[k].convex.end()), cells[k].convex.end());
+    }
+  }
+
+  double Sigma2(int atom, const Eigen::MatrixXd& S) const {
+    const Eigen::VectorXd& h = problem.atoms[atom].h;
+    const std::vector<int>& nz = atom_support[atom];
+    double v = 0.0;
+    for (int i : nz)
+      for (int j : nz) v += h(i) * h(j) * S(i, j);
+    return std::max(0.0, v);
+  }
+
+  // Back-offs sqrt(h' S h) per constrained position and atom, the largest over every
+  // covariance the position sees (every lap of a loop). `converged`: the laps settled.
+  std::vector<Eigen::VectorXd> Sigmas(const Layout& L, bool* converged) {
+    const int A = static_cast<int>(problem.atoms.size());
+    *converged = true;
+    if (constant_noise && !L.loop) {
+      if (static_cast<int>(first_pass_sigma.size()) < L.H + 1) {
+        const int want = std::max(L.H + 1, 2 * static_cast<int>(first_pass_sigma.size()));
+        std::vector<Eigen::VectorXd> means(want, problem.initial.mean);
+        first_pass_sigma.assign(want, Eigen::VectorXd::Zero(A));
+        internal::VisitChanceCovariances(dynamics, problem.initial, means, std::nullopt, 1, 1.0,
+                                         [&](int k, const Eigen::MatrixXd& S) {
+                                           for (int a = 0; a < A; ++a) first_pass_sigma[k](a) = std::sqrt(Sigma2(a, S));
+                                         });
+      }
+      return std::vector<Eigen::VectorXd>(first_pass_sigma.begin(), first_pass_sigma.begin() + L.H + 1);
+    }
+    std::vector<Eigen::VectorXd> means(L.H + 1);
+    for (int k = 0; k <= L.H; ++k)
+      means[k] = reference.empty() ? problem.initial.mean
+                                   : reference[std::min<std::size_t>(k, reference.size() - 1)];
+    std::vector<Eigen::VectorXd> sigma(L.H + 1, Eigen::VectorXd::Zero(A));
+    const internal::ChanceCovarianceRun run = internal::VisitChanceCovariances(
+        dynamics, problem.initial, means, L.loop, options.max_laps, options.lap_tolerance,
+        [&](int k, const Eigen::MatrixXd& S) {
+          for (int a = 0; a < A; ++a) sigma[k](a) = std::max(sigma[k](a), std::sqrt(Sigma2(a, S)));
+        });
+    *converged = run.converged;
+    return sigma;
+  }
+
+  // Column indices.
+  int MeanCol(int k, int i) const { return k * n + i; }
+  int PosCol(const Layout& L, int k, int j) const { return (L.H + 1) * n + k * 2 * m + j; }
+  int NegCol(const Layout& L, int k, int j) const { return PosCol(L, k, j) + m; }
+
+  double Margin(double a) const { return options.margin * (1.0 + std::abs(a)); }
+
+  void AddLiteralRow(SparseLp* lp, int k, const Literal& lit, const Eigen::VectorXd& sigma) const {
+    const Atom& atom = problem.atoms[lit.atom];
+    const double s = lit.negated ? -1.0 : 1.0;
+    const int row = lp->AddRow(-kInf, s * atom.a - atom.q * sigma(lit.atom) - Margin(atom.a));
+    for (int i : atom_support[lit.atom]) lp->Add(row, MeanCol(k, i), s * atom.h(i));
+  }
+
+  // Slack of a literal at a mean: >= 0 iff its LP row holds.
+  double LiteralSlack(const Literal& lit, const Eigen::VectorXd& x, int k, const Eigen::VectorXd& sigma) const {
+    const Atom& atom = problem.atoms[lit.atom];
+    const double s = lit.negated ? -1.0 : 1.0;
+    double hm = 0.0;
+    for (int i : atom_support[lit.atom]) hm += atom.h(i) * x(MeanCol(k, i));
+    return s * (atom.a - hm) - atom.q * sigma(lit.atom) - Margin(atom.a);
+  }
+
+  double DisjunctSlack(const std::vector<Literal>& conj, const Eigen::VectorXd& x, int k,
+                       const Eigen::VectorXd& sigma) const {
+    double v = kInf;
+    for (const Literal& l : conj) v = std::min(v, LiteralSlack(l, x, k, sigma));
+    return v;
+  }
+
+  // picks[k][i]: disjunct of item i of position k's cell, or -1 (the item left out).
+  using Picks = std::vector<std::vector<int>>;
+
+  SparseLp BuildLp(const Layout& L, const std::vector<Eigen::VectorXd>& sigma, const Picks& picks) const {
+    SparseLp lp;
+    const int cols = (L.H + 1) * n + L.H * 2 * m;
+    lp.objective = Eigen::VectorXd::Zero(cols);
+    lp.col_lower = Eigen::VectorXd::Constant(cols, -kInf);
+    lp.col_upper = Eigen::VectorXd::Constant(cols, kInf);
+    const StateBounds& sb = problem.state_bounds;
+    for (int k = 0; k <= L.H; ++k)
+      for (int i = 0; i < n; ++i) {
+        const int c = MeanCol(k, i);
+        if (k == 0) {
+          lp.col_lower(c) = lp.col_upper(c) = problem.initial.mean(i);
+          continue;
+        }
+        if (std::isfinite(sb.lower(i))) lp.col_lower(c) = sb.lower(i) + Margin(sb.lower(i));
+        if (std::isfinite(sb.upper(i))) lp.col_upper(c) = sb.upper(i) - Margin(sb.upper(i));
+      }
+    const InputBounds& ib = problem.input_bounds;
+    const LinearSystem& sys = problem.system;
+    for (int k = 0; k < L.H; ++k) {
+      for (int j = 0; j < m; ++j) {
+        const int p = PosCol(L, k, j), q = NegCol(L, k, j);
+        lp.objective(p) = lp.objective(q) = 1.0;
+        lp.col_lower(p) = lp.col_lower(q) = 0.0;
+        if (ib.is_box) {
+          const double lo = ib.lower(j) + Margin(ib.lower(j)), hi = ib.upper(j) - Margin(ib.upper(j));
+          if (lo <= 0.0 && hi >= 0.0) {
+            lp.col_upper(p) = hi;
+            lp.col_upper(q) = -lo;
+          } else {
+            const int row = lp.AddRow(lo, hi);
+            lp.Add(row, p, 1.0);
+            lp.Add(row, q, -1.0);
+          }
+        }
+      }
+      if (!ib.is_box)
+        for (int r = 0; r < ib.H.rows(); ++r) {
+          const int row = lp.AddRow(-kInf, ib.c(r) - Margin(ib.c(r)));
+          for (int j = 0; j < m; ++j) {
+            lp.Add(row, PosCol(L, k, j), ib.H(r, j));
+            lp.Add(row, NegCol(L, k, j), -ib.H(r, j));
+          }
+        }
+      // m_{k+1} - A m_k - B (u+ - u-) = 0
+      for (int i = 0; i < n; ++i) {
+        const int row = lp.AddRow(0.0, 0.0);
+        lp.Add(row, MeanCol(k + 1, i), 1.0);
+        for (int c = 0; c < n; ++c) lp.Add(row, MeanCol(k, c), -sys.A(i, c));
+        for (int j = 0; j < m; ++j) {
+          lp.Add(row, PosCol(L, k, j), -sys.B(i, j));
+          lp.Add(row, NegCol(L, k, j), sys.B(i, j));
+        }
+      }
+    }
+    if (L.loop)
+      for (int i = 0; i < n; ++i) {
+        const int row = lp.AddRow(0.0, 0.0);
+        lp.Add(row, MeanCol(L.H, i), 1.0);
+        lp.Add(row, MeanCol(*L.loop, i), -1.0);
+      }
+    for (int k = 0; k < L.positions(); ++k) {
+      const CellInfo& cell = cells[L.cell_of[k]];
+      for (const Literal& lit : cell.convex) AddLiteralRow(&lp, k, lit, sigma[k]);
+      for (std::size_t i = 0; i < cell.items.size(); ++i)
+        if (picks[k][i] >= 0)
+          for (const Literal& lit : cell.items[i].disjuncts[picks[k][i]]) AddLiteralRow(&lp, k, lit, sigma[k]);
+    }
+    return lp;
+  }
+
+  internal::SparseLpResult RunLp(const SparseLp& lp) {
+    CheckTime();
+    ++lp_solves;
+    return internal::SolveSparseLp(lp, options.solver == LpSolver::kGlpk ? internal::SparseLpSolver::kGlpk
+                                                                         : internal::SparseLpSolver::kClp);
+  }
+
+  enum class ProbeStatus { kFeasible, kRelaxedInfeasible, kPickFailed, kBadCell };
+  struct ProbeOut {
+    ProbeStatus status = ProbeStatus::kPickFailed;
+    Eigen::VectorXd x;
+    std::string why;
+  };
+
+  ProbeOut Probe(const Layout& L, const std::vector<Eigen::VectorXd>& sigma) {
+    ProbeOut out;
+    for (int j : L.cell_of)
+      if (cells[j].unsatisfiable || cells[j].too_many_disjuncts) {
+        out.status = ProbeStatus::kBadCell;
+        out.why = cells[j].unsatisfiable ? "a required subformula of cell " + std::to_string(j) + " is false"
+                                         : "cell " + std::to_string(j) + " has a subformula with more than " +
+                                               std::to_string(options.max_disjuncts) + " disjuncts";
+        return out;
+      }
+    Picks picks(L.positions());
+    bool any_items = false;
+    for (int k = 0; k < L.positions(); ++k) {
+      picks[k].assign(cells[L.cell_of[k]].items.size(), -1);
+      any_items = any_items || !picks[k].empty();
+    }
+    internal::SparseLpResult r = RunLp(BuildLp(L, sigma, picks));
+    if (r.status != SparseLpStatus::kOptimal) {
+      out.status = ProbeStatus::kRelaxedInfeasible;
+      out.why = "the LP without disjunctions is infeasible";
+      return out;
+    }
+    if (!any_items) {
+      out.status = ProbeStatus::kFeasible;
+      out.x = std::move(r.x);
+      return out;
+    }
+    Eigen::VectorXd x = std::move(r.x);
+    // Positions in order: where x satisfies a disjunct, the one with the largest slack is kept;
+    // at the first stretch where it satisfies none, one disjunct is chosen for the stretch and
+    // the LP solved again; later positions stay free until x reaches them.
+    int budget = 8 * L.positions() + 64;  // LPs per probe
+    bool cleared = false;
+    for (;;) {
+      int seg_start = -1, seg_end = -1, seg_item = -1;
+      for (int k = 0; k < L.positions() && seg_start < 0; ++k) {
+        const CellInfo& cell = cells[L.cell_of[k]];
+        for (std::size_t i = 0; i < cell.items.size(); ++i) {
+          if (picks[k][i] >= 0) continue;
+          int best = -1;
+          double best_slack = -kInf;
+          for (std::size_t d = 0; d < cell.items[i].disjuncts.size(); ++d) {
+            const double sl = DisjunctSlack(cell.items[i].disjuncts[d], x, k, sigma[k]);
+            if (sl > best_slack) best_slack = sl, best = static_cast<int>(d);
+          }
+          if (best_slack >= 0.0) {
+            picks[k][i] = best;
+          } else if (seg_start < 0) {
+            seg_start = seg_end = k;
+            seg_item = static_cast<int>(i);
+          }
+        }
+      }
+      if (seg_start < 0) break;
+      // The stretch: following positions of the same cell where the item is violated.
+      const int cell_index = L.cell_of[seg_start];
+      const Item& item = cells[cell_index].items[seg_item];
+      auto violated = [&](int k) {
+        for (const auto& conj : item.disjuncts)
+          if (DisjunctSlack(conj, x, k, sigma[k]) >= 0.0) return false;
+        return true;
+      };
+      while (seg_end + 1 < L.positions() && L.cell_of[seg_end + 1] == cell_index &&
+             picks[seg_end + 1][seg_item] < 0 && violated(seg_end + 1))
+        ++seg_end;
+      std::vector<std::pair<double, int>> order;
+      for (std::size_t d = 0; d < item.disjuncts.size(); ++d) {
+        double worst = kInf;
+        for (int k = seg_start; k <= seg_end; ++k)
+          worst = std::min(worst, DisjunctSlack(item.disjuncts[d], x, k, sigma[k]));
+        order.push_back({-worst, static_cast<int>(d)});
+      }
+      std::sort(order.begin(), order.end());
+      auto place = [&]() {
+        for (const auto& [unused, d] : order) {
+          if (--budget < 0) return false;
+          for (int k = seg_start; k <= seg_end; ++k) picks[k][seg_item] = d;
+          internal::SparseLpResult t = RunLp(BuildLp(L, sigma, picks));
+          if (t.status == SparseLpStatus::kOptimal) {
+            x = std::move(t.x);
+            return true;
+          }
+        }
+        for (int k = seg_start; k <= seg_end; ++k) picks[k][seg_item] = -1;
+        return false;
+      };
+      if (place()) continue;
+      if (!cleared && budget > 0) {
+        // The earlier choices may be what blocks this stretch: drop them once and try again.
+        cleared = true;
+        for (auto& row : picks) std::fill(row.begin(), row.end(), -1);
+        if (place()) continue;
+      }
+      out.status = ProbeStatus::kPickFailed;
+      out.why = "no disjunct of a subformula of cell " + std::to_string(cell_index) + " works on positions " +
+                std::to_string(seg_start) + ".." + std::to_string(seg_end);
+      return out;
+    }
+    out.status = ProbeStatus::kFeasible;
+    out.x = std::move(x);
+    return out;
+  }
+
+  ProbeOut ProbeLayout(const Layout& L, bool* converged) {
+    const std::vector<Eigen::VectorXd> sigma = Sigmas(L, converged);
+    return Probe(L, sigma);
+  }
+
+  Plan MakePlan(const Layout& L, const Eigen::VectorXd& x) const {
+    Plan plan;
+    for (int k = 0; k < L.H; ++k) {
+      Eigen::VectorXd u(m);
+      for (int j = 0; j < m; ++j) u(j) = x(PosCol(L, k, j)) - x(NegCol(L, k, j));
+      plan.inputs.push_back(std::move(u));
+    }
+    plan.loop_start = L.loop;
+    plan.beliefs = SimulatePlan(dynamics, problem.initial, plan.inputs);
+    plan.cells = L.cell_of;
+    if (L.loop) plan.cells.push_back(path.loop ? *path.loop : 0);
+    return plan;
+  }
+
+  std::vector<Eigen::VectorXd> MeansOf(const Layout& L, const Eigen::VectorXd& x) const {
+    std::vector<Eigen::VectorXd> means(L.H + 1, Eigen::VectorXd(n));
+    for (int k = 0; k <= L.H; ++k)
+      for (int i = 0; i < n; ++i) means[k](i) = x(MeanCol(k, i));
+    return means;
+  }
+
+  // Least d in [from, limit] for which probe(d) is feasible (exponential growth, then bisection
+  // when options.minimal_durations). Returns -1 if none; `relaxed_only`: every failure was an
+  // infeasible relaxation.
+  template <typename F>
+  int LeastFeasible(int from, int limit, F&& probe, ProbeOut* best, bool* relaxed_only) {
+    *relaxed_only = true;
+    int last_bad = from - 1, good = -1;
+    for (int step = 1, d = from; d <= limit; d = std::min(limit, last_bad + step), step *= 2) {
+      ProbeOut o = probe(d);
+      if (o.status == ProbeStatus::kFeasible) {
+        good = d;
+        *best = std::move(o);
+        break;
+      }
+      if (o.status == ProbeStatus::kBadCell) {
+        *best = std::move(o);
+        *relaxed_only = false;
+        return -1;
+      }
+      if (o.status != ProbeStatus::kRelaxedInfeasible) *relaxed_only = false;
+      *best = std::move(o);
+      last_bad = d;
+      if (d == limit) break;
+    }
+    if (good < 0) return -1;
+    while (options.minimal_durations && good - last_bad > 1) {
+      const int mid = last_bad + (good - last_bad) / 2;
+      ProbeOut o = probe(mid);
+      if (o.status == ProbeStatus::kFeasible) {
+        good = mid;
+        *best = std::move(o);
+      } else {
+        last_bad = mid;
+      }
+    }
+    return good;
+  }
+};
+
+ConvexStage::ConvexStage(const Problem& problem) : impl_(std::make_unique<Impl>(problem)) {}
+ConvexStage::~ConvexStage() = default;
+
+ConvexStage::Result ConvexStage::SolveWithDurations(const AbstractPath& path, const std::vector<int>& durations,
+                                                    const Options& options) {
+  Impl& im = *impl_;
+  im.Prepare(path, options, nullptr);
+  if (static_cast<int>(durations.size()) != path.size())
+    throw std::invalid_argument("durations: one entry per cell needed");
+  for (int d : durations)
+    if (d < 1) throw std::invalid_argument("durations: every entry must be at least 1");
+  Result res;
+  res.durations = durations;
+  const int K = path.size() - 1;
+  try {
+    const Layout L = MakeLayout(durations, path.size(), path.loop.has_value(), path.loop.value_or(0));
+    Impl::ProbeOut out;
+    for (int round = 0; round < (im.constant_noise ? 1 : options.noise_rounds); ++round) {
+      bool converged = true;
+      out = im.ProbeLayout(L, &converged);
+      res.noise_rounds = round + 1;
+      if (out.status != Impl::ProbeStatus::kFeasible) break;
+      Plan plan = im.MakePlan(L, out.x);
+      VerifyResult v = VerifyPlan(im.problem, plan);
+      if (v.valid) {
+        res.status = Status::kFeasible;
+        res.message = "plan of " + std::to_string(plan.steps()) + " steps verified: " + v.message;
+        res.plan = std::move(plan);
+        res.verification = std::move(v);
+        break;
+      }
+      res.status = Status::kFailed;
+      res.message = "the LP plan fails verification: " + v.message;
+      im.reference = im.MeansOf(L, out.x);
+    }
+    if (out.status != Impl::ProbeStatus::kFeasible) {
+      res.status = out.status == Impl::ProbeStatus::kRelaxedInfeasible ? Status::kInfeasible : Status::kFailed;
+      res.message = out.why;
+      if (out.status == Impl::ProbeStatus::kRelaxedInfeasible) {
+        // The least prefix 0..j whose relaxation is infeasible (prefix feasibility is monotone).
+        auto prefix_infeasible = [&](int j) {
+          std::vector<int> d(durations.begin(), durations.begin() + j + 1);
+          const Layout P = MakeLayout(d, j + 1, false, 0);
+          bool conv = true;
+          const std::vector<Eigen::VectorXd> sigma = im.Sigmas(P, &conv);
+          Impl::Picks none(P.positions());
+          for (int k = 0; k < P.positions(); ++k) none[k].assign(im.cells[P.cell_of[k]].items.size(), -1);
+          return im.RunLp(im.BuildLp(P, sigma, none)).status != SparseLpStatus::kOptimal;
+        };
+        int lo = 0, hi = K;  // find least j with prefix_infeasible(j)
+        if (!prefix_infeasible(K)) {
+          res.failed_cell = K;
+          res.only_loop_failed = path.loop.has_value();
+          res.message = "every cell is reached, but the loop cannot be closed (the LP with m[H] = m[l] is infeasible)";
+        } else {
+          while (lo < hi) {
+            const int mid = (lo + hi) / 2;
+            if (prefix_infeasible(mid)) hi = mid;
+            else lo = mid + 1;
+          }
+          res.failed_cell = lo;
+          res.message = "cell " + std::to_string(lo) + " cannot be reached with these durations (the LP over cells 0.." +
+                        std::to_string(lo) + " is infeasible)";
+        }
+      }
+    }
+  } catch (const TimeUp&) {
+    res.status = Status::kTimeout;
+    res.message = "time budget reached";
+  }
+  res.lp_solves = im.lp_solves;
+  res.seconds = std::chrono::duration<double>(Clock::now() - im.start).count();
+  return res;
+}
+
+ConvexStage::Result ConvexStage::Solve(const AbstractPath& path, const Options& options,
+                                       const std::atomic<bool>* stop) {
+  Impl& im = *impl_;
+  im.Prepare(path, options, stop);
+  Result res;
+  const int K = path.size() - 1;
+  const bool loop = path.loop.has_value();
+  std::vector<int> d(path.size(), 1);
+  auto finish = [&](Status status, std::string message) {
+    res.status = status;
+    res.message = std::move(message);
+    res.durations = d;
+    res.lp_solves = im.lp_solves;
+    res.seconds = std::chrono::duration<double>(Clock::now() - im.start).count();
+    return res;
+  };
+  try {
+    for (int round = 0; round < (im.constant_noise ? 1 : options.noise_rounds); ++round) {
+      res.noise_rounds = round + 1;
+      std::fill(d.begin(), d.end(), 1);
+      Impl::ProbeOut best;
+      Layout final_layout;
+      // Cells 1..K in turn: the least positions of cell j-1 before cell j is reached.
+      for (int j = 1; j <= K; ++j) {
+        auto probe = [&](int t) {
+          std::vector<int> dd(d.begin(), d.begin() + j + 1);
+          dd[j - 1] = t;
+          dd[j] = 1;
+          bool conv = true;
+          return im.ProbeLayout(MakeLayout(dd, j + 1, false, 0), &conv);
+        };
+        bool relaxed_only = true;
+        int t = im.LeastFeasible(d[j - 1], options.max_steps_per_cell, probe, &best, &relaxed_only);
+        for (int grow = 0; t < 0 && grow < 2 && best.status != Impl::ProbeStatus::kBadCell && j >= 2; ++grow) {
+          // Arriving slower may help (e.g. braking before a small cell): earlier cells longer.
+          for (int i = 0; i + 1 < j; ++i) d[i] *= 2;
+          bool relaxed_again = true;
+          t = im.LeastFeasible(d[j - 1], options.max_steps_per_cell, probe, &best, &relaxed_again);
+          relaxed_only = relaxed_only && relaxed_again;
+        }
+        if (t < 0) {
+          res.failed_cell = best.status == Impl::ProbeStatus::kBadCell ? -1 : j;
+          if (best.status == Impl::ProbeStatus::kBadCell) {
+            for (int c = 0; c <= j; ++c)
+              if (im.cells[c].unsatisfiable || im.cells[c].too_many_disjuncts) res.failed_cell = c;
+            return finish(Status::kFailed, best.why);
+          }
+          return finish(relaxed_only ? Status::kInfeasible : Status::kFailed,
+                        "cell " + std::to_string(j) + " is not reached within " +
+                            std::to_string(options.max_steps_per_cell) + " positions of cell " + std::to_string(j - 1) +
+                            " (" + best.why + ")");
+        }
+        d[j - 1] = t;
+      }
+      if (!loop) {
+        d[K] = 1;
+        final_layout = MakeLayout(d, K + 1, false, 0);
+        if (K == 0) {
+          bool conv = true;
+          best = im.ProbeLayout(final_layout, &conv);
+          if (best.status != Impl::ProbeStatus::kFeasible) {
+            res.failed_cell = 0;
+            return finish(best.status == Impl::ProbeStatus::kRelaxedInfeasible ? Status::kInfeasible : Status::kFailed,
+                          "the initial belief misses cell 0 (" + best.why + ")");
+          }
+        }
+      } else {
+        bool relaxed_only = true;
+        auto close = [&](int t) {
+          std::vector<int> dd = d;
+          dd[K] = t;
+          bool conv = true;
+          return im.ProbeLayout(MakeLayout(dd, K + 1, true, *path.loop), &conv);
+        };
+        int t = im.LeastFeasible(1, options.max_steps_per_cell, close, &best, &relaxed_only);
+        // The least durations arrive as fast as the inputs allow; a loop needs its state (velocity
+        // included) again at m[H], so slower arrivals are tried: earlier durations doubled, thrice.
+        for (int grow = 0; t < 0 && grow < 3 && best.status != Impl::ProbeStatus::kBadCell; ++grow) {
+          for (int i = 0; i < K; ++i) d[i] *= 2;
+          bool relaxed_again = true;
+          t = im.LeastFeasible(1, options.max_steps_per_cell, close, &best, &relaxed_again);
+          relaxed_only = relaxed_only && relaxed_again;
+        }
+        if (t < 0) {
+          res.failed_cell = K;
+          res.only_loop_failed = best.status != Impl::ProbeStatus::kBadCell;
+          return finish(relaxed_only ? Status::kInfeasible : Status::kFailed,
+                        "every cell is reached but the loop is not closed within " +
+                            std::to_string(options.max_steps_per_cell) + " positions of cell " + std::to_string(K) +
+                            " (" + best.why + ")");
+        }
+        d[K] = t;
+        final_layout = MakeLayout(d, K + 1, true, *path.loop);
+      }
+      // Verify; a loop whose covariance does not settle is lengthened (twice at most).
+      for (int lengthen = 0;; ++lengthen) {
+        Plan plan = im.MakePlan(final_layout, best.x);
+        VerifyResult v = VerifyPlan(im.problem, plan);
+        if (v.valid) {
+          res.plan = std::move(plan);
+          res.verification = std::move(v);
+          return finish(Status::kFeasible, "plan of " + std::to_string(res.plan->steps()) + " steps verified");
+        }
+        res.message = v.message;
+        if (!im.constant_noise) {
+          im.reference = im.MeansOf(final_layout, best.x);
+          break;  // next noise round
+        }
+        if (!loop || lengthen >= 2) {
+          res.failed_cell = loop ? K : -1;
+          res.only_loop_failed = loop;
+          return finish(Status::kFailed, "the LP plan fails verification: " + v.message);
+        }
+        d[K] *= 2;
+        final_layout = MakeLayout(d, K + 1, true, *path.loop);
+        bool conv = true;
+        best = im.ProbeLayout(final_layout, &conv);
+        if (best.status != Impl::ProbeStatus::kFeasible) {
+          res.failed_cell = K;
+          res.only_loop_failed = true;
+          return finish(Status::kFailed, "a longer loop is infeasible after a failed verification: " + v.message);
+        }
+      }
+    }
+    return finish(Status::kFailed, "state-dependent noise: no plan verified after " +
+                                       std::to_string(options.noise_rounds) + " rounds (" + res.message + ")");
+  } catch (const TimeUp&) {
+    return finish(Status::kTimeout, "time budget reached");
+  }
+}
+
+}  // namespace idprtl
