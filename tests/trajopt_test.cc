@@ -1,0 +1,197 @@
+// Tests of the convex trajectory stage (trajopt.h): LP cases with known answers, loop closure,
+// counterexample cells, and the portfolio's plans on the example suite.
+
+#include "idprtl/trajopt.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "idprtl/spec.h"
+#include "idprtl/synthesis.h"
+#include "idprtl/verify.h"
+#include "test_util.h"
+
+namespace idprtl {
+namespace {
+
+using testing::SourcePath;
+using testing::SpecFromText;
+
+// A 1-D double integrator, dt = 1: p += v + a/2, v += a, |a| <= 1, from rest at p = 0, with
+// vanishing noise. Under full thrust p_k = k^2 / 2: p_2 = 2, p_3 = 4.5, p_4 = 8.
+// near: p > 1, far: p > 4.5, low: p < 0.5, beyond: p > 30 (outside the state bounds).
+std::string Line(const std::string& formula) {
+  return R"(
+name: line
+system:
+  states: [p, v]
+  inputs: [a]
+  A: [[1, 1], [0, 1]]
+  B: [[0.5], [1]]
+  C: [[1, 0]]
+  disturbance: {diagonal: [1e-12, 1e-12]}
+  noise: {diagonal: [1e-10]}
+  input_bounds: {lower: [-1], upper: [1]}
+  state_bounds: {lower: [-20, -10], upper: [20, 10]}
+initial:
+  mean: [0, 0]
+  covariance: {diagonal: [1e-14, 1e-14]}
+predicates:
+  near: {h: [-1, 0], a: -1.0}
+  far: {h: [-1, 0], a: -4.5}
+  low: {h: [1, 0], a: 0.5}
+  beyond: {h: [-1, 0], a: -30}
+formula: ")" + formula + "\"\n";
+}
+const std::string kLine = Line("F (near & F far)");
+const std::string kPatrol = Line("G F low & G F near");
+
+int Node(const Problem& pb, const std::string& predicate) {
+  return pb.predicates[pb.PredicateIndex(predicate)].node;
+}
+
+AbstractPath Path(std::vector<std::vector<int>> required, std::optional<int> loop = std::nullopt) {
+  AbstractPath p;
+  p.labels = required;
+  p.required = std::move(required);
+  p.loop = loop;
+  return p;
+}
+
+ConvexStage::Options WithSolver(ConvexStage::LpSolver solver) {
+  ConvexStage::Options o;
+  o.solver = solver;
+  return o;
+}
+
+class ConvexStageBothSolvers : public ::testing::TestWithParam<ConvexStage::LpSolver> {};
+
+TEST_P(ConvexStageBothSolvers, TwoCellPathGetsItsMinimalDuration) {
+  const Problem pb = SpecFromText(kLine);
+  ConvexStage stage(pb);
+  // p_3 <= 4.5 under any admissible inputs, so `far` (p > 4.5) needs 4 steps.
+  const ConvexStage::Result r = stage.Solve(Path({{}, {Node(pb, "far")}}), WithSolver(GetParam()));
+  ASSERT_TRUE(r.success()) << r.message;
+  EXPECT_EQ(r.durations, (std::vector<int>{4, 1}));
+  ASSERT_TRUE(r.plan);
+  EXPECT_EQ(r.plan->steps(), 4);
+  EXPECT_TRUE(VerifyPlan(pb, *r.plan).valid);
+  // And 3 steps are not enough.
+  const ConvexStage::Result three = stage.SolveWithDurations(Path({{}, {Node(pb, "far")}}), {3, 1}, WithSolver(GetParam()));
+  EXPECT_EQ(three.status, ConvexStage::Status::kInfeasible);
+  EXPECT_EQ(three.failed_cell, 1);
+}
+
+TEST_P(ConvexStageBothSolvers, CellTooFarForTheGivenStepsIsInfeasibleAndNamed) {
+  const Problem pb = SpecFromText(kLine);
+  ConvexStage stage(pb);
+  const AbstractPath path = Path({{}, {Node(pb, "near")}, {Node(pb, "far")}});
+  // near at position 1 needs p_1 > 1, but p_1 <= 0.5: cell 1 fails although cell 2 has time.
+  ConvexStage::Result r = stage.SolveWithDurations(path, {1, 1, 5}, WithSolver(GetParam()));
+  EXPECT_EQ(r.status, ConvexStage::Status::kInfeasible);
+  EXPECT_EQ(r.failed_cell, 1) << r.message;
+  EXPECT_FALSE(r.plan);
+  // near at position 2 (p_2 <= 2) is fine, far at position 3 (p_3 <= 4.5) is not: cell 2.
+  r = stage.SolveWithDurations(path, {2, 1, 1}, WithSolver(GetParam()));
+  EXPECT_EQ(r.status, ConvexStage::Status::kInfeasible);
+  EXPECT_EQ(r.failed_cell, 2) << r.message;
+  // With one more step it is feasible, and the plan verifies.
+  r = stage.SolveWithDurations(path, {2, 2, 1}, WithSolver(GetParam()));
+  ASSERT_TRUE(r.success()) << r.message;
+  EXPECT_TRUE(VerifyPlan(pb, *r.plan).valid);
+  // The duration search finds the same least durations.
+  r = stage.Solve(path, WithSolver(GetParam()));
+  ASSERT_TRUE(r.success()) << r.message;
+  EXPECT_EQ(r.durations, (std::vector<int>{2, 2, 1}));
+}
+
+TEST_P(ConvexStageBothSolvers, UnreachableCellIsTheCounterexample) {
+  const Problem pb = SpecFromText(Line("F (near & F beyond)"));
+  ConvexStage::Options o = WithSolver(GetParam());
+  o.max_steps_per_cell = 20;
+  ConvexStage stage(pb);
+  // beyond lies outside the state bounds: no duration reaches it, and the LP says which cell.
+  const ConvexStage::Result r = stage.Solve(Path({{}, {Node(pb, "near")}, {Node(pb, "beyond")}}), o);
+  EXPECT_EQ(r.status, ConvexStage::Status::kInfeasible) << r.message;
+  EXPECT_EQ(r.failed_cell, 2);
+  EXPECT_FALSE(r.only_loop_failed);
+  EXPECT_FALSE(r.plan);
+}
+
+TEST_P(ConvexStageBothSolvers, LoopClosureIsExact) {
+  const Problem pb = SpecFromText(kPatrol);
+  ConvexStage stage(pb);
+  // Patrol: from rest at 0 to near, then back and forth between low and near.
+  const AbstractPath path = Path({{}, {Node(pb, "near")}, {Node(pb, "low")}}, 1);
+  const ConvexStage::Result r = stage.Solve(path, WithSolver(GetParam()));
+  ASSERT_TRUE(r.success()) << r.message;
+  const Plan& plan = *r.plan;
+  ASSERT_TRUE(plan.loop_start);
+  const int l = *plan.loop_start, H = plan.steps();
+  const Eigen::VectorXd gap = plan.beliefs[H].mean - plan.beliefs[l].mean;
+  EXPECT_LE(gap.cwiseAbs().maxCoeff(), 1e-9 * (1.0 + plan.beliefs[l].mean.cwiseAbs().maxCoeff()));
+  EXPECT_EQ(plan.cells[l], 1);
+  EXPECT_EQ(plan.cells[H], 1);
+  const VerifyResult v = VerifyPlan(pb, plan);
+  EXPECT_TRUE(v.valid) << v.message;
+}
+
+INSTANTIATE_TEST_SUITE_P(Solvers, ConvexStageBothSolvers,
+                         ::testing::Values(ConvexStage::LpSolver::kClp, ConvexStage::LpSolver::kGlpk));
+
+TEST(ConvexStage, InitialBeliefOutsideCellZeroNamesCellZero) {
+  const Problem pb = SpecFromText(kLine);
+  ConvexStage stage(pb);
+  const ConvexStage::Result r = stage.SolveWithDurations(Path({{Node(pb, "near")}, {}}), {1, 1}, {});
+  EXPECT_EQ(r.status, ConvexStage::Status::kInfeasible);
+  EXPECT_EQ(r.failed_cell, 0);
+}
+
+TEST(ConvexStage, RejectsMalformedInput) {
+  const Problem pb = SpecFromText(kLine);
+  ConvexStage stage(pb);
+  EXPECT_THROW(stage.Solve(AbstractPath{}, {}), std::invalid_argument);
+  EXPECT_THROW(stage.Solve(Path({{}}, 3), {}), std::invalid_argument);
+  ConvexStage::Options bad;
+  bad.max_steps_per_cell = 0;
+  EXPECT_THROW(stage.Solve(Path({{}}), bad), std::invalid_argument);
+  EXPECT_THROW(stage.SolveWithDurations(Path({{}, {}}), {1}, {}), std::invalid_argument);
+}
+
+// The portfolio on the example suite: every plan passes VerifyPlan and says its stage.
+class PortfolioOnExamples : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(PortfolioOnExamples, PlanVerifiesAndNamesItsStage) {
+  const Problem pb = LoadSpec(SourcePath(std::string("specs/examples/") + GetParam() + ".yaml"));
+  Synthesizer::Options o = Synthesizer::Options::FromProblem(pb);
+  o.time_limit = 20;
+  Synthesizer synth(pb, o);
+  const Synthesizer::Result r = synth.Solve();
+  ASSERT_TRUE(r.success()) << r.message;
+  ASSERT_TRUE(r.plan);
+  const VerifyResult v = VerifyPlan(pb, *r.plan);
+  EXPECT_TRUE(v.valid) << v.message;
+  EXPECT_TRUE(r.statistics.stage == "convex" || r.statistics.stage == "sparse_rrt");
+  EXPECT_EQ(r.ToPlanFile(pb).stats.stage, r.statistics.stage);
+  // With constant noise the convex stage solves these.
+  if (!pb.system.noise.state_dependent()) EXPECT_EQ(r.statistics.stage, "convex");
+}
+
+INSTANTIATE_TEST_SUITE_P(Examples, PortfolioOnExamples,
+                         ::testing::Values("reach_avoid", "narrow_passage", "door_puzzle", "stepping_stones",
+                                           "either_or", "reach_avoid_active"));
+
+TEST(Portfolio, SparseRrtOnlyStillWorks) {
+  const Problem pb = LoadSpec(SourcePath("specs/examples/reach_avoid.yaml"));
+  Synthesizer::Options o = Synthesizer::Options::FromProblem(pb);
+  o.convex_stage = false;
+  Synthesizer synth(pb, o);
+  const Synthesizer::Result r = synth.Solve();
+  ASSERT_TRUE(r.success()) << r.message;
+  EXPECT_EQ(r.statistics.stage, "sparse_rrt");
+  EXPECT_TRUE(VerifyPlan(pb, *r.plan).valid);
+}
+
+}  // namespace
+}  // namespace idprtl
