@@ -656,9 +656,14 @@ ConvexStage::Result ConvexStage::Solve(const AbstractPath& path, const Options& 
         }
       } else {
         bool relaxed_only = true;
+        // Position H is position l again, so the last position of cell K is one step before the
+        // loop's first position, whose mean the prefix must reach: the closing grows cell K and,
+        // as much, the cell before the loop (which moves where the loop starts).
+        const int L = *path.loop;
         auto close = [&](int t) {
           std::vector<int> dd = d;
           dd[K] = t;
+          if (L >= 1) dd[L - 1] = d[L - 1] + t - 1;
           bool conv = true;
           return im.ProbeLayout(MakeLayout(dd, K + 1, true, *path.loop), &conv);
         };
@@ -680,6 +685,7 @@ ConvexStage::Result ConvexStage::Solve(const AbstractPath& path, const Options& 
                             " (" + best.why + ")");
         }
         d[K] = t;
+        if (L >= 1) d[L - 1] += t - 1;
         final_layout = MakeLayout(d, K + 1, true, *path.loop);
       }
       // Verify; a loop whose covariance does not settle is lengthened (twice at most).
