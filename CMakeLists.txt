@@ -15,6 +15,7 @@ option(IDPRTL_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(IDPRTL_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(IDPRTL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(IDPRTL_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+option(IDPRTL_BUILD_PYTHON "Build the Python module into build/python/idprtl (needs pybind11, Python 3 dev files)" ON)
 set(IDPRTL_SKIP_MODULES "" CACHE STRING "Source modules (and their tests) to leave out, for work in progress")
 
 # The sanitizers of IDPRTL_SANITIZE; programs linked against the instrumented library need
@@ -51,6 +52,9 @@ if(IDPRTL_BUILD_TESTS)
 endif()
 if(IDPRTL_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
+endif()
+if(IDPRTL_BUILD_PYTHON)
+  add_subdirectory(python)  # after enable_testing(): registers the pytest suite with ctest
 endif()
 
 # Package config so that other projects can find_package(idprtl) and link idprtl::idprtl.

@@ -11,6 +11,7 @@ packages=(
   nlohmann-json3-dev libcli11-dev libnanoflann-dev libglpk-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 librsvg2-bin
+  pybind11-dev python3-dev python3-numpy python3-matplotlib python3-distributed python3-pytest
 )
 for arg in "$@"; do
   case "$arg" in

@@ -1,0 +1,25 @@
+"""idprtl: plans over Gaussian beliefs for PRTL tasks (temporal logic over chance constraints).
+
+    import idprtl
+    problem = idprtl.load_spec("specs/examples/reach_avoid.yaml")
+    result = idprtl.solve(problem, seed=0)
+    if result.plan is not None:
+        print(result.plan.inputs.shape, idprtl.verify(problem, result.plan))
+        idprtl.plot(problem, result.plan)
+
+The C++ core is the extension ``idprtl._idprtl``; ``idprtl.plot`` needs matplotlib and
+``python3 -m idprtl.sweep`` needs Dask distributed (both imported only when used).
+See docs/python.md.
+"""
+from ._idprtl import (Plan, Problem, Result, SpecError, __version__, load_plan, load_spec,
+                      load_spec_string, simulate, solve, verify)
+
+__all__ = ['Plan', 'Problem', 'Result', 'SpecError', 'load_plan', 'load_spec', 'load_spec_string',
+           'plot', 'simulate', 'solve', 'verify', '__version__']
+
+
+def plot(problem, plan, ax=None, dims=None, **kwargs):
+    """Draws regions, the mean path coloured by cell, covariance ellipses at the chance level,
+    start and loop (as ``idprtl plot`` does) with matplotlib. See idprtl.plot.plot."""
+    from . import plot as _plot  # matplotlib only when plotting
+    return _plot.plot(problem, plan, ax=ax, dims=dims, **kwargs)
