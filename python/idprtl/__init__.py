@@ -7,7 +7,7 @@
         print(result.plan.inputs.shape, idprtl.verify(problem, result.plan))
         idprtl.plot(problem, result.plan)
 
-The C++ core is the extension ``idprtl._idprtl``; ``idprtl.plot`` needs matplotlib and
+The C++ core is the extension ``idprtl._idprtl``; ``idprtl.plot`` needs matplotlib (imported when drawing) and
 ``python3 -m idprtl.sweep`` needs Dask distributed (both imported only when used).
 See docs/python.md.
 """
@@ -17,9 +17,5 @@ from ._idprtl import (Plan, Problem, Result, SpecError, __version__, load_plan, 
 __all__ = ['Plan', 'Problem', 'Result', 'SpecError', 'load_plan', 'load_spec', 'load_spec_string',
            'plot', 'simulate', 'solve', 'verify', '__version__']
 
-
-def plot(problem, plan, ax=None, dims=None, **kwargs):
-    """Draws regions, the mean path coloured by cell, covariance ellipses at the chance level,
-    start and loop (as ``idprtl plot`` does) with matplotlib. See idprtl.plot.plot."""
-    from . import plot as _plot  # matplotlib only when plotting
-    return _plot.plot(problem, plan, ax=ax, dims=dims, **kwargs)
+# The function idprtl.plot (its module, idprtl/plot.py, imports matplotlib only when drawing).
+from .plot import plot  # noqa: E402

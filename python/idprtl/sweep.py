@@ -1,1 +1,206 @@
+"""Sweeps of specs x seeds on Dask distributed: one task per (spec, seed) solve.
 
+    python3 -m idprtl.sweep SPEC... --seeds N [--workers K] [--scheduler ADDRESS]
+                            [--time-limit S] [--max-bound K] [--samples N] --out results.csv
+
+By default the tasks run on a LocalCluster of K worker processes (one thread each); with
+--scheduler they run on an existing cluster (e.g. `dask-scheduler` plus `dask-worker ADDRESS` on
+the lab's machines, each of which can `import idprtl`). The client reads the spec files and sends
+their text, so the workers need no shared file system. Every solve is deterministic per seed, so
+the rows equal those of serial solves except `seconds` (and `wall_seconds`).
+
+The CSV has the columns spec, seed, status, seconds, iterations, bound, steps, verified
+(`yes`, `NO: <the verifier's message>`, or empty when there is no plan); a progress bar goes
+to stderr. Exit status: 0, or 1 if any plan called feasible fails the verifier (a bug), 2 for
+bad input (a spec that does not load: one line on stderr, nothing written).
+
+From Python: `idprtl.sweep.run(specs, seeds, ...)` returns the rows as dicts (with a few more
+keys: message, loop_start, wall_seconds, plan_digest).
+"""
+import argparse
+import csv
+import hashlib
+import io
+import os
+import sys
+import time
+
+COLUMNS = ["spec", "seed", "status", "seconds", "iterations", "bound", "steps", "verified"]
+
+_problems = {}  # per worker process: (file name, spec text) -> Problem
+
+
+def solve_task(spec, text, seed, time_limit=None, max_bound=None, samples=None):
+    """One solve (runs on a worker): the row of the (spec, seed) pair. `time_limit` None: the
+    spec's solver.time_limit, else 60 s (as `idprtl solve` without --time-limit)."""
+    import idprtl
+    key = (spec, text)
+    problem = _problems.get(key)
+    if problem is None:
+        problem = _problems[key] = idprtl.load_spec_string(text, spec)
+    t0 = time.perf_counter()
+    result = idprtl.solve(problem, seed=seed, time_limit=time_limit, max_bound=max_bound, samples=samples)
+    plan = result.plan
+    row = {
+        "spec": spec, "seed": seed, "status": result.status,
+        "seconds": result.statistics["total_seconds"],
+        "iterations": result.statistics["iterations"], "bound": result.statistics["bound"],
+        "steps": "", "verified": "", "message": result.message, "loop_start": "",
+        "plan_digest": "",
+    }
+    if plan is not None:
+        valid, message = idprtl.verify(problem, plan)
+        row["steps"] = plan.steps
+        row["loop_start"] = "" if plan.loop_start is None else plan.loop_start
+        row["verified"] = "yes" if valid else "NO: " + message
+        digest = hashlib.sha256(plan.inputs.tobytes())
+        digest.update(repr(plan.loop_start).encode())
+        row["plan_digest"] = digest.hexdigest()
+    row["wall_seconds"] = time.perf_counter() - t0
+    return row
+
+
+class _Bar:
+    """A progress bar on stderr: redrawn in place on a terminal, else a line every 5 s."""
+
+    def __init__(self, total, stream=None):
+        self.total, self.done, self.stream = total, 0, stream or sys.stderr
+        self.counts = {}
+        self.start = self.last = time.monotonic()
+        self.tty = hasattr(self.stream, "isatty") and self.stream.isatty()
+
+    def update(self, row):
+        self.done += 1
+        self.counts[row["status"]] = self.counts.get(row["status"], 0) + 1
+        now = time.monotonic()
+        if self.tty or now - self.last >= 5 or self.done == self.total:
+            self.last = now
+            width = 30
+            filled = int(width * self.done / max(1, self.total))
+            counts = ", ".join("%d %s" % (v, k) for k, v in sorted(self.counts.items()))
+            line = "[%s%s] %d/%d solves, %.1f s (%s)" % ("#" * filled, "." * (width - filled), self.done,
+                                                         self.total, now - self.start, counts)
+            self.stream.write(("\r" + line) if self.tty else line + "\n")
+            if self.tty and self.done == self.total:
+                self.stream.write("\n")
+            self.stream.flush()
+
+
+def _read_specs(specs):
+    """(name, text) per spec; loads each once so that a bad spec fails before any task runs."""
+    import idprtl
+    out = []
+    for spec in specs:
+        try:
+            with open(spec, encoding="utf-8") as f:
+                text = f.read()
+        except OSError as e:
+            raise idprtl.SpecError("%s: cannot open file (%s)" % (spec, e.strerror or e))
+        idprtl.load_spec_string(text, spec)  # raises SpecError with the CLI's message
+        out.append((spec, text))
+    return out
+
+
+def _worker_environment():
+    """PYTHONPATH for LocalCluster workers, so that they import this same idprtl package."""
+    here = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    paths = [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]
+    if here not in paths:
+        os.environ["PYTHONPATH"] = os.pathsep.join([here] + paths)
+
+
+def run(specs, seeds, workers=None, scheduler=None, time_limit=None, max_bound=None, samples=None,
+        progress=True, client=None):
+    """Solves every (spec, seed) pair, seed in range(seeds) (or the given list of seeds), as
+    Dask tasks; returns the rows in (spec, seed) order. `client`: an existing
+    distributed.Client; else `scheduler` (an address) or a LocalCluster of `workers`
+    processes (default: the CPU count)."""
+    from distributed import Client, LocalCluster, as_completed
+
+    seed_list = list(range(seeds)) if isinstance(seeds, int) else list(seeds)
+    texts = _read_specs(specs)
+    cluster = None
+    own_client = client is None
+    if client is None:
+        if scheduler:
+            client = Client(scheduler)
+        else:
+            _worker_environment()
+            cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
+                                   processes=True, dashboard_address=None)
+            client = Client(cluster)
+    try:
+        futures = {}
+        for i, (spec, text) in enumerate(texts):
+            for j, seed in enumerate(seed_list):
+                f = client.submit(solve_task, spec, text, seed, time_limit, max_bound, samples, pure=False)
+                futures[f] = (i, j)
+        bar = _Bar(len(futures)) if progress else None
+        rows = [[None] * len(seed_list) for _ in texts]
+        for f in as_completed(list(futures)):
+            row = f.result()
+            i, j = futures[f]
+            rows[i][j] = row
+            if bar:
+                bar.update(row)
+        return [r for per_spec in rows for r in per_spec]
+    finally:
+        if own_client:
+            client.close()
+            if cluster is not None:
+                cluster.close()
+
+
+def write_csv(rows, path, columns=COLUMNS):
+    """Writes the rows (the given columns) atomically."""
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=columns, extrasaction="ignore", lineterminator="\n")
+    w.writeheader()
+    w.writerows(rows)
+    directory = os.path.dirname(os.path.abspath(path))
+    os.makedirs(directory, exist_ok=True)
+    tmp = os.path.join(directory, ".%s.tmp%d" % (os.path.basename(path), os.getpid()))
+    with open(tmp, "w", encoding="utf-8") as f:
+        f.write(buf.getvalue())
+    os.replace(tmp, path)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="python3 -m idprtl.sweep", description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("specs", nargs="+", metavar="SPEC")
+    ap.add_argument("--seeds", type=int, required=True, help="seeds 0..N-1 per spec")
+    ap.add_argument("--workers", type=int, default=None, help="LocalCluster worker processes (default: CPUs)")
+    ap.add_argument("--scheduler", default=None, help="address of an existing Dask scheduler")
+    ap.add_argument("--time-limit", type=float, default=None,
+                    help="seconds per solve (default: the spec's solver.time_limit, else 60)")
+    ap.add_argument("--max-bound", type=int, default=None)
+    ap.add_argument("--samples", type=int, default=None)
+    ap.add_argument("--out", required=True, help="CSV file to write")
+    ap.add_argument("--quiet", action="store_true", help="no progress bar")
+    a = ap.parse_args(argv)
+    import idprtl
+    for name, value, low in (("--seeds", a.seeds, 1), ("--workers", a.workers, 1),
+                             ("--max-bound", a.max_bound, 1), ("--samples", a.samples, 1)):
+        if value is not None and value < low:
+            print("idprtl.sweep: %s: must be at least %d, got %d" % (name, low, value), file=sys.stderr)
+            return 2
+    if a.time_limit is not None and not a.time_limit > 0:
+        print("idprtl.sweep: --time-limit: must be positive", file=sys.stderr)
+        return 2
+    try:
+        rows = run(a.specs, a.seeds, workers=a.workers, scheduler=a.scheduler, time_limit=a.time_limit,
+                   max_bound=a.max_bound, samples=a.samples, progress=not a.quiet)
+    except idprtl.SpecError as e:
+        print(e, file=sys.stderr)
+        return 2
+    write_csv(rows, a.out)
+    print("wrote %s (%d solves)" % (a.out, len(rows)))
+    return 1 if any(r["status"] == "feasible" and r["verified"] != "yes" for r in rows) else 0
+
+
+if __name__ == "__main__":
+    # Run the imported module's main, so that the tasks refer to idprtl.sweep.solve_task (a
+    # function of __main__ would be shipped by value).
+    from idprtl import sweep as _sweep
+    sys.exit(_sweep.main())

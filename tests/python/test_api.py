@@ -1,0 +1,224 @@
+"""The API of docs/python.md against the command line and the plan files."""
+import json
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import idprtl
+from conftest import CLI, run_cli, spec_path
+
+SECONDS = ("bmc_seconds", "search_seconds", "total_seconds")
+
+
+def without_seconds(plan_file):
+    d = json.loads(plan_file) if isinstance(plan_file, str) else plan_file
+    for k in SECONDS:
+        d["stats"].pop(k)
+    return d
+
+
+@pytest.mark.parametrize("name,seed", [("examples/reach_avoid.yaml", 0), ("examples/either_or.yaml", 3),
+                                       ("quadrotor_inspection_both.yaml", 1)])
+def test_solve_equals_the_cli_and_round_trips(tmp_path, name, seed):
+    problem = idprtl.load_spec(spec_path(name))
+    result = idprtl.solve(problem, seed=seed, time_limit=30)
+    assert result.status == "feasible"
+    cli_plan = tmp_path / "cli.json"
+    p = run_cli("solve", spec_path(name), "--seed", str(seed), "--time-limit", "30", "-o", str(cli_plan), "-q")
+    assert p.returncode == 0, p.stderr
+    # The same plan file as `idprtl solve -o`, except the timings.
+    assert without_seconds(result.to_json()) == without_seconds(cli_plan.read_text())
+
+    plan = result.plan
+    data = json.loads(result.to_json())["plan"]
+    H, n, m = data["steps"], problem.n, problem.m
+    assert plan.inputs.shape == (H, m) and plan.means.shape == (H + 1, n)
+    assert plan.covariances.shape == (H + 1, n, n)
+    assert plan.steps == H and plan.loop_start == data["loop_start"]
+    assert plan.loop_start is None or isinstance(plan.loop_start, int)
+    # The arrays equal the plan file's numbers exactly (%.17g round-trips).
+    assert np.array_equal(plan.inputs, np.array(data["inputs"]))
+    assert np.array_equal(plan.means, np.array(data["means"]))
+    assert np.array_equal(plan.covariances, np.array(data["covariances"]))
+    assert list(plan.cells) == data["cells"]
+
+    # Written and read back: the same arrays, and the verifier's verdict of the CLI.
+    (tmp_path / "py.json").write_text(result.to_json())
+    back = idprtl.load_plan(str(tmp_path / "py.json"))
+    for a in ("inputs", "means", "covariances"):
+        assert np.array_equal(getattr(back, a), getattr(plan, a))
+    assert back.loop_start == plan.loop_start and back.discrete_cells == plan.discrete_cells
+    valid, message = idprtl.verify(problem, back)
+    assert valid
+    assert message == run_cli("verify", spec_path(name), str(tmp_path / "py.json")).stdout.strip()
+    assert not plan.inputs.flags.writeable  # copies of an immutable plan: not silently editable
+
+
+def test_either_or_has_a_loop(either_or):
+    plan = idprtl.solve(either_or, seed=0).plan
+    assert isinstance(plan.loop_start, int) and 0 <= plan.loop_start < plan.steps
+    np.testing.assert_allclose(plan.means[-1], plan.means[plan.loop_start], rtol=1e-6, atol=1e-9)
+
+
+def test_result_fields(reach_avoid):
+    r = idprtl.solve(reach_avoid, seed=2)
+    assert r.status == "feasible" and r.message.startswith("plan found and verified")
+    assert bool(r)
+    s = r.statistics
+    assert set(s) == {"bound", "iterations", "blocked", "tree_nodes", "bmc_seconds", "search_seconds",
+                      "total_seconds"}
+    assert s["iterations"] >= 1 and s["total_seconds"] > 0
+    assert "feasible" in repr(r)
+
+
+def test_infeasible_has_no_plan():
+    problem = idprtl.load_spec(spec_path("examples/infeasible_by_abstraction.yaml"))
+    r = idprtl.solve(problem, time_limit=10)
+    assert r.status == "infeasible" and r.plan is None and not r
+    d = json.loads(r.to_json())
+    assert d["status"] == "infeasible" and "plan" not in d and d["reason"] == r.message
+
+
+def test_options_none_means_the_spec_and_bad_options_raise(reach_avoid):
+    # None: the spec's solver section (time_limit 30 here), as the CLI without flags.
+    assert idprtl.solve(reach_avoid, seed=None, time_limit=None).status == "feasible"
+    with pytest.raises(ValueError, match="time_limit must be positive"):
+        idprtl.solve(reach_avoid, time_limit=0)
+    with pytest.raises(ValueError, match="max_bound"):
+        idprtl.solve(reach_avoid, max_bound=0)
+
+
+def test_a_plan_from_inputs(reach_avoid):
+    plan = idprtl.solve(reach_avoid, seed=0).plan
+    again = idprtl.Plan(reach_avoid, plan.inputs)
+    np.testing.assert_allclose(again.means, plan.means, rtol=1e-12, atol=1e-12)
+    assert idprtl.verify(reach_avoid, again)[0]
+    bad = idprtl.Plan(reach_avoid, plan.inputs[: plan.steps // 2])  # stops before the goal
+    valid, message = idprtl.verify(reach_avoid, bad)
+    assert not valid and message
+    with pytest.raises(ValueError, match="expected 2 columns"):
+        idprtl.Plan(reach_avoid, np.zeros((3, 3)))
+
+
+@pytest.mark.parametrize("bad", ["A_not_square.yaml", "formula_unknown_predicate.yaml", "yaml_unclosed_bracket.yaml",
+                                 "noise_expression_unknown_variable.yaml", "missing_formula.yaml"])
+def test_bad_spec_raises_spec_error_with_the_cli_message(bad):
+    path = spec_path("invalid/" + bad)
+    with pytest.raises(idprtl.SpecError) as info:
+        idprtl.load_spec(path)
+    e = info.value
+    assert isinstance(e, ValueError)
+    p = run_cli("check", path)
+    assert p.returncode == 2
+    assert str(e) == p.stderr.strip() and "\n" not in str(e)
+    assert str(e).startswith(path + ": ") and e.file == path
+    # The same from text, with the given file name.
+    with open(path) as f:
+        with pytest.raises(idprtl.SpecError) as info2:
+            idprtl.load_spec_string(f.read(), path)
+    assert str(info2.value) == str(e)
+
+
+def test_spec_error_for_missing_files_and_bad_plans(tmp_path):
+    with pytest.raises(idprtl.SpecError, match="cannot open file"):
+        idprtl.load_spec(str(tmp_path / "nope.yaml"))
+    with pytest.raises(idprtl.SpecError, match="^<string>: "):
+        idprtl.load_spec_string("name: [")
+    (tmp_path / "bad.json").write_text("{\"format\": ")
+    with pytest.raises(idprtl.SpecError, match="bad.json: JSON syntax error"):
+        idprtl.load_plan(str(tmp_path / "bad.json"))
+    infeasible = idprtl.solve(idprtl.load_spec(spec_path("examples/infeasible_by_abstraction.yaml")), time_limit=10)
+    (tmp_path / "none.json").write_text(infeasible.to_json())
+    with pytest.raises(idprtl.SpecError, match="has no plan"):
+        idprtl.load_plan(str(tmp_path / "none.json"))
+
+
+def test_a_plan_for_another_spec_is_bad_input(reach_avoid):
+    quad = idprtl.load_spec(spec_path("quadrotor_inspection_both.yaml"))
+    plan = idprtl.load_plan(spec_path("plans/quadrotor_inspection_both.json"))
+    assert idprtl.verify(quad, plan)[0]
+    with pytest.raises(idprtl.SpecError, match=r"plan.inputs\[0\]: expected 2 inputs"):
+        idprtl.verify(reach_avoid, plan)
+
+
+def test_verify_reports_what_the_cli_reports():
+    quad = spec_path("quadrotor_inspection_both.yaml")
+    for name in ("quadrotor_inspection_both.skip_pole1.json", "quadrotor_inspection_both.too_high.json"):
+        path = os.path.join(os.path.dirname(spec_path("")), "..", "tests", "data", "plans", name)
+        valid, message = idprtl.verify(idprtl.load_spec(quad), idprtl.load_plan(path))
+        assert not valid
+        assert "invalid: " + message == run_cli("verify", quad, path).stdout.strip()
+
+
+def _timing_free(report):
+    report = dict(report)
+    report.pop("wall_seconds", None)
+    report.pop("threads", None)
+    return report
+
+
+def test_simulate_is_reproducible_per_seed_and_equals_the_cli(tmp_path, reach_avoid):
+    result = idprtl.solve(reach_avoid, seed=0)
+    a = idprtl.simulate(reach_avoid, result.plan, runs=200, seed=5, threads=1)
+    b = idprtl.simulate(reach_avoid, result.plan, runs=200, seed=5, threads=2)
+    c = idprtl.simulate(reach_avoid, result.plan, runs=200, seed=6)
+    assert a["format"] == "idprtl-simulation/1" and a["runs"] == 200 and a["seed"] == 5
+    assert _timing_free(a) == _timing_free(b)
+    assert _timing_free(a) != _timing_free(c)
+    # The same report as `idprtl simulate --out`.
+    plan_path = tmp_path / "plan.json"
+    plan_path.write_text(result.to_json())
+    out = tmp_path / "report.json"
+    p = run_cli("simulate", spec_path("examples/reach_avoid.yaml"), str(plan_path), "--runs", "200", "--seed", "5",
+                "--out", str(out), "-q")
+    assert p.returncode == 0, p.stderr
+    loaded = idprtl.load_plan(str(plan_path))
+    assert _timing_free(json.loads(out.read_text())) == _timing_free(
+        idprtl.simulate(reach_avoid, loaded, runs=200, seed=5))
+    with pytest.raises(idprtl.SpecError, match="runs"):
+        idprtl.simulate(reach_avoid, result.plan, runs=0)
+
+
+def test_the_gil_is_released_during_solve():
+    problem = idprtl.load_spec(spec_path("examples/infeasible_by_uncertainty.yaml"))
+    ticks = []
+    out = {}
+    worker = threading.Thread(target=lambda: out.setdefault(
+        "r", idprtl.solve(problem, time_limit=0.8, max_bound=40, samples=200000)))
+    worker.start()
+    while worker.is_alive():
+        ticks.append(time.monotonic())
+        time.sleep(0.01)
+    worker.join()
+    assert out["r"].status == "unknown" and "time limit" in out["r"].message
+    assert len(ticks) > 30  # the main thread ran all along (about 80 ticks)
+
+
+SLOW_SOLVE = """
+import sys, time, idprtl
+problem = idprtl.load_spec(sys.argv[1])
+print("solving", flush=True)
+t = time.monotonic()
+r = idprtl.solve(problem, time_limit=60, max_bound=40, samples=200000)
+print(r.status, "|", r.message, "|", time.monotonic() - t, flush=True)
+"""
+
+
+def test_ctrl_c_interrupts_a_solve():
+    env = dict(os.environ)
+    p = subprocess.Popen([sys.executable, "-c", SLOW_SOLVE, spec_path("examples/infeasible_by_uncertainty.yaml")],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    assert p.stdout.readline().strip() == "solving"
+    time.sleep(1.0)
+    p.send_signal(signal.SIGINT)
+    out, err = p.communicate(timeout=30)
+    assert p.returncode == 0, err
+    status, message, seconds = [s.strip() for s in out.split("|")]
+    assert (status, message) == ("unknown", "interrupted")
+    assert float(seconds) < 10

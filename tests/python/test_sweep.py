@@ -1,0 +1,61 @@
+"""python3 -m idprtl.sweep on a LocalCluster of 2 workers equals the serial solves."""
+import csv
+import os
+import subprocess
+import sys
+
+from idprtl import sweep
+from conftest import spec_path
+
+SPECS = [spec_path("examples/reach_avoid.yaml"), spec_path("examples/either_or_active.yaml"),
+         spec_path("examples/infeasible_by_abstraction.yaml")]
+SEEDS = 3
+
+
+def test_sweep_on_two_workers_equals_serial_solves(tmp_path):
+    out = tmp_path / "results.csv"
+    p = subprocess.run([sys.executable, "-m", "idprtl.sweep", *SPECS, "--seeds", str(SEEDS), "--workers", "2",
+                        "--time-limit", "20", "--out", str(out)],
+                       stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr
+    assert "%d/%d solves" % (len(SPECS) * SEEDS, len(SPECS) * SEEDS) in p.stderr  # the progress bar
+    with open(out) as f:
+        reader = csv.DictReader(f)
+        assert reader.fieldnames == sweep.COLUMNS
+        rows = list(reader)
+    assert len(rows) == len(SPECS) * SEEDS
+    # The same rows from serial solves in this process (all but the time).
+    for row in rows:
+        with open(row["spec"]) as f:
+            serial = sweep.solve_task(row["spec"], f.read(), int(row["seed"]), 20.0)
+        for column in sweep.COLUMNS:
+            if column != "seconds":
+                assert row[column] == str(serial[column]), (row, column)
+        assert float(row["seconds"]) > 0
+    statuses = {r["status"] for r in rows}
+    assert statuses == {"feasible", "infeasible"}
+    assert all(r["verified"] == "yes" for r in rows if r["status"] == "feasible")
+
+
+def test_sweep_run_returns_the_serial_plans():
+    rows = sweep.run(SPECS[:2], [0, 4], workers=2, time_limit=20, progress=False)
+    assert [(os.path.basename(r["spec"]), r["seed"]) for r in rows] == [
+        ("reach_avoid.yaml", 0), ("reach_avoid.yaml", 4), ("either_or_active.yaml", 0), ("either_or_active.yaml", 4)]
+    for r in rows:
+        with open(r["spec"]) as f:
+            serial = sweep.solve_task(r["spec"], f.read(), r["seed"], 20.0)
+        assert r["plan_digest"] and r["plan_digest"] == serial["plan_digest"]  # bit-identical inputs
+        assert r["message"] == serial["message"]
+
+
+def test_sweep_bad_spec_is_one_line_and_writes_nothing(tmp_path):
+    out = tmp_path / "results.csv"
+    bad = spec_path("invalid/A_not_square.yaml")
+    p = subprocess.run([sys.executable, "-m", "idprtl.sweep", SPECS[0], bad, "--seeds", "2", "--out", str(out)],
+                       stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, timeout=60)
+    assert p.returncode == 2
+    assert p.stderr.strip().splitlines() == [bad + ": system.A: expected a square matrix, got 2 x 3"]
+    assert not out.exists()
+    p = subprocess.run([sys.executable, "-m", "idprtl.sweep", SPECS[0], "--seeds", "0", "--out", str(out)],
+                       stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, timeout=60)
+    assert p.returncode == 2 and "--seeds: must be at least 1" in p.stderr and not out.exists()
