@@ -1,16 +1,25 @@
 #!/usr/bin/env python3
-"""Benchmark harness for the example suite (stdlib only).
+"""Benchmark harness for the example suite.
 
-Runs `idprtl solve` on every example spec over S seeds with a time limit, verifies every
-feasible plan with `idprtl verify`, and writes a CSV of the runs plus a Markdown table of
-status counts, median / min / max solver time (the plan's stats.total_seconds), the median
-wall clock of the whole `idprtl solve` process (start-up, spec loading and plan writing
-included), iterations and plan length per example.
+Solves every example spec over S seeds with a time limit, verifies every feasible plan, and
+writes a CSV of the runs plus a Markdown table of status counts, median / min / max solver
+time (the plan's stats.total_seconds), the median wall clock of a solve, iterations and plan
+length per example.
+
+By default the solves are tasks of `idprtl.sweep` (the Python module built into build/python,
+Dask distributed): --workers K local worker processes (default 1, so that the timings are
+not disturbed by each other), or an existing cluster with --scheduler ADDRESS. The wall clock is
+then that of the solve() call on the worker. With --cli the harness runs `idprtl solve` and
+`idprtl verify` as processes instead, one after the other (no Python module needed); the wall
+clock is then that of the whole `idprtl solve` process (start-up, spec loading and plan writing
+included).
 
   python3 benchmarks/run_examples.py [--seeds 10] [--time-limit 30] [--out build/bench]
-                                     [--idprtl build/bin/idprtl] [SPEC ...]
+                                     [--workers 1] [--scheduler ADDRESS] [--python-dir build/python]
+                                     [--cli [--idprtl build/bin/idprtl]] [SPEC ...]
 
 Without SPEC arguments it runs specs/quadrotor_inspection*.yaml and specs/examples/*.yaml.
+Run it with the interpreter the module was built for (Debian's /usr/bin/python3).
 Exit status 1 if any plan reported feasible fails the verifier (that would be a bug).
 """
 import argparse
@@ -57,6 +66,27 @@ def run_one(idprtl, spec, seed, time_limit, workdir):
     return row
 
 
+EXIT = {'feasible': 0, 'infeasible': 1, 'unknown': 3}
+
+
+def run_sweep(specs, a):
+    """The rows of run_one, from idprtl.sweep (one Dask task per solve)."""
+    sys.path.insert(0, os.path.abspath(a.python_dir))
+    try:
+        from idprtl import sweep
+    except ImportError as e:
+        sys.exit('run_examples.py: cannot import idprtl from %s (%s); build it (IDPRTL_BUILD_PYTHON), run with '
+                 'the interpreter it was built for (e.g. /usr/bin/python3), or use --cli' % (a.python_dir, e))
+    rows = []
+    for r in sweep.run(specs, a.seeds, workers=a.workers, scheduler=a.scheduler, time_limit=a.time_limit):
+        rows.append({'spec': r['spec'], 'seed': r['seed'], 'exit': EXIT.get(r['status'], 2),
+                     'wall_seconds': round(r['wall_seconds'], 4), 'status': r['status'],
+                     'reason': '' if r['status'] == 'feasible' else r['message'],
+                     'total_seconds': r['seconds'], 'iterations': r['iterations'], 'bound': r['bound'],
+                     'steps': r['steps'], 'loop_start': r['loop_start'], 'verified': r['verified']})
+    return rows
+
+
 def summarize(rows):
     by_spec = {}
     for r in rows:
@@ -84,19 +114,27 @@ def main():
     ap.add_argument('--seeds', type=int, default=10)
     ap.add_argument('--time-limit', type=float, default=30)
     ap.add_argument('--out', default='build/bench')
-    ap.add_argument('--idprtl', default='build/bin/idprtl')
+    ap.add_argument('--workers', type=int, default=1, help='local Dask worker processes (default 1)')
+    ap.add_argument('--scheduler', default=None, help='address of an existing Dask scheduler')
+    ap.add_argument('--python-dir', default='build/python', help='where the idprtl package is')
+    ap.add_argument('--cli', action='store_true', help='run idprtl solve / verify processes instead')
+    ap.add_argument('--idprtl', default='build/bin/idprtl', help='the executable (with --cli)')
     a = ap.parse_args()
     specs = a.specs or sorted(glob.glob('specs/quadrotor_inspection*.yaml')) + sorted(glob.glob('specs/examples/*.yaml'))
+    specs = [os.path.relpath(s) for s in specs]
     os.makedirs(a.out, exist_ok=True)
     rows = []
-    with tempfile.TemporaryDirectory() as work:
-        for spec in specs:
-            for seed in range(a.seeds):
-                r = run_one(a.idprtl, spec, seed, a.time_limit, work)
-                rows.append(r)
-                print('%-45s seed %2d: %-10s %7.3f s %s' % (r['spec'], seed, r['status'], r['wall_seconds'],
-                                                         '' if r['verified'] in ('', 'yes') else r['verified']),
-                      file=sys.stderr, flush=True)
+    if not a.cli:
+        rows = run_sweep(specs, a)
+    else:
+        with tempfile.TemporaryDirectory() as work:
+            for spec in specs:
+                for seed in range(a.seeds):
+                    r = run_one(a.idprtl, spec, seed, a.time_limit, work)
+                    rows.append(r)
+                    print('%-45s seed %2d: %-10s %7.3f s %s' % (r['spec'], seed, r['status'], r['wall_seconds'],
+                                                             '' if r['verified'] in ('', 'yes') else r['verified']),
+                          file=sys.stderr, flush=True)
     csv_path = os.path.join(a.out, 'examples.csv')
     with open(csv_path, 'w', newline='') as f:
         w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
@@ -105,7 +143,8 @@ def main():
     table = summarize(rows)
     md_path = os.path.join(a.out, 'examples.md')
     with open(md_path, 'w') as f:
-        f.write('Command: `python3 benchmarks/run_examples.py --seeds %d --time-limit %g`\n\n' % (a.seeds, a.time_limit))
+        f.write('Command: `python3 benchmarks/run_examples.py --seeds %d --time-limit %g%s`\n\n' % (
+            a.seeds, a.time_limit, ' --cli' if a.cli else ' --workers %d' % a.workers if a.workers != 1 else ''))
         f.write(table)
     print(table)
     print('wrote %s and %s' % (csv_path, md_path))

@@ -9,6 +9,8 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <signal.h>
+
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -20,6 +22,7 @@
 #include <thread>
 #include <vector>
 
+#include "idprtl/allocator.h"
 #include "idprtl/belief.h"
 #include "idprtl/error.h"
 #include "idprtl/plan.h"
@@ -120,6 +123,7 @@ struct PyResult {
   Synthesizer::Status status = Synthesizer::Status::kUnknown;
   std::string message, brief;
   Synthesizer::Statistics statistics;
+  double wall_seconds = 0.0;  // see RunSolve
   std::shared_ptr<PyPlan> plan;  // null unless feasible
 };
 
@@ -139,8 +143,8 @@ py::object Covariances(const Plan& p) {
   return Matrices(s);
 }
 
-py::dict StatisticsDict(const Synthesizer::Statistics& s) {
-  return py::dict("bound"_a = s.bound, "iterations"_a = s.iterations, "blocked"_a = s.blocked,
+py::dict StatisticsDict(const Synthesizer::Statistics& s, double wall_seconds) {
+  return py::dict("wall_seconds"_a = wall_seconds, "bound"_a = s.bound, "iterations"_a = s.iterations, "blocked"_a = s.blocked,
                   "tree_nodes"_a = s.tree_nodes, "bmc_seconds"_a = s.bmc_seconds,
                   "search_seconds"_a = s.search_seconds, "total_seconds"_a = s.total_seconds);
 }
@@ -164,18 +168,77 @@ void CheckFits(const Problem& pb, const PyPlan& pp) {
 
 unsigned long g_main_thread = 0;  // threading.main_thread().ident
 
-// Runs the synthesizer without the GIL. On the main thread the solve runs on a worker thread
-// while this one polls for signals every 20 ms (Python runs its handlers only on the main
-// thread, and only when asked): Ctrl-C (KeyboardInterrupt from the default handler) raises
-// the stop flag and the solve ends `unknown` / "interrupted"; any other exception a handler
-// raises stops the solve too and is raised again after it.
-Synthesizer::Result RunSolve(const Problem& pb, Synthesizer::Options opt) {
+// Ctrl-C during a solve on the main thread. Python runs its signal handlers only on the main
+// thread, and only between bytecodes, so nothing would notice a Ctrl-C while the solve runs.
+//  - Python's handler for SIGINT is its default one (KeyboardInterrupt; scripts, notebooks):
+//    for the solve, a C handler takes SIGINT over and raises the solve's stop flag (as `idprtl
+//    solve` does); the solve ends `unknown` / "interrupted". The solve runs on this thread, so
+//    the call costs no thread switch. A Ctrl-C that comes when the solve has finished anyway
+//    is handed to Python (KeyboardInterrupt, as without idprtl).
+//  - Python has another handler for it (a program's own): the solve runs on a second thread
+//    while this one calls PyErr_CheckSignals every 20 ms (so every Python handler runs in
+//    time); an exception a handler raises stops the solve and is raised after it (a
+//    KeyboardInterrupt gives `unknown` / "interrupted" as above).
+//  - SIGINT ignored or at its system default, or not the main thread: nothing to watch.
+std::atomic<bool>* volatile g_sigint_stop = nullptr;
+extern "C" void OnSigint(int) {
+  if (std::atomic<bool>* stop = g_sigint_stop) stop->store(true);
+}
+
+enum class SigintWatch { kNone, kTakeOver, kPoll };
+
+SigintWatch HowToWatchSigint() {
+  if (PyThread_get_thread_ident() != g_main_thread) return SigintWatch::kNone;
+  static py::object* signal_module = new py::object(py::module_::import("signal"));  // leaked
+  const py::object handler = signal_module->attr("getsignal")(signal_module->attr("SIGINT"));
+  if (handler.is(signal_module->attr("default_int_handler"))) return SigintWatch::kTakeOver;
+  if (handler.is_none() || handler.is(signal_module->attr("SIG_IGN")) ||
+      handler.is(signal_module->attr("SIG_DFL")))
+    return SigintWatch::kNone;
+  return SigintWatch::kPoll;
+}
+
+Synthesizer::Result RunSolve(const Problem& pb, Synthesizer::Options opt, double* wall_seconds) {
   std::atomic<bool> stop{false};
   opt.stop = &stop;
-  Synthesizer synth(pb, opt);  // options were checked by the caller
-  if (PyThread_get_thread_ident() != g_main_thread) {
+  auto solve = [&] {
+    const auto start = std::chrono::steady_clock::now();
+    Synthesizer::Result r;
+    {
+      Synthesizer synth(pb, opt);  // options were checked by the caller
+      r = synth.Solve();
+    }
+    *wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return r;
+  };
+  const SigintWatch watch = HowToWatchSigint();
+  if (watch == SigintWatch::kNone) {
     py::gil_scoped_release release;
-    return synth.Solve();
+    return solve();
+  }
+  if (watch == SigintWatch::kTakeOver) {
+    struct sigaction ours {}, theirs {};
+    ours.sa_handler = OnSigint;
+    sigemptyset(&ours.sa_mask);
+    Synthesizer::Result r;
+    g_sigint_stop = &stop;
+    sigaction(SIGINT, &ours, &theirs);
+    {
+      struct Restore {  // also when the solve throws
+        struct sigaction* theirs;
+        ~Restore() {
+          sigaction(SIGINT, theirs, nullptr);
+          g_sigint_stop = nullptr;
+        }
+      } restore{&theirs};
+      py::gil_scoped_release release;
+      r = solve();
+    }
+    if (stop.load()) {
+      if (r.status == Synthesizer::Status::kUnknown) r.message = "interrupted";
+      else PyErr_SetInterrupt();  // too late for the solve: Python's KeyboardInterrupt
+    }
+    return r;
   }
   Synthesizer::Result result;
   std::exception_ptr failure;
@@ -186,7 +249,7 @@ Synthesizer::Result RunSolve(const Problem& pb, Synthesizer::Options opt) {
   PyThreadState* state = PyEval_SaveThread();
   std::thread worker([&] {
     try {
-      result = synth.Solve();
+      result = solve();
     } catch (...) {
       failure = std::current_exception();
     }
@@ -233,13 +296,15 @@ PyResult SolveCall(const ProblemPtr& pb, std::optional<std::uint64_t> seed,
   std::string why;
   if (!opt.IsValid(&why)) throw py::value_error("solve: " + why);
   Private priv;
-  Synthesizer::Result r = RunSolve(priv.Of(*pb), opt);
+  double wall = 0.0;
+  Synthesizer::Result r = RunSolve(priv.Of(*pb), opt, &wall);
   PyResult out;
   out.file = std::make_shared<PlanFile>(r.ToPlanFile(*pb));
   out.status = r.status;
   out.message = r.message;
   out.brief = r.BriefReport();
   out.statistics = r.statistics;
+  out.wall_seconds = wall;
   if (out.file->plan) out.plan = std::make_shared<PyPlan>(PyPlan{out.file, "plan"});
   return out;
 }
@@ -404,7 +469,9 @@ PYBIND11_MODULE(_idprtl, m) {
                              "'feasible', 'infeasible' or 'unknown'")
       .def_property_readonly("message", [](const PyResult& r) { return r.message; })
       .def_property_readonly("plan", [](const PyResult& r) { return r.plan; }, "a Plan iff feasible, else None")
-      .def_property_readonly("statistics", [](const PyResult& r) { return StatisticsDict(r.statistics); })
+      .def_property_readonly("statistics", [](const PyResult& r) { return StatisticsDict(r.statistics, r.wall_seconds); },
+                             "the plan file's stats, blocked (counterexamples), and wall_seconds: "
+                             "the C++ solve's wall clock, clean-up included")
       .def_property_readonly("discrete_cells", [](const PyResult& r) { return r.file->discrete_cells; })
       .def_property_readonly("discrete_loop", [](const PyResult& r) { return r.file->discrete_loop; })
       .def("to_json", [](const PyResult& r) { return PlanFileToJson(*r.file); },
@@ -425,5 +492,8 @@ PYBIND11_MODULE(_idprtl, m) {
   m.def("simulate", &SimulateCall, "problem"_a, "plan"_a, "runs"_a = 1000, "seed"_a = 0,
         "threads"_a = py::none(), py::kw_only(), "laps"_a = py::none(), "feedback"_a = true,
         "Closed-loop Monte Carlo; the report as a dict (the `simulate --out` JSON)");
+  m.def("tune_process_allocator", &TuneProcessAllocator,
+        "Process-wide malloc tuning for processes that solve many problems (idprtl/allocator.h); "
+        "the sweep's workers call it. True if the C library accepted it.");
   m.def("load_plan", &LoadPlan, "path"_a, "Reads a plan file; SpecError if malformed or without a plan.");
 }

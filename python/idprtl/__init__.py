@@ -12,10 +12,10 @@ The C++ core is the extension ``idprtl._idprtl``; ``idprtl.plot`` needs matplotl
 See docs/python.md.
 """
 from ._idprtl import (Plan, Problem, Result, SpecError, __version__, load_plan, load_spec,
-                      load_spec_string, simulate, solve, verify)
+                      load_spec_string, simulate, solve, tune_process_allocator, verify)
 
 __all__ = ['Plan', 'Problem', 'Result', 'SpecError', 'load_plan', 'load_spec', 'load_spec_string',
-           'plot', 'simulate', 'solve', 'verify', '__version__']
+           'plot', 'simulate', 'solve', 'tune_process_allocator', 'verify', '__version__']
 
 # The function idprtl.plot (its module, idprtl/plot.py, imports matplotlib only when drawing).
 from .plot import plot  # noqa: E402

@@ -15,7 +15,8 @@ to stderr. Exit status: 0, or 1 if any plan called feasible fails the verifier (
 bad input (a spec that does not load: one line on stderr, nothing written).
 
 From Python: `idprtl.sweep.run(specs, seeds, ...)` returns the rows as dicts (with a few more
-keys: message, loop_start, wall_seconds, plan_digest).
+keys: message, loop_start, plan_digest, and wall_seconds: the wall clock of the solve()
+call on the worker).
 """
 import argparse
 import csv
@@ -28,25 +29,31 @@ import time
 COLUMNS = ["spec", "seed", "status", "seconds", "iterations", "bound", "steps", "verified"]
 
 _problems = {}  # per worker process: (file name, spec text) -> Problem
+_tuned = []  # per worker process: whether tune_process_allocator() ran
 
 
 def solve_task(spec, text, seed, time_limit=None, max_bound=None, samples=None):
     """One solve (runs on a worker): the row of the (spec, seed) pair. `time_limit` None: the
     spec's solver.time_limit, else 60 s (as `idprtl solve` without --time-limit)."""
     import idprtl
+    if not _tuned:
+        # As `idprtl solve` does at start-up: without it, a Z3 context's 17 MB of tables are
+        # often faulted in again by every later solve (include/idprtl/allocator.h).
+        _tuned.append(idprtl.tune_process_allocator())
     key = (spec, text)
     problem = _problems.get(key)
     if problem is None:
         problem = _problems[key] = idprtl.load_spec_string(text, spec)
     t0 = time.perf_counter()
     result = idprtl.solve(problem, seed=seed, time_limit=time_limit, max_bound=max_bound, samples=samples)
+    wall = time.perf_counter() - t0
     plan = result.plan
     row = {
         "spec": spec, "seed": seed, "status": result.status,
         "seconds": result.statistics["total_seconds"],
         "iterations": result.statistics["iterations"], "bound": result.statistics["bound"],
         "steps": "", "verified": "", "message": result.message, "loop_start": "",
-        "plan_digest": "",
+        "plan_digest": "", "wall_seconds": wall,
     }
     if plan is not None:
         valid, message = idprtl.verify(problem, plan)
@@ -56,7 +63,6 @@ def solve_task(spec, text, seed, time_limit=None, max_bound=None, samples=None):
         digest = hashlib.sha256(plan.inputs.tobytes())
         digest.update(repr(plan.loop_start).encode())
         row["plan_digest"] = digest.hexdigest()
-    row["wall_seconds"] = time.perf_counter() - t0
     return row
 
 

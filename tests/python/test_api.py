@@ -72,8 +72,8 @@ def test_result_fields(reach_avoid):
     assert bool(r)
     s = r.statistics
     assert set(s) == {"bound", "iterations", "blocked", "tree_nodes", "bmc_seconds", "search_seconds",
-                      "total_seconds"}
-    assert s["iterations"] >= 1 and s["total_seconds"] > 0
+                      "total_seconds", "wall_seconds"}
+    assert s["iterations"] >= 1 and 0 < s["total_seconds"] <= s["wall_seconds"]
     assert "feasible" in repr(r)
 
 
@@ -221,4 +221,35 @@ def test_ctrl_c_interrupts_a_solve():
     assert p.returncode == 0, err
     status, message, seconds = [s.strip() for s in out.split("|")]
     assert (status, message) == ("unknown", "interrupted")
+    assert float(seconds) < 10
+
+
+CUSTOM_HANDLER = """
+import signal, sys, time, idprtl
+calls = []
+def handler(signum, frame):
+    calls.append(signum)
+    raise RuntimeError("stopped by the program's own handler")
+signal.signal(signal.SIGINT, handler)
+problem = idprtl.load_spec(sys.argv[1])
+print("solving", flush=True)
+t = time.monotonic()
+try:
+    idprtl.solve(problem, time_limit=60, max_bound=40, samples=200000)
+    print("no exception", flush=True)
+except RuntimeError as e:
+    print(e, "|", calls == [signal.SIGINT], "|", time.monotonic() - t, flush=True)
+"""
+
+
+def test_a_programs_own_sigint_handler_runs_during_a_solve():
+    p = subprocess.Popen([sys.executable, "-c", CUSTOM_HANDLER, spec_path("examples/infeasible_by_uncertainty.yaml")],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert p.stdout.readline().strip() == "solving"
+    time.sleep(1.0)
+    p.send_signal(signal.SIGINT)
+    out, err = p.communicate(timeout=30)
+    assert p.returncode == 0, err
+    message, called, seconds = [s.strip() for s in out.split("|")]
+    assert (message, called) == ("stopped by the program's own handler", "True")
     assert float(seconds) < 10
