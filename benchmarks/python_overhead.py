@@ -14,7 +14,9 @@ is timed separately, as is a trivial call (problem.n) for scale.
       [--python-dir build/python] [--out build/bench] [SPEC ...]
 
 Writes build/bench/python_overhead.csv and python_overhead.md (medians per spec and overall,
-from the main thread and from a second thread).
+from the main thread and from a second thread). Besides the example suite it measures the two
+held-out specs of tests/python/test_heldout.py (written to a temporary folder; nothing was
+tuned on them), reported on their own lines.
 """
 import argparse
 import csv
@@ -22,8 +24,13 @@ import glob
 import os
 import statistics
 import sys
+import tempfile
 import threading
 import time
+
+
+def _name(spec, heldout_dir):
+    return "held-out: " + os.path.basename(spec) if spec.startswith(heldout_dir) else os.path.relpath(spec)
 
 
 def median(xs):
@@ -64,6 +71,14 @@ def main():
     import idprtl
     idprtl.tune_process_allocator()  # as `idprtl solve` does
     specs = a.specs or sorted(glob.glob("specs/quadrotor_inspection*.yaml")) + sorted(glob.glob("specs/examples/*.yaml"))
+    heldout_dir = tempfile.mkdtemp(prefix="idprtl-heldout-")
+    if not a.specs:
+        sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tests", "python"))
+        import test_heldout
+        for name, text in (("heldout_line.yaml", test_heldout.LINE), ("heldout_room.yaml", test_heldout.ROOM)):
+            with open(os.path.join(heldout_dir, name), "w") as f:
+                f.write(text)
+            specs.append(os.path.join(heldout_dir, name))
 
     rows = []
     for spec in specs:
@@ -76,12 +91,12 @@ def main():
                     else:
                         r, wall, arrays = in_thread(measure, idprtl, problem, seed, a.time_limit)
                     solve = r.statistics["wall_seconds"]
-                    rows.append({"spec": os.path.relpath(spec), "seed": seed, "repeat": rep, "thread": where,
+                    rows.append({"spec": _name(spec, heldout_dir), "seed": seed, "repeat": rep, "thread": where,
                                  "status": r.status, "solve_seconds": solve, "call_seconds": wall,
                                  "overhead_ms": (wall - solve) * 1e3, "arrays_ms": arrays * 1e3})
-        done = [x for x in rows if x["spec"] == os.path.relpath(spec)]
+        done = [x for x in rows if x["spec"] == _name(spec, heldout_dir)]
         print("%-45s median overhead %.3f ms (solve %.4f s)" % (
-            os.path.relpath(spec), median([x["overhead_ms"] for x in done if x["thread"] == "main"]),
+            _name(spec, heldout_dir), median([x["overhead_ms"] for x in done if x["thread"] == "main"]),
             median([x["solve_seconds"] for x in done])), file=sys.stderr, flush=True)
 
     t0 = time.perf_counter()
@@ -107,12 +122,18 @@ def main():
         lines.append("| %s | %d | %.4f | %.4f | %.3f | %.3f | %.3f | %s |" % (
             spec, len(rs), median([x["solve_seconds"] for x in rs]), median([x["call_seconds"] for x in rs]),
             median(main_), max(main_), median(other), ("%.3f" % median(arrays)) if arrays else "-"))
-    all_main = [x["overhead_ms"] for x in rows if x["thread"] == "main"]
-    all_other = [x["overhead_ms"] for x in rows if x["thread"] == "thread"]
-    lines += ["", "All %d calls: median overhead %.3f ms on the main thread, %.3f ms on another thread; "
-              "%.1f%% of main-thread calls above 1 ms; a trivial call (problem.n) takes %.2f us." % (
-                  len(rows), median(all_main), median(all_other),
-                  100.0 * sum(1 for x in all_main if x > 1.0) / len(all_main), trivial_us)]
+    lines.append("")
+    for label, rs in (("Example suite", [x for x in rows if not x["spec"].startswith("held-out")]),
+                      ("Held-out specs", [x for x in rows if x["spec"].startswith("held-out")])):
+        if not rs:
+            continue
+        all_main = [x["overhead_ms"] for x in rs if x["thread"] == "main"]
+        all_other = [x["overhead_ms"] for x in rs if x["thread"] == "thread"]
+        lines.append("%s, %d calls: median overhead %.3f ms on the main thread, %.3f ms on another thread; "
+                     "%.1f%% of main-thread calls above 1 ms." % (
+                         label, len(rs), median(all_main), median(all_other),
+                         100.0 * sum(1 for x in all_main if x > 1.0) / len(all_main)))
+    lines.append("A trivial call (problem.n) takes %.2f us." % trivial_us)
     text = "\n".join(lines) + "\n"
     with open(os.path.join(a.out, "python_overhead.md"), "w") as f:
         f.write(text)

@@ -20,6 +20,7 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <unordered_set>
 #include <vector>
 
 #include "idprtl/allocator.h"
@@ -41,11 +42,29 @@ namespace {
 
 using ProblemPtr = std::shared_ptr<Problem>;
 
-// Noise models with expressions must not be evaluated from two threads at once (problem.h);
-// several Python threads may solve one Problem, so those work on a private copy.
+// Noise models with expressions must not be evaluated from two threads at once (problem.h),
+// and several Python threads may use one Problem (the GIL is released): a call that finds the
+// Problem in use by another call works on a private copy (copying the parsers costs about
+// 0.2 ms, so the first user takes the Problem itself).
+std::mutex g_in_use_mutex;
+std::unordered_set<const Problem*> g_in_use;
+
 struct Private {
+  const Problem* held = nullptr;
   std::optional<Problem> copy;
-  const Problem& Of(const Problem& pb) { return pb.system.noise.state_dependent() ? copy.emplace(pb) : pb; }
+  const Problem& Of(const Problem& pb) {
+    if (!pb.system.noise.state_dependent()) return pb;
+    {
+      std::lock_guard<std::mutex> lock(g_in_use_mutex);
+      if (g_in_use.insert(&pb).second) return *(held = &pb);
+    }
+    return copy.emplace(pb);
+  }
+  ~Private() {
+    if (!held) return;
+    std::lock_guard<std::mutex> lock(g_in_use_mutex);
+    g_in_use.erase(held);
+  }
 };
 
 // ---------------------------------------------------------------------------- numpy helpers

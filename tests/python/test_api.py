@@ -253,3 +253,18 @@ def test_a_programs_own_sigint_handler_runs_during_a_solve():
     message, called, seconds = [s.strip() for s in out.split("|")]
     assert (message, called) == ("stopped by the program's own handler", "True")
     assert float(seconds) < 10
+
+
+def test_threads_solving_one_problem_get_the_serial_plans():
+    # State-dependent noise: the calls that find the Problem busy work on a private copy.
+    problem = idprtl.load_spec(spec_path("examples/either_or_active.yaml"))
+    serial = [idprtl.solve(problem, seed=s).plan.inputs for s in range(4)]
+    out = {}
+    threads = [threading.Thread(target=lambda s=s: out.__setitem__(s, idprtl.solve(problem, seed=s).plan.inputs))
+               for s in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    for s in range(4):
+        assert np.array_equal(out[s], serial[s])

@@ -58,3 +58,16 @@ def test_plot_views_and_errors():
     with pytest.raises(ValueError, match="unknown state 'qq'"):
         idprtl.plot(quad, plan, dims="px,qq")
     plt.close("all")
+
+
+def test_the_worked_example_of_the_docs_runs(tmp_path):
+    import os
+    import subprocess
+    import sys
+    from conftest import SOURCE_DIR
+    p = subprocess.run([sys.executable, os.path.join(SOURCE_DIR, "docs", "python_example.py"), str(tmp_path)],
+                       stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, timeout=120)
+    assert p.returncode == 0, p.stderr
+    assert "verify: True" in p.stdout
+    assert (tmp_path / "either_or_active.png").read_bytes()[:4] == b"\x89PNG"
+    assert idprtl.load_plan(str(tmp_path / "plan.json")).steps > 0
