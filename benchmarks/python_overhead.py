@@ -130,9 +130,10 @@ def main():
         all_main = [x["overhead_ms"] for x in rs if x["thread"] == "main"]
         all_other = [x["overhead_ms"] for x in rs if x["thread"] == "thread"]
         lines.append("%s, %d calls: median overhead %.3f ms on the main thread, %.3f ms on another thread; "
-                     "%.1f%% of main-thread calls above 1 ms." % (
+                     "calls above 1 ms: %.1f%% on the main thread, %.1f%% on the other." % (
                          label, len(rs), median(all_main), median(all_other),
-                         100.0 * sum(1 for x in all_main if x > 1.0) / len(all_main)))
+                         100.0 * sum(1 for x in all_main if x > 1.0) / len(all_main),
+                         100.0 * sum(1 for x in all_other if x > 1.0) / len(all_other)))
     lines.append("A trivial call (problem.n) takes %.2f us." % trivial_us)
     text = "\n".join(lines) + "\n"
     with open(os.path.join(a.out, "python_overhead.md"), "w") as f:
