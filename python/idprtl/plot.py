@@ -172,6 +172,9 @@ def plot(problem, plan, ax=None, dims=None, ellipse_every=4, legend=True, title=
     list of such pairs (state names or indices); default: the views of ``idprtl plot``.
     Returns the Axes (a list of them when there are several views)."""
     views = _views(problem, dims)
+    if plan is not None and plan.means is None:  # a plan file without beliefs: compute them
+        from . import Plan
+        plan = Plan(problem, plan.inputs, plan.loop_start)
     if ax is None:
         import matplotlib.pyplot as plt
         fig, axes = plt.subplots(1, len(views), figsize=(5.5 * len(views), 5.2), squeeze=False)

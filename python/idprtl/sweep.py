@@ -121,10 +121,10 @@ def run(specs, seeds, workers=None, scheduler=None, time_limit=None, max_bound=N
     Dask tasks; returns the rows in (spec, seed) order. `client`: an existing
     distributed.Client; else `scheduler` (an address) or a LocalCluster of `workers`
     processes (default: the CPU count)."""
+    seed_list = list(range(seeds)) if isinstance(seeds, int) else list(seeds)
+    texts = _read_specs(specs)  # before importing Dask: bad input fails fast
     from distributed import Client, LocalCluster, as_completed
 
-    seed_list = list(range(seeds)) if isinstance(seeds, int) else list(seeds)
-    texts = _read_specs(specs)
     cluster = None
     own_client = client is None
     if client is None:

@@ -71,3 +71,17 @@ def test_the_worked_example_of_the_docs_runs(tmp_path):
     assert "verify: True" in p.stdout
     assert (tmp_path / "either_or_active.png").read_bytes()[:4] == b"\x89PNG"
     assert idprtl.load_plan(str(tmp_path / "plan.json")).steps > 0
+
+
+def test_a_plan_file_without_beliefs_is_plotted_from_its_inputs(tmp_path, reach_avoid):
+    import json
+    result = idprtl.solve(reach_avoid, seed=0)
+    data = json.loads(result.to_json())
+    del data["plan"]["means"], data["plan"]["covariances"]  # optional in the contract
+    (tmp_path / "p.json").write_text(json.dumps(data))
+    plan = idprtl.load_plan(str(tmp_path / "p.json"))
+    assert plan.means is None and plan.covariances is None
+    ax = idprtl.plot(reach_avoid, plan)
+    points = np.concatenate(by_gid(ax, "mean_path")[0].get_segments())
+    np.testing.assert_allclose(points.max(axis=0), result.plan.means[:, :2].max(axis=0))
+    plt.close("all")
