@@ -268,3 +268,19 @@ def test_threads_solving_one_problem_get_the_serial_plans():
         t.join()
     for s in range(4):
         assert np.array_equal(out[s], serial[s])
+
+
+def test_the_gil_is_released_during_simulate(reach_avoid):
+    plan = idprtl.solve(reach_avoid, seed=0).plan
+    ticks, out = [], {}
+    worker = threading.Thread(target=lambda: out.setdefault(
+        "r", idprtl.simulate(reach_avoid, plan, runs=1500, seed=1, threads=1)))
+    start = time.monotonic()
+    worker.start()
+    while worker.is_alive():
+        ticks.append(time.monotonic())
+        time.sleep(0.005)
+    worker.join()
+    elapsed = time.monotonic() - start
+    assert out["r"]["runs"] == 1500
+    assert elapsed > 0.1 and len(ticks) > 10, (elapsed, len(ticks))  # the main thread ran meanwhile

@@ -37,8 +37,11 @@ def test_sweep_on_two_workers_equals_serial_solves(tmp_path):
     assert all(r["verified"] == "yes" for r in rows if r["status"] == "feasible")
 
 
-def test_sweep_run_returns_the_serial_plans():
-    rows = sweep.run(SPECS[:2], [0, 4], workers=2, time_limit=20, progress=False)
+def test_sweep_on_an_existing_cluster_returns_the_serial_plans():
+    # An existing cluster, as a lab's (`--scheduler ADDRESS`): here a LocalCluster of 2 workers.
+    from distributed import LocalCluster
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        rows = sweep.run(SPECS[:2], [0, 4], scheduler=cluster.scheduler_address, time_limit=20, progress=False)
     assert [(os.path.basename(r["spec"]), r["seed"]) for r in rows] == [
         ("reach_avoid.yaml", 0), ("reach_avoid.yaml", 4), ("either_or_active.yaml", 0), ("either_or_active.yaml", 4)]
     for r in rows:
