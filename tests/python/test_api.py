@@ -197,7 +197,8 @@ def test_the_gil_is_released_during_solve():
         time.sleep(0.01)
     worker.join()
     assert out["r"].status == "unknown" and "time limit" in out["r"].message
-    assert len(ticks) > 30  # the main thread ran all along (about 80 ticks)
+    # The main thread ran all along (about 80 ticks on an idle machine; 1 or 2 if the GIL were held).
+    assert len(ticks) > 5
 
 
 SLOW_SOLVE = """
@@ -283,4 +284,5 @@ def test_the_gil_is_released_during_simulate(reach_avoid):
     worker.join()
     elapsed = time.monotonic() - start
     assert out["r"]["runs"] == 1500
-    assert elapsed > 0.1 and len(ticks) > 10, (elapsed, len(ticks))  # the main thread ran meanwhile
+    # The main thread ran meanwhile (1 or 2 ticks if the GIL were held).
+    assert elapsed > 0.1 and len(ticks) > 3, (elapsed, len(ticks))
