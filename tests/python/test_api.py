@@ -197,7 +197,8 @@ def test_the_gil_is_released_during_solve():
         time.sleep(0.01)
     worker.join()
     assert out["r"].status == "unknown" and "time limit" in out["r"].message
-    assert len(ticks) > 30  # the main thread ran all along (about 80 ticks)
+    # The main thread ran all along (about 80 ticks on an idle machine; 1 or 2 if the GIL were held).
+    assert len(ticks) > 5
 
 
 SLOW_SOLVE = """
@@ -268,3 +269,20 @@ def test_threads_solving_one_problem_get_the_serial_plans():
         t.join()
     for s in range(4):
         assert np.array_equal(out[s], serial[s])
+
+
+def test_the_gil_is_released_during_simulate(reach_avoid):
+    plan = idprtl.solve(reach_avoid, seed=0).plan
+    ticks, out = [], {}
+    worker = threading.Thread(target=lambda: out.setdefault(
+        "r", idprtl.simulate(reach_avoid, plan, runs=1500, seed=1, threads=1)))
+    start = time.monotonic()
+    worker.start()
+    while worker.is_alive():
+        ticks.append(time.monotonic())
+        time.sleep(0.005)
+    worker.join()
+    elapsed = time.monotonic() - start
+    assert out["r"]["runs"] == 1500
+    # The main thread ran meanwhile (1 or 2 ticks if the GIL were held).
+    assert elapsed > 0.1 and len(ticks) > 3, (elapsed, len(ticks))
