@@ -55,7 +55,7 @@ if(IDPRTL_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
 endif()
 if(IDPRTL_BUILD_PYTHON)
-  add_subdirectory(python)  # after enable_testing(): registers the pytest suite with ctest
+  add_subdirectory(src/python)  # after enable_testing(): registers the pytest suite with ctest
 endif()
 
 # Package config so that other projects can find_package(idprtl) and link idprtl::idprtl.

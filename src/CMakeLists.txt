@@ -3,7 +3,7 @@
 # The command line (cli/) only wraps the library.
 file(GLOB IDPRTL_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/*/*.cc)
-list(FILTER IDPRTL_SOURCES EXCLUDE REGEX "/cli/")
+list(FILTER IDPRTL_SOURCES EXCLUDE REGEX "/(cli|python)/")  # python/: the module, src/python/CMakeLists.txt
 # For work in progress: -DIDPRTL_SKIP_MODULES="search;synthesis" leaves those folders out.
 foreach(skip IN LISTS IDPRTL_SKIP_MODULES)
   list(FILTER IDPRTL_SOURCES EXCLUDE REGEX "/src/${skip}/")

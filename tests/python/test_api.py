@@ -13,12 +13,12 @@ import pytest
 import idprtl
 from conftest import CLI, run_cli, spec_path
 
-SECONDS = ("bmc_seconds", "search_seconds", "total_seconds")
 
 
 def without_seconds(plan_file):
     d = json.loads(plan_file) if isinstance(plan_file, str) else plan_file
-    for k in SECONDS:
+    # Every timing (bmc_seconds, search_seconds, convex_seconds, ...) differs from run to run.
+    for k in [k for k in d["stats"] if k.endswith("_seconds")]:
         d["stats"].pop(k)
     return d
 
@@ -68,7 +68,7 @@ def test_either_or_has_a_loop(either_or):
 
 def test_result_fields(reach_avoid):
     r = idprtl.solve(reach_avoid, seed=2)
-    assert r.status == "feasible" and r.message.startswith("plan found and verified")
+    assert r.status == "feasible" and "verified: valid" in r.message
     assert bool(r)
     s = r.statistics
     assert set(s) == {"bound", "iterations", "blocked", "tree_nodes", "bmc_seconds", "search_seconds",

@@ -310,6 +310,8 @@ PyResult SolveCall(const ProblemPtr& pb, std::optional<std::uint64_t> seed,
   Synthesizer::Options opt = Synthesizer::Options::FromProblem(*pb);
   if (seed) opt.seed = *seed;
   if (time_limit) opt.time_limit = *time_limit;
+  // As on the command line, a given bound is at least 1; None means the spec's or automatic.
+  if (max_bound && *max_bound < 1) throw py::value_error("solve: max_bound must be at least 1 (None: automatic)");
   if (max_bound) opt.max_bound = *max_bound;
   if (samples) opt.samples = *samples;
   std::string why;
