@@ -16,6 +16,7 @@
 
 #include "idprtl/abstraction.h"
 #include "idprtl/bmc.h"
+#include "idprtl/emptiness.h"
 #include "idprtl/ltl.h"
 #include "test_util.h"
 
@@ -329,6 +330,94 @@ TEST(DiscretePlannerRandom, AgreesWithBruteForceAtEveryBoundUpToFour) {
   // These problems are well inside the explicit search's limits: it must find (nearly) every
   // first path itself, and each of them was checked above against brute force, bound included.
   EXPECT_GE(explicit_answers, explicit_first * 95 / 100);
+}
+
+// Is there a satisfying lasso of the explicit abstraction up to bound `max_bound`? Depth
+// first, stopping at the first one (the same enumeration as BruteForce).
+bool AnyLasso(const Problem& p, const ExplicitAbstraction& abs, int max_bound) {
+  const auto& cells = abs.cells();
+  std::vector<int> seq;
+  std::function<bool()> extend = [&]() -> bool {
+    const int positions = 1 + static_cast<int>(seq.size());
+    std::vector<Cell> lasso{abs.initial_label()};
+    for (int i : seq) lasso.push_back(cells[i]);
+    if (Holds(p.formula, lasso, std::nullopt)) return true;
+    if (positions <= max_bound && !seq.empty()) {
+      const auto& succ = abs.successors()[seq.back()];
+      for (int J = 1; J < positions; ++J)
+        if (std::binary_search(succ.begin(), succ.end(), seq[J - 1]) && Holds(p.formula, lasso, J)) return true;
+    }
+    if (positions - 1 >= max_bound) return false;
+    const std::vector<int>& next = seq.empty() ? abs.initial_successors() : abs.successors()[seq.back()];
+    for (int c : next) {
+      seq.push_back(c);
+      if (extend()) return true;
+      seq.pop_back();
+    }
+    return false;
+  };
+  return extend();
+}
+
+// The unbounded verdict (emptiness.h, on the exact abstraction: no tolerances, no tightening,
+// no refinement) against the explicit abstraction: a witness must be a lasso of it that
+// satisfies the formula; "empty" must leave no satisfying lasso up to bound 8, and a
+// satisfying lasso up to bound 8 must make it non-empty.
+TEST(EmptinessRandom, AgreesWithExplicitEnumerationUpToBoundEight) {
+  constexpr int kInstances = 240;
+  constexpr int kMaxBound = 8;
+  std::mt19937 rng(20261215);
+  int empty = 0, nonempty = 0, lasso_witnesses = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int instance = 0; instance < kInstances; ++instance) {
+    const int dims = instance % 2 == 0 ? 1 : 2;
+    const int predicates = std::uniform_int_distribution<int>(2, dims == 1 ? 4 : 3)(rng);
+    std::string formula;
+    const std::string spec = RandomSpec(rng, dims, predicates, &formula);
+    SCOPED_TRACE("instance " + std::to_string(instance) + "\n" + spec);
+    const Problem p = testing::SpecFromText(spec);
+    const ExplicitAbstraction abs(p);
+    EmptinessOptions o;
+    o.covariance_tightening = false;
+    o.verifier_tolerances = false;
+    o.refine = false;
+    const EmptinessResult r = CheckEmptiness(p, o);
+    ASSERT_NE(r.status, EmptinessResult::Status::kTooLarge) << r.message;
+    if (r.status == EmptinessResult::Status::kEmpty) {
+      ++empty;
+      EXPECT_EQ(r.proof, "abstraction-empty");
+      EXPECT_FALSE(AnyLasso(p, abs, kMaxBound)) << "empty, but brute force has a lasso";
+      continue;
+    }
+    ++nonempty;
+    ASSERT_TRUE(r.witness);
+    const AbstractPath& w = *r.witness;
+    EXPECT_TRUE(Holds(p.formula, w.labels, w.loop)) << "the witness does not satisfy the formula";
+    ASSERT_EQ(w.labels[0], abs.initial_label());
+    auto index = [&](const Cell& c) {
+      auto it = std::lower_bound(abs.cells().begin(), abs.cells().end(), c);
+      return it != abs.cells().end() && *it == c ? static_cast<int>(it - abs.cells().begin()) : -1;
+    };
+    auto edge = [&](int from, const Cell& to) {
+      const int t = index(to);
+      const std::vector<int>& succ = from < 0 ? abs.initial_successors() : abs.successors()[from];
+      return t >= 0 && std::binary_search(succ.begin(), succ.end(), t);
+    };
+    for (int k = 1; k < w.size(); ++k)
+      EXPECT_TRUE(edge(k == 1 ? -1 : index(w.labels[k - 1]), w.labels[k])) << "no transition into cell " << k;
+    if (w.loop) {
+      ++lasso_witnesses;
+      EXPECT_GE(*w.loop, 1);
+      EXPECT_TRUE(edge(index(w.labels.back()), w.labels[*w.loop])) << "the loop does not close";
+    }
+    if (HasFailure()) return;
+  }
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::cout << kInstances << " instances in " << seconds << " s: " << empty << " empty, " << nonempty
+            << " non-empty (" << lasso_witnesses << " lasso witnesses)\n";
+  EXPECT_GT(empty, kInstances / 10);
+  EXPECT_GT(nonempty, kInstances / 10);
+  EXPECT_GT(lasso_witnesses, 20);
 }
 
 }  // namespace
