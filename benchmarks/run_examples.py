@@ -11,7 +11,9 @@ included), iterations and plan length per example.
                                      [--idprtl build/bin/idprtl] [SPEC ...]
 
 Without SPEC arguments it runs specs/quadrotor_inspection*.yaml and specs/examples/*.yaml.
-Exit status 1 if any plan reported feasible fails the verifier (that would be a bug).
+Exit status 1 if any plan reported feasible fails the verifier (that would be a bug), or if
+an example of EXPECTED does not get its verdict (status and, for `infeasible`, the proof tag of
+plan-format 1.1) on some seed.
 """
 import argparse
 import csv
@@ -25,6 +27,29 @@ import tempfile
 import time
 
 
+# The verdicts the examples must get on every seed: status -> proof tag (None: any / none).
+# Infeasible examples must be proved; a bounded search is never `infeasible` (plan-format 1.1).
+EXPECTED = {
+    'infeasible_by_abstraction.yaml': ('infeasible', 'abstraction-empty'),
+    'infeasible_by_uncertainty.yaml': ('infeasible', 'covariance-lower-bound'),
+    'separating_wall.yaml': ('infeasible', 'abstraction-empty'),
+    'stepping_stones_gaps_noise.yaml': ('infeasible', 'covariance-lower-bound'),
+}
+# Examples that have plans: they may end `unknown` (a budget), never `infeasible`.
+NEVER_INFEASIBLE = {'stepping_stones_gaps.yaml'}
+
+
+def verdict_problem(row):
+    name = os.path.basename(row['spec'])
+    if name in EXPECTED:
+        status, proof = EXPECTED[name]
+        if row['status'] != status or (proof and row['proof'] != proof):
+            return 'expected %s (%s), got %s (%s)' % (status, proof, row['status'], row['proof'])
+    if name in NEVER_INFEASIBLE and row['status'] == 'infeasible':
+        return 'reported infeasible, but it has plans'
+    return ''
+
+
 def run_one(idprtl, spec, seed, time_limit, workdir):
     plan = os.path.join(workdir, 'plan-%s-%d.json' % (os.path.basename(spec), seed))
     t0 = time.monotonic()
@@ -33,13 +58,14 @@ def run_one(idprtl, spec, seed, time_limit, workdir):
                        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     wall = time.monotonic() - t0
     row = {'spec': os.path.relpath(spec), 'seed': seed, 'exit': p.returncode, 'wall_seconds': round(wall, 4),
-           'status': '', 'reason': '', 'total_seconds': '', 'iterations': '', 'bound': '', 'steps': '',
+           'status': '', 'reason': '', 'proof': '', 'total_seconds': '', 'iterations': '', 'bound': '', 'steps': '',
            'loop_start': '', 'verified': ''}
     if os.path.exists(plan):
         with open(plan) as f:
             data = json.load(f)
         row['status'] = data.get('status', '')
         row['reason'] = data.get('reason', '')
+        row['proof'] = data.get('proof', '')
         stats = data.get('stats', {})
         row['total_seconds'] = stats.get('total_seconds', '')
         row['iterations'] = stats.get('iterations', '')
@@ -110,7 +136,10 @@ def main():
     print(table)
     print('wrote %s and %s' % (csv_path, md_path))
     bad = [r for r in rows if r['status'] == 'feasible' and r['verified'] != 'yes']
-    return 1 if bad else 0
+    wrong = [(r['spec'], r['seed'], verdict_problem(r)) for r in rows if verdict_problem(r)]
+    for spec, seed, why in wrong:
+        print('WRONG VERDICT %s seed %d: %s' % (spec, seed, why), file=sys.stderr)
+    return 1 if bad or wrong else 0
 
 
 if __name__ == '__main__':

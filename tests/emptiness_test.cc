@@ -8,6 +8,7 @@
 #include "idprtl/emptiness.h"
 #include "idprtl/ltl.h"
 #include "idprtl/plan.h"
+#include "idprtl/spec.h"
 #include "idprtl/synthesis.h"
 #include "idprtl/verify.h"
 #include "test_util.h"
@@ -137,7 +138,7 @@ TEST(Emptiness, CovarianceLowerBoundMatchesThePlansCovariances) {
   for (size_t i = 0; i < pb.atoms.size(); ++i) {
     EXPECT_GT(sd[i], 0.0);
     EXPECT_LE(sd[i], best);
-    EXPECT_GT(sd[i], best * (1 - 1e-6));
+    EXPECT_GT(sd[i], best * (1 - 2e-6));  // the safety factor is 1 - 1e-6
   }
 }
 
@@ -224,6 +225,25 @@ TEST(Emptiness, CountedLimitGivesUpInsteadOfAVerdict) {
   const EmptinessResult r = CheckEmptiness(pb, tiny);
   EXPECT_EQ(r.status, S::kTooLarge);
   EXPECT_NE(r.message.find("product nodes"), std::string::npos) << r.message;
+}
+
+// The example specs of these verdicts (scripts/make_proof_examples.py).
+TEST(Emptiness, ExampleSpecsHaveTheirVerdicts) {
+  const Problem wall = LoadSpec(testing::SourcePath("specs/examples/separating_wall.yaml"));
+  Synthesizer::Result w = Synthesizer(wall, Synthesizer::Options::FromProblem(wall)).Solve();
+  EXPECT_EQ(w.status, Synthesizer::Status::kInfeasible) << w.message;
+  EXPECT_EQ(w.proof, "abstraction-empty");
+
+  const Problem noisy = LoadSpec(testing::SourcePath("specs/examples/stepping_stones_gaps_noise.yaml"));
+  Synthesizer::Result n = Synthesizer(noisy, Synthesizer::Options::FromProblem(noisy)).Solve();
+  EXPECT_EQ(n.status, Synthesizer::Status::kInfeasible) << n.message;
+  EXPECT_EQ(n.proof, "covariance-lower-bound");
+  EXPECT_NE(n.proof_detail.find("`stone2` holds at no belief after step 0 (stone2.px.lo: best sd 0.14"),
+            std::string::npos) << n.proof_detail;
+
+  // Deterministic: the abstraction has runs, so no proof (and no false one).
+  const Problem det = LoadSpec(testing::SourcePath("specs/examples/stepping_stones_gaps.yaml"));
+  EXPECT_EQ(CheckEmptiness(det).status, S::kNonEmpty);
 }
 
 }  // namespace

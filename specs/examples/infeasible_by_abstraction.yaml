@@ -1,5 +1,6 @@
-# Infeasible, and proved so by the discrete layer: stay left of the wall forever and yet
-# eventually reach a goal on the right. No abstract path exists at any bound.
+# Infeasible, proved for every plan of every length: stay left of the wall forever and yet
+# eventually reach a goal on the right. The abstraction has no run of any length that satisfies
+# the formula (proof: abstraction-empty).
 name: infeasible-by-abstraction
 description: >
   G left & F goal with disjoint left and goal regions.

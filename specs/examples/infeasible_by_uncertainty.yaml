@@ -1,7 +1,8 @@
 # Infeasible only because of uncertainty: the goal is a 0.3 x 0.3 box, but with a poor sensor
 # (variance 0.25 everywhere) the position deviation never falls below about 0.1, so the 95%
-# chance constraint cannot hold inside it. The abstraction has paths (the mean can be in the
-# goal); the search cannot realize them. The solver must end `unknown`, never `feasible`.
+# chance constraint cannot hold inside it. The mean abstraction has paths (the mean can be in
+# the goal), but the covariance lower bound (constant noise: every plan's covariances) rules
+# the goal out after step 0: infeasible, proof covariance-lower-bound. Never `feasible`.
 name: infeasible-by-uncertainty
 description: >
   Reach and stay in a box smaller than the belief's confidence region can ever be.

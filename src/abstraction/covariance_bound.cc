@@ -29,7 +29,7 @@ std::vector<double> CovarianceLowerBoundSd(const Problem& problem, std::string* 
   Eigen::MatrixXd S = problem.initial.covariance, next(n, n);
   const Eigen::VectorXd mean = problem.initial.mean;  // constant noise: the mean is irrelevant
   bool converged = false;
-  constexpr int kMaxSteps = 100000;
+  constexpr int kMaxSteps = 20000;
   for (int k = 1; k <= kMaxSteps; ++k) {
     dyn.CovarianceStep(S, mean, &next);
     for (size_t i = 0; i < problem.atoms.size(); ++i) {
@@ -39,19 +39,20 @@ std::vector<double> CovarianceLowerBoundSd(const Problem& problem, std::string* 
     const double scale = std::max(1e-300, next.cwiseAbs().maxCoeff());
     const double change = (next - S).cwiseAbs().maxCoeff() / scale;
     S = next;
-    if (change < 1e-14) {
+    if (change < 1e-12) {
       converged = true;
       break;
     }
   }
   if (!converged) {
-    if (how) *how = "the covariance recursion did not converge within 100000 steps: no tightening";
+    if (how) *how = "the covariance recursion did not converge within 20000 steps: no tightening";
     return sd;
   }
-  // The recursion has converged to its fixed point; later steps move by less than the last
-  // change. The factor keeps a margin far above that and above the rounding of sqrt(h'Sh).
+  // The recursion has converged to its fixed point (relative change < 1e-12 per step, and it
+  // contracts geometrically there); the factor keeps a margin far above the drift left and
+  // above the rounding of sqrt(h'Sh).
   for (size_t i = 0; i < sd.size(); ++i)
-    sd[i] = std::isfinite(best[i]) && best[i] > 0 ? std::sqrt(best[i]) * (1.0 - 1e-7) : 0.0;
+    sd[i] = std::isfinite(best[i]) && best[i] > 0 ? std::sqrt(best[i]) * (1.0 - 1e-6) : 0.0;
   if (how) *how = "constant noise: W_min = W, the covariances of every plan (exact)";
   return sd;
 }

@@ -250,15 +250,37 @@ class Queries {
     return AllLabels(s, y, checks);
   }
 
-  // Is the propositional node true at some mean in the bounds, atoms shifted by `scale`?
-  bool Realizable(int node, double scale) {
+  // Is the proposition (node or term id) true at some mean in the bounds, atoms shifted by
+  // `scale`?
+  bool Realizable(int id, double scale) {
     z3::solver s(ctx_, z3::solver::simple());
     std::vector<z3::expr> x = Vars("x", pb_.system.n());
     AddInBounds(s, x);
-    s.add(Truth(node, x, scale));
+    s.add(PropTruth(id, x, scale));
     const z3::check_result r = s.check();
     if (r == z3::unknown) throw std::runtime_error("CheckEmptiness: z3: " + s.reason_unknown());
     return r == z3::sat;
+  }
+  const Set& props() const { return props_; }
+  // The literals of a proposition, and a name: the subformula's, or for a term the predicate
+  // all its atoms belong to (else its literals joined by &).
+  std::vector<Literal> PropLiterals(int id) const {
+    return id < pb_.formula.size() ? pb_.formula.LiteralsUnder(id) : terms_[id - pb_.formula.size()];
+  }
+  std::string PropName(int id) const {
+    if (id < pb_.formula.size()) {
+      const std::vector<std::string> names = CellNames(pb_, {id});
+      return names.empty() ? std::to_string(id) : names[0];
+    }
+    const auto& term = terms_[id - pb_.formula.size()];
+    int pred = term.empty() ? -1 : pb_.atoms[term[0].atom].predicate;
+    bool negated = !term.empty() && term[0].negated;
+    for (const Literal& l : term)
+      if (pb_.atoms[l.atom].predicate != pred || l.negated != negated) pred = -1;
+    if (pred >= 0 && !negated && term.size() == pb_.predicates[pred].atoms.size()) return pb_.predicates[pred].name;
+    std::string out;
+    for (const Literal& l : term) out += (out.empty() ? "" : " & ") + std::string(l.negated ? "!" : "") + pb_.atoms[l.atom].name;
+    return out;
   }
 
  private:
@@ -438,12 +460,12 @@ AbstractPath Canonical(std::vector<Set> seq, std::optional<int> loop) {
 
 namespace {
 
-EmptinessResult Run(const Problem& pb, const EmptinessOptions& opt, bool tighten, bool refine,
-                    std::string* refined_text) {
+EmptinessResult Run(const Problem& pb, const EmptinessOptions& opt, const std::vector<double>& sd_lb,
+                    bool tighten, bool refine, std::string* refined_text) {
   EmptinessResult res;
   const Formula& f = pb.formula;
   std::vector<double> sd(pb.atoms.size(), 0.0);
-  if (tighten) sd = CovarianceLowerBoundSd(pb);
+  if (tighten) sd = sd_lb;
 
   std::vector<int> untils;
   for (int node : f.Reachable())
@@ -642,28 +664,34 @@ EmptinessResult Run(const Problem& pb, const EmptinessOptions& opt, bool tighten
 
 // Subformulas that hold somewhere in the bounds without the tightening but nowhere with it,
 // with the largest fraction of the shifts they tolerate (bisection).
-std::string CovarianceDetail(const Problem& pb, const EmptinessOptions& opt) {
+std::string CovarianceDetail(const Problem& pb, const EmptinessOptions& opt, const std::vector<double>& sd) {
   const Formula& f = pb.formula;
-  std::vector<double> sd = CovarianceLowerBoundSd(pb);
-  Queries q(pb, opt, sd, false);
+  Queries q(pb, opt, sd, true);  // subformulas and the convex pieces of the disjunctive ones
   std::ostringstream d;
   d.precision(4);
-  for (int node : q.subformulas()) {
-    if (f.node(node).kind == NodeKind::kTrue || f.node(node).kind == NodeKind::kFalse) continue;
-    if (q.Realizable(node, 1.0) || !q.Realizable(node, 0.0)) continue;
-    double lo = 0.0, hi = 1.0;
+  int named = 0;
+  for (int id : q.props()) {
+    if (id < f.size() && (f.node(id).kind == NodeKind::kTrue || f.node(id).kind == NodeKind::kFalse)) continue;
+    if (q.Realizable(id, 1.0) || !q.Realizable(id, 0.0)) continue;
+    if (++named > 8) {
+      d << "; ...";
+      break;
+    }
+    double lo = 0.0, hi = 1.0;  // the largest fraction of the shifts it tolerates
     for (int it = 0; it < 30; ++it) {
       const double mid = 0.5 * (lo + hi);
-      (q.Realizable(node, mid) ? lo : hi) = mid;
+      (q.Realizable(id, mid) ? lo : hi) = mid;
     }
-    const std::vector<std::string> names = CellNames(pb, {node});
-    d << "; `" << (names.empty() ? std::to_string(node) : names[0]) << "` holds at no belief after step 0:";
-    for (const Literal& lit : f.LiteralsUnder(node)) {
+    d << "; `" << q.PropName(id) << "` holds at no belief after step 0 (";
+    bool first = true;
+    for (const Literal& lit : q.PropLiterals(id)) {
       const Atom& a = pb.atoms[lit.atom];
       if (sd[lit.atom] <= 0) continue;
-      d << " " << (lit.negated ? "!" : "") << a.name << " best sd " << sd[lit.atom] << ", needs sd < "
-        << lo * sd[lit.atom] << ";";
+      d << (first ? "" : ", ") << (lit.negated ? "!" : "") << a.name << ": best sd " << sd[lit.atom]
+        << ", needs sd < " << lo * sd[lit.atom];
+      first = false;
     }
+    d << ")";
   }
   return d.str();
 }
@@ -678,11 +706,11 @@ EmptinessResult CheckEmptiness(const Problem& pb, const EmptinessOptions& opt) {
   const bool tighten = opt.covariance_tightening && std::any_of(sd.begin(), sd.end(), [](double v) { return v > 0; });
   std::string refined;
   bool refine = false;
-  EmptinessResult res = Run(pb, opt, tighten, false, nullptr);
+  EmptinessResult res = Run(pb, opt, sd, tighten, false, nullptr);
   if (res.status == S::kNonEmpty && opt.refine) {
     // Lazy refinement: only when the coarse labels leave a run, split the non-convex state
     // subformulas into their convex DNF terms and ask again.
-    EmptinessResult fine = Run(pb, opt, tighten, true, &refined);
+    EmptinessResult fine = Run(pb, opt, sd, tighten, true, &refined);
     if (fine.status == S::kEmpty) {
       res = fine;
       refine = true;
@@ -691,7 +719,7 @@ EmptinessResult CheckEmptiness(const Problem& pb, const EmptinessOptions& opt) {
   try {
     if (res.status == S::kEmpty) {
       const std::string pieces = refine ? "; refined into convex pieces: " + refined : "";
-      const bool plain_empty = !tighten || Run(pb, opt, false, refine, nullptr).status == S::kEmpty;
+      const bool plain_empty = !tighten || Run(pb, opt, sd, false, refine, nullptr).status == S::kEmpty;
       if (plain_empty) {
         res.proof = "abstraction-empty";
         res.proof_detail = "the product of the abstraction (" + res.message.substr(res.message.find("; ") + 2) +
@@ -702,7 +730,7 @@ EmptinessResult CheckEmptiness(const Problem& pb, const EmptinessOptions& opt) {
         res.proof_detail = "with every atom after step 0 tightened by the covariance lower bound (" + how +
                            "), no run of the abstraction satisfies the formula (" +
                            res.message.substr(res.message.find("; ") + 2) + pieces + ")" +
-                           CovarianceDetail(pb, opt);
+                           CovarianceDetail(pb, opt, sd);
       }
     }
   } catch (const z3::exception& e) {

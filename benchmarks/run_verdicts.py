@@ -1,0 +1,84 @@
+#!/usr/bin/env python3
+"""Verdicts and times of `idprtl solve` on the problem families of issue 13 (stdlib only).
+
+  python3 benchmarks/run_verdicts.py [--runs 3] [--idprtl build/bin/idprtl] [--sizes 6,7,8,9,10]
+
+Families (2-D single integrator, |u| <= 1, unit boxes 3 apart, as benchmarks/bmc_benchmark.cc):
+  any r      F b1 & ... & F br & F G home (any order)
+  order r    F(b1 & F(b2 & ... F br)) (in order, without F G home)
+each solved with the automatic bound and refuted with --max-bound one below the bound of the
+abstraction's shortest path (read from the automatic solve's message, or given by the family:
+any r: 2r + 3, order r: 2r, as the plan's bound shows); plus the example specs of the proofs.
+Prints a Markdown table of status and median wall seconds over --runs runs.
+"""
+import argparse
+import math
+import os
+import statistics
+import subprocess
+import tempfile
+import time
+
+
+def visit(r, order, home):
+    cols = math.ceil(math.sqrt(r))
+    size = 3 * cols + 2
+    s = ("name: visit-%d\nsystem:\n  A: [[1, 0], [0, 1]]\n  B: [[1, 0], [0, 1]]\n  C: [[1, 0], [0, 1]]\n"
+         "  disturbance: {diagonal: [0.0001, 0.0001]}\n  noise: {diagonal: [0.01, 0.01]}\n"
+         "  input_bounds: {lower: [-1, -1], upper: [1, 1]}\n"
+         "  state_bounds: {lower: [0, 0], upper: [%g, %g]}\n"
+         "initial:\n  mean: [0.5, 0.5]\n  covariance: {diagonal: [0.0001, 0.0001]}\n"
+         "predicates:\n  home: {box: {x0: [0, 1], x1: [0, 1]}}\n") % (r, size, size)
+    for i in range(r):
+        x, y = 3 * (i % cols) + 2, 3 * (i // cols) + 2
+        s += "  b%d: {box: {x0: [%g, %g], x1: [%g, %g]}}\n" % (i + 1, x, x + 1, y, y + 1)
+    if order:
+        f = "F G home" if home else ""
+        for i in range(r, 0, -1):
+            f = "F(b%d%s)" % (i, (" & " + f) if f else "")
+    else:
+        f = " & ".join("F b%d" % (i + 1) for i in range(r)) + (" & F G home" if home else "")
+    return s + 'formula: "%s"\n' % f
+
+
+def solve(idprtl, spec, extra, runs):
+    times, out = [], ''
+    for _ in range(runs):
+        t0 = time.monotonic()
+        p = subprocess.run([idprtl, 'solve', spec, '--quiet', '--time-limit', '120'] + extra,
+                           stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        times.append(time.monotonic() - t0)
+        out = p.stdout.strip().split('\n')[0]
+    return out.split(':')[0], statistics.median(times), out
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument('--runs', type=int, default=3)
+    ap.add_argument('--idprtl', default='build/bin/idprtl')
+    ap.add_argument('--sizes', default='6,7,8,9,10')
+    a = ap.parse_args()
+    rows = []
+    with tempfile.TemporaryDirectory() as work:
+        for r in [int(x) for x in a.sizes.split(',')]:
+            for kind, order, home, needed in (('any', False, False, 2 * r), ('order', True, False, 2 * r)):
+                spec = os.path.join(work, '%s%d.yaml' % (kind, r))
+                with open(spec, 'w') as f:
+                    f.write(visit(r, order, home))
+                st, t, out = solve(a.idprtl, spec, [], a.runs)
+                rows.append(('%s r = %d' % (kind, r), 'automatic', st, t, out))
+                st, t, out = solve(a.idprtl, spec, ['--max-bound', str(needed - 1)], a.runs)
+                rows.append(('%s r = %d' % (kind, r), '--max-bound %d' % (needed - 1), st, t, out))
+        for spec in ('specs/examples/separating_wall.yaml', 'specs/examples/infeasible_by_uncertainty.yaml',
+                     'specs/examples/stepping_stones_gaps.yaml', 'specs/examples/stepping_stones_gaps_noise.yaml',
+                     'specs/examples/infeasible_by_abstraction.yaml'):
+            st, t, out = solve(a.idprtl, spec, [], a.runs)
+            rows.append((os.path.basename(spec), 'spec', st, t, out))
+    print('| problem | bound | verdict | median wall s | summary |')
+    print('| --- | --- | --- | --- | --- |')
+    for name, bound, st, t, out in rows:
+        print('| %s | %s | %s | %.3f | %s |' % (name, bound, st, t, out[:160].replace('|', '/')))
+
+
+if __name__ == '__main__':
+    main()
