@@ -200,8 +200,10 @@ Synthesizer::Result Synthesizer::Solve() {
         if (check_emptiness()) return infeasible_by_proof();
         if (automatic_bound && emptiness->status == EmptinessResult::Status::kNonEmpty &&
             emptiness->witness->bound > bmc_options.max_bound) {
-          // The abstraction has a path, deeper than BMC looked: look as deep as it needs.
-          bmc_options.initial_bound = bmc_options.max_bound + 1;
+          // The abstraction has a path, deeper than BMC looked: look as deep as it needs,
+          // from the witness's bound (a path exists there; stuttering keeps it at every larger
+          // bound).
+          bmc_options.initial_bound = emptiness->witness->bound;
           bmc_options.max_bound = emptiness->witness->bound + kDefaultBound / 2;
           planner = std::make_unique<DiscretePlanner>(problem_, bmc_options);
           continue;
