@@ -489,6 +489,9 @@ PYBIND11_MODULE(_idprtl, m) {
       .def_property_readonly("status", [](const PyResult& r) { return ToString(r.status); },
                              "'feasible', 'infeasible' or 'unknown'")
       .def_property_readonly("message", [](const PyResult& r) { return r.message; })
+      .def_property_readonly("proof", [](const PyResult& r) { return r.file->proof; },
+                             "with 'infeasible': the tag of the proof (plan-format 1.1), else ''")
+      .def_property_readonly("proof_detail", [](const PyResult& r) { return r.file->proof_detail; })
       .def_property_readonly("plan", [](const PyResult& r) { return r.plan; }, "a Plan iff feasible, else None")
       .def_property_readonly("statistics", [](const PyResult& r) { return StatisticsDict(r.statistics, r.wall_seconds); },
                              "the plan file's stats, blocked (counterexamples), and wall_seconds: "

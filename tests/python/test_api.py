@@ -83,6 +83,8 @@ def test_infeasible_has_no_plan():
     assert r.status == "infeasible" and r.plan is None and not r
     d = json.loads(r.to_json())
     assert d["status"] == "infeasible" and "plan" not in d and d["reason"] == r.message
+    # infeasible only with a proof (plan-format 1.1): its tag, as in the plan file
+    assert r.proof == "abstraction-empty" and d["proof"] == r.proof and r.proof_detail
 
 
 def test_options_none_means_the_spec_and_bad_options_raise(reach_avoid):

@@ -15,7 +15,7 @@ to stderr. Exit status: 0, or 1 if any plan called feasible fails the verifier (
 bad input (a spec that does not load: one line on stderr, nothing written).
 
 From Python: `idprtl.sweep.run(specs, seeds, ...)` returns the rows as dicts (with a few more
-keys: message, loop_start, plan_digest, and wall_seconds: the wall clock of the solve()
+keys: message, proof (the tag of an `infeasible` verdict's proof), loop_start, plan_digest, and wall_seconds: the wall clock of the solve()
 call on the worker).
 """
 import argparse
@@ -52,7 +52,7 @@ def solve_task(spec, text, seed, time_limit=None, max_bound=None, samples=None):
         "spec": spec, "seed": seed, "status": result.status,
         "seconds": result.statistics["total_seconds"],
         "iterations": result.statistics["iterations"], "bound": result.statistics["bound"],
-        "steps": "", "verified": "", "message": result.message, "loop_start": "",
+        "steps": "", "verified": "", "message": result.message, "proof": result.proof, "loop_start": "",
         "plan_digest": "", "wall_seconds": wall,
     }
     if plan is not None:
