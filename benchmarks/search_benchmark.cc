@@ -95,8 +95,29 @@ std::vector<Scenario> Scenarios() {
        [](const Problem& pb) {
          const int safe = Node(pb, "wall", true);
          AbstractPath p;
-         p.required = {{safe}, Sorted({safe, Node(pb, "a")}), {safe}, Sorted({safe, Node(pb, "b")})};
-         p.loop = 3;
+         p.required = {{safe}, Sorted({safe, Node(pb, "a")}), {safe},
+                       Sorted({safe, Node(pb, "b")}), {safe}};
+         p.loop = 4;
+         return p;
+       }},
+      // A second held-out smooth beacon field (the first turned out infeasible for both).
+      {"beacon-heldout", "benchmarks/specs/search_beacon_heldout.yaml",
+       [](const Problem& pb) {
+         const int safe = Node(pb, "wall", true);
+         AbstractPath p;
+         // F target, then G !wall: the loop is on {!wall} (hovering in the target box would
+         // need its steady-state covariance to fit the box).
+         p.required = {{safe}, Sorted({safe, Node(pb, "target")}), {safe}};
+         p.loop = 2;
+         return p;
+       }},
+      // A third held-out smooth beacon field.
+      {"beacon-heldout2", "benchmarks/specs/search_beacon_heldout2.yaml",
+       [](const Problem& pb) {
+         const int safe = Node(pb, "wall", true);
+         AbstractPath p;
+         p.required = {{safe}, Sorted({safe, Node(pb, "target")}), {safe}};
+         p.loop = 2;
          return p;
        }},
   };
@@ -206,13 +227,21 @@ int main(int argc, char** argv) {
   if (only == "index") return 0;
   std::printf(
       "| path | belief-LQR | success | median s | median steps | median final tr S | median min "
-      "tr S | median tr S entering cells 1.. |\n");
+      "tr S | median tr S entering the target cells |\n");
   std::printf("| --- | --- | --- | --- | --- | --- | --- | --- |\n");
   int invalid = 0;
   for (const Scenario& sc : Scenarios()) {
     if (!only.empty() && only != sc.name) continue;
     const Problem pb = idprtl::LoadSpec(std::string(IDPRTL_SOURCE_DIR) + "/" + sc.spec);
     const AbstractPath path = sc.path(pb);
+    std::vector<int> targets;  // cells j >= 1 requiring a literal that cell 0 does not
+    for (int j = 1; j < path.size(); ++j)
+      for (int node : path.required[j])
+        if (std::find(path.required[0].begin(), path.required[0].end(), node) ==
+            path.required[0].end()) {
+          targets.push_back(j);
+          break;
+        }
     for (bool blqr : blqr_modes) {
       int ok = 0;
       std::vector<double> seconds, steps, traces, min_traces;
@@ -236,7 +265,7 @@ int main(int argc, char** argv) {
           for (const idprtl::Belief& b : r.plan->beliefs)
             least = std::min(least, b.covariance.trace());
           min_traces.push_back(least);
-          // tr S where the plan first enters each target cell j >= 1 (in order).
+          // tr S where the plan first enters each cell j >= 1, scanning forward (cells in order).
           size_t k = 0;
           for (int j = 1; j < path.size(); ++j) {
             auto holds = [&](const idprtl::Belief& b) {
@@ -250,9 +279,9 @@ int main(int argc, char** argv) {
           }
         }
       }
-std::string entries;
-      for (int j = 1; j < path.size(); ++j)
-        entries += (j > 1 ? " / " : "") + Format("%.3g", Median(entry_traces[j]));
+      std::string entries;
+      for (int j : targets)
+        entries += (entries.empty() ? "" : " / ") + Format("%.3g", Median(entry_traces[j]));
       std::printf("| %s | %s | %d/%d | %.3f | %.0f | %.4g | %.4g | %s |\n", sc.name,
                   blqr ? "on" : "off", ok, seeds, Median(seconds), Median(steps), Median(traces),
                   Median(min_traces), entries.c_str());

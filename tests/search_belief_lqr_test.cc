@@ -2,8 +2,6 @@
 // against finite differences of the true belief step, the adjoint gradient against finite
 // differences of the cost, monotone cost decrease and a smaller final covariance than LQR on a
 // state-dependent-noise problem, and plans found with it pass VerifyPlan.
-#include "search/belief_lqr.h"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -15,6 +13,7 @@
 #include "idprtl/spec.h"
 #include "idprtl/steering.h"
 #include "idprtl/verify.h"
+#include "search/belief_lqr.h"
 #include "test_util.h"
 
 namespace idprtl {
@@ -144,7 +143,8 @@ TEST(BeliefLqr, IteratesLowerTheCostAndTheFinalCovarianceBelowLqr) {
   BeliefLqrOptions options;
   options.max_iterations = 10;
   // A weight at which the final covariance matters against 30 steps of tracking a target 7 away.
-  const BeliefLqrResult r = blqr.Optimize(target, u_eq, lqr, BeliefLqrWeights{1000.0, 0.0}, options);
+  const BeliefLqrResult r =
+      blqr.Optimize(target, u_eq, lqr, BeliefLqrWeights{1000.0, 0.0}, options);
   ASSERT_GE(r.rounds, 3);
   ASSERT_EQ(r.costs.size(), static_cast<size_t>(r.rounds) + 1);
   for (size_t i = 1; i < r.costs.size(); ++i) EXPECT_LT(r.costs[i], r.costs[i - 1]) << i;

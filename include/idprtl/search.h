@@ -49,9 +49,12 @@ class FeasibilitySearch {
     /// LQR weights: Q = lqr_state_weight I, R = lqr_input_weight I.
     double lqr_state_weight = 1.0;
     double lqr_input_weight = 1.0;
-    /// Run the belief-LQR pass of Algorithm 3 (lines 16-19) after the LQR run. Skipped where
-    /// it cannot change the run: constant measurement noise or belief_lqr_weight = 0.
-    bool belief_lqr = true;
+    /// Run the belief-LQR pass of Algorithm 3 (lines 16-19, iLQR over (m, vech S), see
+    /// src/search/belief_lqr.h) after the LQR run. Skipped where it cannot change the run:
+    /// constant measurement noise or both covariance weights 0. Off by default: measured with
+    /// search_benchmark (docs/feasibility_search.md) it costs 10-60x the search time for the
+    /// same or fewer successes; it lowers the covariance at the quadrotor's poles.
+    bool belief_lqr = false;
     /// With the belief-LQR pass on, also offer the LQR run it was linearized about as a
     /// candidate segment (the paper keeps only the belief-LQR run). The two trade off
     /// differently: the LQR run tracks the target, the belief-LQR run is more certain.

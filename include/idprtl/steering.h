@@ -106,8 +106,8 @@ class BeliefSteering {
   /// Algorithm 3 lines 16-19, belief-LQR (B-LQR, after Platt et al. 2010): iLQR over the
   /// belief state (m, vech S) linearized along the run, from `nominal` (a run from SteerLqr
   /// that starts at `start`), for the cost
-  ///   sum_k (m_k - target)'Q(m_k - target) + (u_k - u_eq)'R(u_k - u_eq) + (m_T - target)'P(m_T - target)
-  ///     + covariance_weight * tr S_T + running_weight * sum_{k>=1} tr S_k
+  ///   sum_k (m_k - target)'Q(m_k - target) + (u_k - u_eq)'R(u_k - u_eq)
+  ///     + (m_T - target)'P(m_T - target) + covariance_weight * tr S_T + running_weight * sum_{k>=1} tr S_k
   /// (P the DARE solution), dS'/dm through W(m) with dW/dm by central differences. Each of at
   /// most `iterations` rounds is accepted only if it lowers the true cost and moves no mean by
   /// more than `max_shift` (infinity norm) from the previous round (line search on the

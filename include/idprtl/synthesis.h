@@ -26,6 +26,9 @@ class Synthesizer {
     int max_bound = 20;
     /// N: feasibility-search samples per cell of each abstract path.
     int samples = 2000;
+    /// Run the feasibility search's belief-LQR pass (FeasibilitySearch::Options::belief_lqr;
+    /// off by default, see docs/feasibility_search.md).
+    bool belief_lqr = false;
     /// Raised from outside (e.g. by SIGINT) to stop the solve; polled often.
     const std::atomic<bool>* stop = nullptr;
 

@@ -120,6 +120,7 @@ int Solve(const SolveArgs& a) {
   if (a.time_limit) opt.time_limit = *a.time_limit;
   if (a.max_bound) opt.max_bound = *a.max_bound;
   if (a.samples) opt.samples = *a.samples;
+  if (a.belief_lqr) opt.belief_lqr = true;
   std::string why;
   if (!opt.IsValid(&why)) throw SpecError("idprtl solve", "", why);
   opt.stop = &g_interrupted;
@@ -183,6 +184,9 @@ void Commands::Register(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   solve->add_option("--samples", solve_.samples, "feasibility-search samples per cell (default: solver.samples, else 2000)")
       ->check(CLI::PositiveNumber);
+  solve->add_flag("--belief-lqr", solve_.belief_lqr,
+                  "steer with the belief-LQR (iLQR over mean and covariance) as well; slower, "
+                  "lower covariances where the noise depends on the state (default: off)");
   solve->add_option("--plot", solve_.plot, "also write an SVG plot of the plan");
   solve->add_flag("--quiet,-q", solve_.quiet, "no progress lines on stderr");
   solve->callback([this] { chosen_ = [this] { return Solve(solve_); }; });

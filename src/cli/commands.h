@@ -13,6 +13,7 @@ struct SolveArgs {
   std::optional<double> time_limit;
   std::optional<int> max_bound, samples;
   bool quiet = false;
+  bool belief_lqr = false;
 };
 
 // Registers the subcommands and runs the one that was chosen.

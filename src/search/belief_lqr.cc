@@ -101,8 +101,7 @@ BeliefLqr::BeliefLqr(const BeliefSteering& steering, const LqrWeights& weights)
 }
 
 double BeliefLqr::Cost(const SteeringRun& run, const Eigen::VectorXd& target,
-                       const Eigen::VectorXd& target_input,
-                       const BeliefLqrWeights& weights) const {
+                       const Eigen::VectorXd& target_input, const BeliefLqrWeights& weights) const {
   const int steps = static_cast<int>(run.inputs.size());
   double J = 0.0;
   for (int k = 0; k < steps; ++k) {
@@ -144,8 +143,8 @@ std::vector<Eigen::VectorXd> BeliefLqr::InputGradient(const SteeringRun& run,
 }
 
 BeliefLqrResult BeliefLqr::Optimize(const Eigen::VectorXd& target,
-                                    const Eigen::VectorXd& target_input,
-                                    const SteeringRun& nominal, const BeliefLqrWeights& weights,
+                                    const Eigen::VectorXd& target_input, const SteeringRun& nominal,
+                                    const BeliefLqrWeights& weights,
                                     const BeliefLqrOptions& options) const {
   const BeliefDynamics& dynamics = steering_->dynamics();
   const LinearSystem& s = dynamics.system();
@@ -197,10 +196,10 @@ BeliefLqrResult BeliefLqr::Optimize(const Eigen::VectorXd& target,
       const Eigen::LLT<Eigen::MatrixXd> llt(0.5 * (Quu + Quu.transpose()));
       ff[k] = -llt.solve(Qu);
       fb[k] = -llt.solve(Qum);
-      Vm = Qm + fb[k].transpose() * (Quu * ff[k]) + fb[k].transpose() * Qu +
-           Qum.transpose() * ff[k];
-      Vmm = Qmm + fb[k].transpose() * Quu * fb[k] + fb[k].transpose() * Qum +
-            Qum.transpose() * fb[k];
+      Vm =
+          Qm + fb[k].transpose() * (Quu * ff[k]) + fb[k].transpose() * Qu + Qum.transpose() * ff[k];
+      Vmm =
+          Qmm + fb[k].transpose() * Quu * fb[k] + fb[k].transpose() * Qum + Qum.transpose() * fb[k];
       Vmm = 0.5 * (Vmm + Vmm.transpose()).eval();
       Lambda = weights.running_covariance * I + pc.Phi.transpose() * Lambda * pc.Phi;
     }
@@ -213,12 +212,12 @@ BeliefLqrResult BeliefLqr::Optimize(const Eigen::VectorXd& target,
       bool inside = true;
       for (int k = 0; k < steps && inside; ++k) {
         const Belief& b = candidate.beliefs.back();
-        candidate.inputs.push_back(projector.Project(
-            cur.inputs[k] + alpha * ff[k] + fb[k] * (b.mean - cur.beliefs[k].mean)));
+        candidate.inputs.push_back(projector.Project(cur.inputs[k] + alpha * ff[k] +
+                                                     fb[k] * (b.mean - cur.beliefs[k].mean)));
         Belief next;
         dynamics.Step(b, candidate.inputs.back(), &next);
-        inside = (next.mean - cur.beliefs[k + 1].mean).lpNorm<Eigen::Infinity>() <=
-                 options.max_shift;
+        inside =
+            (next.mean - cur.beliefs[k + 1].mean).lpNorm<Eigen::Infinity>() <= options.max_shift;
         candidate.beliefs.push_back(std::move(next));
       }
       if (!inside) continue;

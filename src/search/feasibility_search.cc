@@ -489,7 +489,8 @@ void SearchCall::Expand(int vertex, int target_cell, Eigen::VectorXd target) {
   // Where the belief-LQR run would be the LQR run itself (constant noise, weight 0), walking
   // it a second time would only find its own vertex again; and since Walk() keeps nothing
   // after the first belief where it stops, the run ends there (same inputs, fewer steps).
-  if (!opt_.belief_lqr || !steering_.BeliefLqrCanChangeRun(opt_.belief_lqr_weight + opt_.belief_lqr_running_weight)) {
+  if (!opt_.belief_lqr || !steering_.BeliefLqrCanChangeRun(opt_.belief_lqr_weight +
+                                                            opt_.belief_lqr_running_weight)) {
     const SteeringRun run = steering_.SteerLqr(
         start, target, eq_input, steps, [&](const Belief& b) { return WalkStopsAt(cell, b); });
     if (!done_) Walk(vertex, cell, run);

@@ -181,6 +181,7 @@ Synthesizer::Result Synthesizer::Solve() {
 
     FeasibilitySearch::Options so;
     so.samples_per_cell = options_.samples;
+    so.belief_lqr = options_.belief_lqr;
     so.seed = options_.seed + static_cast<std::uint64_t>(iteration);
     so.time_budget = std::max(1e-3, remaining());
     t = Clock::now();
