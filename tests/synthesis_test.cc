@@ -8,6 +8,9 @@
 #include <chrono>
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
 #include <thread>
 
 #include "idprtl/plan.h"
@@ -99,6 +102,26 @@ TEST(SolveCli, QuadrotorSolvesAndTheWrittenPlanVerifies) {
   auto v = RunCli("verify " + spec + " " + dir + "/plan.json");
   EXPECT_EQ(v.exit_code, 0) << v.out << v.err;
   EXPECT_TRUE(std::filesystem::exists(dir + "/plan.svg"));
+  std::filesystem::remove_all(dir);
+}
+
+// --belief-lqr reaches the search: the same seed gives another plan, and it verifies.
+TEST(SolveCli, BeliefLqrFlagChangesThePlanWhichVerifies) {
+  const std::string dir = TempDir();
+  const std::string spec = SourcePath("specs/examples/reach_avoid_active.yaml");
+  auto off = RunCli("solve " + spec + " -o " + dir + "/off.json --seed 0 --quiet");
+  auto on = RunCli("solve " + spec + " -o " + dir + "/on.json --seed 0 --quiet --belief-lqr");
+  ASSERT_EQ(off.exit_code, 0) << off.out << off.err;
+  ASSERT_EQ(on.exit_code, 0) << on.out << on.err;
+  auto v = RunCli("verify " + spec + " " + dir + "/on.json");
+  EXPECT_EQ(v.exit_code, 0) << v.out << v.err;
+  auto read = [](const std::string& path) {
+    std::ifstream in(path);
+    std::stringstream s;
+    s << in.rdbuf();
+    return nlohmann::json::parse(s.str())["plan"]["inputs"];
+  };
+  EXPECT_NE(read(dir + "/on.json"), read(dir + "/off.json"));
   std::filesystem::remove_all(dir);
 }
 
