@@ -6,6 +6,7 @@
 //                    [--drain R] [--near R] [--steps T] [--samples N] [--blqr-weight W]
 //                    [--blqr-shift D] [--blqr-running W] [--blqr-iterations N]
 //                    [--blqr on|off|both]   (option overrides; defaults are the library's)
+//   --only index: the point index alone; --only steering: single belief-LQR steering runs.
 
 #include <algorithm>
 #include <chrono>
@@ -20,7 +21,9 @@
 #include "idprtl/belief.h"
 #include "idprtl/search.h"
 #include "idprtl/spec.h"
+#include "idprtl/steering.h"
 #include "idprtl/verify.h"
+#include "search/belief_lqr.h"
 #include "search/point_index.h"
 
 namespace {
@@ -95,8 +98,29 @@ std::vector<Scenario> Scenarios() {
        [](const Problem& pb) {
          const int safe = Node(pb, "wall", true);
          AbstractPath p;
-         p.required = {{safe}, Sorted({safe, Node(pb, "a")}), {safe}, Sorted({safe, Node(pb, "b")})};
-         p.loop = 3;
+         p.required = {
+             {safe}, Sorted({safe, Node(pb, "a")}), {safe}, Sorted({safe, Node(pb, "b")}), {safe}};
+         p.loop = 4;
+         return p;
+       }},
+      // A second held-out smooth beacon field (the first turned out infeasible for both).
+      {"beacon-heldout", "benchmarks/specs/search_beacon_heldout.yaml",
+       [](const Problem& pb) {
+         const int safe = Node(pb, "wall", true);
+         AbstractPath p;
+         // F target, then G !wall: the loop is on {!wall} (hovering in the target box would
+         // need its steady-state covariance to fit the box).
+         p.required = {{safe}, Sorted({safe, Node(pb, "target")}), {safe}};
+         p.loop = 2;
+         return p;
+       }},
+      // A third held-out smooth beacon field.
+      {"beacon-heldout2", "benchmarks/specs/search_beacon_heldout2.yaml",
+       [](const Problem& pb) {
+         const int safe = Node(pb, "wall", true);
+         AbstractPath p;
+         p.required = {{safe}, Sorted({safe, Node(pb, "target")}), {safe}};
+         p.loop = 2;
          return p;
        }},
   };
@@ -137,6 +161,39 @@ void IndexBenchmark(double spread) {
       "0.4 query %.1f us (%lld hits)\n",
       spread, kPoints, index.size(), std::chrono::duration<double>(t1 - t0).count(),
       1e6 * std::chrono::duration<double>(t2 - t1).count() / kQueries, found);
+}
+
+// One belief-LQR steering run against its LQR start (no search): from the spec's initial belief
+// towards `target` for `steps` steps, with the search's default iLQR options.
+void SteeringRunBenchmark(const char* name, const char* spec, const std::vector<double>& target,
+                          int steps) {
+  const Problem pb = idprtl::LoadSpec(std::string(IDPRTL_SOURCE_DIR) + "/" + spec);
+  const FeasibilitySearch::Options defaults;
+  const idprtl::LqrWeights weights{defaults.lqr_state_weight, defaults.lqr_input_weight};
+  const idprtl::BeliefSteering steering(pb, weights);
+  const idprtl::internal::BeliefLqr blqr(steering, weights);
+  Eigen::VectorXd t = Eigen::VectorXd::Zero(pb.system.n());
+  for (size_t i = 0; i < target.size(); ++i) t(static_cast<Eigen::Index>(i)) = target[i];
+  const Eigen::VectorXd u_eq = Eigen::VectorXd::Zero(pb.system.m());
+  const idprtl::SteeringRun lqr = steering.SteerLqr(pb.initial, t, u_eq, steps);
+  idprtl::internal::BeliefLqrOptions options;
+  options.max_iterations = defaults.belief_lqr_iterations;
+  options.max_shift = defaults.belief_lqr_max_shift;
+  for (double w : {defaults.belief_lqr_weight, 1000.0}) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const idprtl::internal::BeliefLqrResult r =
+        blqr.Optimize(t, u_eq, lqr, idprtl::internal::BeliefLqrWeights{w, 0.0}, options);
+    const double us =
+        1e6 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    double moved = 0.0;
+    for (size_t k = 0; k < lqr.beliefs.size(); ++k)
+      moved = std::max(moved, (r.run.beliefs[k].mean - lqr.beliefs[k].mean).norm());
+    std::printf(
+        "| %s | %d | %g | %d | %.2f -> %.2f | %.4f -> %.4f | %.3f -> %.3f | %.3f | %.0f |\n", name,
+        steps, w, r.rounds, r.costs.front(), r.costs.back(), lqr.beliefs.back().covariance.trace(),
+        r.run.beliefs.back().covariance.trace(), (lqr.beliefs.back().mean - t).norm(),
+        (r.run.beliefs.back().mean - t).norm(), moved, us);
+  }
 }
 
 double Median(std::vector<double> v) {
@@ -185,7 +242,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--blqr-iterations") && i + 1 < argc)
       base.belief_lqr_iterations = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--blqr") && i + 1 < argc)
-      blqr_modes = !std::strcmp(argv[++i], "on") ? std::vector<bool>{true}
+      blqr_modes = !std::strcmp(argv[++i], "on")  ? std::vector<bool>{true}
                    : !std::strcmp(argv[i], "off") ? std::vector<bool>{false}
                                                   : std::vector<bool>{true, false};
     else if (!std::strcmp(argv[i], "--budget") && i + 1 < argc)
@@ -204,15 +261,33 @@ int main(int argc, char** argv) {
     IndexBenchmark(10.0);
   }
   if (only == "index") return 0;
+  if (only.empty() || only == "steering") {
+    std::printf(
+        "| steering run | T | tr S_T weight | rounds | cost | tr S_T | distance to target | "
+        "largest mean change | us |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
+    SteeringRunBenchmark("beacon-smooth start -> (7, 0)",
+                         "benchmarks/specs/search_beacon_smooth.yaml", {7.0, 0.0}, 30);
+    SteeringRunBenchmark("quadrotor start -> pole1 (2, 5, 3.4)",
+                         "specs/quadrotor_inspection_both.yaml", {2.0, 5.0, 3.4}, 30);
+  }
+  if (only == "steering") return 0;
   std::printf(
       "| path | belief-LQR | success | median s | median steps | median final tr S | median min "
-      "tr S | median tr S entering cells 1.. |\n");
+      "tr S | median tr S entering the target cells |\n");
   std::printf("| --- | --- | --- | --- | --- | --- | --- | --- |\n");
   int invalid = 0;
   for (const Scenario& sc : Scenarios()) {
     if (!only.empty() && only != sc.name) continue;
     const Problem pb = idprtl::LoadSpec(std::string(IDPRTL_SOURCE_DIR) + "/" + sc.spec);
     const AbstractPath path = sc.path(pb);
+    std::vector<int> targets;  // cells j >= 1 requiring a literal that cell 0 does not
+    for (int j = 1; j < path.size(); ++j)
+      for (int node : path.required[j])
+        if (std::find(path.required[0].begin(), path.required[0].end(), node) ==
+            path.required[0].end()) {
+          targets.push_back(j);
+          break;
+        }
     for (bool blqr : blqr_modes) {
       int ok = 0;
       std::vector<double> seconds, steps, traces, min_traces;
@@ -236,7 +311,7 @@ int main(int argc, char** argv) {
           for (const idprtl::Belief& b : r.plan->beliefs)
             least = std::min(least, b.covariance.trace());
           min_traces.push_back(least);
-          // tr S where the plan first enters each target cell j >= 1 (in order).
+          // tr S where the plan first enters each cell j >= 1, scanning forward (cells in order).
           size_t k = 0;
           for (int j = 1; j < path.size(); ++j) {
             auto holds = [&](const idprtl::Belief& b) {
@@ -250,9 +325,9 @@ int main(int argc, char** argv) {
           }
         }
       }
-std::string entries;
-      for (int j = 1; j < path.size(); ++j)
-        entries += (j > 1 ? " / " : "") + Format("%.3g", Median(entry_traces[j]));
+      std::string entries;
+      for (int j : targets)
+        entries += (entries.empty() ? "" : " / ") + Format("%.3g", Median(entry_traces[j]));
       std::printf("| %s | %s | %d/%d | %.3f | %.0f | %.4g | %.4g | %s |\n", sc.name,
                   blqr ? "on" : "off", ok, seeds, Median(seconds), Median(steps), Median(traces),
                   Median(min_traces), entries.c_str());

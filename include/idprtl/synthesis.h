@@ -35,6 +35,9 @@ class Synthesizer {
     /// disjunctions is infeasible at cell j for every duration tried is blocked at cell j
     /// without running the Sparse-RRT; otherwise the Sparse-RRT is the fallback.
     bool convex_stage = true;
+    /// Run the feasibility search's belief-LQR pass (FeasibilitySearch::Options::belief_lqr;
+    /// off by default, see docs/feasibility_search.md).
+    bool belief_lqr = false;
     /// Raised from outside (e.g. by SIGINT) to stop the solve; polled often.
     const std::atomic<bool>* stop = nullptr;
 

@@ -121,6 +121,7 @@ int Solve(const SolveArgs& a) {
   if (a.max_bound) opt.max_bound = *a.max_bound;
   if (a.samples) opt.samples = *a.samples;
   if (!a.stage.empty()) opt.convex_stage = a.stage != "sparse_rrt";
+  if (a.belief_lqr) opt.belief_lqr = true;
   std::string why;
   if (!opt.IsValid(&why)) throw SpecError("idprtl solve", "", why);
   opt.stop = &g_interrupted;
@@ -187,6 +188,9 @@ void Commands::Register(CLI::App& app) {
   solve->add_option("--stage", solve_.stage,
                     "continuous stages: 'portfolio' (convex LP stage, then Sparse-RRT; the default) or 'sparse_rrt' (Sparse-RRT only)")
       ->check(CLI::IsMember({"portfolio", "sparse_rrt"}));
+  solve->add_flag("--belief-lqr", solve_.belief_lqr,
+                  "steer with the belief-LQR (iLQR over mean and covariance) as well; slower, "
+                  "lower covariances where the noise depends on the state (default: off)");
   solve->add_option("--plot", solve_.plot, "also write an SVG plot of the plan");
   solve->add_flag("--quiet,-q", solve_.quiet, "no progress lines on stderr");
   solve->callback([this] { chosen_ = [this] { return Solve(solve_); }; });

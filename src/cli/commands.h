@@ -14,6 +14,7 @@ struct SolveArgs {
   std::optional<int> max_bound, samples;
   std::string stage;  // "portfolio", "sparse_rrt" or empty (the default: portfolio)
   bool quiet = false;
+  bool belief_lqr = false;
 };
 
 // Registers the subcommands and runs the one that was chosen.
