@@ -62,6 +62,7 @@ AbstractPath Path(std::vector<std::vector<int>> required, std::optional<int> loo
 ConvexStage::Options WithSolver(ConvexStage::LpSolver solver) {
   ConvexStage::Options o;
   o.solver = solver;
+  o.minimal_durations = true;
   return o;
 }
 

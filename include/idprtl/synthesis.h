@@ -51,6 +51,7 @@ class Synthesizer {
     double search_seconds = 0.0;    // Sparse-RRT
     double convex_seconds = 0.0;    // convex stage
     int convex_plans = 0;           // abstract paths the convex stage tried
+    long long convex_lp_solves = 0; // LPs it solved
     int convex_blocked = 0;         // counterexamples named by the convex stage
     double total_seconds = 0.0;
     /// The stage that produced the plan: "convex" or "sparse_rrt" (empty without a plan).

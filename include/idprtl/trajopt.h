@@ -9,11 +9,16 @@
 // cell of each position with their back-offs, loop closure m[H] = m[l] as an equality, and the
 // objective minimum L1 input effort sum_k |u_k|_1.
 //
-//   - Durations: cell by cell, the number of positions of cell j-1 before cell j is the least
-//     one (exponential growth, then bisection) for which the LP of cells 0..j is feasible,
-//     earlier durations kept; if none up to max_steps_per_cell works, the earlier durations are
-//     doubled once and the cell tried again. A loop is then closed with the least number of
-//     positions of cell K before m[H] = m[l].
+//   - Durations: cell by cell, the number of positions of cell j-1 before cell j is the first
+//     one of an exponential growth (1, 2, 4, ... added) for which the LP of cells 0..j is
+//     feasible (optionally the least, by bisection), earlier durations kept; if none up to
+//     max_steps_per_cell works, the earlier durations are doubled (twice at most) and the cell
+//     tried again. A loop is then closed the same way over the positions t of cell K, the cell
+//     before the loop getting t - 1 more positions (position H is position l again, so the loop
+//     start must lie one step from cell K), and with slower arrivals (earlier durations doubled,
+//     thrice at most) if that fails. Why not a MILP over the durations: each duration changes
+//     the LP's size, so a MILP needs a time-indexed big-M model of every position against every
+//     cell, far larger than the few LPs of the growth.
 //   - Disjunctions (non-convex required sets, e.g. the outside of a box): each required
 //     subformula is put in DNF; a single conjunction is convex and exact. Otherwise a disjunct
 //     is chosen per position: the LP without the disjunctive constraints gives a reference run;
@@ -53,9 +58,11 @@ class ConvexStage {
     LpSolver solver = LpSolver::kClp;
     /// Most positions of one cell tried by the duration search.
     int max_steps_per_cell = 400;
-    /// Find the least duration per cell (bisection after the exponential growth); false keeps
-    /// the first feasible duration of the growth (at most twice the least, fewer LPs).
-    bool minimal_durations = true;
+    /// Find the least duration per cell (bisection after the exponential growth); false (the
+    /// default) keeps the first feasible duration of the growth 1, 2, 4, ... (less than twice
+    /// the least when feasibility is monotone in the duration), with far fewer LPs (measured in
+    /// docs/feasibility_search.md: 38 LPs / 0.63 s against 117 / 7.2 s on three robots).
+    bool minimal_durations = false;
     /// State-dependent noise: rounds of (covariances along the means, LP) before giving up.
     int noise_rounds = 4;
     /// Laps of the loop's covariance unrolled at most for the loop back-offs.

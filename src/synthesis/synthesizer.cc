@@ -199,6 +199,7 @@ Synthesizer::Result Synthesizer::Solve() {
       ConvexStage::Result lp = convex.Solve(path, co, options_.stop);
       st.convex_seconds += Since(t);
       ++st.convex_plans;
+      st.convex_lp_solves += lp.lp_solves;
       if (lp.success()) {
         if (!lp.verification || !lp.verification->valid)
           throw std::logic_error("internal error: the convex stage returned a plan without a valid verdict of the verifier");
@@ -206,7 +207,8 @@ Synthesizer::Result Synthesizer::Solve() {
         st.stage = "convex";
         it.deepest_cell = path.size() - 1;
         it.success = true;
-        it.outcome = "feasible (convex stage)";
+        it.outcome = "feasible (convex stage: " + std::to_string(lp.lp_solves) + " LPs, " +
+                     std::to_string(lp.seconds) + " s)";
         it.elapsed = Since(start);
         if (progress_) progress_(it);
         result.plan = lp.plan;
