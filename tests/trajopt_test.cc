@@ -167,6 +167,7 @@ TEST_P(PortfolioOnExamples, PlanVerifiesAndNamesItsStage) {
   const Problem pb = LoadSpec(SourcePath(std::string("specs/examples/") + GetParam() + ".yaml"));
   Synthesizer::Options o = Synthesizer::Options::FromProblem(pb);
   o.time_limit = 20;
+  o.rrt_first_samples = 0;  // the convex stage first, no Sparse-RRT slice before it
   Synthesizer synth(pb, o);
   const Synthesizer::Result r = synth.Solve();
   ASSERT_TRUE(r.success()) << r.message;
@@ -182,6 +183,17 @@ TEST_P(PortfolioOnExamples, PlanVerifiesAndNamesItsStage) {
 INSTANTIATE_TEST_SUITE_P(Examples, PortfolioOnExamples,
                          ::testing::Values("reach_avoid", "narrow_passage", "door_puzzle", "stepping_stones",
                                            "either_or", "reach_avoid_active"));
+
+TEST(Portfolio, DefaultPortfolioPlansVerify) {
+  for (const char* name : {"reach_avoid", "door_puzzle", "narrow_passage_active"}) {
+    const Problem pb = LoadSpec(SourcePath(std::string("specs/examples/") + name + ".yaml"));
+    Synthesizer synth(pb, Synthesizer::Options::FromProblem(pb));
+    const Synthesizer::Result r = synth.Solve();
+    ASSERT_TRUE(r.success()) << name << ": " << r.message;
+    EXPECT_TRUE(VerifyPlan(pb, *r.plan).valid) << name;
+    EXPECT_FALSE(r.statistics.stage.empty()) << name;
+  }
+}
 
 TEST(Portfolio, SparseRrtOnlyStillWorks) {
   const Problem pb = LoadSpec(SourcePath("specs/examples/reach_avoid.yaml"));

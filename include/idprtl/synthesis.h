@@ -31,6 +31,11 @@ class Synthesizer {
     /// disjunctions is infeasible at cell j for every duration tried is blocked at cell j
     /// without running the Sparse-RRT; otherwise the Sparse-RRT is the fallback.
     bool convex_stage = true;
+    /// Portfolio: before the convex stage, a short Sparse-RRT slice with this many samples per
+    /// cell (0: none). On small problems the Sparse-RRT usually needs far fewer LP-solve-times
+    /// than the convex stage (docs/feasibility_search.md measures both); its tree is kept, so
+    /// the fallback search continues from it.
+    int rrt_first_samples = 100;
     /// Raised from outside (e.g. by SIGINT) to stop the solve; polled often.
     const std::atomic<bool>* stop = nullptr;
 

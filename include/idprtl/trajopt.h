@@ -99,6 +99,7 @@ class ConvexStage {
     /// Positions per cell of the last LP tried (of the plan, when feasible).
     std::vector<int> durations;
     int lp_solves = 0;
+    int lp_columns = 0, lp_rows = 0;  // size of the last LP solved
     int noise_rounds = 0;  // covariance rounds used (1 for constant noise)
     double seconds = 0.0;
 

@@ -84,6 +84,7 @@ bool Synthesizer::Options::IsValid(std::string* error) const {
   if (!(time_limit > 0)) return *error = "time_limit must be positive", false;
   if (max_bound < 1) return *error = "max_bound must be at least 1", false;
   if (samples < 1) return *error = "samples must be at least 1", false;
+  if (rrt_first_samples < 0) return *error = "rrt_first_samples must be non-negative", false;
   return true;
 }
 
@@ -190,8 +191,35 @@ Synthesizer::Result Synthesizer::Solve() {
     it.path = PathText(problem_, path);
     it.cells = path.size();
 
-    // Portfolio: the convex stage first.
+    // Portfolio: a short Sparse-RRT slice, the convex stage, then the Sparse-RRT in full.
     std::string convex_note;
+    if (options_.convex_stage && options_.rrt_first_samples > 0) {
+      FeasibilitySearch::Options slice;
+      slice.samples_per_cell = std::min(options_.rrt_first_samples, options_.samples);
+      slice.seed = (options_.seed + static_cast<std::uint64_t>(iteration)) ^ 0x9e3779b97f4a7c15ULL;
+      slice.time_budget = std::max(1e-3, remaining());
+      t = Clock::now();
+      FeasibilitySearch::Result quick = search.Search(path, slice, options_.stop);
+      st.search_seconds += Since(t);
+      st.tree_nodes += quick.vertices;
+      if (quick.success()) {
+        if (!quick.verification || !quick.verification->valid)
+          throw std::logic_error("internal error: the search returned a plan without a valid verdict of the verifier");
+        st.iterations = iteration + 1;
+        st.stage = "sparse_rrt";
+        it.deepest_cell = quick.deepest_cell;
+        it.vertices = quick.vertices;
+        it.success = true;
+        it.outcome = "feasible (Sparse-RRT slice of " + std::to_string(slice.samples_per_cell) + " samples per cell)";
+        it.elapsed = Since(start);
+        if (progress_) progress_(it);
+        result.plan = quick.plan;
+        result.path = path;
+        return finish(Status::kFeasible, "plan found and verified: " + quick.verification->message);
+      }
+      if (quick.status == FeasibilitySearch::Status::kStopped) return finish(Status::kUnknown, "interrupted");
+      if (remaining() <= 0) return finish(Status::kUnknown, "time limit of " + std::to_string(options_.time_limit) + " s reached");
+    }
     if (options_.convex_stage) {
       ConvexStage::Options co;
       co.time_budget = std::max(1e-3, remaining());

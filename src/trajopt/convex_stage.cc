@@ -130,6 +130,7 @@ struct ConvexStage::Impl {
   AbstractPath path;
   std::vector<CellInfo> cells;
   int lp_solves = 0;
+  int last_cols = 0, last_rows = 0;
   // Reference means for state-dependent noise (the last LP's), empty: the initial mean.
   std::vector<Eigen::VectorXd> reference;
   // Constant noise: first-pass back-offs sqrt(h' S_k h) per position and atom.
@@ -334,6 +335,8 @@ struct ConvexStage::Impl {
   internal::SparseLpResult RunLp(const SparseLp& lp) {
     CheckTime();
     ++lp_solves;
+    last_cols = lp.cols();
+    last_rows = lp.rows();
     return internal::SolveSparseLp(lp, options.solver == LpSolver::kGlpk ? internal::SparseLpSolver::kGlpk
                                                                          : internal::SparseLpSolver::kClp);
   }
@@ -584,6 +587,8 @@ ConvexStage::Result ConvexStage::SolveWithDurations(const AbstractPath& path, co
     res.message = "time budget reached";
   }
   res.lp_solves = im.lp_solves;
+  res.lp_columns = im.last_cols;
+  res.lp_rows = im.last_rows;
   res.seconds = std::chrono::duration<double>(Clock::now() - im.start).count();
   return res;
 }
@@ -601,6 +606,8 @@ ConvexStage::Result ConvexStage::Solve(const AbstractPath& path, const Options& 
     res.message = std::move(message);
     res.durations = d;
     res.lp_solves = im.lp_solves;
+    res.lp_columns = im.last_cols;
+    res.lp_rows = im.last_rows;
     res.seconds = std::chrono::duration<double>(Clock::now() - im.start).count();
     return res;
   };
