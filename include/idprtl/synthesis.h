@@ -38,6 +38,11 @@ class Synthesizer {
     /// Run the feasibility search's belief-LQR pass (FeasibilitySearch::Options::belief_lqr;
     /// off by default, see docs/feasibility_search.md).
     bool belief_lqr = false;
+    /// Portfolio: before the convex stage, a short Sparse-RRT slice with this many samples per
+    /// cell (0: none). On small problems the Sparse-RRT usually needs far fewer LP-solve-times
+    /// than the convex stage (docs/feasibility_search.md measures both); its tree is kept, so
+    /// the fallback search continues from it.
+    int rrt_first_samples = 100;
     /// Raised from outside (e.g. by SIGINT) to stop the solve; polled often.
     const std::atomic<bool>* stop = nullptr;
 
@@ -56,10 +61,11 @@ class Synthesizer {
     long long tree_nodes = 0;
     double bmc_seconds = 0.0;
     double emptiness_seconds = 0.0;  // the unbounded emptiness check (emptiness.h), if run
-    double search_seconds = 0.0;     // Sparse-RRT
-    double convex_seconds = 0.0;     // convex stage
-    int convex_plans = 0;            // abstract paths the convex stage tried
-    int convex_blocked = 0;          // counterexamples named by the convex stage
+    double search_seconds = 0.0;    // Sparse-RRT
+    double convex_seconds = 0.0;    // convex stage
+    int convex_plans = 0;           // abstract paths the convex stage tried
+    long long convex_lp_solves = 0; // LPs it solved
+    int convex_blocked = 0;         // counterexamples named by the convex stage
     double total_seconds = 0.0;
     /// The stage that produced the plan: "convex" or "sparse_rrt" (empty without a plan).
     std::string stage;
