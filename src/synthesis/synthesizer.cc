@@ -250,6 +250,7 @@ Synthesizer::Result Synthesizer::Solve() {
     if (options_.convex_stage && options_.rrt_first_samples > 0) {
       FeasibilitySearch::Options slice;
       slice.samples_per_cell = std::min(options_.rrt_first_samples, options_.samples);
+      slice.belief_lqr = options_.belief_lqr;
       slice.seed = (options_.seed + static_cast<std::uint64_t>(iteration)) ^ 0x9e3779b97f4a7c15ULL;
       slice.time_budget = std::max(1e-3, remaining());
       t = Clock::now();

@@ -72,7 +72,9 @@ def test_result_fields(reach_avoid):
     assert bool(r)
     s = r.statistics
     assert set(s) == {"bound", "iterations", "blocked", "tree_nodes", "bmc_seconds", "search_seconds",
-                      "total_seconds", "wall_seconds"}
+                      "total_seconds", "wall_seconds", "emptiness_seconds", "convex_seconds", "convex_plans",
+                      "convex_blocked", "stage"}
+    assert s["stage"] in ("convex", "sparse_rrt")
     assert s["iterations"] >= 1 and 0 < s["total_seconds"] <= s["wall_seconds"]
     assert "feasible" in repr(r)
 
@@ -187,8 +189,37 @@ def test_simulate_is_reproducible_per_seed_and_equals_the_cli(tmp_path, reach_av
         idprtl.simulate(reach_avoid, result.plan, runs=0)
 
 
-def test_the_gil_is_released_during_solve():
-    problem = idprtl.load_spec(spec_path("examples/infeasible_by_uncertainty.yaml"))
+# A solve that takes long and that no proof cuts short: the goal box at the start needs a
+# covariance that only the beacon at x = 10 gives, and the way back loses it again (the
+# covariance lower bound, with the beacon's noise everywhere, cannot exclude it).
+SLOW_SPEC = """
+name: slow-beacon
+system:
+  states: [x]
+  inputs: [u]
+  A: [[1]]
+  B: [[1]]
+  C: [[1]]
+  disturbance: [[0.01]]
+  noise: {diagonal: ["0.01 + (x - 10)^2"]}
+  input_bounds: {lower: [-0.2], upper: [0.2]}
+  state_bounds: {lower: [0], upper: [10]}
+initial: {mean: [0.1], covariance: [[1]]}
+predicates:
+  goal: {box: {x: [0, 0.3]}}
+formula: "F goal"
+"""
+
+
+@pytest.fixture
+def slow_spec(tmp_path):
+    spec = tmp_path / "slow.yaml"
+    spec.write_text(SLOW_SPEC)
+    return str(spec)
+
+
+def test_the_gil_is_released_during_solve(slow_spec):
+    problem = idprtl.load_spec(slow_spec)
     ticks = []
     out = {}
     worker = threading.Thread(target=lambda: out.setdefault(
@@ -213,9 +244,9 @@ print(r.status, "|", r.message, "|", time.monotonic() - t, flush=True)
 """
 
 
-def test_ctrl_c_interrupts_a_solve():
+def test_ctrl_c_interrupts_a_solve(slow_spec):
     env = dict(os.environ)
-    p = subprocess.Popen([sys.executable, "-c", SLOW_SOLVE, spec_path("examples/infeasible_by_uncertainty.yaml")],
+    p = subprocess.Popen([sys.executable, "-c", SLOW_SOLVE, slow_spec],
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
     assert p.stdout.readline().strip() == "solving"
     time.sleep(1.0)
@@ -245,8 +276,8 @@ except RuntimeError as e:
 """
 
 
-def test_a_programs_own_sigint_handler_runs_during_a_solve():
-    p = subprocess.Popen([sys.executable, "-c", CUSTOM_HANDLER, spec_path("examples/infeasible_by_uncertainty.yaml")],
+def test_a_programs_own_sigint_handler_runs_during_a_solve(slow_spec):
+    p = subprocess.Popen([sys.executable, "-c", CUSTOM_HANDLER, slow_spec],
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     assert p.stdout.readline().strip() == "solving"
     time.sleep(1.0)
