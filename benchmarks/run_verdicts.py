@@ -41,11 +41,11 @@ def visit(r, order, home):
     return s + 'formula: "%s"\n' % f
 
 
-def solve(idprtl, spec, extra, runs):
+def solve(idprtl, spec, extra, runs, time_limit='120'):
     times, out = [], ''
     for _ in range(runs):
         t0 = time.monotonic()
-        p = subprocess.run([idprtl, 'solve', spec, '--quiet', '--time-limit', '120'] + extra,
+        p = subprocess.run([idprtl, 'solve', spec, '--quiet', '--time-limit', str(time_limit)] + extra,
                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         times.append(time.monotonic() - t0)
         out = p.stdout.strip().split('\n')[0]
@@ -57,23 +57,31 @@ def main():
     ap.add_argument('--runs', type=int, default=3)
     ap.add_argument('--idprtl', default='build/bin/idprtl')
     ap.add_argument('--sizes', default='6,7,8,9,10')
+    ap.add_argument('--refutation-runs', type=int, default=None, help='runs of the refutations (default: --runs)')
+    ap.add_argument('--time-limit', default='120')
     a = ap.parse_args()
     rows = []
+    print('progress (one line per measurement):', flush=True)
     with tempfile.TemporaryDirectory() as work:
         for r in [int(x) for x in a.sizes.split(',')]:
             for kind, order, home, needed in (('any', False, False, 2 * r), ('order', True, False, 2 * r)):
                 spec = os.path.join(work, '%s%d.yaml' % (kind, r))
                 with open(spec, 'w') as f:
                     f.write(visit(r, order, home))
-                st, t, out = solve(a.idprtl, spec, [], a.runs)
+                st, t, out = solve(a.idprtl, spec, [], a.runs, a.time_limit)
                 rows.append(('%s r = %d' % (kind, r), 'automatic', st, t, out))
-                st, t, out = solve(a.idprtl, spec, ['--max-bound', str(needed - 1)], a.runs)
+                print('| %s r = %d | automatic | %s | %.3f | %s |' % (kind, r, st, t, out[:160]), flush=True)
+                st, t, out = solve(a.idprtl, spec, ['--max-bound', str(needed - 1)],
+                                   a.refutation_runs or a.runs, a.time_limit)
                 rows.append(('%s r = %d' % (kind, r), '--max-bound %d' % (needed - 1), st, t, out))
+                print('| %s r = %d | --max-bound %d | %s | %.3f | %s |' % (kind, r, needed - 1, st, t, out[:160]), flush=True)
         for spec in ('specs/examples/separating_wall.yaml', 'specs/examples/infeasible_by_uncertainty.yaml',
                      'specs/examples/stepping_stones_gaps.yaml', 'specs/examples/stepping_stones_gaps_noise.yaml',
                      'specs/examples/infeasible_by_abstraction.yaml'):
-            st, t, out = solve(a.idprtl, spec, [], a.runs)
+            st, t, out = solve(a.idprtl, spec, [], a.runs, a.time_limit)
             rows.append((os.path.basename(spec), 'spec', st, t, out))
+            print('| %s | spec | %s | %.3f | %s |' % (os.path.basename(spec), st, t, out[:160]), flush=True)
+    print('\nsummary:')
     print('| problem | bound | verdict | median wall s | summary |')
     print('| --- | --- | --- | --- | --- |')
     for name, bound, st, t, out in rows:

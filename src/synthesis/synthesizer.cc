@@ -180,6 +180,7 @@ Synthesizer::Result Synthesizer::Solve() {
                                            : "the abstraction has no run that satisfies the formula, of any length");
   };
 
+  int searches = 0;
   for (int iteration = 0;; ++iteration) {
     if (stopped()) return finish(Status::kUnknown, "interrupted");
     if (remaining() <= 0) return finish(Status::kUnknown, "time limit of " + std::to_string(options_.time_limit) + " s reached");
@@ -240,11 +241,11 @@ Synthesizer::Result Synthesizer::Solve() {
     t = Clock::now();
     FeasibilitySearch::Result found = search.Search(path, so, options_.stop);
     st.search_seconds += Since(t);
-    st.iterations = iteration + 1;
+    st.iterations = ++searches;  // (a restart of BMC with a deeper bound is no iteration)
     st.tree_nodes += found.vertices;
 
     Iteration it;
-    it.index = iteration + 1;
+    it.index = searches;
     it.bound = proposal.bound;
     it.path = PathText(problem_, path);
     it.cells = path.size();
