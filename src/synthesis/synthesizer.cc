@@ -180,14 +180,51 @@ Synthesizer::Result Synthesizer::Solve() {
                                            : "the abstraction has no run that satisfies the formula, of any length");
   };
 
+  // With 8 or more non-constant state subformulas the explicit first-path search often gives
+  // up (it declines above 12) and Z3's first path can take seconds (visit 10 boxes in any
+  // order: > 60 s), while the emptiness check takes milliseconds to a few tenths: run it first,
+  // and hand its witness (minimized required sets) to the search as the first proposal if it
+  // fits the bound. Smaller problems keep the explicit search (a whole solve can take 2 ms).
+  std::optional<AbstractPath> first_proposal;
+  {
+    int non_constant = 0;
+    for (int node : problem_.formula.StateSubformulas()) {
+      const NodeKind kind = problem_.formula.node(node).kind;
+      if (kind != NodeKind::kTrue && kind != NodeKind::kFalse) ++non_constant;
+    }
+    if (non_constant >= 8) {
+      if (check_emptiness()) return infeasible_by_proof();
+      if (emptiness->status == EmptinessResult::Status::kNonEmpty) {
+        AbstractPath w = *emptiness->witness;
+        if (automatic_bound && w.bound > bmc_options.max_bound) {
+          bmc_options.initial_bound = w.bound;
+          bmc_options.max_bound = w.bound + kDefaultBound / 2;
+          planner = std::make_unique<DiscretePlanner>(problem_, bmc_options);
+        }
+        if (w.bound <= bmc_options.max_bound) {
+          w.required = MinimizeRequired(problem_.formula, w.required, w.loop);
+          first_proposal = std::move(w);
+        }
+      }
+    }
+  }
+
   int searches = 0;
   for (int iteration = 0;; ++iteration) {
     if (stopped()) return finish(Status::kUnknown, "interrupted");
     if (remaining() <= 0) return finish(Status::kUnknown, "time limit of " + std::to_string(options_.time_limit) + " s reached");
 
     Clock::time_point t = Clock::now();
-    planner->set_time_budget(remaining());
-    DiscretePlanner::Result proposal = planner->Next();
+    DiscretePlanner::Result proposal;
+    if (first_proposal) {
+      proposal.status = DiscretePlanner::Status::kPath;
+      proposal.bound = first_proposal->bound;
+      proposal.path = std::move(first_proposal);
+      first_proposal.reset();
+    } else {
+      planner->set_time_budget(remaining());
+      proposal = planner->Next();
+    }
     st.bmc_seconds += Since(t);
     st.bound = proposal.bound;
     if (proposal.status == DiscretePlanner::Status::kUnknown) {
