@@ -186,13 +186,51 @@ Synthesizer::Result Synthesizer::Solve() {
   ConvexStage convex(problem_);
   const bool constant_noise = !problem_.system.noise.state_dependent();
 
+  // With 8 or more non-constant state subformulas the explicit first-path search often gives
+  // up (it declines above 12) and Z3's first path can take seconds (visit 10 boxes in any
+  // order: > 60 s), while the emptiness check takes milliseconds to a few tenths: run it first,
+  // and hand its witness (minimized required sets) to the search as the first proposal if it
+  // fits the bound. Smaller problems keep the explicit search (a whole solve can take 2 ms).
+  std::optional<AbstractPath> first_proposal;
+  {
+    int non_constant = 0;
+    for (int node : problem_.formula.StateSubformulas()) {
+      const NodeKind kind = problem_.formula.node(node).kind;
+      if (kind != NodeKind::kTrue && kind != NodeKind::kFalse) ++non_constant;
+    }
+    if (non_constant >= 8) {
+      if (check_emptiness()) return infeasible_by_proof();
+      if (emptiness->status == EmptinessResult::Status::kNonEmpty) {
+        AbstractPath w = *emptiness->witness;
+        if (automatic_bound && w.bound > bmc_options.max_bound) {
+          bmc_options.initial_bound = w.bound;
+          bmc_options.max_bound = w.bound + kDefaultBound / 2;
+          planner = std::make_unique<DiscretePlanner>(problem_, bmc_options);
+        }
+        if (w.bound <= bmc_options.max_bound) {
+          w.required = MinimizeRequired(problem_.formula, w.required, w.loop);
+          first_proposal = std::move(w);
+        }
+      }
+    }
+  }
+
+  int searches = 0;
   for (int iteration = 0;; ++iteration) {
     if (stopped()) return finish(Status::kUnknown, "interrupted");
     if (remaining() <= 0) return finish(Status::kUnknown, "time limit of " + std::to_string(options_.time_limit) + " s reached");
 
     Clock::time_point t = Clock::now();
-    planner->set_time_budget(remaining());
-    DiscretePlanner::Result proposal = planner->Next();
+    DiscretePlanner::Result proposal;
+    if (first_proposal) {
+      proposal.status = DiscretePlanner::Status::kPath;
+      proposal.bound = first_proposal->bound;
+      proposal.path = std::move(first_proposal);
+      first_proposal.reset();
+    } else {
+      planner->set_time_budget(remaining());
+      proposal = planner->Next();
+    }
     st.bmc_seconds += Since(t);
     st.bound = proposal.bound;
     if (proposal.status == DiscretePlanner::Status::kUnknown) {
@@ -240,7 +278,7 @@ Synthesizer::Result Synthesizer::Solve() {
     const AbstractPath path = MergeRepeatedCells(proposed, &first_cell);
 
     Iteration it;
-    it.index = iteration + 1;
+    it.index = ++searches;  // (a restart of BMC with a deeper bound is no iteration)
     it.bound = proposal.bound;
     it.path = PathText(problem_, path);
     it.cells = path.size();
@@ -260,7 +298,7 @@ Synthesizer::Result Synthesizer::Solve() {
       if (quick.success()) {
         if (!quick.verification || !quick.verification->valid)
           throw std::logic_error("internal error: the search returned a plan without a valid verdict of the verifier");
-        st.iterations = iteration + 1;
+        st.iterations = searches;
         st.stage = "sparse_rrt";
         it.deepest_cell = quick.deepest_cell;
         it.vertices = quick.vertices;
@@ -286,7 +324,7 @@ Synthesizer::Result Synthesizer::Solve() {
       if (lp.success()) {
         if (!lp.verification || !lp.verification->valid)
           throw std::logic_error("internal error: the convex stage returned a plan without a valid verdict of the verifier");
-        st.iterations = iteration + 1;
+        st.iterations = searches;
         st.stage = "convex";
         it.deepest_cell = path.size() - 1;
         it.success = true;
@@ -301,7 +339,7 @@ Synthesizer::Result Synthesizer::Solve() {
       if (stopped()) return finish(Status::kUnknown, "interrupted");
       if (lp.status == ConvexStage::Status::kInfeasible && constant_noise && lp.failed_cell >= 0) {
         // Exact for the durations tried: the LP without disjunctive constraints has no solution.
-        st.iterations = iteration + 1;
+        st.iterations = searches;
         it.deepest_cell = lp.failed_cell - 1;
         if (lp.only_loop_failed || lp.failed_cell >= path.size()) {
           planner->Block(Counterexample::ExactLasso(proposed));
@@ -328,7 +366,7 @@ Synthesizer::Result Synthesizer::Solve() {
     t = Clock::now();
     FeasibilitySearch::Result found = search.Search(path, so, options_.stop);
     st.search_seconds += Since(t);
-    st.iterations = iteration + 1;
+    st.iterations = searches;
     st.tree_nodes += found.vertices;
 
     it.deepest_cell = found.deepest_cell;
