@@ -81,22 +81,6 @@ TEST(Proportion, WilsonIntervalMatchesTheFormula) {
   EXPECT_NEAR(none.high, 0.2775327998628892, 1e-12);
 }
 
-TEST(LqrGain, ScalarIntegratorGainIsMinusOneOverTheGoldenRatio) {
-  // P = 1 + P - P^2 / (1 + P) gives P^2 = P + 1, P = phi; K = -P / (1 + P) = -1 / phi.
-  int iterations = 0;
-  auto K = LqrGain(Eigen::MatrixXd::Identity(1, 1), Eigen::MatrixXd::Identity(1, 1),
-                   Eigen::MatrixXd::Identity(1, 1), Eigen::MatrixXd::Identity(1, 1), &iterations);
-  ASSERT_TRUE(K.has_value());
-  EXPECT_NEAR((*K)(0, 0), -2.0 / (1.0 + std::sqrt(5.0)), 1e-10);
-  EXPECT_GT(iterations, 1);
-}
-
-TEST(LqrGain, UncontrollableUnstableSystemHasNoGain) {
-  EXPECT_FALSE(LqrGain(Eigen::MatrixXd::Constant(1, 1, 2.0), Eigen::MatrixXd::Zero(1, 1),
-                       Eigen::MatrixXd::Identity(1, 1), Eigen::MatrixXd::Identity(1, 1))
-                   .has_value());
-}
-
 TEST(Simulate, TinyNoiseRunsStayOnTheNominalPlanAndAlwaysSucceed) {
   Problem pb = SpecFromText(kTinyNoiseSpec);
   Plan plan = ScalarPlan({1, 1, 1, 0}, 3);

@@ -130,9 +130,9 @@ TEST(Verifier, CovarianceGrowthBreaksAnAtomOnALaterLapOnly) {
   EXPECT_NE(r.message.find("near.x."), std::string::npos) << r.message;
 }
 
-TEST(Verifier, LoopWhoseCovarianceShrinksHoldsAndIsUnrolledToItsLimit) {
+TEST(Verifier, LoopWhoseCovarianceShrinksHoldsAndTheFirstLapDecides) {
   // Fly to x = 5 (good sensor) and hover there: `c` needs variance below about 0.033, which
-  // the hover reaches; the lap-start covariance is unrolled until it has converged.
+  // the hover reaches; S[H] <= S[l], so later laps are no less certain and the first decides.
   Problem pb = LineSpec("F G c");
   Plan plan;
   for (int k = 0; k < 5; ++k) plan.inputs.push_back(Eigen::VectorXd::Constant(1, 1.0));
@@ -140,7 +140,11 @@ TEST(Verifier, LoopWhoseCovarianceShrinksHoldsAndIsUnrolledToItsLimit) {
   plan.loop_start = 5;
   VerifyResult r = VerifyPlan(pb, plan);
   EXPECT_TRUE(r.valid) << r.message;
-  EXPECT_GT(r.laps, 1);
+  EXPECT_EQ(r.laps, 1);
+  EXPECT_EQ(r.lap_rule, LapUnrolling::Rule::kFirstLap);
+  // Without the rule the laps are unrolled until the lap-start covariance converges.
+  VerifyOptions exact;
+  exact.convergence_tolerance = 1e-13;
   // Moving the hover point out of the box breaks it, at the loop.
   plan.inputs[4](0) = 0.5;  // hover at x = 4.5
   VerifyResult bad = VerifyPlan(pb, plan);

@@ -18,6 +18,10 @@ struct Plan {
   std::optional<int> loop_start;
   std::vector<Belief> beliefs;  // H + 1 when known, else empty
   std::vector<int> cells;       // H + 1 indices into the discrete path's cells, or empty
+  /// Plan format 1.1, required with `execution.chance: closed_loop`: F (m x n) and
+  /// D[0..H] (ChanceModel::EstimateCovariances, control.h); empty when not known.
+  std::optional<Eigen::MatrixXd> feedback_gain;
+  std::vector<Eigen::MatrixXd> estimates;
   int steps() const { return static_cast<int>(inputs.size()); }
 };
 
@@ -59,6 +63,16 @@ struct PlanFile {
 /// unknown keys are ignored, as the contract says.
 PlanFile ReadPlanFile(const std::string& path);
 PlanFile ParsePlanFile(const std::string& json_text, const std::string& file_name);
+
+/// Checks that a plan read from `file` fits the problem, throwing SpecError(file, key, reason)
+/// (bad input, exit 2 at the command line): input and stated belief sizes, finite numbers, and with `execution.chance: closed_loop` the presence of `feedback_gain` and
+/// `estimate_covariances` and their agreement (relative 1e-6, as the beliefs) with the gain and
+/// the D recomputed from the inputs.
+void CheckPlanFitsProblem(const Problem& problem, const Plan& plan, const std::string& file);
+
+/// Fills plan.feedback_gain and plan.estimates from the problem's controller and the plan's
+/// beliefs (computed from the inputs if plan.beliefs is empty).
+void AttachEstimates(const Problem& problem, Plan* plan);
 
 /// JSON text of a plan file (numbers round-trip exactly).
 std::string PlanFileToJson(const PlanFile& file);

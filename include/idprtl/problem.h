@@ -120,6 +120,20 @@ struct SolverSettings {
   std::optional<int> samples;
 };
 
+/// The spec's `execution` block (spec-format.md, "Execution"): the controller that executes
+/// the plan, u = u_nom + F (mhat - m), and which distribution the chances are certified for.
+struct ExecutionSettings {
+  enum class Chance { kMlo, kClosedLoop };
+  Chance chance = Chance::kMlo;
+  bool given = false;             // the spec has an `execution` block
+  Eigen::MatrixXd state_weight;   // Q, n x n, symmetric PSD (default I)
+  Eigen::MatrixXd input_weight;   // R_u, m x m, symmetric PD (default I)
+  /// F (m x n) of the stabilizing DARE solution for these weights (control.h, SolveLqr);
+  /// nullopt when there is none (allowed under mlo only: `simulate` then flies open loop).
+  std::optional<Eigen::MatrixXd> gain;
+  bool closed_loop() const { return chance == Chance::kClosedLoop; }
+};
+
 struct Problem {
   std::string source;  // the spec's file name, for messages
   std::string name;
@@ -134,6 +148,7 @@ struct Problem {
   std::string formula_text;
   Formula formula;  // NNF over `atoms`
   SolverSettings solver;
+  ExecutionSettings execution;
   std::vector<std::string> warnings;  // e.g. a predicate the formula does not use
 
   std::vector<std::string> AtomNames() const;

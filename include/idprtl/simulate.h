@@ -39,12 +39,14 @@ struct SimulateOptions {
   int max_default_laps = 1000;
   /// Worker threads (>= 1); 0: std::thread::hardware_concurrency().
   int threads = 0;
-  /// LQR feedback on the filtered-mean deviation. Weights: Q = state_weight * I (n x n),
-  /// R = input_weight * I (m x m); the gain solves the discrete algebraic Riccati equation by
-  /// fixed-point iteration. Without feedback the nominal inputs are applied open loop.
+  /// LQR feedback on the filtered-mean deviation. By default the spec's controller
+  /// (problem.execution.gain, the one the plan is certified for). A weight given here overrides
+  /// the spec's (Q = state_weight * I, R = input_weight * I, the other from the spec) and flies
+  /// another controller (SolveLqr, control.h); the report says so. Without feedback the nominal
+  /// inputs are applied open loop.
   bool feedback = true;
-  double state_weight = 1.0;
-  double input_weight = 1.0;
+  std::optional<double> state_weight;
+  std::optional<double> input_weight;
   /// True trajectories kept (runs 0..sample_paths-1), for plots.
   int sample_paths = 30;
   /// Positions listed in SimulationResult::worst.
@@ -111,7 +113,7 @@ struct SimulationResult {
   std::string nominal_message;
   /// Controller: u = u_nom + gain (m_filtered - m_nom), then projected.
   Eigen::MatrixXd gain;  // m x n (zero without feedback)
-  int dare_iterations = 0;
+  bool certified_controller = false;  // the spec's controller, the one the plan is certified for
   std::string controller_note;  // e.g. why the feedback is off
   /// Fractions of runs satisfying the formula.
   Proportion on_belief;  // (a) chance atoms on the executed beliefs
@@ -139,14 +141,6 @@ struct SimulationResult {
   /// the only fields that depend on the machine and the thread count.
   std::string ToJson(const Problem& problem, bool timing = true) const;
 };
-
-/// LQR gain K (m x n, u = K x) of the discrete algebraic Riccati equation
-///   P = Q + A'PA - A'PB (R + B'PB)^-1 B'PA,   K = -(R + B'PB)^-1 B'PA,
-/// by fixed-point iteration from P = Q (relative change below 1e-12, at most 100000
-/// iterations). Returns std::nullopt when it does not converge (A, B not stabilizable).
-std::optional<Eigen::MatrixXd> LqrGain(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
-                                       const Eigen::MatrixXd& Q, const Eigen::MatrixXd& R,
-                                       int* iterations = nullptr);
 
 /// The literals the nominal plan needs and where, over a run of `positions` positions with the
 /// loop repeating from `loop_position`. With plan cells (`discrete_cells` non-empty and

@@ -1,6 +1,6 @@
 #pragma once
 // Steering of Gaussian beliefs for the feasibility search (paper Algorithm 3, `Propagate`):
-// the discrete algebraic Riccati equation and the LQR gain, the L1-closest admissible input,
+// the LQR gain (control.h), the L1-closest admissible input,
 // minimum-norm exact steering of the mean (loop closing), the nearest equilibrium, and LQR /
 // belief-LQR steering runs under the MLO belief dynamics (belief.h).
 
@@ -12,22 +12,10 @@
 #include <vector>
 
 #include "idprtl/belief.h"
+#include "idprtl/control.h"  // SolveDiscreteRiccati, LqrGain
 #include "idprtl/problem.h"
 
 namespace idprtl {
-
-/// Solves the discrete algebraic Riccati equation
-///   P = A'PA - A'PB (R + B'PB)^-1 B'PA + Q
-/// by the structured doubling algorithm (quadratic convergence). Q symmetric PSD, R symmetric
-/// positive definite, (A, B) stabilizable. Returns nullopt if the iteration does not converge
-/// to relative change `tolerance` within `max_iterations` doublings.
-std::optional<Eigen::MatrixXd> SolveDiscreteRiccati(
-    const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& Q,
-    const Eigen::MatrixXd& R, int max_iterations = 100, double tolerance = 1e-13);
-
-/// The LQR gain F = (R + B'PB)^-1 B'PA for the control law u = -F x.
-Eigen::MatrixXd LqrGain(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
-                        const Eigen::MatrixXd& R, const Eigen::MatrixXd& P);
 
 /// The L1-closest admissible input: argmin ||u - reference||_1 subject to H u <= c
 /// (Algorithm 3's projection). A box is clipped; a polytope is solved as a small LP over GLPK,

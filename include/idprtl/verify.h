@@ -4,6 +4,7 @@
 #include <optional>
 #include <string>
 
+#include "idprtl/control.h"
 #include "idprtl/plan.h"
 #include "idprtl/problem.h"
 
@@ -43,6 +44,9 @@ struct VerifyResult {
   std::string message;  // "valid: ..." or the first violation in words
   Violation violation;
   int laps = 0;         // laps unrolled for the covariance to converge
+  /// How the laps were decided: converged, the first lap (S[H] <= S[l]), bounded laps
+  /// (closed_loop), ... (control.h, UnrollLaps).
+  LapUnrolling::Rule lap_rule = LapUnrolling::Rule::kConverged;
   explicit operator bool() const { return valid; }
 };
 

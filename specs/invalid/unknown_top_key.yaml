@@ -1,4 +1,4 @@
-# expect: formulas: unknown key (expected one of: description, eps, formula, initial, name, predicates, solver, system)
+# expect: formulas: unknown key (expected one of: description, eps, execution, formula, initial, name, predicates, solver, system)
 # a typo at the top level
 name: invalid-example
 system:

@@ -63,16 +63,9 @@ int Verify(const std::string& spec_path, const std::string& plan_path) {
               << "'" << (pf.reason.empty() ? "" : ": " + pf.reason) << ")\n";
     return 1;
   }
-  // A plan whose sizes do not fit the spec is bad input (exit 2), not an invalid plan.
-  for (size_t k = 0; k < pf.plan->inputs.size(); ++k)
-    if (pf.plan->inputs[k].size() != pb.system.m())
-      throw SpecError(plan_path, "plan.inputs[" + std::to_string(k) + "]",
-                      "expected " + std::to_string(pb.system.m()) + " inputs (the spec's), got " +
-                          std::to_string(pf.plan->inputs[k].size()));
-  if (!pf.plan->beliefs.empty() && pf.plan->beliefs[0].mean.size() != pb.system.n())
-    throw SpecError(plan_path, "plan.means", "expected " + std::to_string(pb.system.n()) +
-                                                 " states (the spec's), got " +
-                                                 std::to_string(pf.plan->beliefs[0].mean.size()));
+  // A plan whose sizes do not fit the spec, or that lacks (or misstates) D under closed_loop,
+  // is bad input (exit 2), not an invalid plan.
+  CheckPlanFitsProblem(pb, *pf.plan, plan_path);
   if (!pf.spec.empty() && pf.spec != pb.name)
     std::cerr << "warning: plan was made for spec '" << pf.spec << "', checking against '"
               << pb.name << "'\n";
@@ -87,14 +80,7 @@ int Plot(const std::string& spec_path, const std::string& plan_path, const std::
   PlanFile pf = ReadPlanFile(plan_path);
   PlotOptions opt;
   if (!dims.empty()) opt.views.push_back(ParseDims(pb, dims));
-  if (pf.plan) {
-    if (pf.plan->inputs.size() && pf.plan->inputs[0].size() != pb.system.m())
-      throw SpecError(plan_path, "plan.inputs", "inputs do not match the spec's " +
-                                                   std::to_string(pb.system.m()) + " inputs");
-    if (!pf.plan->beliefs.empty() && pf.plan->beliefs[0].mean.size() != pb.system.n())
-      throw SpecError(plan_path, "plan.means", "means do not match the spec's " +
-                                                  std::to_string(pb.system.n()) + " states");
-  }
+  if (pf.plan) CheckPlanFitsProblem(pb, *pf.plan, plan_path);
   opt.title = pb.name + " (" + ToString(pf.status) + ")";
   for (const auto& cell : pf.discrete_cells) {
     std::string names;

@@ -24,7 +24,7 @@ struct SimulateArgs {
   std::optional<std::uint64_t> seed;
   std::optional<int> laps;
   int threads = 0;
-  double state_weight = 1.0, input_weight = 1.0;
+  std::optional<double> state_weight, input_weight;
   bool no_feedback = false, quiet = false;
 };
 
@@ -104,8 +104,8 @@ void RegisterSimulate(CLI::App& app, std::function<int()>* chosen) {
   sim->add_option("--threads", args->threads, "worker threads (default 0: all cores)");
   sim->add_option("-o,--out", args->out, "JSON report to write (atomically)");
   sim->add_option("--plot", args->plot, "SVG of sampled true trajectories over the plan");
-  sim->add_option("--state-weight", args->state_weight, "LQR state weight: Q = w I (default 1)");
-  sim->add_option("--input-weight", args->input_weight, "LQR input weight: R = w I (default 1)");
+  sim->add_option("--state-weight", args->state_weight, "LQR state weight Q = w I (default: the spec's execution controller)");
+  sim->add_option("--input-weight", args->input_weight, "LQR input weight R = w I (default: the spec's execution controller)");
   sim->add_flag("--no-feedback", args->no_feedback, "apply the nominal inputs open loop");
   sim->add_flag("--quiet,-q", args->quiet, "no progress lines on stderr");
   sim->callback([args, chosen] { *chosen = [args] { return RunSimulate(*args); }; });

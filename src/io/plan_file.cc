@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "idprtl/belief.h"
+#include "idprtl/control.h"
 #include "idprtl/error.h"
 #include "idprtl/plan.h"
 
@@ -93,13 +94,22 @@ std::string PlanFileToJson(const PlanFile& f) {
     os << "    \"inputs\": [";
     for (size_t i = 0; i < p.inputs.size(); ++i) os << (i ? ",\n      " : "\n      ") << w.Vec(p.inputs[i]);
     os << (p.inputs.empty() ? "" : "\n    ") << "],\n";
-    os << "    \"means\": [";
-    for (size_t i = 0; i < p.beliefs.size(); ++i) os << (i ? ",\n      " : "\n      ") << w.Vec(p.beliefs[i].mean);
-    os << (p.beliefs.empty() ? "" : "\n    ") << "],\n";
-    os << "    \"covariances\": [";
-    for (size_t i = 0; i < p.beliefs.size(); ++i)
-      os << (i ? ",\n      " : "\n      ") << w.Mat(p.beliefs[i].covariance);
-    os << (p.beliefs.empty() ? "" : "\n    ") << "],\n";
+    if (!p.beliefs.empty()) {  // the stated beliefs are optional: omitted when not known
+      os << "    \"means\": [";
+      for (size_t i = 0; i < p.beliefs.size(); ++i) os << (i ? ",\n      " : "\n      ") << w.Vec(p.beliefs[i].mean);
+      os << "\n    ],\n";
+      os << "    \"covariances\": [";
+      for (size_t i = 0; i < p.beliefs.size(); ++i)
+        os << (i ? ",\n      " : "\n      ") << w.Mat(p.beliefs[i].covariance);
+      os << "\n    ],\n";
+    }
+    if (p.feedback_gain) os << "    \"feedback_gain\": " << w.Mat(*p.feedback_gain) << ",\n";
+    if (!p.estimates.empty()) {
+      os << "    \"estimate_covariances\": [";
+      for (size_t i = 0; i < p.estimates.size(); ++i)
+        os << (i ? ",\n      " : "\n      ") << w.Mat(p.estimates[i]);
+      os << "\n    ],\n";
+    }
     os << "    \"cells\": " << json(p.cells).dump() << "\n";
     os << "  },\n";
   }
@@ -246,19 +256,48 @@ PlanFile ParsePlanFile(const std::string& text, const std::string& file_name) {
           rd.Fail("plan.steps", "does not match the number of inputs (" + std::to_string(H) + ")");
       }
       if (p.contains("loop_start")) plan.loop_start = rd.OptIndex(p["loop_start"], "plan.loop_start");
-      if (p.contains("means") && p["means"].is_array() && !p["means"].empty()) {
+      // The stated beliefs: optional, but when present they must be well formed.
+      // Both empty lists: not stated (what 1.0 writers wrote for a plan without beliefs).
+      const bool both_empty = p.contains("means") && p.contains("covariances") &&
+                              p["means"].is_array() && p["means"].empty() &&
+                              p["covariances"].is_array() && p["covariances"].empty();
+      const bool has_means = p.contains("means") && !both_empty;
+      const bool has_covs = p.contains("covariances") && !both_empty;
+      if (has_means || has_covs) {
+        if (!has_means) rd.Fail("plan.means", "missing (the plan states covariances)");
+        if (!has_covs) rd.Fail("plan.covariances", "missing (the plan states means)");
         const json& ms = p["means"];
-        const json* cs = p.contains("covariances") && p["covariances"].is_array() ? &p["covariances"] : nullptr;
+        const json& cs = p["covariances"];
+        if (!ms.is_array()) rd.Fail("plan.means", "expected a list of " + std::to_string(H + 1) + " rows (steps + 1)");
+        if (!cs.is_array()) rd.Fail("plan.covariances", "expected a list of " + std::to_string(H + 1) + " matrices (steps + 1)");
         if (static_cast<int>(ms.size()) != H + 1) rd.Fail("plan.means", "expected " + std::to_string(H + 1) + " rows (steps + 1), got " + std::to_string(ms.size()));
-        if (!cs || cs->size() != ms.size()) rd.Fail("plan.covariances", "expected " + std::to_string(H + 1) + " matrices (steps + 1)");
+        if (cs.size() != ms.size()) rd.Fail("plan.covariances", "expected " + std::to_string(H + 1) + " matrices (steps + 1), got " + std::to_string(cs.size()));
         int n = -1;
         for (size_t i = 0; i < ms.size(); ++i) {
           Belief b;
           b.mean = rd.Vec(ms[i], "plan.means[" + std::to_string(i) + "]", n);
           n = static_cast<int>(b.mean.size());
-          b.covariance = rd.Mat((*cs)[i], "plan.covariances[" + std::to_string(i) + "]", n, n);
+          if (n == 0) rd.Fail("plan.means[" + std::to_string(i) + "]", "expected at least one number");
+          b.covariance = rd.Mat(cs[i], "plan.covariances[" + std::to_string(i) + "]", n, n);
           plan.beliefs.push_back(std::move(b));
         }
+      }
+      if (p.contains("feedback_gain")) {
+        const json& g = p["feedback_gain"];
+        if (!g.is_array() || g.empty() || !g[0].is_array() || g[0].empty())
+          rd.Fail("plan.feedback_gain", "expected a matrix (a list of rows)");
+        plan.feedback_gain = rd.Mat(g, "plan.feedback_gain", static_cast<int>(g.size()),
+                                    static_cast<int>(g[0].size()));
+      }
+      if (p.contains("estimate_covariances")) {
+        const json& ds = p["estimate_covariances"];
+        if (!ds.is_array() || static_cast<int>(ds.size()) != H + 1)
+          rd.Fail("plan.estimate_covariances", "expected a list of " + std::to_string(H + 1) + " matrices (steps + 1)");
+        int n = plan.beliefs.empty() ? -1 : static_cast<int>(plan.beliefs[0].mean.size());
+        if (n < 0) n = ds[0].is_array() ? static_cast<int>(ds[0].size()) : 0;
+        if (n == 0) rd.Fail("plan.estimate_covariances[0]", "expected a square matrix");
+        for (size_t i = 0; i < ds.size(); ++i)
+          plan.estimates.push_back(rd.Mat(ds[i], "plan.estimate_covariances[" + std::to_string(i) + "]", n, n));
       }
       if (p.contains("cells") && p["cells"].is_array())
         for (size_t i = 0; i < p["cells"].size(); ++i) {
@@ -281,6 +320,99 @@ PlanFile ParsePlanFile(const std::string& text, const std::string& file_name) {
     return f;
   } catch (const json::exception& e) {
     throw SpecError(file_name, "", std::string("malformed plan file: ") + e.what());
+  }
+}
+
+namespace {
+
+double RelDiff(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  return (a - b).cwiseAbs().maxCoeff() / std::max(1.0, b.cwiseAbs().maxCoeff());
+}
+
+std::string Num6(double v) {
+  std::ostringstream os;
+  os.precision(6);
+  os << v;
+  return os.str();
+}
+
+}  // namespace
+
+void AttachEstimates(const Problem& problem, Plan* plan) {
+  const ChanceModel chance(problem);
+  plan->feedback_gain = chance.gain();
+  if (plan->beliefs.empty()) plan->beliefs = SimulatePlan(problem, plan->inputs);
+  plan->estimates = chance.EstimateCovariances(plan->beliefs);
+}
+
+void CheckPlanFitsProblem(const Problem& pb, const Plan& plan, const std::string& file) {
+  const int H = plan.steps(), m = pb.system.m(), n = pb.system.n();
+  for (int k = 0; k < H; ++k) {
+    const std::string key = "plan.inputs[" + std::to_string(k) + "]";
+    if (plan.inputs[k].size() != m)
+      throw SpecError(file, key,
+                      "expected " + std::to_string(m) + " inputs (the spec's), got " +
+                          std::to_string(plan.inputs[k].size()));
+    if (!plan.inputs[k].allFinite()) throw SpecError(file, key, "not finite");
+  }
+  if (!plan.beliefs.empty()) {
+    if (static_cast<int>(plan.beliefs.size()) != H + 1)
+      throw SpecError(file, "plan.means", "expected " + std::to_string(H + 1) + " rows (steps + 1)");
+    for (int k = 0; k <= H; ++k) {
+      const Belief& b = plan.beliefs[k];
+      if (b.mean.size() != n)
+        throw SpecError(file, "plan.means[" + std::to_string(k) + "]",
+                        "expected " + std::to_string(n) + " states (the spec's), got " +
+                            std::to_string(b.mean.size()));
+      if (b.covariance.rows() != n || b.covariance.cols() != n)
+        throw SpecError(file, "plan.covariances[" + std::to_string(k) + "]",
+                        "expected a " + std::to_string(n) + " x " + std::to_string(n) + " matrix");
+      if (!b.mean.allFinite())
+        throw SpecError(file, "plan.means[" + std::to_string(k) + "]", "not finite");
+      if (!b.covariance.allFinite())
+        throw SpecError(file, "plan.covariances[" + std::to_string(k) + "]", "not finite");
+    }
+  }
+  if (plan.feedback_gain && (plan.feedback_gain->rows() != m || plan.feedback_gain->cols() != n))
+    throw SpecError(file, "plan.feedback_gain",
+                    "expected a " + std::to_string(m) + " x " + std::to_string(n) + " matrix");
+  if (!plan.estimates.empty()) {
+    if (static_cast<int>(plan.estimates.size()) != H + 1)
+      throw SpecError(file, "plan.estimate_covariances",
+                      "expected " + std::to_string(H + 1) + " matrices (steps + 1)");
+    for (int k = 0; k <= H; ++k)
+      if (plan.estimates[k].rows() != n || plan.estimates[k].cols() != n ||
+          !plan.estimates[k].allFinite())
+        throw SpecError(file, "plan.estimate_covariances[" + std::to_string(k) + "]",
+                        "expected a finite " + std::to_string(n) + " x " + std::to_string(n) +
+                            " matrix");
+  }
+  if (!pb.execution.closed_loop()) return;
+  // closed_loop: the plan must carry F and D, and they must be the recomputed ones.
+  const ChanceModel chance(pb);
+  if (!plan.feedback_gain)
+    throw SpecError(file, "plan.feedback_gain",
+                    "missing (the spec's execution.chance is closed_loop: the plan must carry F)");
+  const double dF = RelDiff(*plan.feedback_gain, chance.gain());
+  if (!(dF <= 1e-6))
+    throw SpecError(file, "plan.feedback_gain",
+                    "differs from the spec's LQR gain (relative " + Num6(dF) + " > 1e-06)");
+  if (plan.estimates.empty())
+    throw SpecError(file, "plan.estimate_covariances",
+                    "missing (the spec's execution.chance is closed_loop: the plan must carry D)");
+  std::vector<Belief> beliefs;
+  try {
+    beliefs = SimulatePlan(pb, plan.inputs);
+  } catch (const SpecError& e) {
+    throw SpecError(file, "plan", std::string("the belief dynamics fail along the plan: ") + e.what());
+  }
+  const std::vector<Eigen::MatrixXd> D = chance.EstimateCovariances(beliefs);
+  for (int k = 0; k <= H; ++k) {
+    const double d = RelDiff(plan.estimates[k], D[k]);
+    if (!(d <= 1e-6))
+      throw SpecError(file, "plan.estimate_covariances[" + std::to_string(k) + "]",
+                      "differs from the D recomputed from the inputs (relative " + Num6(d) +
+                          " > 1e-06)");
   }
 }
 

@@ -12,6 +12,7 @@
 #include <stdexcept>
 
 #include "idprtl/belief.h"
+#include "idprtl/control.h"
 #include "idprtl/search.h"
 #include "idprtl/steering.h"
 #include "idprtl/verify.h"
@@ -34,6 +35,7 @@ struct Vertex {
   int cell = 0;
   int depth = 0;  // position of the vertex in the run (steps from the root)
   Belief belief;
+  Eigen::MatrixXd estimate;             // D (closed_loop only; empty under mlo)
   std::vector<Eigen::VectorXd> inputs;  // the segment from the parent
   double cost = 0.0;
   bool alive = true;
@@ -222,6 +224,46 @@ struct FeasibilitySearch::Impl {
 
 namespace {
 
+// Under closed_loop the steering aims its inputs inside the bounds tightened by the back-off
+// of the executed input at a typical D (the limit of S and D hovering at the initial mean);
+// the walk then checks the exact back-off with each belief's own D. Unchanged under mlo, or
+// where the tightened bounds would leave no room.
+Problem SteeringProblem(const Problem& pb, const ChanceModel& chance) {
+  if (!chance.closed_loop() || pb.input_bounds.H.rows() == 0) return pb;
+  BeliefDynamics dyn(pb);
+  Eigen::MatrixXd S = pb.initial.covariance, D = Eigen::MatrixXd::Zero(pb.system.n(), pb.system.n());
+  Eigen::MatrixXd S2, D2;
+  for (int k = 0; k < 2000; ++k) {
+    dyn.CovarianceStep(S, pb.initial.mean, &S2);
+    chance.EstimateStep(D, S, S2, &D2);
+    const bool settled = (S2 - S).norm() <= 1e-9 * std::max(1e-300, S.norm()) &&
+                         (D2 - D).norm() <= 1e-9 * std::max(1e-300, D.norm());
+    S.swap(S2);
+    D.swap(D2);
+    if (settled) break;
+  }
+  if (!D.allFinite()) return pb;
+  const Eigen::VectorXd backoff = chance.InputBackoff(D);
+  Problem out = pb;
+  InputBounds& b = out.input_bounds;
+  b.c -= backoff;
+  if (b.is_box) {
+    const int m = pb.system.m();
+    for (int i = 0; i < m; ++i) {
+      b.upper(i) -= backoff(2 * i);
+      b.lower(i) += backoff(2 * i + 1);
+      if (!(b.lower(i) < b.upper(i))) return pb;
+    }
+  } else {
+    try {
+      InputProjector check(b);
+    } catch (const std::exception&) {
+      return pb;
+    }
+  }
+  return out;
+}
+
 // Everything one call of Search works with.
 class SearchCall {
  public:
@@ -238,7 +280,9 @@ class SearchCall {
         stop_(stop),
         tree_(*tree),
         result_(*result),
-        steering_(problem, LqrWeights{options.lqr_state_weight, options.lqr_input_weight}),
+        chance_(problem),
+        steering_(SteeringProblem(problem, chance_),
+                  LqrWeights{options.lqr_state_weight, options.lqr_input_weight}),
         rng_(options.seed),
         n_(problem.system.n()),
         K_(path.size() - 1),
@@ -273,6 +317,20 @@ class SearchCall {
     for (int node : path_.required[cell])
       if (!HoldsAtBelief(pb_, node, b)) return false;
     return true;
+  }
+  // R_cell on the chance covariance (S + D under closed_loop).
+  bool HoldsChance(int cell, const Eigen::VectorXd& mean, const Eigen::MatrixXd& chance) const {
+    for (int node : path_.required[cell])
+      if (!pb_.formula.EvaluatePropositional(node, [&](const Literal& l) {
+            return LiteralHolds(pb_.atoms[l.atom], l.negated, mean, chance);
+          }))
+        return false;
+    return true;
+  }
+  bool HoldsChance(int cell, const Belief& b, const Eigen::MatrixXd& D) const {
+    if (!chance_.closed_loop()) return Holds(cell, b);
+    chance_.Covariance(b.covariance, D, &chance_scratch_);
+    return HoldsChance(cell, b.mean, chance_scratch_);
   }
   // Robustness of R_cell at b: literal margins, min over and, max over or, min over the set.
   double Robustness(int cell, const Belief& b) const {
@@ -321,8 +379,9 @@ class SearchCall {
   int BestNearest(int cell, const std::vector<double>& query);
   void Expand(int vertex, int target_cell, Eigen::VectorXd target);
   void Walk(int vertex, int cell, const SteeringRun& run);
-  bool WalkStopsAt(int cell, const Belief& b) const;
-  int AddVertex(int parent, int cell, const Belief& b, const std::vector<Eigen::VectorXd>& inputs);
+  bool WalkStopsAt(int cell, const Belief& b, const Eigen::MatrixXd& D) const;
+  int AddVertex(int parent, int cell, const Belief& b, const Eigen::MatrixXd& D,
+                const std::vector<Eigen::VectorXd>& inputs);
   void MakeInactive(int v);
   void Prune(int v);
   void InsertActive(int v);
@@ -338,6 +397,8 @@ class SearchCall {
   bool SteerExactly(const Belief& from, const Eigen::VectorXd& to, int cell,
                     std::vector<Eigen::VectorXd>* inputs, std::vector<Belief>* beliefs);
   bool LapsHold(const Plan& plan, const std::vector<Belief>& beliefs);
+  bool ClosedLoopPrefixHolds(const Plan& plan, const std::vector<Belief>& beliefs,
+                             std::vector<Eigen::MatrixXd>* estimates);
   bool Accept(Plan plan);
 
   const Problem& pb_;
@@ -349,6 +410,7 @@ class SearchCall {
   const std::atomic<bool>* stop_;
   Tree& tree_;
   FeasibilitySearch::Result& result_;
+  ChanceModel chance_;
   BeliefSteering steering_;
   std::mt19937_64 rng_;
   const int n_;
@@ -358,6 +420,7 @@ class SearchCall {
   bool stopped_ = false, timed_out_ = false, done_ = false;
   std::vector<double> point_;
   std::vector<std::pair<int, double>> near_;
+  mutable Eigen::MatrixXd chance_scratch_;
 };
 
 std::optional<Eigen::VectorXd> SearchCall::SampleMean(int cell) {
@@ -434,7 +497,7 @@ void SearchCall::Prune(int v) {
 
 // Drain (Littlefield et al. 2013, Algorithm "is_node_locally_the_best" and pruning): the new
 // belief is kept iff it is the cheapest near its witness. Returns the vertex or -1.
-int SearchCall::AddVertex(int parent, int cell, const Belief& b,
+int SearchCall::AddVertex(int parent, int cell, const Belief& b, const Eigen::MatrixXd& D,
                           const std::vector<Eigen::VectorXd>& inputs) {
   Cell& c = tree_.cells[cell];
   Embed(b, &point_);
@@ -457,6 +520,7 @@ int SearchCall::AddVertex(int parent, int cell, const Belief& b,
   vx.cell = cell;
   vx.depth = depth;
   vx.belief = b;
+  vx.estimate = D;
   vx.inputs = inputs;
   vx.cost = cost;
   const int v = static_cast<int>(tree_.vertices.size());
@@ -483,12 +547,21 @@ void SearchCall::Expand(int vertex, int target_cell, Eigen::VectorXd target) {
   }
   const int steps = std::uniform_int_distribution<int>(1, opt_.max_propagation_steps)(rng_);
   const Belief start = from.belief;  // copy: the vertex vector may grow below
+  const Eigen::MatrixXd start_estimate = from.estimate;
   // Where the belief-LQR run would be the LQR run itself (constant noise, weight 0), walking
   // it a second time would only find its own vertex again; and since Walk() keeps nothing
   // after the first belief where it stops, the run ends there (same inputs, fewer steps).
   if (!opt_.belief_lqr || !steering_.BeliefLqrCanChangeRun(opt_.belief_lqr_weight)) {
-    const SteeringRun run = steering_.SteerLqr(
-        start, target, eq_input, steps, [&](const Belief& b) { return WalkStopsAt(cell, b); });
+    // Under closed_loop the stop test carries D along the run (the beliefs come in order).
+    Eigen::MatrixXd prev_S = start.covariance, D = start_estimate, D_next;
+    const SteeringRun run = steering_.SteerLqr(start, target, eq_input, steps, [&](const Belief& b) {
+      if (chance_.closed_loop()) {
+        chance_.EstimateStep(D, prev_S, b.covariance, &D_next);
+        D.swap(D_next);
+        prev_S = b.covariance;
+      }
+      return WalkStopsAt(cell, b, D);
+    });
     if (!done_) Walk(vertex, cell, run);
     return;
   }
@@ -501,24 +574,40 @@ void SearchCall::Expand(int vertex, int target_cell, Eigen::VectorXd target) {
 }
 
 // Walk() ends at this belief: out of the state bounds, in the next cell, or out of this one.
-bool SearchCall::WalkStopsAt(int cell, const Belief& b) const {
-  return !pb_.state_bounds.Contains(b.mean) || (cell < K_ && Holds(cell + 1, b)) ||
-         !Holds(cell, b);
+bool SearchCall::WalkStopsAt(int cell, const Belief& b, const Eigen::MatrixXd& D) const {
+  return !pb_.state_bounds.Contains(b.mean) || (cell < K_ && HoldsChance(cell + 1, b, D)) ||
+         !HoldsChance(cell, b, D);
 }
 
 void SearchCall::Walk(int vertex, int cell, const SteeringRun& run) {
   const int steps = static_cast<int>(run.inputs.size());
   int last_valid = 0;
   int end_cell = cell;
+  // Under closed_loop: D along the run (D[j] from D[j-1], S[j-1], S[j]), the cells on S + D
+  // and the executed input u[j-1] + F e, e ~ N(0, D[j-1]), with its back-off.
+  const bool closed = chance_.closed_loop();
+  std::vector<Eigen::MatrixXd> D;
+  if (closed) {
+    D.reserve(steps + 1);
+    D.push_back(tree_.vertices[vertex].estimate);
+  }
   for (int j = 1; j <= steps; ++j) {
     const Belief& b = run.beliefs[j];
+    if (closed) {
+      if (!chance_.InputsHold(run.inputs[j - 1], D[j - 1])) break;
+      Eigen::MatrixXd next;
+      chance_.EstimateStep(D[j - 1], run.beliefs[j - 1].covariance, b.covariance, &next);
+      D.push_back(std::move(next));
+    }
+    static const Eigen::MatrixXd kNone;
+    const Eigen::MatrixXd& Dj = closed ? D[j] : kNone;
     if (!pb_.state_bounds.Contains(b.mean)) break;
-    if (cell < K_ && Holds(cell + 1, b)) {
+    if (cell < K_ && HoldsChance(cell + 1, b, Dj)) {
       last_valid = j;
       end_cell = cell + 1;
       break;
     }
-    if (!Holds(cell, b)) break;
+    if (!HoldsChance(cell, b, Dj)) break;
     last_valid = j;
   }
   ++result_.propagations;
@@ -527,7 +616,8 @@ void SearchCall::Walk(int vertex, int cell, const SteeringRun& run) {
     return;
   }
   std::vector<Eigen::VectorXd> inputs(run.inputs.begin(), run.inputs.begin() + last_valid);
-  const int v = AddVertex(vertex, end_cell, run.beliefs[last_valid], inputs);
+  const int v = AddVertex(vertex, end_cell, run.beliefs[last_valid],
+                          closed ? D[last_valid] : Eigen::MatrixXd(), inputs);
   if (v >= 0) result_.deepest_cell = std::max(result_.deepest_cell, end_cell);
   if (end_cell != K_) return;
   if (!path_.loop) {
@@ -723,32 +813,43 @@ bool SearchCall::CloseOneCellLoop(const std::vector<Eigen::VectorXd>& inputs,
   return false;
 }
 
-// The covariance condition over the infinite run: lap after lap (the means are periodic,
-// positions l..H-1), every position must satisfy its cell's required set, until the lap-start
-// covariance converges or a lap starts no less certain than the first (S[H] <= S[l] in the
-// PSD order; the Riccati map is monotone, so later laps are no worse).
+// Under closed_loop, the positions 0..H-1 of a closed plan on S + D and the executed inputs
+// with their back-off (the walk checked the tree's part; the closing steps are checked here).
+bool SearchCall::ClosedLoopPrefixHolds(const Plan& plan, const std::vector<Belief>& beliefs,
+                                       std::vector<Eigen::MatrixXd>* estimates) {
+  *estimates = chance_.EstimateCovariances(beliefs);
+  const int H = plan.steps();
+  for (int k = 0; k < H; ++k) {
+    if (!chance_.InputsHold(plan.inputs[k], (*estimates)[k])) return false;
+    if (!HoldsChance(plan.cells[k], beliefs[k], (*estimates)[k])) return false;
+  }
+  return true;
+}
+
+// The covariance condition over the infinite run, with the verifier's unrolling (UnrollLaps,
+// control.h): lap after lap (the means are periodic, positions l..H-1) every position must
+// satisfy its cell's required set on the chance covariance (and under closed_loop the executed
+// inputs their back-off), until S (and D) converge, or with the lap rule when S[H] <= S[l];
+// where the rule's laps fail, the exact laps decide, as in the verifier.
 bool SearchCall::LapsHold(const Plan& plan, const std::vector<Belief>& beliefs) {
   const int l = *plan.loop_start;
-  const int H = plan.steps();
-  Eigen::MatrixXd S = beliefs[H].covariance;
-  {
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(beliefs[l].covariance - S);
-    if (es.eigenvalues().minCoeff() >= 0.0) return true;
-  }
-  Belief b;
-  for (int lap = 0; lap < opt_.max_laps; ++lap) {
-    const Eigen::MatrixXd lap_start = S;
-    for (int pos = l; pos < H; ++pos) {
-      b.mean = beliefs[pos].mean;
-      b.covariance = S;
-      if (!Holds(plan.cells[pos], b)) return false;
-      const Eigen::VectorXd& next_mean = pos + 1 < H ? beliefs[pos + 1].mean : beliefs[l].mean;
-      dynamics_.CovarianceStep(b.covariance, next_mean, &S);
-    }
-    if ((S - lap_start).norm() <= 1e-13 * std::max(1e-300, S.norm())) return true;
-    if ((lap & 15) == 15 && OutOfTime()) return false;
-  }
-  return false;
+  std::vector<Eigen::MatrixXd> estimates;
+  if (chance_.closed_loop() && !ClosedLoopPrefixHolds(plan, beliefs, &estimates)) return false;
+  auto visit = [&](const LapPosition& at) {
+    if (at.lap >= 2 && chance_.closed_loop() &&
+        !chance_.InputsHold(plan.inputs[at.step], *at.estimate))
+      return false;
+    return HoldsChance(plan.cells[at.step], *at.mean, *at.chance);
+  };
+  auto stop = [&] { return OutOfTime(); };
+  LapOptions lo;
+  lo.max_laps = opt_.max_laps;
+  LapUnrolling u = UnrollLaps(chance_, dynamics_, beliefs, estimates, l, lo, visit, stop);
+  if (u.complete()) return true;
+  if (OutOfTime() || !LapStartsNoLessCertain(beliefs[l].covariance, beliefs.back().covariance))
+    return false;  // no lap rule was used: these were the exact laps
+  lo.use_lap_rule = false;
+  return UnrollLaps(chance_, dynamics_, beliefs, estimates, l, lo, visit, stop).complete();
 }
 
 // The last gate: the plan is simulated and verified; only a valid plan becomes the result.
@@ -931,6 +1032,8 @@ FeasibilitySearch::Result FeasibilitySearch::Impl::Run(const AbstractPath& path,
     // A fresh tree: the root is the initial belief in cell 0, the first witness of cell 0.
     Vertex root;
     root.belief = problem.initial;
+    if (problem.execution.closed_loop())  // D[0] = 0: position 0 is labelled on S0
+      root.estimate = Eigen::MatrixXd::Zero(problem.system.n(), problem.system.n());
     root.cost = VertexCost(root.belief, 0);
     root.active = true;
     std::vector<double> p;

@@ -11,42 +11,6 @@
 
 namespace idprtl {
 
-std::optional<Eigen::MatrixXd> SolveDiscreteRiccati(const Eigen::MatrixXd& A,
-                                                    const Eigen::MatrixXd& B,
-                                                    const Eigen::MatrixXd& Q,
-                                                    const Eigen::MatrixXd& R, int max_iterations,
-                                                    double tolerance) {
-  const int n = static_cast<int>(A.rows());
-  // Structured doubling (Chu, Fan, Lin 2005): A_k, G_k, H_k with H_k -> P.
-  Eigen::MatrixXd Ak = A;
-  Eigen::MatrixXd Gk = B * R.llt().solve(B.transpose());
-  Eigen::MatrixXd Hk = Q;
-  const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(n, n);
-  for (int it = 0; it < max_iterations; ++it) {
-    Eigen::PartialPivLU<Eigen::MatrixXd> W(I + Gk * Hk);
-    const Eigen::MatrixXd WA = W.solve(Ak);  // (I + G H)^-1 A
-    const Eigen::MatrixXd WG = W.solve(Gk);  // (I + G H)^-1 G
-    Eigen::MatrixXd H_next = Hk + Ak.transpose() * Hk * WA;
-    Eigen::MatrixXd G_next = Gk + Ak * WG * Ak.transpose();
-    Eigen::MatrixXd A_next = Ak * WA;
-    H_next = 0.5 * (H_next + H_next.transpose()).eval();
-    G_next = 0.5 * (G_next + G_next.transpose()).eval();
-    if (!H_next.allFinite()) return std::nullopt;
-    const double change = (H_next - Hk).norm();
-    Hk = std::move(H_next);
-    Gk = std::move(G_next);
-    Ak = std::move(A_next);
-    if (change <= tolerance * std::max(1.0, Hk.norm())) return Hk;
-  }
-  return std::nullopt;
-}
-
-Eigen::MatrixXd LqrGain(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
-                        const Eigen::MatrixXd& R, const Eigen::MatrixXd& P) {
-  const Eigen::MatrixXd S = R + B.transpose() * P * B;
-  return S.llt().solve(B.transpose() * P * A);
-}
-
 // ---------------------------------------------------------------------------------------------
 // InputProjector
 

@@ -20,6 +20,7 @@
 
 #include "common/lp.h"
 #include "idprtl/belief.h"
+#include "idprtl/control.h"
 #include "idprtl/error.h"
 #include "idprtl/ltl.h"
 #include "idprtl/simulate.h"
@@ -469,26 +470,6 @@ class Executor {
   Eigen::MatrixXd S_, G_, W_true_, W_filter_, CG_, innovation_, M_, IKC_, tmp_, tmp2_;
 };
 
-void CheckPlan(const Problem& pb, const Plan& plan, const std::string& file) {
-  const int H = plan.steps(), m = pb.system.m(), n = pb.system.n();
-  for (int k = 0; k < H; ++k) {
-    const std::string key = "plan.inputs[" + std::to_string(k) + "]";
-    if (plan.inputs[k].size() != m)
-      throw SpecError(file, key,
-                      "expected " + std::to_string(m) + " inputs (the spec's), got " +
-                          std::to_string(plan.inputs[k].size()));
-    if (!plan.inputs[k].allFinite()) throw SpecError(file, key, "not finite");
-  }
-  if (plan.loop_start && (*plan.loop_start < 0 || *plan.loop_start >= H))
-    throw SpecError(file, "plan.loop_start",
-                    std::to_string(*plan.loop_start) + " is out of range (the plan has " +
-                        std::to_string(H) + " steps)");
-  if (!plan.beliefs.empty() && plan.beliefs[0].mean.size() != n)
-    throw SpecError(file, "plan.means",
-                    "expected " + std::to_string(n) + " states (the spec's), got " +
-                        std::to_string(plan.beliefs[0].mean.size()));
-}
-
 // The root, then the top-level conjuncts of the formula: its And tree, descended through
 // temporal conjunctions only (a box's faces stay together).
 std::vector<int> Conjuncts(const Problem& pb) {
@@ -529,9 +510,9 @@ bool SimulateOptions::IsValid(std::string* why) const {
     return fail("threads: must be 0 (all cores) or more, got " + std::to_string(threads));
   if (!(settle_tolerance > 0.0)) return fail("settle_tolerance: must be positive");
   if (max_default_laps < 1) return fail("max_default_laps: must be at least 1");
-  if (!(state_weight > 0.0) || !std::isfinite(state_weight))
+  if (state_weight && (!(*state_weight > 0.0) || !std::isfinite(*state_weight)))
     return fail("state_weight: must be positive and finite");
-  if (!(input_weight > 0.0) || !std::isfinite(input_weight))
+  if (input_weight && (!(*input_weight > 0.0) || !std::isfinite(*input_weight)))
     return fail("input_weight: must be positive and finite");
   if (sample_paths < 0) return fail("sample_paths: must be 0 or more");
   if (worst_positions < 0) return fail("worst_positions: must be 0 or more");
@@ -550,29 +531,6 @@ Proportion Proportion::Wilson(long long successes, long long trials, double z) {
   p.low = std::max(0.0, center - half);
   p.high = std::min(1.0, center + half);
   return p;
-}
-
-std::optional<Eigen::MatrixXd> LqrGain(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
-                                       const Eigen::MatrixXd& Q, const Eigen::MatrixXd& R,
-                                       int* iterations) {
-  Eigen::MatrixXd P = Q;
-  for (int it = 1; it <= 100000; ++it) {
-    const Eigen::MatrixXd BtP = B.transpose() * P;
-    const Eigen::MatrixXd BtPA = BtP * A;
-    const Eigen::MatrixXd gram = R + BtP * B;
-    const Eigen::MatrixXd Pn =
-        Q + A.transpose() * P * A - BtPA.transpose() * gram.ldlt().solve(BtPA);
-    const Eigen::MatrixXd Ps = 0.5 * (Pn + Pn.transpose());
-    if (!Ps.allFinite()) return std::nullopt;
-    const double change = (Ps - P).norm() / std::max(Ps.norm(), 1e-300);
-    P = Ps;
-    if (change < 1e-12) {
-      if (iterations) *iterations = it;
-      const Eigen::MatrixXd BtPn = B.transpose() * P;
-      return Eigen::MatrixXd(-(R + BtPn * B).ldlt().solve(BtPn * A));
-    }
-  }
-  return std::nullopt;
 }
 
 std::vector<RequiredLiteral> RequiredLiterals(const Problem& pb, const Plan& plan,
@@ -644,7 +602,11 @@ SimulationResult Simulate(const Problem& pb, const Plan& plan, const SimulateOpt
     std::replace(key.begin(), key.end(), '_', '-');  // the command line's spelling
     throw SpecError("simulate", "--" + key, why.substr(colon + 2));
   }
-  CheckPlan(pb, plan, opt.plan_source);
+  CheckPlanFitsProblem(pb, plan, opt.plan_source);
+  if (plan.loop_start && (*plan.loop_start < 0 || *plan.loop_start >= plan.steps()))
+    throw SpecError(opt.plan_source, "plan.loop_start",
+                    std::to_string(*plan.loop_start) + " is out of range (the plan has " +
+                        std::to_string(plan.steps()) + " steps)");
   SimulationResult res;
   res.runs = opt.runs;
   res.seed = opt.seed;
@@ -684,18 +646,42 @@ SimulationResult Simulate(const Problem& pb, const Plan& plan, const SimulateOpt
             &res.run_on_true,
             &res.sample_paths};
   if (opt.feedback) {
-    std::optional<Eigen::MatrixXd> K =
-        LqrGain(pb.system.A, pb.system.B, opt.state_weight * Eigen::MatrixXd::Identity(n, n),
-                opt.input_weight * Eigen::MatrixXd::Identity(m, m), &res.dare_iterations);
-    if (K) {
-      sh.gain = *K;
-      sh.feedback = true;
+    // The spec's controller (execution block, control.h) unless weights are given here.
+    const ExecutionSettings& ex = pb.execution;
+    if (!opt.state_weight && !opt.input_weight) {
+      if (ex.gain) {
+        sh.gain = *ex.gain;
+        sh.feedback = true;
+        res.certified_controller = true;
+        res.controller_note = std::string("the spec's controller (execution: lqr") +
+                              (ex.given ? "" : ", default weights") + "), the one certified" +
+                              (ex.closed_loop() ? " (chance: closed_loop)" : " (chance: mlo)");
+      } else {
+        res.controller_note =
+            "the spec's (A, B) has no stabilizing LQR for its weights: nominal inputs open loop";
+      }
     } else {
-      res.controller_note =
-          "the Riccati iteration does not converge ((A, B) not stabilizable?): no feedback";
+      const Eigen::MatrixXd Q = opt.state_weight
+                                    ? Eigen::MatrixXd(*opt.state_weight * Eigen::MatrixXd::Identity(n, n))
+                                    : ex.state_weight;
+      const Eigen::MatrixXd R = opt.input_weight
+                                    ? Eigen::MatrixXd(*opt.input_weight * Eigen::MatrixXd::Identity(m, m))
+                                    : ex.input_weight;
+      std::optional<LqrController> lqr = SolveLqr(pb.system.A, pb.system.B, Q, R);
+      if (lqr) {
+        sh.gain = lqr->gain;
+        sh.feedback = true;
+        res.controller_note =
+            "LQR with the command-line weights: a different controller than the one certified";
+      } else {
+        res.controller_note =
+            "the command-line weights give no stabilizing LQR ((A, B) not stabilizable?): nominal "
+            "inputs open loop, not the controller certified";
+      }
     }
   } else {
-    res.controller_note = "feedback off: nominal inputs applied open loop";
+    res.controller_note =
+        "feedback off: nominal inputs applied open loop, not the controller certified";
   }
   res.gain = sh.gain;
   res.run_on_belief.assign(opt.runs, 0);
@@ -885,7 +871,7 @@ std::string SimulationResult::ToJson(const Problem& pb, bool timing) const {
     for (Eigen::Index k = 0; k < gain.cols(); ++k) row.push_back(gain(i, k));
     g.push_back(row);
   }
-  j["controller"] = {{"gain", g}, {"dare_iterations", dare_iterations}, {"note", controller_note}};
+  j["controller"] = {{"gain", g}, {"certified", certified_controller}, {"note", controller_note}};
   j["satisfied"] = {{"belief", ProportionJson(on_belief)}, {"true_state", ProportionJson(on_true)}};
   Json conj = Json::array();
   for (const ConjunctFigures& c : conjuncts)

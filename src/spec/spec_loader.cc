@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "idprtl/belief.h"
+#include "idprtl/control.h"
 #include "idprtl/error.h"
 #include "idprtl/spec.h"
 #include "spec/polytope.h"
@@ -485,11 +486,61 @@ void LoadSolver(const Reader& rd, const YAML::Node& sol, Problem* pb) {
     s.samples = static_cast<int>(rd.Integer(sol["samples"], "solver.samples", 1, 1000000000));
 }
 
+// A weight: a number (times I) or a size x size matrix, symmetric PSD (strict: PD).
+Eigen::MatrixXd Weight(const Reader& rd, const YAML::Node& node, const std::string& key, int size,
+                       bool strict) {
+  if (node.IsScalar()) {
+    const double w = rd.Number(node, key);
+    if (strict ? !(w > 0.0) : w < 0.0)
+      rd.Fail(key, std::string("must be ") + (strict ? "positive" : "non-negative") + ", got " + Num(w));
+    return w * Eigen::MatrixXd::Identity(size, size);
+  }
+  Eigen::MatrixXd M = rd.Matrix(node, key, size, size);
+  rd.CheckCovariance(M, node, key, strict);
+  return 0.5 * (M + M.transpose());
+}
+
+// The `execution` block (spec-format.md, "Execution"), and the controller it names.
+void LoadExecution(const Reader& rd, const YAML::Node& node, Problem* pb) {
+  ExecutionSettings& e = pb->execution;
+  const int n = pb->system.n(), m = pb->system.m();
+  e.state_weight = Eigen::MatrixXd::Identity(n, n);
+  e.input_weight = Eigen::MatrixXd::Identity(m, m);
+  if (node.IsDefined() && !node.IsNull()) {
+    e.given = true;
+    rd.RequireMap(node, "execution", {"controller", "state_weight", "input_weight", "chance"});
+    if (node["controller"].IsDefined()) {
+      const std::string c = rd.String(node["controller"], "execution.controller");
+      if (c != "lqr") rd.Fail("execution.controller", "unknown controller '" + c + "' (expected: lqr)");
+    }
+    if (node["state_weight"].IsDefined())
+      e.state_weight = Weight(rd, node["state_weight"], "execution.state_weight", n, false);
+    if (node["input_weight"].IsDefined())
+      e.input_weight = Weight(rd, node["input_weight"], "execution.input_weight", m, true);
+    if (node["chance"].IsDefined()) {
+      const std::string c = rd.String(node["chance"], "execution.chance");
+      if (c == "mlo") e.chance = ExecutionSettings::Chance::kMlo;
+      else if (c == "closed_loop") e.chance = ExecutionSettings::Chance::kClosedLoop;
+      else rd.Fail("execution.chance", "unknown chance '" + c + "' (expected: mlo, closed_loop)");
+    }
+  }
+  std::optional<LqrController> lqr =
+      SolveLqr(pb->system.A, pb->system.B, e.state_weight, e.input_weight);
+  if (lqr) e.gain = lqr->gain;
+  if (!lqr && e.closed_loop()) {
+    std::string why;
+    if (IsStabilizable(pb->system.A, pb->system.B, &why))
+      why = "the discrete algebraic Riccati equation has no stabilizing solution for these weights";
+    rd.Fail("execution", why + "; closed-loop chances are undefined (use chance: mlo)");
+  }
+}
+
 Problem Build(const YAML::Node& root, const std::string& file) {
   Reader rd(file);
   if (!root.IsDefined() || root.IsNull()) rd.Fail("", "spec is empty");
   if (!root.IsMap()) rd.Fail("", "expected a mapping at the top level, got " + Reader::Describe(root));
-  rd.RequireMap(root, "", {"name", "description", "system", "initial", "eps", "predicates", "formula", "solver"});
+  rd.RequireMap(root, "", {"name", "description", "system", "initial", "eps", "predicates", "formula", "solver",
+                           "execution"});
   Problem pb;
   pb.source = file;
   pb.name = rd.String(rd.Required(root, "", "name"), "name");
@@ -537,6 +588,7 @@ Problem Build(const YAML::Node& root, const std::string& file) {
       pb.warnings.push_back("predicate '" + p.name + "' is not used by the formula");
   }
   if (root["solver"].IsDefined() && !root["solver"].IsNull()) LoadSolver(rd, root["solver"], &pb);
+  LoadExecution(rd, root["execution"], &pb);
   return pb;
 }
 

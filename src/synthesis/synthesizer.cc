@@ -120,7 +120,11 @@ PlanFile Synthesizer::Result::ToPlanFile(const Problem& problem) const {
     for (const auto& cell : path->required) f.discrete_cells.push_back(CellNames(problem, cell));
     f.discrete_loop = path->loop;
   }
-  if (status == Status::kFeasible) f.plan = plan;
+  if (status == Status::kFeasible) {
+    f.plan = plan;
+    // Plan format 1.1: a closed-loop plan carries F and D (control.h).
+    if (problem.execution.closed_loop() && f.plan) AttachEstimates(problem, &*f.plan);
+  }
   f.stats.bound = statistics.bound;
   f.stats.iterations = statistics.iterations;
   f.stats.tree_nodes = statistics.tree_nodes;

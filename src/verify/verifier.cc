@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "idprtl/belief.h"
+#include "idprtl/control.h"
 #include "idprtl/error.h"
 #include "idprtl/ltl.h"
 #include "idprtl/verify.h"
@@ -40,53 +41,72 @@ double RelDiff(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
   return (a - b).cwiseAbs().maxCoeff() / std::max(1.0, b.cwiseAbs().maxCoeff());
 }
 
-// The run's positions and their literal truth; beliefs are recomputed on demand.
+// The run's positions and their literal truth (on the chance covariance: S under mlo, S + D
+// under closed_loop); beliefs are recomputed on demand from the lap starts. The laps come from
+// UnrollLaps (control.h), the code the search's loop check uses too.
 class Run {
  public:
+  struct InputFailure {
+    int step = -1, lap = 0, row = 0;
+    double violation = 0.0;
+  };
+
   Run(const Problem& pb, const Plan& plan, const std::vector<Belief>& beliefs,
-      const VerifyOptions& opt)
-      : pb_(pb), plan_(plan), beliefs_(beliefs), dyn_(pb), H_(plan.steps()) {
+      const std::vector<Eigen::MatrixXd>& estimates, const ChanceModel& chance,
+      const VerifyOptions& opt, bool use_lap_rule)
+      : pb_(pb), plan_(plan), beliefs_(beliefs), estimates_(estimates), chance_(chance),
+        dyn_(pb), H_(plan.steps()) {
     nlits_ = 2 * static_cast<int>(pb.atoms.size());
+    Eigen::MatrixXd sum;
     if (!plan.loop_start) {
-      for (int k = 0; k <= H_; ++k) Record(beliefs[k]);
+      for (int k = 0; k <= H_; ++k) {
+        chance_.Covariance(beliefs[k].covariance, Estimate(k), &sum);
+        Record(beliefs[k].mean, sum);
+      }
       length_ = H_ + 1;
       return;
     }
     l_ = *plan.loop_start;
     period_ = H_ - l_;
-    for (int k = 0; k < l_; ++k) Record(beliefs[k]);
-    Eigen::MatrixXd P = beliefs[l_].covariance;
-    lap_starts_.push_back(P);
-    for (int lap = 1;; ++lap) {
-      // Positions of this lap: l..H-1, with covariance P at position l.
-      Eigen::MatrixXd S = P;
-      for (int k = l_; k < H_; ++k) {
-        Record({beliefs[k].mean, S});
-        const Eigen::VectorXd& next_mean = k + 1 < H_ ? beliefs[k + 1].mean : beliefs[l_].mean;
-        Eigen::MatrixXd S2;
-        if (lap == 1 && k + 1 == H_) S2 = beliefs[H_].covariance;  // the plan's own b[H]
-        else dyn_.CovarianceStep(S, next_mean, &S2);
-        S = std::move(S2);
-      }
-      laps_ = lap;
-      const double change = (S - P).norm() / std::max(P.norm(), 1e-300);
-      if (change < opt.convergence_tolerance) {
-        converged_ = true;
-        break;
-      }
-      if (lap >= opt.max_laps) break;
-      P = S;
-      lap_starts_.push_back(P);
+    for (int k = 0; k < l_; ++k) {
+      chance_.Covariance(beliefs[k].covariance, Estimate(k), &sum);
+      Record(beliefs[k].mean, sum);
     }
+    rule_applicable_ = use_lap_rule && LapStartsNoLessCertain(beliefs[l_].covariance,
+                                                              beliefs[H_].covariance);
+    LapOptions lo;
+    lo.max_laps = opt.max_laps;
+    lo.convergence_tolerance = opt.convergence_tolerance;
+    lo.use_lap_rule = use_lap_rule;
+    unrolling_ = UnrollLaps(chance_, dyn_, beliefs, estimates, l_, lo, [&](const LapPosition& at) {
+      if (at.step == l_) lap_starts_.push_back({*at.covariance, *at.estimate, at.bound});
+      // The executed input's back-off on the laps after the first (the first is the plan's
+      // own steps, checked with the inputs).
+      if (at.lap >= 2 && chance_.closed_loop()) {
+        int row = 0;
+        double v = 0.0;
+        if (!chance_.InputsHold(plan_.inputs[at.step], *at.estimate, &row, &v)) {
+          input_failure_ = InputFailure{at.step, at.lap, row, v};
+          return false;
+        }
+      }
+      Record(*at.mean, *at.chance);
+      return true;
+    });
+    laps_ = unrolling_.laps;
     length_ = l_ + laps_ * period_;
   }
 
   int length() const { return length_; }
   std::optional<int> loop() const {
     if (!plan_.loop_start) return std::nullopt;
-    return l_ + (laps_ - 1) * period_;
+    return l_ + (unrolling_.repeating_lap - 1) * period_;
   }
-  bool converged() const { return !plan_.loop_start || converged_; }
+  bool converged() const { return !plan_.loop_start || unrolling_.complete(); }
+  const std::optional<InputFailure>& input_failure() const { return input_failure_; }
+  LapUnrolling::Rule rule() const { return unrolling_.rule; }
+  // The lap rule was applied (S[H] <= S[l]): then a failure here decides nothing.
+  bool ruled() const { return plan_.loop_start && rule_applicable_; }
   int laps() const { return laps_; }
   bool Lit(const Literal& lit, int pos) const {
     return truth_[static_cast<size_t>(pos) * nlits_ + 2 * lit.atom + (lit.negated ? 1 : 0)];
@@ -98,16 +118,28 @@ class Run {
     return {l_ + (pos - l_) % period_, 1 + (pos - l_) / period_};
   }
 
+  // The belief at a run position, with the chance covariance as its covariance.
   Belief BeliefAt(int pos) const {
     auto [step, lap] = StepOf(pos);
-    if (lap <= 0) return beliefs_[step];
-    Eigen::MatrixXd S = lap_starts_[lap - 1];
+    if (lap <= 0) return {beliefs_[step].mean, chance_.Covariance(beliefs_[step].covariance, Estimate(step))};
+    const LapStart& start = lap_starts_[lap - 1];
+    Eigen::MatrixXd S = start.S, D = start.D, S2, D2;
+    const Eigen::MatrixXd& Acl = chance_.closed_loop_matrix();
     for (int k = l_; k < step; ++k) {
-      Eigen::MatrixXd S2;
-      dyn_.CovarianceStep(S, beliefs_[k + 1].mean, &S2);
-      S = std::move(S2);
+      if (start.bound) {  // as UnrollLaps' bound laps: S of lap 1, D by BoundedCorrections
+        if (bounds_.empty()) bounds_ = BoundedCorrections(dyn_, beliefs_, l_);
+        S2 = beliefs_[k + 1].covariance;
+        D2 = Acl * D * Acl.transpose() + bounds_[k];
+        D2 = (0.5 * (D2 + D2.transpose())).eval();
+      } else {
+        dyn_.CovarianceStep(S, beliefs_[k + 1].mean, &S2);
+        if (chance_.closed_loop()) chance_.EstimateStep(D, S, S2, &D2);
+        else D2 = D;
+      }
+      S.swap(S2);
+      D.swap(D2);
     }
-    return {beliefs_[step].mean, S};
+    return {beliefs_[step].mean, chance_.Covariance(S, D)};
   }
 
   std::string Where(int pos) const {
@@ -119,21 +151,38 @@ class Run {
   }
 
  private:
-  void Record(const Belief& b) {
+  struct LapStart {
+    Eigen::MatrixXd S, D;
+    bool bound = false;
+  };
+  const Eigen::MatrixXd& Estimate(int k) const {
+    if (estimates_.empty()) {
+      if (zero_.size() == 0) zero_ = Eigen::MatrixXd::Zero(pb_.system.n(), pb_.system.n());
+      return zero_;
+    }
+    return estimates_[k];
+  }
+  void Record(const Eigen::VectorXd& mean, const Eigen::MatrixXd& covariance) {
     for (size_t a = 0; a < pb_.atoms.size(); ++a) {
-      truth_.push_back(LiteralHolds(pb_.atoms[a], false, b.mean, b.covariance));
-      truth_.push_back(LiteralHolds(pb_.atoms[a], true, b.mean, b.covariance));
+      truth_.push_back(LiteralHolds(pb_.atoms[a], false, mean, covariance));
+      truth_.push_back(LiteralHolds(pb_.atoms[a], true, mean, covariance));
     }
   }
 
   const Problem& pb_;
   const Plan& plan_;
   const std::vector<Belief>& beliefs_;
+  const std::vector<Eigen::MatrixXd>& estimates_;
+  const ChanceModel& chance_;
   BeliefDynamics dyn_;
   int H_, l_ = 0, period_ = 0, laps_ = 0, nlits_ = 0, length_ = 0;
-  bool converged_ = false;
+  bool rule_applicable_ = false;
+  LapUnrolling unrolling_;
+  std::optional<InputFailure> input_failure_;
   std::vector<char> truth_;
-  std::vector<Eigen::MatrixXd> lap_starts_;
+  std::vector<LapStart> lap_starts_;
+  mutable Eigen::MatrixXd zero_;
+  mutable std::vector<Eigen::MatrixXd> bounds_;
 };
 
 // Explains why `node` is false at `pos`, in words, filling the violation.
@@ -341,6 +390,41 @@ VerifyResult Fail(Violation::Kind kind, int position, std::string message, doubl
   return r;
 }
 
+// The input bound check of one step (lap 0: the plan's steps; >= 1: a later lap of the loop).
+// With `D` (closed_loop) the executed input's back-off counts; `row`/`violation` given: report
+// that failure.
+std::optional<VerifyResult> InputFailure(const Problem& pb, const ChanceModel& chance,
+                                         const Eigen::VectorXd& u, const Eigen::MatrixXd* D,
+                                         int k, int lap, int row = -1, double violation = 0.0) {
+  if (row < 0) {
+    if (pb.input_bounds.Contains(u) && (!D || chance.InputsHold(u, *D))) return std::nullopt;
+    if (!pb.input_bounds.Contains(u)) {
+      violation = pb.input_bounds.Violation(u, &row);
+      D = nullptr;
+    } else {
+      chance.InputsHold(u, *D, &row, &violation);
+    }
+  }
+  const bool backoff = D != nullptr || lap >= 1;
+  std::string what;
+  if (pb.input_bounds.is_box) {
+    const int i = row / 2;
+    what = "input '" + pb.system.input_names[i] + "' = " + Num(u(i)) +
+           (backoff ? " with its closed-loop back-off" : "") + " is outside [" +
+           Num(pb.input_bounds.lower(i)) + ", " + Num(pb.input_bounds.upper(i)) + "] by " +
+           Num(violation);
+  } else {
+    what = "row " + std::to_string(row) + " of H u <= c" +
+           (backoff ? " (with the closed-loop back-off q sqrt(H_r F D F' H_r'))" : "") +
+           " is violated by " + Num(violation);
+  }
+  std::string where = "step " + std::to_string(k);
+  if (lap >= 1) where += " (lap " + std::to_string(lap) + " of the loop)";
+  VerifyResult r = Fail(Violation::Kind::kInputBounds, k, where + ": " + what, violation);
+  r.violation.lap = lap;
+  return r;
+}
+
 }  // namespace
 
 VerifyResult VerifyPlan(const Problem& pb, const Plan& plan, const VerifyOptions& opt) {
@@ -362,23 +446,6 @@ VerifyResult VerifyPlan(const Problem& pb, const Plan& plan, const VerifyOptions
   if (!plan.beliefs.empty() && static_cast<int>(plan.beliefs.size()) != H + 1)
     return Fail(K::kMalformed, -1, "the plan states " + std::to_string(plan.beliefs.size()) +
                                        " beliefs, expected steps + 1 = " + std::to_string(H + 1));
-  // Input bounds.
-  for (int k = 0; k < H; ++k) {
-    if (!pb.input_bounds.Contains(plan.inputs[k])) {
-      int row = 0;
-      double v = pb.input_bounds.Violation(plan.inputs[k], &row);
-      std::string what;
-      if (pb.input_bounds.is_box) {
-        int i = row / 2;
-        what = "input '" + pb.system.input_names[i] + "' = " + Num(plan.inputs[k](i)) +
-               " is outside [" + Num(pb.input_bounds.lower(i)) + ", " + Num(pb.input_bounds.upper(i)) +
-               "] by " + Num(v);
-      } else {
-        what = "row " + std::to_string(row) + " of H u <= c is violated by " + Num(v);
-      }
-      return Fail(K::kInputBounds, k, "step " + std::to_string(k) + ": " + what, v);
-    }
-  }
   // Beliefs.
   std::vector<Belief> beliefs;
   try {
@@ -399,6 +466,15 @@ VerifyResult VerifyPlan(const Problem& pb, const Plan& plan, const VerifyOptions
                         Num(std::max(dm, dS)) + " > " + Num(opt.belief_tolerance) + ")",
                     std::max(dm, dS));
     }
+  }
+  // Input bounds: the nominal inputs, and under closed_loop the executed input u + F e,
+  // e ~ N(0, D[k]), with its chance back-off (spec-format.md, "Execution").
+  const ChanceModel chance(pb);
+  std::vector<Eigen::MatrixXd> estimates;
+  if (chance.closed_loop()) estimates = chance.EstimateCovariances(beliefs);
+  for (int k = 0; k < H; ++k) {
+    if (auto fail = InputFailure(pb, chance, plan.inputs[k], estimates.empty() ? nullptr : &estimates[k], k, 0))
+      return *fail;
   }
   // State bounds.
   for (int k = 0; k <= H; ++k) {
@@ -426,18 +502,36 @@ VerifyResult VerifyPlan(const Problem& pb, const Plan& plan, const VerifyOptions
                       std::to_string(*plan.loop_start) + " " + VecStr(ml, pb.system.state_names) + " by " + Num(gap),
                   gap);
   }
-  // The formula over the infinite run.
+  // The formula over the infinite run: with the lap rule first (S[H] <= S[l]: the first lap,
+  // or under closed_loop the bounded laps, decide if the formula holds there), else, and when
+  // it fails there, the exact laps until S (and D) converge.
   VerifyResult res;
   try {
-    Run run(pb, plan, beliefs, opt);
-    res.laps = run.laps();
-    if (!run.converged())
-      return Fail(K::kNotConverged, -1,
-                  "the covariance over the loop does not converge within " + std::to_string(opt.max_laps) +
-                      " laps, so the infinite run cannot be checked");
-    LassoEvaluation ev(pb.formula, run.length(), run.loop(), LeafLevel::kLiterals,
-                       [&](int node, int pos) { return run.Lit(pb.formula.node(node).literal, pos); });
-    if (!ev.Holds()) {
+    for (int attempt = 0; attempt < 2; ++attempt) {
+      const bool use_rule = attempt == 0;
+      Run run(pb, plan, beliefs, estimates, chance, opt, use_rule);
+      const bool last = !use_rule || !run.ruled();  // not ruled: these were the exact laps
+      res.laps = run.laps();
+      res.lap_rule = run.rule();
+      if (const auto& f = run.input_failure()) {
+        if (!last) continue;  // a bound lap may be too cautious: check the exact laps
+        VerifyResult r = *InputFailure(pb, chance, plan.inputs[f->step], nullptr, f->step, f->lap,
+                                       f->row, f->violation);
+        r.laps = run.laps();
+        return r;
+      }
+      if (!run.converged()) {
+        if (!last) continue;
+        return Fail(K::kNotConverged, -1,
+                    std::string("the covariance") + (chance.closed_loop() ? "s S and D" : "") +
+                        " over the loop do" + (chance.closed_loop() ? "" : "es") +
+                        " not converge within " + std::to_string(opt.max_laps) +
+                        " laps, so the infinite run cannot be checked");
+      }
+      LassoEvaluation ev(pb.formula, run.length(), run.loop(), LeafLevel::kLiterals,
+                         [&](int node, int pos) { return run.Lit(pb.formula.node(node).literal, pos); });
+      if (ev.Holds()) break;
+      if (!last) continue;  // the lap rule only proves validity: check the exact laps
       Explainer ex(pb, run, ev);
       Violation v;
       v.kind = K::kFormula;
@@ -453,10 +547,23 @@ VerifyResult VerifyPlan(const Problem& pb, const Plan& plan, const VerifyOptions
   res.valid = true;
   std::ostringstream os;
   os << "valid: " << H << " steps";
-  if (plan.loop_start)
-    os << ", loop from step " << *plan.loop_start << " (" << res.laps << (res.laps == 1 ? " lap" : " laps")
-       << " to converge)";
-  else os << ", no loop";
+  if (plan.loop_start) {
+    os << ", loop from step " << *plan.loop_start << " (";
+    switch (res.lap_rule) {
+      case LapUnrolling::Rule::kFirstLap:
+        os << "the first lap decides: S[H] <= S[l]";
+        break;
+      case LapUnrolling::Rule::kBoundedLaps:
+        os << "S[H] <= S[l]; D bounded over " << res.laps << " laps";
+        break;
+      default:
+        os << res.laps << (res.laps == 1 ? " lap" : " laps") << " to converge";
+    }
+    os << ")";
+  } else {
+    os << ", no loop";
+  }
+  if (chance.closed_loop()) os << ", closed-loop chances (S + D)";
   res.message = os.str();
   return res;
 }
