@@ -225,7 +225,8 @@ struct FeasibilitySearch::Impl {
 namespace {
 
 // Under closed_loop the steering aims its inputs inside the bounds tightened by the back-off
-// of the executed input at a typical D (the limit of S and D hovering at the initial mean);
+// of the executed input at a typical D (the largest on the way to the limit of S and D hovering
+// at the initial mean, plus 10%);
 // the walk then checks the exact back-off with each belief's own D. Unchanged under mlo, or
 // where the tightened bounds would leave no room.
 Problem SteeringProblem(const Problem& pb, const ChanceModel& chance) {
@@ -233,6 +234,8 @@ Problem SteeringProblem(const Problem& pb, const ChanceModel& chance) {
   BeliefDynamics dyn(pb);
   Eigen::MatrixXd S = pb.initial.covariance, D = Eigen::MatrixXd::Zero(pb.system.n(), pb.system.n());
   Eigen::MatrixXd S2, D2;
+  // The largest back-off on the way (D can overshoot its limit while S settles), plus 10%.
+  Eigen::VectorXd backoff = Eigen::VectorXd::Zero(pb.input_bounds.H.rows());
   for (int k = 0; k < 2000; ++k) {
     dyn.CovarianceStep(S, pb.initial.mean, &S2);
     chance.EstimateStep(D, S, S2, &D2);
@@ -240,10 +243,11 @@ Problem SteeringProblem(const Problem& pb, const ChanceModel& chance) {
                          (D2 - D).norm() <= 1e-9 * std::max(1e-300, D.norm());
     S.swap(S2);
     D.swap(D2);
+    if (!D.allFinite()) return pb;
+    backoff = backoff.cwiseMax(chance.InputBackoff(D));
     if (settled) break;
   }
-  if (!D.allFinite()) return pb;
-  const Eigen::VectorXd backoff = chance.InputBackoff(D);
+  backoff *= 1.1;
   Problem out = pb;
   InputBounds& b = out.input_bounds;
   b.c -= backoff;
@@ -281,6 +285,7 @@ class SearchCall {
         tree_(*tree),
         result_(*result),
         chance_(problem),
+        steer_bounds_(SteeringProblem(problem, chance_).input_bounds),
         steering_(SteeringProblem(problem, chance_),
                   LqrWeights{options.lqr_state_weight, options.lqr_input_weight}),
         rng_(options.seed),
@@ -411,6 +416,7 @@ class SearchCall {
   Tree& tree_;
   FeasibilitySearch::Result& result_;
   ChanceModel chance_;
+  InputBounds steer_bounds_;  // the steering's input bounds (tightened under closed_loop)
   BeliefSteering steering_;
   std::mt19937_64 rng_;
   const int n_;
@@ -674,7 +680,7 @@ bool SearchCall::SteerExactly(const Belief& from, const Eigen::VectorXd& to, int
     if (!U) continue;
     bool admissible = true;
     for (const Eigen::VectorXd& u : *U)
-      if (!pb_.input_bounds.Contains(u)) {
+      if (!steer_bounds_.Contains(u)) {
         admissible = false;
         break;
       }

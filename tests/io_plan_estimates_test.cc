@@ -1,0 +1,126 @@
+// Plan files 1.1: feedback_gain and estimate_covariances round trip, closed-loop plans must
+// carry the recomputed D, and malformed stated beliefs are bad input.
+#include <gtest/gtest.h>
+
+#include "idprtl/error.h"
+#include "idprtl/plan.h"
+#include "idprtl/spec.h"
+#include "test_util.h"
+
+namespace idprtl {
+namespace {
+
+using testing::SpecFromText;
+
+const char* kSpec = R"(name: double
+system:
+  A: [[1, 0.5], [0, 1]]
+  B: [[0.125], [0.5]]
+  C: [[1, 0]]
+  disturbance: {diagonal: [0.001, 0.004]}
+  noise: [[0.09]]
+  input_bounds: {lower: [-2], upper: [2]}
+  state_bounds: {lower: [-10, -5], upper: [10, 5]}
+initial: {mean: [0, 0], covariance: {diagonal: [0.2, 0.05]}}
+predicates: {a: {h: [1, 0], a: 5}}
+formula: "a"
+execution: {chance: closed_loop}
+)";
+
+PlanFile Feasible(const Problem& pb) {
+  PlanFile f;
+  f.spec = pb.name;
+  f.status = PlanStatus::kFeasible;
+  Plan plan;
+  for (int k = 0; k < 6; ++k) plan.inputs.push_back(Eigen::VectorXd::Constant(1, 0.3 - 0.1 * k));
+  AttachEstimates(pb, &plan);
+  f.plan = plan;
+  return f;
+}
+
+std::string Message(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const SpecError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(PlanEstimates, FeedbackGainAndEstimateCovariancesRoundTripExactly) {
+  Problem pb = SpecFromText(kSpec);
+  PlanFile f = Feasible(pb);
+  PlanFile back = ParsePlanFile(PlanFileToJson(f), "p.json");
+  ASSERT_TRUE(back.plan);
+  ASSERT_TRUE(back.plan->feedback_gain);
+  EXPECT_EQ(*back.plan->feedback_gain, *f.plan->feedback_gain);
+  ASSERT_EQ(back.plan->estimates.size(), 7u);
+  for (int k = 0; k <= 6; ++k) EXPECT_EQ(back.plan->estimates[k], f.plan->estimates[k]);
+  EXPECT_EQ(Message([&] { CheckPlanFitsProblem(pb, *back.plan, "p.json"); }), "");
+}
+
+TEST(PlanEstimates, ClosedLoopPlanWithoutOrWithWrongDIsBadInput) {
+  Problem pb = SpecFromText(kSpec);
+  PlanFile f = Feasible(pb);
+  Plan no_d = *f.plan;
+  no_d.estimates.clear();
+  EXPECT_EQ(Message([&] { CheckPlanFitsProblem(pb, no_d, "p.json"); }),
+            "p.json: plan.estimate_covariances: missing (the spec's execution.chance is "
+            "closed_loop: the plan must carry D)");
+  Plan wrong = *f.plan;
+  wrong.estimates[3](0, 0) *= 1.001;
+  EXPECT_EQ(Message([&] { CheckPlanFitsProblem(pb, wrong, "p.json"); })
+                .rfind("p.json: plan.estimate_covariances[3]: differs from the D recomputed", 0),
+            0u);
+  Plan gain = *f.plan;
+  (*gain.feedback_gain)(0, 0) += 0.01;
+  EXPECT_EQ(Message([&] { CheckPlanFitsProblem(pb, gain, "p.json"); })
+                .rfind("p.json: plan.feedback_gain: differs from the spec's LQR gain", 0),
+            0u);
+  // Under mlo they are informative only.
+  Problem mlo = pb;
+  mlo.execution.chance = ExecutionSettings::Chance::kMlo;
+  EXPECT_EQ(Message([&] { CheckPlanFitsProblem(mlo, no_d, "p.json"); }), "");
+}
+
+TEST(PlanEstimates, MalformedStatedBeliefsAreBadInput) {
+  Problem pb = SpecFromText(kSpec);
+  const std::string good = PlanFileToJson(Feasible(pb));
+  auto with = [&](const std::string& key, const std::string& value) {
+    // Replace the value of "key": [...] (up to the matching bracket) by `value`.
+    const std::string tag = "\"" + key + "\": ";
+    size_t a = good.find(tag) + tag.size(), depth = 0, b = a;
+    for (; b < good.size(); ++b) {
+      if (good[b] == '[') ++depth;
+      if (good[b] == ']' && --depth == 0) break;
+    }
+    return good.substr(0, a) + value + good.substr(b + 1);
+  };
+  auto parse = [&](const std::string& text) {
+    return Message([&] { ParsePlanFile(text, "p.json"); });
+  };
+  EXPECT_EQ(parse(with("means", "0")), "p.json: plan.means: expected a list of 7 rows (steps + 1)");
+  EXPECT_EQ(parse(with("means", "true")), "p.json: plan.means: expected a list of 7 rows (steps + 1)");
+  EXPECT_EQ(parse(with("means", "null")), "p.json: plan.means: expected a list of 7 rows (steps + 1)");
+  EXPECT_EQ(parse(with("means", "[[0, 0]]")), "p.json: plan.means: expected 7 rows (steps + 1), got 1");
+  EXPECT_EQ(parse(with("covariances", "[[[1, 0], [0, null]]]")),
+            "p.json: plan.covariances: expected 7 matrices (steps + 1), got 1");
+  {
+    // A null inside the first covariance matrix.
+    const size_t c = good.find("\"covariances\": [");
+    const size_t first = good.find("[[", c) + 2;
+    const size_t comma = good.find(',', first);
+    std::string t = good.substr(0, first) + "null" + good.substr(comma);
+    EXPECT_EQ(parse(t), "p.json: plan.covariances[0][0][0]: expected a number");
+  }
+  EXPECT_NE(parse(with("means", "NaN")), "");  // not JSON at all
+  // Means emptied while covariances are stated.
+  {
+    std::string t = with("means", "[]");
+    EXPECT_EQ(parse(t), "p.json: plan.means: expected 7 rows (steps + 1), got 0");
+  }
+  EXPECT_EQ(parse(good), "");
+}
+
+}  // namespace
+}  // namespace idprtl
