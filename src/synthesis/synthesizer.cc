@@ -180,7 +180,7 @@ Synthesizer::Result Synthesizer::Solve() {
                                            : "the abstraction has no run that satisfies the formula, of any length");
   };
 
-  // With 8 or more non-constant state subformulas the explicit first-path search often gives
+  // With 7 or more non-constant state subformulas the explicit first-path search often gives
   // up (it declines above 12) and Z3's first path can take seconds (visit 10 boxes in any
   // order: > 60 s), while the emptiness check takes milliseconds to a few tenths: run it first,
   // and hand its witness (minimized required sets) to the search as the first proposal if it
@@ -192,7 +192,7 @@ Synthesizer::Result Synthesizer::Solve() {
       const NodeKind kind = problem_.formula.node(node).kind;
       if (kind != NodeKind::kTrue && kind != NodeKind::kFalse) ++non_constant;
     }
-    if (non_constant >= 8) {
+    if (non_constant >= 7) {
       if (check_emptiness()) return infeasible_by_proof();
       if (emptiness->status == EmptinessResult::Status::kNonEmpty) {
         AbstractPath w = *emptiness->witness;
