@@ -36,6 +36,10 @@ class Synthesizer {
     /// than the convex stage (docs/feasibility_search.md measures both); its tree is kept, so
     /// the fallback search continues from it.
     int rrt_first_samples = 100;
+    /// Problems with at most this many states run the Sparse-RRT first with all `samples`
+    /// (the convex stage is then the fallback): on the 4-state peer problems it is 10-100
+    /// times faster than the LPs (docs/feasibility_search.md).
+    int rrt_first_max_states = 6;
     /// Raised from outside (e.g. by SIGINT) to stop the solve; polled often.
     const std::atomic<bool>* stop = nullptr;
 

@@ -195,7 +195,9 @@ Synthesizer::Result Synthesizer::Solve() {
     std::string convex_note;
     if (options_.convex_stage && options_.rrt_first_samples > 0) {
       FeasibilitySearch::Options slice;
-      slice.samples_per_cell = std::min(options_.rrt_first_samples, options_.samples);
+      slice.samples_per_cell = problem_.system.n() <= options_.rrt_first_max_states
+                                   ? options_.samples
+                                   : std::min(options_.rrt_first_samples, options_.samples);
       slice.seed = (options_.seed + static_cast<std::uint64_t>(iteration)) ^ 0x9e3779b97f4a7c15ULL;
       slice.time_budget = std::max(1e-3, remaining());
       t = Clock::now();
