@@ -8,7 +8,7 @@ wall clock of the whole `idprtl solve` process (start-up, spec loading and plan 
 included), iterations and plan length per example.
 
   python3 benchmarks/run_examples.py [--seeds 10] [--time-limit 30] [--out build/bench]
-                                     [--idprtl build/bin/idprtl] [--stage portfolio|sparse_rrt]
+                                     [--idprtl build/bin/idprtl] [--stage portfolio|convex_first|sparse_rrt]
                                      [--name examples] [SPEC ...]
 
 Without SPEC arguments it runs specs/quadrotor_inspection*.yaml and specs/examples/*.yaml.
@@ -100,7 +100,7 @@ def main():
     ap.add_argument('--time-limit', type=float, default=30)
     ap.add_argument('--out', default='build/bench')
     ap.add_argument('--idprtl', default='build/bin/idprtl')
-    ap.add_argument('--stage', choices=['portfolio', 'sparse_rrt'])
+    ap.add_argument('--stage', choices=['portfolio', 'convex_first', 'sparse_rrt'])
     ap.add_argument('--name', default='examples')
     a = ap.parse_args()
     specs = a.specs or sorted(glob.glob('specs/quadrotor_inspection*.yaml')) + sorted(glob.glob('specs/examples/*.yaml'))

@@ -121,6 +121,7 @@ int Solve(const SolveArgs& a) {
   if (a.max_bound) opt.max_bound = *a.max_bound;
   if (a.samples) opt.samples = *a.samples;
   if (!a.stage.empty()) opt.convex_stage = a.stage != "sparse_rrt";
+  if (a.stage == "convex_first") opt.rrt_first_samples = 0;
   std::string why;
   if (!opt.IsValid(&why)) throw SpecError("idprtl solve", "", why);
   opt.stop = &g_interrupted;
@@ -185,8 +186,10 @@ void Commands::Register(CLI::App& app) {
   solve->add_option("--samples", solve_.samples, "feasibility-search samples per cell (default: solver.samples, else 2000)")
       ->check(CLI::PositiveNumber);
   solve->add_option("--stage", solve_.stage,
-                    "continuous stages: 'portfolio' (convex LP stage, then Sparse-RRT; the default) or 'sparse_rrt' (Sparse-RRT only)")
-      ->check(CLI::IsMember({"portfolio", "sparse_rrt"}));
+                    "continuous stages: 'portfolio' (the default: Sparse-RRT first on problems of at most 6 states, else a short "
+                    "Sparse-RRT slice; then the convex LP stage; then the Sparse-RRT), 'convex_first' (the convex stage, then "
+                    "the Sparse-RRT) or 'sparse_rrt' (Sparse-RRT only)")
+      ->check(CLI::IsMember({"portfolio", "convex_first", "sparse_rrt"}));
   solve->add_option("--plot", solve_.plot, "also write an SVG plot of the plan");
   solve->add_flag("--quiet,-q", solve_.quiet, "no progress lines on stderr");
   solve->callback([this] { chosen_ = [this] { return Solve(solve_); }; });

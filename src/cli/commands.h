@@ -12,7 +12,7 @@ struct SolveArgs {
   std::optional<std::uint64_t> seed;
   std::optional<double> time_limit;
   std::optional<int> max_bound, samples;
-  std::string stage;  // "portfolio", "sparse_rrt" or empty (the default: portfolio)
+  std::string stage;  // "portfolio", "convex_first", "sparse_rrt" or empty (the default: portfolio)
   bool quiet = false;
 };
 
