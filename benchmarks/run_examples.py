@@ -16,7 +16,7 @@ included).
 
   python3 benchmarks/run_examples.py [--seeds 10] [--time-limit 30] [--out build/bench]
                                      [--workers 1] [--scheduler ADDRESS] [--python-dir build/python]
-                                     [--cli [--idprtl build/bin/idprtl]] [--stage portfolio|sparse_rrt]
+                                     [--cli [--idprtl build/bin/idprtl]] [--stage portfolio|convex_first|sparse_rrt]
                                      [--name examples] [SPEC ...]
 
 Without SPEC arguments it runs specs/quadrotor_inspection*.yaml and specs/examples/*.yaml.
@@ -160,7 +160,7 @@ def main():
     ap.add_argument('--python-dir', default='build/python', help='where the idprtl package is')
     ap.add_argument('--cli', action='store_true', help='run idprtl solve / verify processes instead')
     ap.add_argument('--idprtl', default='build/bin/idprtl', help='the executable (with --cli)')
-    ap.add_argument('--stage', choices=['portfolio', 'sparse_rrt'], help='passed to idprtl solve (implies --cli)')
+    ap.add_argument('--stage', choices=['portfolio', 'convex_first', 'sparse_rrt'], help='passed to idprtl solve (implies --cli)')
     ap.add_argument('--name', default='examples', help='output files NAME.csv and NAME.md')
     a = ap.parse_args()
     specs = a.specs or sorted(glob.glob('specs/quadrotor_inspection*.yaml')) + sorted(glob.glob('specs/examples/*.yaml'))

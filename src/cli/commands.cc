@@ -108,6 +108,7 @@ int Solve(const SolveArgs& a) {
   if (a.samples) opt.samples = *a.samples;
   if (!a.stage.empty()) opt.convex_stage = a.stage != "sparse_rrt";
   if (a.belief_lqr) opt.belief_lqr = true;
+  if (a.stage == "convex_first") opt.rrt_first_samples = 0;
   std::string why;
   if (!opt.IsValid(&why)) throw SpecError("idprtl solve", "", why);
   opt.stop = &g_interrupted;
@@ -172,8 +173,10 @@ void Commands::Register(CLI::App& app) {
   solve->add_option("--samples", solve_.samples, "feasibility-search samples per cell (default: solver.samples, else 2000)")
       ->check(CLI::PositiveNumber);
   solve->add_option("--stage", solve_.stage,
-                    "continuous stages: 'portfolio' (convex LP stage, then Sparse-RRT; the default) or 'sparse_rrt' (Sparse-RRT only)")
-      ->check(CLI::IsMember({"portfolio", "sparse_rrt"}));
+                    "continuous stages: 'portfolio' (the default: Sparse-RRT first on problems of at most 6 states, else a short "
+                    "Sparse-RRT slice; then the convex LP stage; then the Sparse-RRT), 'convex_first' (the convex stage, then "
+                    "the Sparse-RRT) or 'sparse_rrt' (Sparse-RRT only)")
+      ->check(CLI::IsMember({"portfolio", "convex_first", "sparse_rrt"}));
   solve->add_flag("--belief-lqr", solve_.belief_lqr,
                   "steer with the belief-LQR (iLQR over mean and covariance) as well; slower, "
                   "lower covariances where the noise depends on the state (default: off)");
