@@ -839,6 +839,10 @@ bool SearchCall::ClosedLoopPrefixHolds(const Plan& plan, const std::vector<Belie
 // where the rule's laps fail, the exact laps decide, as in the verifier.
 bool SearchCall::LapsHold(const Plan& plan, const std::vector<Belief>& beliefs) {
   const int l = *plan.loop_start;
+  // Under mlo the first lap's positions were checked while the branch and the loop were
+  // built: with S[H] <= S[l] the later laps are no less certain.
+  if (!chance_.closed_loop() && LapStartsNoLessCertain(beliefs[l].covariance, beliefs.back().covariance))
+    return true;
   std::vector<Eigen::MatrixXd> estimates;
   if (chance_.closed_loop() && !ClosedLoopPrefixHolds(plan, beliefs, &estimates)) return false;
   auto visit = [&](const LapPosition& at) {

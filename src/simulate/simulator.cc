@@ -624,6 +624,14 @@ SimulationResult Simulate(const Problem& pb, const Plan& plan, const SimulateOpt
   }
   Layout lay;
   std::vector<Belief> nominal_run = NominalRun(pb, plan, beliefs, opt, &lay);
+  if (pb.execution.closed_loop()) {
+    // The certified pairs are those of the closed-loop chances: the witness is taken on
+    // S + D (D along the executed positions, control.h).
+    const ChanceModel chance(pb);
+    const std::vector<Eigen::MatrixXd> D = chance.EstimateCovariances(nominal_run);
+    for (size_t k = 0; k < nominal_run.size(); ++k)
+      nominal_run[k].covariance = chance.Covariance(nominal_run[k].covariance, D[k]);
+  }
   res.laps = lay.laps;
   res.positions = lay.positions;
   res.loop_position = lay.loop_position;

@@ -122,8 +122,8 @@ PlanFile Synthesizer::Result::ToPlanFile(const Problem& problem) const {
   }
   if (status == Status::kFeasible) {
     f.plan = plan;
-    // Plan format 1.1: a closed-loop plan carries F and D (control.h).
-    if (problem.execution.closed_loop() && f.plan) AttachEstimates(problem, &*f.plan);
+    if (problem.execution.closed_loop() && f.plan && f.plan->estimates.empty())
+      AttachEstimates(problem, &*f.plan);
   }
   f.stats.bound = statistics.bound;
   f.stats.iterations = statistics.iterations;
@@ -213,6 +213,8 @@ Synthesizer::Result Synthesizer::Solve() {
       it.elapsed = Since(start);
       if (progress_) progress_(it);
       result.plan = found.plan;
+      // Plan format 1.1: a closed-loop plan carries F and D (control.h).
+      if (problem_.execution.closed_loop() && result.plan) AttachEstimates(problem_, &*result.plan);
       result.path = path;
       return finish(Status::kFeasible, "plan found and verified: " + check.message);
     }

@@ -1,0 +1,46 @@
+// `simulate` on a closed-loop plan with constant noise: every certified (atom, position) pair
+// holds in execution with probability 1 - eps or more, within its 95% interval.
+#include <gtest/gtest.h>
+
+#include "idprtl/simulate.h"
+#include "idprtl/spec.h"
+#include "idprtl/synthesis.h"
+#include "idprtl/verify.h"
+#include "test_util.h"
+
+namespace idprtl {
+namespace {
+
+using testing::SourcePath;
+
+TEST(SimulateClosedLoop, EveryCertifiedPairHoldsWithItsChanceUnderConstantNoise) {
+  Problem pb = LoadSpec(SourcePath("tests/data/specs/closed_loop_2d.yaml"));
+  ASSERT_TRUE(pb.execution.closed_loop());
+  Synthesizer::Options so = Synthesizer::Options::FromProblem(pb);
+  so.seed = 0;
+  Synthesizer synthesizer(pb, so);
+  Synthesizer::Result r = synthesizer.Solve();
+  ASSERT_EQ(r.status, Synthesizer::Status::kFeasible) << r.message;
+  ASSERT_TRUE(VerifyPlan(pb, *r.plan).valid);
+  SimulateOptions opt;
+  opt.runs = 20000;
+  opt.threads = 4;
+  opt.worst_positions = 1000000;  // every required pair
+  opt.sample_paths = 0;
+  SimulationResult s = Simulate(pb, *r.plan, opt);
+  EXPECT_TRUE(s.certified_controller);
+  ASSERT_GT(s.worst.size(), 100u);
+  for (const PositionFigures& p : s.worst)
+    EXPECT_GE(p.on_true.high, p.target)
+        << p.literal << " at step " << p.step << " lap " << p.lap << ": " << p.on_true.fraction();
+  // The same plan flown by another controller is said to be one.
+  opt.runs = 10;
+  opt.state_weight = 5.0;
+  SimulationResult other = Simulate(pb, *r.plan, opt);
+  EXPECT_FALSE(other.certified_controller);
+  EXPECT_EQ(other.controller_note,
+            "LQR with the command-line weights: a different controller than the one certified");
+}
+
+}  // namespace
+}  // namespace idprtl
