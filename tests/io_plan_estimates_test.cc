@@ -4,6 +4,7 @@
 
 #include "idprtl/error.h"
 #include "idprtl/plan.h"
+#include "idprtl/plot.h"
 #include "idprtl/spec.h"
 #include "test_util.h"
 
@@ -120,6 +121,27 @@ TEST(PlanEstimates, MalformedStatedBeliefsAreBadInput) {
     EXPECT_EQ(parse(t), "p.json: plan.means: expected 7 rows (steps + 1), got 0");
   }
   EXPECT_EQ(parse(good), "");
+}
+
+TEST(PlanEstimates, PlotDrawsAPrioriAndLighterMloEllipsesUnderClosedLoop) {
+  Problem pb = SpecFromText(kSpec);
+  PlanFile f = Feasible(pb);
+  PlotOptions opt;
+  opt.ellipse_every = 1;
+  const std::string closed = PlotSvg(pb, &*f.plan, opt);
+  auto count = [](const std::string& s, const std::string& what) {
+    size_t n = 0;
+    for (size_t p = s.find(what); p != std::string::npos; p = s.find(what, p + 1)) ++n;
+    return n;
+  };
+  EXPECT_EQ(count(closed, "<ellipse"), 2u * 7u);  // S + D and S at each of the 7 beliefs
+  EXPECT_EQ(count(closed, "stroke-dasharray"), 7u);
+  EXPECT_NE(closed.find("a-priori covariance S + D"), std::string::npos);
+  Problem mlo = pb;
+  mlo.execution.chance = ExecutionSettings::Chance::kMlo;
+  const std::string plain = PlotSvg(mlo, &*f.plan, opt);
+  EXPECT_EQ(count(plain, "<ellipse"), 7u);
+  EXPECT_EQ(count(plain, "stroke-dasharray"), 0u);
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 
 #include "idprtl/belief.h"
 #include "idprtl/error.h"
+#include "idprtl/control.h"
 #include "idprtl/plot.h"
 
 namespace idprtl {
@@ -200,6 +201,35 @@ std::string PlotSvg(const Problem& pb, const Plan* plan, const PlotOptions& opt)
     }
     if (plan && !beliefs.empty()) {
       // Covariance ellipses at the chance level q: the marginal 2x2 covariance scaled by q.
+      // Under closed_loop the a-priori covariance S + D (what the chances are certified on),
+      // and lighter and dashed the MLO covariance S, so the difference shows.
+      const ChanceModel chance(pb);
+      std::vector<Eigen::MatrixXd> estimates;
+      if (chance.closed_loop()) estimates = chance.EstimateCovariances(beliefs);
+      auto ellipse = [&](const Eigen::VectorXd& mean, const Eigen::MatrixXd& cov, int k,
+                         const char* color, bool light) {
+        if (ix < 0) {
+          double sd = std::sqrt(std::max(0.0, cov(iy, iy)));
+          o << "<line x1=\"" << F(fr.X(k)) << "\" x2=\"" << F(fr.X(k)) << "\" y1=\"" << F(fr.Y(mean(iy) - q * sd))
+            << "\" y2=\"" << F(fr.Y(mean(iy) + q * sd)) << "\" stroke=\"" << color << "\" opacity=\""
+            << (light ? "0.25" : "0.5") << "\"/>\n";
+          return;
+        }
+        // The ellipse in pixel coordinates: S_pix = J S J' with J = diag(sx, -sy).
+        const double sx = fr.w / (fr.hi_x - fr.lo_x), sy = fr.h / (fr.hi_y - fr.lo_y);
+        Eigen::Matrix2d S;
+        S << cov(ix, ix) * sx * sx, -cov(ix, iy) * sx * sy, -cov(iy, ix) * sx * sy, cov(iy, iy) * sy * sy;
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(S);
+        const Eigen::Vector2d ev = es.eigenvalues().cwiseMax(0.0).cwiseSqrt() * q;
+        const Eigen::Vector2d major = es.eigenvectors().col(1);
+        const double ang = std::atan2(major(1), major(0)) * 180.0 / M_PI;
+        const double cx = fr.X(mean(ix)), cy = fr.Y(mean(iy));
+        o << "<ellipse cx=\"" << F(cx) << "\" cy=\"" << F(cy) << "\" rx=\"" << F(ev(1)) << "\" ry=\""
+          << F(ev(0)) << "\" transform=\"rotate(" << F(ang) << " " << F(cx) << " " << F(cy)
+          << ")\" fill=\"" << color << "\" fill-opacity=\"" << (light ? "0.04" : "0.12") << "\" stroke=\""
+          << color << "\" stroke-width=\"0.8\"" << (light ? " stroke-opacity=\"0.45\" stroke-dasharray=\"2,2\"" : "")
+          << "/>\n";
+      };
       for (int k = 0; k <= H; ++k) {
         const bool mark = k == 0 || k == H || (plan->loop_start && k == *plan->loop_start) ||
                           k % std::max(1, opt.ellipse_every) == 0;
@@ -207,26 +237,12 @@ std::string PlotSvg(const Problem& pb, const Plan* plan, const PlotOptions& opt)
         const Belief& b = beliefs[k];
         const int cell = k < (int)plan->cells.size() ? plan->cells[k] : 0;
         const char* color = kCellPalette[cell % 10];
-        if (ix < 0) {
-          double sd = std::sqrt(std::max(0.0, b.covariance(iy, iy)));
-          o << "<line x1=\"" << F(fr.X(k)) << "\" x2=\"" << F(fr.X(k)) << "\" y1=\"" << F(fr.Y(b.mean(iy) - q * sd))
-            << "\" y2=\"" << F(fr.Y(b.mean(iy) + q * sd)) << "\" stroke=\"" << color << "\" opacity=\"0.5\"/>\n";
-          continue;
+        if (chance.closed_loop()) {
+          ellipse(b.mean, b.covariance, k, color, true);
+          ellipse(b.mean, b.covariance + estimates[k], k, color, false);
+        } else {
+          ellipse(b.mean, b.covariance, k, color, false);
         }
-        // The ellipse in pixel coordinates: S_pix = J S J' with J = diag(sx, -sy).
-        const double sx = fr.w / (fr.hi_x - fr.lo_x), sy = fr.h / (fr.hi_y - fr.lo_y);
-        Eigen::Matrix2d S;
-        S << b.covariance(ix, ix) * sx * sx, -b.covariance(ix, iy) * sx * sy,
-            -b.covariance(iy, ix) * sx * sy, b.covariance(iy, iy) * sy * sy;
-        Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(S);
-        const Eigen::Vector2d ev = es.eigenvalues().cwiseMax(0.0).cwiseSqrt() * q;
-        const Eigen::Vector2d major = es.eigenvectors().col(1);
-        const double ang = std::atan2(major(1), major(0)) * 180.0 / M_PI;
-        const double cx = fr.X(b.mean(ix)), cy = fr.Y(b.mean(iy));
-        o << "<ellipse cx=\"" << F(cx) << "\" cy=\"" << F(cy) << "\" rx=\"" << F(ev(1)) << "\" ry=\""
-          << F(ev(0)) << "\" transform=\"rotate(" << F(ang) << " " << F(cx) << " " << F(cy)
-          << ")\" fill=\"" << color << "\" fill-opacity=\"0.12\" stroke=\"" << color
-          << "\" stroke-width=\"0.8\"/>\n";
       }
       // Mean path, coloured by cell.
       for (int k = 0; k < H; ++k) {
@@ -263,8 +279,9 @@ std::string PlotSvg(const Problem& pb, const Plan* plan, const PlotOptions& opt)
       << F(yy) << "\" font-size=\"11\">cell " << c << ": " << Esc(opt.cell_names[c]) << "</text>\n";
   }
   o << "<text x=\"" << F(margin) << "\" y=\"" << F(height - 10) << "\" fill=\"#555\">"
-    << "mean path coloured by discrete cell; ellipses: covariance at the chance level q = " << F(q) << " (eps "
-    << pb.eps << ")</text>\n";
+    << "mean path coloured by discrete cell; ellipses: "
+    << (pb.execution.closed_loop() ? "a-priori covariance S + D (closed loop; dashed: MLO S)" : "covariance")
+    << " at the chance level q = " << F(q) << " (eps " << pb.eps << ")</text>\n";
   o << "</svg>\n";
   return o.str();
 }
