@@ -1,7 +1,9 @@
-# The paper's example (section V): inspect the tops of two poles on a power line and return
-# home. GPS alone leaves a steady-state position deviation of about 0.21; the pole boxes
-# need below about 0.12, so the quadrotor must first fly over the line, where the camera
-# localizes it, before it can certify a visit to a pole: active perception.
+# The quadrotor inspection task under closed-loop chances (docs/closed_loop.md): the chances
+# are certified for the true state under the spec's LQR controller (N(m, S + D)). Against
+# quadrotor_inspection_both.yaml: the camera field is centred at the pole tops, the pole boxes
+# are wider, the state weight is 10 and the initial covariance 0.05 per position axis (with the
+# paper's values no closed-loop plan exists). GPS alone leaves a closed-loop position sd of
+# about 0.32, the pole boxes need below about 0.18: active perception is still needed.
 name: quadrotor-inspection-closed-loop
 description: >
   Staying away from the power line, take pictures of the top of two poles and return to the
