@@ -152,6 +152,9 @@ Synthesizer::Result Synthesizer::Solve() {
   auto finish = [&](Status status, std::string message) {
     result.status = status;
     result.message = std::move(message);
+    // Plan format 1.1: a closed-loop plan carries F and D (control.h), whichever stage found it.
+    if (problem_.execution.closed_loop() && result.plan && result.plan->estimates.empty())
+      AttachEstimates(problem_, &*result.plan);
     st.total_seconds = Since(start);
     return result;
   };
@@ -390,8 +393,6 @@ Synthesizer::Result Synthesizer::Solve() {
       it.elapsed = Since(start);
       if (progress_) progress_(it);
       result.plan = found.plan;
-      // Plan format 1.1: a closed-loop plan carries F and D (control.h).
-      if (problem_.execution.closed_loop() && result.plan) AttachEstimates(problem_, &*result.plan);
       result.path = path;
       st.stage = "sparse_rrt";
       return finish(Status::kFeasible, "plan found and verified: " + check.message);
