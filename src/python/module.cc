@@ -173,18 +173,7 @@ py::dict StatisticsDict(const Synthesizer::Statistics& s, double wall_seconds) {
 
 // The size checks of `idprtl verify` / `simulate`: a plan that does not fit the spec is bad
 // input (SpecError), not an invalid plan.
-void CheckFits(const Problem& pb, const PyPlan& pp) {
-  const Plan& p = pp.plan();
-  for (size_t k = 0; k < p.inputs.size(); ++k)
-    if (p.inputs[k].size() != pb.system.m())
-      throw SpecError(pp.source, "plan.inputs[" + std::to_string(k) + "]",
-                      "expected " + std::to_string(pb.system.m()) + " inputs (the spec's), got " +
-                          std::to_string(p.inputs[k].size()));
-  if (!p.beliefs.empty() && p.beliefs[0].mean.size() != pb.system.n())
-    throw SpecError(pp.source, "plan.means",
-                    "expected " + std::to_string(pb.system.n()) + " states (the spec's), got " +
-                        std::to_string(p.beliefs[0].mean.size()));
-}
+void CheckFits(const Problem& pb, const PyPlan& pp) { CheckPlanFitsProblem(pb, pp.plan(), pp.source); }
 
 // ---------------------------------------------------------------------------- solve
 
@@ -353,6 +342,7 @@ std::shared_ptr<PyPlan> MakePlan(const ProblemPtr& pb, const py::array_t<double,
   if (loop_start && (*loop_start < 0 || *loop_start >= plan.steps()))
     throw py::value_error("Plan: loop_start must be in [0, " + std::to_string(plan.steps()) + ")");
   plan.beliefs = SimulatePlan(*pb, plan.inputs);
+  if (pb->execution.closed_loop()) AttachEstimates(*pb, &plan);  // F and D (plan-format 1.1)
   file->plan = std::move(plan);
   return std::make_shared<PyPlan>(PyPlan{file, "plan"});
 }
@@ -473,6 +463,17 @@ PYBIND11_MODULE(_idprtl, m) {
       .def_property_readonly("inputs", [](const PyPlan& p) { return Rows(p.plan().inputs); }, "H x m")
       .def_property_readonly("means", [](const PyPlan& p) { return Means(p.plan()); }, "H+1 x n (None if the file has none)")
       .def_property_readonly("covariances", [](const PyPlan& p) { return Covariances(p.plan()); }, "H+1 x n x n")
+      .def_property_readonly("estimate_covariances", [](const PyPlan& p) -> py::object {
+        if (p.plan().estimates.empty()) return py::none();
+        return Matrices(p.plan().estimates);
+      }, "H+1 x n x n: D, the filter mean's covariance around the nominal mean (closed_loop; else None)")
+      .def_property_readonly("feedback_gain", [](const PyPlan& p) -> py::object {
+        if (!p.plan().feedback_gain) return py::none();
+        const Eigen::MatrixXd& F = *p.plan().feedback_gain;
+        std::vector<Eigen::VectorXd> rows;
+        for (Eigen::Index i = 0; i < F.rows(); ++i) rows.push_back(F.row(i).transpose());
+        return Rows(rows);
+      }, "m x n: the execution controller's gain F (closed_loop; else None)")
       .def_property_readonly("loop_start", [](const PyPlan& p) { return p.plan().loop_start; })
       .def_property_readonly("steps", [](const PyPlan& p) { return p.plan().steps(); })
       .def_property_readonly("cells", [](const PyPlan& p) { return p.plan().cells; },

@@ -319,3 +319,48 @@ def test_the_gil_is_released_during_simulate(reach_avoid):
     assert out["r"]["runs"] == 1500
     # The main thread ran meanwhile (1 or 2 ticks if the GIL were held).
     assert elapsed > 0.1 and len(ticks) > 3, (elapsed, len(ticks))
+
+
+CLOSED_LOOP_SPEC = """
+name: double-closed-loop
+system:
+  A: [[1, 0.5], [0, 1]]
+  B: [[0.125], [0.5]]
+  C: [[1, 0]]
+  disturbance: {diagonal: [0.001, 0.004]}
+  noise: [[0.09]]
+  input_bounds: {lower: [-2], upper: [2]}
+  state_bounds: {lower: [-10, -5], upper: [10, 5]}
+initial: {mean: [0, 0], covariance: {diagonal: [0.2, 0.05]}}
+predicates:
+  goal: {box: {x0: [3, 5]}}
+formula: "F G goal"
+execution: {state_weight: [[1, 0], [0, 0.5]], input_weight: 2, chance: closed_loop}
+"""
+
+
+def test_closed_loop_plans_carry_the_gain_and_the_estimate_covariances(tmp_path, reach_avoid):
+    problem = idprtl.load_spec_string(CLOSED_LOOP_SPEC)
+    r = idprtl.solve(problem, seed=0)
+    assert r.status == "feasible"
+    plan = r.plan
+    data = json.loads(r.to_json())["plan"]
+    H = data["steps"]
+    assert plan.estimate_covariances.shape == (H + 1, 2, 2)
+    np.testing.assert_array_equal(plan.estimate_covariances, np.array(data["estimate_covariances"]))
+    np.testing.assert_array_equal(plan.feedback_gain, np.array(data["feedback_gain"]))
+    assert plan.feedback_gain.shape == (1, 2)
+    assert np.all(plan.estimate_covariances[0] == 0)  # D[0] = 0
+    assert idprtl.verify(problem, plan)[0]
+    # A plan made from the inputs gets the same F and D; a plan file without D is bad input.
+    again = idprtl.Plan(problem, plan.inputs, plan.loop_start)
+    np.testing.assert_allclose(again.estimate_covariances, plan.estimate_covariances, rtol=1e-12, atol=1e-15)
+    d = json.loads(r.to_json())
+    del d["plan"]["estimate_covariances"]
+    path = tmp_path / "no_d.json"
+    path.write_text(json.dumps(d))
+    with pytest.raises(idprtl.SpecError, match="estimate_covariances"):
+        idprtl.verify(problem, idprtl.load_plan(str(path)))
+    # MLO plans carry neither.
+    mlo = idprtl.solve(reach_avoid, seed=0).plan
+    assert mlo.estimate_covariances is None and mlo.feedback_gain is None
