@@ -6,7 +6,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
+#include <sstream>
 
+#include "idprtl/control.h"
 #include "idprtl/spec.h"
 #include "idprtl/synthesis.h"
 #include "idprtl/verify.h"
@@ -205,6 +208,50 @@ TEST(Portfolio, SparseRrtOnlyStillWorks) {
   EXPECT_EQ(r.statistics.stage, "sparse_rrt");
   EXPECT_TRUE(VerifyPlan(pb, *r.plan).valid);
 }
+
+// Under `chance: closed_loop` the convex stage checks its atoms on S + D and keeps the executed
+// input u + F e inside its bounds with the back-off q sqrt(H_r F D F' H_r'): its plan verifies
+// (the verifier applies exactly those rules) and the result carries F and D. (Before, its
+// plans used the inputs' full range and failed verification on the input back-off.) Examples
+// with constant noise under closed_loop: a finite task and a loop.
+class ConvexStageClosedLoop : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(ConvexStageClosedLoop, PlanVerifiesAndCarriesFAndD) {
+  std::ifstream in(SourcePath(std::string("specs/examples/") + GetParam() + ".yaml"));
+  std::stringstream text;
+  text << in.rdbuf() << "\nexecution: {chance: closed_loop}\n";
+  const Problem pb = SpecFromText(text.str());
+  ASSERT_TRUE(pb.execution.closed_loop());
+  ASSERT_FALSE(pb.system.noise.state_dependent());
+  Synthesizer::Options o = Synthesizer::Options::FromProblem(pb);
+  o.time_limit = 20;
+  o.rrt_first_samples = 0;  // --stage convex_first
+  Synthesizer synth(pb, o);
+  const Synthesizer::Result r = synth.Solve();
+  ASSERT_TRUE(r.success()) << r.message;
+  EXPECT_EQ(r.statistics.stage, "convex") << r.message;
+  const VerifyResult v = VerifyPlan(pb, *r.plan);
+  EXPECT_TRUE(v.valid) << v.message;
+  ASSERT_TRUE(r.plan->feedback_gain.has_value());
+  ASSERT_EQ(r.plan->estimates.size(), r.plan->beliefs.size());
+  const PlanFile file = r.ToPlanFile(pb);
+  ASSERT_TRUE(file.plan);
+  EXPECT_TRUE(file.plan->feedback_gain.has_value());
+  EXPECT_EQ(file.plan->estimates.size(), r.plan->beliefs.size());
+  // The executed inputs keep their bounds with the back-off of D (D[0] = 0: step 0 may use the
+  // full range, later steps may not).
+  const ChanceModel model(pb);
+  double largest_backoff = 0.0, largest_input = 0.0;
+  for (int k = 0; k < r.plan->steps(); ++k) {
+    EXPECT_TRUE(model.InputsHold(r.plan->inputs[k], r.plan->estimates[k])) << "step " << k;
+    largest_backoff = std::max(largest_backoff, model.InputBackoff(r.plan->estimates[k]).maxCoeff());
+    if (k >= 1) largest_input = std::max(largest_input, r.plan->inputs[k].cwiseAbs().maxCoeff());
+  }
+  EXPECT_GT(largest_backoff, 1e-3);
+  EXPECT_LT(largest_input, 1.0 - 1e-3);
+}
+
+INSTANTIATE_TEST_SUITE_P(Examples, ConvexStageClosedLoop, ::testing::Values("reach_avoid", "door_puzzle"));
 
 }  // namespace
 }  // namespace idprtl

@@ -1,36 +1,56 @@
 #include "trajopt/chance_covariances.h"
 
 namespace idprtl::internal {
+namespace {
 
-ChanceCovarianceRun VisitChanceCovariances(const BeliefDynamics& dynamics, const Belief& initial,
-                                           const std::vector<Eigen::VectorXd>& means,
-                                           std::optional<int> loop_start, int max_laps,
-                                           double tolerance,
-                                           const std::function<void(int, const Eigen::MatrixXd&)>& visit) {
+double RelativeChange(const Eigen::MatrixXd& now, const Eigen::MatrixXd& before) {
+  const double change = (now - before).cwiseAbs().maxCoeff();
+  const double scale = std::max(1e-300, before.cwiseAbs().maxCoeff());
+  return change / scale;
+}
+
+}  // namespace
+
+ChanceCovarianceRun VisitChanceCovariances(
+    const BeliefDynamics& dynamics, const ChanceModel& model, const Belief& initial,
+    const std::vector<Eigen::VectorXd>& means, std::optional<int> loop_start, int max_laps,
+    double tolerance,
+    const std::function<void(int, const Eigen::MatrixXd&, const Eigen::MatrixXd&)>& visit) {
   ChanceCovarianceRun run;
   const int H = static_cast<int>(means.size()) - 1;
-  Eigen::MatrixXd S = initial.covariance, next;
-  visit(0, S);
-  for (int k = 0; k < H; ++k) {
+  const bool closed = model.closed_loop();
+  const Eigen::Index n = initial.covariance.rows();
+  Eigen::MatrixXd S = initial.covariance, next, D = Eigen::MatrixXd::Zero(n, n), C;
+  // One step of S (and of D under closed_loop) to the mean of position k + 1.
+  auto step = [&](int k) {
     dynamics.CovarianceStep(S, means[k + 1], &next);
+    if (closed) model.EstimateStep(D, S, next, &D);
     S.swap(next);
-    visit(loop_start && k + 1 == H ? *loop_start : k + 1, S);
+  };
+  model.Covariance(S, D, &C);
+  visit(0, C, D);
+  for (int k = 0; k < H; ++k) {
+    step(k);
+    model.Covariance(S, D, &C);
+    visit(loop_start && k + 1 == H ? *loop_start : k + 1, C, D);
   }
   if (!loop_start || H <= *loop_start) return run;
   const int l = *loop_start;
-  Eigen::MatrixXd lap_start = S;
+  Eigen::MatrixXd lap_S = S, lap_D = D;
   run.converged = false;
   for (int lap = 1; lap <= max_laps; ++lap) {
     for (int k = l; k < H; ++k) {
-      dynamics.CovarianceStep(S, means[k + 1], &next);
-      S.swap(next);
-      visit(k + 1 == H ? l : k + 1, S);
+      step(k);
+      model.Covariance(S, D, &C);
+      visit(k + 1 == H ? l : k + 1, C, D);
     }
     run.laps = lap;
-    const double change = (S - lap_start).cwiseAbs().maxCoeff();
-    const double scale = std::max(1e-300, lap_start.cwiseAbs().maxCoeff());
-    lap_start = S;
-    if (change <= tolerance * scale) {
+    const bool settled = RelativeChange(S, lap_S) <= tolerance &&
+                         (!closed || RelativeChange(D, lap_D) <= tolerance ||
+                          D.cwiseAbs().maxCoeff() <= 1e-300);
+    lap_S = S;
+    lap_D = D;
+    if (settled) {
       run.converged = true;
       break;
     }

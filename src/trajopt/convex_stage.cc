@@ -119,6 +119,7 @@ bool ConvexStage::Options::IsValid(std::string* error) const {
 struct ConvexStage::Impl {
   Problem problem;
   BeliefDynamics dynamics;
+  ChanceModel model;  // the chance covariance (S or S + D) and the executed-input back-offs
   int n = 0, m = 0;
   bool constant_noise = true;
   std::vector<std::vector<int>> atom_support;  // nonzero entries of each atom's h
@@ -133,10 +134,11 @@ struct ConvexStage::Impl {
   int last_cols = 0, last_rows = 0;
   // Reference means for state-dependent noise (the last LP's), empty: the initial mean.
   std::vector<Eigen::VectorXd> reference;
-  // Constant noise: first-pass back-offs sqrt(h' S_k h) per position and atom.
-  std::vector<Eigen::VectorXd> first_pass_sigma;
+  // Constant noise: first-pass back-offs sqrt(h' C_k h) per position and atom, and the
+  // executed-input back-offs per step and input row (closed_loop; D does not depend on the means).
+  std::vector<Eigen::VectorXd> first_pass_sigma, first_pass_input;
 
-  explicit Impl(const Problem& pb) : problem(pb), dynamics(pb) {
+  explicit Impl(const Problem& pb) : problem(pb), dynamics(pb), model(pb) {
     n = problem.system.n();
     m = problem.system.m();
     constant_noise = !problem.system.noise.state_dependent();
@@ -197,35 +199,52 @@ struct ConvexStage::Impl {
     return std::max(0.0, v);
   }
 
-  // Back-offs sqrt(h' S h) per constrained position and atom, the largest over every
-  // covariance the position sees (every lap of a loop). `converged`: the laps settled.
-  std::vector<Eigen::VectorXd> Sigmas(const Layout& L, bool* converged) {
+  // Back-offs of one layout: sqrt(h' C h) per constrained position and atom, the largest over
+  // every chance covariance C (S, or S + D under closed_loop) the position sees (every lap of a
+  // loop), and under closed_loop the executed-input back-offs q sqrt(H_r F D F' H_r') per step
+  // and input row, the largest over the laps (empty under mlo).
+  struct Backoffs {
+    std::vector<Eigen::VectorXd> sigma;  // positions 0..H
+    std::vector<Eigen::VectorXd> input;  // steps 0..H-1 (closed_loop only)
+  };
+
+  Backoffs Sigmas(const Layout& L, bool* converged) {
     const int A = static_cast<int>(problem.atoms.size());
+    const bool closed = model.closed_loop();
+    const Eigen::Index rows = problem.input_bounds.H.rows();
     *converged = true;
     if (constant_noise && !L.loop) {
       if (static_cast<int>(first_pass_sigma.size()) < L.H + 1) {
         const int want = std::max(L.H + 1, 2 * static_cast<int>(first_pass_sigma.size()));
         std::vector<Eigen::VectorXd> means(want, problem.initial.mean);
         first_pass_sigma.assign(want, Eigen::VectorXd::Zero(A));
-        internal::VisitChanceCovariances(dynamics, problem.initial, means, std::nullopt, 1, 1.0,
-                                         [&](int k, const Eigen::MatrixXd& S) {
-                                           for (int a = 0; a < A; ++a) first_pass_sigma[k](a) = std::sqrt(Sigma2(a, S));
+        first_pass_input.assign(closed ? want : 0, Eigen::VectorXd::Zero(rows));
+        internal::VisitChanceCovariances(dynamics, model, problem.initial, means, std::nullopt, 1, 1.0,
+                                         [&](int k, const Eigen::MatrixXd& C, const Eigen::MatrixXd& D) {
+                                           for (int a = 0; a < A; ++a) first_pass_sigma[k](a) = std::sqrt(Sigma2(a, C));
+                                           if (closed) first_pass_input[k] = model.InputBackoff(D);
                                          });
       }
-      return std::vector<Eigen::VectorXd>(first_pass_sigma.begin(), first_pass_sigma.begin() + L.H + 1);
+      Backoffs b;
+      b.sigma.assign(first_pass_sigma.begin(), first_pass_sigma.begin() + L.H + 1);
+      if (closed) b.input.assign(first_pass_input.begin(), first_pass_input.begin() + L.H);
+      return b;
     }
     std::vector<Eigen::VectorXd> means(L.H + 1);
     for (int k = 0; k <= L.H; ++k)
       means[k] = reference.empty() ? problem.initial.mean
                                    : reference[std::min<std::size_t>(k, reference.size() - 1)];
-    std::vector<Eigen::VectorXd> sigma(L.H + 1, Eigen::VectorXd::Zero(A));
+    Backoffs b;
+    b.sigma.assign(L.H + 1, Eigen::VectorXd::Zero(A));
+    if (closed) b.input.assign(L.H, Eigen::VectorXd::Zero(rows));
     const internal::ChanceCovarianceRun run = internal::VisitChanceCovariances(
-        dynamics, problem.initial, means, L.loop, options.max_laps, options.lap_tolerance,
-        [&](int k, const Eigen::MatrixXd& S) {
-          for (int a = 0; a < A; ++a) sigma[k](a) = std::max(sigma[k](a), std::sqrt(Sigma2(a, S)));
+        dynamics, model, problem.initial, means, L.loop, options.max_laps, options.lap_tolerance,
+        [&](int k, const Eigen::MatrixXd& C, const Eigen::MatrixXd& D) {
+          for (int a = 0; a < A; ++a) b.sigma[k](a) = std::max(b.sigma[k](a), std::sqrt(Sigma2(a, C)));
+          if (closed && k < L.H) b.input[k] = b.input[k].cwiseMax(model.InputBackoff(D));
         });
     *converged = run.converged;
-    return sigma;
+    return b;
   }
 
   // Column indices.
@@ -261,7 +280,9 @@ struct ConvexStage::Impl {
   // picks[k][i]: disjunct of item i of position k's cell, or -1 (the item left out).
   using Picks = std::vector<std::vector<int>>;
 
-  SparseLp BuildLp(const Layout& L, const std::vector<Eigen::VectorXd>& sigma, const Picks& picks) const {
+  SparseLp BuildLp(const Layout& L, const Backoffs& backoffs, const Picks& picks) const {
+    const std::vector<Eigen::VectorXd>& sigma = backoffs.sigma;
+    const bool closed = model.closed_loop();
     SparseLp lp;
     const int cols = (L.H + 1) * n + L.H * 2 * m;
     lp.objective = Eigen::VectorXd::Zero(cols);
@@ -285,7 +306,7 @@ struct ConvexStage::Impl {
         const int p = PosCol(L, k, j), q = NegCol(L, k, j);
         lp.objective(p) = lp.objective(q) = 1.0;
         lp.col_lower(p) = lp.col_lower(q) = 0.0;
-        if (ib.is_box) {
+        if (ib.is_box && !closed) {
           const double lo = ib.lower(j) + Margin(ib.lower(j)), hi = ib.upper(j) - Margin(ib.upper(j));
           if (lo <= 0.0 && hi >= 0.0) {
             lp.col_upper(p) = hi;
@@ -297,9 +318,12 @@ struct ConvexStage::Impl {
           }
         }
       }
-      if (!ib.is_box)
+      // General bounds H u <= c, and under closed_loop every bound (a box too) as the executed
+      // input u + F e keeps it: H_r u + q sqrt(H_r F D_k F' H_r') <= c_r (D_k fixed: linear).
+      if (!ib.is_box || closed)
         for (int r = 0; r < ib.H.rows(); ++r) {
-          const int row = lp.AddRow(-kInf, ib.c(r) - Margin(ib.c(r)));
+          const double backoff = closed ? backoffs.input[k](r) : 0.0;
+          const int row = lp.AddRow(-kInf, ib.c(r) - backoff - Margin(ib.c(r)));
           for (int j = 0; j < m; ++j) {
             lp.Add(row, PosCol(L, k, j), ib.H(r, j));
             lp.Add(row, NegCol(L, k, j), -ib.H(r, j));
@@ -348,7 +372,8 @@ struct ConvexStage::Impl {
     std::string why;
   };
 
-  ProbeOut Probe(const Layout& L, const std::vector<Eigen::VectorXd>& sigma) {
+  ProbeOut Probe(const Layout& L, const Backoffs& backoffs) {
+    const std::vector<Eigen::VectorXd>& sigma = backoffs.sigma;
     ProbeOut out;
     for (int j : L.cell_of)
       if (cells[j].unsatisfiable || cells[j].too_many_disjuncts) {
@@ -364,7 +389,7 @@ struct ConvexStage::Impl {
       picks[k].assign(cells[L.cell_of[k]].items.size(), -1);
       any_items = any_items || !picks[k].empty();
     }
-    internal::SparseLpResult r = RunLp(BuildLp(L, sigma, picks));
+    internal::SparseLpResult r = RunLp(BuildLp(L, backoffs, picks));
     if (r.status != SparseLpStatus::kOptimal) {
       out.status = ProbeStatus::kRelaxedInfeasible;
       out.why = "the LP without disjunctions is infeasible";
@@ -425,7 +450,7 @@ struct ConvexStage::Impl {
         for (const auto& [unused, d] : order) {
           if (--budget < 0) return false;
           for (int k = seg_start; k <= seg_end; ++k) picks[k][seg_item] = d;
-          internal::SparseLpResult t = RunLp(BuildLp(L, sigma, picks));
+          internal::SparseLpResult t = RunLp(BuildLp(L, backoffs, picks));
           if (t.status == SparseLpStatus::kOptimal) {
             x = std::move(t.x);
             return true;
@@ -452,8 +477,8 @@ struct ConvexStage::Impl {
   }
 
   ProbeOut ProbeLayout(const Layout& L, bool* converged) {
-    const std::vector<Eigen::VectorXd> sigma = Sigmas(L, converged);
-    return Probe(L, sigma);
+    const Backoffs backoffs = Sigmas(L, converged);
+    return Probe(L, backoffs);
   }
 
   Plan MakePlan(const Layout& L, const Eigen::VectorXd& x) const {
@@ -560,10 +585,10 @@ ConvexStage::Result ConvexStage::SolveWithDurations(const AbstractPath& path, co
           std::vector<int> d(durations.begin(), durations.begin() + j + 1);
           const Layout P = MakeLayout(d, j + 1, false, 0);
           bool conv = true;
-          const std::vector<Eigen::VectorXd> sigma = im.Sigmas(P, &conv);
+          const Impl::Backoffs backoffs = im.Sigmas(P, &conv);
           Impl::Picks none(P.positions());
           for (int k = 0; k < P.positions(); ++k) none[k].assign(im.cells[P.cell_of[k]].items.size(), -1);
-          return im.RunLp(im.BuildLp(P, sigma, none)).status != SparseLpStatus::kOptimal;
+          return im.RunLp(im.BuildLp(P, backoffs, none)).status != SparseLpStatus::kOptimal;
         };
         int lo = 0, hi = K;  // find least j with prefix_infeasible(j)
         if (!prefix_infeasible(K)) {
