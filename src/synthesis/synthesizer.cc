@@ -9,6 +9,7 @@
 #include "idprtl/synthesis.h"
 
 #include <chrono>
+#include <map>
 #include <memory>
 #include <vector>
 #include <sstream>
@@ -191,6 +192,18 @@ Synthesizer::Result Synthesizer::Solve() {
                                            : "the abstraction has no run that satisfies the formula, of any length");
   };
   ConvexStage convex(problem_);
+  // The convex stage is deterministic in the (merged) abstract path: a path it failed on is
+  // not solved again when a later iteration proposes it again (the same cells with another
+  // bound or other repeated cells), its result is reused (timeouts are not kept).
+  std::map<std::string, ConvexStage::Result> convex_failures;
+  auto convex_key = [](const AbstractPath& p) {
+    std::string key = p.loop ? std::to_string(*p.loop) : "-";
+    for (const auto& cell : p.required) {
+      key += '|';
+      for (int node : cell) key += std::to_string(node) + ',';
+    }
+    return key;
+  };
   const bool constant_noise = !problem_.system.noise.state_dependent();
 
   // With 7 or more non-constant state subformulas the explicit first-path search often gives
@@ -326,10 +339,17 @@ Synthesizer::Result Synthesizer::Solve() {
       ConvexStage::Options co;
       co.time_budget = std::max(1e-3, remaining());
       t = Clock::now();
-      ConvexStage::Result lp = convex.Solve(path, co, options_.stop);
+      const std::string key = convex_key(path);
+      const auto cached = convex_failures.find(key);
+      const bool reused = cached != convex_failures.end();
+      ConvexStage::Result lp = reused ? cached->second : convex.Solve(path, co, options_.stop);
       st.convex_seconds += Since(t);
-      ++st.convex_plans;
-      st.convex_lp_solves += lp.lp_solves;
+      if (!reused) {
+        ++st.convex_plans;
+        st.convex_lp_solves += lp.lp_solves;
+        if (!lp.success() && lp.status != ConvexStage::Status::kTimeout && !stopped())
+          convex_failures.emplace(key, lp);
+      }
       if (lp.success()) {
         if (!lp.verification || !lp.verification->valid)
           throw std::logic_error("internal error: the convex stage returned a plan without a valid verdict of the verifier");
