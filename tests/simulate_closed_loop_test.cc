@@ -2,6 +2,9 @@
 // holds in execution with probability 1 - eps or more, within its 95% interval.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include "idprtl/simulate.h"
 #include "idprtl/spec.h"
 #include "idprtl/synthesis.h"
@@ -33,6 +36,18 @@ TEST(SimulateClosedLoop, EveryCertifiedPairHoldsWithItsChanceUnderConstantNoise)
   for (const PositionFigures& p : s.worst)
     EXPECT_GE(p.on_true.high, p.target)
         << p.literal << " at step " << p.step << " lap " << p.lap << ": " << p.on_true.fraction();
+  // The acceptance figures over every pair agree with the pairs themselves.
+  int below = 0;
+  double worst = 1.0;
+  for (const PositionFigures& p : s.worst) {
+    if (p.on_true.fraction() < p.target - 3.0 * std::sqrt(p.target * (1 - p.target) / opt.runs)) ++below;
+    worst = std::min(worst, p.on_true.fraction());
+  }
+  EXPECT_EQ(s.worst.size(), s.required.size());
+  EXPECT_EQ(s.pairs_below_3se, below);
+  EXPECT_EQ(s.pairs_below_090, 0);
+  EXPECT_DOUBLE_EQ(s.worst_pair_fraction, worst);
+  EXPECT_LE(s.pairs_below_3se, static_cast<int>(s.required.size() / 100));
   // The same plan flown by another controller is said to be one.
   opt.runs = 10;
   opt.state_weight = 5.0;

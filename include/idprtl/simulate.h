@@ -131,6 +131,12 @@ struct SimulationResult {
   std::vector<RequiredLiteral> required;
   std::vector<LiteralFigures> literals;  // by literal, in atom order
   std::vector<PositionFigures> worst;    // lowest true-state fraction first
+  /// Over every required (literal, position) pair, on the true state: how many hold less often
+  /// than 1 - eps - 3 standard errors (SE = sqrt(t (1 - t) / runs), t = 1 - eps), how many
+  /// less often than 0.9, and the lowest fraction (the issue-12 acceptance figures).
+  int pairs_below_3se = 0;
+  int pairs_below_090 = 0;
+  double worst_pair_fraction = 1.0;
   /// True trajectories of the first runs (positions 0..positions-1).
   std::vector<std::vector<Eigen::VectorXd>> sample_paths;
   double wall_seconds = 0.0;

@@ -811,6 +811,12 @@ SimulationResult Simulate(const Problem& pb, const Plan& plan, const SimulateOpt
   std::stable_sort(all.begin(), all.end(), [](const PositionFigures& a, const PositionFigures& b) {
     return a.on_true.successes < b.on_true.successes;
   });
+  for (const PositionFigures& f : all) {
+    const double se = std::sqrt(f.target * (1.0 - f.target) / std::max(1, opt.runs));
+    if (f.on_true.fraction() < f.target - 3.0 * se) ++res.pairs_below_3se;
+    if (f.on_true.fraction() < 0.9) ++res.pairs_below_090;
+    res.worst_pair_fraction = std::min(res.worst_pair_fraction, f.on_true.fraction());
+  }
   if (static_cast<int>(all.size()) > opt.worst_positions) all.resize(opt.worst_positions);
   res.worst = std::move(all);
   res.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -852,6 +858,10 @@ std::string SimulationResult::BriefReport() const {
        << " vs " << l.target << " over " << l.positions << " position"
        << (l.positions == 1 ? "" : "s") << ", worst " << l.worst_fraction << " at position "
        << l.worst_position << "\n";
+  if (!required.empty())
+    os << "  required pairs below 1 - eps - 3 SE on the true state: " << pairs_below_3se << "/"
+       << required.size() << " = " << static_cast<double>(pairs_below_3se) / required.size()
+       << ", below 0.9: " << pairs_below_090 << ", worst " << worst_pair_fraction << "\n";
   if (!worst.empty()) {
     os << "  worst positions (true state):\n";
     for (const PositionFigures& w : worst)
@@ -898,7 +908,12 @@ std::string SimulationResult::ToJson(const Problem& pb, bool timing) const {
                     {"belief", ProportionJson(l.on_belief)},
                     {"worst_position", l.worst_position},
                     {"worst_fraction", l.worst_fraction}});
-  j["required"] = {{"source", required_source}, {"pairs", required.size()}, {"literals", lits}};
+  j["required"] = {{"source", required_source},
+                   {"pairs", required.size()},
+                   {"pairs_below_3se", pairs_below_3se},
+                   {"pairs_below_0.9", pairs_below_090},
+                   {"worst_pair_fraction", worst_pair_fraction},
+                   {"literals", lits}};
   Json worst_j = Json::array();
   for (const PositionFigures& w : worst)
     worst_j.push_back({{"literal", w.literal},
