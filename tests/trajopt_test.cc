@@ -6,11 +6,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "idprtl/spec.h"
 #include "idprtl/synthesis.h"
 #include "idprtl/verify.h"
 #include "test_util.h"
+#include "trajopt/sparse_lp.h"
 
 namespace idprtl {
 namespace {
@@ -140,6 +142,59 @@ TEST_P(ConvexStageBothSolvers, LoopClosureIsExact) {
 
 INSTANTIATE_TEST_SUITE_P(Solvers, ConvexStageBothSolvers,
                          ::testing::Values(ConvexStage::LpSolver::kClp, ConvexStage::LpSolver::kGlpk));
+
+// Two LPs with interleaved columns (x0, y0, x1, y1) and no row coupling them:
+//   min x0 + 2 x1, x0 + x1 >= 1, x in [0, 1]^2      -> x = (1, 0), objective 1;
+//   min -y0, y0 - y1 <= 2, y0 >= 0, y1 in [0, 3]     -> y0 = 5, objective -5.
+internal::SparseLp TwoBlockLp() {
+  internal::SparseLp lp;
+  const double inf = std::numeric_limits<double>::infinity();
+  lp.objective = Eigen::Vector4d(1, -1, 2, 0);
+  lp.col_lower = Eigen::Vector4d(0, 0, 0, 0);
+  lp.col_upper = Eigen::Vector4d(1, inf, 1, 3);
+  const int rx = lp.AddRow(1, inf), ry = lp.AddRow(-inf, 2);
+  lp.Add(ry, 1, 1), lp.Add(rx, 0, 1), lp.Add(ry, 3, -1), lp.Add(rx, 2, 1);
+  return lp;
+}
+
+TEST_P(ConvexStageBothSolvers, BlockDiagonalLpIsSolvedBlockByBlock) {
+  internal::SparseLp lp = TwoBlockLp();
+  int blocks = 0;
+  EXPECT_EQ(internal::SparseLpBlocks(lp, &blocks), (std::vector<int>{0, 1, 0, 1}));
+  EXPECT_EQ(blocks, 2);
+  const auto solver = GetParam() == ConvexStage::LpSolver::kGlpk ? internal::SparseLpSolver::kGlpk : internal::SparseLpSolver::kClp;
+  const internal::SparseLpResult r = internal::SolveSparseLp(lp, solver);
+  ASSERT_EQ(r.status, internal::SparseLpStatus::kOptimal);
+  EXPECT_NEAR(r.objective, -4.0, 1e-9);
+  ASSERT_EQ(r.x.size(), 4);
+  EXPECT_NEAR(r.x(0), 1.0, 1e-9);
+  EXPECT_NEAR(r.x(1), 5.0, 1e-9);
+  EXPECT_NEAR(r.x(2), 0.0, 1e-9);
+  EXPECT_NEAR(r.x(3), 3.0, 1e-9);
+  // A coupling row y1 <= x1 makes it one block with another optimum: y0 <= 2 + x1, and each unit
+  // of x1 costs 2 for 1 of y0, so the optimum is -1 (x = (1, 0), y0 = 2, or x = (0, 1), y0 = 3).
+  const int c = lp.AddRow(-std::numeric_limits<double>::infinity(), 0.0);
+  lp.Add(c, 3, 1), lp.Add(c, 2, -1);
+  EXPECT_EQ(internal::SparseLpBlocks(lp, &blocks), (std::vector<int>{0, 0, 0, 0}));
+  const internal::SparseLpResult coupled = internal::SolveSparseLp(lp, solver);
+  ASSERT_EQ(coupled.status, internal::SparseLpStatus::kOptimal);
+  EXPECT_NEAR(coupled.objective, -1.0, 1e-9);
+}
+
+TEST_P(ConvexStageBothSolvers, OneInfeasibleOrUnboundedBlockDecidesTheLp) {
+  const auto solver = GetParam() == ConvexStage::LpSolver::kGlpk ? internal::SparseLpSolver::kGlpk : internal::SparseLpSolver::kClp;
+  internal::SparseLp infeasible = TwoBlockLp();
+  infeasible.row_lower[1] = 5.0, infeasible.row_upper[1] = 6.0;  // y0 - y1 >= 5,
+  infeasible.col_upper(1) = 1.0;                                   // but y0 <= 1 and y1 >= 0
+  EXPECT_EQ(internal::SolveSparseLp(infeasible, solver).status, internal::SparseLpStatus::kInfeasible);
+  internal::SparseLp unbounded = TwoBlockLp();
+  unbounded.row_upper[1] = std::numeric_limits<double>::infinity();  // y0 grows without bound
+  EXPECT_EQ(internal::SolveSparseLp(unbounded, solver).status, internal::SparseLpStatus::kUnbounded);
+  // An empty row asking 0 >= 1 is infeasible whatever the blocks.
+  internal::SparseLp empty_row = TwoBlockLp();
+  empty_row.AddRow(1.0, 2.0);
+  EXPECT_EQ(internal::SolveSparseLp(empty_row, solver).status, internal::SparseLpStatus::kInfeasible);
+}
 
 TEST(ConvexStage, InitialBeliefOutsideCellZeroNamesCellZero) {
   const Problem pb = SpecFromText(kLine);

@@ -4,6 +4,7 @@
 
 #include <ClpSimplex.hpp>
 #include <CoinPackedMatrix.hpp>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -97,10 +98,107 @@ SparseLpResult SolveClp(const SparseLp& in) {
   return r;
 }
 
+SparseLpResult SolveOne(const SparseLp& lp, SparseLpSolver solver) {
+  return solver == SparseLpSolver::kGlpk ? SolveGlpk(lp) : SolveClp(lp);
+}
+
+int Find(std::vector<int>& parent, int i) {
+  while (parent[i] != i) i = parent[i] = parent[parent[i]];
+  return i;
+}
+
 }  // namespace
 
+std::vector<int> SparseLpBlocks(const SparseLp& lp, int* num_blocks) {
+  const int n = lp.cols();
+  std::vector<int> parent(n);
+  for (int j = 0; j < n; ++j) parent[j] = j;
+  // The first column seen in each row; every later column of the row joins its set.
+  std::vector<int> row_first(lp.rows(), -1);
+  for (size_t k = 0; k < lp.entry_value.size(); ++k) {
+    const int i = lp.entry_row[k], j = lp.entry_col[k];
+    if (row_first[i] < 0) {
+      row_first[i] = j;
+    } else {
+      const int a = Find(parent, row_first[i]), b = Find(parent, j);
+      if (a != b) parent[std::max(a, b)] = std::min(a, b);
+    }
+  }
+  std::vector<int> block(n, -1), id_of_root(n, -1);
+  int count = 0;
+  for (int j = 0; j < n; ++j) {
+    const int r = Find(parent, j);
+    if (id_of_root[r] < 0) id_of_root[r] = count++;
+    block[j] = id_of_root[r];
+  }
+  if (num_blocks != nullptr) *num_blocks = count;
+  return block;
+}
+
 SparseLpResult SolveSparseLp(const SparseLp& lp, SparseLpSolver solver) {
-  return solver == SparseLpSolver::kGlpk ? SolveGlpk(lp) : SolveClp(lp);
+  // A row without coefficients only constrains 0.
+  std::vector<int> row_nnz(lp.rows(), 0);
+  for (int i : lp.entry_row) ++row_nnz[i];
+  for (int i = 0; i < lp.rows(); ++i) {
+    if (row_nnz[i] == 0 && (lp.row_lower[i] > 0.0 || lp.row_upper[i] < 0.0)) {
+      return SparseLpResult{SparseLpStatus::kInfeasible, 0.0, {}};
+    }
+  }
+  int num_blocks = 0;
+  const std::vector<int> block = SparseLpBlocks(lp, &num_blocks);
+  if (num_blocks <= 1) return SolveOne(lp, solver);
+  // Block-diagonal: no row couples two blocks and the objective is a sum over columns, so the
+  // LP is the independent LPs of its blocks (optimal iff every block is; infeasible if any is).
+  const int n = lp.cols();
+  std::vector<int> local(n), block_cols(num_blocks, 0), block_rows(num_blocks, 0);
+  for (int j = 0; j < n; ++j) local[j] = block_cols[block[j]]++;
+  std::vector<int> row_block(lp.rows(), -1), row_local(lp.rows(), -1);
+  for (size_t k = 0; k < lp.entry_value.size(); ++k) {
+    const int i = lp.entry_row[k];
+    if (row_block[i] < 0) row_block[i] = block[lp.entry_col[k]], row_local[i] = block_rows[row_block[i]]++;
+  }
+  std::vector<SparseLp> parts(num_blocks);
+  for (int b = 0; b < num_blocks; ++b) {
+    parts[b].objective.resize(block_cols[b]);
+    parts[b].col_lower.resize(block_cols[b]);
+    parts[b].col_upper.resize(block_cols[b]);
+    parts[b].row_lower.resize(block_rows[b]);
+    parts[b].row_upper.resize(block_rows[b]);
+  }
+  for (int j = 0; j < n; ++j) {
+    SparseLp& p = parts[block[j]];
+    p.objective(local[j]) = lp.objective(j);
+    p.col_lower(local[j]) = lp.col_lower(j);
+    p.col_upper(local[j]) = lp.col_upper(j);
+  }
+  for (int i = 0; i < lp.rows(); ++i) {
+    if (row_block[i] < 0) continue;
+    parts[row_block[i]].row_lower[row_local[i]] = lp.row_lower[i];
+    parts[row_block[i]].row_upper[row_local[i]] = lp.row_upper[i];
+  }
+  for (size_t k = 0; k < lp.entry_value.size(); ++k) {
+    const int i = lp.entry_row[k], j = lp.entry_col[k];
+    parts[block[j]].Add(row_local[i], local[j], lp.entry_value[k]);
+  }
+  SparseLpResult r;
+  r.status = SparseLpStatus::kOptimal;
+  r.x.resize(n);
+  std::vector<Eigen::VectorXd> xs(num_blocks);
+  bool unbounded = false;
+  for (int b = 0; b < num_blocks; ++b) {
+    SparseLpResult part = SolveOne(parts[b], solver);
+    if (part.status == SparseLpStatus::kInfeasible) return SparseLpResult{SparseLpStatus::kInfeasible, 0.0, {}};
+    if (part.status == SparseLpStatus::kError) return SparseLpResult{SparseLpStatus::kError, 0.0, {}};
+    if (part.status == SparseLpStatus::kUnbounded) {
+      unbounded = true;  // keep going: a later block may still make the whole LP infeasible
+      continue;
+    }
+    r.objective += part.objective;
+    xs[b] = std::move(part.x);
+  }
+  if (unbounded) return SparseLpResult{SparseLpStatus::kUnbounded, 0.0, {}};
+  for (int j = 0; j < n; ++j) r.x(j) = xs[block[j]](local[j]);
+  return r;
 }
 
 }  // namespace idprtl::internal

@@ -42,6 +42,12 @@ struct SparseLpResult {
   Eigen::VectorXd x;  // iff optimal
 };
 
+/// Solves the LP; a block-diagonal LP (columns fall into groups no row couples) is solved block
+/// by block, which gives the same optimum (the objective is a sum over columns) at a fraction
+/// of the simplex cost (e.g. one block per robot of a multi-robot problem).
 SparseLpResult SolveSparseLp(const SparseLp& lp, SparseLpSolver solver);
+
+/// The block of each column (0-based, in order of first column) and their number.
+std::vector<int> SparseLpBlocks(const SparseLp& lp, int* num_blocks);
 
 }  // namespace idprtl::internal
