@@ -42,6 +42,8 @@ struct EmptinessOptions {
   int max_cells = 400;                // realizable cells reached
   long long max_product_nodes = 200000;
   int max_alternatives = 4096;        // automaton successors of one node on one cell
+  /// Seconds from the call; when they run out the check gives up (kTooLarge). 0: no limit.
+  double time_budget_seconds = 0.0;
 };
 
 struct EmptinessResult {

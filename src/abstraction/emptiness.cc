@@ -53,14 +53,24 @@ struct TooLarge {
   std::string what;
 };
 
+// EmptinessOptions::time_budget_seconds from the start of CheckEmptiness (0: none).
+struct Deadline {
+  std::chrono::steady_clock::time_point at;
+  bool set = false;
+  void Check() const {
+    if (set && std::chrono::steady_clock::now() > at) throw TooLarge{"time budget exhausted"};
+  }
+};
+
 // Exact one-step queries over the rationals (as ExplicitAbstraction, with the verifier's
 // tolerances and the covariance tightening on top).
 class Queries {
  public:
   // `refine`: the labels also carry the DNF terms (convex pieces) of every state subformula
   // with a disjunction, as extra propositions with ids formula.size() + j.
-  Queries(const Problem& pb, const EmptinessOptions& opt, std::vector<double> sd, bool refine)
-      : pb_(pb), opt_(opt), sd_(std::move(sd)), subformulas_(pb.formula.StateSubformulas()) {
+  Queries(const Problem& pb, const EmptinessOptions& opt, std::vector<double> sd, bool refine,
+          const Deadline& deadline)
+      : deadline_(deadline), pb_(pb), opt_(opt), sd_(std::move(sd)), subformulas_(pb.formula.StateSubformulas()) {
     props_ = subformulas_;
     if (!refine) return;
     for (int node : subformulas_) {
@@ -211,6 +221,7 @@ class Queries {
     for (int id : props_) truths.push_back(PropTruth(id, y, 1.0));
     std::vector<Set> labels;
     while (true) {
+      deadline_.Check();
       ++*checks;
       const z3::check_result r = s.check();
       if (r == z3::unknown) throw std::runtime_error("CheckEmptiness: z3: " + s.reason_unknown());
@@ -284,6 +295,7 @@ class Queries {
   }
 
  private:
+  Deadline deadline_;
   const Problem& pb_;
   const EmptinessOptions& opt_;
   std::vector<double> sd_;
@@ -461,7 +473,7 @@ AbstractPath Canonical(std::vector<Set> seq, std::optional<int> loop) {
 namespace {
 
 EmptinessResult Run(const Problem& pb, const EmptinessOptions& opt, const std::vector<double>& sd_lb,
-                    bool tighten, bool refine, std::string* refined_text) {
+                    bool tighten, bool refine, std::string* refined_text, const Deadline& deadline) {
   EmptinessResult res;
   const Formula& f = pb.formula;
   std::vector<double> sd(pb.atoms.size(), 0.0);
@@ -472,7 +484,7 @@ EmptinessResult Run(const Problem& pb, const EmptinessOptions& opt, const std::v
     if (f.node(node).kind == NodeKind::kUntil) untils.push_back(node);
 
   try {
-    Queries q(pb, opt, sd, refine);
+    Queries q(pb, opt, sd, refine, deadline);
     if (refine && q.refined().empty()) {
       res.message = "nothing to refine";
       return res;
@@ -500,6 +512,7 @@ EmptinessResult Run(const Problem& pb, const EmptinessOptions& opt, const std::v
     int checks = 0;
     auto successors = [&](int c) -> const std::vector<int>& {
       if (!cell_succ[c]) {
+        deadline.Check();
         std::vector<Set> labels = q.Successors(c == 0 ? nullptr : &cell_label[c], &checks);
         std::vector<int> out;
         for (Set& l : labels) {
@@ -543,6 +556,7 @@ EmptinessResult Run(const Problem& pb, const EmptinessOptions& opt, const std::v
       auto key = std::make_pair(cell, qs);
       auto it = node_index.find(key);
       if (it != node_index.end()) return it->second;
+      if ((nodes.size() & 1023) == 0) deadline.Check();
       if (static_cast<long long>(nodes.size()) >= opt.max_product_nodes)
         throw TooLarge{"more than " + std::to_string(opt.max_product_nodes) + " product nodes"};
       const int id = static_cast<int>(nodes.size());
@@ -666,7 +680,7 @@ EmptinessResult Run(const Problem& pb, const EmptinessOptions& opt, const std::v
 // with the largest fraction of the shifts they tolerate (bisection).
 std::string CovarianceDetail(const Problem& pb, const EmptinessOptions& opt, const std::vector<double>& sd) {
   const Formula& f = pb.formula;
-  Queries q(pb, opt, sd, true);  // subformulas and the convex pieces of the disjunctive ones
+  Queries q(pb, opt, sd, true, Deadline{});  // subformulas and the convex pieces of the disjunctive ones
   std::ostringstream d;
   d.precision(4);
   int named = 0;
@@ -700,17 +714,23 @@ std::string CovarianceDetail(const Problem& pb, const EmptinessOptions& opt, con
 
 EmptinessResult CheckEmptiness(const Problem& pb, const EmptinessOptions& opt) {
   const auto start = std::chrono::steady_clock::now();
+  Deadline deadline;
+  if (opt.time_budget_seconds > 0) {
+    deadline.set = true;
+    deadline.at = start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                              std::chrono::duration<double>(opt.time_budget_seconds));
+  }
   using S = EmptinessResult::Status;
   std::string how;
   const std::vector<double> sd = CovarianceLowerBoundSd(pb, &how);
   const bool tighten = opt.covariance_tightening && std::any_of(sd.begin(), sd.end(), [](double v) { return v > 0; });
   std::string refined;
   bool refine = false;
-  EmptinessResult res = Run(pb, opt, sd, tighten, false, nullptr);
+  EmptinessResult res = Run(pb, opt, sd, tighten, false, nullptr, deadline);
   if (res.status == S::kNonEmpty && opt.refine) {
     // Lazy refinement: only when the coarse labels leave a run, split the non-convex state
     // subformulas into their convex DNF terms and ask again.
-    EmptinessResult fine = Run(pb, opt, sd, tighten, true, &refined);
+    EmptinessResult fine = Run(pb, opt, sd, tighten, true, &refined, deadline);
     if (fine.status == S::kEmpty) {
       res = fine;
       refine = true;
@@ -719,7 +739,8 @@ EmptinessResult CheckEmptiness(const Problem& pb, const EmptinessOptions& opt) {
   try {
     if (res.status == S::kEmpty) {
       const std::string pieces = refine ? "; refined into convex pieces: " + refined : "";
-      const bool plain_empty = !tighten || Run(pb, opt, sd, false, refine, nullptr).status == S::kEmpty;
+      // Out of time here, the tightened run's emptiness is still the (covariance) proof.
+      const bool plain_empty = !tighten || Run(pb, opt, sd, false, refine, nullptr, deadline).status == S::kEmpty;
       if (plain_empty) {
         res.proof = "abstraction-empty";
         res.proof_detail = "the product of the abstraction (" + res.message.substr(res.message.find("; ") + 2) +

@@ -178,7 +178,11 @@ Synthesizer::Result Synthesizer::Solve() {
   auto check_emptiness = [&]() -> bool {
     if (emptiness) return false;
     const Clock::time_point t0 = Clock::now();
-    emptiness = CheckEmptiness(problem_);
+    // A share of the time limit (10 %, at least 1 s): on large products (e.g. 8 robots, 24
+    // subformulas) the enumeration of cells can take minutes; giving up only loses the proof.
+    EmptinessOptions eo;
+    eo.time_budget_seconds = std::max(0.05, std::min(remaining(), std::max(1.0, 0.1 * options_.time_limit)));
+    emptiness = CheckEmptiness(problem_, eo);
     st.emptiness_seconds += Since(t0);
     if (emptiness->status != EmptinessResult::Status::kEmpty) return false;
     result.proof = emptiness->proof;
