@@ -4,9 +4,12 @@
 
 #include <algorithm>
 #include <set>
+#include <sstream>
 #include <string>
 
+#include "bmc/explicit_first_path.h"
 #include "idprtl/abstraction.h"
+#include "idprtl/belief.h"
 #include "idprtl/bmc.h"
 #include "idprtl/ltl.h"
 #include "idprtl/spec.h"
@@ -265,7 +268,7 @@ TEST(DiscretePlanner, BlockedLassoDoesNotComeBackWithStutteringOrUnrolling) {
 
 TEST(DiscretePlanner, BlockingAPrefixExcludesAllItsSuperPaths) {
   Problem p =
-      SpecFromText(Line("  a: {box: {x0: [1, 2]}}\n  b: {box: {x0: [8, 9]}}\n", "F a & F b", 5.0));
+      SpecFromText(Line("  a: {box: {x0: [1, 2]}}\n  b: {box: {x0: [8, 9]}}\n", "F a | F b", 5.0));
   const int a = Node(p, "a");
   DiscretePlanner planner(p, Bounded(12));
   DiscretePlanner::Result first = planner.Next();
@@ -291,8 +294,100 @@ TEST(DiscretePlanner, BlockingAPrefixExcludesAllItsSuperPaths) {
     EXPECT_FALSE(contains_all) << "path " << i;
     planner.Block(Counterexample::ExactLasso(*r.path));
   }
-  EXPECT_GT(seen, 0);  // the other order (or a different approach) remains
+  EXPECT_GT(seen, 0);  // the other disjunct remains
   (void)a;
+}
+
+// Consecutive equal required sets merged, as synthesis merges them before the search.
+std::vector<std::vector<int>> MergedRequired(const AbstractPath& path, int last) {
+  std::vector<std::vector<int>> out;
+  for (int k = 0; k <= last; ++k)
+    if (out.empty() || k == last || path.required[k] != out.back()) out.push_back(path.required[k]);
+  return out;
+}
+
+TEST(DiscretePlanner, ABlockedMergedPrefixIsNotProposedAgainWithOtherLabels) {
+  // From x = 5 (inside the thin c) a step of up to 4 reaches b directly or through the
+  // unlabelled cell: [{c}, {b}] and [{c}, {}, {b}] both ask the search for "{} then {b}" once
+  // merged. After a prefix block of one of them, neither may come back (issue 13 item 5).
+  Problem p = SpecFromText(Line("  a: {box: {x0: [1, 2]}}\n  b: {box: {x0: [8, 9]}}\n"
+                                "  c: {box: {x0: [4.9, 5.1]}}\n",
+                                "F b & (F a | G !c)", 5.0, 4.0));
+  const int b = Node(p, "b");
+  DiscretePlanner planner(p, Bounded(10));
+  std::vector<std::vector<std::vector<int>>> blocked;
+  int proposals = 0;
+  for (int i = 0; i < 30; ++i) {
+    DiscretePlanner::Result r = planner.Next();
+    if (!r.has_path()) break;
+    ++proposals;
+    ExpectValidPath(p, *r.path);
+    const AbstractPath& path = *r.path;
+    int j = 0;
+    while (j < path.size() && !Contains(path.required[j], b)) ++j;
+    if (j == path.size()) {
+      planner.Block(Counterexample::ExactLasso(path));
+      continue;
+    }
+    const std::vector<std::vector<int>> merged = MergedRequired(path, j);
+    for (const auto& earlier : blocked) EXPECT_NE(merged, earlier) << "proposal " << i;
+    blocked.push_back(merged);
+    planner.Block(Counterexample::Prefix(path, j));
+  }
+  // Blocked position by position only (before issue 13's follow-up), [{}, {a}, {}, {b}] came
+  // back as [{}, {!c}, {a}, {}, {b}] (the same merged problem) at the next two proposals.
+  EXPECT_GT(proposals, 1);
+}
+
+// Every witness of an explicit path, many of them GLPK's points, is re-checked before use:
+// inside the state bounds and with exactly its cell's label (issue 13 item 5). Far from the
+// origin and with slanted atoms, so that the LPs' points are not box centres.
+TEST(ExplicitFirstPath, WitnessesHaveTheirCellsLabels) {
+  for (double o : {0.0, 1e6}) {
+    auto num = [](double v) {
+      std::ostringstream s;
+      s.precision(17);
+      s << v;
+      return s.str();
+    };
+    const std::string text =
+        "name: slanted\nsystem:\n  A: [[1, 0], [0, 1]]\n  B: [[1, 0], [0, 1]]\n  C: [[1, 0], [0, 1]]\n"
+        "  disturbance: [[0.0001, 0], [0, 0.0001]]\n  noise: [[0.01, 0], [0, 0.01]]\n"
+        "  input_bounds: {lower: [-1, -1], upper: [1, 1]}\n"
+        "  state_bounds: {lower: [" + num(o) + ", " + num(o) + "], upper: [" + num(o + 10) + ", " +
+        num(o + 10) + "]}\n"
+        "initial:\n  mean: [" + num(o + 1) + ", " + num(o + 1) + "]\n  covariance: [[0, 0], [0, 0]]\n"
+        "predicates:\n"
+        "  d1: {h: [1, 1], a: " + num(2 * o + 9.3) + "}\n"
+        "  d2: {h: [1, -1], a: 0.7}\n"
+        "  d3: {h: [-1, 3], a: " + num(2 * o + 13.1) + "}\n"
+        "  goal: {box: {x0: [" + num(o + 7) + ", " + num(o + 8) + "], x1: [" + num(o + 6) + ", " +
+        num(o + 9) + "]}}\n"
+        "formula: \"F (goal & !d1 & d2) & G (d3 | !d2) & F G goal\"\n";
+    Problem p = SpecFromText(text);
+    const std::vector<int> subformulas = p.formula.StateSubformulas();
+    std::vector<char> bits;
+    for (int node : subformulas) bits.push_back(HoldsAtBelief(p, node, p.initial));
+    const internal::ExplicitPathSearch search =
+        internal::FindExplicitFirstPath(p, subformulas, bits, 16, internal::ExplicitPathLimits());
+    ASSERT_TRUE(search.path) << search.outcome;
+    const internal::ExplicitPath& path = *search.path;
+    ASSERT_EQ(path.witnesses.size(), path.labels.size());
+    for (size_t k = 0; k < path.labels.size(); ++k) {
+      const Eigen::VectorXd& x = path.witnesses[k];
+      for (int i = 0; i < x.size(); ++i) {
+        EXPECT_GE(x(i), p.state_bounds.lower(i));
+        EXPECT_LE(x(i), p.state_bounds.upper(i));
+      }
+      for (int node : subformulas) {
+        const NodeKind kind = p.formula.node(node).kind;
+        if (kind == NodeKind::kTrue || kind == NodeKind::kFalse) continue;
+        EXPECT_EQ(HoldsAtMean(p, node, x), Contains(path.labels[k], node))
+            << "offset " << o << " cell " << k << " node " << node;
+      }
+    }
+    EXPECT_GT(search.rechecked_points + static_cast<int>(path.labels.size()), 0);
+  }
 }
 
 TEST(DiscretePlanner, BlockingTheFirstMoveExcludesEveryPath) {

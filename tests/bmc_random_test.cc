@@ -277,12 +277,26 @@ TEST(DiscretePlannerRandom, AgreesWithBruteForceAtEveryBoundUpToFour) {
       // contain the failed sets stays available; no answer may require the failed sets.
       const int j = std::uniform_int_distribution<int>(0, last->size() - 1)(rng);
       const std::vector<Cell> failed(last->required.begin(), last->required.begin() + j + 1);
+      // Blocks are on the merged required sets (consecutive equal ones merged, as synthesis
+      // merges them for the search; the failed cell keeps its own): a path is excluded when
+      // its cells split into consecutive runs, each cell of run i containing merged[i].
+      std::vector<Cell> merged;
+      for (int t = 0; t <= j; ++t)
+        if (t == 0 || t == j || failed[t] != merged.back()) merged.push_back(failed[t]);
       auto contains_failed = [&](const std::vector<Cell>& cells) {
-        if (static_cast<int>(cells.size()) <= j) return false;
-        for (int t = 0; t <= j; ++t)
-          if (!std::includes(cells[t].begin(), cells[t].end(), failed[t].begin(), failed[t].end()))
-            return false;
-        return true;
+        const int runs = static_cast<int>(merged.size());
+        auto has = [&](const Cell& c, int g) {
+          return std::includes(c.begin(), c.end(), merged[g].begin(), merged[g].end());
+        };
+        std::vector<char> in(runs, 0);  // in[g]: the current cell can end a split in run g
+        for (size_t i = 0; i < cells.size(); ++i) {
+          std::vector<char> next(runs, 0);
+          for (int g = 0; g < runs; ++g)
+            next[g] = has(cells[i], g) && (i == 0 ? g == 0 : in[g] || (g > 0 && in[g - 1]));
+          in = next;
+          if (in[runs - 1]) return true;
+        }
+        return false;
       };
       planner.Block(Counterexample::Prefix(*last, j));
       int lower = -1, available = -1;

@@ -27,7 +27,12 @@ struct Counterexample {
     kExactLasso,
     /// "Reaching cell `failed_cell` along these cells failed": exclude every path whose first
     /// failed_cell + 1 destuttered cells can be required to hold at least
-    /// path.required[0..failed_cell] (position by position). Blocking is on required sets:
+    /// path.required[0..failed_cell], position by position after merging consecutive
+    /// equal required sets (as synthesis merges them before the search): a later path is
+    /// excluded when its first cells can be grouped into consecutive runs, every cell of
+    /// run i requiring at least the i-th merged set, the last run starting at the failed
+    /// cell. (So after "reaching a with nothing required before failed", a path through
+    /// b to a is excluded too: it asks the search for more.) Blocking is on required sets:
     /// a later path is proposed only with required sets that do not contain the failed ones
     /// at some position <= failed_cell, so the search never receives a prefix at least as
     /// hard as one it failed on. `path` must be a path returned by Next() (destuttered).

@@ -176,8 +176,10 @@ struct Z3Planner {
     z3::expr loop;
     std::vector<z3::expr> advances;  // advances[i]: some position in i..K advances (exactly)
   };
-  // "Reaching cell j with these requirements failed": a[k][t] is forced when the first t+1
-  // destuttered blocks up to position k have required sets containing req[0..t].
+  // "Reaching cell j with these requirements failed": a[k][t] is forced when the destuttered
+  // cells up to position k can be split into t+1 consecutive non-empty groups, every cell of
+  // group i with a required set containing req[i] (req holds no two equal neighbours but
+  // possibly the last two).
   struct PrefixBlock {
     std::vector<std::vector<int>> req;  // subformula indices, t = 0..j
     std::vector<std::vector<z3::expr>> a;
@@ -568,6 +570,12 @@ struct Z3Planner {
       }
       z3::expr a = Fresh("pa");
       solver.add(z3::implies(prev[t] && !p.adv, a));
+      // A new cell that requires at least req[t] may stay in group t: synthesis merges
+      // consecutive equal required sets before the search, so such a path gives the search
+      // the problem it failed on, or a harder one, whatever the labels. (Exact equality
+      // would not do: the required sets returned are minimized after Z3, so Z3's own may
+      // be larger and would dodge the block.)
+      solver.add(z3::implies(prev[t] && p.adv && ReqContains(k, b->req[t]), a));
       if (t >= 1) solver.add(z3::implies(prev[t - 1] && p.adv && ReqContains(k, b->req[t]), a));
       row.push_back(a);
     }
@@ -644,6 +652,9 @@ struct Z3Planner {
         // A requirement of `false`, or (at cell 0) outside the initial label, is never met.
         for (size_t s = 0; s < bits.size(); ++s)
           if (bits[s] && formula.node(subformulas[s]).kind == NodeKind::kFalse) return;
+        // Merge consecutive equal required sets, as synthesis merged them for the search
+        // (the failed cell j keeps its own entry: reaching it is what failed).
+        if (t > 0 && t < j && req == b.req.back()) continue;
         b.req.push_back(req);
       }
       prefix_blocks.push_back(std::move(b));

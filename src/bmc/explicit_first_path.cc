@@ -328,9 +328,35 @@ class Search {
     Eigen::VectorXd lower(nx + 1), upper(nx + 1);
     lower << p.lower, -1.0;
     upper << p.upper, 1.0;
-    const LpResult result = SolveLp(c, A, b, lower, upper, /*presolve=*/false);
-    if (result.status != LpStatus::kOptimal || !(result.x(nx) > kMargin)) return std::nullopt;
-    return Eigen::VectorXd(result.x.head(nx));
+    // GLPK's point holds within GLPK's own tolerances (about 1e-7 on rows and bounds), not
+    // ours: it is re-checked (bounds exactly, non-strict rows exactly, strict rows by
+    // kMargin) before it is trusted. A point that fails is solved again once with every row
+    // and bound pulled in by a relative 1e-6 (a point of a slightly smaller set), and dropped
+    // if that fails too: the search then misses this branch, which it may (it proves nothing).
+    for (int attempt = 0; attempt < 2; ++attempt) {
+      if (attempt == 1) {
+        for (int r = 0; r < rows; ++r) b(r) -= 1e-6 * std::max(1.0, std::abs(b(r)));
+        for (int j = 0; j < nx; ++j) {
+          const double lo = p.lower(j), hi = p.upper(j);
+          const double d = 1e-6 * std::max(1.0, std::max(std::abs(lo), std::abs(hi)));
+          if (std::isfinite(lo) && std::isfinite(hi) && hi - lo <= 2 * d) continue;
+          if (std::isfinite(lo)) lower(j) = lo + d;
+          if (std::isfinite(hi)) upper(j) = hi - d;
+        }
+      }
+      const LpResult result = SolveLp(c, A, b, lower, upper, /*presolve=*/false);
+      if (result.status != LpStatus::kOptimal || !(result.x(nx) > kMargin)) return std::nullopt;
+      Eigen::VectorXd x = result.x.head(nx);
+      ++out_->rechecked_points;
+      if (PointHolds(p, x)) return x;
+      ++out_->rejected_points;
+    }
+    return std::nullopt;
+  }
+  bool PointHolds(const Program& p, const Eigen::VectorXd& x) const {
+    for (int j = 0; j < x.size(); ++j)
+      if (!(x(j) >= p.lower(j) && x(j) <= p.upper(j))) return false;
+    return RowsHoldAt(p, 0, x);
   }
   bool RowsHoldAt(const Program& p, size_t from, const Eigen::VectorXd& x) const {
     for (size_t r = from; r < p.g.size(); ++r) {
@@ -654,6 +680,11 @@ class Search {
     std::vector<std::uint64_t> masks = PrefixMasks(index);
     for (int c : loop) masks.push_back(cells_[c].mask);
     ExplicitPath path;
+    for (int i = index; i >= 0; i = states_[i].parent)
+      path.witnesses.push_back(states_[i].cell < 0 ? Eigen::VectorXd(problem_.initial.mean)
+                                                   : cells_[states_[i].cell].witness);
+    std::reverse(path.witnesses.begin(), path.witnesses.end());
+    for (int c : loop) path.witnesses.push_back(cells_[c].witness);
     for (std::uint64_t mask : masks) {
       std::vector<int> label;
       for (int node : all_subformulas_) {

@@ -44,12 +44,17 @@ struct ExplicitPathLimits {
 struct ExplicitPath {
   std::vector<std::vector<int>> labels;  // full labels: sorted node ids, `true` nodes included
   std::optional<int> loop;               // loop start (>= 1), or none for a finite path
+  /// Per cell, a mean with exactly that label (re-checked in doubles: inside the state
+  /// bounds, every atom decided with margin); cell 0's is the initial mean.
+  std::vector<Eigen::VectorXd> witnesses;
 };
 
 struct ExplicitPathSearch {
   std::optional<ExplicitPath> path;
   std::string outcome;  // "path", or why none was returned (a limit, or none up to a bound)
   int lps = 0, states = 0, cycle_nodes = 0, evaluations = 0;
+  int rechecked_points = 0;  // LP solutions re-checked before use
+  int rejected_points = 0;   // of these, outside the program by our (exact) reading
 };
 
 /// `initial_bits[s]`: whether subformulas[s] holds at the initial belief (its label).

@@ -10,6 +10,9 @@
 
 #include <chrono>
 #include <memory>
+#include <optional>
+#include <set>
+#include <utility>
 #include <vector>
 #include <sstream>
 #include <stdexcept>
@@ -222,6 +225,11 @@ Synthesizer::Result Synthesizer::Solve() {
     }
   }
 
+  // The merged search problems (required sets and loop) whose loop the search failed to
+  // close. An exact-lasso block excludes one lasso of labels; another lasso with other labels
+  // but the same merged required sets would give the search the same problem again, so it is
+  // blocked at once (issue 13 item 5). Prefix blocks are on merged required sets already.
+  std::set<std::pair<std::vector<std::vector<int>>, std::optional<int>>> failed_lassos;
   int searches = 0;
   for (int iteration = 0;; ++iteration) {
     if (stopped()) return finish(Status::kUnknown, "interrupted");
@@ -284,6 +292,11 @@ Synthesizer::Result Synthesizer::Solve() {
     std::vector<int> first_cell;
     const AbstractPath path = MergeRepeatedCells(proposed, &first_cell);
 
+    if (failed_lassos.count({path.required, path.loop})) {
+      planner->Block(Counterexample::ExactLasso(proposed));
+      ++st.blocked;
+      continue;
+    }
     Iteration it;
     it.index = ++searches;  // (a restart of BMC with a deeper bound is no iteration)
     it.bound = proposal.bound;
@@ -352,6 +365,7 @@ Synthesizer::Result Synthesizer::Solve() {
         it.deepest_cell = lp.failed_cell - 1;
         if (lp.only_loop_failed || lp.failed_cell >= path.size()) {
           planner->Block(Counterexample::ExactLasso(proposed));
+          failed_lassos.insert({path.required, path.loop});
           it.outcome = "lasso blocked by the convex stage (" + lp.message + ")";
         } else {
           planner->Block(Counterexample::Prefix(proposed, first_cell[lp.failed_cell]));
@@ -418,6 +432,7 @@ Synthesizer::Result Synthesizer::Solve() {
     const int failed = found.deepest_cell + 1;
     if (found.only_loop_failed || failed >= path.size()) {
       planner->Block(Counterexample::ExactLasso(proposed));
+      failed_lassos.insert({path.required, path.loop});
       it.outcome = convex_note + "lasso blocked (loop not closed)";
     } else {
       planner->Block(Counterexample::Prefix(proposed, first_cell[failed]));
