@@ -284,7 +284,9 @@ Synthesizer::Result Synthesizer::Solve() {
           planner = std::make_unique<DiscretePlanner>(problem_, bmc_options);
           continue;
         }
-        if (proposal.no_path_at_any_bound) {
+        // The BMC encoding is exact where the emptiness check allows the verifier's tolerances:
+        // its "no path at any bound" is a proof only when the emptiness check did not find a run.
+        if (proposal.no_path_at_any_bound && emptiness->status != EmptinessResult::Status::kNonEmpty) {
           result.proof = "abstraction-empty";
           result.proof_detail = "the bound-independent constraints of the BMC encoding are unsatisfiable, so the "
                                 "abstraction has no path that satisfies the formula at any bound";
