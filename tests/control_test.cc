@@ -15,7 +15,7 @@
 namespace idprtl {
 namespace {
 
-using testing::SpecFromText;
+using testing::ClosedLoopDouble;
 
 TEST(SolveLqr, ScalarIntegratorGainIsMinusOneOverTheGoldenRatio) {
   // P = 1 + P - P^2 / (1 + P) gives P^2 = P + 1, P = phi; F = -P / (1 + P) = -1 / phi.
@@ -56,24 +56,9 @@ TEST(SolveLqr, UncontrollableStableModeIsStabilizable) {
   EXPECT_NEAR(c->gain(0, 1), 0.0, 1e-12);
 }
 
-// A 2-D double integrator with a position sensor and constant noise, closed loop.
-const char* kDouble = R"(name: double
-system:
-  A: [[1, 0.5], [0, 1]]
-  B: [[0.125], [0.5]]
-  C: [[1, 0]]
-  disturbance: {diagonal: [0.001, 0.004]}
-  noise: [[0.09]]
-  input_bounds: {lower: [-2], upper: [2]}
-  state_bounds: {lower: [-10, -5], upper: [10, 5]}
-initial: {mean: [0, 0], covariance: {diagonal: [0.2, 0.05]}}
-predicates: {a: {h: [1, 0], a: 5}}
-formula: "a"
-execution: {state_weight: [[1, 0], [0, 0.5]], input_weight: 2, chance: closed_loop}
-)";
 
 TEST(ChanceModel, EstimateCovariancesMatchADirectMonteCarloOfTheClosedLoop) {
-  Problem pb = SpecFromText(kDouble);
+  Problem pb = ClosedLoopDouble();
   const ChanceModel chance(pb);
   ASSERT_TRUE(chance.closed_loop());
   const int H = 12, n = 2;
@@ -146,7 +131,7 @@ TEST(ChanceModel, EstimateCovariancesMatchADirectMonteCarloOfTheClosedLoop) {
 }
 
 TEST(ChanceModel, MloEvaluatesOnSAndClosedLoopOnSPlusD) {
-  Problem pb = SpecFromText(kDouble);
+  Problem pb = ClosedLoopDouble();
   Eigen::MatrixXd S = Eigen::MatrixXd::Identity(2, 2), D = 0.5 * Eigen::MatrixXd::Identity(2, 2);
   EXPECT_TRUE(ChanceModel(pb).Covariance(S, D).isApprox(1.5 * S));
   pb.execution.chance = ExecutionSettings::Chance::kMlo;
@@ -154,7 +139,7 @@ TEST(ChanceModel, MloEvaluatesOnSAndClosedLoopOnSPlusD) {
 }
 
 TEST(ChanceModel, InputBackoffIsTheQuantileOfTheFeedbackSpread) {
-  Problem pb = SpecFromText(kDouble);
+  Problem pb = ClosedLoopDouble();
   const ChanceModel chance(pb);
   const Eigen::MatrixXd D = (Eigen::MatrixXd(2, 2) << 0.04, 0.01, 0.01, 0.09).finished();
   const double sd = std::sqrt((chance.gain() * D * chance.gain().transpose())(0, 0));

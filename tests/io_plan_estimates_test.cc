@@ -11,22 +11,8 @@
 namespace idprtl {
 namespace {
 
-using testing::SpecFromText;
+using testing::ClosedLoopDouble;
 
-const char* kSpec = R"(name: double
-system:
-  A: [[1, 0.5], [0, 1]]
-  B: [[0.125], [0.5]]
-  C: [[1, 0]]
-  disturbance: {diagonal: [0.001, 0.004]}
-  noise: [[0.09]]
-  input_bounds: {lower: [-2], upper: [2]}
-  state_bounds: {lower: [-10, -5], upper: [10, 5]}
-initial: {mean: [0, 0], covariance: {diagonal: [0.2, 0.05]}}
-predicates: {a: {h: [1, 0], a: 5}}
-formula: "a"
-execution: {chance: closed_loop}
-)";
 
 PlanFile Feasible(const Problem& pb) {
   PlanFile f;
@@ -49,7 +35,7 @@ std::string Message(const std::function<void()>& f) {
 }
 
 TEST(PlanEstimates, FeedbackGainAndEstimateCovariancesRoundTripExactly) {
-  Problem pb = SpecFromText(kSpec);
+  Problem pb = ClosedLoopDouble();
   PlanFile f = Feasible(pb);
   PlanFile back = ParsePlanFile(PlanFileToJson(f), "p.json");
   ASSERT_TRUE(back.plan);
@@ -61,7 +47,7 @@ TEST(PlanEstimates, FeedbackGainAndEstimateCovariancesRoundTripExactly) {
 }
 
 TEST(PlanEstimates, ClosedLoopPlanWithoutOrWithWrongDIsBadInput) {
-  Problem pb = SpecFromText(kSpec);
+  Problem pb = ClosedLoopDouble();
   PlanFile f = Feasible(pb);
   Plan no_d = *f.plan;
   no_d.estimates.clear();
@@ -85,7 +71,7 @@ TEST(PlanEstimates, ClosedLoopPlanWithoutOrWithWrongDIsBadInput) {
 }
 
 TEST(PlanEstimates, MalformedStatedBeliefsAreBadInput) {
-  Problem pb = SpecFromText(kSpec);
+  Problem pb = ClosedLoopDouble();
   const std::string good = PlanFileToJson(Feasible(pb));
   auto with = [&](const std::string& key, const std::string& value) {
     // Replace the value of "key": [...] (up to the matching bracket) by `value`.
@@ -124,7 +110,7 @@ TEST(PlanEstimates, MalformedStatedBeliefsAreBadInput) {
 }
 
 TEST(PlanEstimates, PlotDrawsAPrioriAndLighterMloEllipsesUnderClosedLoop) {
-  Problem pb = SpecFromText(kSpec);
+  Problem pb = ClosedLoopDouble();
   PlanFile f = Feasible(pb);
   PlotOptions opt;
   opt.ellipse_every = 1;

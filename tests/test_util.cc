@@ -16,6 +16,8 @@ std::string SourcePath(const std::string& relative) {
   return std::string(IDPRTL_SOURCE_DIR) + "/" + relative;
 }
 
+Problem ClosedLoopDouble() { return LoadSpec(SourcePath("tests/data/specs/closed_loop_double.yaml")); }
+
 std::string TempDir() {
   char tmpl[] = "/tmp/idprtl-test-XXXXXX";
   char* d = mkdtemp(tmpl);

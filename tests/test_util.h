@@ -22,4 +22,9 @@ CommandResult RunCli(const std::string& args);
 /// Loads a spec from YAML text (file name "test.yaml" in messages).
 Problem SpecFromText(const std::string& yaml);
 
+/// tests/data/specs/closed_loop_double.yaml: a 1-D double integrator with constant noise under
+/// closed-loop chances and explicit LQR weights, shared by the closed-loop tests (and the
+/// Python tests, which load the same file).
+Problem ClosedLoopDouble();
+
 }  // namespace idprtl::testing

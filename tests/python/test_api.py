@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import idprtl
-from conftest import CLI, run_cli, spec_path
+from conftest import CLI, SOURCE_DIR, run_cli, spec_path
 
 
 
@@ -321,26 +321,8 @@ def test_the_gil_is_released_during_simulate(reach_avoid):
     assert elapsed > 0.1 and len(ticks) > 3, (elapsed, len(ticks))
 
 
-CLOSED_LOOP_SPEC = """
-name: double-closed-loop
-system:
-  A: [[1, 0.5], [0, 1]]
-  B: [[0.125], [0.5]]
-  C: [[1, 0]]
-  disturbance: {diagonal: [0.001, 0.004]}
-  noise: [[0.09]]
-  input_bounds: {lower: [-2], upper: [2]}
-  state_bounds: {lower: [-10, -5], upper: [10, 5]}
-initial: {mean: [0, 0], covariance: {diagonal: [0.2, 0.05]}}
-predicates:
-  goal: {box: {x0: [3, 5]}}
-formula: "F G goal"
-execution: {state_weight: [[1, 0], [0, 0.5]], input_weight: 2, chance: closed_loop}
-"""
-
-
 def test_closed_loop_plans_carry_the_gain_and_the_estimate_covariances(tmp_path, reach_avoid):
-    problem = idprtl.load_spec_string(CLOSED_LOOP_SPEC)
+    problem = idprtl.load_spec(os.path.join(SOURCE_DIR, "tests", "data", "specs", "closed_loop_double.yaml"))
     r = idprtl.solve(problem, seed=0)
     assert r.status == "feasible"
     plan = r.plan
