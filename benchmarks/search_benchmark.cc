@@ -46,6 +46,23 @@ std::vector<int> Sorted(std::vector<int> v) {
   return v;
 }
 
+// {} then {target}: reach a box with no other constraint.
+AbstractPath Reach(const Problem& pb, const char* target) {
+  AbstractPath p;
+  p.required = {{}, {Node(pb, target)}};
+  return p;
+}
+
+// {!wall}, {!wall, target}, then {!wall} forever: visit the target, never touch the wall (the
+// loop is on {!wall}: hovering in the target box would need its steady-state covariance to fit).
+AbstractPath VisitAvoiding(const Problem& pb, const char* wall, const char* target) {
+  const int safe = Node(pb, wall, true);
+  AbstractPath p;
+  p.required = {{safe}, Sorted({safe, Node(pb, target)}), {safe}};
+  p.loop = 2;
+  return p;
+}
+
 struct Scenario {
   const char* name;
   const char* spec;  // relative to the source tree
@@ -74,11 +91,7 @@ std::vector<Scenario> Scenarios() {
          return p;
        }},
       {"strip-detour", "benchmarks/specs/search_strip.yaml",
-       [](const Problem& pb) {
-         AbstractPath p;
-         p.required = {{}, {Node(pb, "target")}};
-         return p;
-       }},
+       [](const Problem& pb) { return Reach(pb, "target"); }},
       // The beacon example: a beacon line at px = 7.5 (specs/examples/reach_avoid_active.yaml).
       {"beacon", "specs/examples/reach_avoid_active.yaml",
        [](const Problem& pb) {
@@ -88,11 +101,7 @@ std::vector<Scenario> Scenarios() {
        }},
       // A smooth (Gaussian-shaped) beacon field, tuned on.
       {"beacon-smooth", "benchmarks/specs/search_beacon_smooth.yaml",
-       [](const Problem& pb) {
-         AbstractPath p;
-         p.required = {{}, {Node(pb, "target")}};
-         return p;
-       }},
+       [](const Problem& pb) { return Reach(pb, "target"); }},
       // A smooth beacon field, held out: never tuned on.
       {"beacon-untuned", "benchmarks/specs/search_beacon_untuned.yaml",
        [](const Problem& pb) {
@@ -105,24 +114,10 @@ std::vector<Scenario> Scenarios() {
        }},
       // A second held-out smooth beacon field (the first turned out infeasible for both).
       {"beacon-heldout", "benchmarks/specs/search_beacon_heldout.yaml",
-       [](const Problem& pb) {
-         const int safe = Node(pb, "wall", true);
-         AbstractPath p;
-         // F target, then G !wall: the loop is on {!wall} (hovering in the target box would
-         // need its steady-state covariance to fit the box).
-         p.required = {{safe}, Sorted({safe, Node(pb, "target")}), {safe}};
-         p.loop = 2;
-         return p;
-       }},
+       [](const Problem& pb) { return VisitAvoiding(pb, "wall", "target"); }},
       // A third held-out smooth beacon field.
       {"beacon-heldout2", "benchmarks/specs/search_beacon_heldout2.yaml",
-       [](const Problem& pb) {
-         const int safe = Node(pb, "wall", true);
-         AbstractPath p;
-         p.required = {{safe}, Sorted({safe, Node(pb, "target")}), {safe}};
-         p.loop = 2;
-         return p;
-       }},
+       [](const Problem& pb) { return VisitAvoiding(pb, "wall", "target"); }},
   };
 }
 
