@@ -4,6 +4,32 @@ state-dependent noise variants). Run from the repository root; the specs are com
 script only documents how they were made and keeps the variants consistent."""
 import os
 
+
+
+def double_integrator(noise, x0, y0, disturbance='0.0001, 0.0001, 0.0004, 0.0004',
+                      covariance='0.01, 0.01, 0.0001, 0.0001'):
+    """The system, initial belief and eps shared by every generated example (also by
+    scripts/make_proof_examples.py): the 2-D double integrator in a 10 x 10 workspace."""
+    return f'''system:
+  states: [px, py, vx, vy]
+  inputs: [ax, ay]
+  dt: 0.25
+  A: [[1, 0, 0.25, 0], [0, 1, 0, 0.25], [0, 0, 1, 0], [0, 0, 0, 1]]
+  B: [[0.03125, 0], [0, 0.03125], [0.25, 0], [0, 0.25]]
+  C: [[1, 0, 0, 0], [0, 1, 0, 0]]
+  disturbance: {{diagonal: [{disturbance}]}}
+  noise: {noise}
+  input_bounds: {{lower: [-1, -1], upper: [1, 1]}}
+  state_bounds: {{lower: [0, 0, -1.5, -1.5], upper: [10, 10, 1.5, 1.5]}}
+
+initial:
+  mean: [{x0}, {y0}, 0, 0]
+  covariance: {{diagonal: [{covariance}]}}
+
+eps: 0.05
+'''
+
+
 HEADER = '''# {title}
 # Belief-space version of the stlpy benchmark scenario "{stlpy}" (Kurtz & Lin): a 2-D double
 # integrator (position += 0.25 v + 0.03125 a, v += 0.25 a), untimed PRTL formula.
@@ -13,24 +39,7 @@ name: {name}
 description: >
   {desc}
 
-system:
-  states: [px, py, vx, vy]
-  inputs: [ax, ay]
-  dt: 0.25
-  A: [[1, 0, 0.25, 0], [0, 1, 0, 0.25], [0, 0, 1, 0], [0, 0, 0, 1]]
-  B: [[0.03125, 0], [0, 0.03125], [0.25, 0], [0, 0.25]]
-  C: [[1, 0, 0, 0], [0, 1, 0, 0]]
-  disturbance: {{diagonal: [0.0001, 0.0001, 0.0004, 0.0004]}}
-  noise: {noise}
-  input_bounds: {{lower: [-1, -1], upper: [1, 1]}}
-  state_bounds: {{lower: [0, 0, -1.5, -1.5], upper: [10, 10, 1.5, 1.5]}}
-
-initial:
-  mean: [{x0}, {y0}, 0, 0]
-  covariance: {{diagonal: [0.01, 0.01, 0.0001, 0.0001]}}
-
-eps: 0.05
-
+{system}
 predicates:
 {preds}
 formula: "{formula}"
@@ -106,7 +115,7 @@ if __name__ == '__main__':
             text = HEADER.format(
                 title=s['title'], stlpy=s['stlpy'], hard=s['hard'], noise_text=text.replace('BX', bx),
                 name=key.replace('_', '-') + suffix.replace('_', '-'), desc=s['desc'],
-                noise=noise.replace('BX', bx), x0=s['x0'], y0=s['y0'], preds='\n'.join(s['preds']),
+                system=double_integrator(noise.replace('BX', bx), s['x0'], s['y0']), preds='\n'.join(s['preds']),
                 formula=s['formula'])
             with open(os.path.join(out_dir, key + suffix + '.yaml'), 'w') as f:
                 f.write(text)
