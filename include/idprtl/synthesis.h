@@ -73,6 +73,26 @@ class Synthesizer {
     double total_seconds = 0.0;
     /// The stage that produced the plan: "convex" or "sparse_rrt" (empty without a plan).
     std::string stage;
+
+    /// Calls visit(name, value) for every field above, in order: the one list of the fields
+    /// for reports and bindings (the Python `Result.statistics` dict is built from it). A new
+    /// field is added here too.
+    template <class Visitor>
+    void Visit(Visitor&& visit) const {
+      visit("bound", bound);
+      visit("iterations", iterations);
+      visit("blocked", blocked);
+      visit("tree_nodes", tree_nodes);
+      visit("bmc_seconds", bmc_seconds);
+      visit("emptiness_seconds", emptiness_seconds);
+      visit("search_seconds", search_seconds);
+      visit("convex_seconds", convex_seconds);
+      visit("convex_plans", convex_plans);
+      visit("convex_lp_solves", convex_lp_solves);
+      visit("convex_blocked", convex_blocked);
+      visit("total_seconds", total_seconds);
+      visit("stage", stage);
+    }
   };
 
   /// One line per iteration, for progress reports.

@@ -163,12 +163,9 @@ py::object Covariances(const Plan& p) {
 }
 
 py::dict StatisticsDict(const Synthesizer::Statistics& s, double wall_seconds) {
-  return py::dict("wall_seconds"_a = wall_seconds, "bound"_a = s.bound, "iterations"_a = s.iterations, "blocked"_a = s.blocked,
-                  "tree_nodes"_a = s.tree_nodes, "bmc_seconds"_a = s.bmc_seconds,
-                  "search_seconds"_a = s.search_seconds, "total_seconds"_a = s.total_seconds,
-                  "emptiness_seconds"_a = s.emptiness_seconds, "convex_seconds"_a = s.convex_seconds,
-                  "convex_plans"_a = s.convex_plans, "convex_blocked"_a = s.convex_blocked,
-                  "stage"_a = s.stage);
+  py::dict d("wall_seconds"_a = wall_seconds);
+  s.Visit([&](const char* name, const auto& value) { d[name] = value; });
+  return d;
 }
 
 // The size checks of `idprtl verify` / `simulate`: a plan that does not fit the spec is bad

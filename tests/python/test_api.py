@@ -71,9 +71,10 @@ def test_result_fields(reach_avoid):
     assert r.status == "feasible" and "verified: valid" in r.message
     assert bool(r)
     s = r.statistics
-    assert set(s) == {"bound", "iterations", "blocked", "tree_nodes", "bmc_seconds", "search_seconds",
-                      "total_seconds", "wall_seconds", "emptiness_seconds", "convex_seconds", "convex_plans",
-                      "convex_blocked", "stage"}
+    # Every key of the plan file's stats, and the solver's own counters beside them.
+    assert set(json.loads(r.to_json())["stats"]) <= set(s)
+    assert {"blocked", "wall_seconds", "emptiness_seconds", "convex_plans", "convex_lp_solves",
+            "convex_blocked"} <= set(s)
     assert s["stage"] in ("convex", "sparse_rrt")
     assert s["iterations"] >= 1 and 0 < s["total_seconds"] <= s["wall_seconds"]
     assert "feasible" in repr(r)
