@@ -307,4 +307,26 @@ TEST(Formula, HoldsWithAllLiteralsFalseOnTheConstantSequence) {
       f.Or(f.Until(f.True(), a), f.Release(f.False(), f.True()))));  // F a | G true
 }
 
+// Dnf: terms sorted and unique, a duplicate term once, the cap honoured, U / R refused, and
+// contradictory terms kept (IsContradictory names them; proofs must not drop them).
+TEST(FormulaDnf, DistributesDeduplicatesAndCaps) {
+  Formula f;
+  const Literal a{0, false}, na{0, true}, b{1, false}, c{2, false};
+  // (a | b) & (!a | c) | (b & a)
+  const int node = f.Or(f.And(f.Or(f.Lit(a), f.Lit(b)), f.Or(f.Lit(na), f.Lit(c))), f.And(f.Lit(b), f.Lit(a)));
+  std::vector<std::vector<Literal>> terms;
+  ASSERT_TRUE(f.Dnf(node, 64, &terms));
+  std::sort(terms.begin(), terms.end());
+  const std::vector<std::vector<Literal>> expected = {{a, na}, {a, b}, {a, c}, {na, b}, {b, c}};
+  EXPECT_EQ(terms, expected);
+  EXPECT_TRUE(Formula::IsContradictory(terms[0]));
+  for (std::size_t i = 1; i < terms.size(); ++i) EXPECT_FALSE(Formula::IsContradictory(terms[i]));
+  EXPECT_FALSE(f.Dnf(node, 4, &terms));  // 5 terms > 4
+  ASSERT_TRUE(f.Dnf(f.True(), 1, &terms));
+  EXPECT_EQ(terms, std::vector<std::vector<Literal>>{{}});
+  ASSERT_TRUE(f.Dnf(f.False(), 1, &terms));
+  EXPECT_TRUE(terms.empty());
+  EXPECT_FALSE(f.Dnf(f.Until(f.True(), f.Lit(a)), 64, &terms));
+}
+
 }  // namespace idprtl

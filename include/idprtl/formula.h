@@ -63,6 +63,19 @@ class Formula {
   /// Literals occurring under `node`, sorted and unique.
   std::vector<Literal> LiteralsUnder(int node) const;
 
+  /// Disjunctive normal form of a propositional node: its terms (conjunctions of literals,
+  /// each sorted and unique), without duplicate terms. `true` is one empty term, `false` none.
+  /// A term may hold a literal and its negation (see IsContradictory).
+  /// Returns false if `node` is not propositional (U / R) or the DNF would have more than
+  /// `max_terms` terms.
+  bool Dnf(int node, int max_terms, std::vector<std::vector<Literal>>* terms) const;
+
+  /// True iff a sorted term holds an atom and its negation. No belief satisfies both exactly
+  /// (P(h'x <= a) > 1 - eps and P(h'x > a) > 1 - eps); within the verifier's tolerances a
+  /// deterministic belief on the boundary can, so only searches may drop such terms, never
+  /// a proof.
+  static bool IsContradictory(const std::vector<Literal>& term);
+
   /// Truth of a node when every literal is false (an uncertain belief) at every position: the
   /// all-literals-false sink of ltl.h. For a propositional node its value under that
   /// valuation; on the constant sequence `f U g` and `f R g` both hold iff `g` does.

@@ -75,7 +75,7 @@ class Queries {
     if (!refine) return;
     for (int node : subformulas_) {
       std::vector<std::vector<Literal>> dnf;
-      if (!Dnf(node, &dnf) || dnf.size() < 2) continue;
+      if (!pb_.formula.Dnf(node, 64, &dnf) || dnf.size() < 2) continue;
       refined_.push_back(node);
       for (auto& term : dnf) {
         props_.push_back(pb.formula.size() + static_cast<int>(terms_.size()));
@@ -85,36 +85,6 @@ class Queries {
   }
   const Set& refined() const { return refined_; }
   int terms() const { return static_cast<int>(terms_.size()); }
-
-  // DNF of a propositional node, at most 64 terms (false if more).
-  bool Dnf(int node, std::vector<std::vector<Literal>>* out) {
-    const FormulaNode& n = pb_.formula.node(node);
-    out->clear();
-    switch (n.kind) {
-      case NodeKind::kTrue: out->push_back({}); return true;
-      case NodeKind::kFalse: return true;
-      case NodeKind::kLiteral: out->push_back({n.literal}); return true;
-      case NodeKind::kOr: {
-        std::vector<std::vector<Literal>> a, b;
-        if (!Dnf(n.left, &a) || !Dnf(n.right, &b)) return false;
-        *out = a;
-        out->insert(out->end(), b.begin(), b.end());
-        return out->size() <= 64;
-      }
-      case NodeKind::kAnd: {
-        std::vector<std::vector<Literal>> a, b;
-        if (!Dnf(n.left, &a) || !Dnf(n.right, &b) || a.size() * b.size() > 64) return false;
-        for (const auto& x : a)
-          for (const auto& y : b) {
-            std::vector<Literal> t = x;
-            t.insert(t.end(), y.begin(), y.end());
-            out->push_back(t);
-          }
-        return true;
-      }
-      default: return false;
-    }
-  }
 
   z3::expr PropTruth(int id, const std::vector<z3::expr>& x, double scale) {
     if (id < pb_.formula.size()) return Truth(id, x, scale);

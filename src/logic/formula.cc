@@ -85,6 +85,45 @@ std::vector<int> Formula::StateSubformulas() const {
   return {out.begin(), out.end()};
 }
 
+bool Formula::Dnf(int node, int cap, std::vector<std::vector<Literal>>* out) const {
+  const FormulaNode& nd = this->node(node);
+  out->clear();
+  switch (nd.kind) {
+    case NodeKind::kTrue: out->push_back({}); return true;
+    case NodeKind::kFalse: return true;
+    case NodeKind::kLiteral: out->push_back({nd.literal}); return true;
+    case NodeKind::kOr: {
+      std::vector<std::vector<Literal>> a, b;
+      if (!Dnf(nd.left, cap, &a) || !Dnf(nd.right, cap, &b)) return false;
+      *out = std::move(a);
+      for (auto& c : b)
+        if (std::find(out->begin(), out->end(), c) == out->end()) out->push_back(std::move(c));
+      return static_cast<int>(out->size()) <= cap;
+    }
+    case NodeKind::kAnd: {
+      std::vector<std::vector<Literal>> a, b;
+      if (!Dnf(nd.left, cap, &a) || !Dnf(nd.right, cap, &b)) return false;
+      if (static_cast<long long>(a.size()) * static_cast<long long>(b.size()) > cap) return false;
+      for (const auto& x : a)
+        for (const auto& y : b) {
+          std::vector<Literal> c = x;
+          c.insert(c.end(), y.begin(), y.end());
+          std::sort(c.begin(), c.end());
+          c.erase(std::unique(c.begin(), c.end()), c.end());
+          if (std::find(out->begin(), out->end(), c) == out->end()) out->push_back(std::move(c));
+        }
+      return true;
+    }
+    default: return false;  // U / R: not propositional
+  }
+}
+
+bool Formula::IsContradictory(const std::vector<Literal>& term) {
+  for (std::size_t i = 0; i + 1 < term.size(); ++i)
+    if (term[i].atom == term[i + 1].atom) return true;  // sorted and unique: l and !l
+  return false;
+}
+
 std::vector<Literal> Formula::LiteralsUnder(int node) const {
   std::set<Literal> lits;
   std::vector<int> stack{node};

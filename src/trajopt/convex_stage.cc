@@ -37,43 +37,6 @@ struct CellInfo {
   bool too_many_disjuncts = false;
 };
 
-// DNF of a propositional node; false if it would have more than `cap` disjuncts.
-bool Dnf(const Formula& f, int node, int cap, std::vector<std::vector<Literal>>* out) {
-  const FormulaNode& nd = f.node(node);
-  out->clear();
-  switch (nd.kind) {
-    case NodeKind::kTrue: out->push_back({}); return true;
-    case NodeKind::kFalse: return true;
-    case NodeKind::kLiteral: out->push_back({nd.literal}); return true;
-    case NodeKind::kOr: {
-      std::vector<std::vector<Literal>> a, b;
-      if (!Dnf(f, nd.left, cap, &a) || !Dnf(f, nd.right, cap, &b)) return false;
-      *out = std::move(a);
-      for (auto& c : b)
-        if (std::find(out->begin(), out->end(), c) == out->end()) out->push_back(std::move(c));
-      return static_cast<int>(out->size()) <= cap;
-    }
-    case NodeKind::kAnd: {
-      std::vector<std::vector<Literal>> a, b;
-      if (!Dnf(f, nd.left, cap, &a) || !Dnf(f, nd.right, cap, &b)) return false;
-      if (static_cast<long long>(a.size()) * static_cast<long long>(b.size()) > cap) return false;
-      for (const auto& x : a)
-        for (const auto& y : b) {
-          std::vector<Literal> c = x;
-          c.insert(c.end(), y.begin(), y.end());
-          std::sort(c.begin(), c.end());
-          c.erase(std::unique(c.begin(), c.end()), c.end());
-          bool contradictory = false;  // l and !l: P(h'x<=a) > 1-eps and P(h'x>a) > 1-eps
-          for (std::size_t i = 0; i + 1 < c.size(); ++i)
-            if (c[i].atom == c[i + 1].atom) contradictory = true;
-          if (!contradictory && std::find(out->begin(), out->end(), c) == out->end()) out->push_back(std::move(c));
-        }
-      return true;
-    }
-    default: return false;  // U / R: not propositional
-  }
-}
-
 // Positions of one LP: the cell of each constrained position. Finite: positions 0..H all
 // constrained. Loop: positions 0..H-1, and m[H] = m[l].
 struct Layout {
@@ -175,7 +138,9 @@ struct ConvexStage::Impl {
           throw std::invalid_argument("abstract path: required[" + std::to_string(k) + "] holds node " +
                                       std::to_string(node) + ", not a propositional node of the formula");
         std::vector<std::vector<Literal>> dnf;
-        if (!Dnf(problem.formula, node, o.max_disjuncts, &dnf)) {
+        const bool small = problem.formula.Dnf(node, o.max_disjuncts, &dnf);
+        std::erase_if(dnf, Formula::IsContradictory);  // no LP point satisfies l and !l
+        if (!small) {
           cells[k].too_many_disjuncts = true;
         } else if (dnf.empty()) {
           cells[k].unsatisfiable = true;
