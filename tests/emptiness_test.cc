@@ -142,6 +142,46 @@ TEST(Emptiness, CovarianceLowerBoundMatchesThePlansCovariances) {
   }
 }
 
+// Starting very certain (initial variance 1e-8), the position sd grows from 0.031 (step 1) to
+// 0.0975 (steady state, measurement variance 0.1, disturbance 0.001). A 0.18-wide target
+// needs sd < 0.0547: only steps 1..3 are certain enough. The minimum over all steps (0.031)
+// proves nothing; the bound indexed by the step does, where the target is more than 3 steps
+// away, and where it is 1.5 away the problem is solved.
+std::string CertainStartSpec(double target_x) {
+  std::ostringstream p;
+  p.precision(17);
+  p << "  target: {box: {x0: [" << target_x - 0.09 << ", " << target_x + 0.09 << "], x1: [1.91, 2.09]}}\n";
+  return Integrator2d(12, 4, 1, 2, "0.1", p.str(), "F target", "0.001", "1.0e-8");
+}
+
+TEST(Emptiness, CertainStartFarTightTargetIsProvedByTheBoundIndexedByStep) {
+  const Problem pb = SpecFromText(CertainStartSpec(8));
+  EmptinessOptions unindexed;
+  unindexed.index_by_step = false;
+  EXPECT_EQ(CheckEmptiness(pb, unindexed).status, S::kNonEmpty);
+  const EmptinessResult r = CheckEmptiness(pb);
+  ASSERT_EQ(r.status, S::kEmpty) << r.message;
+  EXPECT_EQ(r.proof, "covariance-lower-bound");
+  EXPECT_NE(r.proof_detail.find("tightened by the covariance lower bound of step k"), std::string::npos)
+      << r.proof_detail;
+  EXPECT_NE(r.proof_detail.find("`target` holds at no belief from step 4 on (target.x0.lo: best sd from step 4 on 0.06"),
+            std::string::npos) << r.proof_detail;
+  EXPECT_NE(r.proof_detail.find("needs sd < 0.054"), std::string::npos) << r.proof_detail;
+
+  const Synthesizer::Result s = Synthesizer(pb, Synthesizer::Options::FromProblem(pb)).Solve();
+  EXPECT_EQ(s.status, Synthesizer::Status::kInfeasible) << s.message;
+  EXPECT_EQ(s.proof, "covariance-lower-bound");
+}
+
+TEST(Emptiness, CertainStartNearTightTargetIsSolved) {
+  const Problem pb = SpecFromText(CertainStartSpec(2.5));
+  EXPECT_EQ(CheckEmptiness(pb).status, S::kNonEmpty);
+  const Synthesizer::Result s = Synthesizer(pb, Synthesizer::Options::FromProblem(pb)).Solve();
+  ASSERT_EQ(s.status, Synthesizer::Status::kFeasible) << s.message;
+  ASSERT_TRUE(s.plan);
+  EXPECT_TRUE(VerifyPlan(pb, *s.plan).valid);
+}
+
 // A plan crossing a wall with its input at the bound plus the verifier's tolerance: valid,
 // so the abstraction must keep its run (it does with the tolerances, not without).
 TEST(Emptiness, VerifierToleranceOnInputsIsInsideTheAbstraction) {

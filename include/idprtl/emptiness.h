@@ -39,7 +39,14 @@ struct EmptinessOptions {
   /// disjunctive state subformula split into its DNF terms (convex pieces: a negated box
   /// into its half-spaces, a union of stones into the stones) as extra label propositions.
   bool refine = true;
-  int max_cells = 400;                // realizable cells reached
+  /// When the cells leave a run with every atom tightened by the bound's minimum over all
+  /// steps, try a product that also counts steps (up to max_indexed_steps), each step's atoms
+  /// tightened by that step's bound (steps with bounds within 0.1% of each other grouped,
+  /// at most max_step_levels groups). Only its emptiness is used (a proof).
+  bool index_by_step = true;
+  int max_step_levels = 48;
+  int max_indexed_steps = 400;
+  int max_cells = 400;                // realizable cells reached (per level of the step index)
   long long max_product_nodes = 200000;
   int max_alternatives = 4096;        // automaton successors of one node on one cell
   /// Seconds from the call; when they run out the check gives up (kTooLarge). 0: no limit.
@@ -71,5 +78,23 @@ EmptinessResult CheckEmptiness(const Problem& problem, const EmptinessOptions& o
 /// covariance S_k satisfies at every position k >= 1, or 0 where none is proven.
 /// `how` (optional) says how W was bounded.
 std::vector<double> CovarianceLowerBoundSd(const Problem& problem, std::string* how = nullptr);
+
+/// The same bound indexed by the step k (S_lb[k] = Riccati(S_lb[k-1], W_min), S_lb[0] = S0).
+struct CovarianceLowerBound {
+  /// at[k-1][i]: a lower bound on sqrt(h_i' S_k h_i) for every plan, k = 1..at.size().
+  std::vector<std::vector<double>> at;
+  /// rest[i]: a lower bound at every step k > at.size() (all zeros: nothing proven).
+  std::vector<double> rest;
+  /// all[i]: at every step k >= 1 (= CovarianceLowerBoundSd).
+  std::vector<double> all;
+  std::string how;  // how W was bounded, or why nothing is proven
+};
+CovarianceLowerBound ComputeCovarianceLowerBound(const Problem& problem);
+
+/// A proven lower bound on the diagonal of W(m) over every mean a valid plan can measure at
+/// (inside state_bounds, widened by their tolerance): W itself for constant noise (its
+/// diagonal); for expressions, interval evaluation (docs/discrete_layer.md). nullopt where
+/// no positive bound is proven for some entry; `how` says which and why.
+std::optional<Eigen::VectorXd> NoiseLowerBound(const Problem& problem, std::string* how = nullptr);
 
 }  // namespace idprtl

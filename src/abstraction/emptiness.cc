@@ -68,9 +68,10 @@ class Queries {
  public:
   // `refine`: the labels also carry the DNF terms (convex pieces) of every state subformula
   // with a disjunction, as extra propositions with ids formula.size() + j.
-  Queries(const Problem& pb, const EmptinessOptions& opt, std::vector<double> sd, bool refine,
+  // `levels`: the shift (sd) of every atom, per level of the step index (Run).
+  Queries(const Problem& pb, const EmptinessOptions& opt, std::vector<std::vector<double>> levels, bool refine,
           const Deadline& deadline)
-      : deadline_(deadline), pb_(pb), opt_(opt), sd_(std::move(sd)), subformulas_(pb.formula.StateSubformulas()) {
+      : deadline_(deadline), pb_(pb), opt_(opt), levels_(std::move(levels)), subformulas_(pb.formula.StateSubformulas()) {
     props_ = subformulas_;
     if (!refine) return;
     for (int node : subformulas_) {
@@ -116,10 +117,10 @@ class Queries {
     }
   }
 
-  z3::expr PropTruth(int id, const std::vector<z3::expr>& x, double scale) {
-    if (id < pb_.formula.size()) return Truth(id, x, scale);
+  z3::expr PropTruth(int id, const std::vector<z3::expr>& x, double scale, int level) {
+    if (id < pb_.formula.size()) return Truth(id, x, scale, level);
     z3::expr t = ctx_.bool_val(true);
-    for (const Literal& lit : terms_[id - pb_.formula.size()]) t = t && LiteralTruth(lit, x, scale);
+    for (const Literal& lit : terms_[id - pb_.formula.size()]) t = t && LiteralTruth(lit, x, scale, level);
     return t;
   }
 
@@ -133,25 +134,26 @@ class Queries {
   }
   z3::expr Num(double v) { return internal::ExactReal(ctx_, v); }
 
-  // Truth of a propositional node at x (zero covariance), atoms shifted by q * sd * scale.
-  z3::expr Truth(int node, const std::vector<z3::expr>& x, double scale) {
+  // Truth of a propositional node at x (zero covariance), atoms shifted by q * sd * scale
+  // with the sds of `level`.
+  z3::expr Truth(int node, const std::vector<z3::expr>& x, double scale, int level) {
     const FormulaNode& n = pb_.formula.node(node);
     switch (n.kind) {
       case NodeKind::kTrue: return ctx_.bool_val(true);
       case NodeKind::kFalse: return ctx_.bool_val(false);
-      case NodeKind::kLiteral: return LiteralTruth(n.literal, x, scale);
-      case NodeKind::kAnd: return Truth(n.left, x, scale) && Truth(n.right, x, scale);
-      case NodeKind::kOr: return Truth(n.left, x, scale) || Truth(n.right, x, scale);
+      case NodeKind::kLiteral: return LiteralTruth(n.literal, x, scale, level);
+      case NodeKind::kAnd: return Truth(n.left, x, scale, level) && Truth(n.right, x, scale, level);
+      case NodeKind::kOr: return Truth(n.left, x, scale, level) || Truth(n.right, x, scale, level);
       default: throw std::logic_error("CheckEmptiness: temporal node in a state subformula");
     }
   }
 
-  z3::expr LiteralTruth(const Literal& lit, const std::vector<z3::expr>& x, double scale) {
+  z3::expr LiteralTruth(const Literal& lit, const std::vector<z3::expr>& x, double scale, int level) {
     const Atom& atom = pb_.atoms[lit.atom];
     z3::expr hx = ctx_.real_val(0);
     for (size_t i = 0; i < x.size(); ++i)
       if (atom.h(i) != 0) hx = hx + Num(atom.h(i)) * x[i];
-    const double shift = scale * atom.q * sd_[lit.atom];
+    const double shift = scale * atom.q * levels_[level][lit.atom];
     // s (a - h'x) > shift: h'x < a - shift, or for a negation h'x > a + shift.
     return lit.negated ? hx > Num(atom.a + shift) : hx < Num(atom.a - shift);
   }
@@ -168,7 +170,7 @@ class Queries {
 
   // y' within the loop-closure tolerance of A z + B u: |A z + B u - y'|_inf <= 1e-6 max(1, |y'|_inf).
   void AddStep(z3::solver& s, const std::vector<z3::expr>& z, const std::vector<z3::expr>& u,
-               const std::vector<z3::expr>& y) {
+               const std::vector<z3::expr>& y, const std::string& t_name = "t_loop") {
     const InputBounds& ib = pb_.input_bounds;
     for (int r = 0; r < ib.H.rows(); ++r) {
       z3::expr hu = ctx_.real_val(0);
@@ -199,7 +201,7 @@ class Queries {
       if (!std::isfinite(lo) || !std::isfinite(hi)) finite = false;
       else big = std::max({big, std::abs(lo) + Tol(lo), std::abs(hi) + Tol(hi)});
     }
-    z3::expr t = finite ? Num(big) : ctx_.real_const("t_loop");
+    z3::expr t = finite ? Num(big) : ctx_.real_const(t_name.c_str());
     if (!finite) {
       z3::expr_vector is_max(ctx_);
       s.add(t >= 1);
@@ -216,9 +218,9 @@ class Queries {
   }
 
   // Every label y can take in a model of s (all-SAT over the subformula truths).
-  std::vector<Set> AllLabels(z3::solver& s, const std::vector<z3::expr>& y, int* checks) {
+  std::vector<Set> AllLabels(z3::solver& s, const std::vector<z3::expr>& y, int level, int* checks) {
     std::vector<z3::expr> truths;
-    for (int id : props_) truths.push_back(PropTruth(id, y, 1.0));
+    for (int id : props_) truths.push_back(PropTruth(id, y, 1.0, level));
     std::vector<Set> labels;
     while (true) {
       deadline_.Check();
@@ -242,15 +244,27 @@ class Queries {
     return labels;
   }
 
-  // Successor labels of a cell (nullptr: the initial mean exactly).
-  std::vector<Set> Successors(const Set* from, int* checks) {
+  // Successor labels (at level `to`) of a cell (at level `from_level`; nullptr: the initial
+  // mean exactly). `reach` >= 1: the cell's means are also reachable from the initial mean in
+  // exactly `reach` steps (a chain of steps with the same tolerances, inside the bounds).
+  std::vector<Set> Successors(const Set* from, int from_level, int to, int reach, int* checks) {
     z3::solver s(ctx_, z3::solver::simple());
     const int n = pb_.system.n();
     std::vector<z3::expr> z = Vars("z", n), u = Vars("u", pb_.system.m()), y = Vars("y", n);
+    if (from && reach >= 1) {
+      std::vector<z3::expr> p = Vars("p0_", n);
+      for (int i = 0; i < n; ++i) s.add(p[i] == Num(pb_.initial.mean(i)));
+      for (int j = 1; j <= reach; ++j) {
+        std::vector<z3::expr> next = j == reach ? z : Vars("p" + std::to_string(j) + "_", n);
+        AddStep(s, p, Vars("v" + std::to_string(j) + "_", pb_.system.m()), next, "t_reach" + std::to_string(j));
+        AddInBounds(s, next);
+        p = std::move(next);
+      }
+    }
     if (from) {
       AddInBounds(s, z);
       for (int id : props_) {
-        const z3::expr t = PropTruth(id, z, 1.0);
+        const z3::expr t = PropTruth(id, z, 1.0, from_level);
         s.add(std::binary_search(from->begin(), from->end(), id) ? t : !t);
       }
     } else {
@@ -258,16 +272,16 @@ class Queries {
     }
     AddStep(s, z, u, y);
     AddInBounds(s, y);
-    return AllLabels(s, y, checks);
+    return AllLabels(s, y, to, checks);
   }
 
   // Is the proposition (node or term id) true at some mean in the bounds, atoms shifted by
   // `scale`?
-  bool Realizable(int id, double scale) {
+  bool Realizable(int id, double scale, int level) {
     z3::solver s(ctx_, z3::solver::simple());
     std::vector<z3::expr> x = Vars("x", pb_.system.n());
     AddInBounds(s, x);
-    s.add(PropTruth(id, x, scale));
+    s.add(PropTruth(id, x, scale, level));
     const z3::check_result r = s.check();
     if (r == z3::unknown) throw std::runtime_error("CheckEmptiness: z3: " + s.reason_unknown());
     return r == z3::sat;
@@ -298,7 +312,7 @@ class Queries {
   Deadline deadline_;
   const Problem& pb_;
   const EmptinessOptions& opt_;
-  std::vector<double> sd_;
+  std::vector<std::vector<double>> levels_;
   Set subformulas_;
   Set props_;                               // subformulas, then term ids
   std::vector<std::vector<Literal>> terms_;
@@ -472,19 +486,32 @@ AbstractPath Canonical(std::vector<Set> seq, std::optional<int> loop) {
 
 namespace {
 
-EmptinessResult Run(const Problem& pb, const EmptinessOptions& opt, const std::vector<double>& sd_lb,
-                    bool tighten, bool refine, std::string* refined_text, const Deadline& deadline) {
+// The tightening of the atoms by position: position k >= 1 uses the sds of level
+// level_of[min(k, kstar) - 1], kstar = level_of.size(); the product counts steps up to kstar.
+// Without the step index: one level and kstar = 1 (the product of cells alone).
+struct StepIndex {
+  std::vector<std::vector<double>> levels;
+  std::vector<int> level_of;
+  int kstar() const { return static_cast<int>(level_of.size()); }
+  static StepIndex Constant(std::vector<double> sd) {
+    StepIndex s;
+    s.levels.push_back(std::move(sd));
+    s.level_of.push_back(0);
+    return s;
+  }
+};
+
+EmptinessResult Run(const Problem& pb, const EmptinessOptions& opt, const StepIndex& index, bool refine,
+                    std::string* refined_text, const Deadline& deadline) {
   EmptinessResult res;
   const Formula& f = pb.formula;
-  std::vector<double> sd(pb.atoms.size(), 0.0);
-  if (tighten) sd = sd_lb;
 
   std::vector<int> untils;
   for (int node : f.Reachable())
     if (f.node(node).kind == NodeKind::kUntil) untils.push_back(node);
 
   try {
-    Queries q(pb, opt, sd, refine, deadline);
+    Queries q(pb, opt, index.levels, refine, deadline);
     if (refine && q.refined().empty()) {
       res.message = "nothing to refine";
       return res;
@@ -497,10 +524,14 @@ EmptinessResult Run(const Problem& pb, const EmptinessOptions& opt, const std::v
       }
     }
     Tableau tableau(f, opt.max_alternatives);
-    // Cells: index 0 is the initial state (label with the initial covariance, at m0 exactly).
+    // Cells: index 0 is the initial state (label with the initial covariance, at m0 exactly);
+    // the others are (level, label): the same label at another level is another region.
+    // With the step index, a cell of step c < kstar is (c, label): its means also lie in the
+    // set reachable from m0 in c steps; the cells of step kstar are (kstar, label).
     std::vector<Set> cell_label;
-    std::vector<std::optional<std::vector<int>>> cell_succ;
-    std::map<Set, int> cell_index;
+    std::vector<int> cell_step;
+    std::map<int, std::vector<int>> cell_succ;
+    std::map<std::pair<int, Set>, int> cell_index;
     Set init_label;
     for (int node : q.subformulas()) {
       const NodeKind kind = f.node(node).kind;
@@ -508,32 +539,39 @@ EmptinessResult Run(const Problem& pb, const EmptinessOptions& opt, const std::v
         init_label.push_back(node);
     }
     cell_label.push_back(init_label);
-    cell_succ.emplace_back();
+    cell_step.push_back(0);
     int checks = 0;
+    const int kstar = index.kstar();
+    const int max_cells = opt.max_cells * kstar;
     auto successors = [&](int c) -> const std::vector<int>& {
-      if (!cell_succ[c]) {
+      auto found = cell_succ.find(c);
+      if (found == cell_succ.end()) {
         deadline.Check();
-        std::vector<Set> labels = q.Successors(c == 0 ? nullptr : &cell_label[c], &checks);
+        const int step = cell_step[c], to_step = std::min(step + 1, kstar);
+        const int from_level = c == 0 ? -1 : index.level_of[step - 1], to = index.level_of[to_step - 1];
+        const int reach = c != 0 && step < kstar ? step : 0;
+        std::vector<Set> labels = q.Successors(c == 0 ? nullptr : &cell_label[c], from_level, to, reach, &checks);
         std::vector<int> out;
         for (Set& l : labels) {
-          auto it = cell_index.find(l);
+          auto key = std::make_pair(to_step, l);
+          auto it = cell_index.find(key);
           int id;
           if (it == cell_index.end()) {
-            if (static_cast<int>(cell_index.size()) >= opt.max_cells)
-              throw TooLarge{"more than " + std::to_string(opt.max_cells) + " cells"};
+            if (static_cast<int>(cell_index.size()) >= max_cells)
+              throw TooLarge{"more than " + std::to_string(max_cells) + " cells"};
             id = static_cast<int>(cell_label.size());
-            cell_index[l] = id;
+            cell_index[key] = id;
             cell_label.push_back(l);
-            cell_succ.emplace_back();
+            cell_step.push_back(to_step);
           } else {
             id = it->second;
           }
           out.push_back(id);
         }
         res.transitions += static_cast<long long>(out.size());
-        cell_succ[c] = std::move(out);
+        found = cell_succ.emplace(c, std::move(out)).first;
       }
-      return *cell_succ[c];
+      return found->second;
     };
 
     // Product nodes (cell, owed set).
@@ -547,13 +585,17 @@ EmptinessResult Run(const Problem& pb, const EmptinessOptions& opt, const std::v
       q_sets.push_back(std::move(s));
       return id;
     };
-    std::map<std::pair<int, int>, int> node_index;
-    std::vector<std::pair<int, int>> nodes;  // (cell, q)
+    struct Node {
+      int step, cell, q;  // step: min(k, kstar)
+      auto operator<=>(const Node&) const = default;
+    };
+    std::map<Node, int> node_index;
+    std::vector<Node> nodes;
     std::vector<std::vector<int>> adj;
     std::vector<int> parent;
     std::deque<int> work;
-    auto intern_node = [&](int cell, int qs, int from) {
-      auto key = std::make_pair(cell, qs);
+    auto intern_node = [&](int step, int cell, int qs, int from) {
+      const Node key{step, cell, qs};
       auto it = node_index.find(key);
       if (it != node_index.end()) return it->second;
       if ((nodes.size() & 1023) == 0) deadline.Check();
@@ -567,16 +609,17 @@ EmptinessResult Run(const Problem& pb, const EmptinessOptions& opt, const std::v
       work.push_back(id);
       return id;
     };
-    for (const Set& s : tableau.Expand(f.root(), 0, init_label)) intern_node(0, intern_q(s), -1);
+    for (const Set& s : tableau.Expand(f.root(), 0, init_label)) intern_node(0, 0, intern_q(s), -1);
     while (!work.empty()) {
       const int v = work.front();
       work.pop_front();
-      const auto [cell, qs] = nodes[v];
+      const auto [step, cell, qs] = nodes[v];
+      const int step2 = std::min(step + 1, kstar);
       const std::vector<int> succ = successors(cell);  // copy: successors() may grow the tables
       const Set owed = q_sets[qs];
       for (int c2 : succ) {
         for (Set& s : tableau.Step(owed, c2, cell_label[c2])) {
-          const int w = intern_node(c2, intern_q(std::move(s)), v);
+          const int w = intern_node(step2, c2, intern_q(std::move(s)), v);
           adj[v].push_back(w);
         }
       }
@@ -586,7 +629,7 @@ EmptinessResult Run(const Problem& pb, const EmptinessOptions& opt, const std::v
 
     // A finite plan: obligations that hold on the all-literals-false sink.
     auto sink_ok = [&](int v) {
-      for (int node : q_sets[nodes[v].second])
+      for (int node : q_sets[nodes[v].q])
         if (!f.HoldsWithAllLiteralsFalse(node)) return false;
       return true;
     };
@@ -598,7 +641,7 @@ EmptinessResult Run(const Problem& pb, const EmptinessOptions& opt, const std::v
     };
     auto labels_of = [&](const std::vector<int>& path) {
       std::vector<Set> out;
-      for (int v : path) out.push_back(cell_label[nodes[v].first]);
+      for (int v : path) out.push_back(cell_label[nodes[v].cell]);
       return out;
     };
     std::optional<AbstractPath> witness;
@@ -613,7 +656,7 @@ EmptinessResult Run(const Problem& pb, const EmptinessOptions& opt, const std::v
       for (int v = 0; v < static_cast<int>(nodes.size()); ++v) {
         for (int w : adj[v])
           if (comp[w] == comp[v]) nontrivial[comp[v]] = 1;
-        const Set& owed = q_sets[nodes[v].second];
+        const Set& owed = q_sets[nodes[v].q];
         for (size_t i = 0; i < untils.size(); ++i)
           if (!std::binary_search(owed.begin(), owed.end(), untils[i])) fulfils[comp[v]][i] = 1;
       }
@@ -630,7 +673,7 @@ EmptinessResult Run(const Problem& pb, const EmptinessOptions& opt, const std::v
         for (size_t i = 0; i < untils.size(); ++i) {
           const int u = untils[i];
           auto p = Bfs(adj, at, in, [&](int w) {
-            const Set& o = q_sets[nodes[w].second];
+            const Set& o = q_sets[nodes[w].q];
             return !std::binary_search(o.begin(), o.end(), u);
           }, false);
           if (!p) throw std::logic_error("CheckEmptiness: fair SCC without its fulfilling node");
@@ -676,33 +719,113 @@ EmptinessResult Run(const Problem& pb, const EmptinessOptions& opt, const std::v
   return res;
 }
 
-// Subformulas that hold somewhere in the bounds without the tightening but nowhere with it,
-// with the largest fraction of the shifts they tolerate (bisection).
-std::string CovarianceDetail(const Problem& pb, const EmptinessOptions& opt, const std::vector<double>& sd) {
+// Levels of the step index (StepIndex) from the bound by step: consecutive steps whose bounds
+// differ by less than a relative `tol` (for every atom) share a level, bounded by their
+// minimum; from kstar on one level, bounded by the minimum over every later step. At most
+// `max_levels` levels, kstar <= max_steps.
+StepIndex BuildStepIndex(const CovarianceLowerBound& b, int max_levels, int max_steps, double tol) {
+  const int n = static_cast<int>(b.at.size()), na = static_cast<int>(b.rest.size());
+  auto value = [&](int k) -> const std::vector<double>& { return k <= n ? b.at[k - 1] : b.rest; };
+  // Suffix minima and maxima over steps k..infinity.
+  std::vector<std::vector<double>> smin(n + 2, b.rest), smax(n + 2, b.rest);
+  for (int k = n; k >= 1; --k)
+    for (int i = 0; i < na; ++i) {
+      smin[k][i] = std::min(smin[k + 1][i], value(k)[i]);
+      smax[k][i] = std::max(smax[k + 1][i], value(k)[i]);
+    }
+  auto flat = [&](const std::vector<double>& lo, const std::vector<double>& hi) {
+    for (int i = 0; i < na; ++i)
+      if (lo[i] < (1 - tol) * hi[i]) return false;
+    return true;
+  };
+  StepIndex idx;
+  int s = 1;
+  while (true) {
+    const int level = static_cast<int>(idx.levels.size());
+    if (s > n || s >= max_steps || level + 1 >= max_levels || flat(smin[s], smax[s])) {
+      idx.levels.push_back(smin[s]);
+      idx.level_of.push_back(level);
+      return idx;
+    }
+    std::vector<double> lo = value(s), hi = value(s);
+    int e = s;
+    while (e + 1 <= n && e + 1 < max_steps) {
+      std::vector<double> lo2 = lo, hi2 = hi;
+      for (int i = 0; i < na; ++i) lo2[i] = std::min(lo2[i], value(e + 1)[i]), hi2[i] = std::max(hi2[i], value(e + 1)[i]);
+      if (!flat(lo2, hi2)) break;
+      lo = lo2, hi = hi2, ++e;
+    }
+    idx.levels.push_back(lo);
+    for (int k = s; k <= e; ++k) idx.level_of.push_back(level);
+    s = e + 1;
+  }
+}
+
+// The step index can only exclude more runs than its smallest level does; it is worth a
+// product when some subformula or convex piece holds at some mean under the smallest bound
+// but under no mean at the largest one (e.g. a target that only the first, most certain
+// steps can satisfy).
+bool StepIndexMatters(const Problem& pb, const EmptinessOptions& opt, const StepIndex& idx,
+                      const std::vector<double>& all) {
+  std::vector<double> most = all;
+  for (const auto& l : idx.levels)
+    for (size_t i = 0; i < most.size(); ++i) most[i] = std::max(most[i], l[i]);
+  Queries q(pb, opt, {all, most}, true, Deadline{});
   const Formula& f = pb.formula;
-  Queries q(pb, opt, sd, true, Deadline{});  // subformulas and the convex pieces of the disjunctive ones
+  for (int id : q.props()) {
+    if (id < f.size() && (f.node(id).kind == NodeKind::kTrue || f.node(id).kind == NodeKind::kFalse)) continue;
+    if (q.Realizable(id, 1.0, 0) && !q.Realizable(id, 1.0, 1)) return true;
+  }
+  return false;
+}
+
+// Subformulas (and convex pieces) that hold somewhere in the bounds without the tightening but
+// nowhere with it from some step on, with the largest fraction of the shifts they tolerate
+// there (bisection).
+std::string CovarianceDetail(const Problem& pb, const EmptinessOptions& opt, const StepIndex& idx) {
+  const Formula& f = pb.formula;
+  const int L = static_cast<int>(idx.levels.size());
+  std::vector<int> first_step(L, 0);
+  for (int k = idx.kstar(); k >= 1; --k) first_step[idx.level_of[k - 1]] = k;
+  // Levels: the index's (0..L-1), zero shifts (L), the minimum over levels >= j (L + 1 + j).
+  std::vector<std::vector<double>> levels = idx.levels;
+  levels.push_back(std::vector<double>(pb.atoms.size(), 0.0));
+  for (int j = 0; j < L; ++j) {
+    std::vector<double> m = idx.levels[j];
+    for (int j2 = j; j2 < L; ++j2)
+      for (size_t i = 0; i < m.size(); ++i) m[i] = std::min(m[i], idx.levels[j2][i]);
+    levels.push_back(m);
+  }
+  Queries q(pb, opt, levels, true, Deadline{});  // subformulas and the convex pieces of the disjunctive ones
   std::ostringstream d;
   d.precision(4);
   int named = 0;
   for (int id : q.props()) {
     if (id < f.size() && (f.node(id).kind == NodeKind::kTrue || f.node(id).kind == NodeKind::kFalse)) continue;
-    if (q.Realizable(id, 1.0) || !q.Realizable(id, 0.0)) continue;
+    if (q.Realizable(id, 1.0, L - 1) || !q.Realizable(id, 0.0, L)) continue;
+    int j = L - 1;  // the first level from which on it holds nowhere
+    while (j > 0 && !q.Realizable(id, 1.0, j - 1)) --j;
     if (++named > 8) {
       d << "; ...";
       break;
     }
+    const int level = L + 1 + j;
+    const std::vector<double>& sd = levels[level];
     double lo = 0.0, hi = 1.0;  // the largest fraction of the shifts it tolerates
     for (int it = 0; it < 30; ++it) {
       const double mid = 0.5 * (lo + hi);
-      (q.Realizable(id, mid) ? lo : hi) = mid;
+      (q.Realizable(id, mid, level) ? lo : hi) = mid;
     }
-    d << "; `" << q.PropName(id) << "` holds at no belief after step 0 (";
+    const int k = first_step[j];
+    d << "; `" << q.PropName(id) << "` holds at no belief "
+      << (k <= 1 ? std::string("after step 0") : "from step " + std::to_string(k) + " on") << " (";
     bool first = true;
     for (const Literal& lit : q.PropLiterals(id)) {
       const Atom& a = pb.atoms[lit.atom];
       if (sd[lit.atom] <= 0) continue;
-      d << (first ? "" : ", ") << (lit.negated ? "!" : "") << a.name << ": best sd " << sd[lit.atom]
-        << ", needs sd < " << lo * sd[lit.atom];
+      d << (first ? "" : ", ") << (lit.negated ? "!" : "") << a.name << ": best sd "
+        << (k <= 1 ? "" : "from step " + std::to_string(k) + " on ") << sd[lit.atom] << ", needs sd < "
+        << lo * sd[lit.atom];
       first = false;
     }
     d << ")";
@@ -721,39 +844,77 @@ EmptinessResult CheckEmptiness(const Problem& pb, const EmptinessOptions& opt) {
                               std::chrono::duration<double>(opt.time_budget_seconds));
   }
   using S = EmptinessResult::Status;
-  std::string how;
-  const std::vector<double> sd = CovarianceLowerBoundSd(pb, &how);
+  const CovarianceLowerBound bound = ComputeCovarianceLowerBound(pb);
+  const std::vector<double>& sd = bound.all;
+  const std::string& how = bound.how;
   const bool tighten = opt.covariance_tightening && std::any_of(sd.begin(), sd.end(), [](double v) { return v > 0; });
+  const StepIndex plain = StepIndex::Constant(std::vector<double>(pb.atoms.size(), 0.0));
+  const StepIndex coarse = tighten ? StepIndex::Constant(sd) : plain;
   std::string refined;
   bool refine = false;
-  EmptinessResult res = Run(pb, opt, sd, tighten, false, nullptr, deadline);
+  EmptinessResult res = Run(pb, opt, coarse, false, nullptr, deadline);
   if (res.status == S::kNonEmpty && opt.refine) {
     // Lazy refinement: only when the coarse labels leave a run, split the non-convex state
     // subformulas into their convex DNF terms and ask again.
-    EmptinessResult fine = Run(pb, opt, sd, tighten, true, &refined, deadline);
+    EmptinessResult fine = Run(pb, opt, coarse, true, &refined, deadline);
     if (fine.status == S::kEmpty) {
       res = fine;
       refine = true;
     }
   }
+  std::optional<StepIndex> indexed;
   try {
+    if (res.status == S::kNonEmpty && opt.covariance_tightening && opt.index_by_step) {
+      // The bound indexed by the step: a product that also counts steps up to kstar, each
+      // step's atoms tightened by that step's bound. Its witness (if any) is not used: the
+      // coarse one above stays the answer; only its emptiness counts, as a proof.
+      StepIndex idx = BuildStepIndex(bound, opt.max_step_levels, opt.max_indexed_steps, 1e-3);
+      if (idx.levels.size() > 1 && StepIndexMatters(pb, opt, idx, sd)) {
+        for (bool r : {false, true}) {
+          if (r && !opt.refine) break;
+          std::string pieces;
+          const EmptinessResult e = Run(pb, opt, idx, r, &pieces, deadline);
+          if (e.status == S::kEmpty) {
+            res = e;
+            refine = r;
+            refined = pieces;
+            indexed = std::move(idx);
+            break;
+          }
+          if (e.status == S::kTooLarge) break;  // out of time or too large, or nothing to refine
+        }
+      }
+    }
     if (res.status == S::kEmpty) {
       const std::string pieces = refine ? "; refined into convex pieces: " + refined : "";
-      // Out of time here, the tightened run's emptiness is still the (covariance) proof.
-      const bool plain_empty = !tighten || Run(pb, opt, sd, false, refine, nullptr, deadline).status == S::kEmpty;
+      // Out of time here, the tightened run's emptiness is still the (covariance) proof. (The
+      // indexed product is only tried when the untightened one has a run.)
+      const bool plain_empty =
+          !indexed && (!tighten || Run(pb, opt, plain, refine, nullptr, deadline).status == S::kEmpty);
       if (plain_empty) {
         res.proof = "abstraction-empty";
         res.proof_detail = "the product of the abstraction (" + res.message.substr(res.message.find("; ") + 2) +
                            pieces + ") with the formula's tableau automaton has no accepting run: no finite or "
                            "lasso-shaped run of cells, of any length, satisfies the formula";
+      } else if (indexed) {
+        res.proof = "covariance-lower-bound";
+        res.proof_detail = "with the atoms of every step k >= 1 tightened by the covariance lower bound of step k (" +
+                           how + "; the product counts steps up to " + std::to_string(indexed->kstar()) + " in " +
+                           std::to_string(indexed->levels.size()) + " levels, the last bounded by the minimum over "
+                           "every later step), no run of the abstraction satisfies the formula (" +
+                           res.message.substr(res.message.find("; ") + 2) + pieces + ")" +
+                           CovarianceDetail(pb, opt, *indexed);
+        res.message += " (covariance bound indexed by the step)";
       } else {
         res.proof = "covariance-lower-bound";
         res.proof_detail = "with every atom after step 0 tightened by the covariance lower bound (" + how +
                            "), no run of the abstraction satisfies the formula (" +
                            res.message.substr(res.message.find("; ") + 2) + pieces + ")" +
-                           CovarianceDetail(pb, opt, sd);
+                           CovarianceDetail(pb, opt, coarse);
       }
     }
+  } catch (const TooLarge&) {
+    // Out of time while checking whether the step index matters: no proof from it.
   } catch (const z3::exception& e) {
     throw std::runtime_error(std::string("CheckEmptiness: z3 error: ") + e.msg());
   }

@@ -1,0 +1,412 @@
+// Interval evaluation of noise expressions; see interval_expr.h.
+
+#include "abstraction/interval_expr.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <map>
+
+namespace idprtl::internal {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+double Dn(double x, int ulps = 1) {
+  for (int i = 0; i < ulps && x > -kInf; ++i) x = std::nextafter(x, -kInf);
+  return x;
+}
+double Up(double x, int ulps = 1) {
+  for (int i = 0; i < ulps && x < kInf; ++i) x = std::nextafter(x, kInf);
+  return x;
+}
+constexpr int kTranscUlps = 4;
+
+bool Empty(const Interval& a) { return a.lo > a.hi; }
+Interval EmptyNan() { return {kInf, -kInf, true}; }
+bool HasInf(const Interval& a) { return std::isinf(a.lo) || std::isinf(a.hi); }
+bool HasZero(const Interval& a) { return a.lo <= 0 && a.hi >= 0; }
+
+// Widens [lo, hi] by `ulps` outward; a NaN endpoint (inf - inf) becomes infinite and sets nan.
+Interval Make(double lo, double hi, bool nan, int ulps) {
+  if (std::isnan(lo)) lo = -kInf, nan = true;
+  if (std::isnan(hi)) hi = kInf, nan = true;
+  return {Dn(lo, ulps), Up(hi, ulps), nan};
+}
+
+Interval Neg(const Interval& a) {
+  if (Empty(a)) return a;
+  return {-a.hi, -a.lo, a.nan};
+}
+
+Interval Add(const Interval& a, const Interval& b) {
+  if (Empty(a) || Empty(b)) return EmptyNan();
+  const bool nan = a.nan || b.nan || (a.hi == kInf && b.lo == -kInf) || (a.lo == -kInf && b.hi == kInf);
+  return Make(a.lo + b.lo, a.hi + b.hi, nan, 1);
+}
+
+double MulCorner(double x, double y) { return (x == 0 || y == 0) ? 0.0 : x * y; }
+
+Interval Mul(const Interval& a, const Interval& b) {
+  if (Empty(a) || Empty(b)) return EmptyNan();
+  const bool nan = a.nan || b.nan || (HasZero(a) && HasInf(b)) || (HasZero(b) && HasInf(a));
+  const double c[4] = {MulCorner(a.lo, b.lo), MulCorner(a.lo, b.hi), MulCorner(a.hi, b.lo), MulCorner(a.hi, b.hi)};
+  return Make(*std::min_element(c, c + 4), *std::max_element(c, c + 4), nan, 1);
+}
+
+Interval Div(const Interval& a, const Interval& b) {
+  if (Empty(a) || Empty(b)) return EmptyNan();
+  if (HasZero(b) || (HasInf(a) && HasInf(b))) return {-kInf, kInf, true};
+  const double c[4] = {a.lo / b.lo, a.lo / b.hi, a.hi / b.lo, a.hi / b.hi};
+  return Make(*std::min_element(c, c + 4), *std::max_element(c, c + 4), a.nan || b.nan, 1);
+}
+
+Interval Abs(const Interval& a) {
+  if (Empty(a)) return a;
+  if (a.lo >= 0) return a;
+  if (a.hi <= 0) return Neg(a);
+  return {0.0, std::max(-a.lo, a.hi), a.nan};
+}
+
+Interval Sqrt(const Interval& a) {
+  if (Empty(a) || a.hi < 0) return EmptyNan();
+  const double lo = std::max(a.lo, 0.0);
+  return {std::max(0.0, Dn(std::sqrt(lo))), Up(std::sqrt(a.hi)), a.nan || a.lo < 0};
+}
+
+Interval Exp(const Interval& a) {
+  if (Empty(a)) return a;
+  return {std::max(0.0, Dn(std::exp(a.lo), kTranscUlps)), Up(std::exp(a.hi), kTranscUlps), a.nan};
+}
+
+// log, log10, log2: increasing on [0, inf] (log 0 = -inf), NaN below 0.
+Interval Log(const Interval& a, double (*f)(double)) {
+  if (Empty(a) || a.hi < 0) return EmptyNan();
+  const double lo = std::max(a.lo, 0.0);
+  return {Dn(f(lo), kTranscUlps), Up(f(a.hi), kTranscUlps), a.nan || a.lo < 0};
+}
+
+// min / max over the arguments with muParser's NaN rule (a NaN argument may be dropped by
+// std::min / std::max, depending on its position): the non-NaN result lies within the hull of
+// the arguments' lower (upper) ends, and an argument that is never NaN always takes part.
+Interval MinMax(const std::vector<Interval>& v, bool is_min) {
+  bool nan = false, any_sure = false;
+  double lo = kInf, hi = -kInf, sure = is_min ? kInf : -kInf;
+  for (const Interval& a : v) {
+    nan = nan || a.nan;
+    if (Empty(a)) continue;
+    lo = std::min(lo, a.lo);
+    hi = std::max(hi, a.hi);
+    if (!a.nan) {
+      any_sure = true;
+      sure = is_min ? std::min(sure, a.hi) : std::max(sure, a.lo);
+    }
+  }
+  if (lo > hi) return EmptyNan();
+  if (any_sure) (is_min ? hi : lo) = sure;
+  return {lo, hi, nan};
+}
+
+bool IsInteger(double y) { return std::isfinite(y) && std::floor(y) == y; }
+
+}  // namespace
+
+Interval IntervalPow(const Interval& x, const Interval& y) {
+  if (Empty(x) || Empty(y)) return EmptyNan();
+  const bool nan = x.nan || y.nan;
+  auto P = [](double a, double b) { return std::pow(a, b); };
+  if (y.lo == y.hi && IsInteger(y.lo)) {
+    const double n = y.lo;
+    if (n == 0) return {1.0, 1.0, y.nan};  // pow(anything, 0) = 1, NaN included
+    const bool odd = std::fmod(n, 2.0) != 0;
+    double lo, hi;
+    if (n > 0) {
+      if (odd) lo = P(x.lo, n), hi = P(x.hi, n);
+      else if (x.lo >= 0) lo = P(x.lo, n), hi = P(x.hi, n);
+      else if (x.hi <= 0) lo = P(x.hi, n), hi = P(x.lo, n);
+      else lo = 0.0, hi = std::max(P(x.lo, n), P(x.hi, n));
+    } else if (HasZero(x)) {
+      if (odd) return {-kInf, kInf, nan};
+      lo = P(std::max(-x.lo, x.hi), n), hi = kInf;
+    } else {
+      // Away from 0: decreasing in |x|; odd keeps the sign.
+      if (odd) lo = P(x.hi, n), hi = P(x.lo, n);
+      else if (x.lo > 0) lo = P(x.hi, n), hi = P(x.lo, n);
+      else lo = P(x.lo, n), hi = P(x.hi, n);
+    }
+    Interval r = Make(lo, hi, nan, kTranscUlps);
+    if (!odd) r.lo = std::max(r.lo, 0.0);
+    return r;
+  }
+  Interval b = x;
+  bool n2 = nan;
+  if (x.lo < 0) {
+    // A negative base gives NaN for a non-integer exponent, a real value for an integer one.
+    if (y.lo != y.hi) return {-kInf, kInf, true};
+    if (x.hi < 0) return EmptyNan();  // y is a non-integer point
+    b.lo = 0.0;
+    n2 = true;
+  }
+  // b >= 0: pow = exp(y log b), and y * log b is extreme at a corner of the box.
+  const double c[4] = {P(b.lo, y.lo), P(b.lo, y.hi), P(b.hi, y.lo), P(b.hi, y.hi)};
+  double lo = kInf, hi = -kInf;
+  for (double v : c) {
+    if (std::isnan(v)) return {-kInf, kInf, true};
+    lo = std::min(lo, v), hi = std::max(hi, v);
+  }
+  if (HasZero(y) || (b.lo <= 1 && b.hi >= 1)) lo = std::min(lo, 1.0), hi = std::max(hi, 1.0);
+  Interval r = Make(lo, hi, n2, kTranscUlps);
+  r.lo = std::max(r.lo, 0.0);
+  return r;
+}
+
+// Recursive descent over muParser's grammar for the subset (see the header).
+class ExpressionParser {
+ public:
+  ExpressionParser(const std::string& s, const std::vector<std::string>& vars, IntervalExpression* out)
+      : s_(s), vars_(vars), out_(out) {}
+
+  bool Run(std::string* why) {
+    const int root = Expr();
+    Skip();
+    if (root < 0 || pos_ != s_.size()) {
+      if (why) *why = error_.empty() ? "unexpected '" + s_.substr(pos_, 10) + "'" : error_;
+      return false;
+    }
+    out_->root_ = root;
+    return true;
+  }
+
+ private:
+  using Op = IntervalExpression::Op;
+  void Skip() {
+    while (pos_ < s_.size() && std::isspace(static_cast<unsigned char>(s_[pos_]))) ++pos_;
+  }
+  bool Eat(char c) {
+    Skip();
+    if (pos_ < s_.size() && s_[pos_] == c) {
+      ++pos_;
+      return true;
+    }
+    return false;
+  }
+  int Add(Op op, std::vector<int> args, double value = 0.0, int var = -1) {
+    IntervalExpression::Node n;
+    n.op = op;
+    n.args = std::move(args);
+    n.value = value;
+    n.var = var;
+    out_->nodes_.push_back(std::move(n));
+    return static_cast<int>(out_->nodes_.size()) - 1;
+  }
+  int Fail(const std::string& why) {
+    if (error_.empty()) error_ = why;
+    return -1;
+  }
+  int Expr() {
+    int left = Term();
+    while (left >= 0) {
+      if (Eat('+')) {
+        const int r = Term();
+        left = r < 0 ? -1 : Add(Op::kAdd, {left, r});
+      } else if (Eat('-')) {
+        const int r = Term();
+        left = r < 0 ? -1 : Add(Op::kSub, {left, r});
+      } else {
+        break;
+      }
+    }
+    return left;
+  }
+  int Term() {
+    int left = Unary();
+    while (left >= 0) {
+      if (Eat('*')) {
+        const int r = Unary();
+        left = r < 0 ? -1 : Add(Op::kMul, {left, r});
+      } else if (Eat('/')) {
+        const int r = Unary();
+        left = r < 0 ? -1 : Add(Op::kDiv, {left, r});
+      } else {
+        break;
+      }
+    }
+    return left;
+  }
+  int Unary() {
+    if (Eat('-')) {
+      const int a = Unary();
+      return a < 0 ? -1 : Add(Op::kNeg, {a});
+    }
+    if (Eat('+')) return Unary();
+    return Power();
+  }
+  int Power() {
+    const int base = Primary();
+    if (base < 0) return -1;
+    if (!Eat('^')) return base;
+    const int e = Unary();  // right-associative, with a signed exponent
+    return e < 0 ? -1 : Add(Op::kPow, {base, e});
+  }
+  int Primary() {
+    Skip();
+    if (pos_ >= s_.size()) return Fail("unexpected end");
+    const char c = s_[pos_];
+    if (c == '(') {
+      ++pos_;
+      const int e = Expr();
+      if (e < 0) return -1;
+      return Eat(')') ? e : Fail("missing ')'");
+    }
+    if (std::isdigit(static_cast<unsigned char>(c)) || c == '.') {
+      size_t p = pos_;
+      bool digits = false;
+      while (p < s_.size() && std::isdigit(static_cast<unsigned char>(s_[p]))) ++p, digits = true;
+      if (p < s_.size() && s_[p] == '.') {
+        ++p;
+        while (p < s_.size() && std::isdigit(static_cast<unsigned char>(s_[p]))) ++p, digits = true;
+      }
+      if (!digits) return Fail("bad number");
+      if (p < s_.size() && (s_[p] == 'e' || s_[p] == 'E')) {
+        size_t q = p + 1;
+        if (q < s_.size() && (s_[q] == '+' || s_[q] == '-')) ++q;
+        if (q >= s_.size() || !std::isdigit(static_cast<unsigned char>(s_[q]))) return Fail("bad number");
+        while (q < s_.size() && std::isdigit(static_cast<unsigned char>(s_[q]))) ++q;
+        p = q;
+      }
+      const double v = std::strtod(s_.substr(pos_, p - pos_).c_str(), nullptr);
+      pos_ = p;
+      return Add(Op::kNum, {}, v);
+    }
+    if (std::isalpha(static_cast<unsigned char>(c)) || c == '_') {
+      size_t p = pos_;
+      while (p < s_.size() && (std::isalnum(static_cast<unsigned char>(s_[p])) || s_[p] == '_')) ++p;
+      const std::string name = s_.substr(pos_, p - pos_);
+      pos_ = p;
+      Skip();
+      if (pos_ < s_.size() && s_[pos_] == '(') {
+        static const std::map<std::string, std::pair<Op, bool>> kFunctions = {
+            {"abs", {Op::kAbs, false}},   {"sqrt", {Op::kSqrt, false}},  {"exp", {Op::kExp, false}},
+            {"log", {Op::kLog, false}},   {"ln", {Op::kLog, false}},     {"log10", {Op::kLog10, false}},
+            {"log2", {Op::kLog2, false}}, {"min", {Op::kMin, true}},     {"max", {Op::kMax, true}},
+            {"sum", {Op::kSum, true}},    {"avg", {Op::kAvg, true}}};
+        auto it = kFunctions.find(name);
+        if (it == kFunctions.end()) return Fail("function '" + name + "' is not bounded by interval evaluation");
+        ++pos_;
+        std::vector<int> args;
+        do {
+          const int a = Expr();
+          if (a < 0) return -1;
+          args.push_back(a);
+        } while (Eat(','));
+        if (!Eat(')')) return Fail("missing ')'");
+        if (!it->second.second && args.size() != 1) return Fail("'" + name + "' takes one argument");
+        return Add(it->second.first, std::move(args));
+      }
+      for (size_t i = 0; i < vars_.size(); ++i)
+        if (vars_[i] == name) {
+          if (std::find(out_->used_.begin(), out_->used_.end(), static_cast<int>(i)) == out_->used_.end())
+            out_->used_.push_back(static_cast<int>(i));
+          return Add(Op::kVar, {}, 0.0, static_cast<int>(i));
+        }
+      return Fail("'" + name + "' is not a state name");
+    }
+    return Fail(std::string("'") + c + "' is not bounded by interval evaluation");
+  }
+
+  const std::string& s_;
+  const std::vector<std::string>& vars_;
+  IntervalExpression* out_;
+  size_t pos_ = 0;
+  std::string error_;
+};
+
+std::optional<IntervalExpression> IntervalExpression::Parse(const std::string& text,
+                                                            const std::vector<std::string>& vars,
+                                                            std::string* why) {
+  IntervalExpression e;
+  ExpressionParser p(text, vars, &e);
+  if (!p.Run(why)) return std::nullopt;
+  std::sort(e.used_.begin(), e.used_.end());
+  return e;
+}
+
+Interval IntervalExpression::Evaluate(const std::vector<Interval>& box) const { return Eval(root_, box); }
+double IntervalExpression::EvaluatePoint(const std::vector<double>& x) const { return Point(root_, x); }
+
+Interval IntervalExpression::Eval(int id, const std::vector<Interval>& box) const {
+  const Node& n = nodes_[id];
+  auto arg = [&](int i) { return Eval(n.args[i], box); };
+  switch (n.op) {
+    case Op::kNum: return {n.value, n.value, false};
+    case Op::kVar: return box[n.var];
+    case Op::kNeg: return Neg(arg(0));
+    case Op::kAdd: return Add(arg(0), arg(1));
+    case Op::kSub: return Add(arg(0), Neg(arg(1)));
+    case Op::kMul: return Mul(arg(0), arg(1));
+    case Op::kDiv: return Div(arg(0), arg(1));
+    case Op::kPow: return IntervalPow(arg(0), arg(1));
+    case Op::kAbs: return Abs(arg(0));
+    case Op::kSqrt: return Sqrt(arg(0));
+    case Op::kExp: return Exp(arg(0));
+    case Op::kLog: return Log(arg(0), [](double v) { return std::log(v); });
+    case Op::kLog10: return Log(arg(0), [](double v) { return std::log10(v); });
+    case Op::kLog2: return Log(arg(0), [](double v) { return std::log2(v); });
+    case Op::kMin:
+    case Op::kMax: {
+      std::vector<Interval> v;
+      for (size_t i = 0; i < n.args.size(); ++i) v.push_back(arg(static_cast<int>(i)));
+      return MinMax(v, n.op == Op::kMin);
+    }
+    case Op::kSum:
+    case Op::kAvg: {
+      Interval s = arg(0);
+      for (size_t i = 1; i < n.args.size(); ++i) s = Add(s, arg(static_cast<int>(i)));
+      if (n.op == Op::kAvg) {
+        const double k = static_cast<double>(n.args.size());
+        s = Div(s, {k, k, false});
+      }
+      return s;
+    }
+  }
+  return {-kInf, kInf, true};
+}
+
+double IntervalExpression::Point(int id, const std::vector<double>& x) const {
+  const Node& n = nodes_[id];
+  auto arg = [&](int i) { return Point(n.args[i], x); };
+  switch (n.op) {
+    case Op::kNum: return n.value;
+    case Op::kVar: return x[n.var];
+    case Op::kNeg: return -arg(0);
+    case Op::kAdd: return arg(0) + arg(1);
+    case Op::kSub: return arg(0) - arg(1);
+    case Op::kMul: return arg(0) * arg(1);
+    case Op::kDiv: return arg(0) / arg(1);
+    case Op::kPow: return std::pow(arg(0), arg(1));
+    case Op::kAbs: return std::abs(arg(0));
+    case Op::kSqrt: return std::sqrt(arg(0));
+    case Op::kExp: return std::exp(arg(0));
+    case Op::kLog: return std::log(arg(0));
+    case Op::kLog10: return std::log10(arg(0));
+    case Op::kLog2: return std::log2(arg(0));
+    case Op::kMin:
+    case Op::kMax: {
+      double r = arg(0);
+      for (size_t i = 1; i < n.args.size(); ++i) r = n.op == Op::kMin ? std::min(r, arg(static_cast<int>(i)))
+                                                                      : std::max(r, arg(static_cast<int>(i)));
+      return r;
+    }
+    case Op::kSum:
+    case Op::kAvg: {
+      double s = 0.0;
+      for (size_t i = 0; i < n.args.size(); ++i) s += arg(static_cast<int>(i));
+      return n.op == Op::kAvg ? s / static_cast<double>(n.args.size()) : s;
+    }
+  }
+  return std::nan("");
+}
+
+}  // namespace idprtl::internal

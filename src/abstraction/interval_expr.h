@@ -1,0 +1,64 @@
+#pragma once
+// Interval evaluation of noise expressions (spec-format.md: a number or an expression over the
+// state names with + - * / ^, min, max, abs, sqrt, exp, log). muParser has no interval mode,
+// so the expression is parsed again here, with muParser's grammar for this subset (precedence
+// + - < * / = unary sign < ^, ^ right-associative with a signed exponent: -x^2 = -(x^2),
+// 2^-x^2 = 2^(-(x^2))), and evaluated over a box with outward rounding: every result interval
+// contains every value muParser's double evaluation can give at a point of the box.
+//
+// Supported: numbers, the state names, + - * / ^, unary + -, ( ), and the functions abs,
+// sqrt, exp, log, ln (both natural), log10, log2, min, max, sum, avg. Anything else
+// (other muParser built-ins, constants, comparisons, ?:, &&) makes Parse fail: no bound.
+//
+// Soundness: the arithmetic and sqrt are correctly rounded in IEEE doubles, so widening each
+// result by one ulp outward contains the rounded value; exp, log, log10, log2 and pow (glibc:
+// errors below 1-2 ulp) are widened by 4 ulps. Values muParser can produce that are NaN (sqrt
+// of a negative, 0 * inf, ...) are tracked by a flag, because muParser's min and max drop a
+// NaN in a later argument (min(1, sqrt(-1)) = 1). A NaN variance is invalid in a plan, so the
+// flag only matters inside min / max. Tested against muParser at sampled points of random
+// expressions (tests/emptiness_noise_bound_test.cc).
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace idprtl::internal {
+
+struct Interval {
+  double lo = 0.0, hi = 0.0;  // [lo, hi] over the extended reals, lo <= hi
+  bool nan = false;           // NaN possible as well
+};
+
+class IntervalExpression {
+ public:
+  /// Parses `text` over the variables `vars`; nullopt with the reason in `why` if the
+  /// expression uses something this evaluator does not bound.
+  static std::optional<IntervalExpression> Parse(const std::string& text, const std::vector<std::string>& vars,
+                                                 std::string* why = nullptr);
+  /// Contains every value of the expression at points of the box (one interval per variable).
+  Interval Evaluate(const std::vector<Interval>& box) const;
+  /// The same tree in plain doubles (as muParser computes it), for cross-checks.
+  double EvaluatePoint(const std::vector<double>& x) const;
+  /// Variables the expression uses.
+  const std::vector<int>& variables() const { return used_; }
+
+ private:
+  enum class Op { kNum, kVar, kNeg, kAdd, kSub, kMul, kDiv, kPow, kAbs, kSqrt, kExp, kLog, kLog10, kLog2, kMin, kMax, kSum, kAvg };
+  struct Node {
+    Op op;
+    double value = 0.0;
+    int var = -1;
+    std::vector<int> args;
+  };
+  Interval Eval(int node, const std::vector<Interval>& box) const;
+  double Point(int node, const std::vector<double>& x) const;
+  friend class ExpressionParser;
+  std::vector<Node> nodes_;
+  int root_ = -1;
+  std::vector<int> used_;
+};
+
+/// Outward interval operations (exposed for tests).
+Interval IntervalPow(const Interval& x, const Interval& y);
+
+}  // namespace idprtl::internal
