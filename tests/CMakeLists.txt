@@ -32,3 +32,8 @@ add_test(NAME EmbeddingExampleBuildsAgainstInstalledPackage
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/embedding_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
           "${IDPRTL_SANITIZER_FLAGS}")
 set_tests_properties(EmbeddingExampleBuildsAgainstInstalledPackage PROPERTIES TIMEOUT 600)
+
+# The interval evaluation of noise expressions is checked against muParser itself.
+if(TARGET emptiness_noise_bound_test)
+  target_link_libraries(emptiness_noise_bound_test PRIVATE muparser::muparser)
+endif()
