@@ -27,7 +27,10 @@ struct MuParser {
   double x = 0, y = 0;
   mu::Parser p;
   bool ok = false;
-  explicit MuParser(const std::string& text) {
+  // literal: without muParser's optimizer (which rewrites a*x + b forms and folds constants,
+  // changing signed zeros and NaNs), to compare the parse trees exactly.
+  explicit MuParser(const std::string& text, bool literal = false) {
+    if (literal) p.EnableOptimizer(false);
     p.DefineVar("x", &x);
     p.DefineVar("y", &y);
     try {
@@ -50,11 +53,12 @@ bool Contains(const Interval& i, double v) {
 }
 
 // Checks the interval over [x0, x1] x [y0, y1] against muParser at corners, the centre and
-// random points, and the evaluator's own point values against muParser's.
+// random points (with muParser's optimizer, as the noise model runs it), and the evaluator's
+// own point values against muParser's literal evaluation.
 void CheckAgainstMuParser(const std::string& text, double x0, double x1, double y0, double y1, std::mt19937_64& rng,
                           int* points) {
-  MuParser mp(text);
-  ASSERT_TRUE(mp.ok) << text;
+  MuParser mp(text), lit(text, true);
+  ASSERT_TRUE(mp.ok && lit.ok) << text;
   std::string why;
   const auto e = IntervalExpression::Parse(text, {"x", "y"}, &why);
   ASSERT_TRUE(e) << text << ": " << why;
@@ -63,11 +67,11 @@ void CheckAgainstMuParser(const std::string& text, double x0, double x1, double 
   std::vector<std::pair<double, double>> pts = {{x0, y0}, {x0, y1}, {x1, y0}, {x1, y1}, {0.5 * (x0 + x1), 0.5 * (y0 + y1)}};
   for (int i = 0; i < 40; ++i) pts.push_back({ux(rng), uy(rng)});
   for (auto [a, b] : pts) {
-    const double v = mp.At(a, b);
+    const double v = mp.At(a, b), l = lit.At(a, b);
     const double mine = e->EvaluatePoint({a, b});
-    if (std::isnan(v)) EXPECT_TRUE(std::isnan(mine)) << text << " at " << a << ", " << b;
-    else if (std::isinf(v)) EXPECT_EQ(mine, v) << text << " at " << a << ", " << b;
-    else EXPECT_NEAR(mine, v, 1e-12 * (1 + std::abs(v))) << text << " at " << a << ", " << b;
+    // The same tree: the same doubles as muParser's literal evaluation.
+    if (std::isnan(l)) EXPECT_TRUE(std::isnan(mine)) << text << " at " << a << ", " << b;
+    else EXPECT_EQ(mine, l) << text << " at " << a << ", " << b;
     EXPECT_TRUE(Contains(box_value, v)) << text << " over [" << x0 << ", " << x1 << "] x [" << y0 << ", " << y1
                                         << "]: [" << box_value.lo << ", " << box_value.hi << "] nan " << box_value.nan
                                         << " misses " << v << " at " << a << ", " << b;

@@ -114,7 +114,9 @@ bool IsInteger(double y) { return std::isfinite(y) && std::floor(y) == y; }
 }  // namespace
 
 Interval IntervalPow(const Interval& x, const Interval& y) {
-  if (Empty(x) || Empty(y)) return EmptyNan();
+  // pow(1, NaN) = pow(NaN, 0) = 1 (C99 F.9.4.4).
+  if (Empty(y)) return !Empty(x) && x.lo <= 1 && x.hi >= 1 ? Interval{1.0, 1.0, true} : EmptyNan();
+  if (Empty(x)) return HasZero(y) ? Interval{1.0, 1.0, true} : EmptyNan();
   const bool nan = x.nan || y.nan;
   auto P = [](double a, double b) { return std::pow(a, b); };
   if (y.lo == y.hi && IsInteger(y.lo)) {
@@ -140,12 +142,15 @@ Interval IntervalPow(const Interval& x, const Interval& y) {
     if (!odd) r.lo = std::max(r.lo, 0.0);
     return r;
   }
+  if (y.lo == y.hi && std::isinf(y.lo)) return {0.0, kInf, nan};  // pow(x, +-inf): 0, 1 or inf
   Interval b = x;
   bool n2 = nan;
+  double extra = std::nan("");  // pow(-inf, y) for a non-integer point y: +inf (y > 0) or 0
   if (x.lo < 0) {
     // A negative base gives NaN for a non-integer exponent, a real value for an integer one.
     if (y.lo != y.hi) return {-kInf, kInf, true};
-    if (x.hi < 0) return EmptyNan();  // y is a non-integer point
+    if (x.lo == -kInf) extra = y.lo > 0 ? kInf : 0.0;
+    if (x.hi < 0) return std::isnan(extra) ? EmptyNan() : Interval{extra, extra, true};
     b.lo = 0.0;
     n2 = true;
   }
@@ -157,6 +162,7 @@ Interval IntervalPow(const Interval& x, const Interval& y) {
     lo = std::min(lo, v), hi = std::max(hi, v);
   }
   if (HasZero(y) || (b.lo <= 1 && b.hi >= 1)) lo = std::min(lo, 1.0), hi = std::max(hi, 1.0);
+  if (!std::isnan(extra)) lo = std::min(lo, extra), hi = std::max(hi, extra);
   Interval r = Make(lo, hi, n2, kTranscUlps);
   r.lo = std::max(r.lo, 0.0);
   return r;
@@ -334,9 +340,22 @@ std::optional<IntervalExpression> IntervalExpression::Parse(const std::string& t
 }
 
 Interval IntervalExpression::Evaluate(const std::vector<Interval>& box) const { return Eval(root_, box); }
+
+namespace {
+// muParser's optimizer rewrites expressions (a*x + b forms, constant folding), which can turn an
+// infinite intermediate into NaN where the literal evaluation has none (log(0) * (x + x)); so
+// any value that may be infinite or close to overflow may also be NaN.
+Interval Flag(Interval r) {
+  if (!Empty(r) && !(std::abs(r.lo) <= 1e300 && std::abs(r.hi) <= 1e300)) r.nan = true;
+  return r;
+}
+}  // namespace
+
 double IntervalExpression::EvaluatePoint(const std::vector<double>& x) const { return Point(root_, x); }
 
-Interval IntervalExpression::Eval(int id, const std::vector<Interval>& box) const {
+Interval IntervalExpression::Eval(int id, const std::vector<Interval>& box) const { return Flag(Eval1(id, box)); }
+
+Interval IntervalExpression::Eval1(int id, const std::vector<Interval>& box) const {
   const Node& n = nodes_[id];
   auto arg = [&](int i) { return Eval(n.args[i], box); };
   switch (n.op) {
@@ -386,7 +405,10 @@ double IntervalExpression::Point(int id, const std::vector<double>& x) const {
     case Op::kMul: return arg(0) * arg(1);
     case Op::kDiv: return arg(0) / arg(1);
     case Op::kPow: return std::pow(arg(0), arg(1));
-    case Op::kAbs: return std::abs(arg(0));
+    case Op::kAbs: {  // as muParser: abs(-0) = -0
+      const double v = arg(0);
+      return v >= 0 ? v : -v;
+    }
     case Op::kSqrt: return std::sqrt(arg(0));
     case Op::kExp: return std::exp(arg(0));
     case Op::kLog: return std::log(arg(0));

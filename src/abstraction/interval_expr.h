@@ -15,7 +15,9 @@
 // errors below 1-2 ulp) are widened by 4 ulps. Values muParser can produce that are NaN (sqrt
 // of a negative, 0 * inf, ...) are tracked by a flag, because muParser's min and max drop a
 // NaN in a later argument (min(1, sqrt(-1)) = 1). A NaN variance is invalid in a plan, so the
-// flag only matters inside min / max. Tested against muParser at sampled points of random
+// flag only matters inside min / max. muParser's optimizer rewrites expressions (a*x + b forms,
+// constant folding) and can turn an infinite intermediate into NaN, so every interval that
+// may hold an infinite (or nearly overflowing) value has the flag too. Tested against muParser at sampled points of random
 // expressions (tests/emptiness_noise_bound_test.cc).
 
 #include <optional>
@@ -51,6 +53,7 @@ class IntervalExpression {
     std::vector<int> args;
   };
   Interval Eval(int node, const std::vector<Interval>& box) const;
+  Interval Eval1(int node, const std::vector<Interval>& box) const;
   double Point(int node, const std::vector<double>& x) const;
   friend class ExpressionParser;
   std::vector<Node> nodes_;
