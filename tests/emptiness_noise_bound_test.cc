@@ -69,9 +69,11 @@ void CheckAgainstMuParser(const std::string& text, double x0, double x1, double 
   for (auto [a, b] : pts) {
     const double v = mp.At(a, b), l = lit.At(a, b);
     const double mine = e->EvaluatePoint({a, b});
-    // The same tree: the same doubles as muParser's literal evaluation.
+    // The same tree: the same values as muParser's literal evaluation (to rounding: its log2
+    // and log10 are not the C library's).
     if (std::isnan(l)) EXPECT_TRUE(std::isnan(mine)) << text << " at " << a << ", " << b;
-    else EXPECT_EQ(mine, l) << text << " at " << a << ", " << b;
+    else if (std::isinf(l)) EXPECT_EQ(mine, l) << text << " at " << a << ", " << b;
+    else EXPECT_NEAR(mine, l, 1e-13 * (1 + std::abs(l))) << text << " at " << a << ", " << b;
     EXPECT_TRUE(Contains(box_value, v)) << text << " over [" << x0 << ", " << x1 << "] x [" << y0 << ", " << y1
                                         << "]: [" << box_value.lo << ", " << box_value.hi << "] nan " << box_value.nan
                                         << " misses " << v << " at " << a << ", " << b;
