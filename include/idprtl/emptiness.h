@@ -14,7 +14,10 @@
 // transitions are over-approximated by the verifier's tolerances (inputs and state bounds
 // 1e-9 (1 + |bound|), the loop closure 1e-6 max(1, |m|)), so every plan the verifier accepts
 // has its run in the product. Optionally, atoms after position 0 are tightened by a proven
-// covariance lower bound (belief_bound.h).
+// covariance lower bound (ComputeCovarianceLowerBound below, src/abstraction/covariance_bound.cc):
+// by its minimum over all steps, and, where that leaves a run, in a second product that also
+// counts steps up to k*, by the bound of each step (cells of step c < k* restricted to the
+// means reachable from m0 in c steps).
 //
 // All work is counted (cells, product nodes, automaton alternatives); beyond a limit the
 // answer is kTooLarge, never a verdict.
@@ -46,7 +49,7 @@ struct EmptinessOptions {
   bool index_by_step = true;
   int max_step_levels = 48;
   int max_indexed_steps = 400;
-  int max_cells = 400;                // realizable cells reached (per level of the step index)
+  int max_cells = 400;                // realizable cells reached (times k* with the step index)
   long long max_product_nodes = 200000;
   int max_alternatives = 4096;        // automaton successors of one node on one cell
   /// Seconds from the call; when they run out the check gives up (kTooLarge). 0: no limit.
