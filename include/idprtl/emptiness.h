@@ -14,7 +14,10 @@
 // transitions are over-approximated by the verifier's tolerances (inputs and state bounds
 // 1e-9 (1 + |bound|), the loop closure 1e-6 max(1, |m|)), so every plan the verifier accepts
 // has its run in the product. Optionally, atoms after position 0 are tightened by a proven
-// covariance lower bound (belief_bound.h).
+// covariance lower bound (ComputeCovarianceLowerBound below, src/abstraction/covariance_bound.cc):
+// by its minimum over all steps, and, where that leaves a run, in a second product that also
+// counts steps up to k*, by the bound of each step (cells of step c < k* restricted to the
+// means reachable from m0 in c steps).
 //
 // All work is counted (cells, product nodes, automaton alternatives); beyond a limit the
 // answer is kTooLarge, never a verdict.
@@ -39,7 +42,14 @@ struct EmptinessOptions {
   /// disjunctive state subformula split into its DNF terms (convex pieces: a negated box
   /// into its half-spaces, a union of stones into the stones) as extra label propositions.
   bool refine = true;
-  int max_cells = 400;                // realizable cells reached
+  /// When the cells leave a run with every atom tightened by the bound's minimum over all
+  /// steps, try a product that also counts steps (up to max_indexed_steps), each step's atoms
+  /// tightened by that step's bound (steps with bounds within 0.1% of each other grouped,
+  /// at most max_step_levels groups). Only its emptiness is used (a proof).
+  bool index_by_step = true;
+  int max_step_levels = 48;
+  int max_indexed_steps = 400;
+  int max_cells = 400;                // realizable cells reached (times k* with the step index)
   long long max_product_nodes = 200000;
   int max_alternatives = 4096;        // automaton successors of one node on one cell
   /// Seconds from the call; when they run out the check gives up (kTooLarge). 0: no limit.
@@ -71,5 +81,23 @@ EmptinessResult CheckEmptiness(const Problem& problem, const EmptinessOptions& o
 /// covariance S_k satisfies at every position k >= 1, or 0 where none is proven.
 /// `how` (optional) says how W was bounded.
 std::vector<double> CovarianceLowerBoundSd(const Problem& problem, std::string* how = nullptr);
+
+/// The same bound indexed by the step k (S_lb[k] = Riccati(S_lb[k-1], W_min), S_lb[0] = S0).
+struct CovarianceLowerBound {
+  /// at[k-1][i]: a lower bound on sqrt(h_i' S_k h_i) for every plan, k = 1..at.size().
+  std::vector<std::vector<double>> at;
+  /// rest[i]: a lower bound at every step k > at.size() (all zeros: nothing proven).
+  std::vector<double> rest;
+  /// all[i]: at every step k >= 1 (= CovarianceLowerBoundSd).
+  std::vector<double> all;
+  std::string how;  // how W was bounded, or why nothing is proven
+};
+CovarianceLowerBound ComputeCovarianceLowerBound(const Problem& problem);
+
+/// A proven lower bound on the diagonal of W(m) over every mean a valid plan can measure at
+/// (inside state_bounds, widened by their tolerance): W itself for constant noise (its
+/// diagonal); for expressions, interval evaluation (docs/discrete_layer.md). nullopt where
+/// no positive bound is proven for some entry; `how` says which and why.
+std::optional<Eigen::VectorXd> NoiseLowerBound(const Problem& problem, std::string* how = nullptr);
 
 }  // namespace idprtl
