@@ -3,7 +3,7 @@
 G F a_i & G F b_i & G !o_i.
 
   scripts/make_patrol_specs.py --robots 5 --layout 0 -o benchmarks/specs/patrol/patrol_5_layout0.yaml
-  scripts/make_patrol_specs.py --all benchmarks/specs/patrol   # robots 2,3,5,8 x layouts 0,1,2
+  scripts/make_patrol_specs.py --all benchmarks/specs/patrol   # robots 2,3,5,8 x layouts 0..4
 
 Every robot has its own states (px_i, py_i, vx_i, vy_i) and inputs (ax_i, ay_i) with the example
 suite's double integrator (dt 0.25, |a| <= 1, positions in [0, 10], |v| <= 1.5) and constant
@@ -11,7 +11,9 @@ noise (disturbance diag(1e-4, 1e-4, 4e-4, 4e-4), position measurement variance 0
 covariance diag(0.01, 0.01, 1e-4, 1e-4)). The layout (targets a_i, b_i: 1 x 1 boxes; obstacle
 o_i: a box across the segment between them; start) is drawn from a random generator seeded by
 (layout, robot), so layouts differ per robot and per layout number. Layout 0 is the one the
-benchmarks were looked at while building; layouts 1 and 2 are held out (never tuned on).
+benchmarks were looked at while building; layouts 1 and 2 were held out in the first round and
+looked at (profiled) in the second; layouts 3 and 4 were generated before the second round's changes
+and held out (never run or looked at until the final measurement).
 """
 import argparse
 import os
@@ -105,12 +107,13 @@ def main():
     ap.add_argument("--robots", type=int, default=2)
     ap.add_argument("--layout", type=int, default=0)
     ap.add_argument("-o", "--output")
-    ap.add_argument("--all", metavar="DIR", help="write robots 2, 3, 5, 8 x layouts 0, 1, 2 into DIR")
+    ap.add_argument("--all", metavar="DIR", help="write robots 2, 3, 5, 8 x the --layouts into DIR")
+    ap.add_argument("--layouts", default="0,1,2,3,4", help="comma-separated layouts for --all (default 0,1,2,3,4)")
     args = ap.parse_args()
     if args.all:
         os.makedirs(args.all, exist_ok=True)
         for k in (2, 3, 5, 8):
-            for s in (0, 1, 2):
+            for s in (int(v) for v in args.layouts.split(",")):
                 with open(os.path.join(args.all, f"patrol_{k}_layout{s}.yaml"), "w") as f:
                     f.write(spec(k, s))
         return
