@@ -199,6 +199,79 @@ TEST_P(ConvexStageBothSolvers, OneInfeasibleOrUnboundedBlockDecidesTheLp) {
   EXPECT_EQ(internal::SolveSparseLp(empty_row, solver).status, internal::SparseLpStatus::kInfeasible);
 }
 
+// Three blocks of 10 columns x in [0, 10]: min sum c_i x_i, sum x >= 5 + b, x_i - x_{i+1} <= 1.
+internal::SparseLp ThreeBlockLp() {
+  internal::SparseLp lp;
+  const double inf = std::numeric_limits<double>::infinity();
+  lp.objective = Eigen::VectorXd(30);
+  lp.col_lower = Eigen::VectorXd::Zero(30);
+  lp.col_upper = Eigen::VectorXd::Constant(30, 10.0);
+  for (int b = 0; b < 3; ++b) {
+    const int sum = lp.AddRow(5.0 + b, inf);
+    for (int i = 0; i < 10; ++i) {
+      lp.objective(10 * b + i) = 1.0 + (7 * i + b) % 5;
+      lp.Add(sum, 10 * b + i, 1.0);
+      if (i + 1 < 10) {
+        const int r = lp.AddRow(-inf, 1.0);
+        lp.Add(r, 10 * b + i, 1.0), lp.Add(r, 10 * b + i + 1, -1.0);
+      }
+    }
+  }
+  return lp;
+}
+
+TEST_P(ConvexStageBothSolvers, CachedAndWarmStartedBlocksGiveTheColdAnswers) {
+  const auto solver = GetParam() == ConvexStage::LpSolver::kGlpk ? internal::SparseLpSolver::kGlpk : internal::SparseLpSolver::kClp;
+  const double inf = std::numeric_limits<double>::infinity();
+  internal::SparseLpCache cache;
+  auto expect_same = [&](const internal::SparseLp& lp) {
+    const internal::SparseLpResult cold = internal::SolveSparseLp(lp, solver);
+    const internal::SparseLpResult cached = internal::SolveSparseLp(lp, solver, &cache);
+    ASSERT_EQ(cached.status, cold.status);
+    if (cold.status != internal::SparseLpStatus::kOptimal) return;
+    EXPECT_NEAR(cached.objective, cold.objective, 1e-9);
+    ASSERT_EQ(cached.x.size(), lp.cols());
+    for (int j = 0; j < lp.cols(); ++j) {  // the cached / warm-started x is feasible
+      EXPECT_GE(cached.x(j), lp.col_lower(j) - 1e-9);
+      EXPECT_LE(cached.x(j), lp.col_upper(j) + 1e-9);
+    }
+    Eigen::VectorXd ax = Eigen::VectorXd::Zero(lp.rows());
+    for (std::size_t k = 0; k < lp.entry_value.size(); ++k) ax(lp.entry_row[k]) += lp.entry_value[k] * cached.x(lp.entry_col[k]);
+    for (int i = 0; i < lp.rows(); ++i) {
+      EXPECT_GE(ax(i), lp.row_lower[i] - 1e-9);
+      EXPECT_LE(ax(i), lp.row_upper[i] + 1e-9);
+    }
+  };
+  const internal::SparseLp base = ThreeBlockLp();
+  expect_same(base);
+  EXPECT_EQ(cache.solves(), 3);
+  EXPECT_EQ(cache.hits(), 0);
+  // Rows added to block 1 (x_10 >= 3, x_12 + x_13 >= 4): blocks 0 and 2 are hits, block 1 is
+  // solved again (warm-started from its basis under CLP) with the cold optimum.
+  internal::SparseLp more = base;
+  const int r1 = more.AddRow(3.0, inf);
+  more.Add(r1, 10, 1.0);
+  const int r2 = more.AddRow(4.0, inf);
+  more.Add(r2, 12, 1.0), more.Add(r2, 13, 1.0);
+  expect_same(more);
+  EXPECT_EQ(cache.solves(), 4);
+  EXPECT_EQ(cache.hits(), 2);
+  if (solver == internal::SparseLpSolver::kClp) EXPECT_EQ(cache.warm_starts(), 1);
+  // The base again: all hits.
+  expect_same(base);
+  EXPECT_EQ(cache.solves(), 4);
+  EXPECT_EQ(cache.hits(), 5);
+  // Block 2 made infeasible (x_29 >= 11 > its upper bound by way of a row): infeasible, as cold.
+  internal::SparseLp bad = more;
+  const int r3 = bad.AddRow(11.0, inf);
+  bad.Add(r3, 29, 1.0);
+  expect_same(bad);
+  // Block 2 is now tried first, so the same LP is decided by one (cached) block.
+  const int hits = cache.hits();
+  EXPECT_EQ(internal::SolveSparseLp(bad, solver, &cache).status, internal::SparseLpStatus::kInfeasible);
+  EXPECT_EQ(cache.hits(), hits + 1);
+}
+
 TEST(ConvexStage, InitialBeliefOutsideCellZeroNamesCellZero) {
   const Problem pb = SpecFromText(kLine);
   ConvexStage stage(pb);

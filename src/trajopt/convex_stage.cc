@@ -131,6 +131,9 @@ struct ConvexStage::Impl {
   AbstractPath path;
   std::vector<CellInfo> cells;
   int lp_solves = 0;
+  // Blocks (robots) solved before, exact: unchanged blocks are not solved again, changed ones
+  // start from the basis of the same block's last solve.
+  internal::SparseLpCache lp_cache;
   int last_cols = 0, last_rows = 0;
   // Reference means for state-dependent noise (the last LP's), empty: the initial mean.
   std::vector<Eigen::VectorXd> reference;
@@ -361,8 +364,10 @@ struct ConvexStage::Impl {
     ++lp_solves;
     last_cols = lp.cols();
     last_rows = lp.rows();
-    return internal::SolveSparseLp(lp, options.solver == LpSolver::kGlpk ? internal::SparseLpSolver::kGlpk
-                                                                         : internal::SparseLpSolver::kClp);
+    auto r = internal::SolveSparseLp(lp, options.solver == LpSolver::kGlpk ? internal::SparseLpSolver::kGlpk
+                                                                         : internal::SparseLpSolver::kClp,
+                                     &lp_cache);
+    return r;
   }
 
   enum class ProbeStatus { kFeasible, kRelaxedInfeasible, kPickFailed, kBadCell };

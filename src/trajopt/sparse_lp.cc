@@ -6,7 +6,9 @@
 #include <CoinPackedMatrix.hpp>
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
+#include <unordered_map>
 #include <vector>
 
 namespace idprtl::internal {
@@ -68,7 +70,10 @@ SparseLpResult SolveGlpk(const SparseLp& in) {
   return r;
 }
 
-SparseLpResult SolveClp(const SparseLp& in) {
+// CLP's dual simplex; `column_status` / `row_status`, when not empty, are the starting basis
+// (ClpSimplex::Status values) and receive the final one.
+SparseLpResult SolveClp(const SparseLp& in, std::vector<unsigned char>* column_status = nullptr,
+                        std::vector<unsigned char>* row_status = nullptr) {
   const int n = in.cols(), m = in.rows();
   const double inf = COIN_DBL_MAX;
   auto clip = [inf](double v) { return std::isfinite(v) ? v : (v > 0 ? inf : -inf); };
@@ -83,7 +88,19 @@ SparseLpResult SolveClp(const SparseLp& in) {
   model.setLogLevel(0);
   model.loadProblem(matrix, cl.data(), cu.data(), obj.data(), rl.data(), ru.data());
   model.setOptimizationDirection(1.0);
+  const bool warm = column_status && row_status && static_cast<int>(column_status->size()) == n &&
+                    static_cast<int>(row_status->size()) == m;
+  if (warm) {
+    for (int j = 0; j < n; ++j) model.setColumnStatus(j, static_cast<ClpSimplex::Status>((*column_status)[j]));
+    for (int i = 0; i < m; ++i) model.setRowStatus(i, static_cast<ClpSimplex::Status>((*row_status)[i]));
+  }
   model.dual();
+  if (warm && model.status() != 0 && model.status() != 1 && model.status() != 2) {
+    // Neither verdict from the given basis (e.g. numerical trouble): solve again from scratch.
+    column_status->clear();
+    row_status->clear();
+    return SolveClp(in, column_status, row_status);
+  }
   SparseLpResult r;
   switch (model.status()) {
     case 0: r.status = SparseLpStatus::kOptimal; break;
@@ -95,12 +112,58 @@ SparseLpResult SolveClp(const SparseLp& in) {
     r.objective = model.objectiveValue();
     r.x = Eigen::Map<const Eigen::VectorXd>(model.primalColumnSolution(), n);
   }
+  if (column_status && row_status) {
+    column_status->resize(n);
+    row_status->resize(m);
+    for (int j = 0; j < n; ++j) (*column_status)[j] = static_cast<unsigned char>(model.getColumnStatus(j));
+    for (int i = 0; i < m; ++i) (*row_status)[i] = static_cast<unsigned char>(model.getRowStatus(i));
+  }
   return r;
+}
+
+std::uint64_t Mix(std::uint64_t h, std::uint64_t v) {
+  v += 0x9e3779b97f4a7c15ULL + h;
+  v = (v ^ (v >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  v = (v ^ (v >> 27)) * 0x94d049bb133111ebULL;
+  return v ^ (v >> 31);
+}
+
+std::uint64_t Bits(double d) {
+  std::uint64_t u;
+  std::memcpy(&u, &d, sizeof u);
+  return u;
+}
+
+std::uint64_t ColumnHash(const SparseLp& lp) {
+  std::uint64_t h = Mix(0, static_cast<std::uint64_t>(lp.cols()));
+  for (int j = 0; j < lp.cols(); ++j)
+    h = Mix(Mix(Mix(h, Bits(lp.objective(j))), Bits(lp.col_lower(j))), Bits(lp.col_upper(j)));
+  return h;
+}
+
+// Per row: its bounds and coefficients (in the order given).
+std::vector<std::uint64_t> RowKeys(const SparseLp& lp) {
+  std::vector<std::uint64_t> key(lp.rows());
+  for (int i = 0; i < lp.rows(); ++i) key[i] = Mix(Bits(lp.row_lower[i]), Bits(lp.row_upper[i]));
+  for (std::size_t k = 0; k < lp.entry_value.size(); ++k) {
+    std::uint64_t& h = key[lp.entry_row[k]];
+    h = Mix(Mix(h, static_cast<std::uint64_t>(lp.entry_col[k])), Bits(lp.entry_value[k]));
+  }
+  return key;
+}
+
+bool SameLp(const SparseLp& a, const SparseLp& b) {
+  return a.cols() == b.cols() && a.rows() == b.rows() && a.entry_row == b.entry_row && a.entry_col == b.entry_col &&
+         a.entry_value == b.entry_value && a.row_lower == b.row_lower && a.row_upper == b.row_upper &&
+         a.objective == b.objective && a.col_lower == b.col_lower && a.col_upper == b.col_upper;
 }
 
 SparseLpResult SolveOne(const SparseLp& lp, SparseLpSolver solver) {
   return solver == SparseLpSolver::kGlpk ? SolveGlpk(lp) : SolveClp(lp);
 }
+
+// The cache keeps at most this many coefficients (over all its blocks; the newest block always).
+constexpr std::size_t kCacheNonzeros = 4'000'000;
 
 int Find(std::vector<int>& parent, int i) {
   while (parent[i] != i) i = parent[i] = parent[parent[i]];
@@ -135,7 +198,7 @@ std::vector<int> SparseLpBlocks(const SparseLp& lp, int* num_blocks) {
   return block;
 }
 
-SparseLpResult SolveSparseLp(const SparseLp& lp, SparseLpSolver solver) {
+SparseLpResult SolveSparseLp(const SparseLp& lp, SparseLpSolver solver, SparseLpCache* cache) {
   // A row without coefficients only constrains 0.
   std::vector<int> row_nnz(lp.rows(), 0);
   for (int i : lp.entry_row) ++row_nnz[i];
@@ -144,9 +207,67 @@ SparseLpResult SolveSparseLp(const SparseLp& lp, SparseLpSolver solver) {
       return SparseLpResult{SparseLpStatus::kInfeasible, 0.0, {}};
     }
   }
+  // One block: looked up in the cache, else solved (warm-started from a block with the same
+  // columns, when the cache has one) and remembered.
+  auto solve_block = [&](const SparseLp& part) -> SparseLpResult {
+    if (cache == nullptr) return SolveOne(part, solver);
+    std::vector<std::uint64_t> row_keys = RowKeys(part);
+    const std::uint64_t column_hash = ColumnHash(part);
+    std::uint64_t hash = column_hash;
+    for (std::uint64_t k : row_keys) hash = Mix(hash, k);
+    auto& entries = cache->entries_;
+    for (auto it = entries.begin(); it != entries.end(); ++it)
+      if (it->hash == hash && it->solver == solver && SameLp(it->lp, part)) {
+        ++cache->hits_;
+        SparseLpResult r = it->result;
+        if (it != entries.begin()) entries.splice(entries.begin(), entries, it);
+        return r;
+      }
+    SparseLpCache::Entry e;
+    e.solver = solver;
+    e.hash = hash;
+    e.column_hash = column_hash;
+    if (solver == SparseLpSolver::kClp) {
+      for (const SparseLpCache::Entry& parent : entries) {
+        if (parent.solver != solver || parent.column_hash != column_hash || parent.lp.cols() != part.cols() ||
+            parent.column_status.empty())
+          continue;
+        // Rows matched by key (a multiset); a new row starts with its slack basic.
+        std::unordered_multimap<std::uint64_t, int> rows_of;
+        for (int i = 0; i < parent.lp.rows(); ++i) rows_of.emplace(parent.row_keys[i], i);
+        e.column_status = parent.column_status;
+        e.row_status.assign(part.rows(), static_cast<unsigned char>(ClpSimplex::basic));
+        for (int i = 0; i < part.rows(); ++i) {
+          auto found = rows_of.find(row_keys[i]);
+          if (found == rows_of.end()) continue;
+          e.row_status[i] = parent.row_status[found->second];
+          rows_of.erase(found);
+        }
+        ++cache->warm_starts_;
+        break;
+      }
+      ++cache->solves_;
+      e.result = SolveClp(part, &e.column_status, &e.row_status);
+    } else {
+      ++cache->solves_;
+      e.result = SolveOne(part, solver);
+    }
+    e.lp = part;
+    e.row_keys = std::move(row_keys);
+    SparseLpResult r = e.result;
+    entries.push_front(std::move(e));
+    std::size_t kept = 0, nonzeros = 0;
+    for (const SparseLpCache::Entry& x : entries) {
+      nonzeros += x.lp.entry_value.size();
+      if (kept + 1 > cache->max_entries_ || (kept > 0 && nonzeros > kCacheNonzeros)) break;
+      ++kept;
+    }
+    entries.resize(kept);
+    return r;
+  };
   int num_blocks = 0;
   const std::vector<int> block = SparseLpBlocks(lp, &num_blocks);
-  if (num_blocks <= 1) return SolveOne(lp, solver);
+  if (num_blocks <= 1) return solve_block(lp);
   // Block-diagonal: no row couples two blocks and the objective is a sum over columns, so the
   // LP is the independent LPs of its blocks (optimal iff every block is; infeasible if any is).
   const int n = lp.cols();
@@ -180,14 +301,23 @@ SparseLpResult SolveSparseLp(const SparseLp& lp, SparseLpSolver solver) {
     const int i = lp.entry_row[k], j = lp.entry_col[k];
     parts[block[j]].Add(row_local[i], local[j], lp.entry_value[k]);
   }
+  // The block found infeasible last time first: an infeasible LP is then often decided by one
+  // block.
+  std::vector<int> order(num_blocks);
+  for (int b = 0; b < num_blocks; ++b) order[b] = b;
+  if (cache != nullptr && cache->last_infeasible_ > 0 && cache->last_infeasible_ < num_blocks)
+    std::rotate(order.begin(), order.begin() + cache->last_infeasible_, order.begin() + cache->last_infeasible_ + 1);
   SparseLpResult r;
   r.status = SparseLpStatus::kOptimal;
   r.x.resize(n);
   std::vector<Eigen::VectorXd> xs(num_blocks);
   bool unbounded = false;
-  for (int b = 0; b < num_blocks; ++b) {
-    SparseLpResult part = SolveOne(parts[b], solver);
-    if (part.status == SparseLpStatus::kInfeasible) return SparseLpResult{SparseLpStatus::kInfeasible, 0.0, {}};
+  for (int b : order) {
+    SparseLpResult part = solve_block(parts[b]);
+    if (part.status == SparseLpStatus::kInfeasible) {
+      if (cache != nullptr) cache->last_infeasible_ = b;
+      return SparseLpResult{SparseLpStatus::kInfeasible, 0.0, {}};
+    }
     if (part.status == SparseLpStatus::kError) return SparseLpResult{SparseLpStatus::kError, 0.0, {}};
     if (part.status == SparseLpStatus::kUnbounded) {
       unbounded = true;  // keep going: a later block may still make the whole LP infeasible

@@ -6,6 +6,8 @@
 // as the convex stage's default.
 
 #include <Eigen/Dense>
+#include <cstdint>
+#include <list>
 #include <vector>
 
 namespace idprtl::internal {
@@ -42,10 +44,42 @@ struct SparseLpResult {
   Eigen::VectorXd x;  // iff optimal
 };
 
+/// Blocks solved before, for SolveSparseLp: a block identical (bounds, objective, coefficients,
+/// in order) to one solved before gets that result without a solve, and a block with the same
+/// columns as one solved before (same objective and column bounds: e.g. one robot after a few
+/// rows were added or removed) starts CLP's dual simplex from that block's final basis (rows
+/// matched by their coefficients and bounds; new rows start with their slack basic). Neither
+/// changes what is returned: an identical LP has the same answer, and the simplex's optimality
+/// and infeasibility verdicts do not depend on the starting basis.
+class SparseLpCache {
+ public:
+  explicit SparseLpCache(std::size_t max_entries = 96) : max_entries_(max_entries) {}
+  void Clear() { entries_.clear(); }
+  int hits() const { return hits_; }
+  int warm_starts() const { return warm_starts_; }
+  int solves() const { return solves_; }
+
+ private:
+  friend SparseLpResult SolveSparseLp(const SparseLp&, SparseLpSolver, SparseLpCache*);
+  struct Entry {
+    SparseLp lp;
+    SparseLpSolver solver;
+    std::uint64_t hash = 0, column_hash = 0;
+    std::vector<std::uint64_t> row_keys;  // per row: its coefficients and bounds
+    SparseLpResult result;
+    std::vector<unsigned char> column_status, row_status;  // CLP's final basis (may be empty)
+  };
+  std::size_t max_entries_;
+  std::list<Entry> entries_;  // most recent first
+  int hits_ = 0, warm_starts_ = 0, solves_ = 0;
+  int last_infeasible_ = -1;  // block (of the last block-diagonal LP) found infeasible last
+};
+
 /// Solves the LP; a block-diagonal LP (columns fall into groups no row couples) is solved block
 /// by block, which gives the same optimum (the objective is a sum over columns) at a fraction
-/// of the simplex cost (e.g. one block per robot of a multi-robot problem).
-SparseLpResult SolveSparseLp(const SparseLp& lp, SparseLpSolver solver);
+/// of the simplex cost (e.g. one block per robot of a multi-robot problem). The blocks are
+/// looked up in `cache` (if given) and the block found infeasible last time is solved first.
+SparseLpResult SolveSparseLp(const SparseLp& lp, SparseLpSolver solver, SparseLpCache* cache = nullptr);
 
 /// The block of each column (0-based, in order of first column) and their number.
 std::vector<int> SparseLpBlocks(const SparseLp& lp, int* num_blocks);
