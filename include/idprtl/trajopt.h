@@ -16,7 +16,9 @@
 //     tried again. A loop is then closed the same way over the positions t of cell K, the cell
 //     before the loop getting t - 1 more positions (position H is position l again, so the loop
 //     start must lie one step from cell K), and with slower arrivals (earlier durations doubled,
-//     thrice at most) if that fails. Why not a MILP over the durations: each duration changes
+//     thrice at most) if that fails. Each growth first stops after 3 disjunct-choice failures
+//     in a row (slower arrivals are then tried sooner, with smaller LPs); only if every such
+//     round fails and one was cut short is the whole sequence run again in full. Why not a MILP over the durations: each duration changes
 //     the LP's size, so a MILP needs a time-indexed big-M model of every position against every
 //     cell, far larger than the few LPs of the growth.
 //   - Disjunctions (non-convex required sets, e.g. the outside of a box): each required

@@ -179,13 +179,20 @@ Synthesizer::Result Synthesizer::Solve() {
   // The unbounded check, run at most once: when BMC runs out, or when the first proposal
   // fails in the search (then the solve is not a quick one anyway). Returns true if it
   // proved the problem infeasible.
-  auto check_emptiness = [&]() -> bool {
-    if (emptiness) return false;
+  // `up_front`: the run before any proposal, for its witness; it gets at most 1 s of the share
+  // (on 8 robots the enumeration does not finish in 3 s, which then only delayed the solve),
+  // and if it gave up, the run when BMC runs out gets the whole share again.
+  bool emptiness_short = false;
+  auto check_emptiness = [&](bool up_front = false) -> bool {
+    if (emptiness && !(emptiness_short && !up_front && emptiness->status == EmptinessResult::Status::kTooLarge))
+      return false;
     const Clock::time_point t0 = Clock::now();
     // A share of the time limit (10 %, at least 1 s): on large products (e.g. 8 robots, 24
     // subformulas) the enumeration of cells can take minutes; giving up only loses the proof.
     EmptinessOptions eo;
-    eo.time_budget_seconds = std::max(0.05, std::min(remaining(), std::max(1.0, 0.1 * options_.time_limit)));
+    const double share = std::max(1.0, 0.1 * options_.time_limit);
+    eo.time_budget_seconds = std::max(0.05, std::min(remaining(), up_front ? std::min(1.0, share) : share));
+    emptiness_short = up_front && share > 1.0;
     emptiness = CheckEmptiness(problem_, eo);
     st.emptiness_seconds += Since(t0);
     if (emptiness->status != EmptinessResult::Status::kEmpty) return false;
@@ -226,7 +233,7 @@ Synthesizer::Result Synthesizer::Solve() {
       if (kind != NodeKind::kTrue && kind != NodeKind::kFalse) ++non_constant;
     }
     if (non_constant >= 7) {
-      if (check_emptiness()) return infeasible_by_proof();
+      if (check_emptiness(/*up_front=*/true)) return infeasible_by_proof();
       if (emptiness->status == EmptinessResult::Status::kNonEmpty) {
         AbstractPath w = *emptiness->witness;
         if (automatic_bound && w.bound > bmc_options.max_bound) {

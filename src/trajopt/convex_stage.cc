@@ -22,6 +22,9 @@ using internal::SparseLpStatus;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
+// Disjunct-choice failures in a row after which a duration's growth first stops (see Solve).
+constexpr int kPickFailureLimit = 3;
+
 struct TimeUp {};
 
 // A required subformula that is not a single conjunction: its disjuncts (conjunctions).
@@ -507,15 +510,25 @@ struct ConvexStage::Impl {
     return means;
   }
 
+  // Growth of one duration: after this many disjunct-choice failures in a row the growth stops
+  // (growth_cut) when pick_failure_limit > 0; 0: up to the limit.
+  int pick_failure_limit = 0;
+  bool growth_cut = false;
+
   // Least d in [from, limit] for which probe(d) is feasible (exponential growth, then bisection
   // when options.minimal_durations). Returns -1 if none; `relaxed_only`: every failure was an
   // infeasible relaxation.
   template <typename F>
   int LeastFeasible(int from, int limit, F&& probe, ProbeOut* best, bool* relaxed_only) {
     *relaxed_only = true;
-    int last_bad = from - 1, good = -1;
+    int last_bad = from - 1, good = -1, pick_failures = 0;
     for (int step = 1, d = from; d <= limit; d = std::min(limit, last_bad + step), step *= 2) {
+      if (pick_failure_limit > 0 && pick_failures >= pick_failure_limit) {
+        growth_cut = true;  // the caller tries slower arrivals first, and the full growth last
+        break;
+      }
       ProbeOut o = probe(d);
+      pick_failures = o.status == ProbeStatus::kPickFailed ? pick_failures + 1 : 0;
       if (o.status == ProbeStatus::kFeasible) {
         good = d;
         *best = std::move(o);
@@ -657,14 +670,27 @@ ConvexStage::Result ConvexStage::Solve(const AbstractPath& path, const Options& 
           return im.ProbeLayout(MakeLayout(dd, j + 1, false, 0), &conv);
         };
         bool relaxed_only = true;
-        int t = im.LeastFeasible(d[j - 1], options.max_steps_per_cell, probe, &best, &relaxed_only);
-        for (int grow = 0; t < 0 && grow < 2 && best.status != Impl::ProbeStatus::kBadCell && j >= 2; ++grow) {
-          // Arriving slower may help (e.g. braking before a small cell): earlier cells longer.
-          for (int i = 0; i + 1 < j; ++i) d[i] *= 2;
-          bool relaxed_again = true;
-          t = im.LeastFeasible(d[j - 1], options.max_steps_per_cell, probe, &best, &relaxed_again);
-          relaxed_only = relaxed_only && relaxed_again;
+        int t = -1;
+        const std::vector<int> d_before = d;
+        for (const int limit : {kPickFailureLimit, 0}) {
+          // First with the growth cut after a few disjunct failures in a row (a stretch that no
+          // single disjunct fits is seldom cured by waiting longer, and the LPs grow with the
+          // wait), so slower arrivals come sooner; then, if that was cut and failed, in full.
+          im.pick_failure_limit = limit;
+          im.growth_cut = false;
+          d = d_before;
+          relaxed_only = true;
+          t = im.LeastFeasible(d[j - 1], options.max_steps_per_cell, probe, &best, &relaxed_only);
+          for (int grow = 0; t < 0 && grow < 2 && best.status != Impl::ProbeStatus::kBadCell && j >= 2; ++grow) {
+            // Arriving slower may help (e.g. braking before a small cell): earlier cells longer.
+            for (int i = 0; i + 1 < j; ++i) d[i] *= 2;
+            bool relaxed_again = true;
+            t = im.LeastFeasible(d[j - 1], options.max_steps_per_cell, probe, &best, &relaxed_again);
+            relaxed_only = relaxed_only && relaxed_again;
+          }
+          if (t >= 0 || !im.growth_cut) break;
         }
+        im.pick_failure_limit = 0;
         if (t < 0) {
           res.failed_cell = best.status == Impl::ProbeStatus::kBadCell ? -1 : j;
           if (best.status == Impl::ProbeStatus::kBadCell) {
@@ -704,15 +730,25 @@ ConvexStage::Result ConvexStage::Solve(const AbstractPath& path, const Options& 
           bool conv = true;
           return im.ProbeLayout(MakeLayout(dd, K + 1, true, *path.loop), &conv);
         };
-        int t = im.LeastFeasible(1, options.max_steps_per_cell, close, &best, &relaxed_only);
-        // The least durations arrive as fast as the inputs allow; a loop needs its state (velocity
-        // included) again at m[H], so slower arrivals are tried: earlier durations doubled, thrice.
-        for (int grow = 0; t < 0 && grow < 3 && best.status != Impl::ProbeStatus::kBadCell; ++grow) {
-          for (int i = 0; i < K; ++i) d[i] *= 2;
-          bool relaxed_again = true;
-          t = im.LeastFeasible(1, options.max_steps_per_cell, close, &best, &relaxed_again);
-          relaxed_only = relaxed_only && relaxed_again;
+        int t = -1;
+        const std::vector<int> d_before = d;
+        for (const int limit : {kPickFailureLimit, 0}) {  // as for the cells above
+          im.pick_failure_limit = limit;
+          im.growth_cut = false;
+          d = d_before;
+          relaxed_only = true;
+          t = im.LeastFeasible(1, options.max_steps_per_cell, close, &best, &relaxed_only);
+          // The least durations arrive as fast as the inputs allow; a loop needs its state (velocity
+          // included) again at m[H], so slower arrivals are tried: earlier durations doubled, thrice.
+          for (int grow = 0; t < 0 && grow < 3 && best.status != Impl::ProbeStatus::kBadCell; ++grow) {
+            for (int i = 0; i < K; ++i) d[i] *= 2;
+            bool relaxed_again = true;
+            t = im.LeastFeasible(1, options.max_steps_per_cell, close, &best, &relaxed_again);
+            relaxed_only = relaxed_only && relaxed_again;
+          }
+          if (t >= 0 || !im.growth_cut) break;
         }
+        im.pick_failure_limit = 0;
         if (t < 0) {
           res.failed_cell = K;
           res.only_loop_failed = best.status != Impl::ProbeStatus::kBadCell;
