@@ -12,7 +12,8 @@ not disturbed by each other), or an existing cluster with --scheduler ADDRESS. T
 then that of the solve() call on the worker. With --cli the harness runs `idprtl solve` and
 `idprtl verify` as processes instead, one after the other (no Python module needed); the wall
 clock is then that of the whole `idprtl solve` process (start-up, spec loading and plan writing
-included).
+included), and the table also gives that process's CPU time (user + system) and the 1-minute
+load average at its start: on a shared machine the wall clock grows with the load.
 
   python3 benchmarks/run_examples.py [--seeds 10] [--time-limit 30] [--out build/bench]
                                      [--workers 1] [--scheduler ADDRESS] [--python-dir build/python]
@@ -37,6 +38,7 @@ import csv
 import glob
 import json
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -69,12 +71,17 @@ def verdict_problem(row):
 
 def run_one(idprtl, spec, seed, time_limit, workdir, stage=None):
     plan = os.path.join(workdir, 'plan-%s-%d.json' % (os.path.basename(spec), seed))
+    load = os.getloadavg()[0]
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.monotonic()
     p = subprocess.run([idprtl, 'solve', spec, '-o', plan, '--seed', str(seed),
                         '--time-limit', str(time_limit), '--quiet'] + (['--stage', stage] if stage else []),
                        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     wall = time.monotonic() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
     row = {'spec': os.path.relpath(spec), 'seed': seed, 'exit': p.returncode, 'wall_seconds': round(wall, 4),
+           'cpu_seconds': round(cpu, 4), 'load1': round(load, 2),
            'status': '', 'reason': '', 'proof': '', 'total_seconds': '', 'iterations': '', 'bound': '', 'steps': '',
            'loop_start': '', 'verified': '', 'stage': ''}
     if os.path.exists(plan):
@@ -126,8 +133,11 @@ def summarize(rows):
     by_spec = {}
     for r in rows:
         by_spec.setdefault(r['spec'], []).append(r)
-    lines = ['| example | runs | feasible | infeasible | unknown | other | feasible under 10 s | median s | min s | max s | median wall s | median iterations | median steps | stage of the plans |',
-             '| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |']
+    cli = any('cpu_seconds' in r for r in rows)
+    lines = ['| example | runs | feasible | infeasible | unknown | other | feasible under 10 s | median s | min s | max s | median wall s |' +
+             (' median CPU s | max CPU s | median load |' if cli else '') + ' median iterations | median steps | stage of the plans |',
+             '| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |' + (' --- | --- | --- |' if cli else '') +
+             ' --- | --- | --- |']
     for spec, rs in by_spec.items():
         counts = {k: sum(1 for r in rs if r['status'] == k) for k in ('feasible', 'infeasible', 'unknown')}
         other = len(rs) - sum(counts.values())
@@ -142,10 +152,15 @@ def summarize(rows):
             if r['stage']:
                 stages[r['stage']] = stages.get(r['stage'], 0) + 1
         stage_text = ', '.join('%s %d' % kv for kv in sorted(stages.items())) or '-'
-        lines.append('| %s | %d | %d | %d | %d | %d | %d | %s | %s | %s | %s | %s | %s | %s |' % (
+        cpu_text = ''
+        if cli:
+            cpus = [float(r['cpu_seconds']) for r in rs]
+            loads = [float(r['load1']) for r in rs]
+            cpu_text = ' %s | %.3f | %s |' % (med(cpus), max(cpus), med(loads, '%.1f'))
+        lines.append('| %s | %d | %d | %d | %d | %d | %d | %s | %s | %s | %s |%s %s | %s | %s |' % (
             spec, len(rs), counts['feasible'], counts['infeasible'], counts['unknown'], other, fast,
             med(times), ('%.3f' % min(times)) if times else '-', ('%.3f' % max(times)) if times else '-',
-            med(walls), med(its, '%g'), med(steps, '%g'), stage_text))
+            med(walls), cpu_text, med(its, '%g'), med(steps, '%g'), stage_text))
     return '\n'.join(lines) + '\n'
 
 
