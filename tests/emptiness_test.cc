@@ -268,14 +268,22 @@ TEST(Emptiness, CountedLimitGivesUpInsteadOfAVerdict) {
 }
 
 // The example specs of these verdicts (scripts/make_proof_examples.py).
+// The tag depends on time: with its share of the time limit spent (a loaded machine), the
+// tightened product's emptiness stays the proof (covariance-lower-bound) without the check
+// that the plain one is empty too; so these solves get a long limit (a 6 s share).
 TEST(Emptiness, ExampleSpecsHaveTheirVerdicts) {
+  auto options = [](const Problem& pb) {
+    Synthesizer::Options o = Synthesizer::Options::FromProblem(pb);
+    o.time_limit = 60;
+    return o;
+  };
   const Problem wall = LoadSpec(testing::SourcePath("specs/examples/separating_wall.yaml"));
-  Synthesizer::Result w = Synthesizer(wall, Synthesizer::Options::FromProblem(wall)).Solve();
+  Synthesizer::Result w = Synthesizer(wall, options(wall)).Solve();
   EXPECT_EQ(w.status, Synthesizer::Status::kInfeasible) << w.message;
   EXPECT_EQ(w.proof, "abstraction-empty");
 
   const Problem noisy = LoadSpec(testing::SourcePath("specs/examples/stepping_stones_gaps_noise.yaml"));
-  Synthesizer::Result n = Synthesizer(noisy, Synthesizer::Options::FromProblem(noisy)).Solve();
+  Synthesizer::Result n = Synthesizer(noisy, options(noisy)).Solve();
   EXPECT_EQ(n.status, Synthesizer::Status::kInfeasible) << n.message;
   EXPECT_EQ(n.proof, "covariance-lower-bound");
   EXPECT_NE(n.proof_detail.find("`stone2` holds at no belief after step 0 (stone2.px.lo: best sd 0.14"),

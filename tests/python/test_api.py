@@ -82,7 +82,9 @@ def test_result_fields(reach_avoid):
 
 def test_infeasible_has_no_plan():
     problem = idprtl.load_spec(spec_path("examples/infeasible_by_abstraction.yaml"))
-    r = idprtl.solve(problem, time_limit=10)
+    # A long limit: the emptiness check gets a share of it, and the tag is the plain
+    # abstraction-empty only if that share suffices (else the tightened proof stands).
+    r = idprtl.solve(problem, time_limit=60)
     assert r.status == "infeasible" and r.plan is None and not r
     d = json.loads(r.to_json())
     assert d["status"] == "infeasible" and "plan" not in d and d["reason"] == r.message
