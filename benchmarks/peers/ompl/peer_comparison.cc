@@ -89,6 +89,24 @@ const std::vector<ComparedProblem>& ComparedProblems() {
        {"goal"},
        false,
        OmplPlanner::kSst},
+      // Two more held-out problems of that class, written before the fixed-cost work on the
+      // solve path (docs/feasibility_search.md, peer section) and run only for its final
+      // measurement: a horizontal wall with a slot near one end, and a thick wall pierced by a
+      // narrow corridor.
+      {"heldout-slot",
+       "benchmarks/peers/ompl/specs/heldout_slot_deterministic.yaml",
+       "benchmarks/peers/ompl/specs/heldout_slot_belief.yaml",
+       {"wall_left", "wall_right"},
+       {"goal"},
+       false,
+       OmplPlanner::kSst},
+      {"heldout-corridor",
+       "benchmarks/peers/ompl/specs/heldout_corridor_deterministic.yaml",
+       "benchmarks/peers/ompl/specs/heldout_corridor_belief.yaml",
+       {"block_west", "block_east"},
+       {"goal"},
+       false,
+       OmplPlanner::kSst},
       {"sequencing",
        "benchmarks/peers/ompl/specs/sequencing_deterministic.yaml",
        "benchmarks/peers/ompl/specs/sequencing_belief.yaml",
@@ -390,7 +408,8 @@ struct Arguments {
 [[noreturn]] void Usage(const std::string& error) {
   std::cerr << "peer_comparison: " << error << "\n"
             << "usage: peer_comparison [--seeds N] [--first-seed S] [--time-limit T] "
-               "[--problems reach-avoid,narrow-passage,sequencing] [--no-belief] "
+               "[--problems reach-avoid,narrow-passage,heldout-gap,heldout-wall,heldout-slot,"
+               "heldout-corridor,sequencing] [--no-belief] "
                "[--tune-allocator] [--csv FILE] [--markdown FILE] [--source-dir DIR]\n"
                "       peer_comparison --summarize FILE.csv [--time-limit T] [--markdown FILE]\n";
   std::exit(2);
