@@ -105,14 +105,20 @@ void BeliefDynamics::ComputeCovarianceStep(const Eigen::MatrixXd& S,
   // Innovation covariance C G C' + W(m'), factored by Cholesky; M = (C G C' + W)^-1 C G.
   s.noise.Evaluate(next_mean, &W_);
   CG_.noalias() = s.C * G_;
-  Eigen::MatrixXd innovation = W_;
+  // The innovation and its factor live in per-thread workspace: after the first step of a
+  // size they allocate nothing (the arithmetic is that of a fresh Eigen::LLT, bit for bit).
+  thread_local Eigen::MatrixXd innovation, symmetric;
+  thread_local Eigen::LLT<Eigen::MatrixXd> llt;
+  innovation = W_;
   innovation.noalias() += CG_ * s.C.transpose();
-  Eigen::LLT<Eigen::MatrixXd> llt(0.5 * (innovation + innovation.transpose()));
+  symmetric = 0.5 * (innovation + innovation.transpose());
+  llt.compute(symmetric);
   if (llt.info() != Eigen::Success) {
     // W is validated positive, so this only happens with non-finite numbers upstream.
     throw SpecError("belief", "", "innovation covariance is not positive definite");
   }
-  M_ = llt.solve(CG_);  // p x n, K' = M
+  M_ = CG_;
+  llt.solveInPlace(M_);  // p x n, K' = M
   // Joseph form: (I - K C) G (I - K C)' + K W K'.
   const int n = s.n();
   IKC_.noalias() = -M_.transpose() * s.C;

@@ -16,6 +16,7 @@
 #include "idprtl/search.h"
 #include "idprtl/steering.h"
 #include "idprtl/verify.h"
+#include "search/cell_test.h"
 #include "search/point_index.h"
 
 namespace idprtl {
@@ -206,27 +207,7 @@ std::string FeasibilitySearch::Result::BriefReport() const {
 
 // ---------------------------------------------------------------------------------------------
 
-struct FeasibilitySearch::Impl {
-  explicit Impl(const Problem& pb)
-      : problem(pb),
-        dynamics(problem),
-        equilibria(problem.system.A, problem.system.B),
-        projector(problem.input_bounds) {
-    // Fail early (and as documented) for a system LQR cannot steer.
-    BeliefSteering check(problem, LqrWeights{});
-  }
-
-  Problem problem;
-  BeliefDynamics dynamics;
-  EquilibriumSet equilibria;
-  InputProjector projector;
-  std::list<std::unique_ptr<Tree>> cache;  // most recently used first
-
-  Result Run(const AbstractPath& path, const Options& options, const std::atomic<bool>* stop);
-};
-
 namespace {
-
 // Under closed_loop the steering aims its inputs inside the bounds tightened by the back-off
 // of the executed input at a typical D (the largest on the way to the limit of S and D hovering
 // at the initial mean, plus 10%);
@@ -271,11 +252,55 @@ Problem SteeringProblem(const Problem& pb, const ChanceModel& chance) {
   return out;
 }
 
+}  // namespace
+
+struct FeasibilitySearch::Impl {
+  explicit Impl(const Problem& pb)
+      : problem(pb),
+        dynamics(problem),
+        equilibria(problem.system.A, problem.system.B),
+        projector(problem.input_bounds) {
+    // Fail early (and as documented) for a system LQR cannot steer; the default weights'
+    // steering is kept for the searches.
+    Steering(LqrWeights{});
+  }
+
+  // The steering for these LQR weights (on the steering problem: SteeringProblem), built on
+  // first use and kept: its LQR gain, and its dynamics' covariance memory, serve every later
+  // call of Search with the same weights.
+  struct SteeringEntry {
+    LqrWeights weights;
+    InputBounds bounds;  // the steering's input bounds (tightened under closed_loop)
+    std::unique_ptr<BeliefSteering> steering;
+  };
+  const SteeringEntry& Steering(const LqrWeights& w) {
+    for (const SteeringEntry& e : steerings)
+      if (e.weights.state == w.state && e.weights.input == w.input) return e;
+    const Problem steering_problem = SteeringProblem(problem, ChanceModel(problem));
+    SteeringEntry e{w, steering_problem.input_bounds,
+                    std::make_unique<BeliefSteering>(steering_problem, w)};
+    steerings.push_back(std::move(e));
+    return steerings.back();
+  }
+
+  Problem problem;
+  BeliefDynamics dynamics;
+  EquilibriumSet equilibria;
+  InputProjector projector;
+  std::list<SteeringEntry> steerings;  // (a list: references stay valid)
+  std::list<std::unique_ptr<Tree>> cache;  // most recently used first
+
+  Result Run(const AbstractPath& path, const Options& options, const std::atomic<bool>* stop);
+};
+
+namespace {
+
 // Everything one call of Search works with.
 class SearchCall {
  public:
   SearchCall(const Problem& problem, const BeliefDynamics& dynamics,
              const EquilibriumSet& equilibria, const InputProjector& projector,
+             const InputBounds& steer_bounds, const BeliefSteering& steering,
              const AbstractPath& path, const FeasibilitySearch::Options& options,
              const std::atomic<bool>* stop, Tree* tree, FeasibilitySearch::Result* result)
       : pb_(problem),
@@ -288,9 +313,8 @@ class SearchCall {
         tree_(*tree),
         result_(*result),
         chance_(problem),
-        steer_bounds_(SteeringProblem(problem, chance_).input_bounds),
-        steering_(SteeringProblem(problem, chance_),
-                  LqrWeights{options.lqr_state_weight, options.lqr_input_weight}),
+        steer_bounds_(steer_bounds),
+        steering_(steering),
         rng_(options.seed),
         n_(problem.system.n()),
         K_(path.size() - 1),
@@ -299,6 +323,8 @@ class SearchCall {
     // required sets force; infinite bounds are replaced by a window around the initial mean.
     boxes_lower_.resize(K_ + 1);
     boxes_upper_.resize(K_ + 1);
+    tests_.reserve(K_ + 1);
+    for (int k = 0; k <= K_; ++k) tests_.emplace_back(pb_, path_.required[k]);
     for (int k = 0; k <= K_; ++k) {
       Eigen::VectorXd lo = pb_.state_bounds.lower, hi = pb_.state_bounds.upper;
       for (int node : path_.required[k]) {
@@ -321,19 +347,11 @@ class SearchCall {
   void Run();
 
  private:
-  bool Holds(int cell, const Belief& b) const {
-    for (int node : path_.required[cell])
-      if (!HoldsAtBelief(pb_, node, b)) return false;
-    return true;
-  }
+  // R_cell at b (the compiled required sets give HoldsAtBelief's truth values).
+  bool Holds(int cell, const Belief& b) const { return tests_[cell].Holds(b.mean, b.covariance); }
   // R_cell on the chance covariance (S + D under closed_loop).
   bool HoldsChance(int cell, const Eigen::VectorXd& mean, const Eigen::MatrixXd& chance) const {
-    for (int node : path_.required[cell])
-      if (!pb_.formula.EvaluatePropositional(node, [&](const Literal& l) {
-            return LiteralHolds(pb_.atoms[l.atom], l.negated, mean, chance);
-          }))
-        return false;
-    return true;
+    return tests_[cell].Holds(mean, chance);
   }
   bool HoldsChance(int cell, const Belief& b, const Eigen::MatrixXd& D) const {
     if (!chance_.closed_loop()) return Holds(cell, b);
@@ -363,11 +381,7 @@ class SearchCall {
         return -kInfinity;
     }
   }
-  bool HoldsMean(int cell, const Eigen::VectorXd& m) const {
-    for (int node : path_.required[cell])
-      if (!HoldsAtMean(pb_, node, m)) return false;
-    return true;
-  }
+  bool HoldsMean(int cell, const Eigen::VectorXd& m) const { return tests_[cell].HoldsAtMean(m); }
   bool OutOfTime() {
     if (stop_ && stop_->load(std::memory_order_relaxed)) {
       stopped_ = true;
@@ -386,7 +400,10 @@ class SearchCall {
   int ChooseCell();
   int BestNearest(int cell, const std::vector<double>& query);
   void Expand(int vertex, int target_cell, Eigen::VectorXd target);
-  void Walk(int vertex, int cell, const SteeringRun& run);
+  // `stop_tested`: the run was cut by WalkStopsAt (mlo only), which returned false at every
+  // belief but possibly the last (`last_stops` says what it returned there).
+  void Walk(int vertex, int cell, const SteeringRun& run, bool stop_tested = false,
+            bool last_stops = true);
   bool WalkStopsAt(int cell, const Belief& b, const Eigen::MatrixXd& D) const;
   int AddVertex(int parent, int cell, const Belief& b, const Eigen::MatrixXd& D,
                 const std::vector<Eigen::VectorXd>& inputs);
@@ -419,13 +436,14 @@ class SearchCall {
   Tree& tree_;
   FeasibilitySearch::Result& result_;
   ChanceModel chance_;
-  InputBounds steer_bounds_;  // the steering's input bounds (tightened under closed_loop)
-  BeliefSteering steering_;
+  const InputBounds& steer_bounds_;  // the steering's input bounds (tightened under closed_loop)
+  const BeliefSteering& steering_;
   std::mt19937_64 rng_;
   const int n_;
   const int K_;
   const Clock::time_point start_;
   std::vector<Eigen::VectorXd> boxes_lower_, boxes_upper_;
+  std::vector<internal::CellTest> tests_;  // per cell: R_k compiled
   bool stopped_ = false, timed_out_ = false, done_ = false;
   std::vector<double> point_;
   std::vector<std::pair<int, double>> near_;
@@ -564,15 +582,17 @@ void SearchCall::Expand(int vertex, int target_cell, Eigen::VectorXd target) {
                                                             opt_.belief_lqr_running_weight)) {
     // Under closed_loop the stop test carries D along the run (the beliefs come in order).
     Eigen::MatrixXd prev_S = start.covariance, D = start_estimate, D_next;
+    bool last_stops = false;
     const SteeringRun run = steering_.SteerLqr(start, target, eq_input, steps, [&](const Belief& b) {
       if (chance_.closed_loop()) {
         chance_.EstimateStep(D, prev_S, b.covariance, &D_next);
         D.swap(D_next);
         prev_S = b.covariance;
       }
-      return WalkStopsAt(cell, b, D);
+      return last_stops = WalkStopsAt(cell, b, D);
     });
-    if (!done_) Walk(vertex, cell, run);
+    // Under mlo the walk's tests are exactly WalkStopsAt's: it need not repeat them.
+    if (!done_) Walk(vertex, cell, run, !chance_.closed_loop(), last_stops);
     return;
   }
   // The belief-LQR pass linearizes about the whole nominal run.
@@ -590,10 +610,15 @@ bool SearchCall::WalkStopsAt(int cell, const Belief& b, const Eigen::MatrixXd& D
          !HoldsChance(cell, b, D);
 }
 
-void SearchCall::Walk(int vertex, int cell, const SteeringRun& run) {
+void SearchCall::Walk(int vertex, int cell, const SteeringRun& run, bool stop_tested,
+                      bool last_stops) {
   const int steps = static_cast<int>(run.inputs.size());
   int last_valid = 0;
   int end_cell = cell;
+  // WalkStopsAt was false at beliefs 1..steps-1: each is in the state bounds, in `cell` and
+  // not in the next one, so the loop below would step over them; only the last is tested.
+  const int first_tested = stop_tested ? std::max(1, last_stops ? steps : steps + 1) : 1;
+  if (stop_tested) last_valid = first_tested - 1;
   // Under closed_loop: D along the run (D[j] from D[j-1], S[j-1], S[j]), the cells on S + D
   // and the executed input u[j-1] + F e, e ~ N(0, D[j-1]), with its back-off.
   const bool closed = chance_.closed_loop();
@@ -602,7 +627,7 @@ void SearchCall::Walk(int vertex, int cell, const SteeringRun& run) {
     D.reserve(steps + 1);
     D.push_back(tree_.vertices[vertex].estimate);
   }
-  for (int j = 1; j <= steps; ++j) {
+  for (int j = first_tested; j <= steps; ++j) {
     const Belief& b = run.beliefs[j];
     if (closed) {
       if (!chance_.InputsHold(run.inputs[j - 1], D[j - 1])) break;
@@ -1071,8 +1096,10 @@ FeasibilitySearch::Result FeasibilitySearch::Impl::Run(const AbstractPath& path,
   } else {
     for (const Vertex& vx : tree->vertices)
       if (vx.alive) result.deepest_cell = std::max(result.deepest_cell, vx.cell);
-    SearchCall call(problem, dynamics, equilibria, projector, path, options, stop, tree.get(),
-                    &result);
+    const SteeringEntry& steering =
+        Steering(LqrWeights{options.lqr_state_weight, options.lqr_input_weight});
+    SearchCall call(problem, dynamics, equilibria, projector, steering.bounds, *steering.steering,
+                    path, options, stop, tree.get(), &result);
     call.Run();
   }
   result.vertices = tree->alive;
