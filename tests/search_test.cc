@@ -16,6 +16,7 @@
 #include "idprtl/spec.h"
 #include "idprtl/steering.h"
 #include "idprtl/verify.h"
+#include "search/cell_test.h"
 #include "search/point_index.h"
 #include "test_util.h"
 
@@ -246,6 +247,98 @@ TEST(PointIndex, NearestAndRadiusQueriesMatchBruteForceWithRemovals) {
     for (const auto& [owner, dd] : within) got.push_back(owner);
     std::sort(got.begin(), got.end());
     EXPECT_EQ(got, expected);
+  }
+}
+
+// Below PointIndex::kLinearPoints the index scans; past it it builds its kd-tree from the
+// points so far (removed ones included and then removed). Both answer as brute force does.
+TEST(PointIndex, ScanAndLateKdTreeMatchBruteForce) {
+  constexpr int kDim = 4;
+  const int total = static_cast<int>(internal::PointIndex::kLinearPoints) + 40;
+  internal::PointIndex index(kDim);
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  std::vector<std::vector<double>> points;
+  std::vector<bool> live;
+  auto dist = [&](const std::vector<double>& a, const std::vector<double>& b) {
+    double d = 0.0;
+    for (int k = 0; k < kDim; ++k) d += (a[k] - b[k]) * (a[k] - b[k]);
+    return std::sqrt(d);
+  };
+  std::vector<std::pair<int, double>> within;
+  for (int i = 0; i < total; ++i) {
+    std::vector<double> p(kDim);
+    for (double& x : p) x = uni(rng);
+    index.Add(p.data(), 100 + i);
+    points.push_back(p);
+    live.push_back(true);
+    if (i % 4 == 3) {
+      index.Remove(i - 2);
+      live[i - 2] = false;
+    }
+    // Query at every size, so both regimes and the switch between them are covered.
+    std::vector<double> query(kDim);
+    for (double& x : query) x = uni(rng);
+    int best = -1;
+    std::vector<int> expected;
+    for (int j = 0; j < static_cast<int>(points.size()); ++j) {
+      if (!live[j]) continue;
+      if (best < 0 || dist(points[j], query) < dist(points[best], query)) best = j;
+      if (dist(points[j], query) <= 0.3) expected.push_back(100 + j);
+    }
+    double d = -1.0;
+    EXPECT_EQ(index.Nearest(query.data(), &d), 100 + best) << "after " << i + 1 << " points";
+    EXPECT_NEAR(d, dist(points[best], query), 1e-12);
+    index.Within(query.data(), 0.3, &within);
+    std::vector<int> got;
+    for (size_t k = 0; k < within.size(); ++k) {
+      got.push_back(within[k].first);
+      if (k > 0) EXPECT_LE(within[k - 1].second, within[k].second);
+    }
+    std::sort(got.begin(), got.end());
+    EXPECT_EQ(got, expected) << "after " << i + 1 << " points";
+  }
+}
+
+// The compiled required sets of the search give HoldsAtBelief's and HoldsAtMean's truth values,
+// on specs with conjunctions, disjunctions and negated box faces, at random beliefs.
+TEST(CellTest, AgreesWithHoldsAtBeliefAndHoldsAtMean) {
+  for (const char* spec : {"specs/examples/either_or.yaml", "specs/examples/narrow_passage.yaml",
+                           "specs/examples/door_puzzle.yaml", "specs/examples/reach_avoid.yaml"}) {
+    const Problem pb = LoadSpec(SourcePath(spec));
+    std::vector<int> props;
+    for (int node = 0; node < pb.formula.size(); ++node)
+      if (pb.formula.IsPropositional(node)) props.push_back(node);
+    ASSERT_FALSE(props.empty());
+    std::mt19937_64 rng(3);
+    const int n = pb.system.n();
+    int agreed_true = 0;
+    for (int trial = 0; trial < 400; ++trial) {
+      // A random required set of up to 3 propositional nodes.
+      std::vector<int> set;
+      const int size = 1 + static_cast<int>(rng() % 3);
+      for (int k = 0; k < size; ++k) set.push_back(props[rng() % props.size()]);
+      const internal::CellTest test(pb, set);
+      Belief b;
+      b.mean.resize(n);
+      for (int j = 0; j < n; ++j) {
+        const double lo = pb.state_bounds.lower(j), hi = pb.state_bounds.upper(j);
+        b.mean(j) = std::isfinite(lo) && std::isfinite(hi)
+                        ? lo + (hi - lo) * std::uniform_real_distribution<double>(0, 1)(rng)
+                        : std::normal_distribution<double>(0, 3)(rng);
+      }
+      Eigen::MatrixXd L = Eigen::MatrixXd::Random(n, n) * (0.3 * (trial % 4));
+      b.covariance = L * L.transpose();
+      bool belief = true, mean = true;
+      for (int node : set) {
+        belief = belief && HoldsAtBelief(pb, node, b);
+        mean = mean && HoldsAtMean(pb, node, b.mean);
+      }
+      EXPECT_EQ(test.Holds(b.mean, b.covariance), belief) << spec << " trial " << trial;
+      EXPECT_EQ(test.HoldsAtMean(b.mean), mean) << spec << " trial " << trial;
+      agreed_true += belief;
+    }
+    EXPECT_GT(agreed_true, 0) << spec << ": no random belief satisfied a set";
   }
 }
 

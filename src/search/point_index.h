@@ -40,9 +40,9 @@ class PointIndex {
     if (tree_) {
       tree_->addPoints(id, id);
     } else if (owner_.size() > kLinearPoints) {
+      // nanoflann's constructor indexes every point of the cloud so far (0..id).
       tree_ = std::make_unique<Tree>(cloud_.dim, cloud_,
                                      nanoflann::KDTreeSingleIndexAdaptorParams(16), 1u << 24);
-      tree_->addPoints(0, id);
       for (std::size_t i = 0; i <= id; ++i)
         if (owner_[i] < 0) tree_->removePoint(i);
     }
