@@ -434,5 +434,69 @@ TEST(EmptinessRandom, AgreesWithExplicitEnumerationUpToBoundEight) {
   EXPECT_GT(lasso_witnesses, 20);
 }
 
+// The shortest bound (ShortestRunBound, on the exact abstraction: no tolerances) against the
+// BMC's least bound (every bound from 0 in turn, Z3 only, so a first path at bound K means
+// none below K): `at_least` must never exceed it (that is what makes "at_least > max_bound"
+// a sound bounded answer), must equal it whenever the BMC finds a path and the search
+// reports the bound as attained, and must exceed the largest bound tried when the BMC finds
+// none. The same with a cap (ShortestRunOptions::max_bound): the same answer up to it.
+TEST(ShortestRunRandom, EqualsTheLeastBoundOfTheBmc) {
+  constexpr int kInstances = 160;
+  constexpr int kMaxBound = 8;
+  std::mt19937 rng(20261216);
+  int with_path = 0, none = 0, lassos = 0, not_attained = 0, finite = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int instance = 0; instance < kInstances; ++instance) {
+    const int dims = instance % 2 == 0 ? 1 : 2;
+    const int predicates = std::uniform_int_distribution<int>(2, dims == 1 ? 4 : 3)(rng);
+    std::string formula;
+    const std::string spec = RandomSpec(rng, dims, predicates, &formula);
+    SCOPED_TRACE("instance " + std::to_string(instance) + "\n" + spec);
+    const Problem p = testing::SpecFromText(spec);
+    ShortestRunOptions so;
+    so.verifier_tolerances = false;
+    const ShortestRunResult s = ShortestRunBound(p, so);
+    ASSERT_EQ(s.status, ShortestRunResult::Status::kDone) << s.message;
+
+    DiscretePlanner::Options o;
+    o.max_bound = kMaxBound;
+    o.initial_bound = 0;
+    o.growth = 1.0;
+    o.explicit_first_path = false;
+    o.time_budget_seconds = 30;
+    DiscretePlanner planner(p, o);
+    const DiscretePlanner::Result r = planner.Next();
+    ASSERT_NE(r.status, DiscretePlanner::Status::kUnknown) << r.message;
+    if (r.status == DiscretePlanner::Status::kPath) {
+      ++with_path;
+      EXPECT_LE(s.at_least, r.bound) << s.message;
+      if (s.attained) EXPECT_EQ(s.at_least, r.bound) << s.message;
+      else ++not_attained;
+      (s.lasso ? lassos : finite) += s.at_least == r.bound ? 1 : 0;
+    } else {
+      ++none;
+      EXPECT_GT(s.at_least, kMaxBound) << s.message;
+    }
+    // Capped at a random bound: the same answer where it is at most the cap, else cap + 1.
+    ShortestRunOptions capped = so;
+    capped.max_bound = std::uniform_int_distribution<int>(0, kMaxBound)(rng);
+    const ShortestRunResult c = ShortestRunBound(p, capped);
+    ASSERT_EQ(c.status, ShortestRunResult::Status::kDone) << c.message;
+    if (s.at_least <= capped.max_bound) {
+      EXPECT_EQ(c.at_least, s.at_least) << c.message;
+    } else {
+      EXPECT_EQ(c.at_least, capped.max_bound + 1) << c.message;
+    }
+    if (HasFailure()) return;
+  }
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::cout << kInstances << " instances in " << seconds << " s: " << with_path << " with a path up to bound "
+            << kMaxBound << " (" << finite << " finite, " << lassos << " lassos at the same bound, " << not_attained
+            << " not attained), " << none << " without\n";
+  EXPECT_GT(with_path, kInstances / 4);
+  EXPECT_GT(none, kInstances / 10);
+  EXPECT_GT(lassos, 20);
+}
+
 }  // namespace
 }  // namespace idprtl

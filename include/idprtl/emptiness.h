@@ -72,4 +72,50 @@ EmptinessResult CheckEmptiness(const Problem& problem, const EmptinessOptions& o
 /// `how` (optional) says how W was bounded.
 std::vector<double> CovarianceLowerBoundSd(const Problem& problem, std::string* how = nullptr);
 
+/// The shortest bound of the abstraction's satisfying runs (docs/discrete_layer.md,
+/// "Shortest run"): a breadth-first search over the product of the reachable cells (the
+/// plain mean abstraction that the BMC encodes, inflated by the verifier's tolerances, never
+/// tightened or refined) with a truth-set automaton of the formula (a state is the set of
+/// U/R subformulas that hold at the current position), in which every lasso of cells has a
+/// lasso of the same length. Bounds are BMC's: a finite path of n cells (positions 0..n-1)
+/// has bound n - 1, a lasso of n cells (prefix and loop, the loop starting at a position
+/// >= 1) has bound n. Every path DiscretePlanner can return at bound K is a run of this
+/// product of bound <= K, so `at_least` > K means that BMC has no path up to bound K.
+struct ShortestRunOptions {
+  /// Inflate transitions by the verifier's tolerances (off only for tests of the exact
+  /// abstraction, where `at_least` then equals BMC's least bound when `attained`).
+  bool verifier_tolerances = true;
+  /// Look only for runs up to this bound (the product is built to that depth only); < 0:
+  /// every run (the whole reachable product).
+  int max_bound = -1;
+  int max_cells = 400;
+  long long max_product_nodes = 200000;
+  long long max_loop_states = 2000000;  // (node, fulfilled set) states of the loop searches
+  int max_branching = 4096;             // automaton successors of one node on one cell
+  /// Seconds from the call; when they run out, kTooLarge. 0: no limit.
+  double time_budget_seconds = 0.0;
+};
+
+struct ShortestRunResult {
+  enum class Status { kDone, kTooLarge };
+  Status status = Status::kTooLarge;
+  /// kDone: every run of the product that satisfies the formula (so every path BMC can
+  /// find) has bound >= at_least. kNoRun (a very large value) when there is none (up to
+  /// max_bound, if set, then at_least = max_bound + 1 is reported instead).
+  static constexpr int kNoRun = 1 << 30;
+  int at_least = kNoRun;
+  /// A run of bound exactly `at_least` exists in the product (false when the loop search had
+  /// to ignore fairness, with more than 16 unfulfilled U subformulas in one SCC, or when
+  /// nothing was found up to max_bound).
+  bool attained = false;
+  bool lasso = false;  // the run of bound at_least is a lasso (else a finite path)
+  std::string message;
+  int cells = 0;
+  long long product_nodes = 0;
+  double seconds = 0.0;
+};
+
+/// Throws std::runtime_error only if Z3 itself fails.
+ShortestRunResult ShortestRunBound(const Problem& problem, const ShortestRunOptions& options = {});
+
 }  // namespace idprtl

@@ -16,13 +16,19 @@
 #include <stdexcept>
 
 #include "abstraction/exact_real.h"
+#include "abstraction/product_queries.h"
 #include "idprtl/belief.h"
 #include "idprtl/ltl.h"
 
 namespace idprtl {
 namespace {
 
-using Set = std::vector<int>;  // sorted node ids
+using internal::Deadline;
+using internal::Queries;
+using internal::Scc;
+using internal::Set;
+using internal::TooLarge;
+
 
 Set Union(const Set& a, const Set& b) {
   Set out;
@@ -49,262 +55,6 @@ void Minimize(std::vector<Set>* sets) {
   *sets = std::move(out);
 }
 
-struct TooLarge {
-  std::string what;
-};
-
-// EmptinessOptions::time_budget_seconds from the start of CheckEmptiness (0: none).
-struct Deadline {
-  std::chrono::steady_clock::time_point at;
-  bool set = false;
-  void Check() const {
-    if (set && std::chrono::steady_clock::now() > at) throw TooLarge{"time budget exhausted"};
-  }
-};
-
-// Exact one-step queries over the rationals (as ExplicitAbstraction, with the verifier's
-// tolerances and the covariance tightening on top).
-class Queries {
- public:
-  // `refine`: the labels also carry the DNF terms (convex pieces) of every state subformula
-  // with a disjunction, as extra propositions with ids formula.size() + j.
-  Queries(const Problem& pb, const EmptinessOptions& opt, std::vector<double> sd, bool refine,
-          const Deadline& deadline)
-      : deadline_(deadline), pb_(pb), opt_(opt), sd_(std::move(sd)), subformulas_(pb.formula.StateSubformulas()) {
-    props_ = subformulas_;
-    if (!refine) return;
-    for (int node : subformulas_) {
-      std::vector<std::vector<Literal>> dnf;
-      if (!Dnf(node, &dnf) || dnf.size() < 2) continue;
-      refined_.push_back(node);
-      for (auto& term : dnf) {
-        props_.push_back(pb.formula.size() + static_cast<int>(terms_.size()));
-        terms_.push_back(std::move(term));
-      }
-    }
-  }
-  const Set& refined() const { return refined_; }
-  int terms() const { return static_cast<int>(terms_.size()); }
-
-  // DNF of a propositional node, at most 64 terms (false if more).
-  bool Dnf(int node, std::vector<std::vector<Literal>>* out) {
-    const FormulaNode& n = pb_.formula.node(node);
-    out->clear();
-    switch (n.kind) {
-      case NodeKind::kTrue: out->push_back({}); return true;
-      case NodeKind::kFalse: return true;
-      case NodeKind::kLiteral: out->push_back({n.literal}); return true;
-      case NodeKind::kOr: {
-        std::vector<std::vector<Literal>> a, b;
-        if (!Dnf(n.left, &a) || !Dnf(n.right, &b)) return false;
-        *out = a;
-        out->insert(out->end(), b.begin(), b.end());
-        return out->size() <= 64;
-      }
-      case NodeKind::kAnd: {
-        std::vector<std::vector<Literal>> a, b;
-        if (!Dnf(n.left, &a) || !Dnf(n.right, &b) || a.size() * b.size() > 64) return false;
-        for (const auto& x : a)
-          for (const auto& y : b) {
-            std::vector<Literal> t = x;
-            t.insert(t.end(), y.begin(), y.end());
-            out->push_back(t);
-          }
-        return true;
-      }
-      default: return false;
-    }
-  }
-
-  z3::expr PropTruth(int id, const std::vector<z3::expr>& x, double scale) {
-    if (id < pb_.formula.size()) return Truth(id, x, scale);
-    z3::expr t = ctx_.bool_val(true);
-    for (const Literal& lit : terms_[id - pb_.formula.size()]) t = t && LiteralTruth(lit, x, scale);
-    return t;
-  }
-
-  z3::context& ctx() { return ctx_; }
-  const Set& subformulas() const { return subformulas_; }
-
-  std::vector<z3::expr> Vars(const std::string& name, int count) {
-    std::vector<z3::expr> x;
-    for (int i = 0; i < count; ++i) x.push_back(ctx_.real_const((name + std::to_string(i)).c_str()));
-    return x;
-  }
-  z3::expr Num(double v) { return internal::ExactReal(ctx_, v); }
-
-  // Truth of a propositional node at x (zero covariance), atoms shifted by q * sd * scale.
-  z3::expr Truth(int node, const std::vector<z3::expr>& x, double scale) {
-    const FormulaNode& n = pb_.formula.node(node);
-    switch (n.kind) {
-      case NodeKind::kTrue: return ctx_.bool_val(true);
-      case NodeKind::kFalse: return ctx_.bool_val(false);
-      case NodeKind::kLiteral: return LiteralTruth(n.literal, x, scale);
-      case NodeKind::kAnd: return Truth(n.left, x, scale) && Truth(n.right, x, scale);
-      case NodeKind::kOr: return Truth(n.left, x, scale) || Truth(n.right, x, scale);
-      default: throw std::logic_error("CheckEmptiness: temporal node in a state subformula");
-    }
-  }
-
-  z3::expr LiteralTruth(const Literal& lit, const std::vector<z3::expr>& x, double scale) {
-    const Atom& atom = pb_.atoms[lit.atom];
-    z3::expr hx = ctx_.real_val(0);
-    for (size_t i = 0; i < x.size(); ++i)
-      if (atom.h(i) != 0) hx = hx + Num(atom.h(i)) * x[i];
-    const double shift = scale * atom.q * sd_[lit.atom];
-    // s (a - h'x) > shift: h'x < a - shift, or for a negation h'x > a + shift.
-    return lit.negated ? hx > Num(atom.a + shift) : hx < Num(atom.a - shift);
-  }
-
-  double Tol(double bound) const { return opt_.verifier_tolerances ? 1e-9 * (1.0 + std::abs(bound)) : 0.0; }
-
-  void AddInBounds(z3::solver& s, const std::vector<z3::expr>& x) {
-    for (size_t i = 0; i < x.size(); ++i) {
-      const double lo = pb_.state_bounds.lower(i), hi = pb_.state_bounds.upper(i);
-      if (std::isfinite(lo)) s.add(x[i] >= Num(lo - Tol(lo)));
-      if (std::isfinite(hi)) s.add(x[i] <= Num(hi + Tol(hi)));
-    }
-  }
-
-  // y' within the loop-closure tolerance of A z + B u: |A z + B u - y'|_inf <= 1e-6 max(1, |y'|_inf).
-  void AddStep(z3::solver& s, const std::vector<z3::expr>& z, const std::vector<z3::expr>& u,
-               const std::vector<z3::expr>& y) {
-    const InputBounds& ib = pb_.input_bounds;
-    for (int r = 0; r < ib.H.rows(); ++r) {
-      z3::expr hu = ctx_.real_val(0);
-      for (size_t j = 0; j < u.size(); ++j)
-        if (ib.H(r, j) != 0) hu = hu + Num(ib.H(r, j)) * u[j];
-      s.add(hu <= Num(ib.c(r) + Tol(ib.c(r))));
-    }
-    const int n = pb_.system.n();
-    std::vector<z3::expr> step;
-    for (int i = 0; i < n; ++i) {
-      z3::expr v = ctx_.real_val(0);
-      for (size_t j = 0; j < z.size(); ++j)
-        if (pb_.system.A(i, j) != 0) v = v + Num(pb_.system.A(i, j)) * z[j];
-      for (size_t j = 0; j < u.size(); ++j)
-        if (pb_.system.B(i, j) != 0) v = v + Num(pb_.system.B(i, j)) * u[j];
-      step.push_back(v);
-    }
-    if (!opt_.verifier_tolerances) {
-      for (int i = 0; i < n; ++i) s.add(y[i] == step[i]);
-      return;
-    }
-    // t = max(1, |y'|_inf): with finite bounds the largest magnitude inside them is a
-    // sound (larger) stand-in; otherwise t is pinned to the maximum by a disjunction.
-    double big = 1.0;
-    bool finite = true;
-    for (int i = 0; i < n; ++i) {
-      const double lo = pb_.state_bounds.lower(i), hi = pb_.state_bounds.upper(i);
-      if (!std::isfinite(lo) || !std::isfinite(hi)) finite = false;
-      else big = std::max({big, std::abs(lo) + Tol(lo), std::abs(hi) + Tol(hi)});
-    }
-    z3::expr t = finite ? Num(big) : ctx_.real_const("t_loop");
-    if (!finite) {
-      z3::expr_vector is_max(ctx_);
-      s.add(t >= 1);
-      is_max.push_back(t == 1);
-      for (int i = 0; i < n; ++i) {
-        s.add(t >= y[i] && t >= -y[i]);
-        is_max.push_back(t == y[i]);
-        is_max.push_back(t == -y[i]);
-      }
-      s.add(z3::mk_or(is_max));
-    }
-    const z3::expr tol = Num(1e-6) * t;
-    for (int i = 0; i < n; ++i) s.add(step[i] - y[i] <= tol && y[i] - step[i] <= tol);
-  }
-
-  // Every label y can take in a model of s (all-SAT over the subformula truths).
-  std::vector<Set> AllLabels(z3::solver& s, const std::vector<z3::expr>& y, int* checks) {
-    std::vector<z3::expr> truths;
-    for (int id : props_) truths.push_back(PropTruth(id, y, 1.0));
-    std::vector<Set> labels;
-    while (true) {
-      deadline_.Check();
-      ++*checks;
-      const z3::check_result r = s.check();
-      if (r == z3::unknown) throw std::runtime_error("CheckEmptiness: z3: " + s.reason_unknown());
-      if (r == z3::unsat) break;
-      z3::model model = s.get_model();
-      Set label;
-      z3::expr_vector differs(ctx_);
-      for (size_t i = 0; i < props_.size(); ++i) {
-        const bool holds = model.eval(truths[i], true).is_true();
-        if (holds) label.push_back(props_[i]);
-        differs.push_back(holds ? !truths[i] : truths[i]);
-      }
-      labels.push_back(label);
-      if (differs.empty()) break;
-      s.add(z3::mk_or(differs));
-    }
-    std::sort(labels.begin(), labels.end());
-    return labels;
-  }
-
-  // Successor labels of a cell (nullptr: the initial mean exactly).
-  std::vector<Set> Successors(const Set* from, int* checks) {
-    z3::solver s(ctx_, z3::solver::simple());
-    const int n = pb_.system.n();
-    std::vector<z3::expr> z = Vars("z", n), u = Vars("u", pb_.system.m()), y = Vars("y", n);
-    if (from) {
-      AddInBounds(s, z);
-      for (int id : props_) {
-        const z3::expr t = PropTruth(id, z, 1.0);
-        s.add(std::binary_search(from->begin(), from->end(), id) ? t : !t);
-      }
-    } else {
-      for (int i = 0; i < n; ++i) s.add(z[i] == Num(pb_.initial.mean(i)));
-    }
-    AddStep(s, z, u, y);
-    AddInBounds(s, y);
-    return AllLabels(s, y, checks);
-  }
-
-  // Is the proposition (node or term id) true at some mean in the bounds, atoms shifted by
-  // `scale`?
-  bool Realizable(int id, double scale) {
-    z3::solver s(ctx_, z3::solver::simple());
-    std::vector<z3::expr> x = Vars("x", pb_.system.n());
-    AddInBounds(s, x);
-    s.add(PropTruth(id, x, scale));
-    const z3::check_result r = s.check();
-    if (r == z3::unknown) throw std::runtime_error("CheckEmptiness: z3: " + s.reason_unknown());
-    return r == z3::sat;
-  }
-  const Set& props() const { return props_; }
-  // The literals of a proposition, and a name: the subformula's, or for a term the predicate
-  // all its atoms belong to (else its literals joined by &).
-  std::vector<Literal> PropLiterals(int id) const {
-    return id < pb_.formula.size() ? pb_.formula.LiteralsUnder(id) : terms_[id - pb_.formula.size()];
-  }
-  std::string PropName(int id) const {
-    if (id < pb_.formula.size()) {
-      const std::vector<std::string> names = CellNames(pb_, {id});
-      return names.empty() ? std::to_string(id) : names[0];
-    }
-    const auto& term = terms_[id - pb_.formula.size()];
-    int pred = term.empty() ? -1 : pb_.atoms[term[0].atom].predicate;
-    bool negated = !term.empty() && term[0].negated;
-    for (const Literal& l : term)
-      if (pb_.atoms[l.atom].predicate != pred || l.negated != negated) pred = -1;
-    if (pred >= 0 && !negated && term.size() == pb_.predicates[pred].atoms.size()) return pb_.predicates[pred].name;
-    std::string out;
-    for (const Literal& l : term) out += (out.empty() ? "" : " & ") + std::string(l.negated ? "!" : "") + pb_.atoms[l.atom].name;
-    return out;
-  }
-
- private:
-  Deadline deadline_;
-  const Problem& pb_;
-  const EmptinessOptions& opt_;
-  std::vector<double> sd_;
-  Set subformulas_;
-  Set props_;                               // subformulas, then term ids
-  std::vector<std::vector<Literal>> terms_;
-  Set refined_;
-  z3::context ctx_;
-};
 
 // The tableau: Expand(node, label) = the minimal sets of U/R subformulas owed from the next
 // position for `node` to hold now, given the label (true state subformulas) of this position.
@@ -370,52 +120,6 @@ class Tableau {
   int max_;
   std::map<std::pair<int, int>, std::vector<Set>> memo_;
 };
-
-// Tarjan's SCCs, iteratively. comp[v] = component id (reverse topological order).
-std::vector<int> Scc(const std::vector<std::vector<int>>& adj, int* count) {
-  const int n = static_cast<int>(adj.size());
-  std::vector<int> index(n, -1), low(n, 0), comp(n, -1), stack;
-  std::vector<char> on(n, 0);
-  std::vector<std::pair<int, size_t>> call;
-  int next = 0, c = 0;
-  for (int root = 0; root < n; ++root) {
-    if (index[root] >= 0) continue;
-    call.push_back({root, 0});
-    index[root] = low[root] = next++;
-    stack.push_back(root);
-    on[root] = 1;
-    while (!call.empty()) {
-      auto& [v, i] = call.back();
-      if (i < adj[v].size()) {
-        const int w = adj[v][i++];
-        if (index[w] < 0) {
-          index[w] = low[w] = next++;
-          stack.push_back(w);
-          on[w] = 1;
-          call.push_back({w, 0});
-        } else if (on[w]) {
-          low[v] = std::min(low[v], index[w]);
-        }
-      } else {
-        const int done = v;
-        call.pop_back();
-        if (!call.empty()) low[call.back().first] = std::min(low[call.back().first], low[done]);
-        if (low[done] == index[done]) {
-          while (true) {
-            const int w = stack.back();
-            stack.pop_back();
-            on[w] = 0;
-            comp[w] = c;
-            if (w == done) break;
-          }
-          ++c;
-        }
-      }
-    }
-  }
-  *count = c;
-  return comp;
-}
 
 // Shortest path inside the nodes allowed by `ok` from `from` to a node satisfying `goal`
 // (at least one edge if `nonempty`); returns the nodes after `from`, ending at the goal.
