@@ -227,6 +227,50 @@ TEST(Emptiness, CountedLimitGivesUpInsteadOfAVerdict) {
   EXPECT_NE(r.message.find("product nodes"), std::string::npos) << r.message;
 }
 
+// Refutations that count: visit r boxes in any order or in order (no `F G home`) need bound
+// 2r. The shortest-run search says so exactly (capped one below: nothing up to 2r - 1), and a
+// solve with --max-bound 2r - 1 is `unknown` ("no abstract path up to bound 2r - 1") without
+// a proof, with the bound the abstraction needs in the reason.
+TEST(ShortestRun, VisitFamiliesNeedBoundTwoR) {
+  for (int r : {6, 8})
+    for (bool in_order : {false, true}) {
+      SCOPED_TRACE(std::to_string(r) + (in_order ? " in order" : " any order"));
+      const Problem pb = SpecFromText(VisitSpec(r, in_order, false));
+      const ShortestRunResult full = ShortestRunBound(pb);
+      ASSERT_EQ(full.status, ShortestRunResult::Status::kDone) << full.message;
+      EXPECT_EQ(full.at_least, 2 * r) << full.message;
+      EXPECT_TRUE(full.attained);
+      ShortestRunOptions capped;
+      capped.max_bound = 2 * r - 1;
+      const ShortestRunResult c = ShortestRunBound(pb, capped);
+      EXPECT_EQ(c.at_least, 2 * r) << c.message;
+      capped.max_bound = 2 * r;
+      EXPECT_EQ(ShortestRunBound(pb, capped).at_least, 2 * r);
+
+      Synthesizer::Options o = Synthesizer::Options::FromProblem(pb);
+      o.max_bound = 2 * r - 1;
+      const Synthesizer::Result b = Synthesizer(pb, o).Solve();
+      EXPECT_EQ(b.status, Synthesizer::Status::kUnknown) << b.message;
+      EXPECT_TRUE(b.proof.empty());
+      EXPECT_NE(b.message.find("no abstract path up to bound " + std::to_string(2 * r - 1)), std::string::npos)
+          << b.message;
+      EXPECT_NE(b.message.find("at bound " + std::to_string(2 * r)), std::string::npos) << b.message;
+    }
+}
+
+// With F G home the shortest run is a lasso: 2r + 3 for r boxes in order (a one-cell loop).
+TEST(ShortestRun, InOrderThenHomeIsALasso) {
+  const Problem pb = SpecFromText(VisitSpec(4, true, true));
+  const ShortestRunResult s = ShortestRunBound(pb);
+  ASSERT_EQ(s.status, ShortestRunResult::Status::kDone) << s.message;
+  EXPECT_EQ(s.at_least, 11) << s.message;
+  EXPECT_TRUE(s.attained);
+  EXPECT_TRUE(s.lasso);
+  ShortestRunOptions tiny;
+  tiny.max_product_nodes = 5;
+  EXPECT_EQ(ShortestRunBound(pb, tiny).status, ShortestRunResult::Status::kTooLarge);
+}
+
 // The example specs of these verdicts (scripts/make_proof_examples.py).
 TEST(Emptiness, ExampleSpecsHaveTheirVerdicts) {
   const Problem wall = LoadSpec(testing::SourcePath("specs/examples/separating_wall.yaml"));

@@ -324,38 +324,78 @@ ShortestRunResult ShortestRunBound(const Problem& pb, const ShortestRunOptions& 
       all[comp[v]] &= info[v].fulfils;
     }
     const std::uint64_t U = prog.until_bits;
+    // Per SCC: its nodes (local indices) and the U sets not met by every node of it.
+    std::vector<std::vector<int>> members(ncomp);
+    std::vector<int> local(n, -1);
+    for (int v = 0; v < n; ++v) {
+      local[v] = static_cast<int>(members[comp[v]].size());
+      members[comp[v]].push_back(v);
+    }
     long long loop_states = 0;
+    std::vector<std::uint32_t> stamp;  // (local node, met sets) -> search id that saw it
+    std::uint32_t search_id = 0;
+    std::vector<std::pair<int, std::uint32_t>> frontier, next;
     for (int v = 0; v < n; ++v) {
       const int c = comp[v];
       if (!nontrivial[c] || (any[c] & U) != U) continue;
       const int limit = std::min(best - 1, cap) - depth[v];  // longest useful cycle
-      if (limit < 1) break;
+      if (limit < 1) break;  // candidates come in order of depth
       const std::uint64_t needed = U & ~all[c];
-      const bool exact = std::popcount(needed) <= 16;
-      const std::uint64_t full = exact ? needed : 0;
-      auto met = [&](int w) { return exact ? (info[w].fulfils & needed) : std::uint64_t{0}; };
-      std::unordered_set<std::pair<int, std::uint64_t>, KeyHash> seen;
-      std::deque<std::pair<std::pair<int, std::uint64_t>, int>> queue;
-      queue.push_back({{v, met(v)}, 0});
-      seen.insert({v, met(v)});
+      const int k = std::popcount(needed);
+      const bool exact = k <= 16 && members[c].size() * (std::size_t{1} << k) <= (std::size_t{1} << 24);
+      // The needed bits compressed to 0..k-1; how many one node meets at most.
+      std::vector<int> bits;
+      for (int b = 0; b < 64; ++b)
+        if (needed >> b & 1) bits.push_back(b);
+      auto met = [&](int w) {
+        std::uint32_t m = 0;
+        if (!exact) return m;
+        for (int i = 0; i < k; ++i)
+          if (info[w].fulfils >> bits[i] & 1) m |= 1u << i;
+        return m;
+      };
+      const std::uint32_t full = exact ? (k == 32 ? ~0u : (1u << k) - 1) : 0;
+      int cover = 1;
+      if (exact)
+        for (int w : members[c]) cover = std::max(cover, std::popcount(met(w)));
+      // Steps still needed from a state: the unmet sets (at most `cover` per node), then v.
+      auto rest = [&](int w, std::uint32_t m) {
+        const int unmet = std::popcount(full & ~m);
+        return unmet > 0 ? (unmet + cover - 1) / cover + 1 : (w == v ? 0 : 1);
+      };
+      const std::size_t stride = exact ? (std::size_t{1} << k) : 1;
+      if (stamp.size() < members[c].size() * stride) stamp.assign(members[c].size() * stride, 0);
+      if (++search_id == 0) {
+        std::fill(stamp.begin(), stamp.end(), 0);
+        search_id = 1;
+      }
+      // Breadth first, only through nodes at least as deep as v: a cycle through a shallower
+      // node was the search of that node (it came earlier, with a longer limit).
+      frontier.assign(1, {v, met(v)});
+      stamp[local[v] * stride + met(v)] = search_id;
       int found = -1;
-      while (!queue.empty() && found < 0) {
-        const auto [state, d] = queue.front();
-        queue.pop_front();
-        if (d + 1 > limit) break;
-        for (int w : adj[state.first]) {
-          if (comp[w] != c) continue;
-          const std::uint64_t m = state.second | met(w);
-          if (w == v && m == full) {
-            found = d + 1;
-            break;
+      for (int d = 0; d < limit && found < 0 && !frontier.empty(); ++d) {
+        next.clear();
+        for (const auto& [x, mx] : frontier) {
+          for (int w : adj[x]) {
+            if (comp[w] != c || depth[w] < depth[v]) continue;
+            const std::uint32_t m = mx | met(w);
+            if (w == v && m == full) {
+              found = d + 1;
+              break;
+            }
+            if (d + 1 + rest(w, m) > limit) continue;
+            std::uint32_t& seen = stamp[local[w] * stride + m];
+            if (seen == search_id) continue;
+            seen = search_id;
+            if (++loop_states > opt.max_loop_states)
+              throw TooLarge{"more than " + std::to_string(opt.max_loop_states) + " loop-search states"};
+            next.push_back({w, m});
           }
-          if (!seen.insert({w, m}).second) continue;
-          if (++loop_states > opt.max_loop_states)
-            throw TooLarge{"more than " + std::to_string(opt.max_loop_states) + " loop-search states"};
-          queue.push_back({{w, m}, d + 1});
+          if (found >= 0) break;
         }
-        if ((loop_states & 4095) == 0) deadline.Check();
+        frontier.swap(next);
+        deadline.Check();
       }
       if (found > 0 && depth[v] + found < best) {
         best = depth[v] + found;

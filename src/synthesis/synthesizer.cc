@@ -29,6 +29,10 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// With a user's max_bound, how long BMC's first call may run before the shortest-run search
+// is asked whether any path exists up to that bound (docs/discrete_layer.md, "Shortest run").
+constexpr double kShortcutSliceSeconds = 0.05;
+
 double Since(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
 }
@@ -248,6 +252,8 @@ Synthesizer::Result Synthesizer::Solve() {
   // blocked at once (issue 13 item 5). Prefix blocks are on merged required sets already.
   std::set<std::pair<std::vector<std::vector<int>>, std::optional<int>>> failed_lassos;
   int searches = 0;
+  bool shortcut_pending = !automatic_bound;
+  std::string shortest_note;  // set when the shortest-run search answered for BMC
   for (int iteration = 0;; ++iteration) {
     if (stopped()) return finish(Status::kUnknown, "interrupted");
     if (remaining() <= 0) return finish(Status::kUnknown, "time limit of " + std::to_string(options_.time_limit) + " s reached");
@@ -259,6 +265,34 @@ Synthesizer::Result Synthesizer::Solve() {
       proposal.bound = first_proposal->bound;
       proposal.path = std::move(first_proposal);
       first_proposal.reset();
+    } else if (shortcut_pending) {
+      // A user's max_bound: BMC gets a short slice first. If it has not answered by then, the
+      // shortest-run search (ShortestRunBound, an over-approximation of the abstraction BMC
+      // encodes) may show that no path exists up to max_bound: that is BMC's "exhausted",
+      // without unrolling every bound. Otherwise a fresh planner (the same answers as
+      // without the slice: Z3's state after a timeout would depend on the timing) goes on.
+      shortcut_pending = false;
+      planner->set_time_budget(std::min(remaining(), kShortcutSliceSeconds));
+      proposal = planner->Next();
+      if (proposal.status == DiscretePlanner::Status::kUnknown && remaining() > 0 && !stopped()) {
+        const Clock::time_point t1 = Clock::now();
+        ShortestRunOptions so;
+        so.max_bound = bmc_options.max_bound;
+        so.time_budget_seconds = std::max(0.05, std::min(remaining(), std::max(1.0, 0.02 * options_.time_limit)));
+        const ShortestRunResult shortest = ShortestRunBound(problem_, so);
+        st.emptiness_seconds += Since(t1);
+        if (shortest.status == ShortestRunResult::Status::kDone && shortest.at_least > bmc_options.max_bound) {
+          proposal = DiscretePlanner::Result{};
+          proposal.status = DiscretePlanner::Status::kExhausted;
+          proposal.bound = bmc_options.max_bound;
+          proposal.message = shortest.message;
+          shortest_note = shortest.message;
+        } else {
+          planner = std::make_unique<DiscretePlanner>(problem_, bmc_options);
+          planner->set_time_budget(remaining());
+          proposal = planner->Next();
+        }
+      }
     } else {
       planner->set_time_budget(remaining());
       proposal = planner->Next();
@@ -294,6 +328,7 @@ Synthesizer::Result Synthesizer::Solve() {
         }
         std::string why = "no abstract path up to bound " + std::to_string(proposal.bound) +
                           " (a bounded result, not a proof)";
+        if (!shortest_note.empty()) why += "; " + shortest_note;
         if (emptiness->status == EmptinessResult::Status::kNonEmpty)
           why += "; the abstraction has a path at bound " + std::to_string(emptiness->witness->bound) +
                  ", raise --max-bound";
