@@ -43,6 +43,37 @@ TEST(Synthesizer, SolvesTheQuadrotorExampleAndThePlanVerifies) {
   EXPECT_EQ(f.discrete_cells.size(), r.path->required.size());
 }
 
+// The remembered-lasso check (issue 13 item 5): with inputs in [0.5, 1] no mean can repeat, so
+// no loop closes, but the abstraction has self-loops in `a` and `w`. The convex stage blocks
+// `{} -> loop[{a}]` as an exact lasso of labels; BMC then proposes the same merged search
+// problem with other labels (`q` true or false inside `a`, other prefixes), which synthesis must
+// block without searching it again: every iteration searches a different problem. (Without
+// the check the same two problems are searched dozens of times within the time limit.)
+TEST(Synthesizer, AFailedMergedLassoIsNotSearchedAgain) {
+  const Problem pb = testing::SpecFromText(
+      "name: drift\nsystem:\n  A: [[1]]\n  B: [[1]]\n  C: [[1]]\n  disturbance: [[0.0001]]\n  noise: [[0.01]]\n"
+      "  input_bounds: {lower: [0.5], upper: [1]}\n  state_bounds: {lower: [0], upper: [20]}\n"
+      "initial:\n  mean: [0.5]\n  covariance: [[0.0001]]\n"
+      "predicates:\n  a: {box: {x0: [10, 12]}}\n  q: {box: {x0: [11, 20]}}\n  w: {box: {x0: [5, 6]}}\n"
+      "formula: \"F G a | G q | F G w\"\n");
+  Synthesizer::Options o = Synthesizer::Options::FromProblem(pb);
+  o.time_limit = 4;
+  o.max_bound = 12;
+  Synthesizer synth(pb, o);
+  std::vector<std::string> searched;
+  synth.set_progress([&](const Synthesizer::Iteration& it) { searched.push_back(it.path); });
+  const Synthesizer::Result r = synth.Solve();
+  EXPECT_NE(r.status, Synthesizer::Status::kFeasible) << r.message;
+  EXPECT_TRUE(r.proof.empty()) << r.proof;
+  ASSERT_GE(searched.size(), 1u);
+  std::vector<std::string> sorted = searched;
+  std::sort(sorted.begin(), sorted.end());
+  EXPECT_EQ(std::adjacent_find(sorted.begin(), sorted.end()), sorted.end())
+      << "a merged search problem was searched twice (" << searched.size() << " iterations)";
+  // The check did block proposals: more blocks than searches.
+  EXPECT_GT(r.statistics.blocked, static_cast<int>(searched.size())) << r.message;
+}
+
 TEST(Synthesizer, TooSmallBoundIsUnknownNotInfeasible) {
   Problem pb = LoadSpec(SourcePath("specs/quadrotor_inspection_both.yaml"));
   Synthesizer::Options opt = Synthesizer::Options::FromProblem(pb);
