@@ -225,6 +225,11 @@ TEST(Emptiness, CountedLimitGivesUpInsteadOfAVerdict) {
   const EmptinessResult r = CheckEmptiness(pb, tiny);
   EXPECT_EQ(r.status, S::kTooLarge);
   EXPECT_NE(r.message.find("product nodes"), std::string::npos) << r.message;
+  EmptinessOptions no_cpu;
+  no_cpu.cpu_budget_seconds = 1e-9;
+  const EmptinessResult c = CheckEmptiness(pb, no_cpu);
+  EXPECT_EQ(c.status, S::kTooLarge);
+  EXPECT_NE(c.message.find("CPU time budget"), std::string::npos) << c.message;
 }
 
 // Refutations that count: visit r boxes in any order or in order (no `F G home`) need bound
@@ -269,6 +274,11 @@ TEST(ShortestRun, InOrderThenHomeIsALasso) {
   ShortestRunOptions tiny;
   tiny.max_product_nodes = 5;
   EXPECT_EQ(ShortestRunBound(pb, tiny).status, ShortestRunResult::Status::kTooLarge);
+  ShortestRunOptions no_cpu;
+  no_cpu.cpu_budget_seconds = 1e-9;
+  const ShortestRunResult c = ShortestRunBound(pb, no_cpu);
+  EXPECT_EQ(c.status, ShortestRunResult::Status::kTooLarge);
+  EXPECT_NE(c.message.find("CPU time budget"), std::string::npos) << c.message;
 }
 
 // The example specs of these verdicts (scripts/make_proof_examples.py).

@@ -44,6 +44,9 @@ struct EmptinessOptions {
   int max_alternatives = 4096;        // automaton successors of one node on one cell
   /// Seconds from the call; when they run out the check gives up (kTooLarge). 0: no limit.
   double time_budget_seconds = 0.0;
+  /// The same in CPU seconds of the calling thread (not inflated by other processes on a
+  /// loaded machine, so what it cuts does not depend on the load). 0: no limit.
+  double cpu_budget_seconds = 0.0;
 };
 
 struct EmptinessResult {
@@ -92,8 +95,10 @@ struct ShortestRunOptions {
   long long max_product_nodes = 200000;
   long long max_loop_states = 2000000;  // (node, fulfilled set) states of the loop searches
   int max_branching = 4096;             // automaton successors of one node on one cell
-  /// Seconds from the call; when they run out, kTooLarge. 0: no limit.
+  /// Seconds from the call (wall clock, and CPU time of the calling thread); when they run
+  /// out, kTooLarge. 0: no limit.
   double time_budget_seconds = 0.0;
+  double cpu_budget_seconds = 0.0;
 };
 
 struct ShortestRunResult {

@@ -418,12 +418,7 @@ std::string CovarianceDetail(const Problem& pb, const EmptinessOptions& opt, con
 
 EmptinessResult CheckEmptiness(const Problem& pb, const EmptinessOptions& opt) {
   const auto start = std::chrono::steady_clock::now();
-  Deadline deadline;
-  if (opt.time_budget_seconds > 0) {
-    deadline.set = true;
-    deadline.at = start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                              std::chrono::duration<double>(opt.time_budget_seconds));
-  }
+  const Deadline deadline = Deadline::Make(opt.time_budget_seconds, opt.cpu_budget_seconds);
   using S = EmptinessResult::Status;
   std::string how;
   const std::vector<double> sd = CovarianceLowerBoundSd(pb, &how);

@@ -7,6 +7,8 @@
 
 #include <z3++.h>
 
+#include <time.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -28,12 +30,35 @@ struct TooLarge {
   std::string what;
 };
 
-// EmptinessOptions::time_budget_seconds from the start of CheckEmptiness (0: none).
+// EmptinessOptions::time_budget_seconds (wall clock) and cpu_budget_seconds (CPU time of the
+// calling thread, which other processes on a loaded machine do not inflate), from the start
+// of the call (0: none).
+inline double ThreadCpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
 struct Deadline {
   std::chrono::steady_clock::time_point at;
   bool set = false;
+  double cpu_at = 0.0;
+  bool cpu_set = false;
   void Check() const {
     if (set && std::chrono::steady_clock::now() > at) throw TooLarge{"time budget exhausted"};
+    if (cpu_set && ThreadCpuSeconds() > cpu_at) throw TooLarge{"CPU time budget exhausted"};
+  }
+  static Deadline Make(double wall_seconds, double cpu_seconds) {
+    Deadline d;
+    if (wall_seconds > 0) {
+      d.set = true;
+      d.at = std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                                    std::chrono::duration<double>(wall_seconds));
+    }
+    if (cpu_seconds > 0) {
+      d.cpu_set = true;
+      d.cpu_at = ThreadCpuSeconds() + cpu_seconds;
+    }
+    return d;
   }
 };
 

@@ -198,12 +198,7 @@ struct Key3Hash {
 ShortestRunResult ShortestRunBound(const Problem& pb, const ShortestRunOptions& opt) {
   const auto start = std::chrono::steady_clock::now();
   ShortestRunResult res;
-  Deadline deadline;
-  if (opt.time_budget_seconds > 0) {
-    deadline.set = true;
-    deadline.at = start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                              std::chrono::duration<double>(opt.time_budget_seconds));
-  }
+  const Deadline deadline = Deadline::Make(opt.time_budget_seconds, opt.cpu_budget_seconds);
   const Formula& f = pb.formula;
   const int cap = opt.max_bound >= 0 ? opt.max_bound : ShortestRunResult::kNoRun - 1;
   try {

@@ -189,7 +189,10 @@ Synthesizer::Result Synthesizer::Solve() {
     // A share of the time limit (10 %, at least 1 s): on large products (e.g. 8 robots, 24
     // subformulas) the enumeration of cells can take minutes; giving up only loses the proof.
     EmptinessOptions eo;
-    eo.time_budget_seconds = std::max(0.05, std::min(remaining(), std::max(1.0, 0.1 * options_.time_limit)));
+    // The share is CPU time of this thread, so that a loaded machine does not cut a proof
+    // the same solve finds on an idle one; the wall clock is capped at 4x the share.
+    eo.cpu_budget_seconds = std::max(1.0, 0.1 * options_.time_limit);
+    eo.time_budget_seconds = std::max(0.05, std::min(remaining(), 4 * eo.cpu_budget_seconds));
     emptiness = CheckEmptiness(problem_, eo);
     st.emptiness_seconds += Since(t0);
     if (emptiness->status != EmptinessResult::Status::kEmpty) return false;
@@ -278,7 +281,8 @@ Synthesizer::Result Synthesizer::Solve() {
         const Clock::time_point t1 = Clock::now();
         ShortestRunOptions so;
         so.max_bound = bmc_options.max_bound;
-        so.time_budget_seconds = std::max(0.05, std::min(remaining(), std::max(1.0, 0.02 * options_.time_limit)));
+        so.cpu_budget_seconds = std::max(1.0, 0.02 * options_.time_limit);
+        so.time_budget_seconds = std::max(0.05, std::min(remaining(), 4 * so.cpu_budget_seconds));
         const ShortestRunResult shortest = ShortestRunBound(problem_, so);
         st.emptiness_seconds += Since(t1);
         if (shortest.status == ShortestRunResult::Status::kDone && shortest.at_least > bmc_options.max_bound) {
