@@ -20,18 +20,25 @@ import tempfile
 import time
 
 
-def visit(r, order, home):
+def visit(r, order, home, spacing=3, width=1, umax=1, mixed=False):
     cols = math.ceil(math.sqrt(r))
-    size = 3 * cols + 2
+    size = spacing * cols + 2
     s = ("name: visit-%d\nsystem:\n  A: [[1, 0], [0, 1]]\n  B: [[1, 0], [0, 1]]\n  C: [[1, 0], [0, 1]]\n"
          "  disturbance: {diagonal: [0.0001, 0.0001]}\n  noise: {diagonal: [0.01, 0.01]}\n"
-         "  input_bounds: {lower: [-1, -1], upper: [1, 1]}\n"
+         "  input_bounds: {lower: [-%g, -%g], upper: [%g, %g]}\n"
          "  state_bounds: {lower: [0, 0], upper: [%g, %g]}\n"
          "initial:\n  mean: [0.5, 0.5]\n  covariance: {diagonal: [0.0001, 0.0001]}\n"
-         "predicates:\n  home: {box: {x0: [0, 1], x1: [0, 1]}}\n") % (r, size, size)
+         "predicates:\n  home: {box: {x0: [0, 1], x1: [0, 1]}}\n") % (r, umax, umax, umax, umax, size, size)
     for i in range(r):
-        x, y = 3 * (i % cols) + 2, 3 * (i // cols) + 2
-        s += "  b%d: {box: {x0: [%g, %g], x1: [%g, %g]}}\n" % (i + 1, x, x + 1, y, y + 1)
+        x, y = spacing * (i % cols) + 2, spacing * (i // cols) + 2
+        s += "  b%d: {box: {x0: [%g, %g], x1: [%g, %g]}}\n" % (i + 1, x, x + width, y, y + width)
+    if mixed:  # the first half in order, the rest in any order
+        h = (r + 1) // 2
+        f = ""
+        for i in range(h, 0, -1):
+            f = "F(b%d%s)" % (i, (" & " + f) if f else "")
+        f += "".join(" & F b%d" % (i + 1) for i in range(h, r))
+        return s + 'formula: "%s"\n' % f
     if order:
         f = "F G home" if home else ""
         for i in range(r, 0, -1):
@@ -59,11 +66,33 @@ def main():
     ap.add_argument('--sizes', default='6,7,8,9,10')
     ap.add_argument('--refutation-runs', type=int, default=None, help='runs of the refutations (default: --runs)')
     ap.add_argument('--time-limit', default='120')
+    ap.add_argument('--held-out', action='store_true',
+                    help='only the held-out families (never tuned on): "spread" = any order with boxes 1.5 wide, '
+                         '4 apart, |u| <= 1.5; "mixed" = the first half in order, the rest in any order; each '
+                         'refuted with --max-bound one below the bound of the automatic solve')
     a = ap.parse_args()
     rows = []
     print('progress (one line per measurement):', flush=True)
     with tempfile.TemporaryDirectory() as work:
-        for r in [int(x) for x in a.sizes.split(',')]:
+        if a.held_out:
+            for r in [int(x) for x in a.sizes.split(',')]:
+                for kind, kw in (('spread', dict(spacing=4, width=1.5, umax=1.5)), ('mixed', dict(mixed=True))):
+                    spec = os.path.join(work, '%s%d.yaml' % (kind, r))
+                    with open(spec, 'w') as f:
+                        f.write(visit(r, False, False, **kw))
+                    st, t, out = solve(a.idprtl, spec, [], a.runs, a.time_limit)
+                    rows.append(('%s r = %d' % (kind, r), 'automatic', st, t, out))
+                    print('| %s r = %d | automatic | %s | %.3f | %s |' % (kind, r, st, t, out[:160]), flush=True)
+                    bound = int(out.rsplit('bound ', 1)[1].split()[0]) if 'bound ' in out else 0
+                    if bound < 2:
+                        continue
+                    st, t, out = solve(a.idprtl, spec, ['--max-bound', str(bound - 1)],
+                                       a.refutation_runs or a.runs, a.time_limit)
+                    rows.append(('%s r = %d' % (kind, r), '--max-bound %d' % (bound - 1), st, t, out))
+                    print('| %s r = %d | --max-bound %d | %s | %.3f | %s |' % (kind, r, bound - 1, st, t, out[:160]),
+                          flush=True)
+            a.sizes = ''
+        for r in [int(x) for x in a.sizes.split(',') if x]:
             for kind, order, home, needed in (('any', False, False, 2 * r), ('order', True, False, 2 * r)):
                 spec = os.path.join(work, '%s%d.yaml' % (kind, r))
                 with open(spec, 'w') as f:
@@ -75,7 +104,7 @@ def main():
                                    a.refutation_runs or a.runs, a.time_limit)
                 rows.append(('%s r = %d' % (kind, r), '--max-bound %d' % (needed - 1), st, t, out))
                 print('| %s r = %d | --max-bound %d | %s | %.3f | %s |' % (kind, r, needed - 1, st, t, out[:160]), flush=True)
-        for spec in ('specs/examples/separating_wall.yaml', 'specs/examples/infeasible_by_uncertainty.yaml',
+        for spec in () if a.held_out else ('specs/examples/separating_wall.yaml', 'specs/examples/infeasible_by_uncertainty.yaml',
                      'specs/examples/stepping_stones_gaps.yaml', 'specs/examples/stepping_stones_gaps_noise.yaml',
                      'specs/examples/infeasible_by_abstraction.yaml'):
             st, t, out = solve(a.idprtl, spec, [], a.runs, a.time_limit)
