@@ -9,11 +9,13 @@ Families (2-D single integrator, |u| <= 1, unit boxes 3 apart, as benchmarks/bmc
 each solved with the automatic bound and refuted with --max-bound one below the bound of the
 abstraction's shortest path (read from the automatic solve's message, or given by the family:
 any r: 2r + 3, order r: 2r, as the plan's bound shows); plus the example specs of the proofs.
-Prints a Markdown table of status and median wall seconds over --runs runs.
+Prints a Markdown table of status, median wall seconds and median CPU seconds (user + system,
+which a loaded machine inflates less) over --runs runs.
 """
 import argparse
 import math
 import os
+import resource
 import statistics
 import subprocess
 import tempfile
@@ -48,14 +50,21 @@ def visit(r, order, home, spacing=3, width=1, umax=1, mixed=False):
     return s + 'formula: "%s"\n' % f
 
 
+CPU = []  # CPU seconds (user + system) of each measurement's runs, median, in the order of the rows
+
+
 def solve(idprtl, spec, extra, runs, time_limit='120'):
-    times, out = [], ''
+    times, cpu, out = [], [], ''
     for _ in range(runs):
         t0 = time.monotonic()
+        r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
         p = subprocess.run([idprtl, 'solve', spec, '--quiet', '--time-limit', str(time_limit)] + extra,
                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         times.append(time.monotonic() - t0)
+        r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpu.append(r1.ru_utime - r0.ru_utime + r1.ru_stime - r0.ru_stime)
         out = p.stdout.strip().split('\n')[0]
+    CPU.append(statistics.median(cpu))
     return out.split(':')[0], statistics.median(times), out
 
 
@@ -111,10 +120,10 @@ def main():
             rows.append((os.path.basename(spec), 'spec', st, t, out))
             print('| %s | spec | %s | %.3f | %s |' % (os.path.basename(spec), st, t, out[:160]), flush=True)
     print('\nsummary:')
-    print('| problem | bound | verdict | median wall s | summary |')
-    print('| --- | --- | --- | --- | --- |')
-    for name, bound, st, t, out in rows:
-        print('| %s | %s | %s | %.3f | %s |' % (name, bound, st, t, out[:160].replace('|', '/')))
+    print('| problem | bound | verdict | median wall s | median CPU s | summary |')
+    print('| --- | --- | --- | --- | --- | --- |')
+    for (name, bound, st, t, out), c in zip(rows, CPU):
+        print('| %s | %s | %s | %.3f | %.3f | %s |' % (name, bound, st, t, c, out[:160].replace('|', '/')))
 
 
 if __name__ == '__main__':
