@@ -78,14 +78,16 @@ def main():
     ap.add_argument('--held-out', action='store_true',
                     help='only the held-out families (never tuned on): "spread" = any order with boxes 1.5 wide, '
                          '4 apart, |u| <= 1.5; "mixed" = the first half in order, the rest in any order; each '
-                         'refuted with --max-bound one below the bound of the automatic solve')
+                         '"wide" = mixed, boxes 0.8 wide, 2.5 apart, |u| <= 0.7 (added after the '
+                         'first two were measured); each refuted with --max-bound one below the bound of the automatic solve')
     a = ap.parse_args()
     rows = []
     print('progress (one line per measurement):', flush=True)
     with tempfile.TemporaryDirectory() as work:
         if a.held_out:
             for r in [int(x) for x in a.sizes.split(',')]:
-                for kind, kw in (('spread', dict(spacing=4, width=1.5, umax=1.5)), ('mixed', dict(mixed=True))):
+                for kind, kw in (('spread', dict(spacing=4, width=1.5, umax=1.5)), ('mixed', dict(mixed=True)),
+                                 ('wide', dict(spacing=2.5, width=0.8, umax=0.7, mixed=True))):
                     spec = os.path.join(work, '%s%d.yaml' % (kind, r))
                     with open(spec, 'w') as f:
                         f.write(visit(r, False, False, **kw))

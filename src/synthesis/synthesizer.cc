@@ -270,7 +270,7 @@ Synthesizer::Result Synthesizer::Solve() {
       first_proposal.reset();
     } else if (shortcut_pending) {
       // A user's max_bound: BMC gets a short slice first. If it has not answered by then, the
-      // shortest-run search (ShortestRunBound, an over-approximation of the abstraction BMC
+      // shortest-run search (ShortestRunBound, on the same exact abstraction that BMC
       // encodes) may show that no path exists up to max_bound: that is BMC's "exhausted",
       // without unrolling every bound. Otherwise a fresh planner (the same answers as
       // without the slice: Z3's state after a timeout would depend on the timing) goes on.
@@ -281,6 +281,10 @@ Synthesizer::Result Synthesizer::Solve() {
         const Clock::time_point t1 = Clock::now();
         ShortestRunOptions so;
         so.max_bound = bmc_options.max_bound;
+        // The exact abstraction, as the BMC encodes it: this answers for the BMC (a bounded
+        // `unknown`, no proof). Inflated by the verifier's tolerances it can have shorter runs
+        // that the BMC does not (a step of exactly |u| onto a strict face), and answer nothing.
+        so.verifier_tolerances = false;
         so.cpu_budget_seconds = std::max(1.0, 0.02 * options_.time_limit);
         so.time_budget_seconds = std::max(0.05, std::min(remaining(), 4 * so.cpu_budget_seconds));
         const ShortestRunResult shortest = ShortestRunBound(problem_, so);
