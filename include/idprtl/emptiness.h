@@ -77,16 +77,18 @@ std::vector<double> CovarianceLowerBoundSd(const Problem& problem, std::string* 
 
 /// The shortest bound of the abstraction's satisfying runs (docs/discrete_layer.md,
 /// "Shortest run"): a breadth-first search over the product of the reachable cells (the
-/// plain mean abstraction that the BMC encodes, inflated by the verifier's tolerances, never
-/// tightened or refined) with a truth-set automaton of the formula (a state is the set of
+/// plain mean abstraction that the BMC encodes, optionally inflated by the verifier's
+/// tolerances, never tightened or refined) with a truth-set automaton of the formula (a state is the set of
 /// U/R subformulas that hold at the current position), in which every lasso of cells has a
 /// lasso of the same length. Bounds are BMC's: a finite path of n cells (positions 0..n-1)
 /// has bound n - 1, a lasso of n cells (prefix and loop, the loop starting at a position
 /// >= 1) has bound n. Every path DiscretePlanner can return at bound K is a run of this
 /// product of bound <= K, so `at_least` > K means that BMC has no path up to bound K.
 struct ShortestRunOptions {
-  /// Inflate transitions by the verifier's tolerances (off only for tests of the exact
-  /// abstraction, where `at_least` then equals BMC's least bound when `attained`).
+  /// Inflate transitions by the verifier's tolerances (then `at_least` bounds the runs of
+  /// every plan the verifier accepts). Off: the exact abstraction that the BMC encodes, and
+  /// `at_least` is the BMC's least bound when `attained` (the synthesizer's choice: it answers
+  /// for the BMC).
   bool verifier_tolerances = true;
   /// Look only for runs up to this bound (the product is built to that depth only); < 0:
   /// every run (the whole reachable product).
