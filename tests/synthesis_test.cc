@@ -48,7 +48,7 @@ TEST(Synthesizer, SolvesTheQuadrotorExampleAndThePlanVerifies) {
 // `{} -> loop[{a}]` as an exact lasso of labels; BMC then proposes the same merged search
 // problem with other labels (`q` true or false inside `a`, other prefixes), which synthesis must
 // block without searching it again: every iteration searches a different problem. (Without
-// the check the same two problems are searched dozens of times within the time limit.)
+// the check the same two problems are searched 8 times up to bound 6.)
 TEST(Synthesizer, AFailedMergedLassoIsNotSearchedAgain) {
   const Problem pb = testing::SpecFromText(
       "name: drift\nsystem:\n  A: [[1]]\n  B: [[1]]\n  C: [[1]]\n  disturbance: [[0.0001]]\n  noise: [[0.01]]\n"
@@ -57,15 +57,16 @@ TEST(Synthesizer, AFailedMergedLassoIsNotSearchedAgain) {
       "predicates:\n  a: {box: {x0: [10, 12]}}\n  q: {box: {x0: [11, 20]}}\n  w: {box: {x0: [5, 6]}}\n"
       "formula: \"F G a | G q | F G w\"\n");
   Synthesizer::Options o = Synthesizer::Options::FromProblem(pb);
-  o.time_limit = 4;
-  o.max_bound = 12;
+  o.time_limit = 120;  // (it ends when bound 6 is exhausted, after about 0.5 s of CPU)
+  o.max_bound = 6;
   Synthesizer synth(pb, o);
   std::vector<std::string> searched;
   synth.set_progress([&](const Synthesizer::Iteration& it) { searched.push_back(it.path); });
   const Synthesizer::Result r = synth.Solve();
-  EXPECT_NE(r.status, Synthesizer::Status::kFeasible) << r.message;
+  EXPECT_EQ(r.status, Synthesizer::Status::kUnknown) << r.message;
+  EXPECT_NE(r.message.find("bound exhausted"), std::string::npos) << r.message;
   EXPECT_TRUE(r.proof.empty()) << r.proof;
-  ASSERT_GE(searched.size(), 1u);
+  ASSERT_GE(searched.size(), 2u);
   std::vector<std::string> sorted = searched;
   std::sort(sorted.begin(), sorted.end());
   EXPECT_EQ(std::adjacent_find(sorted.begin(), sorted.end()), sorted.end())

@@ -190,9 +190,9 @@ Synthesizer::Result Synthesizer::Solve() {
     // subformulas) the enumeration of cells can take minutes; giving up only loses the proof.
     EmptinessOptions eo;
     // The share is CPU time of this thread, so that a loaded machine does not cut a proof
-    // the same solve finds on an idle one; the wall clock is capped at 4x the share.
+    // the same solve finds on an idle one; the wall clock only by the time limit.
     eo.cpu_budget_seconds = std::max(1.0, 0.1 * options_.time_limit);
-    eo.time_budget_seconds = std::max(0.05, std::min(remaining(), 4 * eo.cpu_budget_seconds));
+    eo.time_budget_seconds = std::max(0.05, remaining());
     emptiness = CheckEmptiness(problem_, eo);
     st.emptiness_seconds += Since(t0);
     if (emptiness->status != EmptinessResult::Status::kEmpty) return false;
