@@ -268,7 +268,7 @@ Synthesizer::Result Synthesizer::Solve() {
       proposal.bound = first_proposal->bound;
       proposal.path = std::move(first_proposal);
       first_proposal.reset();
-    } else if (shortcut_pending) {
+    } else if (shortcut_pending && st.blocked == 0) {  // (a fresh planner would lose blocks)
       // A user's max_bound: BMC gets a short slice first. If it has not answered by then, the
       // shortest-run search (ShortestRunBound, on the same exact abstraction that BMC
       // encodes) may show that no path exists up to max_bound: that is BMC's "exhausted",
