@@ -1,0 +1,340 @@
+#pragma once
+// Internal to src/abstraction: the exact one-step queries of the emptiness check (cells and
+// transitions of the belief abstraction over the rationals of the spec's doubles, inflated by
+// the verifier's tolerances, atoms optionally tightened), its deadline and limits, and
+// Tarjan's SCCs. Shared by emptiness.cc (the unbounded check) and shortest_run.cc (the
+// shortest bound of the abstraction's runs).
+
+#include <z3++.h>
+
+#include <time.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "abstraction/exact_real.h"
+#include "idprtl/belief.h"
+#include "idprtl/emptiness.h"
+#include "idprtl/ltl.h"
+
+namespace idprtl {
+namespace internal {
+
+using Set = std::vector<int>;  // sorted node ids
+
+struct TooLarge {
+  std::string what;
+};
+
+// EmptinessOptions::time_budget_seconds (wall clock) and cpu_budget_seconds (CPU time of the
+// calling thread, which other processes on a loaded machine do not inflate), from the start
+// of the call (0: none).
+inline double ThreadCpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+struct Deadline {
+  std::chrono::steady_clock::time_point at;
+  bool set = false;
+  double cpu_at = 0.0;
+  bool cpu_set = false;
+  void Check() const {
+    if (set && std::chrono::steady_clock::now() > at) throw TooLarge{"time budget exhausted"};
+    if (cpu_set && ThreadCpuSeconds() > cpu_at) throw TooLarge{"CPU time budget exhausted"};
+  }
+  static Deadline Make(double wall_seconds, double cpu_seconds) {
+    Deadline d;
+    if (wall_seconds > 0) {
+      d.set = true;
+      d.at = std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                                    std::chrono::duration<double>(wall_seconds));
+    }
+    if (cpu_seconds > 0) {
+      d.cpu_set = true;
+      d.cpu_at = ThreadCpuSeconds() + cpu_seconds;
+    }
+    return d;
+  }
+};
+
+// Exact one-step queries over the rationals (as ExplicitAbstraction, with the verifier's
+// tolerances and the covariance tightening on top).
+class Queries {
+ public:
+  // `refine`: the labels also carry the DNF terms (convex pieces) of every state subformula
+  // with a disjunction, as extra propositions with ids formula.size() + j.
+  // `levels`: the shift (sd) of every atom, per level of the step index (Run).
+  Queries(const Problem& pb, const EmptinessOptions& opt, std::vector<std::vector<double>> levels, bool refine,
+          const Deadline& deadline)
+      : deadline_(deadline), pb_(pb), opt_(opt), levels_(std::move(levels)), subformulas_(pb.formula.StateSubformulas()) {
+    props_ = subformulas_;
+    if (!refine) return;
+    for (int node : subformulas_) {
+      std::vector<std::vector<Literal>> dnf;
+      if (!pb_.formula.Dnf(node, 64, &dnf) || dnf.size() < 2) continue;
+      refined_.push_back(node);
+      for (auto& term : dnf) {
+        props_.push_back(pb.formula.size() + static_cast<int>(terms_.size()));
+        terms_.push_back(std::move(term));
+      }
+    }
+  }
+  const Set& refined() const { return refined_; }
+  int terms() const { return static_cast<int>(terms_.size()); }
+
+  z3::expr PropTruth(int id, const std::vector<z3::expr>& x, double scale, int level) {
+    if (id < pb_.formula.size()) return Truth(id, x, scale, level);
+    z3::expr t = ctx_.bool_val(true);
+    for (const Literal& lit : terms_[id - pb_.formula.size()]) t = t && LiteralTruth(lit, x, scale, level);
+    return t;
+  }
+
+  z3::context& ctx() { return ctx_; }
+  const Set& subformulas() const { return subformulas_; }
+
+  std::vector<z3::expr> Vars(const std::string& name, int count) {
+    std::vector<z3::expr> x;
+    for (int i = 0; i < count; ++i) x.push_back(ctx_.real_const((name + std::to_string(i)).c_str()));
+    return x;
+  }
+  z3::expr Num(double v) { return internal::ExactReal(ctx_, v); }
+
+  // Truth of a propositional node at x (zero covariance), atoms shifted by q * sd * scale
+  // with the sds of `level`.
+  z3::expr Truth(int node, const std::vector<z3::expr>& x, double scale, int level) {
+    const FormulaNode& n = pb_.formula.node(node);
+    switch (n.kind) {
+      case NodeKind::kTrue: return ctx_.bool_val(true);
+      case NodeKind::kFalse: return ctx_.bool_val(false);
+      case NodeKind::kLiteral: return LiteralTruth(n.literal, x, scale, level);
+      case NodeKind::kAnd: return Truth(n.left, x, scale, level) && Truth(n.right, x, scale, level);
+      case NodeKind::kOr: return Truth(n.left, x, scale, level) || Truth(n.right, x, scale, level);
+      default: throw std::logic_error("CheckEmptiness: temporal node in a state subformula");
+    }
+  }
+
+  z3::expr LiteralTruth(const Literal& lit, const std::vector<z3::expr>& x, double scale, int level) {
+    const Atom& atom = pb_.atoms[lit.atom];
+    z3::expr hx = ctx_.real_val(0);
+    for (size_t i = 0; i < x.size(); ++i)
+      if (atom.h(i) != 0) hx = hx + Num(atom.h(i)) * x[i];
+    const double shift = scale * atom.q * levels_[level][lit.atom];
+    // s (a - h'x) > shift: h'x < a - shift, or for a negation h'x > a + shift.
+    return lit.negated ? hx > Num(atom.a + shift) : hx < Num(atom.a - shift);
+  }
+
+  double Tol(double bound) const { return opt_.verifier_tolerances ? 1e-9 * (1.0 + std::abs(bound)) : 0.0; }
+
+  void AddInBounds(z3::solver& s, const std::vector<z3::expr>& x) {
+    for (size_t i = 0; i < x.size(); ++i) {
+      const double lo = pb_.state_bounds.lower(i), hi = pb_.state_bounds.upper(i);
+      if (std::isfinite(lo)) s.add(x[i] >= Num(lo - Tol(lo)));
+      if (std::isfinite(hi)) s.add(x[i] <= Num(hi + Tol(hi)));
+    }
+  }
+
+  // y' within the loop-closure tolerance of A z + B u: |A z + B u - y'|_inf <= 1e-6 max(1, |y'|_inf).
+  void AddStep(z3::solver& s, const std::vector<z3::expr>& z, const std::vector<z3::expr>& u,
+               const std::vector<z3::expr>& y, const std::string& t_name = "t_loop") {
+    const InputBounds& ib = pb_.input_bounds;
+    for (int r = 0; r < ib.H.rows(); ++r) {
+      z3::expr hu = ctx_.real_val(0);
+      for (size_t j = 0; j < u.size(); ++j)
+        if (ib.H(r, j) != 0) hu = hu + Num(ib.H(r, j)) * u[j];
+      s.add(hu <= Num(ib.c(r) + Tol(ib.c(r))));
+    }
+    const int n = pb_.system.n();
+    std::vector<z3::expr> step;
+    for (int i = 0; i < n; ++i) {
+      z3::expr v = ctx_.real_val(0);
+      for (size_t j = 0; j < z.size(); ++j)
+        if (pb_.system.A(i, j) != 0) v = v + Num(pb_.system.A(i, j)) * z[j];
+      for (size_t j = 0; j < u.size(); ++j)
+        if (pb_.system.B(i, j) != 0) v = v + Num(pb_.system.B(i, j)) * u[j];
+      step.push_back(v);
+    }
+    if (!opt_.verifier_tolerances) {
+      for (int i = 0; i < n; ++i) s.add(y[i] == step[i]);
+      return;
+    }
+    // t = max(1, |y'|_inf): with finite bounds the largest magnitude inside them is a
+    // sound (larger) stand-in; otherwise t is pinned to the maximum by a disjunction.
+    double big = 1.0;
+    bool finite = true;
+    for (int i = 0; i < n; ++i) {
+      const double lo = pb_.state_bounds.lower(i), hi = pb_.state_bounds.upper(i);
+      if (!std::isfinite(lo) || !std::isfinite(hi)) finite = false;
+      else big = std::max({big, std::abs(lo) + Tol(lo), std::abs(hi) + Tol(hi)});
+    }
+    z3::expr t = finite ? Num(big) : ctx_.real_const(t_name.c_str());
+    if (!finite) {
+      z3::expr_vector is_max(ctx_);
+      s.add(t >= 1);
+      is_max.push_back(t == 1);
+      for (int i = 0; i < n; ++i) {
+        s.add(t >= y[i] && t >= -y[i]);
+        is_max.push_back(t == y[i]);
+        is_max.push_back(t == -y[i]);
+      }
+      s.add(z3::mk_or(is_max));
+    }
+    const z3::expr tol = Num(1e-6) * t;
+    for (int i = 0; i < n; ++i) s.add(step[i] - y[i] <= tol && y[i] - step[i] <= tol);
+  }
+
+  // Every label y can take in a model of s (all-SAT over the subformula truths).
+  std::vector<Set> AllLabels(z3::solver& s, const std::vector<z3::expr>& y, int level, int* checks) {
+    std::vector<z3::expr> truths;
+    for (int id : props_) truths.push_back(PropTruth(id, y, 1.0, level));
+    std::vector<Set> labels;
+    while (true) {
+      deadline_.Check();
+      ++*checks;
+      const z3::check_result r = s.check();
+      if (r == z3::unknown) throw std::runtime_error("CheckEmptiness: z3: " + s.reason_unknown());
+      if (r == z3::unsat) break;
+      z3::model model = s.get_model();
+      Set label;
+      z3::expr_vector differs(ctx_);
+      for (size_t i = 0; i < props_.size(); ++i) {
+        const bool holds = model.eval(truths[i], true).is_true();
+        if (holds) label.push_back(props_[i]);
+        differs.push_back(holds ? !truths[i] : truths[i]);
+      }
+      labels.push_back(label);
+      if (differs.empty()) break;
+      s.add(z3::mk_or(differs));
+    }
+    std::sort(labels.begin(), labels.end());
+    return labels;
+  }
+
+  // Successor labels (at level `to`) of a cell (at level `from_level`; nullptr: the initial
+  // mean exactly). `reach` >= 1: the cell's means are also reachable from the initial mean in
+  // exactly `reach` steps (a chain of steps with the same tolerances, inside the bounds).
+  std::vector<Set> Successors(const Set* from, int from_level, int to, int reach, int* checks) {
+    z3::solver s(ctx_, z3::solver::simple());
+    const int n = pb_.system.n();
+    std::vector<z3::expr> z = Vars("z", n), u = Vars("u", pb_.system.m()), y = Vars("y", n);
+    if (from && reach >= 1) {
+      std::vector<z3::expr> p = Vars("p0_", n);
+      for (int i = 0; i < n; ++i) s.add(p[i] == Num(pb_.initial.mean(i)));
+      for (int j = 1; j <= reach; ++j) {
+        std::vector<z3::expr> next = j == reach ? z : Vars("p" + std::to_string(j) + "_", n);
+        AddStep(s, p, Vars("v" + std::to_string(j) + "_", pb_.system.m()), next, "t_reach" + std::to_string(j));
+        AddInBounds(s, next);
+        p = std::move(next);
+      }
+    }
+    if (from) {
+      AddInBounds(s, z);
+      for (int id : props_) {
+        const z3::expr t = PropTruth(id, z, 1.0, from_level);
+        s.add(std::binary_search(from->begin(), from->end(), id) ? t : !t);
+      }
+    } else {
+      for (int i = 0; i < n; ++i) s.add(z[i] == Num(pb_.initial.mean(i)));
+    }
+    AddStep(s, z, u, y);
+    AddInBounds(s, y);
+    return AllLabels(s, y, to, checks);
+  }
+
+  // Is the proposition (node or term id) true at some mean in the bounds, atoms shifted by
+  // `scale`?
+  bool Realizable(int id, double scale, int level) {
+    z3::solver s(ctx_, z3::solver::simple());
+    std::vector<z3::expr> x = Vars("x", pb_.system.n());
+    AddInBounds(s, x);
+    s.add(PropTruth(id, x, scale, level));
+    const z3::check_result r = s.check();
+    if (r == z3::unknown) throw std::runtime_error("CheckEmptiness: z3: " + s.reason_unknown());
+    return r == z3::sat;
+  }
+  const Set& props() const { return props_; }
+  // The literals of a proposition, and a name: the subformula's, or for a term the predicate
+  // all its atoms belong to (else its literals joined by &).
+  std::vector<Literal> PropLiterals(int id) const {
+    return id < pb_.formula.size() ? pb_.formula.LiteralsUnder(id) : terms_[id - pb_.formula.size()];
+  }
+  std::string PropName(int id) const {
+    if (id < pb_.formula.size()) {
+      const std::vector<std::string> names = CellNames(pb_, {id});
+      return names.empty() ? std::to_string(id) : names[0];
+    }
+    const auto& term = terms_[id - pb_.formula.size()];
+    int pred = term.empty() ? -1 : pb_.atoms[term[0].atom].predicate;
+    bool negated = !term.empty() && term[0].negated;
+    for (const Literal& l : term)
+      if (pb_.atoms[l.atom].predicate != pred || l.negated != negated) pred = -1;
+    if (pred >= 0 && !negated && term.size() == pb_.predicates[pred].atoms.size()) return pb_.predicates[pred].name;
+    std::string out;
+    for (const Literal& l : term) out += (out.empty() ? "" : " & ") + std::string(l.negated ? "!" : "") + pb_.atoms[l.atom].name;
+    return out;
+  }
+
+ private:
+  Deadline deadline_;
+  const Problem& pb_;
+  const EmptinessOptions& opt_;
+  std::vector<std::vector<double>> levels_;
+  Set subformulas_;
+  Set props_;                               // subformulas, then term ids
+  std::vector<std::vector<Literal>> terms_;
+  Set refined_;
+  z3::context ctx_;
+};
+
+// Tarjan's SCCs, iteratively. comp[v] = component id (reverse topological order).
+inline std::vector<int> Scc(const std::vector<std::vector<int>>& adj, int* count) {
+  const int n = static_cast<int>(adj.size());
+  std::vector<int> index(n, -1), low(n, 0), comp(n, -1), stack;
+  std::vector<char> on(n, 0);
+  std::vector<std::pair<int, size_t>> call;
+  int next = 0, c = 0;
+  for (int root = 0; root < n; ++root) {
+    if (index[root] >= 0) continue;
+    call.push_back({root, 0});
+    index[root] = low[root] = next++;
+    stack.push_back(root);
+    on[root] = 1;
+    while (!call.empty()) {
+      auto& [v, i] = call.back();
+      if (i < adj[v].size()) {
+        const int w = adj[v][i++];
+        if (index[w] < 0) {
+          index[w] = low[w] = next++;
+          stack.push_back(w);
+          on[w] = 1;
+          call.push_back({w, 0});
+        } else if (on[w]) {
+          low[v] = std::min(low[v], index[w]);
+        }
+      } else {
+        const int done = v;
+        call.pop_back();
+        if (!call.empty()) low[call.back().first] = std::min(low[call.back().first], low[done]);
+        if (low[done] == index[done]) {
+          while (true) {
+            const int w = stack.back();
+            stack.pop_back();
+            on[w] = 0;
+            comp[w] = c;
+            if (w == done) break;
+          }
+          ++c;
+        }
+      }
+    }
+  }
+  *count = c;
+  return comp;
+}
+
+}  // namespace internal
+}  // namespace idprtl
