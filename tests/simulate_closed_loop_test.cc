@@ -57,5 +57,39 @@ TEST(SimulateClosedLoop, EveryCertifiedPairHoldsWithItsChanceUnderConstantNoise)
             "LQR with the command-line weights: a different controller than the one certified");
 }
 
+// Under state-dependent noise S + D assumes W at the nominal means. The diagnostic execution
+// that draws the noise (and runs the filter) with W at the nominal mean and does not saturate
+// the inputs is the model S + D describes exactly: every certified pair holds at 1 - eps.
+TEST(SimulateClosedLoop, DiagnosticExecutionWithNominalNoiseIsTheCertifiedModel) {
+  Problem pb = LoadSpec(SourcePath("tests/data/specs/closed_loop_2d_beacon.yaml"));
+  ASSERT_TRUE(pb.system.noise.state_dependent());
+  Synthesizer::Options so = Synthesizer::Options::FromProblem(pb);
+  so.seed = 0;
+  so.convex_stage = false;
+  Synthesizer synthesizer(pb, so);
+  Synthesizer::Result r = synthesizer.Solve();
+  ASSERT_EQ(r.status, Synthesizer::Status::kFeasible) << r.message;
+  SimulateOptions opt;
+  opt.runs = 10000;
+  opt.threads = 4;
+  opt.worst_positions = 1000000;
+  opt.sample_paths = 0;
+  opt.saturate = false;
+  opt.noise_at_nominal = true;
+  SimulationResult s = Simulate(pb, *r.plan, opt);
+  EXPECT_EQ(s.diagnostic_note,
+            "diagnostic run, not the real execution: executed inputs not projected onto the input "
+            "bounds; measurement noise and filter with W at the nominal mean");
+  ASSERT_GT(s.worst.size(), 100u);
+  for (const PositionFigures& p : s.worst)
+    EXPECT_GE(p.on_true.high, p.target)
+        << p.literal << " at step " << p.step << " lap " << p.lap << ": " << p.on_true.fraction();
+  // The real execution says nothing of a diagnostic.
+  opt.runs = 10;
+  opt.saturate = true;
+  opt.noise_at_nominal = false;
+  EXPECT_TRUE(Simulate(pb, *r.plan, opt).diagnostic_note.empty());
+}
+
 }  // namespace
 }  // namespace idprtl

@@ -60,7 +60,8 @@ class BeliefDynamics {
 
   LinearSystem system_;
   std::size_t cache_capacity_ = 0;  // entries; 0: no cache (state-dependent noise)
-  mutable Eigen::MatrixXd W_, G_, CG_, M_, IKC_, tmp_;
+  mutable Eigen::MatrixXd W_, G_, CG_, M_, IKC_, tmp_, innovation_;
+  mutable Eigen::LLT<Eigen::MatrixXd> llt_;
   mutable std::vector<CachedStep> entries_;
   mutable std::unordered_map<std::uint64_t, std::vector<int>> index_;  // by hash of S
   // The entry of the last result: a run feeds each result back in, so the next lookup is

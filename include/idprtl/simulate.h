@@ -47,6 +47,15 @@ struct SimulateOptions {
   bool feedback = true;
   std::optional<double> state_weight;
   std::optional<double> input_weight;
+  /// Diagnostics that take one approximation of the certificate out of the execution (to
+  /// measure how much each costs; the report says the run is not the real execution):
+  /// `saturate = false` applies the executed input without projecting it onto the input
+  /// bounds (projected_inputs then counts the inputs outside them); `noise_at_nominal = true`
+  /// draws the measurement noise, and runs the filter, with W at the nominal mean of the
+  /// position (as the certificate's S and D assume) instead of at the true state and at the
+  /// filter's prediction. With both, a closed-loop plan's N(m, S + D) is exact.
+  bool saturate = true;
+  bool noise_at_nominal = false;
   /// True trajectories kept (runs 0..sample_paths-1), for plots.
   int sample_paths = 30;
   /// Positions listed in SimulationResult::worst.
@@ -115,6 +124,7 @@ struct SimulationResult {
   Eigen::MatrixXd gain;  // m x n (zero without feedback)
   bool certified_controller = false;  // the spec's controller, the one the plan is certified for
   std::string controller_note;  // e.g. why the feedback is off
+  std::string diagnostic_note;  // set when SimulateOptions::saturate / noise_at_nominal change the execution
   /// Fractions of runs satisfying the formula.
   Proportion on_belief;  // (a) chance atoms on the executed beliefs
   Proportion on_true;    // (b) deterministic atoms on the true states

@@ -30,6 +30,9 @@ class Synthesizer {
     int max_bound = 0;
     /// N: feasibility-search samples per cell of each abstract path.
     int samples = 2000;
+    /// Sparse-RRT searches of one merged abstract path (new seeds, its tree continued) before
+    /// the path's counterexample is blocked.
+    int search_attempts = 20;
     /// Portfolio (docs/feasibility_search.md): try the convex LP stage (trajopt.h) on each
     /// abstract path before the belief Sparse-RRT. With constant noise, a path whose LP without
     /// disjunctions is infeasible at cell j for every duration tried is blocked at cell j

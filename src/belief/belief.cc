@@ -105,14 +105,20 @@ void BeliefDynamics::ComputeCovarianceStep(const Eigen::MatrixXd& S,
   // Innovation covariance C G C' + W(m'), factored by Cholesky; M = (C G C' + W)^-1 C G.
   s.noise.Evaluate(next_mean, &W_);
   CG_.noalias() = s.C * G_;
-  Eigen::MatrixXd innovation = W_;
-  innovation.noalias() += CG_ * s.C.transpose();
-  Eigen::LLT<Eigen::MatrixXd> llt(0.5 * (innovation + innovation.transpose()));
+  // (Workspaces: no heap allocation once their sizes are set.)
+  innovation_ = W_;
+  innovation_.noalias() += CG_ * s.C.transpose();
+  const Eigen::Index p = innovation_.rows();
+  for (Eigen::Index j = 0; j < p; ++j)
+    for (Eigen::Index i = j + 1; i < p; ++i) innovation_(i, j) = innovation_(j, i) = 0.5 * (innovation_(i, j) + innovation_(j, i));
+  llt_.compute(innovation_);
+  const Eigen::LLT<Eigen::MatrixXd>& llt = llt_;
   if (llt.info() != Eigen::Success) {
     // W is validated positive, so this only happens with non-finite numbers upstream.
     throw SpecError("belief", "", "innovation covariance is not positive definite");
   }
-  M_ = llt.solve(CG_);  // p x n, K' = M
+  M_ = CG_;
+  llt.solveInPlace(M_);  // p x n, K' = M
   // Joseph form: (I - K C) G (I - K C)' + K W K'.
   const int n = s.n();
   IKC_.noalias() = -M_.transpose() * s.C;

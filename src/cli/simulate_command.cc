@@ -25,7 +25,7 @@ struct SimulateArgs {
   std::optional<int> laps;
   int threads = 0;
   std::optional<double> state_weight, input_weight;
-  bool no_feedback = false, quiet = false;
+  bool no_feedback = false, quiet = false, no_saturation = false, noise_at_nominal = false;
 };
 
 int RunSimulate(const SimulateArgs& a) {
@@ -40,6 +40,8 @@ int RunSimulate(const SimulateArgs& a) {
   opt.laps = a.laps;
   opt.threads = a.threads;
   opt.feedback = !a.no_feedback;
+  opt.saturate = !a.no_saturation;
+  opt.noise_at_nominal = a.noise_at_nominal;
   opt.state_weight = a.state_weight;
   opt.input_weight = a.input_weight;
   opt.plan_source = a.plan;
@@ -107,6 +109,10 @@ void RegisterSimulate(CLI::App& app, std::function<int()>* chosen) {
   sim->add_option("--state-weight", args->state_weight, "LQR state weight Q = w I (default: the spec's execution controller)");
   sim->add_option("--input-weight", args->input_weight, "LQR input weight R = w I (default: the spec's execution controller)");
   sim->add_flag("--no-feedback", args->no_feedback, "apply the nominal inputs open loop");
+  sim->add_flag("--no-saturation", args->no_saturation,
+                "diagnostic: do not project the executed inputs onto the input bounds");
+  sim->add_flag("--noise-at-nominal", args->noise_at_nominal,
+                "diagnostic: measurement noise and filter with W at the nominal mean (as certified)");
   sim->add_flag("--quiet,-q", args->quiet, "no progress lines on stderr");
   sim->callback([args, chosen] { *chosen = [args] { return RunSimulate(*args); }; });
 }

@@ -113,11 +113,24 @@ ChanceModel::ChanceModel(const Problem& problem)
 
 void ChanceModel::EstimateStep(const Eigen::MatrixXd& D, const Eigen::MatrixXd& S,
                                const Eigen::MatrixXd& S_next, Eigen::MatrixXd* out) const {
-  Eigen::MatrixXd next = A_ * S * A_.transpose();
+  // D' = M D M' + A S A' + R - S_next (M = A + B F), symmetrized. The search calls this once
+  // per propagated step: no heap allocation once the thread's workspace and *out have their
+  // size (*out must not alias D, S or S_next).
+  thread_local Eigen::MatrixXd t;
+  Eigen::MatrixXd& next = *out;
+  t.noalias() = A_ * S;
+  next.noalias() = t * A_.transpose();
   next += R_;
   next -= S_next;
-  next.noalias() += closed_loop_matrix_ * D * closed_loop_matrix_.transpose();
-  *out = 0.5 * (next + next.transpose());
+  t.noalias() = closed_loop_matrix_ * D;
+  next.noalias() += t * closed_loop_matrix_.transpose();
+  const Eigen::Index n = next.rows();
+  for (Eigen::Index j = 0; j < n; ++j)
+    for (Eigen::Index i = j + 1; i < n; ++i) {
+      const double v = 0.5 * (next(i, j) + next(j, i));
+      next(i, j) = v;
+      next(j, i) = v;
+    }
 }
 
 std::vector<Eigen::MatrixXd> ChanceModel::EstimateCovariances(
@@ -137,7 +150,7 @@ std::vector<Eigen::MatrixXd> ChanceModel::EstimateCovariances(
 
 void ChanceModel::Covariance(const Eigen::MatrixXd& S, const Eigen::MatrixXd& D,
                              Eigen::MatrixXd* out) const {
-  if (closed_loop_) *out = S + D;
+  if (closed_loop_) out->noalias() = S + D;
   else *out = S;
 }
 
@@ -169,11 +182,17 @@ double ChanceModel::InputMargin(const Eigen::VectorXd& u, const Eigen::MatrixXd&
 
 bool ChanceModel::InputsHold(const Eigen::VectorXd& u, const Eigen::MatrixXd& D, int* row,
                              double* violation) const {
-  const Eigen::VectorXd slack = input_c_ - input_H_ * u - InputBackoff(D);
-  for (Eigen::Index r = 0; r < slack.size(); ++r) {
-    if (slack(r) < -InputBounds::kTolerance * (1.0 + std::abs(input_c_(r)))) {
+  // Row by row, without temporaries: slack_r = c_r - H_r u - q sqrt(HF_r D HF_r').
+  for (Eigen::Index r = 0; r < input_H_.rows(); ++r) {
+    double slack = input_c_(r) - input_H_.row(r).dot(u);
+    if (closed_loop_) {
+      double var = 0.0;
+      for (Eigen::Index j = 0; j < D.cols(); ++j) var += HF_(r, j) * D.col(j).dot(HF_.row(r));
+      slack -= q_ * std::sqrt(std::max(0.0, var));
+    }
+    if (slack < -InputBounds::kTolerance * (1.0 + std::abs(input_c_(r)))) {
       if (row) *row = static_cast<int>(r);
-      if (violation) *violation = -slack(r);
+      if (violation) *violation = -slack;
       return false;
     }
   }

@@ -386,7 +386,8 @@ class SearchCall {
   int ChooseCell();
   int BestNearest(int cell, const std::vector<double>& query);
   void Expand(int vertex, int target_cell, Eigen::VectorXd target);
-  void Walk(int vertex, int cell, const SteeringRun& run);
+  void Walk(int vertex, int cell, const SteeringRun& run,
+            std::vector<Eigen::MatrixXd>* known_D = nullptr);
   bool WalkStopsAt(int cell, const Belief& b, const Eigen::MatrixXd& D) const;
   int AddVertex(int parent, int cell, const Belief& b, const Eigen::MatrixXd& D,
                 const std::vector<Eigen::VectorXd>& inputs);
@@ -430,6 +431,7 @@ class SearchCall {
   std::vector<double> point_;
   std::vector<std::pair<int, double>> near_;
   mutable Eigen::MatrixXd chance_scratch_;
+  std::vector<Eigen::MatrixXd> run_D_;  // D along the current steering run (closed_loop)
 };
 
 std::optional<Eigen::VectorXd> SearchCall::SampleMean(int cell) {
@@ -562,17 +564,26 @@ void SearchCall::Expand(int vertex, int target_cell, Eigen::VectorXd target) {
   // after the first belief where it stops, the run ends there (same inputs, fewer steps).
   if (!opt_.belief_lqr || !steering_.BeliefLqrCanChangeRun(opt_.belief_lqr_weight +
                                                             opt_.belief_lqr_running_weight)) {
-    // Under closed_loop the stop test carries D along the run (the beliefs come in order).
-    Eigen::MatrixXd prev_S = start.covariance, D = start_estimate, D_next;
+    // Under closed_loop the stop test carries D along the run (the beliefs come in order);
+    // the walk reuses those D (run_D_[j] after step j, matrices kept from call to call).
+    const bool closed = chance_.closed_loop();
+    if (closed) {
+      if (static_cast<int>(run_D_.size()) < steps + 1) run_D_.resize(steps + 1);
+      run_D_[0] = start_estimate;
+    }
+    int j = 0;
+    const Eigen::MatrixXd* prev_S = &start.covariance;
+    Eigen::MatrixXd prev_S_copy;
     const SteeringRun run = steering_.SteerLqr(start, target, eq_input, steps, [&](const Belief& b) {
-      if (chance_.closed_loop()) {
-        chance_.EstimateStep(D, prev_S, b.covariance, &D_next);
-        D.swap(D_next);
-        prev_S = b.covariance;
-      }
-      return WalkStopsAt(cell, b, D);
+      static const Eigen::MatrixXd kNone;
+      if (!closed) return WalkStopsAt(cell, b, kNone);
+      chance_.EstimateStep(run_D_[j], *prev_S, b.covariance, &run_D_[j + 1]);
+      ++j;
+      prev_S_copy = b.covariance;  // b lives in the run's vector, which may move
+      prev_S = &prev_S_copy;
+      return WalkStopsAt(cell, b, run_D_[j]);
     });
-    if (!done_) Walk(vertex, cell, run);
+    if (!done_) Walk(vertex, cell, run, closed ? &run_D_ : nullptr);
     return;
   }
   // The belief-LQR pass linearizes about the whole nominal run.
@@ -590,25 +601,26 @@ bool SearchCall::WalkStopsAt(int cell, const Belief& b, const Eigen::MatrixXd& D
          !HoldsChance(cell, b, D);
 }
 
-void SearchCall::Walk(int vertex, int cell, const SteeringRun& run) {
+void SearchCall::Walk(int vertex, int cell, const SteeringRun& run,
+                      std::vector<Eigen::MatrixXd>* known_D) {
   const int steps = static_cast<int>(run.inputs.size());
   int last_valid = 0;
   int end_cell = cell;
-  // Under closed_loop: D along the run (D[j] from D[j-1], S[j-1], S[j]), the cells on S + D
-  // and the executed input u[j-1] + F e, e ~ N(0, D[j-1]), with its back-off.
+  // Under closed_loop: D along the run (D[j] from D[j-1], S[j-1], S[j]; given in *known_D
+  // when the steering's stop test computed them already), the cells on S + D and the executed
+  // input u[j-1] + F e, e ~ N(0, D[j-1]), with its back-off.
   const bool closed = chance_.closed_loop();
-  std::vector<Eigen::MatrixXd> D;
-  if (closed) {
-    D.reserve(steps + 1);
-    D.push_back(tree_.vertices[vertex].estimate);
+  std::vector<Eigen::MatrixXd> own_D;
+  std::vector<Eigen::MatrixXd>& D = known_D ? *known_D : own_D;
+  if (closed && !known_D) {
+    D.resize(steps + 1);
+    D[0] = tree_.vertices[vertex].estimate;
   }
   for (int j = 1; j <= steps; ++j) {
     const Belief& b = run.beliefs[j];
     if (closed) {
       if (!chance_.InputsHold(run.inputs[j - 1], D[j - 1])) break;
-      Eigen::MatrixXd next;
-      chance_.EstimateStep(D[j - 1], run.beliefs[j - 1].covariance, b.covariance, &next);
-      D.push_back(std::move(next));
+      if (!known_D) chance_.EstimateStep(D[j - 1], run.beliefs[j - 1].covariance, b.covariance, &D[j]);
     }
     static const Eigen::MatrixXd kNone;
     const Eigen::MatrixXd& Dj = closed ? D[j] : kNone;

@@ -398,7 +398,11 @@ class Executor {
       const int step = sh_.lay.StepOf(pos).first;
       u_ = sh_.plan.inputs[step];
       if (sh_.feedback) u_.noalias() += sh_.gain * (m_ - sh_.nominal[step].mean);
-      tally_.projected += Project(pb.input_bounds, &u_) ? 1 : 0;
+      if (sh_.opt.saturate) tally_.projected += Project(pb.input_bounds, &u_) ? 1 : 0;
+      else tally_.projected += pb.input_bounds.Contains(u_) ? 0 : 1;
+      // W at the nominal mean of the next position (diagnostic), else at the true state.
+      const Eigen::VectorXd* nominal_next =
+          sh_.opt.noise_at_nominal ? &sh_.nominal[sh_.lay.StepOf(pos + 1).first].mean : nullptr;
       ++tally_.steps;
       // True system.
       rng.Fill(&zn_);
@@ -406,7 +410,7 @@ class Executor {
       xn_.noalias() += s.B * u_;
       xn_.noalias() += sh_.sqrt_R * zn_;
       x_.swap(xn_);
-      s.noise.Evaluate(x_, &W_true_);
+      s.noise.Evaluate(nominal_next ? *nominal_next : x_, &W_true_);
       Eigen::LLT<Eigen::MatrixXd> wl(W_true_);
       if (wl.info() != Eigen::Success)
         throw SpecError(pb.source, "system.noise", "W is not positive definite at a true state");
@@ -419,7 +423,7 @@ class Executor {
       tmp_.noalias() = s.A * S_;
       G_.noalias() = tmp_ * s.A.transpose();
       G_ += s.disturbance;
-      s.noise.Evaluate(mp_, &W_filter_);
+      s.noise.Evaluate(nominal_next ? *nominal_next : mp_, &W_filter_);
       CG_.noalias() = s.C * G_;
       innovation_ = W_filter_;
       innovation_.noalias() += CG_ * s.C.transpose();
@@ -691,6 +695,12 @@ SimulationResult Simulate(const Problem& pb, const Plan& plan, const SimulateOpt
     res.controller_note =
         "feedback off: nominal inputs applied open loop, not the controller certified";
   }
+  if (!opt.saturate || opt.noise_at_nominal) {
+    res.diagnostic_note = "diagnostic run, not the real execution:";
+    if (!opt.saturate) res.diagnostic_note += " executed inputs not projected onto the input bounds;";
+    if (opt.noise_at_nominal) res.diagnostic_note += " measurement noise and filter with W at the nominal mean;";
+    res.diagnostic_note.pop_back();
+  }
   res.gain = sh.gain;
   res.run_on_belief.assign(opt.runs, 0);
   res.run_on_true.assign(opt.runs, 0);
@@ -844,6 +854,7 @@ std::string SimulationResult::BriefReport() const {
   os << "\n";
   os << "  nominal plan: " << nominal_message << "\n";
   if (!controller_note.empty()) os << "  controller: " << controller_note << "\n";
+  if (!diagnostic_note.empty()) os << "  " << diagnostic_note << "\n";
   os << "  formula on the filter's beliefs (chance atoms):    " << prop(on_belief) << "\n";
   os << "  formula on the true states (deterministic atoms): " << prop(on_true) << "\n";
   for (const ConjunctFigures& c : conjuncts)
@@ -890,6 +901,7 @@ std::string SimulationResult::ToJson(const Problem& pb, bool timing) const {
     g.push_back(row);
   }
   j["controller"] = {{"gain", g}, {"certified", certified_controller}, {"note", controller_note}};
+  if (!diagnostic_note.empty()) j["diagnostic"] = diagnostic_note;
   j["satisfied"] = {{"belief", ProportionJson(on_belief)}, {"true_state", ProportionJson(on_true)}};
   Json conj = Json::array();
   for (const ConjunctFigures& c : conjuncts)

@@ -199,6 +199,7 @@ Synthesizer::Result Synthesizer::Solve() {
                                            : "the abstraction has no run that satisfies the formula, of any length");
   };
   ConvexStage convex(problem_);
+  const int kSearchAttempts = std::max(1, options_.search_attempts);
   // The convex stage is deterministic in the (merged) abstract path: a path it failed on is
   // not solved again when a later iteration proposes it again (the same cells with another
   // bound or other repeated cells), its result is reused (timeouts are not kept).
@@ -248,6 +249,7 @@ Synthesizer::Result Synthesizer::Solve() {
   // blocked at once (issue 13 item 5). Prefix blocks are on merged required sets already.
   std::set<std::pair<std::vector<std::vector<int>>, std::optional<int>>> failed_lassos;
   int searches = 0;
+  std::map<std::string, int> search_failures;  // Sparse-RRT failures per merged path
   for (int iteration = 0;; ++iteration) {
     if (stopped()) return finish(Status::kUnknown, "interrupted");
     if (remaining() <= 0) return finish(Status::kUnknown, "time limit of " + std::to_string(options_.time_limit) + " s reached");
@@ -456,6 +458,17 @@ Synthesizer::Result Synthesizer::Solve() {
       return infeasible_by_proof();
     }
     const int failed = found.deepest_cell + 1;
+    // A failed Sparse-RRT search is no proof, and since blocks are on merged required sets a
+    // block excludes every labelling of this search problem: the same merged path is searched
+    // again first (new seeds, the cached tree grows on), up to kSearchAttempts searches.
+    if (++search_failures[convex_key(path)] < kSearchAttempts && remaining() > 0) {
+      first_proposal = proposed;
+      it.outcome = convex_note + "not reached (deepest cell " + std::to_string(found.deepest_cell) +
+                   "); searched again";
+      it.elapsed = Since(start);
+      if (progress_) progress_(it);
+      continue;
+    }
     if (found.only_loop_failed || failed >= path.size()) {
       planner->Block(Counterexample::ExactLasso(proposed));
       failed_lassos.insert({path.required, path.loop});
