@@ -173,6 +173,28 @@ TEST(ChanceModel, InputBackoffIsTheQuantileOfTheFeedbackSpread) {
   EXPECT_NEAR(violation, 1e-6, 1e-9);
 }
 
+// EstimateStep works on workspaces; its output may be one of its inputs (the convex stage
+// steps D in place) and gives the same matrix.
+TEST(ChanceModel, EstimateStepInPlaceEqualsOutOfPlace) {
+  Problem pb = SpecFromText(kDouble);
+  const ChanceModel chance(pb);
+  const Eigen::MatrixXd D = (Eigen::MatrixXd(2, 2) << 0.04, 0.01, 0.01, 0.09).finished();
+  const Eigen::MatrixXd S = (Eigen::MatrixXd(2, 2) << 0.2, 0.03, 0.03, 0.1).finished();
+  const Eigen::MatrixXd S2 = (Eigen::MatrixXd(2, 2) << 0.15, 0.02, 0.02, 0.08).finished();
+  Eigen::MatrixXd out;
+  chance.EstimateStep(D, S, S2, &out);
+  const Eigen::MatrixXd M = chance.closed_loop_matrix();
+  const Eigen::MatrixXd expected = M * D * M.transpose() + pb.system.A * S * pb.system.A.transpose() +
+                                   pb.system.disturbance - S2;
+  EXPECT_TRUE(out.isApprox(0.5 * (expected + expected.transpose()), 1e-14));
+  Eigen::MatrixXd in_place = D;
+  chance.EstimateStep(in_place, S, S2, &in_place);
+  EXPECT_EQ(in_place, out);
+  Eigen::MatrixXd s_in_place = S;
+  chance.EstimateStep(D, s_in_place, S2, &s_in_place);
+  EXPECT_EQ(s_in_place, out);
+}
+
 TEST(LapStartsNoLessCertain, IsThePsdOrder) {
   Eigen::MatrixXd a = Eigen::MatrixXd::Identity(2, 2), b = 0.5 * a;
   EXPECT_TRUE(LapStartsNoLessCertain(a, b));

@@ -114,10 +114,11 @@ ChanceModel::ChanceModel(const Problem& problem)
 void ChanceModel::EstimateStep(const Eigen::MatrixXd& D, const Eigen::MatrixXd& S,
                                const Eigen::MatrixXd& S_next, Eigen::MatrixXd* out) const {
   // D' = M D M' + A S A' + R - S_next (M = A + B F), symmetrized. The search calls this once
-  // per propagated step: no heap allocation once the thread's workspace and *out have their
-  // size (*out must not alias D, S or S_next).
-  thread_local Eigen::MatrixXd t;
-  Eigen::MatrixXd& next = *out;
+  // per propagated step: no heap allocation once the thread's workspaces and *out have their
+  // size. *out may be D, S or S_next (the convex stage steps D in place).
+  thread_local Eigen::MatrixXd t, aliased;
+  const bool in_place = out == &D || out == &S || out == &S_next;
+  Eigen::MatrixXd& next = in_place ? aliased : *out;
   t.noalias() = A_ * S;
   next.noalias() = t * A_.transpose();
   next += R_;
@@ -131,6 +132,7 @@ void ChanceModel::EstimateStep(const Eigen::MatrixXd& D, const Eigen::MatrixXd& 
       next(i, j) = v;
       next(j, i) = v;
     }
+  if (in_place) *out = next;
 }
 
 std::vector<Eigen::MatrixXd> ChanceModel::EstimateCovariances(
