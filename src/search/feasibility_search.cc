@@ -400,10 +400,11 @@ class SearchCall {
   int ChooseCell();
   int BestNearest(int cell, const std::vector<double>& query);
   void Expand(int vertex, int target_cell, Eigen::VectorXd target);
-  // `stop_tested`: the run was cut by WalkStopsAt (mlo only), which returned false at every
-  // belief but possibly the last (`last_stops` says what it returned there).
-  void Walk(int vertex, int cell, const SteeringRun& run, bool stop_tested = false,
-            bool last_stops = true);
+  // `known_D` (closed_loop): D along the run, computed by the steering's stop test.
+  // `stop_tested` (mlo): the run was cut by WalkStopsAt, which returned false at every belief
+  // but possibly the last (`last_stops` says what it returned there).
+  void Walk(int vertex, int cell, const SteeringRun& run, std::vector<Eigen::MatrixXd>* known_D = nullptr,
+            bool stop_tested = false, bool last_stops = true);
   bool WalkStopsAt(int cell, const Belief& b, const Eigen::MatrixXd& D) const;
   int AddVertex(int parent, int cell, const Belief& b, const Eigen::MatrixXd& D,
                 const std::vector<Eigen::VectorXd>& inputs);
@@ -448,6 +449,7 @@ class SearchCall {
   std::vector<double> point_;
   std::vector<std::pair<int, double>> near_;
   mutable Eigen::MatrixXd chance_scratch_;
+  std::vector<Eigen::MatrixXd> run_D_;  // D along the current steering run (closed_loop)
 };
 
 std::optional<Eigen::VectorXd> SearchCall::SampleMean(int cell) {
@@ -580,19 +582,28 @@ void SearchCall::Expand(int vertex, int target_cell, Eigen::VectorXd target) {
   // after the first belief where it stops, the run ends there (same inputs, fewer steps).
   if (!opt_.belief_lqr || !steering_.BeliefLqrCanChangeRun(opt_.belief_lqr_weight +
                                                             opt_.belief_lqr_running_weight)) {
-    // Under closed_loop the stop test carries D along the run (the beliefs come in order).
-    Eigen::MatrixXd prev_S = start.covariance, D = start_estimate, D_next;
+    // Under closed_loop the stop test carries D along the run (the beliefs come in order);
+    // the walk reuses those D (run_D_[j] after step j, matrices kept from call to call).
+    const bool closed = chance_.closed_loop();
+    if (closed) {
+      if (static_cast<int>(run_D_.size()) < steps + 1) run_D_.resize(steps + 1);
+      run_D_[0] = start_estimate;
+    }
+    int j = 0;
     bool last_stops = false;
+    const Eigen::MatrixXd* prev_S = &start.covariance;
+    Eigen::MatrixXd prev_S_copy;
     const SteeringRun run = steering_.SteerLqr(start, target, eq_input, steps, [&](const Belief& b) {
-      if (chance_.closed_loop()) {
-        chance_.EstimateStep(D, prev_S, b.covariance, &D_next);
-        D.swap(D_next);
-        prev_S = b.covariance;
-      }
-      return last_stops = WalkStopsAt(cell, b, D);
+      static const Eigen::MatrixXd kNone;
+      if (!closed) return last_stops = WalkStopsAt(cell, b, kNone);
+      chance_.EstimateStep(run_D_[j], *prev_S, b.covariance, &run_D_[j + 1]);
+      ++j;
+      prev_S_copy = b.covariance;  // b lives in the run's vector, which may move
+      prev_S = &prev_S_copy;
+      return WalkStopsAt(cell, b, run_D_[j]);
     });
     // Under mlo the walk's tests are exactly WalkStopsAt's: it need not repeat them.
-    if (!done_) Walk(vertex, cell, run, !chance_.closed_loop(), last_stops);
+    if (!done_) Walk(vertex, cell, run, closed ? &run_D_ : nullptr, !closed, last_stops);
     return;
   }
   // The belief-LQR pass linearizes about the whole nominal run.
@@ -610,8 +621,8 @@ bool SearchCall::WalkStopsAt(int cell, const Belief& b, const Eigen::MatrixXd& D
          !HoldsChance(cell, b, D);
 }
 
-void SearchCall::Walk(int vertex, int cell, const SteeringRun& run, bool stop_tested,
-                      bool last_stops) {
+void SearchCall::Walk(int vertex, int cell, const SteeringRun& run,
+                      std::vector<Eigen::MatrixXd>* known_D, bool stop_tested, bool last_stops) {
   const int steps = static_cast<int>(run.inputs.size());
   int last_valid = 0;
   int end_cell = cell;
@@ -619,21 +630,21 @@ void SearchCall::Walk(int vertex, int cell, const SteeringRun& run, bool stop_te
   // not in the next one, so the loop below would step over them; only the last is tested.
   const int first_tested = stop_tested ? std::max(1, last_stops ? steps : steps + 1) : 1;
   if (stop_tested) last_valid = first_tested - 1;
-  // Under closed_loop: D along the run (D[j] from D[j-1], S[j-1], S[j]), the cells on S + D
-  // and the executed input u[j-1] + F e, e ~ N(0, D[j-1]), with its back-off.
+  // Under closed_loop: D along the run (D[j] from D[j-1], S[j-1], S[j]; given in *known_D
+  // when the steering's stop test computed them already), the cells on S + D and the executed
+  // input u[j-1] + F e, e ~ N(0, D[j-1]), with its back-off.
   const bool closed = chance_.closed_loop();
-  std::vector<Eigen::MatrixXd> D;
-  if (closed) {
-    D.reserve(steps + 1);
-    D.push_back(tree_.vertices[vertex].estimate);
+  std::vector<Eigen::MatrixXd> own_D;
+  std::vector<Eigen::MatrixXd>& D = known_D ? *known_D : own_D;
+  if (closed && !known_D) {
+    D.resize(steps + 1);
+    D[0] = tree_.vertices[vertex].estimate;
   }
   for (int j = first_tested; j <= steps; ++j) {
     const Belief& b = run.beliefs[j];
     if (closed) {
       if (!chance_.InputsHold(run.inputs[j - 1], D[j - 1])) break;
-      Eigen::MatrixXd next;
-      chance_.EstimateStep(D[j - 1], run.beliefs[j - 1].covariance, b.covariance, &next);
-      D.push_back(std::move(next));
+      if (!known_D) chance_.EstimateStep(D[j - 1], run.beliefs[j - 1].covariance, b.covariance, &D[j]);
     }
     static const Eigen::MatrixXd kNone;
     const Eigen::MatrixXd& Dj = closed ? D[j] : kNone;
