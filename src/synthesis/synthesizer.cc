@@ -69,6 +69,12 @@ AbstractPath MergeRepeatedCells(const AbstractPath& path, std::vector<int>* firs
   return out;
 }
 
+// What every stage returns with a plan: the plan and VerifyPlan's verdict on it.
+struct StagePlan {
+  const std::optional<Plan>& plan;
+  const std::optional<VerifyResult>& verification;
+};
+
 }  // namespace
 
 const char* ToString(Synthesizer::Status status) {
@@ -370,6 +376,24 @@ Synthesizer::Result Synthesizer::Solve() {
     }
     Iteration it;
     it.index = ++searches;  // (a restart of BMC with a deeper bound is no iteration)
+    // A plan from any stage comes with VerifyPlan's verdict on exactly that plan (it is not
+    // changed after it): that verdict is the one given, rather than a second verification of
+    // the same plan (about 0.1 ms of a 0.5 ms reach-avoid solve).
+    auto accept = [&](const StagePlan& found, const char* stage, std::string outcome,
+                      const std::string& summary) {
+      if (!found.plan || !found.verification || !found.verification->valid)
+        throw std::logic_error(std::string("internal error: stage ") + stage +
+                               " returned a plan without a valid verdict of the verifier");
+      st.iterations = searches;
+      st.stage = stage;
+      it.success = true;
+      it.outcome = std::move(outcome);
+      it.elapsed = Since(start);
+      if (progress_) progress_(it);
+      result.plan = *found.plan;
+      result.path = path;
+      return finish(Status::kFeasible, summary + found.verification->message);
+    };
     it.bound = proposal.bound;
     it.path = PathText(problem_, path);
     it.cells = path.size();
@@ -389,19 +413,11 @@ Synthesizer::Result Synthesizer::Solve() {
       st.search_seconds += Since(t);
       st.tree_nodes += quick.vertices;
       if (quick.success()) {
-        if (!quick.verification || !quick.verification->valid)
-          throw std::logic_error("internal error: the search returned a plan without a valid verdict of the verifier");
-        st.iterations = searches;
-        st.stage = "sparse_rrt";
         it.deepest_cell = quick.deepest_cell;
         it.vertices = quick.vertices;
-        it.success = true;
-        it.outcome = "feasible (Sparse-RRT slice of " + std::to_string(slice.samples_per_cell) + " samples per cell)";
-        it.elapsed = Since(start);
-        if (progress_) progress_(it);
-        result.plan = quick.plan;
-        result.path = path;
-        return finish(Status::kFeasible, "plan found and verified: " + quick.verification->message);
+        return accept({quick.plan, quick.verification}, "sparse_rrt",
+                      "feasible (Sparse-RRT slice of " + std::to_string(slice.samples_per_cell) + " samples per cell)",
+                      "plan found and verified: ");
       }
       if (quick.status == FeasibilitySearch::Status::kStopped) return finish(Status::kUnknown, "interrupted");
       if (remaining() <= 0) return finish(Status::kUnknown, "time limit of " + std::to_string(options_.time_limit) + " s reached");
@@ -422,19 +438,10 @@ Synthesizer::Result Synthesizer::Solve() {
           convex_failures.emplace(key, lp);
       }
       if (lp.success()) {
-        if (!lp.verification || !lp.verification->valid)
-          throw std::logic_error("internal error: the convex stage returned a plan without a valid verdict of the verifier");
-        st.iterations = searches;
-        st.stage = "convex";
         it.deepest_cell = path.size() - 1;
-        it.success = true;
-        it.outcome = "feasible (convex stage: " + std::to_string(lp.lp_solves) + " LPs, " +
-                     std::to_string(lp.seconds) + " s)";
-        it.elapsed = Since(start);
-        if (progress_) progress_(it);
-        result.plan = lp.plan;
-        result.path = path;
-        return finish(Status::kFeasible, "plan found by the convex stage and verified: " + lp.verification->message);
+        return accept({lp.plan, lp.verification}, "convex",
+                      "feasible (convex stage: " + std::to_string(lp.lp_solves) + " LPs, " + std::to_string(lp.seconds) + " s)",
+                      "plan found by the convex stage and verified: ");
       }
       if (stopped()) return finish(Status::kUnknown, "interrupted");
       if (lp.status == ConvexStage::Status::kInfeasible && constant_noise && lp.failed_cell >= 0) {
@@ -474,21 +481,8 @@ Synthesizer::Result Synthesizer::Solve() {
     it.vertices = found.vertices;
     it.success = found.success();
 
-    if (found.success()) {
-      // The search returns a plan only with VerifyPlan's verdict on exactly that plan (the
-      // plan is not changed after it): that verdict is the one given here, rather than a
-      // second verification of the same plan (about 0.1 ms of a 0.5 ms reach-avoid solve).
-      if (!found.verification || !found.verification->valid)
-        throw std::logic_error("internal error: the search returned a plan without a valid verdict of the verifier");
-      const VerifyResult& check = *found.verification;
-      it.outcome = convex_note + "feasible";
-      it.elapsed = Since(start);
-      if (progress_) progress_(it);
-      result.plan = found.plan;
-      result.path = path;
-      st.stage = "sparse_rrt";
-      return finish(Status::kFeasible, "plan found and verified: " + check.message);
-    }
+    if (found.success())
+      return accept({found.plan, found.verification}, "sparse_rrt", convex_note + "feasible", "plan found and verified: ");
     if (found.status == FeasibilitySearch::Status::kStopped) return finish(Status::kUnknown, "interrupted");
     if (found.status == FeasibilitySearch::Status::kTimeout || remaining() <= 0) {
       it.outcome = "time limit";
