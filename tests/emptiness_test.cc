@@ -8,6 +8,7 @@
 #include "idprtl/emptiness.h"
 #include "idprtl/ltl.h"
 #include "idprtl/plan.h"
+#include "idprtl/search.h"
 #include "idprtl/spec.h"
 #include "idprtl/synthesis.h"
 #include "idprtl/verify.h"
@@ -85,6 +86,55 @@ TEST(Emptiness, SeparatingWallIsProvedAfterRefinement) {
   const PlanFile back = ParsePlanFile(PlanFileToJson(f), "p.json");
   EXPECT_EQ(back.proof, "abstraction-empty");
   EXPECT_EQ(back.proof_detail, s.proof_detail);
+}
+
+// Refinement for the search (FindRefinedWitness): a union of separate stones is one coarse
+// cell; the refined run steps stone by stone, each piece an And node of the formula's copy.
+TEST(Emptiness, RefinedWitnessStepsStoneByStone) {
+  std::ostringstream p;
+  std::string stones;
+  for (int i = 0; i < 5; ++i) {
+    const double x = 0.2 + 0.9 * i, y = i % 2 ? 1.6 : 1.4;  // no step (|u| <= 1) skips one
+    p << "  s" << i + 1 << ": {box: {x0: [" << x << ", " << x + 0.6 << "], x1: [" << y << ", " << y + 0.6 << "]}}\n";
+    stones += (i ? " | s" : "s") + std::to_string(i + 1);
+  }
+  p << "  goal: {box: {x0: [4.7, 5.5], x1: [1.2, 2.4]}}\n";
+  const Problem pb = SpecFromText(Integrator2d(9, 4, 0.5, 1.7, "0.01", p.str(), "(" + stones + ") U goal", "0", "0"));
+  Problem copy = pb;
+  const RefinedWitness rw = FindRefinedWitness(pb, &copy.formula);
+  ASSERT_EQ(rw.status, S::kNonEmpty) << rw.message;
+  ASSERT_TRUE(rw.refined && rw.coarse);
+  EXPECT_EQ(rw.pieces, 5);
+  EXPECT_EQ(copy.formula.root(), pb.formula.root());
+  // The coarse lasso is a run of the abstraction that satisfies the formula.
+  EXPECT_TRUE(WitnessSatisfies(pb, *rw.coarse));
+  const AbstractPath& r = *rw.refined;
+  ASSERT_EQ(r.size(), rw.coarse->size());
+  // Every cell after the start requires one stone (a conjunction of its literals) or the goal,
+  // never the disjunction; the stones come in order (the start, cell 0, is on s1).
+  const int disjunction = pb.formula.node(pb.formula.root()).left;
+  int last_stone = 1;
+  for (int k = 1; k < r.size(); ++k) {
+    EXPECT_FALSE(std::binary_search(r.required[k].begin(), r.required[k].end(), disjunction)) << k;
+    for (int node : r.required[k]) {
+      std::vector<std::vector<Literal>> dnf;
+      ASSERT_TRUE(copy.formula.Dnf(node, 64, &dnf));
+      EXPECT_EQ(dnf.size(), 1u) << "a required set holds a non-convex node at cell " << k;
+    }
+    const std::vector<std::string> names = CellNames(copy, r.required[k]);
+    ASSERT_FALSE(names.empty());
+    if (names[0][0] == 's') {
+      const int stone = std::stoi(names[0].substr(1));
+      EXPECT_EQ(stone, last_stone + 1) << names[0];
+      last_stone = stone;
+    }
+  }
+  EXPECT_EQ(last_stone, 5);
+  // The search follows the pieces; the plan is valid for the original problem.
+  FeasibilitySearch search(copy);
+  const FeasibilitySearch::Result found = search.Search(r, {});
+  ASSERT_TRUE(found.success()) << found.message;
+  EXPECT_TRUE(VerifyPlan(pb, *found.plan).valid);
 }
 
 // A wall thinner than one step is jumped: the abstraction must keep that run.

@@ -80,6 +80,30 @@ struct EmptinessResult {
 /// Decides emptiness. Throws std::runtime_error only if Z3 itself fails.
 EmptinessResult CheckEmptiness(const Problem& problem, const EmptinessOptions& options = {});
 
+/// Refinement driven by a search failure (docs/discrete_layer.md, "Refinement"): a run of the
+/// product in which every disjunctive state subformula is split into its DNF terms (convex
+/// pieces) as extra label propositions, returned so that the search can follow the pieces one
+/// cell at a time. Each piece that the run uses is added to `formula` (a copy of
+/// problem.formula, or one that only has nodes added to it: hash-consing leaves the root's
+/// meaning unchanged) as the And of its literals.
+struct RefinedWitness {
+  EmptinessResult::Status status = EmptinessResult::Status::kTooLarge;
+  std::string message;
+  /// kNonEmpty: the lasso with `required` = `labels` over nodes of `formula`: in each cell a
+  /// split subformula is replaced by the pieces that hold there (And nodes); the other state
+  /// subformulas are kept (constant `true` left out).
+  std::optional<AbstractPath> refined;
+  /// The same lasso over the coarse labels (nodes of problem.formula): what the plan file and
+  /// the user see as its discrete path.
+  std::optional<AbstractPath> coarse;
+  int pieces = 0;  // convex pieces offered (terms of the split subformulas)
+};
+/// Uses the same product as CheckEmptiness (tolerances, covariance tightening by the minimum
+/// over steps); `options.refine` is ignored (always refined). kTooLarge past the limits, or
+/// "nothing to refine" when no state subformula is disjunctive. Throws std::runtime_error only
+/// if Z3 itself fails.
+RefinedWitness FindRefinedWitness(const Problem& problem, Formula* formula, const EmptinessOptions& options = {});
+
 /// Per atom (index into Problem::atoms): a lower bound on sqrt(h' S_k h) that every plan's
 /// covariance S_k satisfies at every position k >= 1, or 0 where none is proven.
 /// `how` (optional) says how W was bounded.

@@ -191,8 +191,16 @@ struct StepIndex {
   }
 };
 
+// The convex pieces of a refined run (Run with `terms`): term j is proposition formula.size() + j.
+struct Terms {
+  std::vector<std::vector<Literal>> literals;
+  std::vector<int> owners;
+};
+
+// `terms` (refined runs only): the witness keeps the term ids in its labels and `required`,
+// and the terms are returned there.
 EmptinessResult Run(const Problem& pb, const EmptinessOptions& opt, const StepIndex& index, bool refine,
-                    std::string* refined_text, const Deadline& deadline) {
+                    std::string* refined_text, const Deadline& deadline, Terms* terms = nullptr) {
   EmptinessResult res;
   const Formula& f = pb.formula;
 
@@ -205,6 +213,10 @@ EmptinessResult Run(const Problem& pb, const EmptinessOptions& opt, const StepIn
     if (refine && q.refined().empty()) {
       res.message = "nothing to refine";
       return res;
+    }
+    if (terms) {
+      terms->literals = q.term_literals();
+      terms->owners = q.term_owners();
     }
     if (refined_text) {
       refined_text->clear();
@@ -386,11 +398,12 @@ EmptinessResult Run(const Problem& pb, const EmptinessOptions& opt, const StepIn
             << res.product_nodes << " product nodes (" << checks << " Z3 checks)";
     if (witness) {
       res.status = EmptinessResult::Status::kNonEmpty;
-      for (Set& l : witness->labels) l.erase(std::lower_bound(l.begin(), l.end(), f.size()), l.end());
+      if (!terms)
+        for (Set& l : witness->labels) l.erase(std::lower_bound(l.begin(), l.end(), f.size()), l.end());
       for (const Set& l : witness->labels) {
         Set req;
         for (int node : l)
-          if (f.node(node).kind != NodeKind::kTrue) req.push_back(node);
+          if (node >= f.size() || f.node(node).kind != NodeKind::kTrue) req.push_back(node);
         witness->required.push_back(req);
       }
       res.witness = witness;
@@ -605,6 +618,70 @@ EmptinessResult CheckEmptiness(const Problem& pb, const EmptinessOptions& opt) {
   }
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return res;
+}
+
+RefinedWitness FindRefinedWitness(const Problem& pb, Formula* formula, const EmptinessOptions& opt) {
+  if (formula->size() < pb.formula.size() || formula->root() != pb.formula.root())
+    throw std::invalid_argument("FindRefinedWitness: `formula` is not a copy of the problem's formula");
+  const Deadline deadline = Deadline::Make(opt.time_budget_seconds, opt.cpu_budget_seconds);
+  const CovarianceLowerBound bound = ComputeCovarianceLowerBound(pb);
+  const bool tighten = opt.covariance_tightening &&
+                       std::any_of(bound.all.begin(), bound.all.end(), [](double v) { return v > 0; });
+  const StepIndex index = StepIndex::Constant(tighten ? bound.all : std::vector<double>(pb.atoms.size(), 0.0));
+  Terms terms;
+  RefinedWitness out;
+  const EmptinessResult run = Run(pb, opt, index, true, nullptr, deadline, &terms);
+  out.status = run.status;
+  out.message = run.message;
+  out.pieces = static_cast<int>(terms.literals.size());
+  if (run.status != EmptinessResult::Status::kNonEmpty) {
+    if (out.message.empty()) out.message = "no refined run";
+    return out;
+  }
+  const Formula& f = pb.formula;
+  const int base = f.size();
+  std::map<int, int> piece_node;  // term index -> And node in *formula
+  auto node_of = [&](int j) {
+    auto it = piece_node.find(j);
+    if (it != piece_node.end()) return it->second;
+    int node = formula->True();
+    for (const Literal& lit : terms.literals[j]) node = formula->And(node, formula->Lit(lit));
+    return piece_node[j] = node;
+  };
+  const AbstractPath& w = *run.witness;
+  AbstractPath refined, coarse;
+  refined.loop = coarse.loop = w.loop;
+  refined.bound = coarse.bound = w.bound;
+  for (const Set& label : w.labels) {
+    Set split;  // subformulas of this label that a piece of it replaces
+    for (int id : label)
+      if (id >= base) split.push_back(terms.owners[id - base]);
+    std::sort(split.begin(), split.end());
+    Set fine, rough;
+    for (int id : label) {
+      if (id >= base) {
+        fine.push_back(node_of(id - base));
+        continue;
+      }
+      rough.push_back(id);
+      if (f.node(id).kind == NodeKind::kTrue) continue;
+      if (!std::binary_search(split.begin(), split.end(), id)) fine.push_back(id);
+    }
+    std::sort(fine.begin(), fine.end());
+    fine.erase(std::unique(fine.begin(), fine.end()), fine.end());
+    Set rough_required;
+    for (int id : rough)
+      if (f.node(id).kind != NodeKind::kTrue) rough_required.push_back(id);
+    refined.labels.push_back(fine);
+    refined.required.push_back(fine);
+    coarse.labels.push_back(rough);
+    coarse.required.push_back(rough_required);
+  }
+  out.refined = std::move(refined);
+  out.coarse = std::move(coarse);
+  out.message = "refined run at bound " + std::to_string(w.bound) + " over " + std::to_string(out.pieces) +
+                " convex pieces; " + run.message.substr(run.message.find("; ") + 2);
+  return out;
 }
 
 }  // namespace idprtl

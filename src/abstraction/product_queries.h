@@ -81,11 +81,15 @@ class Queries {
       for (auto& term : dnf) {
         props_.push_back(pb.formula.size() + static_cast<int>(terms_.size()));
         terms_.push_back(std::move(term));
+        term_owner_.push_back(node);
       }
     }
   }
   const Set& refined() const { return refined_; }
   int terms() const { return static_cast<int>(terms_.size()); }
+  // Term j (proposition id formula.size() + j): its literals and the subformula it splits.
+  const std::vector<std::vector<Literal>>& term_literals() const { return terms_; }
+  const std::vector<int>& term_owners() const { return term_owner_; }
 
   z3::expr PropTruth(int id, const std::vector<z3::expr>& x, double scale, int level) {
     if (id < pb_.formula.size()) return Truth(id, x, scale, level);
@@ -286,6 +290,7 @@ class Queries {
   Set subformulas_;
   Set props_;                               // subformulas, then term ids
   std::vector<std::vector<Literal>> terms_;
+  std::vector<int> term_owner_;             // the refined subformula of each term
   Set refined_;
   z3::context ctx_;
 };
