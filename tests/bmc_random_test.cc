@@ -199,6 +199,13 @@ std::string RandomSpec(std::mt19937& rng, int dims, int predicates, std::string*
   return s.str();
 }
 
+// The random tests' instances: 1-D (2-4 predicates) and 2-D (2-3) in turn.
+std::string RandomInstance(std::mt19937& rng, int instance, std::string* formula) {
+  const int dims = instance % 2 == 0 ? 1 : 2;
+  const int predicates = std::uniform_int_distribution<int>(2, dims == 1 ? 4 : 3)(rng);
+  return RandomSpec(rng, dims, predicates, formula);
+}
+
 TEST(DiscretePlannerRandom, AgreesWithBruteForceAtEveryBoundUpToFour) {
   constexpr int kInstances = 520;
   constexpr int kMaxBound = 4;
@@ -207,10 +214,8 @@ TEST(DiscretePlannerRandom, AgreesWithBruteForceAtEveryBoundUpToFour) {
   int explicit_first = 0, explicit_answers = 0;
   const auto t0 = std::chrono::steady_clock::now();
   for (int instance = 0; instance < kInstances; ++instance) {
-    const int dims = instance % 2 == 0 ? 1 : 2;
-    const int predicates = std::uniform_int_distribution<int>(2, dims == 1 ? 4 : 3)(rng);
     std::string formula;
-    const std::string spec = RandomSpec(rng, dims, predicates, &formula);
+    const std::string spec = RandomInstance(rng, instance, &formula);
     SCOPED_TRACE("instance " + std::to_string(instance) + "\n" + spec);
     Problem p;
     try {
@@ -384,10 +389,8 @@ TEST(EmptinessRandom, AgreesWithExplicitEnumerationUpToBoundEight) {
   int empty = 0, nonempty = 0, lasso_witnesses = 0;
   const auto t0 = std::chrono::steady_clock::now();
   for (int instance = 0; instance < kInstances; ++instance) {
-    const int dims = instance % 2 == 0 ? 1 : 2;
-    const int predicates = std::uniform_int_distribution<int>(2, dims == 1 ? 4 : 3)(rng);
     std::string formula;
-    const std::string spec = RandomSpec(rng, dims, predicates, &formula);
+    const std::string spec = RandomInstance(rng, instance, &formula);
     SCOPED_TRACE("instance " + std::to_string(instance) + "\n" + spec);
     const Problem p = testing::SpecFromText(spec);
     const ExplicitAbstraction abs(p);
@@ -447,10 +450,8 @@ TEST(ShortestRunRandom, EqualsTheLeastBoundOfTheBmc) {
   int with_path = 0, none = 0, lassos = 0, not_attained = 0, finite = 0;
   const auto t0 = std::chrono::steady_clock::now();
   for (int instance = 0; instance < kInstances; ++instance) {
-    const int dims = instance % 2 == 0 ? 1 : 2;
-    const int predicates = std::uniform_int_distribution<int>(2, dims == 1 ? 4 : 3)(rng);
     std::string formula;
-    const std::string spec = RandomSpec(rng, dims, predicates, &formula);
+    const std::string spec = RandomInstance(rng, instance, &formula);
     SCOPED_TRACE("instance " + std::to_string(instance) + "\n" + spec);
     const Problem p = testing::SpecFromText(spec);
     ShortestRunOptions so;
