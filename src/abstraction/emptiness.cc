@@ -234,12 +234,7 @@ EmptinessResult Run(const Problem& pb, const EmptinessOptions& opt, const StepIn
     std::vector<int> cell_step;
     std::map<int, std::vector<int>> cell_succ;
     std::map<std::pair<int, Set>, int> cell_index;
-    Set init_label;
-    for (int node : q.subformulas()) {
-      const NodeKind kind = f.node(node).kind;
-      if (kind == NodeKind::kTrue || (kind != NodeKind::kFalse && HoldsAtBelief(pb, node, pb.initial)))
-        init_label.push_back(node);
-    }
+    const Set init_label = q.InitialLabel();
     cell_label.push_back(init_label);
     cell_step.push_back(0);
     int checks = 0;

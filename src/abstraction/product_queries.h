@@ -100,6 +100,17 @@ class Queries {
 
   z3::context& ctx() { return ctx_; }
   const Set& subformulas() const { return subformulas_; }
+  // The label of position 0: the state subformulas that hold at the initial belief (with its
+  // covariance; not shifted).
+  Set InitialLabel() const {
+    Set label;
+    for (int node : subformulas_) {
+      const NodeKind kind = pb_.formula.node(node).kind;
+      if (kind == NodeKind::kTrue || (kind != NodeKind::kFalse && HoldsAtBelief(pb_, node, pb_.initial)))
+        label.push_back(node);
+    }
+    return label;
+  }
 
   std::vector<z3::expr> Vars(const std::string& name, int count) {
     std::vector<z3::expr> x;

@@ -214,12 +214,7 @@ ShortestRunResult ShortestRunBound(const Problem& pb, const ShortestRunOptions& 
     std::vector<Set> cell_label;
     std::vector<std::optional<std::vector<int>>> cell_succ;
     std::map<Set, int> cell_index;
-    Set init_label;
-    for (int node : q.subformulas()) {
-      const NodeKind kind = f.node(node).kind;
-      if (kind == NodeKind::kTrue || (kind != NodeKind::kFalse && HoldsAtBelief(pb, node, pb.initial)))
-        init_label.push_back(node);
-    }
+    const Set init_label = q.InitialLabel();
     cell_label.push_back(init_label);
     cell_succ.emplace_back();
     int checks = 0;
