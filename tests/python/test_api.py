@@ -247,16 +247,21 @@ print(r.status, "|", r.message, "|", time.monotonic() - t, flush=True)
 """
 
 
-def test_ctrl_c_interrupts_a_solve(slow_spec):
-    env = dict(os.environ)
-    p = subprocess.Popen([sys.executable, "-c", SLOW_SOLVE, slow_spec],
-                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+def interrupted(script, spec):
+    """Runs `script` on `spec` in a new Python, sends it SIGINT 1 s into its solve, and returns
+    the fields of its last line (split at "|")."""
+    p = subprocess.Popen([sys.executable, "-c", script, spec],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     assert p.stdout.readline().strip() == "solving"
     time.sleep(1.0)
     p.send_signal(signal.SIGINT)
     out, err = p.communicate(timeout=30)
     assert p.returncode == 0, err
-    status, message, seconds = [s.strip() for s in out.split("|")]
+    return [s.strip() for s in out.split("|")]
+
+
+def test_ctrl_c_interrupts_a_solve(slow_spec):
+    status, message, seconds = interrupted(SLOW_SOLVE, slow_spec)
     assert (status, message) == ("unknown", "interrupted")
     assert float(seconds) < 10
 
@@ -280,14 +285,7 @@ except RuntimeError as e:
 
 
 def test_a_programs_own_sigint_handler_runs_during_a_solve(slow_spec):
-    p = subprocess.Popen([sys.executable, "-c", CUSTOM_HANDLER, slow_spec],
-                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    assert p.stdout.readline().strip() == "solving"
-    time.sleep(1.0)
-    p.send_signal(signal.SIGINT)
-    out, err = p.communicate(timeout=30)
-    assert p.returncode == 0, err
-    message, called, seconds = [s.strip() for s in out.split("|")]
+    message, called, seconds = interrupted(CUSTOM_HANDLER, slow_spec)
     assert (message, called) == ("stopped by the program's own handler", "True")
     assert float(seconds) < 10
 
