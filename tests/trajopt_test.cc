@@ -291,6 +291,28 @@ TEST(ConvexStage, RejectsMalformedInput) {
   EXPECT_THROW(stage.SolveWithDurations(Path({{}, {}}), {1}, {}), std::invalid_argument);
 }
 
+// State-dependent noise whose sensor is poor at the start: the first round's covariances along
+// the initial mean held still are too wide for cell a, so without a fallback the stage finds
+// no LP; the round from the proven noise floor gives a mean path, and the rounds along it (the
+// largest back-off over them, at the same durations) give a plan that verifies.
+TEST(ConvexStage, StateDependentNoiseFallsBackToTheNoiseFloor) {
+  const Problem pb = LoadSpec(SourcePath("tests/data/specs/closed_loop_blind_start.yaml"));
+  ASSERT_TRUE(pb.system.noise.state_dependent());
+  const AbstractPath path = Path({{}, {}, {Node(pb, "a")}, {}, {Node(pb, "b")}}, 1);
+  ConvexStage::Options o;
+  o.time_budget = 30;
+  o.noise_floor_first = false;
+  const ConvexStage::Result without = ConvexStage(pb).Solve(path, o);
+  EXPECT_NE(without.status, ConvexStage::Status::kFeasible) << without.message;
+  o.noise_floor_first = true;
+  const ConvexStage::Result with = ConvexStage(pb).Solve(path, o);
+  ASSERT_EQ(with.status, ConvexStage::Status::kFeasible) << with.message;
+  ASSERT_TRUE(with.plan);
+  const VerifyResult v = VerifyPlan(pb, *with.plan);
+  EXPECT_TRUE(v.valid) << v.message;
+  EXPECT_GE(with.noise_rounds, 2);
+}
+
 // The portfolio on the example suite: every plan passes VerifyPlan and says its stage.
 class PortfolioOnExamples : public ::testing::TestWithParam<const char*> {};
 

@@ -32,9 +32,13 @@
 //   - Loops: the covariance continues lap after lap; a loop position's back-off is the largest
 //     over the laps until the lap-start covariance converges. The plan is then verified; if the
 //     covariance does not settle, the loop is lengthened twice before the path is handed over.
-//   - State-dependent noise: the covariances are computed along the previous LP's means (first
-//     along the initial mean held still), the LP solved again, until the plan verifies or
-//     `noise_rounds` rounds fail.
+//   - State-dependent noise: the covariances are computed along the earlier LPs' means (a
+//     position's back-off is the largest along any of them, so the rounds settle), the LP
+//     solved again at the same durations, until the plan verifies or `noise_rounds` rounds
+//     fail. The first round has no means yet and uses the initial mean held still; if it finds
+//     no LP, one round starts from the covariances of the proven noise floor diag(W_min)
+//     (NoiseLowerBound in idprtl/emptiness.h; `noise_floor_first`), which under mlo are below
+//     every plan's.
 //
 // Every plan returned has passed VerifyPlan.
 
@@ -67,6 +71,10 @@ class ConvexStage {
     bool minimal_durations = false;
     /// State-dependent noise: rounds of (covariances along the means, LP) before giving up.
     int noise_rounds = 4;
+    /// State-dependent noise: when the first round (covariances along the initial mean held
+    /// still) finds no LP, try one round from the covariances of the proven noise floor
+    /// (docs/feasibility_search.md measures it).
+    bool noise_floor_first = true;
     /// Laps of the loop's covariance unrolled at most for the loop back-offs.
     int max_laps = 1000;
     /// Relative change of the lap-start covariance at which the laps stop.

@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "idprtl/belief.h"
+#include "idprtl/emptiness.h"
 #include "idprtl/trajopt.h"
 #include "trajopt/chance_covariances.h"
 #include "trajopt/sparse_lp.h"
@@ -101,8 +102,31 @@ struct ConvexStage::Impl {
   // start from the basis of the same block's last solve.
   internal::SparseLpCache lp_cache;
   int last_cols = 0, last_rows = 0;
-  // Reference means for state-dependent noise (the last LP's), empty: the initial mean.
-  std::vector<Eigen::VectorXd> reference;
+  // Reference means for state-dependent noise: the LP means of every earlier round of this
+  // solve. A position's back-off is the largest along any of them, so the rounds only add
+  // back-off and settle instead of trading one violated step for another. None in the first
+  // round, whose covariances come from `floor_dynamics` where a noise floor is proven, else
+  // from the initial mean held still.
+  std::vector<std::vector<Eigen::VectorXd>> references;
+  // State-dependent noise: the dynamics with W replaced by its proven floor diag(W_min)
+  // (NoiseLowerBound), constant; nullopt where none is proven. Under mlo its covariances are a
+  // lower bound on every plan's (the Riccati map is monotone in W), so the first round's LP
+  // does not exclude a mean path for its covariances; the rounds after it use the real W.
+  std::optional<BeliefDynamics> floor_dynamics;
+  bool floor_tried = false;  // floor_dynamics computed (on the first need)
+  bool floor_round = false;  // this round (without references) uses floor_dynamics
+
+  bool HasFloor() {
+    if (!floor_tried && !constant_noise) {
+      floor_tried = true;
+      if (const std::optional<Eigen::VectorXd> floor = NoiseLowerBound(problem)) {
+        LinearSystem sys = problem.system;
+        sys.noise = NoiseModel(Eigen::MatrixXd(floor->asDiagonal()));
+        floor_dynamics.emplace(sys);
+      }
+    }
+    return floor_dynamics.has_value();
+  }
   // Constant noise: first-pass back-offs sqrt(h' C_k h) per position and atom, and the
   // executed-input back-offs per step and input row (closed_loop; D does not depend on the means).
   std::vector<Eigen::VectorXd> first_pass_sigma, first_pass_input;
@@ -136,7 +160,8 @@ struct ConvexStage::Impl {
     start = Clock::now();
     path = p;
     lp_solves = 0;
-    reference.clear();
+    references.clear();
+    floor_round = false;
     cells.assign(p.size(), {});
     for (int k = 0; k < p.size(); ++k) {
       for (int node : p.required[k]) {
@@ -201,20 +226,25 @@ struct ConvexStage::Impl {
       if (closed) b.input.assign(first_pass_input.begin(), first_pass_input.begin() + L.H);
       return b;
     }
-    std::vector<Eigen::VectorXd> means(L.H + 1);
-    for (int k = 0; k <= L.H; ++k)
-      means[k] = reference.empty() ? problem.initial.mean
-                                   : reference[std::min<std::size_t>(k, reference.size() - 1)];
     Backoffs b;
     b.sigma.assign(L.H + 1, Eigen::VectorXd::Zero(A));
     if (closed) b.input.assign(L.H, Eigen::VectorXd::Zero(rows));
-    const internal::ChanceCovarianceRun run = internal::VisitChanceCovariances(
-        dynamics, model, problem.initial, means, L.loop, options.max_laps, options.lap_tolerance,
-        [&](int k, const Eigen::MatrixXd& C, const Eigen::MatrixXd& D) {
-          for (int a = 0; a < A; ++a) b.sigma[k](a) = std::max(b.sigma[k](a), std::sqrt(Sigma2(a, C)));
-          if (closed && k < L.H) b.input[k] = b.input[k].cwiseMax(model.InputBackoff(D));
-        });
-    *converged = run.converged;
+    std::vector<Eigen::VectorXd> means(L.H + 1, problem.initial.mean);
+    const bool floor = references.empty() && floor_round;
+    for (std::size_t r = 0; r < std::max<std::size_t>(1, references.size()); ++r) {
+      if (!references.empty()) {
+        const std::vector<Eigen::VectorXd>& ref = references[r];
+        for (int k = 0; k <= L.H; ++k) means[k] = ref[std::min<std::size_t>(k, ref.size() - 1)];
+      }
+      const internal::ChanceCovarianceRun run = internal::VisitChanceCovariances(
+          floor ? *floor_dynamics : dynamics, model, problem.initial, means, L.loop, options.max_laps,
+          options.lap_tolerance,
+          [&](int k, const Eigen::MatrixXd& C, const Eigen::MatrixXd& D) {
+            for (int a = 0; a < A; ++a) b.sigma[k](a) = std::max(b.sigma[k](a), std::sqrt(Sigma2(a, C)));
+            if (closed && k < L.H) b.input[k] = b.input[k].cwiseMax(model.InputBackoff(D));
+          });
+      *converged = *converged && run.converged;
+    }
     return b;
   }
 
@@ -557,7 +587,7 @@ ConvexStage::Result ConvexStage::SolveWithDurations(const AbstractPath& path, co
       }
       res.status = Status::kFailed;
       res.message = "the LP plan fails verification: " + v.message;
-      im.reference = im.MeansOf(L, out.x);
+      im.references.push_back(im.MeansOf(L, out.x));
     }
     if (out.status != Impl::ProbeStatus::kFeasible) {
       res.status = out.status == Impl::ProbeStatus::kRelaxedInfeasible ? Status::kInfeasible : Status::kFailed;
@@ -619,10 +649,20 @@ ConvexStage::Result ConvexStage::Solve(const AbstractPath& path, const Options& 
     res.seconds = std::chrono::duration<double>(Clock::now() - im.start).count();
     return res;
   };
+  // State-dependent noise: when the first round (covariances along the initial mean held
+  // still) finds no LP, one more round starts from the covariances of the proven noise floor.
+  auto floor_next = [&]() {
+    if (im.constant_noise || !im.references.empty() || im.floor_round || !options.noise_floor_first ||
+        !im.HasFloor())
+      return false;
+    im.floor_round = true;
+    return true;
+  };
   try {
     for (int round = 0; round < (im.constant_noise ? 1 : options.noise_rounds); ++round) {
       res.noise_rounds = round + 1;
       std::fill(d.begin(), d.end(), 1);
+      bool next_round = false;
       Impl::ProbeOut best;
       Layout final_layout;
       // Cells 1..K in turn: the least positions of cell j-1 before cell j is reached.
@@ -656,6 +696,10 @@ ConvexStage::Result ConvexStage::Solve(const AbstractPath& path, const Options& 
           if (t >= 0 || !im.growth_cut) break;
         }
         im.pick_failure_limit = 0;
+        if (t < 0 && best.status != Impl::ProbeStatus::kBadCell && floor_next()) {
+          next_round = true;
+          break;
+        }
         if (t < 0) {
           res.failed_cell = best.status == Impl::ProbeStatus::kBadCell ? -1 : j;
           if (best.status == Impl::ProbeStatus::kBadCell) {
@@ -670,6 +714,7 @@ ConvexStage::Result ConvexStage::Solve(const AbstractPath& path, const Options& 
         }
         d[j - 1] = t;
       }
+      if (next_round) continue;
       if (!loop) {
         d[K] = 1;
         final_layout = MakeLayout(d, K + 1, false, 0);
@@ -714,6 +759,7 @@ ConvexStage::Result ConvexStage::Solve(const AbstractPath& path, const Options& 
           if (t >= 0 || !im.growth_cut) break;
         }
         im.pick_failure_limit = 0;
+        if (t < 0 && best.status != Impl::ProbeStatus::kBadCell && floor_next()) continue;
         if (t < 0) {
           res.failed_cell = K;
           res.only_loop_failed = best.status != Impl::ProbeStatus::kBadCell;
@@ -737,7 +783,24 @@ ConvexStage::Result ConvexStage::Solve(const AbstractPath& path, const Options& 
         }
         res.message = v.message;
         if (!im.constant_noise) {
-          im.reference = im.MeansOf(final_layout, best.x);
+          // The same durations again with the back-offs along these means as well (positions
+          // then line up, and the largest back-off over the rounds settles); then, if that
+          // fails, the next round grows the durations anew.
+          im.references.push_back(im.MeansOf(final_layout, best.x));
+          for (int again = 1; again < options.noise_rounds; ++again) {
+            bool conv = true;
+            const Impl::ProbeOut out = im.ProbeLayout(final_layout, &conv);
+            if (out.status != Impl::ProbeStatus::kFeasible) break;
+            Plan retry = im.MakePlan(final_layout, out.x);
+            VerifyResult w = VerifyPlan(im.problem, retry);
+            if (w.valid) {
+              res.plan = std::move(retry);
+              res.verification = std::move(w);
+              return finish(Status::kFeasible, "plan of " + std::to_string(res.plan->steps()) + " steps verified");
+            }
+            res.message = w.message;
+            im.references.push_back(im.MeansOf(final_layout, out.x));
+          }
           break;  // next noise round
         }
         if (!loop || lengthen >= 2) {
