@@ -22,6 +22,7 @@
 // All work is counted (cells, product nodes, automaton alternatives); beyond a limit the
 // answer is kTooLarge, never a verdict.
 
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -42,6 +43,10 @@ struct EmptinessOptions {
   /// disjunctive state subformula split into its DNF terms (convex pieces: a negated box
   /// into its half-spaces, a union of stones into the stones) as extra label propositions.
   bool refine = true;
+  /// The state subformulas (node ids, sorted) that refinement may split; empty: every
+  /// disjunctive one. The others keep their coarse labels (FindRefinedWitness: the refinement
+  /// driven by search failures splits only the subformulas of the cells that failed).
+  std::vector<int> split_only;
   /// When the cells leave a run with every atom tightened by the bound's minimum over all
   /// steps, try a product that also counts steps (up to max_indexed_steps), each step's atoms
   /// tightened by that step's bound (steps with bounds within 0.1% of each other grouped,
@@ -97,10 +102,19 @@ struct RefinedWitness {
   /// the user see as its discrete path.
   std::optional<AbstractPath> coarse;
   int pieces = 0;  // convex pieces offered (terms of the split subformulas)
+  /// kNonEmpty: each piece node of `refined` (a node of `formula`) -> the split subformulas
+  /// (nodes of problem.formula) it is a DNF term of.
+  std::map<int, std::vector<int>> piece_owners;
+  /// kEmpty: the refined product has no accepting run, a proof as CheckEmptiness gives it
+  /// ("abstraction-empty", or "covariance-lower-bound" when it is empty only with the
+  /// covariance tightening), with a readable detail.
+  std::string proof;
+  std::string proof_detail;
 };
 /// Uses the same product as CheckEmptiness (tolerances, covariance tightening by the minimum
-/// over steps); `options.refine` is ignored (always refined). kTooLarge past the limits, or
-/// "nothing to refine" when no state subformula is disjunctive. Throws std::runtime_error only
+/// over steps); `options.refine` is ignored (always refined), `options.split_only` names the
+/// subformulas to split (empty: all). kTooLarge past the limits, or "nothing to refine" when
+/// no state subformula to split is disjunctive. Throws std::runtime_error only
 /// if Z3 itself fails.
 RefinedWitness FindRefinedWitness(const Problem& problem, Formula* formula, const EmptinessOptions& options = {});
 

@@ -49,6 +49,8 @@ struct PlanStats {
   std::string stage;
   /// Seconds in the convex stage (optional key `convex_seconds`, written when positive).
   double convex_seconds = 0.0;
+  /// Refinements driven by search failures (optional key `refinements`, written when positive).
+  int refinements = 0;
 };
 
 /// The whole plan file.

@@ -73,6 +73,9 @@ class Synthesizer {
     int convex_plans = 0;           // abstract paths the convex stage tried
     long long convex_lp_solves = 0; // LPs it solved
     int convex_blocked = 0;         // counterexamples named by the convex stage
+    /// Refinements driven by search failures (docs/discrete_layer.md): refined products asked
+    /// after the continuous layer failed on a path with non-convex required cells.
+    int refinements = 0;
     double total_seconds = 0.0;
     /// The stage that produced the plan: "convex" or "sparse_rrt" (empty without a plan).
     std::string stage;
@@ -93,6 +96,7 @@ class Synthesizer {
       visit("convex_plans", convex_plans);
       visit("convex_lp_solves", convex_lp_solves);
       visit("convex_blocked", convex_blocked);
+      visit("refinements", refinements);
       visit("total_seconds", total_seconds);
       visit("stage", stage);
     }

@@ -629,6 +629,34 @@ RefinedWitness FindRefinedWitness(const Problem& pb, Formula* formula, const Emp
   out.status = run.status;
   out.message = run.message;
   out.pieces = static_cast<int>(terms.literals.size());
+  if (run.status == EmptinessResult::Status::kEmpty) {
+    // A proof, as in CheckEmptiness: the refined product over-approximates every plan's run
+    // (each piece is an extra proposition; the transitions keep the verifier's tolerances).
+    Set owners = terms.owners;
+    std::sort(owners.begin(), owners.end());
+    owners.erase(std::unique(owners.begin(), owners.end()), owners.end());
+    std::string split;
+    for (int node : owners) {
+      const std::vector<std::string> names = CellNames(pb, {node});
+      split += (split.empty() ? "`" : ", `") + (names.empty() ? std::string("?") : names[0]) + "`";
+    }
+    const std::string summary = run.message.substr(run.message.find("; ") + 2) + "; refined into convex pieces: " + split;
+    const bool plain_empty =
+        !tighten || Run(pb, opt, StepIndex::Constant(std::vector<double>(pb.atoms.size(), 0.0)), true, nullptr,
+                        deadline).status == EmptinessResult::Status::kEmpty;
+    if (plain_empty) {
+      out.proof = "abstraction-empty";
+      out.proof_detail = "the product of the abstraction (" + summary +
+                         ") with the formula's tableau automaton has no accepting run: no finite or lasso-shaped "
+                         "run of cells, of any length, satisfies the formula";
+    } else {
+      out.proof = "covariance-lower-bound";
+      out.proof_detail = "with every atom after step 0 tightened by the covariance lower bound (" + bound.how +
+                         "), no run of the abstraction satisfies the formula (" + summary + ")" +
+                         CovarianceDetail(pb, opt, index);
+    }
+    return out;
+  }
   if (run.status != EmptinessResult::Status::kNonEmpty) {
     if (out.message.empty()) out.message = "no refined run";
     return out;
@@ -643,6 +671,10 @@ RefinedWitness FindRefinedWitness(const Problem& pb, Formula* formula, const Emp
     for (const Literal& lit : terms.literals[j]) node = formula->And(node, formula->Lit(lit));
     return piece_node[j] = node;
   };
+  auto add_owner = [&](int node, int owner) {
+    std::vector<int>& o = out.piece_owners[node];
+    if (std::find(o.begin(), o.end(), owner) == o.end()) o.insert(std::upper_bound(o.begin(), o.end(), owner), owner);
+  };
   const AbstractPath& w = *run.witness;
   AbstractPath refined, coarse;
   refined.loop = coarse.loop = w.loop;
@@ -656,6 +688,7 @@ RefinedWitness FindRefinedWitness(const Problem& pb, Formula* formula, const Emp
     for (int id : label) {
       if (id >= base) {
         fine.push_back(node_of(id - base));
+        add_owner(fine.back(), terms.owners[id - base]);
         continue;
       }
       rough.push_back(id);

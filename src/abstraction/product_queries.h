@@ -75,6 +75,8 @@ class Queries {
     props_ = subformulas_;
     if (!refine) return;
     for (int node : subformulas_) {
+      if (!opt.split_only.empty() && !std::binary_search(opt.split_only.begin(), opt.split_only.end(), node))
+        continue;
       std::vector<std::vector<Literal>> dnf;
       if (!pb_.formula.Dnf(node, 64, &dnf) || dnf.size() < 2) continue;
       refined_.push_back(node);

@@ -124,6 +124,7 @@ std::string PlanFileToJson(const PlanFile& f) {
      << ", \"total_seconds\": " << w.Number(s.total_seconds);
   if (!s.stage.empty()) os << ", \"stage\": " << json(s.stage).dump();
   if (s.convex_seconds > 0) os << ", \"convex_seconds\": " << w.Number(s.convex_seconds);
+  if (s.refinements > 0) os << ", \"refinements\": " << s.refinements;
   os << "}\n";
   os << "}\n";
   return os.str();
@@ -328,6 +329,7 @@ PlanFile ParsePlanFile(const std::string& text, const std::string& file_name) {
       f.stats.total_seconds = num("total_seconds", 0);
       if (s.contains("stage") && s["stage"].is_string()) f.stats.stage = s["stage"].get<std::string>();
       f.stats.convex_seconds = num("convex_seconds", 0);
+      f.stats.refinements = static_cast<int>(num("refinements", 0));
     }
     return f;
   } catch (const json::exception& e) {

@@ -23,6 +23,7 @@
 #include "idprtl/search.h"
 #include "idprtl/trajopt.h"
 #include "idprtl/verify.h"
+#include "synthesis/refinement.h"
 
 namespace idprtl {
 namespace {
@@ -156,6 +157,7 @@ PlanFile Synthesizer::Result::ToPlanFile(const Problem& problem) const {
   f.stats.total_seconds = statistics.total_seconds;
   f.stats.stage = statistics.stage;
   f.stats.convex_seconds = statistics.convex_seconds;
+  f.stats.refinements = statistics.refinements;
   return f;
 }
 
@@ -233,6 +235,10 @@ Synthesizer::Result Synthesizer::Solve() {
     return key;
   };
   const bool constant_noise = !problem_.system.noise.state_dependent();
+  // Refinement driven by search failures (synthesis/refinement.h): the pieces of the
+  // non-convex subformulas required up to the failed cell, in the product, then the
+  // continuous layer on the refined run; each split set at most once.
+  internal::FailureRefinement refinement(problem_);
 
   // With 7 or more non-constant state subformulas the explicit first-path search often gives
   // up (it declines above 12) and Z3's first path can take seconds (visit 10 boxes in any
@@ -380,7 +386,7 @@ Synthesizer::Result Synthesizer::Solve() {
     // changed after it): that verdict is the one given, rather than a second verification of
     // the same plan (about 0.1 ms of a 0.5 ms reach-avoid solve).
     auto accept = [&](const StagePlan& found, const char* stage, std::string outcome,
-                      const std::string& summary) {
+                      const std::string& summary, const AbstractPath* shown = nullptr) {
       if (!found.plan || !found.verification || !found.verification->valid)
         throw std::logic_error(std::string("internal error: stage ") + stage +
                                " returned a plan without a valid verdict of the verifier");
@@ -391,7 +397,7 @@ Synthesizer::Result Synthesizer::Solve() {
       it.elapsed = Since(start);
       if (progress_) progress_(it);
       result.plan = *found.plan;
-      result.path = path;
+      result.path = shown ? *shown : path;
       return finish(Status::kFeasible, summary + found.verification->message);
     };
     it.bound = proposal.bound;
@@ -502,6 +508,45 @@ Synthesizer::Result Synthesizer::Solve() {
       return infeasible_by_proof();
     }
     const int failed = found.deepest_cell + 1;
+    {
+      // Before the coarse path is searched again or blocked: refine the non-convex cells up
+      // to the failure (a set of split subformulas is asked once only).
+      internal::FailureRefinement::Settings rs;
+      rs.convex_stage = options_.convex_stage;
+      rs.samples = options_.samples;
+      rs.belief_lqr = options_.belief_lqr;
+      rs.seed = so.seed ^ 0x5851f42d4c957f2dULL;
+      rs.time_budget = std::max(1e-3, remaining());
+      rs.emptiness_cpu_seconds = std::max(1.0, 0.1 * options_.time_limit);
+      using RK = internal::FailureRefinement::Outcome::Kind;
+      internal::FailureRefinement::Outcome ro =
+          refinement.Try(path, found.only_loop_failed ? path.size() : failed, rs, options_.stop);
+      if (ro.kind != RK::kNotTried) {
+        ++st.refinements;
+        st.emptiness_seconds += ro.emptiness_seconds;
+        st.convex_seconds += ro.convex_seconds;
+        st.search_seconds += ro.search_seconds;
+        st.convex_plans += ro.convex_plans;
+        st.convex_lp_solves += ro.convex_lp_solves;
+        st.tree_nodes += ro.tree_nodes;
+      }
+      if (ro.kind == RK::kSolved)
+        return accept({ro.plan, ro.verification}, ro.stage == "convex" ? "convex" : "sparse_rrt",
+                      convex_note + "not reached (deepest cell " + std::to_string(found.deepest_cell) +
+                          "); feasible on the refined path (" + std::to_string(ro.refined_cells) + " convex cells, " +
+                          ro.stage + ")",
+                      "plan found on a refined path and verified: ", &*ro.coarse);
+      if (ro.kind == RK::kProof) {
+        result.proof = ro.proof;
+        result.proof_detail = ro.proof_detail;
+        it.outcome = "proof found by refinement";
+        it.elapsed = Since(start);
+        if (progress_) progress_(it);
+        return infeasible_by_proof();
+      }
+      if (stopped()) return finish(Status::kUnknown, "interrupted");
+      if (ro.kind != RK::kNotTried) convex_note += "refinement: " + ro.message + "; ";
+    }
     // A failed Sparse-RRT search is no proof, and since blocks are on merged required sets a
     // block excludes every labelling of this search problem: the same merged path is searched
     // again first (new seeds, the cached tree grows on), up to kSearchAttempts searches.
