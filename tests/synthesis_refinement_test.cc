@@ -21,7 +21,8 @@ namespace {
 using testing::SpecFromText;
 
 // A 2-D single integrator, |u_i| <= 1 (max-norm steps of at most 1), deterministic, on a
-// detour of stones: s1 (the start pad) up to s3, across to s6, down to s7, then the goal. The
+// detour of stones: s1 (the start pad) up to s2, across s4 and s5 (s3 and s6 are corners the
+// shortest run cuts), down to s7, then the goal. The
 // stones are apart (no step lands between two of them and on neither), and the straight line
 // from the start to the goal, which the convex stage's relaxation (the LP without the
 // disjunction) takes, crosses no stone: its disjunct choice (one stone per stretch of
@@ -115,7 +116,9 @@ TEST(SynthesisRefinement, KeepsCoarseLabelsWhereNothingFailed) {
     far_kept |= std::binary_search(req.begin(), req.end(), far);
   }
   EXPECT_TRUE(far_kept) << "far1 | far2 was split although nothing failed there";
-  EXPECT_GE(out.refined->size(), 8);  // start pad, six more stones, the goal, the far boxes
+  // At least the stones of the shortest detour (s1, s2, s4, s5, s7: the diagonal steps s2 -> s4
+  // and s5 -> s7 are within one step), the goal and a far box.
+  EXPECT_GE(out.refined->size(), 7);
 
   // The same split set is never asked twice: the loop terminates.
   EXPECT_EQ(refinement.Try(coarse, 1, s).kind, internal::FailureRefinement::Outcome::Kind::kNotTried);
