@@ -2,7 +2,8 @@
 // Internal to src/synthesis: refinement (CEGAR) driven by search failures (issue 13 item 3;
 // docs/discrete_layer.md, "Refinement driven by search failures").
 //
-// When the continuous layer fails on a merged abstract path whose cells up to the failure
+// When the continuous layer has failed on a merged abstract path as often as it may (the
+// synthesizer calls this just before the path is blocked), and the path's cells up to the failure
 // require non-convex state subformulas (a disjunction, a negated box), those subformulas are
 // split into their convex DNF terms in the product of the emptiness check (FindRefinedWitness
 // with EmptinessOptions::split_only); every other subformula keeps its coarse label. The

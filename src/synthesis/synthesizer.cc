@@ -508,9 +508,22 @@ Synthesizer::Result Synthesizer::Solve() {
       return infeasible_by_proof();
     }
     const int failed = found.deepest_cell + 1;
-    {
-      // Before the coarse path is searched again or blocked: refine the non-convex cells up
-      // to the failure (a set of split subformulas is asked once only).
+    // A failed Sparse-RRT search is no proof, and since blocks are on merged required sets a
+    // block excludes every labelling of this search problem: the same merged path is searched
+    // again first (new seeds, the cached tree grows on), up to kSearchAttempts searches.
+    if (++search_failures[convex_key(path)] < kSearchAttempts && remaining() > 0) {
+      first_proposal = proposed;
+      it.outcome = convex_note + "not reached (deepest cell " + std::to_string(found.deepest_cell) +
+                   "); searched again";
+      it.elapsed = Since(start);
+      if (progress_) progress_(it);
+      continue;
+    }
+    if (remaining() > 0) {
+      // Before the coarse path is blocked (its searches are used up): refine the non-convex
+      // cells up to the failure (a set of split subformulas is asked once only). Not sooner:
+      // a failed Sparse-RRT search is often luck, and a later seed succeeds on the coarse
+      // cells (the closed-loop quadrotor: at its 11th search), where a refinement only costs.
       internal::FailureRefinement::Settings rs;
       rs.convex_stage = options_.convex_stage;
       rs.samples = options_.samples;
@@ -546,17 +559,6 @@ Synthesizer::Result Synthesizer::Solve() {
       }
       if (stopped()) return finish(Status::kUnknown, "interrupted");
       if (ro.kind != RK::kNotTried) convex_note += "refinement: " + ro.message + "; ";
-    }
-    // A failed Sparse-RRT search is no proof, and since blocks are on merged required sets a
-    // block excludes every labelling of this search problem: the same merged path is searched
-    // again first (new seeds, the cached tree grows on), up to kSearchAttempts searches.
-    if (++search_failures[convex_key(path)] < kSearchAttempts && remaining() > 0) {
-      first_proposal = proposed;
-      it.outcome = convex_note + "not reached (deepest cell " + std::to_string(found.deepest_cell) +
-                   "); searched again";
-      it.elapsed = Since(start);
-      if (progress_) progress_(it);
-      continue;
     }
     if (found.only_loop_failed || failed >= path.size()) {
       planner->Block(Counterexample::ExactLasso(proposed));
