@@ -84,6 +84,15 @@ class FeasibilitySearch {
     int loop_start_candidates = 3;
     /// Laps unrolled by the loop's covariance check before giving up on convergence.
     int max_laps = 2000;
+    /// Steering into small convex cells (src/search/convex_steering.h; off by default, used
+    /// on the refined paths of the synthesizer's refinement): when a propagation aims at the
+    /// next cell and its required set is a conjunction of literals, first one LP over the
+    /// inputs of T = 1..convex_steering_steps steps (positions before T in the current cell
+    /// when it is convex too, position T in the next), towards the sampled target; the LQR
+    /// steering only where no T works. Only under mlo with constant noise (where the
+    /// covariances do not depend on the inputs).
+    bool convex_steering = false;
+    int convex_steering_steps = 8;
     /// Seed of the one random engine (std::mt19937_64) of a call.
     std::uint64_t seed = 0;
     /// Wall-clock budget of one call, seconds.

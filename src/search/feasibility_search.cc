@@ -17,6 +17,7 @@
 #include "idprtl/steering.h"
 #include "idprtl/verify.h"
 #include "search/cell_test.h"
+#include "search/convex_steering.h"
 #include "search/point_index.h"
 
 namespace idprtl {
@@ -172,6 +173,7 @@ bool FeasibilitySearch::Options::IsValid(std::string* error) const {
   if (!(equilibrium_target_probability >= 0.0 && equilibrium_target_probability <= 1.0))
     return fail("equilibrium_target_probability: must be in [0, 1]");
   if (max_closing_steps < 1) return fail("max_closing_steps: must be >= 1");
+  if (convex_steering_steps < 1) return fail("convex_steering_steps: must be >= 1");
   if (max_hover_steps < 0) return fail("max_hover_steps: must be >= 0");
   if (loop_start_candidates < 1) return fail("loop_start_candidates: must be >= 1");
   if (max_laps < 1) return fail("max_laps: must be >= 1");
@@ -325,6 +327,8 @@ class SearchCall {
     boxes_upper_.resize(K_ + 1);
     tests_.reserve(K_ + 1);
     for (int k = 0; k <= K_; ++k) tests_.emplace_back(pb_, path_.required[k]);
+    if (opt_.convex_steering && !chance_.closed_loop() && !pb_.system.noise.state_dependent())
+      for (int k = 0; k <= K_; ++k) convex_cells_.push_back(internal::ConvexCellLiterals(pb_, path_.required[k]));
     for (int k = 0; k <= K_; ++k) {
       Eigen::VectorXd lo = pb_.state_bounds.lower, hi = pb_.state_bounds.upper;
       for (int node : path_.required[k]) {
@@ -400,6 +404,9 @@ class SearchCall {
   int ChooseCell();
   int BestNearest(int cell, const std::vector<double>& query);
   void Expand(int vertex, int target_cell, Eigen::VectorXd target);
+  // Options::convex_steering: one LP into the next cell (convex_steering.h); false if it does
+  // not apply or no number of steps works.
+  bool ConvexSteer(int vertex, int cell, const Eigen::VectorXd& target);
   // `known_D` (closed_loop): D along the run, computed by the steering's stop test.
   // `stop_tested` (mlo): the run was cut by WalkStopsAt, which returned false at every belief
   // but possibly the last (`last_stops` says what it returned there).
@@ -450,6 +457,9 @@ class SearchCall {
   std::vector<std::pair<int, double>> near_;
   mutable Eigen::MatrixXd chance_scratch_;
   std::vector<Eigen::MatrixXd> run_D_;  // D along the current steering run (closed_loop)
+  // Options::convex_steering: per cell, its literals if its required set is convex (empty
+  // when the option is off or does not apply).
+  std::vector<std::optional<std::vector<internal::SteerLiteral>>> convex_cells_;
 };
 
 std::optional<Eigen::VectorXd> SearchCall::SampleMean(int cell) {
@@ -565,9 +575,33 @@ int SearchCall::AddVertex(int parent, int cell, const Belief& b, const Eigen::Ma
 // Propagate (Algorithm 3, lines 10-20) from `vertex` towards `target` in `target_cell`, then
 // the walk that keeps the valid part: it stops at the first step that leaves the current cell
 // (or the state bounds), and ends with a vertex at the first entry into the next cell.
+bool SearchCall::ConvexSteer(int vertex, int cell, const Eigen::VectorXd& target) {
+  if (convex_cells_.empty() || cell >= K_ || !convex_cells_[cell + 1]) return false;
+  const std::vector<internal::SteerLiteral>* stay = convex_cells_[cell] ? &*convex_cells_[cell] : nullptr;
+  const Belief start = tree_.vertices[vertex].belief;  // copy: the vertex vector may grow
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(pb_.system.m());
+  std::vector<Eigen::MatrixXd> covariances;  // under constant noise independent of the inputs
+  Belief b = start;
+  for (int T = 1; T <= opt_.convex_steering_steps && (T == 1 || stay); ++T) {
+    dynamics_.Step(b, zero, &b);
+    covariances.push_back(b.covariance);
+    std::optional<std::vector<Eigen::VectorXd>> U =
+        internal::SteerIntoConvexCell(pb_, start.mean, covariances, stay, *convex_cells_[cell + 1], target);
+    if (!U) continue;
+    SteeringRun run;
+    run.inputs = std::move(*U);
+    run.beliefs.push_back(start);
+    for (const Eigen::VectorXd& u : run.inputs) run.beliefs.push_back(dynamics_.Step(run.beliefs.back(), u));
+    Walk(vertex, cell, run);
+    return true;
+  }
+  return false;
+}
+
 void SearchCall::Expand(int vertex, int target_cell, Eigen::VectorXd target) {
   const Vertex& from = tree_.vertices[vertex];
   const int cell = from.cell;
+  if (target_cell == cell + 1 && ConvexSteer(vertex, cell, target)) return;
   Eigen::VectorXd eq_state, eq_input;
   equilibria_.Nearest(target, &eq_state, &eq_input);
   if (Uniform() < opt_.equilibrium_target_probability && HoldsMean(target_cell, eq_state) &&

@@ -146,6 +146,7 @@ FailureRefinement::Outcome FailureRefinement::Try(const AbstractPath& path, int 
     FeasibilitySearch search(refined);
     FeasibilitySearch::Options so;
     so.samples_per_cell = s.samples;
+    so.convex_steering = true;  // the refined cells are convex: steer into them by LP
     so.belief_lqr = s.belief_lqr;
     so.seed = s.seed;
     so.time_budget = std::max(1e-3, remaining());
