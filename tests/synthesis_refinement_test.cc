@@ -10,6 +10,8 @@
 #include "idprtl/bmc.h"
 #include "idprtl/emptiness.h"
 #include "idprtl/plan.h"
+#include "idprtl/search.h"
+#include "idprtl/spec.h"
 #include "idprtl/synthesis.h"
 #include "idprtl/verify.h"
 #include "synthesis/refinement.h"
@@ -132,6 +134,33 @@ TEST(SynthesisRefinement, KeepsCoarseLabelsWhereNothingFailed) {
   ASSERT_EQ(r.status, Synthesizer::Status::kFeasible) << r.message;
   EXPECT_EQ(r.statistics.refinements, 1);
   EXPECT_TRUE(VerifyPlan(pb, *r.plan).valid);
+}
+
+// The stepping stones with the Sparse-RRT alone (`--stage sparse_rrt`): the coarse cell (the
+// union of the stones) fails, the refined path has one cell per stone, and the convex steering
+// (one LP into the next stone, FeasibilitySearch::Options::convex_steering) crosses the gaps
+// that the LQR steering falls into. Without it the refined search reached cell 1 of 17.
+TEST(SynthesisRefinement, SparseRrtCrossesTheSteppingStonesOnTheRefinedPath) {
+  const Problem pb = LoadSpec(testing::SourcePath("specs/examples/stepping_stones_gaps.yaml"));
+  Synthesizer::Options o = Synthesizer::Options::FromProblem(pb);
+  o.convex_stage = false;
+  o.search_attempts = 1;
+  o.seed = 1;
+  o.time_limit = 60;
+  const Synthesizer::Result r = Synthesizer(pb, o).Solve();
+  ASSERT_EQ(r.status, Synthesizer::Status::kFeasible) << r.message;
+  EXPECT_EQ(r.statistics.stage, "sparse_rrt");
+  EXPECT_EQ(r.statistics.refinements, 1);
+  EXPECT_TRUE(VerifyPlan(pb, *r.plan).valid);
+  EXPECT_EQ(r.path->size(), 17);  // the coarse image of the refined path: one cell per stone
+}
+
+TEST(SynthesisRefinement, ConvexSteeringStepsMustBePositive) {
+  FeasibilitySearch::Options o;
+  o.convex_steering_steps = 0;
+  std::string why;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("convex_steering_steps"), std::string::npos) << why;
 }
 
 // A refined product without a run is a proof; splitting only what does not matter leaves a run

@@ -22,21 +22,37 @@ std::optional<std::vector<SteerLiteral>> ConvexCellLiterals(const Problem& pb, c
   return out;
 }
 
-std::optional<std::vector<Eigen::VectorXd>> SteerIntoConvexCell(
+std::optional<std::vector<Eigen::VectorXd>> SteerThroughConvexCells(
     const Problem& pb, const Eigen::VectorXd& m0, const std::vector<Eigen::MatrixXd>& covs,
-    const std::vector<SteerLiteral>* stay, const std::vector<SteerLiteral>& to, const Eigen::VectorXd& target) {
+    const std::vector<const std::vector<SteerLiteral>*>& at, int objective_position, const Eigen::VectorXd& target) {
   const LinearSystem& s = pb.system;
   const int n = s.n(), mi = s.m(), T = static_cast<int>(covs.size());
-  if (T < 1) return std::nullopt;
+  if (T < 1 || static_cast<int>(at.size()) != T || objective_position < 1 || objective_position > T)
+    return std::nullopt;
   constexpr double kInf = std::numeric_limits<double>::infinity();
+  // Objective: |m_p - target|_1 + |u|_1. Without the input term the arrivals came with
+  // whatever velocity the sampled target had, and the stepping stones were crossed on one seed
+  // of four (deepest cells 2-12 of 17 on the others); with it on all four, at target weights
+  // 1, 0.1 and 0.01 alike (docs/discrete_layer.md).
+  constexpr double kTargetWeight = 1.0;
   SparseLp lp;
-  const int ucols = T * mi, cols = ucols + n;  // inputs, then e >= |m_T - target| per state
+  // Columns: inputs, then e >= |m_p - target| per state, then w >= |u| per input entry.
+  const int ucols = T * mi, cols = ucols + n + ucols;
   lp.objective = Eigen::VectorXd::Zero(cols);
   lp.col_lower = Eigen::VectorXd::Constant(cols, -kInf);
   lp.col_upper = Eigen::VectorXd::Constant(cols, kInf);
   for (int i = 0; i < n; ++i) {
-    lp.objective(ucols + i) = 1.0;
+    lp.objective(ucols + i) = kTargetWeight;
     lp.col_lower(ucols + i) = 0.0;
+  }
+  for (int j = 0; j < ucols; ++j) {
+    lp.objective(ucols + n + j) = 1.0;
+    lp.col_lower(ucols + n + j) = 0.0;
+    const int up = lp.AddRow(-kInf, 0.0), down = lp.AddRow(-kInf, 0.0);  // u - w <= 0, -u - w <= 0
+    lp.Add(up, j, 1.0);
+    lp.Add(up, ucols + n + j, -1.0);
+    lp.Add(down, j, -1.0);
+    lp.Add(down, ucols + n + j, -1.0);
   }
   // Input bounds H u_k <= c.
   const InputBounds& ib = pb.input_bounds;
@@ -60,6 +76,8 @@ std::optional<std::vector<Eigen::VectorXd>> SteerIntoConvexCell(
       for (int j = 0; j < ucols; ++j) lp.Add(row, j, coef(j));
     }
   };
+  Eigen::VectorXd c_obj;
+  Eigen::MatrixXd M_obj;
   for (int k = 1; k <= T; ++k) {
     M = s.A * M;
     M.middleCols((k - 1) * mi, mi) = s.B;
@@ -70,14 +88,14 @@ std::optional<std::vector<Eigen::VectorXd>> SteerIntoConvexCell(
       const int row = lp.AddRow(lo + 1e-6 * (1.0 + std::abs(lo)) - c(i), hi - 1e-6 * (1.0 + std::abs(hi)) - c(i));
       for (int j = 0; j < ucols; ++j) lp.Add(row, j, M(i, j));
     }
-    if (k < T && stay) add_literals(*stay, covs[k - 1]);
-    if (k == T) add_literals(to, covs[k - 1]);
+    if (at[k - 1]) add_literals(*at[k - 1], covs[k - 1]);
+    if (k == objective_position) c_obj = c, M_obj = M;
   }
-  for (int i = 0; i < n; ++i) {  // m_T,i - target_i <= e_i and target_i - m_T,i <= e_i
-    const int up = lp.AddRow(-kInf, target(i) - c(i)), down = lp.AddRow(-kInf, c(i) - target(i));
+  for (int i = 0; i < n; ++i) {  // m_i - target_i <= e_i and target_i - m_i <= e_i at the objective's position
+    const int up = lp.AddRow(-kInf, target(i) - c_obj(i)), down = lp.AddRow(-kInf, c_obj(i) - target(i));
     for (int j = 0; j < ucols; ++j) {
-      lp.Add(up, j, M(i, j));
-      lp.Add(down, j, -M(i, j));
+      lp.Add(up, j, M_obj(i, j));
+      lp.Add(down, j, -M_obj(i, j));
     }
     lp.Add(up, ucols + i, -1.0);
     lp.Add(down, ucols + i, -1.0);
@@ -87,6 +105,15 @@ std::optional<std::vector<Eigen::VectorXd>> SteerIntoConvexCell(
   std::vector<Eigen::VectorXd> u(T);
   for (int k = 0; k < T; ++k) u[k] = r.x.segment(k * mi, mi);
   return u;
+}
+
+std::optional<std::vector<Eigen::VectorXd>> SteerIntoConvexCell(
+    const Problem& pb, const Eigen::VectorXd& m0, const std::vector<Eigen::MatrixXd>& covs,
+    const std::vector<SteerLiteral>* stay, const std::vector<SteerLiteral>& to, const Eigen::VectorXd& target) {
+  const int T = static_cast<int>(covs.size());
+  std::vector<const std::vector<SteerLiteral>*> at(std::max(T, 0), stay);
+  if (T >= 1) at[T - 1] = &to;
+  return SteerThroughConvexCells(pb, m0, covs, at, T, target);
 }
 
 }  // namespace idprtl::internal

@@ -6,7 +6,8 @@
 // one. Here the inputs of T steps are chosen at once: positions 1..T-1 inside the current cell
 // (when it is convex), position T inside the next one, with the chance back-offs of the
 // covariances along the way (which do not depend on the inputs under constant noise), within
-// the input and state bounds, as close (L1) as possible to a sampled target.
+// the input and state bounds, as close (L1) as possible to a sampled target with the least L1
+// input effort; with one cell of look-ahead where the cell after the next is convex too.
 
 #include <Eigen/Dense>
 #include <optional>
@@ -29,10 +30,18 @@ std::optional<std::vector<SteerLiteral>> ConvexCellLiterals(const Problem& probl
 /// Inputs u_0..u_{T-1}, T = covariances.size() >= 1, from mean m0: covariances[k-1] is the
 /// chance covariance at position k; positions 1..T-1 satisfy `stay` (if given) and position T
 /// satisfies `to`, each literal with a margin of 1e-6 (1 + |a|), all positions inside the state
-/// bounds, the inputs inside the input bounds (both by 1e-6 (1 + |bound|), beyond GLPK's tolerance); minimizes |m_T - target|_1. nullopt if the LP
+/// bounds, the inputs inside the input bounds (both by 1e-6 (1 + |bound|), beyond GLPK's
+/// tolerance); minimizes |m_T - target|_1 + sum_k |u_k|_1. nullopt if the LP
 /// is infeasible (or fails).
 std::optional<std::vector<Eigen::VectorXd>> SteerIntoConvexCell(
     const Problem& problem, const Eigen::VectorXd& m0, const std::vector<Eigen::MatrixXd>& covariances,
     const std::vector<SteerLiteral>* stay, const std::vector<SteerLiteral>& to, const Eigen::VectorXd& target);
+
+/// The same over several cells: position k (1..T) satisfies at[k-1] (nullptr: only the
+/// bounds), the objective is |m_p - target|_1 + |u|_1 at p = objective_position. Used to look one cell
+/// ahead: entering the next cell with a state from which the cell after it is reachable.
+std::optional<std::vector<Eigen::VectorXd>> SteerThroughConvexCells(
+    const Problem& problem, const Eigen::VectorXd& m0, const std::vector<Eigen::MatrixXd>& covariances,
+    const std::vector<const std::vector<SteerLiteral>*>& at, int objective_position, const Eigen::VectorXd& target);
 
 }  // namespace idprtl::internal

@@ -588,6 +588,26 @@ bool SearchCall::ConvexSteer(int vertex, int cell, const Eigen::VectorXd& target
     std::optional<std::vector<Eigen::VectorXd>> U =
         internal::SteerIntoConvexCell(pb_, start.mean, covariances, stay, *convex_cells_[cell + 1], target);
     if (!U) continue;
+    // Look one cell ahead (when it is convex): enter the next cell in T steps with a state from
+    // which the cell after it is reachable in T2 more (the walk stops on entering, at T).
+    if (cell + 2 <= K_ && convex_cells_[cell + 2]) {
+      std::vector<const std::vector<internal::SteerLiteral>*> at(T, stay);
+      at[T - 1] = &*convex_cells_[cell + 1];
+      std::vector<Eigen::MatrixXd> covs = covariances;
+      Belief c = b;
+      for (int T2 = 1; T2 <= opt_.convex_steering_steps; ++T2) {
+        dynamics_.Step(c, zero, &c);
+        covs.push_back(c.covariance);
+        at.push_back(&*convex_cells_[cell + 2]);
+        if (T2 > 1) at[at.size() - 2] = &*convex_cells_[cell + 1];
+        std::optional<std::vector<Eigen::VectorXd>> U2 =
+            internal::SteerThroughConvexCells(pb_, start.mean, covs, at, T, target);
+        if (U2) {
+          U = std::move(U2);
+          break;
+        }
+      }
+    }
     SteeringRun run;
     run.inputs = std::move(*U);
     run.beliefs.push_back(start);
