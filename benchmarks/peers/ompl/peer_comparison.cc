@@ -107,6 +107,23 @@ const std::vector<ComparedProblem>& ComparedProblems() {
        {"goal"},
        false,
        OmplPlanner::kSst},
+      // Two more held-out problems of that class (session h15c), written and registered before
+      // any change to the search and never tuned on: two staggered walls (a zigzag), and an
+      // L-shaped wall round the start with an off-centre door in one arm.
+      {"heldout-zigzag",
+       "benchmarks/peers/ompl/specs/heldout_zigzag_deterministic.yaml",
+       "benchmarks/peers/ompl/specs/heldout_zigzag_belief.yaml",
+       {"wall_a", "wall_b"},
+       {"goal"},
+       false,
+       OmplPlanner::kSst},
+      {"heldout-ell",
+       "benchmarks/peers/ompl/specs/heldout_ell_deterministic.yaml",
+       "benchmarks/peers/ompl/specs/heldout_ell_belief.yaml",
+       {"arm_top", "arm_upper", "arm_lower"},
+       {"goal"},
+       false,
+       OmplPlanner::kSst},
       {"sequencing",
        "benchmarks/peers/ompl/specs/sequencing_deterministic.yaml",
        "benchmarks/peers/ompl/specs/sequencing_belief.yaml",
@@ -409,7 +426,7 @@ struct Arguments {
   std::cerr << "peer_comparison: " << error << "\n"
             << "usage: peer_comparison [--seeds N] [--first-seed S] [--time-limit T] "
                "[--problems reach-avoid,narrow-passage,heldout-gap,heldout-wall,heldout-slot,"
-               "heldout-corridor,sequencing] [--no-belief] "
+               "heldout-corridor,heldout-zigzag,heldout-ell,sequencing] [--no-belief] "
                "[--tune-allocator] [--csv FILE] [--markdown FILE] [--source-dir DIR]\n"
                "       peer_comparison --summarize FILE.csv [--time-limit T] [--markdown FILE]\n";
   std::exit(2);
