@@ -409,6 +409,46 @@ TEST(BeliefSteering, AStoppedRunIsThePrefixOfTheFullRun) {
   }
 }
 
+// A 1-D double integrator (dt 0.2) with |v| <= 1 and |a| <= 1.
+const char* kRailSpec = R"yaml(
+name: rail
+system:
+  A: [[1, 0.2], [0, 1]]
+  B: [[0.02], [0.2]]
+  C: [[1, 0]]
+  disturbance: {diagonal: [1.0e-10, 1.0e-10]}
+  noise: [[1.0e-8]]
+  input_bounds: {lower: [-1], upper: [1]}
+  state_bounds: {lower: [0, -1], upper: [100, 1]}
+initial:
+  mean: [1, 0.9]
+  covariance: {diagonal: [1.0e-12, 1.0e-12]}
+predicates:
+  goal: {box: {x0: [90, 95]}}
+formula: "F goal"
+)yaml";
+
+TEST(BeliefSteering, LqrRunSaturatesAtAVelocityBoundInsteadOfLeavingIt) {
+  const Problem pb = SpecFromText(kRailSpec);
+  BeliefSteering steering(pb, LqrWeights{});
+  // Far target: the LQR input alone would drive the velocity past 1 at once.
+  const SteeringRun run =
+      steering.SteerLqr(pb.initial, Eigen::Vector2d(90, 0), Eigen::VectorXd::Zero(1), 40);
+  ASSERT_EQ(run.inputs.size(), 40u);
+  const Eigen::RowVectorXd gain = steering.gain().row(0);
+  const Eigen::VectorXd error = pb.initial.mean - Eigen::Vector2d(90, 0);
+  ASSERT_GT(pb.initial.mean(1) + 0.2 * std::min(1.0, -gain.dot(error)), 1.0);  // the plain step
+  for (const Belief& b : run.beliefs) EXPECT_TRUE(pb.state_bounds.Contains(b.mean)) << b.mean.transpose();
+  for (const Eigen::VectorXd& u : run.inputs) EXPECT_TRUE(pb.input_bounds.Contains(u));
+  EXPECT_GT(run.beliefs.back().mean(1), 0.999);  // at the bound, still going
+  EXPECT_GT(run.beliefs.back().mean(0), 8.0);
+  // Where no input can keep it in (at full speed just short of the upper end), it brakes hard.
+  Belief edge = pb.initial;
+  edge.mean << 99.9, 1.0;
+  const SteeringRun stuck = steering.SteerLqr(edge, Eigen::Vector2d(200, 0), Eigen::VectorXd::Zero(1), 1);
+  EXPECT_EQ(stuck.inputs[0](0), -1.0);
+}
+
 // --- Feasibility search -------------------------------------------------------------------
 
 int Node(const Problem& pb, const std::string& predicate, bool negated = false) {
@@ -542,6 +582,31 @@ TEST(FeasibilitySearch, SingleIntegratorGoesThroughThreeCells) {
   ExpectValid(pb, r, path);
   EXPECT_EQ(r.deepest_cell, 2);
   EXPECT_FALSE(r.plan->loop_start.has_value());
+}
+
+TEST(FeasibilitySearch, RetiringDeadEndsSavesIterationsBehindAWall) {
+  // The peer harness's deterministic narrow passage (a wall with a 1.0 wide gap): vertices
+  // that end at the wall moving into it are dead ends; retiring them leaves the samples to
+  // vertices that can still move. Deterministic (fixed seeds).
+  const Problem pb = LoadSpec(SourcePath("benchmarks/peers/ompl/specs/narrow_passage_deterministic.yaml"));
+  AbstractPath path;
+  path.required = {{Node(pb, "wall1", true), Node(pb, "wall2", true)}, {Node(pb, "goal")}};
+  long long iterations[2] = {0, 0};
+  int retired[2] = {0, 0};
+  for (int retire = 0; retire < 2; ++retire)
+    for (int seed = 0; seed < 10; ++seed) {
+      FeasibilitySearch search(pb);
+      FeasibilitySearch::Options options;
+      options.seed = seed;
+      options.retire_dead_ends = retire == 1;
+      const FeasibilitySearch::Result r = search.Search(path, options);
+      ExpectValid(pb, r, path);
+      iterations[retire] += r.iterations;
+      retired[retire] += r.retired_vertices;
+    }
+  EXPECT_EQ(retired[0], 0);
+  EXPECT_GT(retired[1], 0);
+  EXPECT_LT(iterations[1], iterations[0]) << "on " << iterations[1] << ", off " << iterations[0];
 }
 
 // The line spec with cell c narrowed to [6, 6.09]: no belief can ever be certain enough for it.

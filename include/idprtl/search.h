@@ -70,6 +70,10 @@ class FeasibilitySearch {
     /// Most iLQR rounds of the belief-LQR pass (it also stops when a round improves the cost
     /// by less than 1e-4 relative, or no step size lowers it).
     int belief_lqr_iterations = 5;
+    /// Retire dead ends: a vertex whose propagation leaves its cell at the first step (inside
+    /// the state bounds) is made inactive, so it draws no more samples (unless it is its
+    /// cell's last active vertex). docs/feasibility_search.md, "Speed against OMPL's SST".
+    bool retire_dead_ends = true;
     /// Chance that Propagate aims at cell k + 1 rather than cell k.
     double next_cell_probability = 0.5;
     /// Chance that a sampled target mean is moved to the nearest equilibrium (if that is still
@@ -125,6 +129,7 @@ class FeasibilitySearch {
     int propagations = 0;           // Propagate calls
     int empty_propagations = 0;     // ... whose first step already left the cell
     int drained = 0;                // new beliefs dropped by Drain
+    int retired_vertices = 0;       // dead ends made inactive (Options::retire_dead_ends)
     int closing_attempts = 0;
     int verification_failures = 0;  // candidate plans VerifyPlan rejected (never returned)
     double seconds = 0.0;

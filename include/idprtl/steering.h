@@ -82,7 +82,10 @@ class BeliefSteering {
 
   /// Algorithm 3 lines 11-15: T steps of u_k = Proj(u_eq - F (m_k - target)) from `start`,
   /// where u_eq is the equilibrium input of `target` (`target_input`, zero if the target is not
-  /// an equilibrium).
+  /// an equilibrium). Where the next mean A m_k + B u_k would leave the state bounds, u_k is
+  /// moved towards them (alternating projections onto the violated rows and the input bounds,
+  /// a few rounds): the run saturates at a velocity bound, say, instead of leaving it. A run
+  /// that stays inside the bounds is unchanged.
   SteeringRun SteerLqr(const Belief& start, const Eigen::VectorXd& target,
                        const Eigen::VectorXd& target_input, int steps) const;
   /// The same run, ended early: after the first belief b_k (k >= 1) with `stop(b_k)` true.
@@ -124,6 +127,11 @@ class BeliefSteering {
   Eigen::MatrixXd Q_, R_, riccati_, gain_;
   std::vector<int> noise_variables_;  // states named in the noise expressions
   mutable Eigen::VectorXd error_, reference_;  // scratch of SteerLqr (one thread at a time)
+  // SteerLqr keeps each step's mean in the state bounds where the input bounds allow:
+  // KeepInStateBounds moves the projected input onto the violated rows of A m + B u.
+  void KeepInStateBounds(const Eigen::VectorXd& mean, Eigen::VectorXd* u) const;
+  Eigen::VectorXd state_lower_, state_upper_;
+  bool keep_in_state_bounds_ = false;
 };
 
 }  // namespace idprtl

@@ -660,6 +660,18 @@ void SearchCall::Walk(int vertex, int cell, const SteeringRun& run,
   ++result_.propagations;
   if (last_valid == 0) {
     ++result_.empty_propagations;
+    // A dead end: the first step left the cell though it stayed in the state bounds. One
+    // step moves the mean by A m + B u, and the input's share is small against the drift of a
+    // moving belief (and the covariance step does not depend on the input under constant
+    // noise), so other targets would leave the cell there too. The vertex stops drawing
+    // samples (it stays in the tree for its children and its witness); not the cell's last.
+    // (Under mlo only: under closed_loop an input back-off can end the walk as well.)
+    if (opt_.retire_dead_ends && !chance_.closed_loop() && steps >= 1 &&
+        pb_.state_bounds.Contains(run.beliefs[1].mean) && !Holds(cell, run.beliefs[1]) &&
+        tree_.cells[cell].active->size() > 1) {
+      ++result_.retired_vertices;
+      MakeInactive(vertex);
+    }
     return;
   }
   std::vector<Eigen::VectorXd> inputs(run.inputs.begin(), run.inputs.begin() + last_valid);

@@ -185,6 +185,43 @@ BeliefSteering::BeliefSteering(const Problem& problem, const LqrWeights& weights
   riccati_ = *P;
   gain_ = LqrGain(s.A, s.B, R_, riccati_);
   noise_variables_ = NoiseVariables(s);
+  // The state bounds, pulled inwards by a hair (StateBounds::Contains accepts 1e-9 outside).
+  state_lower_ = problem.state_bounds.lower;
+  state_upper_ = problem.state_bounds.upper;
+  for (int i = 0; i < state_lower_.size(); ++i) {
+    if (std::isfinite(state_lower_(i))) state_lower_(i) += 1e-12 * (1.0 + std::abs(state_lower_(i)));
+    if (std::isfinite(state_upper_(i))) state_upper_(i) -= 1e-12 * (1.0 + std::abs(state_upper_(i)));
+    if (std::isfinite(state_lower_(i)) || std::isfinite(state_upper_(i))) keep_in_state_bounds_ = true;
+  }
+}
+
+void BeliefSteering::KeepInStateBounds(const Eigen::VectorXd& mean, Eigen::VectorXd* u) const {
+  const Eigen::MatrixXd& A = dynamics_.system().A;
+  const Eigen::MatrixXd& B = dynamics_.system().B;
+  const Eigen::VectorXd drift = A * mean;
+  Eigen::VectorXd next = drift + B * *u;
+  const auto violation = [&](int i) {
+    if (next(i) > state_upper_(i)) return next(i) - state_upper_(i);
+    if (next(i) < state_lower_(i)) return next(i) - state_lower_(i);
+    return 0.0;
+  };
+  // Alternating projections: onto each violated half-space {u : B_i u <= upper_i - (A m)_i}
+  // (or >= lower), then back onto the input bounds. A few rounds; whatever remains is left to
+  // the caller's checks (the step may still leave the bounds: no input keeps it inside).
+  for (int round = 0; round < 4; ++round) {
+    bool moved = false;
+    for (int i = 0; i < next.size(); ++i) {
+      const double v = violation(i);
+      if (v == 0.0) continue;
+      const double norm2 = B.row(i).squaredNorm();
+      if (norm2 <= 0.0) continue;
+      *u -= (v / norm2) * B.row(i).transpose();
+      moved = true;
+    }
+    if (!moved) return;
+    *u = projector_.Project(*u);
+    next = drift + B * *u;
+  }
 }
 
 SteeringRun BeliefSteering::SteerLqr(const Belief& start, const Eigen::VectorXd& target,
@@ -205,6 +242,7 @@ SteeringRun BeliefSteering::SteerLqr(const Belief& start, const Eigen::VectorXd&
     reference_ = target_input;
     reference_.noalias() -= gain_ * error_;
     run.inputs.push_back(projector_.Project(reference_));
+    if (keep_in_state_bounds_) KeepInStateBounds(b.mean, &run.inputs.back());
     Belief next;
     dynamics_.Step(b, run.inputs.back(), &next);
     run.beliefs.push_back(std::move(next));
