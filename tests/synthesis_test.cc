@@ -200,11 +200,12 @@ TEST(SolveCli, TooSmallTimeLimitExitsThreeWithinTheLimit) {
 }
 
 TEST(SolveCli, TooSmallSampleBudgetExitsThree) {
-  // Two samples per cell cannot realize the quadrotor's paths: every path up to the bound is
+  // One sample per cell cannot realize the quadrotor's paths: every path up to the bound is
   // tried and blocked, and the solve ends unknown (never infeasible: search failures are no proof).
+  // (Two samples per cell did not either, until the steering kept its runs in the state bounds.)
   const std::string dir = TempDir();
   auto r = RunCli("solve " + SourcePath("specs/quadrotor_inspection_both.yaml") + " -o " + dir +
-                  "/p.json --quiet --samples 2 --max-bound 8 --time-limit 60");
+                  "/p.json --quiet --samples 1 --max-bound 8 --time-limit 60");
   EXPECT_EQ(r.exit_code, 3) << r.out << r.err;
   PlanFile f = ReadPlanFile(dir + "/p.json");
   EXPECT_EQ(f.status, PlanStatus::kUnknown);
