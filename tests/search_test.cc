@@ -546,7 +546,7 @@ TEST(FeasibilitySearch, FindsTheTargetThatPlainLqrSteeringNeverReaches) {
 
 TEST(FeasibilitySearch, BeliefLqrSolvesMoreSeedsThanPlainLqrOnASmallBudget) {
   // The strip problem with a tall workspace, so that random targets rarely fall in the strip;
-  // 20 iterations per cell. Deterministic counts (measured: 25 and 21 of 30); the margin is
+  // 20 iterations per cell. Deterministic counts (measured: 21 and 16 of 30); the margin is
   // modest because random targets also find the strip.
   std::string spec = StripSpecText();
   const std::string bounds = "upper: [10, 5, 2, 2]";
