@@ -609,6 +609,30 @@ TEST(FeasibilitySearch, RetiringDeadEndsSavesIterationsBehindAWall) {
   EXPECT_LT(iterations[1], iterations[0]) << "on " << iterations[1] << ", off " << iterations[0];
 }
 
+TEST(FeasibilitySearch, RetiringDeadEndsWithBeliefLqrKeepsEveryPlanValid) {
+  // Active perception through the narrow passage (state-dependent noise) with the belief-LQR
+  // pass on: each propagation walks two runs from the same vertex, and the first may retire it
+  // (Expand then skips the second if that pruned it). Dead ends are retired, every plan
+  // verifies, and no candidate plan is rejected.
+  const Problem pb = LoadSpec(SourcePath("specs/examples/narrow_passage_active.yaml"));
+  AbstractPath path;
+  path.required = {{Node(pb, "wall1", true), Node(pb, "wall2", true)},
+                   {Node(pb, "wall1", true), Node(pb, "wall2", true), Node(pb, "goal")}};
+  path.loop = 1;  // F G goal: the plan ends hovering in the goal
+  int retired = 0;
+  for (int seed = 0; seed < 6; ++seed) {
+    FeasibilitySearch search(pb);
+    FeasibilitySearch::Options options;
+    options.seed = seed;
+    options.belief_lqr = true;
+    const FeasibilitySearch::Result r = search.Search(path, options);
+    ExpectValid(pb, r, path);
+    EXPECT_EQ(r.verification_failures, 0) << seed;
+    retired += r.retired_vertices;
+  }
+  EXPECT_GT(retired, 0);
+}
+
 // The line spec with cell c narrowed to [6, 6.09]: no belief can ever be certain enough for it.
 Problem NarrowCellProblem() {
   std::string spec = kLineSpec;

@@ -612,7 +612,8 @@ void SearchCall::Expand(int vertex, int target_cell, Eigen::VectorXd target) {
       start, target, eq_input, nominal, opt_.belief_lqr_weight, opt_.belief_lqr_max_shift,
       opt_.belief_lqr_running_weight, opt_.belief_lqr_iterations);
   if (opt_.keep_nominal_run && !done_) Walk(vertex, cell, nominal);
-  if (!done_) Walk(vertex, cell, informed);
+  // The first walk may have retired the vertex as a dead end (and pruned it, if a leaf).
+  if (!done_ && tree_.vertices[vertex].alive) Walk(vertex, cell, informed);
 }
 
 // Walk() ends at this belief: out of the state bounds, in the next cell, or out of this one.
