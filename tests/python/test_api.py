@@ -309,7 +309,7 @@ def test_the_gil_is_released_during_simulate(reach_avoid):
     plan = idprtl.solve(reach_avoid, seed=0).plan
     ticks, out = [], {}
     worker = threading.Thread(target=lambda: out.setdefault(
-        "r", idprtl.simulate(reach_avoid, plan, runs=1500, seed=1, threads=1)))
+        "r", idprtl.simulate(reach_avoid, plan, runs=5000, seed=1, threads=1)))
     start = time.monotonic()
     worker.start()
     while worker.is_alive():
@@ -317,8 +317,10 @@ def test_the_gil_is_released_during_simulate(reach_avoid):
         time.sleep(0.005)
     worker.join()
     elapsed = time.monotonic() - start
-    assert out["r"]["runs"] == 1500
-    # The main thread ran meanwhile (1 or 2 ticks if the GIL were held).
+    assert out["r"]["runs"] == 5000
+    # The main thread ran meanwhile (1 or 2 ticks if the GIL were held). 5000 runs: the
+    # reach-avoid plan is about 65 steps since the steering keeps to the state bounds, and 1500
+    # runs of it could end within 0.1 s.
     assert elapsed > 0.1 and len(ticks) > 3, (elapsed, len(ticks))
 
 
