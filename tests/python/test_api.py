@@ -318,9 +318,9 @@ def test_the_gil_is_released_during_simulate(reach_avoid):
     worker.join()
     elapsed = time.monotonic() - start
     assert out["r"]["runs"] == 5000
-    # The main thread ran meanwhile (1 or 2 ticks if the GIL were held). 5000 runs: the
-    # reach-avoid plan is about 65 steps since the steering keeps to the state bounds, and 1500
-    # runs of it could end within 0.1 s.
+    # The main thread ran meanwhile (1 or 2 ticks if the GIL were held). 5000 runs: the seed-0
+    # reach-avoid plan has 37 steps since the steering keeps to the state bounds (88 before),
+    # and 1500 runs of it could end within 0.1 s.
     assert elapsed > 0.1 and len(ticks) > 3, (elapsed, len(ticks))
 
 
