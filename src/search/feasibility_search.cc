@@ -666,7 +666,8 @@ void SearchCall::Expand(int vertex, int target_cell, Eigen::VectorXd target) {
       start, target, eq_input, nominal, opt_.belief_lqr_weight, opt_.belief_lqr_max_shift,
       opt_.belief_lqr_running_weight, opt_.belief_lqr_iterations);
   if (opt_.keep_nominal_run && !done_) Walk(vertex, cell, nominal);
-  if (!done_) Walk(vertex, cell, informed);
+  // The first walk may have retired the vertex as a dead end (and pruned it, if a leaf).
+  if (!done_ && tree_.vertices[vertex].alive) Walk(vertex, cell, informed);
 }
 
 // Walk() ends at this belief: out of the state bounds, in the next cell, or out of this one.
@@ -714,6 +715,18 @@ void SearchCall::Walk(int vertex, int cell, const SteeringRun& run,
   ++result_.propagations;
   if (last_valid == 0) {
     ++result_.empty_propagations;
+    // A dead end: the first step left the cell though it stayed in the state bounds. One
+    // step moves the mean by A m + B u, and the input's share is small against the drift of a
+    // moving belief (and the covariance step does not depend on the input under constant
+    // noise), so other targets would leave the cell there too. The vertex stops drawing
+    // samples (it stays in the tree for its children and its witness); not the cell's last.
+    // (Under mlo only: under closed_loop an input back-off can end the walk as well.)
+    if (opt_.retire_dead_ends && !chance_.closed_loop() && steps >= 1 &&
+        pb_.state_bounds.Contains(run.beliefs[1].mean) && !Holds(cell, run.beliefs[1]) &&
+        tree_.cells[cell].active->size() > 1) {
+      ++result_.retired_vertices;
+      MakeInactive(vertex);
+    }
     return;
   }
   std::vector<Eigen::VectorXd> inputs(run.inputs.begin(), run.inputs.begin() + last_valid);
