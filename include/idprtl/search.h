@@ -59,6 +59,16 @@ class FeasibilitySearch {
     /// candidate segment (the paper keeps only the belief-LQR run). The two trade off
     /// differently: the LQR run tracks the target, the belief-LQR run is more certain.
     bool keep_nominal_run = true;
+    /// Under closed_loop with state-dependent noise: require every atom (and input back-off)
+    /// also on the noise margin's covariance, with W taken as its expectation along the true
+    /// state N(m, S + D) instead of at the nominal mean (src/search/noise_margin.h,
+    /// docs/closed_loop.md). The plan and VerifyPlan keep the contract's S + D. No effect
+    /// under mlo or with constant noise.
+    bool noise_margin = true;
+    /// The margin's chance level: its atoms must hold at 1 - noise_margin_eps_factor * eps
+    /// (each atom's eps; capped at 0.5). When the search with the margin finds no plan, the
+    /// same call continues without it (Result::margin_fallback).
+    double noise_margin_eps_factor = 2.0;
     /// Weight of the covariance at the end of a propagation (tr S_T) in the belief-LQR cost,
     /// against the tracking cost.
     double belief_lqr_weight = 50.0;
@@ -127,6 +137,9 @@ class FeasibilitySearch {
     int drained = 0;                // new beliefs dropped by Drain
     int closing_attempts = 0;
     int verification_failures = 0;  // candidate plans VerifyPlan rejected (never returned)
+    /// True iff the noise margin was active, found no plan, and the call went on without it
+    /// (a plan then holds on the contract's S + D only).
+    bool margin_fallback = false;
     double seconds = 0.0;
 
     bool success() const { return status == Status::kFeasible; }

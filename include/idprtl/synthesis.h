@@ -41,6 +41,10 @@ class Synthesizer {
     /// Run the feasibility search's belief-LQR pass (FeasibilitySearch::Options::belief_lqr;
     /// off by default, see docs/feasibility_search.md).
     bool belief_lqr = false;
+    /// FeasibilitySearch::Options::noise_margin and noise_margin_eps_factor (closed_loop,
+    /// state-dependent noise only).
+    bool noise_margin = true;
+    double noise_margin_eps_factor = 2.0;
     /// Portfolio: before the convex stage, a short Sparse-RRT slice with this many samples per
     /// cell (0: none). On small problems the Sparse-RRT usually needs far fewer LP-solve-times
     /// than the convex stage (docs/feasibility_search.md measures both); its tree is kept, so

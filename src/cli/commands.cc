@@ -108,6 +108,8 @@ int Solve(const SolveArgs& a) {
   if (a.samples) opt.samples = *a.samples;
   if (!a.stage.empty()) opt.convex_stage = a.stage != "sparse_rrt";
   if (a.belief_lqr) opt.belief_lqr = true;
+  if (a.no_noise_margin) opt.noise_margin = false;
+  if (a.noise_margin_eps_factor) opt.noise_margin_eps_factor = *a.noise_margin_eps_factor;
   if (a.stage == "convex_first") opt.rrt_first_samples = 0;
   std::string why;
   if (!opt.IsValid(&why)) throw SpecError("idprtl solve", "", why);
@@ -180,6 +182,13 @@ void Commands::Register(CLI::App& app) {
   solve->add_flag("--belief-lqr", solve_.belief_lqr,
                   "steer with the belief-LQR (iLQR over mean and covariance) as well; slower, "
                   "lower covariances where the noise depends on the state (default: off)");
+  solve->add_flag("--no-noise-margin", solve_.no_noise_margin,
+                  "closed_loop with state-dependent noise: search without the margin for the noise along the "
+                  "true state (default: the search also requires the atoms with W's expectation over N(m, S + D); "
+                  "docs/closed_loop.md)");
+  solve->add_option("--noise-margin-eps-factor", solve_.noise_margin_eps_factor,
+                    "the margin's atoms hold at chance 1 - FACTOR eps (default 2; 1: the spec's own level)")
+      ->check(CLI::PositiveNumber);
   solve->add_option("--plot", solve_.plot, "also write an SVG plot of the plan");
   solve->add_flag("--quiet,-q", solve_.quiet, "no progress lines on stderr");
   solve->callback([this] { chosen_ = [this] { return Solve(solve_); }; });

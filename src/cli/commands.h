@@ -15,6 +15,8 @@ struct SolveArgs {
   std::string stage;  // "portfolio", "convex_first", "sparse_rrt" or empty (the default: portfolio)
   bool quiet = false;
   bool belief_lqr = false;
+  bool no_noise_margin = false;
+  std::optional<double> noise_margin_eps_factor;
 };
 
 // Registers the subcommands and runs the one that was chosen.

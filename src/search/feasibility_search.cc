@@ -17,6 +17,7 @@
 #include "idprtl/steering.h"
 #include "idprtl/verify.h"
 #include "search/cell_test.h"
+#include "search/noise_margin.h"
 #include "search/point_index.h"
 
 namespace idprtl {
@@ -37,6 +38,7 @@ struct Vertex {
   int depth = 0;  // position of the vertex in the run (steps from the root)
   Belief belief;
   Eigen::MatrixXd estimate;             // D (closed_loop only; empty under mlo)
+  Eigen::MatrixXd margin;               // the noise margin's Sigma (noise_margin.h; empty if inactive)
   std::vector<Eigen::VectorXd> inputs;  // the segment from the parent
   double cost = 0.0;
   bool alive = true;
@@ -167,6 +169,8 @@ bool FeasibilitySearch::Options::IsValid(std::string* error) const {
   if (!(belief_lqr_running_weight >= 0.0) || !std::isfinite(belief_lqr_running_weight))
     return fail("belief_lqr_running_weight: must be >= 0 and finite");
   if (belief_lqr_iterations < 1) return fail("belief_lqr_iterations: must be at least 1");
+  if (!(noise_margin_eps_factor > 0.0) || !std::isfinite(noise_margin_eps_factor))
+    return fail("noise_margin_eps_factor: must be a positive number");
   if (!(next_cell_probability >= 0.0 && next_cell_probability <= 1.0))
     return fail("next_cell_probability: must be in [0, 1]");
   if (!(equilibrium_target_probability >= 0.0 && equilibrium_target_probability <= 1.0))
@@ -313,6 +317,7 @@ class SearchCall {
         tree_(*tree),
         result_(*result),
         chance_(problem),
+        margin_(problem, chance_, options.noise_margin),
         steer_bounds_(steer_bounds),
         steering_(steering),
         rng_(options.seed),
@@ -325,6 +330,14 @@ class SearchCall {
     boxes_upper_.resize(K_ + 1);
     tests_.reserve(K_ + 1);
     for (int k = 0; k <= K_; ++k) tests_.emplace_back(pb_, path_.required[k]);
+    if (margin_.active()) {
+      // The margin's atoms at chance 1 - noise_margin_eps_factor eps (each atom's own eps).
+      margin_problem_ = std::make_unique<Problem>(pb_);
+      for (Atom& atom : margin_problem_->atoms)
+        atom.q = ChanceQuantile(std::min(0.5, options.noise_margin_eps_factor * atom.eps));
+      margin_tests_.reserve(K_ + 1);
+      for (int k = 0; k <= K_; ++k) margin_tests_.emplace_back(*margin_problem_, path_.required[k]);
+    }
     for (int k = 0; k <= K_; ++k) {
       Eigen::VectorXd lo = pb_.state_bounds.lower, hi = pb_.state_bounds.upper;
       for (int node : path_.required[k]) {
@@ -345,6 +358,7 @@ class SearchCall {
   }
 
   void Run();
+  bool margin_active() const { return margin_.active(); }
 
  private:
   // R_cell at b (the compiled required sets give HoldsAtBelief's truth values).
@@ -407,7 +421,21 @@ class SearchCall {
             bool stop_tested = false, bool last_stops = true);
   bool WalkStopsAt(int cell, const Belief& b, const Eigen::MatrixXd& D) const;
   int AddVertex(int parent, int cell, const Belief& b, const Eigen::MatrixXd& D,
-                const std::vector<Eigen::VectorXd>& inputs);
+                const std::vector<Eigen::VectorXd>& inputs, const Eigen::MatrixXd* margin = nullptr);
+  // The noise margin (noise_margin.h): R_cell on Sigma's true-state block, and the executed
+  // input's back-off on its filter-mean block; true when the margin is inactive.
+  bool MarginHolds(int cell, const Eigen::VectorXd& mean, const Eigen::MatrixXd& Sigma) const {
+    if (!margin_.active()) return true;
+    margin_scratch_ = margin_.State(Sigma);
+    return margin_tests_[cell].Holds(mean, margin_scratch_);
+  }
+  bool MarginInputsHold(const Eigen::VectorXd& u, const Eigen::MatrixXd& Sigma) const {
+    if (!margin_.active()) return true;
+    margin_scratch_ = margin_.Estimate(Sigma);
+    return chance_.InputsHold(u, margin_scratch_);
+  }
+  // Sigma at vertex v (computed along its branch if the vertex does not carry it).
+  const Eigen::MatrixXd& VertexMargin(int v);
   void MakeInactive(int v);
   void Prune(int v);
   void InsertActive(int v);
@@ -437,6 +465,7 @@ class SearchCall {
   Tree& tree_;
   FeasibilitySearch::Result& result_;
   ChanceModel chance_;
+  internal::NoiseMargin margin_;  // search-side noise margin (closed_loop, state-dependent noise)
   const InputBounds& steer_bounds_;  // the steering's input bounds (tightened under closed_loop)
   const BeliefSteering& steering_;
   std::mt19937_64 rng_;
@@ -445,10 +474,15 @@ class SearchCall {
   const Clock::time_point start_;
   std::vector<Eigen::VectorXd> boxes_lower_, boxes_upper_;
   std::vector<internal::CellTest> tests_;  // per cell: R_k compiled
+  std::unique_ptr<Problem> margin_problem_;       // the atoms at the margin's chance level
+  std::vector<internal::CellTest> margin_tests_;  // per cell: R_k on margin_problem_
   bool stopped_ = false, timed_out_ = false, done_ = false;
   std::vector<double> point_;
   std::vector<std::pair<int, double>> near_;
   mutable Eigen::MatrixXd chance_scratch_;
+  mutable Eigen::MatrixXd margin_scratch_;
+  std::vector<Eigen::MatrixXd> run_margin_;  // Sigma along the walked run (noise margin)
+  Eigen::MatrixXd margin_lap_start_;         // Sigma[H] of the plan being closed (noise margin)
   std::vector<Eigen::MatrixXd> run_D_;  // D along the current steering run (closed_loop)
 };
 
@@ -527,7 +561,7 @@ void SearchCall::Prune(int v) {
 // Drain (Littlefield et al. 2013, Algorithm "is_node_locally_the_best" and pruning): the new
 // belief is kept iff it is the cheapest near its witness. Returns the vertex or -1.
 int SearchCall::AddVertex(int parent, int cell, const Belief& b, const Eigen::MatrixXd& D,
-                          const std::vector<Eigen::VectorXd>& inputs) {
+                          const std::vector<Eigen::VectorXd>& inputs, const Eigen::MatrixXd* margin) {
   Cell& c = tree_.cells[cell];
   Embed(b, &point_);
   const int depth = tree_.vertices[parent].depth + static_cast<int>(inputs.size());
@@ -550,6 +584,7 @@ int SearchCall::AddVertex(int parent, int cell, const Belief& b, const Eigen::Ma
   vx.depth = depth;
   vx.belief = b;
   vx.estimate = D;
+  if (margin) vx.margin = *margin;
   vx.inputs = inputs;
   vx.cost = cost;
   const int v = static_cast<int>(tree_.vertices.size());
@@ -640,21 +675,37 @@ void SearchCall::Walk(int vertex, int cell, const SteeringRun& run,
     D.resize(steps + 1);
     D[0] = tree_.vertices[vertex].estimate;
   }
+  // The noise margin (closed_loop, state-dependent noise): Sigma along the run, and every
+  // test on S + D also on Sigma.
+  const bool margin = margin_.active();
+  if (margin) {
+    if (static_cast<int>(run_margin_.size()) < steps + 1) run_margin_.resize(steps + 1);
+    run_margin_[0] = VertexMargin(vertex);
+  }
   for (int j = first_tested; j <= steps; ++j) {
     const Belief& b = run.beliefs[j];
     if (closed) {
       if (!chance_.InputsHold(run.inputs[j - 1], D[j - 1])) break;
       if (!known_D) chance_.EstimateStep(D[j - 1], run.beliefs[j - 1].covariance, b.covariance, &D[j]);
     }
+    if (margin) {
+      if (!MarginInputsHold(run.inputs[j - 1], run_margin_[j - 1])) break;
+      margin_.Step(run_margin_[j - 1], b.mean, &run_margin_[j]);
+    }
     static const Eigen::MatrixXd kNone;
     const Eigen::MatrixXd& Dj = closed ? D[j] : kNone;
     if (!pb_.state_bounds.Contains(b.mean)) break;
     if (cell < K_ && HoldsChance(cell + 1, b, Dj)) {
+      // With the margin, a belief where the contract's S + D already certifies the next cell
+      // but the margin does not is no position of the run: a witness of the formula on S + D
+      // (the verifier's, simulate's) would take it as the visit of the next cell.
+      if (margin && !MarginHolds(cell + 1, b.mean, run_margin_[j])) break;
       last_valid = j;
       end_cell = cell + 1;
       break;
     }
     if (!HoldsChance(cell, b, Dj)) break;
+    if (margin && !MarginHolds(cell, b.mean, run_margin_[j])) break;
     last_valid = j;
   }
   ++result_.propagations;
@@ -664,7 +715,8 @@ void SearchCall::Walk(int vertex, int cell, const SteeringRun& run,
   }
   std::vector<Eigen::VectorXd> inputs(run.inputs.begin(), run.inputs.begin() + last_valid);
   const int v = AddVertex(vertex, end_cell, run.beliefs[last_valid],
-                          closed ? D[last_valid] : Eigen::MatrixXd(), inputs);
+                          closed ? D[last_valid] : Eigen::MatrixXd(), inputs,
+                          margin ? &run_margin_[last_valid] : nullptr);
   if (v >= 0) result_.deepest_cell = std::max(result_.deepest_cell, end_cell);
   if (end_cell != K_) return;
   if (!path_.loop) {
@@ -870,7 +922,28 @@ bool SearchCall::ClosedLoopPrefixHolds(const Plan& plan, const std::vector<Belie
     if (!chance_.InputsHold(plan.inputs[k], (*estimates)[k])) return false;
     if (!HoldsChance(plan.cells[k], beliefs[k], (*estimates)[k])) return false;
   }
+  if (!margin_.active()) return true;
+  const std::vector<Eigen::MatrixXd> sigma = margin_.Along(beliefs);
+  for (int k = 0; k < H; ++k) {
+    if (!MarginInputsHold(plan.inputs[k], sigma[k])) return false;
+    if (!MarginHolds(plan.cells[k], beliefs[k].mean, sigma[k])) return false;
+  }
+  margin_lap_start_ = sigma.back();  // Sigma[H], continued by LapsHold's laps
   return true;
+}
+
+const Eigen::MatrixXd& SearchCall::VertexMargin(int v) {
+  Vertex& vx = tree_.vertices[v];
+  if (vx.margin.size() == 0) {
+    if (vx.parent < 0) {
+      vx.margin = margin_.Initial(vx.belief.covariance);
+    } else {  // a vertex grown without the margin (not in one search's tree): along its branch
+      Plan plan;
+      Branch(v, &plan.inputs, &plan.cells);
+      vx.margin = margin_.Along(SimulatePlan(dynamics_, pb_.initial, plan.inputs)).back();
+    }
+  }
+  return tree_.vertices[v].margin;
 }
 
 // The covariance condition over the infinite run, with the verifier's unrolling (UnrollLaps,
@@ -886,10 +959,20 @@ bool SearchCall::LapsHold(const Plan& plan, const std::vector<Belief>& beliefs) 
     return true;
   std::vector<Eigen::MatrixXd> estimates;
   if (chance_.closed_loop() && !ClosedLoopPrefixHolds(plan, beliefs, &estimates)) return false;
+  // The noise margin continues lap after lap from Sigma[H] (the start of lap 2).
+  Eigen::MatrixXd sigma;
   auto visit = [&](const LapPosition& at) {
     if (at.lap >= 2 && chance_.closed_loop() &&
         !chance_.InputsHold(plan.inputs[at.step], *at.estimate))
       return false;
+    if (margin_.active()) {
+      if (at.lap >= 2) {
+        if (at.lap == 2 && at.step == l) sigma = margin_lap_start_;
+        else margin_.Step(sigma, *at.mean, &sigma);
+        if (!MarginInputsHold(plan.inputs[at.step], sigma) || !MarginHolds(plan.cells[at.step], *at.mean, sigma))
+          return false;
+      }
+    }
     return HoldsChance(plan.cells[at.step], *at.mean, *at.chance);
   };
   auto stop = [&] { return OutOfTime(); };
@@ -1112,6 +1195,21 @@ FeasibilitySearch::Result FeasibilitySearch::Impl::Run(const AbstractPath& path,
     SearchCall call(problem, dynamics, equilibria, projector, steering.bounds, *steering.steering,
                     path, options, stop, tree.get(), &result);
     call.Run();
+    // The noise margin is the search's preference, not the contract: when the search with it
+    // finds no plan, the same tree (its vertices hold on S + D as well) grows on without it.
+    const double left = options.time_budget - std::chrono::duration<double>(Clock::now() - start).count();
+    if (call.margin_active() && result.status == Status::kExhausted && left > 0) {
+      FeasibilitySearch::Options plain = options;
+      plain.noise_margin = false;
+      plain.time_budget = left;
+      plain.seed = options.seed ^ 0x5bd1e995ULL;
+      const std::string with_margin = result.message;
+      SearchCall again(problem, dynamics, equilibria, projector, steering.bounds, *steering.steering,
+                       path, plain, stop, tree.get(), &result);
+      again.Run();
+      result.margin_fallback = true;
+      result.message = "with the noise margin: " + with_margin + "; without it: " + result.message;
+    }
   }
   result.vertices = tree->alive;
   long long active = 0;

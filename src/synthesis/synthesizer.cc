@@ -9,6 +9,7 @@
 #include "idprtl/synthesis.h"
 
 #include <chrono>
+#include <cmath>
 #include <map>
 #include <memory>
 #include <optional>
@@ -101,6 +102,8 @@ bool Synthesizer::Options::IsValid(std::string* error) const {
   if (max_bound < 0) return *error = "max_bound must be at least 1 (or 0: automatic)", false;
   if (samples < 1) return *error = "samples must be at least 1", false;
   if (rrt_first_samples < 0) return *error = "rrt_first_samples must be non-negative", false;
+  if (!(noise_margin_eps_factor > 0) || !std::isfinite(noise_margin_eps_factor))
+    return *error = "noise_margin_eps_factor must be a positive number", false;
   return true;
 }
 
@@ -406,6 +409,8 @@ Synthesizer::Result Synthesizer::Solve() {
                                    ? options_.samples
                                    : std::min(options_.rrt_first_samples, options_.samples);
       slice.belief_lqr = options_.belief_lqr;
+      slice.noise_margin = options_.noise_margin;
+      slice.noise_margin_eps_factor = options_.noise_margin_eps_factor;
       slice.seed = (options_.seed + static_cast<std::uint64_t>(iteration)) ^ 0x9e3779b97f4a7c15ULL;
       slice.time_budget = std::max(1e-3, remaining());
       t = Clock::now();
@@ -469,6 +474,8 @@ Synthesizer::Result Synthesizer::Solve() {
     FeasibilitySearch::Options so;
     so.samples_per_cell = options_.samples;
     so.belief_lqr = options_.belief_lqr;
+    so.noise_margin = options_.noise_margin;
+    so.noise_margin_eps_factor = options_.noise_margin_eps_factor;
     so.seed = options_.seed + static_cast<std::uint64_t>(iteration);
     so.time_budget = std::max(1e-3, remaining());
     t = Clock::now();
