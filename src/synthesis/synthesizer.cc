@@ -421,7 +421,8 @@ Synthesizer::Result Synthesizer::Solve() {
         it.deepest_cell = quick.deepest_cell;
         it.vertices = quick.vertices;
         return accept({quick.plan, quick.verification}, "sparse_rrt",
-                      "feasible (Sparse-RRT slice of " + std::to_string(slice.samples_per_cell) + " samples per cell)",
+                      "feasible (Sparse-RRT slice of " + std::to_string(slice.samples_per_cell) + " samples per cell" +
+                          (quick.margin_fallback ? "; without the noise margin" : "") + ")",
                       "plan found and verified: ");
       }
       if (quick.status == FeasibilitySearch::Status::kStopped) return finish(Status::kUnknown, "interrupted");
@@ -489,7 +490,9 @@ Synthesizer::Result Synthesizer::Solve() {
     it.success = found.success();
 
     if (found.success())
-      return accept({found.plan, found.verification}, "sparse_rrt", convex_note + "feasible", "plan found and verified: ");
+      return accept({found.plan, found.verification}, "sparse_rrt",
+                    convex_note + (found.margin_fallback ? "feasible (without the noise margin)" : "feasible"),
+                    "plan found and verified: ");
     if (found.status == FeasibilitySearch::Status::kStopped) return finish(Status::kUnknown, "interrupted");
     if (found.status == FeasibilitySearch::Status::kTimeout || remaining() <= 0) {
       it.outcome = "time limit";
