@@ -127,6 +127,7 @@ TEST(NoiseMargin, TheMarginsPlanHoldsItsCertifiedPairsWhenFlown) {
     so.seed = 0;
     so.noise_margin = margin;
     so.noise_margin_eps_factor = 1.0;
+    so.noise_margin_fallback = false;  // the margin's own plan, not the margin-free search's
     Synthesizer synthesizer(pb, so);
     Synthesizer::Result r = synthesizer.Solve();
     EXPECT_EQ(r.status, Synthesizer::Status::kFeasible) << r.message;

@@ -69,6 +69,8 @@ class FeasibilitySearch {
     /// (each atom's eps; capped at 0.5). When the search with the margin finds no plan, the
     /// same call continues without it (Result::margin_fallback).
     double noise_margin_eps_factor = 2.0;
+    /// False: no fallback (a search with the margin that finds no plan fails).
+    bool noise_margin_fallback = true;
     /// Weight of the covariance at the end of a propagation (tr S_T) in the belief-LQR cost,
     /// against the tracking cost.
     double belief_lqr_weight = 50.0;

@@ -45,6 +45,7 @@ class Synthesizer {
     /// state-dependent noise only).
     bool noise_margin = true;
     double noise_margin_eps_factor = 2.0;
+    bool noise_margin_fallback = true;
     /// Portfolio: before the convex stage, a short Sparse-RRT slice with this many samples per
     /// cell (0: none). On small problems the Sparse-RRT usually needs far fewer LP-solve-times
     /// than the convex stage (docs/feasibility_search.md measures both); its tree is kept, so

@@ -109,6 +109,7 @@ int Solve(const SolveArgs& a) {
   if (!a.stage.empty()) opt.convex_stage = a.stage != "sparse_rrt";
   if (a.belief_lqr) opt.belief_lqr = true;
   if (a.no_noise_margin) opt.noise_margin = false;
+  if (a.no_margin_fallback) opt.noise_margin_fallback = false;
   if (a.noise_margin_eps_factor) opt.noise_margin_eps_factor = *a.noise_margin_eps_factor;
   if (a.stage == "convex_first") opt.rrt_first_samples = 0;
   std::string why;
@@ -186,6 +187,9 @@ void Commands::Register(CLI::App& app) {
                   "closed_loop with state-dependent noise: search without the margin for the noise along the "
                   "true state (default: the search also requires the atoms with W's expectation over N(m, S + D); "
                   "docs/closed_loop.md)");
+  solve->add_flag("--no-margin-fallback", solve_.no_margin_fallback,
+                  "with the noise margin: no fallback to the search without it (default: fall back when the "
+                  "search with the margin finds no plan)");
   solve->add_option("--noise-margin-eps-factor", solve_.noise_margin_eps_factor,
                     "the margin's atoms hold at chance 1 - FACTOR eps (default 2; 1: the spec's own level)")
       ->check(CLI::PositiveNumber);

@@ -16,6 +16,7 @@ struct SolveArgs {
   bool quiet = false;
   bool belief_lqr = false;
   bool no_noise_margin = false;
+  bool no_margin_fallback = false;
   std::optional<double> noise_margin_eps_factor;
 };
 

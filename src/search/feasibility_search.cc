@@ -1198,7 +1198,7 @@ FeasibilitySearch::Result FeasibilitySearch::Impl::Run(const AbstractPath& path,
     // The noise margin is the search's preference, not the contract: when the search with it
     // finds no plan, the same tree (its vertices hold on S + D as well) grows on without it.
     const double left = options.time_budget - std::chrono::duration<double>(Clock::now() - start).count();
-    if (call.margin_active() && result.status == Status::kExhausted && left > 0) {
+    if (call.margin_active() && options.noise_margin_fallback && result.status == Status::kExhausted && left > 0) {
       FeasibilitySearch::Options plain = options;
       plain.noise_margin = false;
       plain.time_budget = left;

@@ -411,6 +411,7 @@ Synthesizer::Result Synthesizer::Solve() {
       slice.belief_lqr = options_.belief_lqr;
       slice.noise_margin = options_.noise_margin;
       slice.noise_margin_eps_factor = options_.noise_margin_eps_factor;
+      slice.noise_margin_fallback = options_.noise_margin_fallback;
       slice.seed = (options_.seed + static_cast<std::uint64_t>(iteration)) ^ 0x9e3779b97f4a7c15ULL;
       slice.time_budget = std::max(1e-3, remaining());
       t = Clock::now();
@@ -477,6 +478,7 @@ Synthesizer::Result Synthesizer::Solve() {
     so.belief_lqr = options_.belief_lqr;
     so.noise_margin = options_.noise_margin;
     so.noise_margin_eps_factor = options_.noise_margin_eps_factor;
+    so.noise_margin_fallback = options_.noise_margin_fallback;
     so.seed = options_.seed + static_cast<std::uint64_t>(iteration);
     so.time_budget = std::max(1e-3, remaining());
     t = Clock::now();
