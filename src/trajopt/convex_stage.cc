@@ -772,16 +772,25 @@ ConvexStage::Result ConvexStage::Solve(const AbstractPath& path, const Options& 
         if (L >= 1) d[L - 1] += t - 1;
         final_layout = MakeLayout(d, K + 1, true, *path.loop);
       }
+      // The plan of an LP solution at final_layout; true (res holds it) if it verifies, else
+      // res.message says why not.
+      auto verified = [&](const Eigen::VectorXd& x) {
+        Plan plan = im.MakePlan(final_layout, x);
+        VerifyResult v = VerifyPlan(im.problem, plan);
+        if (!v.valid) {
+          res.message = v.message;
+          return false;
+        }
+        res.plan = std::move(plan);
+        res.verification = std::move(v);
+        return true;
+      };
+      auto feasible = [&] {
+        return finish(Status::kFeasible, "plan of " + std::to_string(res.plan->steps()) + " steps verified");
+      };
       // Verify; a loop whose covariance does not settle is lengthened (twice at most).
       for (int lengthen = 0;; ++lengthen) {
-        Plan plan = im.MakePlan(final_layout, best.x);
-        VerifyResult v = VerifyPlan(im.problem, plan);
-        if (v.valid) {
-          res.plan = std::move(plan);
-          res.verification = std::move(v);
-          return finish(Status::kFeasible, "plan of " + std::to_string(res.plan->steps()) + " steps verified");
-        }
-        res.message = v.message;
+        if (verified(best.x)) return feasible();
         if (!im.constant_noise) {
           // The same durations again with the back-offs along these means as well (positions
           // then line up, and the largest back-off over the rounds settles); then, if that
@@ -791,14 +800,7 @@ ConvexStage::Result ConvexStage::Solve(const AbstractPath& path, const Options& 
             bool conv = true;
             const Impl::ProbeOut out = im.ProbeLayout(final_layout, &conv);
             if (out.status != Impl::ProbeStatus::kFeasible) break;
-            Plan retry = im.MakePlan(final_layout, out.x);
-            VerifyResult w = VerifyPlan(im.problem, retry);
-            if (w.valid) {
-              res.plan = std::move(retry);
-              res.verification = std::move(w);
-              return finish(Status::kFeasible, "plan of " + std::to_string(res.plan->steps()) + " steps verified");
-            }
-            res.message = w.message;
+            if (verified(out.x)) return feasible();
             im.references.push_back(im.MeansOf(final_layout, out.x));
           }
           break;  // next noise round
@@ -806,7 +808,7 @@ ConvexStage::Result ConvexStage::Solve(const AbstractPath& path, const Options& 
         if (!loop || lengthen >= 2) {
           res.failed_cell = loop ? K : -1;
           res.only_loop_failed = loop;
-          return finish(Status::kFailed, "the LP plan fails verification: " + v.message);
+          return finish(Status::kFailed, "the LP plan fails verification: " + res.message);
         }
         d[K] *= 2;
         final_layout = MakeLayout(d, K + 1, true, *path.loop);
@@ -815,7 +817,7 @@ ConvexStage::Result ConvexStage::Solve(const AbstractPath& path, const Options& 
         if (best.status != Impl::ProbeStatus::kFeasible) {
           res.failed_cell = K;
           res.only_loop_failed = true;
-          return finish(Status::kFailed, "a longer loop is infeasible after a failed verification: " + v.message);
+          return finish(Status::kFailed, "a longer loop is infeasible after a failed verification: " + res.message);
         }
       }
     }
