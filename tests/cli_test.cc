@@ -34,6 +34,17 @@ TEST(CheckCli, BadOptionValuesAreUsageErrors) {
   EXPECT_EQ(std::count(s.err.begin(), s.err.end(), '\n'), 1) << s.err;
   auto t = RunCli("solve " + SourcePath("specs/quadrotor_inspection.yaml") + " --max-bound abc");
   EXPECT_EQ(t.exit_code, 2);
+  // The reason in words, short: not CLI11's range with the largest double written out.
+  EXPECT_EQ(r.err, "idprtl: --paths: must be a number >= 0, got '-1' (see 'idprtl --help')\n");
+  EXPECT_EQ(s.err, "idprtl: --time-limit: must be a positive number, got '0' (see 'idprtl --help')\n");
+  EXPECT_EQ(t.err, "idprtl: --max-bound: must be a positive number, got 'abc' (see 'idprtl --help')\n");
+  for (const char* bad : {"nan", "inf", "-2", "1x"}) {
+    auto u = RunCli("solve " + SourcePath("specs/quadrotor_inspection.yaml") + " --noise-margin-eps-factor " + bad);
+    EXPECT_EQ(u.exit_code, 2) << bad;
+    EXPECT_EQ(u.err, std::string("idprtl: --noise-margin-eps-factor: must be a positive number, got '") + bad +
+                         "' (see 'idprtl --help')\n");
+    EXPECT_EQ(u.out, "");
+  }
 }
 
 TEST(CheckCli, MissingSpecIsOneLineAndExitTwo) {

@@ -3,8 +3,10 @@
 #include "cli/simulate_command.h"
 
 #include <atomic>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 
 #include "idprtl/bmc.h"
@@ -18,6 +20,23 @@
 
 namespace idprtl::cli {
 namespace {
+
+// A number check said in one line. (CLI11's PositiveNumber says "Value -1 not in range
+// 0.000000 to 1797693...": the largest double written out in 300 digits, also for "abc".)
+CLI::Validator NumberAtLeast(double lowest, bool strict) {
+  const std::string want = strict ? "a positive number" : "a number >= 0";
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        const bool parsed = !text.empty() && end && *end == '\0' && std::isfinite(v);
+        if (parsed && (strict ? v > lowest : v >= lowest)) return {};
+        return "must be " + want + ", got '" + text + "'";
+      },
+      strict ? "POSITIVE" : "NONNEGATIVE");
+}
+const CLI::Validator kPositive = NumberAtLeast(0.0, true);
+const CLI::Validator kNonNegative = NumberAtLeast(0.0, false);
 
 int Check(const std::string& spec_path, int paths) {
   Problem pb = LoadSpec(spec_path);
@@ -157,7 +176,7 @@ void Commands::Register(CLI::App& app) {
   CLI::App* check = app.add_subcommand("check", "Validate a spec; print sizes, atoms and the NNF formula");
   check->add_option("SPEC", spec_, "problem spec (YAML)")->required();
   check->add_option("--paths", paths_, "also print the first N minimized abstract paths of the discrete layer")
-      ->check(CLI::NonNegativeNumber);
+      ->check(kNonNegative);
   check->callback([this] { chosen_ = [this] { return Check(spec_, paths_); }; });
 
   CLI::App* verify = app.add_subcommand("verify", "Re-simulate a plan and check it against the spec");
@@ -170,11 +189,11 @@ void Commands::Register(CLI::App& app) {
   solve->add_option("-o,--output", solve_.out, "plan file to write (JSON, written atomically)");
   solve->add_option("--seed", solve_.seed, "random seed (default: the spec's solver.seed, else 0)");
   solve->add_option("--time-limit", solve_.time_limit, "seconds for the whole solve (default: solver.time_limit, else 60)")
-      ->check(CLI::PositiveNumber);
+      ->check(kPositive);
   solve->add_option("--max-bound", solve_.max_bound, "largest discrete path bound K (default: solver.max_bound, else automatic: 20, or deeper if the abstraction needs it)")
-      ->check(CLI::PositiveNumber);
+      ->check(kPositive);
   solve->add_option("--samples", solve_.samples, "feasibility-search samples per cell (default: solver.samples, else 2000)")
-      ->check(CLI::PositiveNumber);
+      ->check(kPositive);
   solve->add_option("--stage", solve_.stage,
                     "continuous stages: 'portfolio' (the default: Sparse-RRT first on problems of at most 6 states, else a short "
                     "Sparse-RRT slice; then the convex LP stage; then the Sparse-RRT), 'convex_first' (the convex stage, then "
@@ -192,7 +211,7 @@ void Commands::Register(CLI::App& app) {
                   "search with the margin finds no plan)");
   solve->add_option("--noise-margin-eps-factor", solve_.noise_margin_eps_factor,
                     "the margin's atoms hold at chance 1 - FACTOR eps (default 2; 1: the spec's own level)")
-      ->check(CLI::PositiveNumber);
+      ->check(kPositive);
   solve->add_option("--plot", solve_.plot, "also write an SVG plot of the plan");
   solve->add_flag("--quiet,-q", solve_.quiet, "no progress lines on stderr");
   solve->callback([this] { chosen_ = [this] { return Solve(solve_); }; });
