@@ -313,6 +313,38 @@ TEST(ConvexStage, StateDependentNoiseFallsBackToTheNoiseFloor) {
   EXPECT_GE(with.noise_rounds, 2);
 }
 
+// The state-dependent iteration on the beacon example (benchmarks/specs/search_beacon_smooth.yaml:
+// a smooth field, variance 0.0004 at (5, 1.5), about 0.5 far away): the first round's
+// covariances are those of the initial mean held still, and the plan verifies only after
+// rounds along the LP's own means, where the iteration settles.
+class ConvexStageBeacon : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(ConvexStageBeacon, StateDependentIterationConvergesToAVerifiedPlan) {
+  const Problem pb = LoadSpec(SourcePath(GetParam()));
+  ASSERT_TRUE(pb.system.noise.state_dependent());
+  Synthesizer::Options so = Synthesizer::Options::FromProblem(pb);
+  so.time_limit = 20;
+  so.rrt_first_samples = 0;  // --stage convex_first: the path the convex stage gets
+  const Synthesizer::Result r = Synthesizer(pb, so).Solve();
+  ASSERT_TRUE(r.success()) << r.message;
+  ASSERT_EQ(r.statistics.stage, "convex") << r.message;
+  ASSERT_TRUE(r.path);
+  ConvexStage::Options o;
+  o.time_budget = 20;
+  const ConvexStage::Result res = ConvexStage(pb).Solve(*r.path, o);
+  ASSERT_EQ(res.status, ConvexStage::Status::kFeasible) << res.message;
+  EXPECT_GE(res.noise_rounds, 2) << "solved without iterating: not a test of the iteration";
+  EXPECT_LE(res.noise_rounds, o.noise_rounds);
+  const VerifyResult v = VerifyPlan(pb, *res.plan);
+  EXPECT_TRUE(v.valid) << v.message;
+  // With one round the covariances are those along the initial mean: that plan fails.
+  o.noise_rounds = 1;
+  const ConvexStage::Result one = ConvexStage(pb).Solve(*r.path, o);
+  EXPECT_NE(one.status, ConvexStage::Status::kFeasible) << one.message;
+}
+
+INSTANTIATE_TEST_SUITE_P(Examples, ConvexStageBeacon, ::testing::Values("benchmarks/specs/search_beacon_smooth.yaml"));
+
 // The portfolio on the example suite: every plan passes VerifyPlan and says its stage.
 class PortfolioOnExamples : public ::testing::TestWithParam<const char*> {};
 
