@@ -105,7 +105,7 @@ TEST(SynthesisRefinement, KeepsCoarseLabelsWhereNothingFailed) {
 
   internal::FailureRefinement refinement(pb);
   internal::FailureRefinement::Settings s;
-  s.samples = 0;  // the convex stage only
+  s.sparse_rrt = false;  // the convex stage only
   const auto out = refinement.Try(coarse, 1, s);
   ASSERT_EQ(out.kind, internal::FailureRefinement::Outcome::Kind::kSolved) << out.message;
   EXPECT_EQ(out.split, std::vector<int>{stones});

@@ -142,12 +142,10 @@ FailureRefinement::Outcome FailureRefinement::Try(const AbstractPath& path, int 
     }
     note = std::string("convex stage ") + ToString(lp.status) + ": " + lp.message;
   }
-  if (s.samples > 0) {
+  if (s.sparse_rrt) {
     FeasibilitySearch search(refined);
-    FeasibilitySearch::Options so;
-    so.samples_per_cell = s.samples;
+    FeasibilitySearch::Options so = s.search;
     so.convex_steering = true;  // the refined cells are convex: steer into them by LP
-    so.belief_lqr = s.belief_lqr;
     so.seed = s.seed;
     so.time_budget = std::max(1e-3, remaining());
     t = Clock::now();

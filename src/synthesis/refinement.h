@@ -24,6 +24,7 @@
 #include "idprtl/abstract_path.h"
 #include "idprtl/plan.h"
 #include "idprtl/problem.h"
+#include "idprtl/search.h"
 #include "idprtl/verify.h"
 
 namespace idprtl::internal {
@@ -36,8 +37,10 @@ class FailureRefinement {
  public:
   struct Settings {
     bool convex_stage = true;  // try the convex stage on the refined path first
-    int samples = 2000;        // Sparse-RRT samples per refined cell (0: no Sparse-RRT)
-    bool belief_lqr = false;
+    bool sparse_rrt = true;    // then the Sparse-RRT
+    /// The Sparse-RRT's options as the synthesizer sets them (samples, belief-LQR, noise
+    /// margin); the refinement sets its convex steering, seed and time budget.
+    FeasibilitySearch::Options search;
     std::uint64_t seed = 0;
     double time_budget = 10.0;           // wall seconds for the whole attempt
     double emptiness_cpu_seconds = 1.0;  // CPU budget of the refined product

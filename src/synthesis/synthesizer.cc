@@ -242,6 +242,17 @@ Synthesizer::Result Synthesizer::Solve() {
   // non-convex subformulas required up to the failed cell, in the product, then the
   // continuous layer on the refined run; each split set at most once.
   internal::FailureRefinement refinement(problem_);
+  // The Sparse-RRT's options that come from ours: every search (the slice, the full search,
+  // the refined path's) starts from these.
+  auto search_options = [&] {
+    FeasibilitySearch::Options o;
+    o.samples_per_cell = options_.samples;
+    o.belief_lqr = options_.belief_lqr;
+    o.noise_margin = options_.noise_margin;
+    o.noise_margin_eps_factor = options_.noise_margin_eps_factor;
+    o.noise_margin_fallback = options_.noise_margin_fallback;
+    return o;
+  };
 
   // With 7 or more non-constant state subformulas the explicit first-path search often gives
   // up (it declines above 12) and Z3's first path can take seconds (visit 10 boxes in any
@@ -410,14 +421,10 @@ Synthesizer::Result Synthesizer::Solve() {
     // Portfolio: a short Sparse-RRT slice, the convex stage, then the Sparse-RRT in full.
     std::string convex_note;
     if (options_.convex_stage && options_.rrt_first_samples > 0) {
-      FeasibilitySearch::Options slice;
+      FeasibilitySearch::Options slice = search_options();
       slice.samples_per_cell = problem_.system.n() <= options_.rrt_first_max_states
                                    ? options_.samples
                                    : std::min(options_.rrt_first_samples, options_.samples);
-      slice.belief_lqr = options_.belief_lqr;
-      slice.noise_margin = options_.noise_margin;
-      slice.noise_margin_eps_factor = options_.noise_margin_eps_factor;
-      slice.noise_margin_fallback = options_.noise_margin_fallback;
       slice.seed = (options_.seed + static_cast<std::uint64_t>(iteration)) ^ 0x9e3779b97f4a7c15ULL;
       slice.time_budget = std::max(1e-3, remaining());
       t = Clock::now();
@@ -479,12 +486,7 @@ Synthesizer::Result Synthesizer::Solve() {
       convex_note = std::string("convex stage ") + ToString(lp.status) + ": " + lp.message + "; ";
     }
 
-    FeasibilitySearch::Options so;
-    so.samples_per_cell = options_.samples;
-    so.belief_lqr = options_.belief_lqr;
-    so.noise_margin = options_.noise_margin;
-    so.noise_margin_eps_factor = options_.noise_margin_eps_factor;
-    so.noise_margin_fallback = options_.noise_margin_fallback;
+    FeasibilitySearch::Options so = search_options();
     so.seed = options_.seed + static_cast<std::uint64_t>(iteration);
     so.time_budget = std::max(1e-3, remaining());
     t = Clock::now();
@@ -538,8 +540,7 @@ Synthesizer::Result Synthesizer::Solve() {
       // cells (the closed-loop quadrotor: at its 11th search), where a refinement only costs.
       internal::FailureRefinement::Settings rs;
       rs.convex_stage = options_.convex_stage;
-      rs.samples = options_.samples;
-      rs.belief_lqr = options_.belief_lqr;
+      rs.search = search_options();
       rs.seed = so.seed ^ 0x5851f42d4c957f2dULL;
       rs.time_budget = std::max(1e-3, remaining());
       rs.emptiness_cpu_seconds = std::max(1.0, 0.1 * options_.time_limit);
