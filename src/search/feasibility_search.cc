@@ -607,9 +607,6 @@ int SearchCall::AddVertex(int parent, int cell, const Belief& b, const Eigen::Ma
   return v;
 }
 
-// Propagate (Algorithm 3, lines 10-20) from `vertex` towards `target` in `target_cell`, then
-// the walk that keeps the valid part: it stops at the first step that leaves the current cell
-// (or the state bounds), and ends with a vertex at the first entry into the next cell.
 bool SearchCall::ConvexSteer(int vertex, int cell, const Eigen::VectorXd& target) {
   if (convex_cells_.empty() || cell >= K_ || !convex_cells_[cell + 1]) return false;
   const std::vector<internal::SteerLiteral>* stay = convex_cells_[cell] ? &*convex_cells_[cell] : nullptr;
@@ -653,6 +650,9 @@ bool SearchCall::ConvexSteer(int vertex, int cell, const Eigen::VectorXd& target
   return false;
 }
 
+// Propagate (Algorithm 3, lines 10-20) from `vertex` towards `target` in `target_cell`, then
+// the walk that keeps the valid part: it stops at the first step that leaves the current cell
+// (or the state bounds), and ends with a vertex at the first entry into the next cell.
 void SearchCall::Expand(int vertex, int target_cell, Eigen::VectorXd target) {
   const Vertex& from = tree_.vertices[vertex];
   const int cell = from.cell;
