@@ -263,7 +263,7 @@ TEST(RequiredLiterals, PlanCellsGiveTheirAtomsPerPosition) {
   run.pop_back();  // one lap: positions 0..3
   std::string source;
   auto req = RequiredLiterals(pb, plan, cells, run, 3, &source);
-  EXPECT_EQ(source, "the atoms of the plan's discrete-path cells");
+  EXPECT_EQ(source, "the literals of the plan's discrete-path cells");
   ASSERT_EQ(req.size(), 5u);  // safe at 0..3, goal.x0.lo at 3 ("!nothing" is no literal)
   int goal = 0;
   for (const auto& q : req)

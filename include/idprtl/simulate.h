@@ -147,6 +147,17 @@ struct SimulationResult {
   int pairs_below_3se = 0;
   int pairs_below_090 = 0;
   double worst_pair_fraction = 1.0;
+  /// The same over *every* certified pair: each literal of each atom (h'x <= a and its
+  /// negation) at each position where the nominal belief certifies it (on S, or on S + D under
+  /// closed_loop), whether or not the formula needs it there -- the count of issue 12's
+  /// statement ("the (atom, position) pairs that the plan certifies"). `certified_worst` is the
+  /// lowest one (literal name and position; empty if there is no certified pair).
+  int certified_pairs = 0;
+  int certified_below_3se = 0;
+  int certified_below_090 = 0;
+  double certified_worst_fraction = 1.0;
+  std::string certified_worst_literal;
+  int certified_worst_position = -1;
   /// True trajectories of the first runs (positions 0..positions-1).
   std::vector<std::vector<Eigen::VectorXd>> sample_paths;
   double wall_seconds = 0.0;
@@ -160,8 +171,10 @@ struct SimulationResult {
 
 /// The literals the nominal plan needs and where, over a run of `positions` positions with the
 /// loop repeating from `loop_position`. With plan cells (`discrete_cells` non-empty and
-/// plan.cells set), the atom names of each position's cell (names that are no literal are
-/// skipped). Otherwise a witness of the formula on the nominal MLO run: the literal
+/// plan.cells set), what each position's cell requires: the literals it names, and for the
+/// propositional subformulas it names (the solver's cells) their literals at that position as
+/// in a witness (names that are neither are skipped; if the run does not hold a named
+/// subformula where its cell says, the plan's cells are not followed). Otherwise a witness of the formula on the nominal MLO run: the literal
 /// positions a proof of the formula uses (for a disjunction of literals, the one with the
 /// largest margin; for U, the first position where the right side holds). `source` says
 /// which.

@@ -45,7 +45,12 @@ class Synthesizer {
     /// state-dependent noise only).
     bool noise_margin = true;
     double noise_margin_eps_factor = 2.0;
+    /// With the margin, the searches of a merged abstract path run with the margin alone for
+    /// their first `margin_only_attempts` attempts (and while less than half of `time_limit`
+    /// is used); the later ones may fall back to the search without it
+    /// (FeasibilitySearch::Options::noise_margin_fallback). False: never fall back.
     bool noise_margin_fallback = true;
+    int margin_only_attempts = 10;
     /// Portfolio: before the convex stage, a short Sparse-RRT slice with this many samples per
     /// cell (0: none). On small problems the Sparse-RRT usually needs far fewer LP-solve-times
     /// than the convex stage (docs/feasibility_search.md measures both); its tree is kept, so

@@ -706,9 +706,11 @@ void SearchCall::Expand(int vertex, int target_cell, Eigen::VectorXd target) {
 }
 
 // Walk() ends at this belief: out of the state bounds, in the next cell, or out of this one.
+// With the noise margin a belief in the next cell on S + D ends the walk only where the margin
+// certifies it too (Walk), which this test does not know: it stops there only without it.
 bool SearchCall::WalkStopsAt(int cell, const Belief& b, const Eigen::MatrixXd& D) const {
-  return !pb_.state_bounds.Contains(b.mean) || (cell < K_ && HoldsChance(cell + 1, b, D)) ||
-         !HoldsChance(cell, b, D);
+  return !pb_.state_bounds.Contains(b.mean) ||
+         (cell < K_ && !margin_.active() && HoldsChance(cell + 1, b, D)) || !HoldsChance(cell, b, D);
 }
 
 void SearchCall::Walk(int vertex, int cell, const SteeringRun& run,
@@ -750,11 +752,11 @@ void SearchCall::Walk(int vertex, int cell, const SteeringRun& run,
     static const Eigen::MatrixXd kNone;
     const Eigen::MatrixXd& Dj = closed ? D[j] : kNone;
     if (!pb_.state_bounds.Contains(b.mean)) break;
-    if (cell < K_ && HoldsChance(cell + 1, b, Dj)) {
-      // With the margin, a belief where the contract's S + D already certifies the next cell
-      // but the margin does not is no position of the run: a witness of the formula on S + D
-      // (the verifier's, simulate's) would take it as the visit of the next cell.
-      if (margin && !MarginHolds(cell + 1, b.mean, run_margin_[j])) break;
+    // With the margin, a belief where the contract's S + D certifies the next cell but the
+    // margin does not is no visit yet: the run stays in this cell there (where it holds this
+    // cell's requirements) and the plan's cells put the visit where the margin holds too.
+    if (cell < K_ && HoldsChance(cell + 1, b, Dj) &&
+        (!margin || MarginHolds(cell + 1, b.mean, run_margin_[j]))) {
       last_valid = j;
       end_cell = cell + 1;
       break;

@@ -341,6 +341,7 @@ bool Project(const InputBounds& ib, Eigen::VectorXd* u) {
 // What one worker accumulates; integers only, so that the sums do not depend on the split.
 struct Tally {
   std::vector<long long> req_true, req_belief;
+  std::vector<long long> cert_true;  // per certified pair (Shared::certified)
   std::vector<long long> conj_true, conj_belief;
   long long belief_ok = 0, true_ok = 0, projected = 0, steps = 0, left_bounds = 0;
 };
@@ -352,6 +353,7 @@ struct Shared {
   const Layout& lay;
   const std::vector<Belief>& nominal;  // the plan's MLO beliefs b[0..H]
   const std::vector<RequiredLiteral>& required;
+  const std::vector<RequiredLiteral>& certified;  // every literal certified on the nominal run
   std::vector<int> nodes;  // the root, then its top-level conjuncts
   Eigen::MatrixXd gain;
   Eigen::MatrixXd sqrt_R, sqrt_S0;
@@ -371,6 +373,7 @@ class Executor {
         truth_true_(sh.pb, sh.lay.positions) {
     tally_.req_true.assign(sh.required.size(), 0);
     tally_.req_belief.assign(sh.required.size(), 0);
+    tally_.cert_true.assign(sh.certified.size(), 0);
     tally_.conj_true.assign(sh.nodes.size(), 0);
     tally_.conj_belief.assign(sh.nodes.size(), 0);
   }
@@ -460,6 +463,8 @@ class Executor {
       tally_.req_true[i] += truth_true_.at(r.position, r.literal);
       tally_.req_belief[i] += truth_belief_.at(r.position, r.literal);
     }
+    for (size_t i = 0; i < sh_.certified.size(); ++i)
+      tally_.cert_true[i] += truth_true_.at(sh_.certified[i].position, sh_.certified[i].literal);
   }
 
   const Tally& tally() const { return tally_; }
@@ -544,43 +549,66 @@ std::vector<RequiredLiteral> RequiredLiterals(const Problem& pb, const Plan& pla
                                               std::string* source) {
   const int P = static_cast<int>(run.size());
   std::vector<RequiredLiteral> out;
-  if (!cells.empty() && static_cast<int>(plan.cells.size()) == plan.steps() + 1) {
-    std::map<std::string, Literal> by_name;
-    for (int a = 0; a < static_cast<int>(pb.atoms.size()); ++a) {
-      by_name[pb.atoms[a].name] = {a, false};
-      by_name["!" + pb.atoms[a].name] = {a, true};
-    }
-    Layout lay;
-    lay.loop = plan.loop_start;
-    lay.period = plan.loop_start ? plan.steps() - *plan.loop_start : 0;
-    for (int pos = 0; pos < P; ++pos) {
-      const int cell = plan.cells[lay.StepOf(pos).first];
-      if (cell < 0 || cell >= static_cast<int>(cells.size())) continue;
-      for (const std::string& name : cells[cell]) {
-        auto it = by_name.find(name);
-        if (it != by_name.end()) out.push_back({it->second, pos});
-      }
-    }
-    std::sort(out.begin(), out.end(), [](const RequiredLiteral& a, const RequiredLiteral& b) {
-      return std::tie(a.literal, a.position) < std::tie(b.literal, b.position);
-    });
-    out.erase(std::unique(out.begin(), out.end(),
-                          [](const RequiredLiteral& a, const RequiredLiteral& b) {
-                            return a.literal == b.literal && a.position == b.position;
-                          }),
-              out.end());
-    if (!out.empty()) {
-      if (source) *source = "the atoms of the plan's discrete-path cells";
-      return out;
-    }
-    // Cells written as subformulas (the solver's `!line`, `pole1 | pline`) name no single
-    // literal: fall back to a witness of the formula, below.
-  }
   TruthTable table(pb, P);
   for (int pos = 0; pos < P; ++pos) table.SetBelief(pb, pos, run[pos].mean, run[pos].covariance);
   LassoEvaluation ev(pb.formula, P, loop_position, LeafLevel::kLiterals, [&](int node, int pos) {
     return table.at(pos, pb.formula.node(node).literal) != 0;
   });
+  auto sorted = [](std::vector<RequiredLiteral> v) {
+    std::sort(v.begin(), v.end(), [](const RequiredLiteral& a, const RequiredLiteral& b) {
+      return std::tie(a.literal, a.position) < std::tie(b.literal, b.position);
+    });
+    v.erase(std::unique(v.begin(), v.end(),
+                        [](const RequiredLiteral& a, const RequiredLiteral& b) {
+                          return a.literal == b.literal && a.position == b.position;
+                        }),
+            v.end());
+    return v;
+  };
+  if (!cells.empty() && static_cast<int>(plan.cells.size()) == plan.steps() + 1) {
+    // The plan's own certificate: at each position, what its discrete-path cell requires. A
+    // cell names atoms' literals or propositional subformulas (the solver's `!line`, `pole1`,
+    // `pole1 | pline`); a subformula gives its literals at that position as in a witness (both
+    // sides of a conjunction, the more robust side of a disjunction that holds).
+    std::map<std::string, Literal> by_name;
+    for (int a = 0; a < static_cast<int>(pb.atoms.size()); ++a) {
+      by_name[pb.atoms[a].name] = {a, false};
+      by_name["!" + pb.atoms[a].name] = {a, true};
+    }
+    std::map<std::string, int> node_by_name;
+    for (int node = 0; node < pb.formula.size(); ++node)
+      if (pb.formula.IsPropositional(node)) node_by_name.emplace(pb.NodeString(node), node);
+    Witness w(pb, run, ev);
+    bool complete = true;
+    Layout lay;
+    lay.loop = plan.loop_start;
+    lay.period = plan.loop_start ? plan.steps() - *plan.loop_start : 0;
+    for (int pos = 0; pos < P && complete; ++pos) {
+      const int cell = plan.cells[lay.StepOf(pos).first];
+      if (cell < 0 || cell >= static_cast<int>(cells.size())) continue;
+      for (const std::string& name : cells[cell]) {
+        if (auto it = by_name.find(name); it != by_name.end()) {
+          out.push_back({it->second, pos});
+        } else if (auto nt = node_by_name.find(name); nt != node_by_name.end()) {
+          if (!ev.Holds(nt->second, pos)) {
+            complete = false;  // the run does not hold its cell here: no certificate to follow
+            break;
+          }
+          w.Collect(nt->second, pos);
+        }  // a name that is neither is skipped
+      }
+    }
+    if (complete) {
+      std::vector<RequiredLiteral> taken = w.Take();
+      out.insert(out.end(), taken.begin(), taken.end());
+      out = sorted(std::move(out));
+      if (!out.empty()) {
+        if (source) *source = "the literals of the plan's discrete-path cells";
+        return out;
+      }
+    }
+    out.clear();
+  }
   if (!ev.Holds()) {
     // No witness: every formula literal wherever it holds on the nominal run.
     for (const Literal& l : pb.formula.LiteralsUnder(pb.formula.root()))
@@ -641,6 +669,17 @@ SimulationResult Simulate(const Problem& pb, const Plan& plan, const SimulateOpt
   res.loop_position = lay.loop_position;
   res.required =
       RequiredLiterals(pb, plan, cells, nominal_run, lay.loop_position, &res.required_source);
+  // Every literal certified anywhere on the nominal run (S + D under closed_loop, as above).
+  std::vector<RequiredLiteral> certified;
+  {
+    TruthTable table(pb, lay.positions);
+    for (int pos = 0; pos < lay.positions; ++pos) {
+      table.SetBelief(pb, pos, nominal_run[pos].mean, nominal_run[pos].covariance);
+      for (int a = 0; a < static_cast<int>(pb.atoms.size()); ++a)
+        for (bool negated : {false, true})
+          if (table.at(pos, {a, negated})) certified.push_back({{a, negated}, pos});
+    }
+  }
 
   const int n = pb.system.n(), m = pb.system.m();
   Shared sh{pb,
@@ -649,6 +688,7 @@ SimulationResult Simulate(const Problem& pb, const Plan& plan, const SimulateOpt
             lay,
             beliefs,
             res.required,
+            certified,
             Conjuncts(pb),
             Eigen::MatrixXd::Zero(m, n),
             PsdSqrt(pb.system.disturbance),
@@ -760,6 +800,7 @@ SimulationResult Simulate(const Problem& pb, const Plan& plan, const SimulateOpt
   Tally total;
   total.req_true.assign(res.required.size(), 0);
   total.req_belief.assign(res.required.size(), 0);
+  total.cert_true.assign(certified.size(), 0);
   for (const Executor& w : workers) {
     const Tally& t = w.tally();
     total.belief_ok += t.belief_ok;
@@ -771,6 +812,7 @@ SimulationResult Simulate(const Problem& pb, const Plan& plan, const SimulateOpt
       total.req_true[i] += t.req_true[i];
       total.req_belief[i] += t.req_belief[i];
     }
+    for (size_t i = 0; i < certified.size(); ++i) total.cert_true[i] += t.cert_true[i];
     total.conj_true.resize(sh.nodes.size(), 0);
     total.conj_belief.resize(sh.nodes.size(), 0);
     for (size_t i = 0; i < sh.nodes.size(); ++i) {
@@ -829,6 +871,20 @@ SimulationResult Simulate(const Problem& pb, const Plan& plan, const SimulateOpt
   }
   if (static_cast<int>(all.size()) > opt.worst_positions) all.resize(opt.worst_positions);
   res.worst = std::move(all);
+  res.certified_pairs = static_cast<int>(certified.size());
+  for (size_t i = 0; i < certified.size(); ++i) {
+    const RequiredLiteral& c = certified[i];
+    const double target = 1.0 - pb.atoms[c.literal.atom].eps;
+    const double se = std::sqrt(target * (1.0 - target) / std::max(1, opt.runs));
+    const double fraction = static_cast<double>(total.cert_true[i]) / std::max(1, opt.runs);
+    if (fraction < target - 3.0 * se) ++res.certified_below_3se;
+    if (fraction < 0.9) ++res.certified_below_090;
+    if (fraction < res.certified_worst_fraction || res.certified_worst_position < 0) {
+      res.certified_worst_fraction = fraction;
+      res.certified_worst_literal = LiteralName(pb, c.literal);
+      res.certified_worst_position = c.position;
+    }
+  }
   res.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return res;
 }
@@ -873,6 +929,12 @@ std::string SimulationResult::BriefReport() const {
     os << "  required pairs below 1 - eps - 3 SE on the true state: " << pairs_below_3se << "/"
        << required.size() << " = " << static_cast<double>(pairs_below_3se) / required.size()
        << ", below 0.9: " << pairs_below_090 << ", worst " << worst_pair_fraction << "\n";
+  if (certified_pairs > 0)
+    os << "  every certified pair (each literal wherever the plan's beliefs certify it), true state: "
+       << certified_below_3se << "/" << certified_pairs << " = "
+       << static_cast<double>(certified_below_3se) / certified_pairs << " below 1 - eps - 3 SE, below 0.9: "
+       << certified_below_090 << ", worst " << certified_worst_fraction << " (" << certified_worst_literal
+       << " at position " << certified_worst_position << ")\n";
   if (!worst.empty()) {
     os << "  worst positions (true state):\n";
     for (const PositionFigures& w : worst)
@@ -926,6 +988,12 @@ std::string SimulationResult::ToJson(const Problem& pb, bool timing) const {
                    {"pairs_below_0.9", pairs_below_090},
                    {"worst_pair_fraction", worst_pair_fraction},
                    {"literals", lits}};
+  j["certified"] = {{"pairs", certified_pairs},
+                    {"pairs_below_3se", certified_below_3se},
+                    {"pairs_below_0.9", certified_below_090},
+                    {"worst_pair_fraction", certified_worst_fraction},
+                    {"worst_literal", certified_worst_literal},
+                    {"worst_position", certified_worst_position}};
   Json worst_j = Json::array();
   for (const PositionFigures& w : worst)
     worst_j.push_back({{"literal", w.literal},

@@ -244,13 +244,21 @@ Synthesizer::Result Synthesizer::Solve() {
   internal::FailureRefinement refinement(problem_);
   // The Sparse-RRT's options that come from ours: every search (the slice, the full search,
   // the refined path's) starts from these.
-  auto search_options = [&] {
+  // `failures`: the searches of this merged path that failed so far. The margin's plans are
+  // the ones whose chances hold when flown (docs/closed_loop.md), so the fallback to the
+  // search without it waits until the margin had `margin_only_attempts` searches of the path
+  // (or half the time limit is used): a fallback in the first search that fails gave the
+  // closed-loop quadrotor plans without the margin on seeds where a later search with it
+  // succeeds.
+  auto search_options = [&](int failures) {
     FeasibilitySearch::Options o;
     o.samples_per_cell = options_.samples;
     o.belief_lqr = options_.belief_lqr;
     o.noise_margin = options_.noise_margin;
     o.noise_margin_eps_factor = options_.noise_margin_eps_factor;
-    o.noise_margin_fallback = options_.noise_margin_fallback;
+    o.noise_margin_fallback =
+        options_.noise_margin_fallback &&
+        (failures >= options_.margin_only_attempts || Since(start) > 0.5 * options_.time_limit);
     return o;
   };
 
@@ -421,7 +429,7 @@ Synthesizer::Result Synthesizer::Solve() {
     // Portfolio: a short Sparse-RRT slice, the convex stage, then the Sparse-RRT in full.
     std::string convex_note;
     if (options_.convex_stage && options_.rrt_first_samples > 0) {
-      FeasibilitySearch::Options slice = search_options();
+      FeasibilitySearch::Options slice = search_options(search_failures[convex_key(path)]);
       slice.samples_per_cell = problem_.system.n() <= options_.rrt_first_max_states
                                    ? options_.samples
                                    : std::min(options_.rrt_first_samples, options_.samples);
@@ -486,7 +494,7 @@ Synthesizer::Result Synthesizer::Solve() {
       convex_note = std::string("convex stage ") + ToString(lp.status) + ": " + lp.message + "; ";
     }
 
-    FeasibilitySearch::Options so = search_options();
+    FeasibilitySearch::Options so = search_options(search_failures[convex_key(path)]);
     so.seed = options_.seed + static_cast<std::uint64_t>(iteration);
     so.time_budget = std::max(1e-3, remaining());
     t = Clock::now();
@@ -540,7 +548,7 @@ Synthesizer::Result Synthesizer::Solve() {
       // cells (the closed-loop quadrotor: at its 11th search), where a refinement only costs.
       internal::FailureRefinement::Settings rs;
       rs.convex_stage = options_.convex_stage;
-      rs.search = search_options();
+      rs.search = search_options(kSearchAttempts);  // every search of the path has failed
       rs.seed = so.seed ^ 0x5851f42d4c957f2dULL;
       rs.time_budget = std::max(1e-3, remaining());
       rs.emptiness_cpu_seconds = std::max(1.0, 0.1 * options_.time_limit);
