@@ -8,6 +8,7 @@
 #include <cmath>
 #include <random>
 
+#include "idprtl/abstract_path.h"
 #include "idprtl/belief.h"
 #include "idprtl/control.h"
 #include "idprtl/plan.h"
@@ -138,7 +139,10 @@ TEST(NoiseMargin, TheMarginsPlanHoldsItsCertifiedPairsWhenFlown) {
     opt.seed = 1;
     opt.threads = 2;
     opt.sample_paths = 0;
-    return Simulate(pb, *r.plan, opt);
+    // The pairs of the plan's own certificate: its cells (as `idprtl simulate` does).
+    std::vector<std::vector<std::string>> cells;
+    for (const auto& cell : r.path->required) cells.push_back(CellNames(pb, cell));
+    return Simulate(pb, *r.plan, opt, cells);
   };
   const SimulationResult without = fly(false);
   const SimulationResult with = fly(true);
@@ -147,6 +151,51 @@ TEST(NoiseMargin, TheMarginsPlanHoldsItsCertifiedPairsWhenFlown) {
   EXPECT_GE(without.pairs_below_3se, 1) << "worst " << without.worst_pair_fraction;
   EXPECT_EQ(with.pairs_below_3se, 0) << "worst " << with.worst_pair_fraction;
   EXPECT_GT(with.worst_pair_fraction, without.worst_pair_fraction);
+}
+
+// A visit that S + D certifies but the margin does not is no visit yet: the run stays in its
+// cell there and the plan's cell changes where the margin certifies the next cell as well.
+// Before, such a belief ended the walk, so a plan never passed through one (the first
+// expectation below failed); every cell entry of the plan holds on the margin.
+TEST(NoiseMargin, AVisitWaitsUntilTheMarginCertifiesIt) {
+  const Problem pb = LoadSpec(testing::SourcePath("tests/data/specs/closed_loop_2d_camera.yaml"));
+  Synthesizer::Options so = Synthesizer::Options::FromProblem(pb);
+  so.seed = 0;
+  so.noise_margin_fallback = false;
+  Synthesizer synthesizer(pb, so);
+  const Synthesizer::Result r = synthesizer.Solve();
+  ASSERT_EQ(r.status, Synthesizer::Status::kFeasible) << r.message;
+  const Plan& plan = *r.plan;
+  ASSERT_TRUE(VerifyPlan(pb, plan).valid);
+  ASSERT_EQ(static_cast<int>(plan.cells.size()), plan.steps() + 1);
+  const ChanceModel chance(pb);
+  const std::vector<Belief> beliefs = SimulatePlan(BeliefDynamics(pb), pb.initial, plan.inputs);
+  const std::vector<Eigen::MatrixXd> D = chance.EstimateCovariances(beliefs);
+  const internal::NoiseMargin margin(pb, chance, true);
+  ASSERT_TRUE(margin.active());
+  const std::vector<Eigen::MatrixXd> sigma = margin.Along(beliefs);
+  Problem at_margin = pb;  // the margin's atoms: chance 1 - 2 eps (the default factor)
+  for (Atom& atom : at_margin.atoms) atom.q = ChanceQuantile(std::min(0.5, 2.0 * atom.eps));
+  auto holds = [&](const Problem& p, int cell, const Eigen::VectorXd& mean, const Eigen::MatrixXd& P) {
+    for (int node : r.path->required[cell])
+      if (!HoldsAtBelief(p, node, Belief{mean, P})) return false;
+    return true;
+  };
+  int waited = 0, entries = 0;
+  for (int k = 1; k <= plan.steps(); ++k) {
+    const int cell = plan.cells[k];
+    const Eigen::VectorXd& m = beliefs[k].mean;
+    const Eigen::MatrixXd contract = chance.Covariance(beliefs[k].covariance, D[k]);
+    if (cell != plan.cells[k - 1]) {
+      ++entries;
+      EXPECT_TRUE(holds(at_margin, cell, m, margin.State(sigma[k]))) << "entry of cell " << cell << " at " << k;
+    } else if (cell + 1 < static_cast<int>(r.path->required.size()) && holds(pb, cell + 1, m, contract) &&
+               !holds(at_margin, cell + 1, m, margin.State(sigma[k]))) {
+      ++waited;  // S + D certifies the next cell here, the margin not yet
+    }
+  }
+  EXPECT_GE(entries, 1);
+  EXPECT_GE(waited, 1);
 }
 
 }  // namespace

@@ -10,10 +10,12 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "idprtl/abstract_path.h"
 #include "idprtl/belief.h"
 #include "idprtl/error.h"
 #include "idprtl/plan.h"
 #include "idprtl/spec.h"
+#include "idprtl/synthesis.h"
 #include "test_util.h"
 
 namespace idprtl {
@@ -269,6 +271,73 @@ TEST(RequiredLiterals, PlanCellsGiveTheirAtomsPerPosition) {
   for (const auto& q : req)
     if (pb.atoms[q.literal.atom].name == "goal.x0.lo") goal += q.position == 3;
   EXPECT_EQ(goal, 1);
+}
+
+// The solver's cells name subformulas (`!line`, `pole1`): the required pairs are then the
+// plan's own certificate, each cell's literals at the positions the plan gives it (one face of
+// the line's complement, the more robust one, everywhere; pole1's six faces where the plan's
+// cell is the pole1 cell, and nowhere else).
+TEST(RequiredLiterals, PlanCellsNamingSubformulasGiveTheirLiteralsWhereThePlanSays) {
+  Problem pb = Quadrotor();
+  Synthesizer::Options so = Synthesizer::Options::FromProblem(pb);
+  so.seed = 0;
+  const Synthesizer::Result solved = Synthesizer(pb, so).Solve();
+  ASSERT_EQ(solved.status, Synthesizer::Status::kFeasible) << solved.message;
+  const Plan& plan = *solved.plan;
+  ASSERT_EQ(static_cast<int>(plan.cells.size()), plan.steps() + 1);
+  std::vector<std::vector<std::string>> cells;
+  for (const auto& cell : solved.path->required) cells.push_back(CellNames(pb, cell));
+  int pole1_cell = -1;
+  for (size_t c = 0; c < cells.size(); ++c)
+    for (const std::string& name : cells[c])
+      if (name == "pole1") pole1_cell = static_cast<int>(c);
+  ASSERT_GE(pole1_cell, 0);
+  SimulateOptions opt;
+  opt.runs = 20;
+  SimulationResult r = Simulate(pb, plan, opt, cells);
+  EXPECT_EQ(r.required_source, "the literals of the plan's discrete-path cells");
+  std::vector<int> line_faces(r.positions, 0), pole1_faces(r.positions, 0);
+  for (const RequiredLiteral& q : r.required) {
+    const std::string name = pb.atoms[q.literal.atom].name;
+    if (name.rfind("line.", 0) == 0) ++line_faces[q.position];
+    if (name.rfind("pole1.", 0) == 0) ++pole1_faces[q.position];
+  }
+  int pole1_positions = 0;
+  for (int pos = 0; pos < r.positions; ++pos) {
+    EXPECT_EQ(line_faces[pos], 1) << pos;
+    const int step = std::min(pos, plan.steps());
+    const bool in_pole1 = plan.cells[step] == pole1_cell;
+    EXPECT_EQ(pole1_faces[pos], in_pole1 ? 6 : 0) << pos;
+    pole1_positions += in_pole1;
+  }
+  EXPECT_GE(pole1_positions, 1);
+}
+
+// Every certified pair: each literal of each atom wherever the nominal belief certifies it.
+// The tiny ramp certifies 3 literals at each of its 8 positions (safe; goal's upper face; its
+// lower face's negation on the ramp, the face itself at the hover), and all hold when flown.
+TEST(Simulate, CountsEveryCertifiedPair) {
+  Problem pb = SpecFromText(kTinyNoiseSpec);
+  Plan plan = ScalarPlan({1, 1, 1, 0}, 3);
+  SimulateOptions opt;
+  opt.runs = 100;
+  opt.laps = 5;
+  SimulationResult r = Simulate(pb, plan, opt);
+  ASSERT_EQ(r.positions, 8);
+  EXPECT_EQ(r.certified_pairs, 24);
+  EXPECT_EQ(r.certified_below_3se, 0);
+  EXPECT_EQ(r.certified_below_090, 0);
+  EXPECT_DOUBLE_EQ(r.certified_worst_fraction, 1.0);
+  // The MLO quadrotor plan (the finding): thousands of certified pairs, hundreds of
+  // them far below their chance when flown.
+  Problem quad = Quadrotor();
+  opt.runs = 200;
+  opt.laps.reset();
+  SimulationResult q = Simulate(quad, QuadrotorPlan(), opt);
+  EXPECT_GT(q.certified_pairs, 5000);
+  EXPECT_GT(q.certified_below_090, 100);
+  EXPECT_LT(q.certified_worst_fraction, 0.8);
+  EXPECT_FALSE(q.certified_worst_literal.empty());
 }
 
 TEST(Simulate, PlanThatDoesNotFitTheSpecIsRejectedWithItsKey) {
