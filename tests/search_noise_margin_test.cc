@@ -198,5 +198,37 @@ TEST(NoiseMargin, AVisitWaitsUntilTheMarginCertifiesIt) {
   EXPECT_GE(waited, 1);
 }
 
+// The fallback to the search without the margin waits: the searches of a path run with the
+// margin alone for their first margin_only_attempts (Synthesizer::Options). A margin at chance
+// 1 - 1e-12 eps cannot be met, so with 2 margin-only attempts the first two searches fail and
+// the plan comes from a later one's fallback; with 0, the first search may fall back.
+TEST(NoiseMargin, TheFallbackWaitsForTheMarginOnlyAttempts) {
+  const Problem pb = LoadSpec(testing::SourcePath("tests/data/specs/closed_loop_2d_camera.yaml"));
+  auto solve = [&](int margin_only, std::vector<Synthesizer::Iteration>* its) {
+    Synthesizer::Options so = Synthesizer::Options::FromProblem(pb);
+    so.seed = 0;
+    so.samples = 300;
+    so.noise_margin_eps_factor = 1e-12;
+    so.margin_only_attempts = margin_only;
+    Synthesizer synthesizer(pb, so);
+    synthesizer.set_progress([&](const Synthesizer::Iteration& it) { its->push_back(it); });
+    return synthesizer.Solve();
+  };
+  std::vector<Synthesizer::Iteration> waited, at_once;
+  const Synthesizer::Result w = solve(2, &waited);
+  const Synthesizer::Result a = solve(0, &at_once);
+  ASSERT_EQ(w.status, Synthesizer::Status::kFeasible) << w.message;
+  ASSERT_EQ(a.status, Synthesizer::Status::kFeasible) << a.message;
+  ASSERT_GE(waited.size(), 3u);
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_FALSE(waited[i].success) << waited[i].outcome;
+    EXPECT_EQ(waited[i].outcome.find("without the noise margin"), std::string::npos) << waited[i].outcome;
+  }
+  EXPECT_TRUE(waited.back().success);
+  EXPECT_NE(waited.back().outcome.find("without the noise margin"), std::string::npos) << waited.back().outcome;
+  EXPECT_LT(at_once.size(), waited.size());
+  EXPECT_NE(at_once.back().outcome.find("without the noise margin"), std::string::npos) << at_once.back().outcome;
+}
+
 }  // namespace
 }  // namespace idprtl

@@ -128,6 +128,10 @@ TEST(Synthesizer, OptionsAreValidated) {
   o.time_limit = 0;
   EXPECT_FALSE(o.IsValid(&why));
   EXPECT_EQ(why, "time_limit must be positive");
+  o.time_limit = 1;
+  o.margin_only_attempts = -1;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_EQ(why, "margin_only_attempts must be non-negative");
 }
 
 TEST(SolveCli, QuadrotorSolvesAndTheWrittenPlanVerifies) {

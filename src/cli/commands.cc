@@ -207,8 +207,8 @@ void Commands::Register(CLI::App& app) {
                   "true state (default: the search also requires the atoms with W's expectation over N(m, S + D); "
                   "docs/closed_loop.md)");
   solve->add_flag("--no-margin-fallback", solve_.no_margin_fallback,
-                  "with the noise margin: no fallback to the search without it (default: fall back when the "
-                  "search with the margin finds no plan)");
+                  "with the noise margin: no fallback to the search without it (default: a search of an abstract "
+                  "path may fall back once 10 searches of it with the margin failed or half the time limit is used)");
   solve->add_option("--noise-margin-eps-factor", solve_.noise_margin_eps_factor,
                     "the margin's atoms hold at chance 1 - FACTOR eps (default 2; 1: the spec's own level)")
       ->check(kPositive);

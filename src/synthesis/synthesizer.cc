@@ -105,6 +105,7 @@ bool Synthesizer::Options::IsValid(std::string* error) const {
   if (rrt_first_samples < 0) return *error = "rrt_first_samples must be non-negative", false;
   if (!(noise_margin_eps_factor > 0) || !std::isfinite(noise_margin_eps_factor))
     return *error = "noise_margin_eps_factor must be a positive number", false;
+  if (margin_only_attempts < 0) return *error = "margin_only_attempts must be non-negative", false;
   return true;
 }
 
