@@ -155,6 +155,28 @@ TEST(SynthesisRefinement, SparseRrtCrossesTheSteppingStonesOnTheRefinedPath) {
   EXPECT_EQ(r.path->size(), 17);  // the coarse image of the refined path: one cell per stone
 }
 
+// A loop stuck search after search: with the Sparse-RRT alone every cell of the patrol is
+// reached but its loop does not close. After three such searches in a row the refinement is
+// asked at once (its convex cells close the loop), rather than after all 20 searches of the
+// path (before: 20 iterations, 6 s).
+TEST(SynthesisRefinement, AStuckLoopIsRefinedAfterThreeSearches) {
+  const Problem pb = LoadSpec(testing::SourcePath("tests/data/specs/closed_loop_patrol.yaml"));
+  Synthesizer::Options o = Synthesizer::Options::FromProblem(pb);
+  o.convex_stage = false;
+  o.seed = 0;
+  o.time_limit = 60;
+  std::vector<Synthesizer::Iteration> its;
+  Synthesizer synthesizer(pb, o);
+  synthesizer.set_progress([&](const Synthesizer::Iteration& it) { its.push_back(it); });
+  const Synthesizer::Result r = synthesizer.Solve();
+  ASSERT_EQ(r.status, Synthesizer::Status::kFeasible) << r.message;
+  EXPECT_TRUE(VerifyPlan(pb, *r.plan).valid);
+  EXPECT_EQ(r.statistics.refinements, 1);
+  ASSERT_EQ(its.size(), 3u);
+  for (const Synthesizer::Iteration& it : its) EXPECT_EQ(it.deepest_cell, it.cells - 1) << it.outcome;
+  EXPECT_NE(its.back().outcome.find("feasible on the refined path"), std::string::npos) << its.back().outcome;
+}
+
 TEST(SynthesisRefinement, ConvexSteeringStepsMustBePositive) {
   FeasibilitySearch::Options o;
   o.convex_steering_steps = 0;

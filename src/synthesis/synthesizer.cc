@@ -301,6 +301,8 @@ Synthesizer::Result Synthesizer::Solve() {
   bool shortcut_pending = !automatic_bound;
   std::string shortest_note;  // set when the shortest-run search answered for BMC
   std::map<std::string, int> search_failures;  // Sparse-RRT failures per merged path
+  std::map<std::string, int> loop_only_failures;  // of them, the last ones in a row that only missed the loop
+  constexpr int kLoopOnlyFailuresBeforeRefining = 3;
   for (int iteration = 0;; ++iteration) {
     if (stopped()) return finish(Status::kUnknown, "interrupted");
     if (remaining() <= 0) return finish(Status::kUnknown, "time limit of " + std::to_string(options_.time_limit) + " s reached");
@@ -534,7 +536,18 @@ Synthesizer::Result Synthesizer::Solve() {
     // A failed Sparse-RRT search is no proof, and since blocks are on merged required sets a
     // block excludes every labelling of this search problem: the same merged path is searched
     // again first (new seeds, the cached tree grows on), up to kSearchAttempts searches.
-    if (++search_failures[convex_key(path)] < kSearchAttempts && remaining() > 0) {
+    const std::string key = convex_key(path);
+    const int failures = ++search_failures[key];
+    int& loop_streak = loop_only_failures[key];
+    loop_streak = found.only_loop_failed ? loop_streak + 1 : 0;
+    const bool attempts_left = failures < kSearchAttempts && remaining() > 0;
+    // Every cell reached and the loop not closed, search after search: the tree grows on, but
+    // another seed rarely closes that loop; the refined path's convex cells often do (a
+    // closed-loop patrol: 20 such searches, then solved on the refined path). So after
+    // kLoopOnlyFailuresBeforeRefining of them in a row the refinement is asked at once; if it
+    // fails the searches go on.
+    const bool loop_stuck = found.only_loop_failed && loop_streak == kLoopOnlyFailuresBeforeRefining;
+    if (attempts_left && !loop_stuck) {
       first_proposal = proposed;
       it.outcome = convex_note + "not reached (deepest cell " + std::to_string(found.deepest_cell) +
                    "); searched again";
@@ -543,13 +556,14 @@ Synthesizer::Result Synthesizer::Solve() {
       continue;
     }
     if (remaining() > 0) {
-      // Before the coarse path is blocked (its searches are used up): refine the non-convex
-      // cells up to the failure (a set of split subformulas is asked once only). Not sooner:
-      // a failed Sparse-RRT search is often luck, and a later seed succeeds on the coarse
-      // cells (the closed-loop quadrotor: at its 11th search), where a refinement only costs.
+      // Before the coarse path is blocked (its searches are used up), or when its loop is stuck:
+      // refine the non-convex cells up to the failure (a set of split subformulas is asked once
+      // only). Not at the first failure: a failed Sparse-RRT search is often luck, and a later
+      // seed succeeds on the coarse cells (the closed-loop quadrotor: at its 11th search),
+      // where a refinement only costs.
       internal::FailureRefinement::Settings rs;
       rs.convex_stage = options_.convex_stage;
-      rs.search = search_options(kSearchAttempts);  // every search of the path has failed
+      rs.search = search_options(failures);
       rs.seed = so.seed ^ 0x5851f42d4c957f2dULL;
       rs.time_budget = std::max(1e-3, remaining());
       rs.emptiness_cpu_seconds = std::max(1.0, 0.1 * options_.time_limit);
@@ -581,6 +595,14 @@ Synthesizer::Result Synthesizer::Solve() {
       }
       if (stopped()) return finish(Status::kUnknown, "interrupted");
       if (ro.kind != RK::kNotTried) convex_note += "refinement: " + ro.message + "; ";
+      if (attempts_left && remaining() > 0) {
+        first_proposal = proposed;
+        it.outcome = convex_note + "not reached (deepest cell " + std::to_string(found.deepest_cell) +
+                     "); searched again";
+        it.elapsed = Since(start);
+        if (progress_) progress_(it);
+        continue;
+      }
     }
     if (found.only_loop_failed || failed >= path.size()) {
       planner->Block(Counterexample::ExactLasso(proposed));
