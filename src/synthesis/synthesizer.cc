@@ -547,12 +547,16 @@ Synthesizer::Result Synthesizer::Solve() {
     // kLoopOnlyFailuresBeforeRefining of them in a row the refinement is asked at once; if it
     // fails the searches go on.
     const bool loop_stuck = found.only_loop_failed && loop_streak == kLoopOnlyFailuresBeforeRefining;
-    if (attempts_left && !loop_stuck) {
+    // The same merged path is proposed again for the next search.
+    auto search_again = [&] {
       first_proposal = proposed;
       it.outcome = convex_note + "not reached (deepest cell " + std::to_string(found.deepest_cell) +
                    "); searched again";
       it.elapsed = Since(start);
       if (progress_) progress_(it);
+    };
+    if (attempts_left && !loop_stuck) {
+      search_again();
       continue;
     }
     if (remaining() > 0) {
@@ -596,11 +600,7 @@ Synthesizer::Result Synthesizer::Solve() {
       if (stopped()) return finish(Status::kUnknown, "interrupted");
       if (ro.kind != RK::kNotTried) convex_note += "refinement: " + ro.message + "; ";
       if (attempts_left && remaining() > 0) {
-        first_proposal = proposed;
-        it.outcome = convex_note + "not reached (deepest cell " + std::to_string(found.deepest_cell) +
-                     "); searched again";
-        it.elapsed = Since(start);
-        if (progress_) progress_(it);
+        search_again();
         continue;
       }
     }
