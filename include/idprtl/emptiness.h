@@ -118,6 +118,12 @@ struct RefinedWitness {
 /// if Z3 itself fails.
 RefinedWitness FindRefinedWitness(const Problem& problem, Formula* formula, const EmptinessOptions& options = {});
 
+/// The convex pieces a refined product splits a state subformula into: its DNF terms when it
+/// has 2 to 64 of them (a disjunctive subformula), else none (convex, or too large to split).
+/// The one test of what refinement splits (the product's labels, the synthesizer's
+/// refinement driven by search failures).
+std::vector<std::vector<Literal>> RefinementPieces(const Formula& formula, int node);
+
 /// Per atom (index into Problem::atoms): a lower bound on sqrt(h' S_k h) that every plan's
 /// covariance S_k satisfies at every position k >= 1, or 0 where none is proven.
 /// `how` (optional) says how W was bounded.

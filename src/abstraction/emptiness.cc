@@ -615,6 +615,12 @@ EmptinessResult CheckEmptiness(const Problem& pb, const EmptinessOptions& opt) {
   return res;
 }
 
+std::vector<std::vector<Literal>> RefinementPieces(const Formula& formula, int node) {
+  std::vector<std::vector<Literal>> dnf;
+  if (!formula.Dnf(node, 64, &dnf) || dnf.size() < 2) return {};
+  return dnf;
+}
+
 RefinedWitness FindRefinedWitness(const Problem& pb, Formula* formula, const EmptinessOptions& opt) {
   if (formula->size() < pb.formula.size() || formula->root() != pb.formula.root())
     throw std::invalid_argument("FindRefinedWitness: `formula` is not a copy of the problem's formula");

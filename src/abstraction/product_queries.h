@@ -77,8 +77,8 @@ class Queries {
     for (int node : subformulas_) {
       if (!opt.split_only.empty() && !std::binary_search(opt.split_only.begin(), opt.split_only.end(), node))
         continue;
-      std::vector<std::vector<Literal>> dnf;
-      if (!pb_.formula.Dnf(node, 64, &dnf) || dnf.size() < 2) continue;
+      std::vector<std::vector<Literal>> dnf = RefinementPieces(pb_.formula, node);
+      if (dnf.empty()) continue;
       refined_.push_back(node);
       for (auto& term : dnf) {
         props_.push_back(pb.formula.size() + static_cast<int>(terms_.size()));

@@ -25,10 +25,8 @@ bool Contains(const std::vector<int>& sorted, int x) { return std::binary_search
 std::vector<int> NonConvexRequired(const Formula& formula, const AbstractPath& path, int last) {
   std::vector<int> out;
   for (int k = 0; k <= std::min(last, path.size() - 1); ++k)
-    for (int node : path.required[k]) {
-      std::vector<std::vector<Literal>> dnf;
-      if (formula.Dnf(node, 64, &dnf) && dnf.size() >= 2) out.push_back(node);
-    }
+    for (int node : path.required[k])
+      if (!RefinementPieces(formula, node).empty()) out.push_back(node);
   std::sort(out.begin(), out.end());
   out.erase(std::unique(out.begin(), out.end()), out.end());
   return out;
