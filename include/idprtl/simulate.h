@@ -150,8 +150,9 @@ struct SimulationResult {
   /// The same over *every* certified pair: each literal of each atom (h'x <= a and its
   /// negation) at each position where the nominal belief certifies it (on S, or on S + D under
   /// closed_loop), whether or not the formula needs it there -- the count of issue 12's
-  /// statement ("the (atom, position) pairs that the plan certifies"). `certified_worst` is the
-  /// lowest one (literal name and position; empty if there is no certified pair).
+  /// statement ("the (atom, position) pairs that the plan certifies"). `certified_worst_*`: the
+  /// lowest one (fraction, literal name, position; name empty and position -1 if there is no
+  /// certified pair).
   int certified_pairs = 0;
   int certified_below_3se = 0;
   int certified_below_090 = 0;
@@ -174,10 +175,10 @@ struct SimulationResult {
 /// plan.cells set), what each position's cell requires: the literals it names, and for the
 /// propositional subformulas it names (the solver's cells) their literals at that position as
 /// in a witness (names that are neither are skipped; if the run does not hold a named
-/// subformula where its cell says, the plan's cells are not followed). Otherwise a witness of the formula on the nominal MLO run: the literal
-/// positions a proof of the formula uses (for a disjunction of literals, the one with the
-/// largest margin; for U, the first position where the right side holds). `source` says
-/// which.
+/// subformula where its cell says, the plan's cells are not followed). Otherwise a witness of
+/// the formula on the nominal MLO run: the literal positions a proof of the formula uses (for
+/// a disjunction of literals, the one with the largest margin; for U, the first position where
+/// the right side holds). `source` says which.
 std::vector<RequiredLiteral> RequiredLiterals(
     const Problem& problem, const Plan& plan,
     const std::vector<std::vector<std::string>>& discrete_cells,

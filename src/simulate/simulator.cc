@@ -863,10 +863,15 @@ SimulationResult Simulate(const Problem& pb, const Plan& plan, const SimulateOpt
   std::stable_sort(all.begin(), all.end(), [](const PositionFigures& a, const PositionFigures& b) {
     return a.on_true.successes < b.on_true.successes;
   });
+  // The issue-12 figures of one (literal, position) pair: below 1 - eps - 3 SE (SE of the
+  // target at opt.runs runs), below 0.9.
+  auto count_pair = [&](double fraction, double target, int* below_3se, int* below_090) {
+    const double se = std::sqrt(target * (1.0 - target) / std::max(1, opt.runs));
+    if (fraction < target - 3.0 * se) ++*below_3se;
+    if (fraction < 0.9) ++*below_090;
+  };
   for (const PositionFigures& f : all) {
-    const double se = std::sqrt(f.target * (1.0 - f.target) / std::max(1, opt.runs));
-    if (f.on_true.fraction() < f.target - 3.0 * se) ++res.pairs_below_3se;
-    if (f.on_true.fraction() < 0.9) ++res.pairs_below_090;
+    count_pair(f.on_true.fraction(), f.target, &res.pairs_below_3se, &res.pairs_below_090);
     res.worst_pair_fraction = std::min(res.worst_pair_fraction, f.on_true.fraction());
   }
   if (static_cast<int>(all.size()) > opt.worst_positions) all.resize(opt.worst_positions);
@@ -874,11 +879,8 @@ SimulationResult Simulate(const Problem& pb, const Plan& plan, const SimulateOpt
   res.certified_pairs = static_cast<int>(certified.size());
   for (size_t i = 0; i < certified.size(); ++i) {
     const RequiredLiteral& c = certified[i];
-    const double target = 1.0 - pb.atoms[c.literal.atom].eps;
-    const double se = std::sqrt(target * (1.0 - target) / std::max(1, opt.runs));
     const double fraction = static_cast<double>(total.cert_true[i]) / std::max(1, opt.runs);
-    if (fraction < target - 3.0 * se) ++res.certified_below_3se;
-    if (fraction < 0.9) ++res.certified_below_090;
+    count_pair(fraction, 1.0 - pb.atoms[c.literal.atom].eps, &res.certified_below_3se, &res.certified_below_090);
     if (fraction < res.certified_worst_fraction || res.certified_worst_position < 0) {
       res.certified_worst_fraction = fraction;
       res.certified_worst_literal = LiteralName(pb, c.literal);
