@@ -132,6 +132,7 @@ class BeliefSteering {
   void KeepInStateBounds(const Eigen::VectorXd& mean, Eigen::VectorXd* u) const;
   Eigen::VectorXd state_lower_, state_upper_;
   bool keep_in_state_bounds_ = false;
+  mutable Eigen::VectorXd drift_, next_;  // scratch of KeepInStateBounds (one thread at a time)
 };
 
 }  // namespace idprtl

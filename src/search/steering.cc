@@ -198,8 +198,11 @@ BeliefSteering::BeliefSteering(const Problem& problem, const LqrWeights& weights
 void BeliefSteering::KeepInStateBounds(const Eigen::VectorXd& mean, Eigen::VectorXd* u) const {
   const Eigen::MatrixXd& A = dynamics_.system().A;
   const Eigen::MatrixXd& B = dynamics_.system().B;
-  const Eigen::VectorXd drift = A * mean;
-  Eigen::VectorXd next = drift + B * *u;
+  Eigen::VectorXd& drift = drift_;
+  Eigen::VectorXd& next = next_;
+  drift.noalias() = A * mean;
+  next = drift;
+  next.noalias() += B * *u;
   const auto violation = [&](int i) {
     if (next(i) > state_upper_(i)) return next(i) - state_upper_(i);
     if (next(i) < state_lower_(i)) return next(i) - state_lower_(i);
@@ -220,7 +223,8 @@ void BeliefSteering::KeepInStateBounds(const Eigen::VectorXd& mean, Eigen::Vecto
     }
     if (!moved) return;
     *u = projector_.Project(*u);
-    next = drift + B * *u;
+    next = drift;
+    next.noalias() += B * *u;
   }
 }
 
