@@ -428,11 +428,13 @@ Synthesizer::Result Synthesizer::Solve() {
     it.bound = proposal.bound;
     it.path = PathText(problem_, path);
     it.cells = path.size();
+    // The merged path's key: of the convex stage's failures and of the search failures.
+    const std::string key = convex_key(path);
 
     // Portfolio: a short Sparse-RRT slice, the convex stage, then the Sparse-RRT in full.
     std::string convex_note;
     if (options_.convex_stage && options_.rrt_first_samples > 0) {
-      FeasibilitySearch::Options slice = search_options(search_failures[convex_key(path)]);
+      FeasibilitySearch::Options slice = search_options(search_failures[key]);
       slice.samples_per_cell = problem_.system.n() <= options_.rrt_first_max_states
                                    ? options_.samples
                                    : std::min(options_.rrt_first_samples, options_.samples);
@@ -457,7 +459,6 @@ Synthesizer::Result Synthesizer::Solve() {
       ConvexStage::Options co;
       co.time_budget = std::max(1e-3, remaining());
       t = Clock::now();
-      const std::string key = convex_key(path);
       const auto cached = convex_failures.find(key);
       const bool reused = cached != convex_failures.end();
       ConvexStage::Result lp = reused ? cached->second : convex.Solve(path, co, options_.stop);
@@ -497,7 +498,7 @@ Synthesizer::Result Synthesizer::Solve() {
       convex_note = std::string("convex stage ") + ToString(lp.status) + ": " + lp.message + "; ";
     }
 
-    FeasibilitySearch::Options so = search_options(search_failures[convex_key(path)]);
+    FeasibilitySearch::Options so = search_options(search_failures[key]);
     so.seed = options_.seed + static_cast<std::uint64_t>(iteration);
     so.time_budget = std::max(1e-3, remaining());
     t = Clock::now();
@@ -536,7 +537,6 @@ Synthesizer::Result Synthesizer::Solve() {
     // A failed Sparse-RRT search is no proof, and since blocks are on merged required sets a
     // block excludes every labelling of this search problem: the same merged path is searched
     // again first (new seeds, the cached tree grows on), up to kSearchAttempts searches.
-    const std::string key = convex_key(path);
     const int failures = ++search_failures[key];
     int& loop_streak = loop_only_failures[key];
     loop_streak = found.only_loop_failed ? loop_streak + 1 : 0;
