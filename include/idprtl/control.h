@@ -61,6 +61,11 @@ class ChanceModel {
   explicit ChanceModel(const Problem& problem);
 
   bool closed_loop() const { return closed_loop_; }
+  /// True iff the chances are closed-loop on the expected noise (execution.noise: expected) and
+  /// the noise is state-dependent: then the atoms are evaluated on S~ + D~ and the back-offs on
+  /// D~ of ExpectedNoiseCovariances, not on S + D. (With constant noise the two recursions are
+  /// the same, and this is false.)
+  bool expected_noise() const { return expected_noise_; }
   /// F (m x n); zero when the spec's (A, B) has no stabilizing LQR (allowed under mlo only).
   const Eigen::MatrixXd& gain() const { return gain_; }
   /// A + B F.
@@ -88,7 +93,7 @@ class ChanceModel {
   Eigen::VectorXd InputBackoff(const Eigen::MatrixXd& D) const;
 
  private:
-  bool closed_loop_ = false;
+  bool closed_loop_ = false, expected_noise_ = false;
   Eigen::MatrixXd A_, R_, gain_, closed_loop_matrix_, input_H_, HF_;
   Eigen::VectorXd input_c_;
   double q_ = 0.0;
@@ -125,6 +130,13 @@ struct LapOptions {
   double convergence_tolerance = 1e-13;
   /// Try the lap rule (kFirstLap / kBoundedLaps) when S[H] <= S[l]; false: exact laps only.
   bool use_lap_rule = true;
+  /// The recursion of the laps after the first: (S, D) at a step and the next mean give (S, D)
+  /// at the next step. Empty: the contract's (BeliefDynamics::CovarianceStep, then
+  /// ChanceModel::EstimateStep). Set, e.g. to ExpectedNoiseLapStep under execution.noise:
+  /// expected, the laps are exact (no lap rule) until S and D both converge.
+  std::function<void(const Eigen::MatrixXd& S, const Eigen::MatrixXd& D, const Eigen::VectorXd& next_mean,
+                     Eigen::MatrixXd* S_next, Eigen::MatrixXd* D_next)>
+      step;
 };
 
 /// True iff S[H] <= S[l] in the PSD order (smallest eigenvalue of S[l] - S[H] >= -1e-12 of
@@ -160,5 +172,19 @@ LapUnrolling UnrollLaps(const ChanceModel& chance, const class BeliefDynamics& d
                         const LapOptions& options,
                         const std::function<bool(const LapPosition&)>& visit,
                         const std::function<bool()>& stop = nullptr);
+
+/// The expected-noise covariances along beliefs b[0..H] (docs/closed_loop.md, "Expected
+/// noise"): S~[0] = S[0], D~[0] = 0 and, with G~ = A S~ A' + R, T = (A+BF) D~ (A+BF)' + G~ and
+/// W~ = max(E[W(x)], W(m[k+1])) for x ~ N(m[k+1], T) (Gauss-Hermite, entry by entry),
+///   S~' = G~ - G~ C'(C G~ C' + W~)^-1 C G~,   D~' = T - S~'.
+/// Empty unless ChanceModel(problem).expected_noise().
+struct ExpectedNoiseCovariances {
+  std::vector<Eigen::MatrixXd> S, D;
+};
+ExpectedNoiseCovariances ComputeExpectedNoiseCovariances(const Problem& problem,
+                                                         const std::vector<Belief>& beliefs);
+/// The same recursion as a LapOptions::step (one evaluator of the noise expressions per
+/// function object: not to be called from two threads at once).
+decltype(LapOptions::step) ExpectedNoiseLapStep(const Problem& problem);
 
 }  // namespace idprtl

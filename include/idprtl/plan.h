@@ -22,6 +22,11 @@ struct Plan {
   /// D[0..H] (ChanceModel::EstimateCovariances, control.h); empty when not known.
   std::optional<Eigen::MatrixXd> feedback_gain;
   std::vector<Eigen::MatrixXd> estimates;
+  /// idprtl extension (`expected_covariances`, `expected_estimate_covariances`), required with
+  /// `execution.noise: expected` and state-dependent noise: S~[0..H] and D~[0..H] of
+  /// ComputeExpectedNoiseCovariances (control.h), the covariances the chances are certified on
+  /// (S~ + D~ for the atoms, D~ for the back-offs); empty otherwise.
+  std::vector<Eigen::MatrixXd> expected_covariances, expected_estimates;
   int steps() const { return static_cast<int>(inputs.size()); }
 };
 
@@ -76,11 +81,13 @@ PlanFile ParsePlanFile(const std::string& json_text, const std::string& file_nam
 /// Checks that a plan read from `file` fits the problem, throwing SpecError(file, key, reason)
 /// (bad input, exit 2 at the command line): input and stated belief sizes, finite numbers, and with `execution.chance: closed_loop` the presence of `feedback_gain` and
 /// `estimate_covariances` and their agreement (relative 1e-6, as the beliefs) with the gain and
-/// the D recomputed from the inputs.
+/// the D recomputed from the inputs; under `execution.noise: expected` (state-dependent noise)
+/// the same for `expected_covariances` and `expected_estimate_covariances`.
 void CheckPlanFitsProblem(const Problem& problem, const Plan& plan, const std::string& file);
 
 /// Fills plan.feedback_gain and plan.estimates from the problem's controller and the plan's
-/// beliefs (computed from the inputs if plan.beliefs is empty).
+/// beliefs (computed from the inputs if plan.beliefs is empty), and under
+/// `execution.noise: expected` plan.expected_covariances and plan.expected_estimates.
 void AttachEstimates(const Problem& problem, Plan* plan);
 
 /// JSON text of a plan file (numbers round-trip exactly).

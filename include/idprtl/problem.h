@@ -131,7 +131,13 @@ struct ExecutionSettings {
   /// F (m x n) of the stabilizing DARE solution for these weights (control.h, SolveLqr);
   /// nullopt when there is none (allowed under mlo only: `simulate` then flies open loop).
   std::optional<Eigen::MatrixXd> gain;
+  /// Where W(x) is evaluated in the closed-loop covariances (`execution.noise`, an idprtl
+  /// extension of spec 1.1; docs/closed_loop.md, "Expected noise"): at the nominal means (the
+  /// contract's recursions, the default) or as its expectation along the a-priori true state.
+  enum class Noise { kNominal, kExpected };
+  Noise noise = Noise::kNominal;
   bool closed_loop() const { return chance == Chance::kClosedLoop; }
+  bool expected_noise() const { return closed_loop() && noise == Noise::kExpected; }
 };
 
 struct Problem {

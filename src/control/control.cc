@@ -100,6 +100,7 @@ bool IsStabilizable(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, std::str
 
 ChanceModel::ChanceModel(const Problem& problem)
     : closed_loop_(problem.execution.closed_loop()),
+      expected_noise_(problem.execution.expected_noise() && problem.system.noise.state_dependent()),
       A_(problem.system.A),
       R_(problem.system.disturbance),
       input_H_(problem.input_bounds.H),
@@ -254,8 +255,8 @@ LapUnrolling UnrollLaps(const ChanceModel& chance, const BeliefDynamics& dynamic
   LapUnrolling out;
   const int H = static_cast<int>(beliefs.size()) - 1;
   const bool closed = chance.closed_loop();
-  const bool rule =
-      options.use_lap_rule && LapStartsNoLessCertain(beliefs[l].covariance, beliefs[H].covariance);
+  const bool rule = options.use_lap_rule && !options.step &&
+                    LapStartsNoLessCertain(beliefs[l].covariance, beliefs[H].covariance);
   const Eigen::MatrixXd zero = Eigen::MatrixXd::Zero(beliefs[l].covariance.rows(),
                                                      beliefs[l].covariance.cols());
   auto estimate = [&](int k) -> const Eigen::MatrixXd& {
@@ -344,9 +345,13 @@ LapUnrolling UnrollLaps(const ChanceModel& chance, const BeliefDynamics& dynamic
         return out;
       }
       const Eigen::VectorXd& next_mean = k + 1 < H ? beliefs[k + 1].mean : beliefs[l].mean;
-      dynamics.CovarianceStep(S, next_mean, &S2);
-      if (closed) chance.EstimateStep(D, S, S2, &D2);
-      else D2 = zero;
+      if (options.step) {
+        options.step(S, D, next_mean, &S2, &D2);
+      } else {
+        dynamics.CovarianceStep(S, next_mean, &S2);
+        if (closed) chance.EstimateStep(D, S, S2, &D2);
+        else D2 = zero;
+      }
       S.swap(S2);
       D.swap(D2);
     }

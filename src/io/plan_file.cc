@@ -108,12 +108,15 @@ std::string PlanFileToJson(const PlanFile& f) {
       os << "\n    ],\n";
     }
     if (p.feedback_gain) os << "    \"feedback_gain\": " << w.Mat(*p.feedback_gain) << ",\n";
-    if (!p.estimates.empty()) {
-      os << "    \"estimate_covariances\": [";
-      for (size_t i = 0; i < p.estimates.size(); ++i)
-        os << (i ? ",\n      " : "\n      ") << w.Mat(p.estimates[i]);
+    auto matrices = [&](const char* key, const std::vector<Eigen::MatrixXd>& list) {
+      if (list.empty()) return;
+      os << "    \"" << key << "\": [";
+      for (size_t i = 0; i < list.size(); ++i) os << (i ? ",\n      " : "\n      ") << w.Mat(list[i]);
       os << "\n    ],\n";
-    }
+    };
+    matrices("estimate_covariances", p.estimates);
+    matrices("expected_covariances", p.expected_covariances);
+    matrices("expected_estimate_covariances", p.expected_estimates);
     os << "    \"cells\": " << json(p.cells).dump() << "\n";
     os << "  },\n";
   }
@@ -300,16 +303,21 @@ PlanFile ParsePlanFile(const std::string& text, const std::string& file_name) {
         plan.feedback_gain = rd.Mat(g, "plan.feedback_gain", static_cast<int>(g.size()),
                                     static_cast<int>(g[0].size()));
       }
-      if (p.contains("estimate_covariances")) {
-        const json& ds = p["estimate_covariances"];
+      // Lists of H + 1 square matrices (D, and S~ and D~ of the expected noise).
+      auto matrices = [&](const std::string& key, std::vector<Eigen::MatrixXd>* out) {
+        if (!p.contains(key)) return;
+        const json& ds = p[key];
         if (!ds.is_array() || static_cast<int>(ds.size()) != H + 1)
-          rd.Fail("plan.estimate_covariances", "expected a list of " + std::to_string(H + 1) + " matrices (steps + 1)");
+          rd.Fail("plan." + key, "expected a list of " + std::to_string(H + 1) + " matrices (steps + 1)");
         int n = plan.beliefs.empty() ? -1 : static_cast<int>(plan.beliefs[0].mean.size());
         if (n < 0) n = ds[0].is_array() ? static_cast<int>(ds[0].size()) : 0;
-        if (n == 0) rd.Fail("plan.estimate_covariances[0]", "expected a square matrix");
+        if (n == 0) rd.Fail("plan." + key + "[0]", "expected a square matrix");
         for (size_t i = 0; i < ds.size(); ++i)
-          plan.estimates.push_back(rd.Mat(ds[i], "plan.estimate_covariances[" + std::to_string(i) + "]", n, n));
-      }
+          out->push_back(rd.Mat(ds[i], "plan." + key + "[" + std::to_string(i) + "]", n, n));
+      };
+      matrices("estimate_covariances", &plan.estimates);
+      matrices("expected_covariances", &plan.expected_covariances);
+      matrices("expected_estimate_covariances", &plan.expected_estimates);
       if (p.contains("cells") && p["cells"].is_array())
         for (size_t i = 0; i < p["cells"].size(); ++i) {
           const json& c = p["cells"][i];
@@ -357,6 +365,9 @@ void AttachEstimates(const Problem& problem, Plan* plan) {
   plan->feedback_gain = chance.gain();
   if (plan->beliefs.empty()) plan->beliefs = SimulatePlan(problem, plan->inputs);
   plan->estimates = chance.EstimateCovariances(plan->beliefs);
+  ExpectedNoiseCovariances expected = ComputeExpectedNoiseCovariances(problem, plan->beliefs);
+  plan->expected_covariances = std::move(expected.S);
+  plan->expected_estimates = std::move(expected.D);
 }
 
 void CheckPlanFitsProblem(const Problem& pb, const Plan& plan, const std::string& file) {
@@ -390,17 +401,19 @@ void CheckPlanFitsProblem(const Problem& pb, const Plan& plan, const std::string
   if (plan.feedback_gain && (plan.feedback_gain->rows() != m || plan.feedback_gain->cols() != n))
     throw SpecError(file, "plan.feedback_gain",
                     "expected a " + std::to_string(m) + " x " + std::to_string(n) + " matrix");
-  if (!plan.estimates.empty()) {
-    if (static_cast<int>(plan.estimates.size()) != H + 1)
-      throw SpecError(file, "plan.estimate_covariances",
-                      "expected " + std::to_string(H + 1) + " matrices (steps + 1)");
+  auto shapes = [&](const std::string& key, const std::vector<Eigen::MatrixXd>& list) {
+    if (list.empty()) return;
+    if (static_cast<int>(list.size()) != H + 1)
+      throw SpecError(file, "plan." + key, "expected " + std::to_string(H + 1) + " matrices (steps + 1)");
     for (int k = 0; k <= H; ++k)
-      if (plan.estimates[k].rows() != n || plan.estimates[k].cols() != n ||
-          !plan.estimates[k].allFinite())
-        throw SpecError(file, "plan.estimate_covariances[" + std::to_string(k) + "]",
+      if (list[k].rows() != n || list[k].cols() != n || !list[k].allFinite())
+        throw SpecError(file, "plan." + key + "[" + std::to_string(k) + "]",
                         "expected a finite " + std::to_string(n) + " x " + std::to_string(n) +
                             " matrix");
-  }
+  };
+  shapes("estimate_covariances", plan.estimates);
+  shapes("expected_covariances", plan.expected_covariances);
+  shapes("expected_estimate_covariances", plan.expected_estimates);
   if (!pb.execution.closed_loop()) return;
   // closed_loop: the plan must carry F and D, and they must be the recomputed ones.
   const ChanceModel chance(pb);
@@ -420,14 +433,33 @@ void CheckPlanFitsProblem(const Problem& pb, const Plan& plan, const std::string
   } catch (const SpecError& e) {
     throw SpecError(file, "plan", std::string("the belief dynamics fail along the plan: ") + e.what());
   }
-  const std::vector<Eigen::MatrixXd> D = chance.EstimateCovariances(beliefs);
-  for (int k = 0; k <= H; ++k) {
-    const double d = RelDiff(plan.estimates[k], D[k]);
-    if (!(d <= 1e-6))
-      throw SpecError(file, "plan.estimate_covariances[" + std::to_string(k) + "]",
-                      "differs from the D recomputed from the inputs (relative " + Num6(d) +
-                          " > 1e-06)");
+  auto agree = [&](const std::string& key, const std::vector<Eigen::MatrixXd>& stated,
+                   const std::vector<Eigen::MatrixXd>& recomputed, const char* what) {
+    for (int k = 0; k <= H; ++k) {
+      const double d = RelDiff(stated[k], recomputed[k]);
+      if (!(d <= 1e-6))
+        throw SpecError(file, "plan." + key + "[" + std::to_string(k) + "]",
+                        std::string("differs from the ") + what + " recomputed from the inputs (relative " +
+                            Num6(d) + " > 1e-06)");
+    }
+  };
+  agree("estimate_covariances", plan.estimates, chance.EstimateCovariances(beliefs), "D");
+  if (!chance.expected_noise()) return;
+  // execution.noise: expected: S~ and D~ of the expected noise must be there and agree.
+  for (const auto& [key, list] : {std::pair<std::string, const std::vector<Eigen::MatrixXd>*>{
+                                      "expected_covariances", &plan.expected_covariances},
+                                  {"expected_estimate_covariances", &plan.expected_estimates}})
+    if (list->empty())
+      throw SpecError(file, "plan." + key,
+                      "missing (the spec's execution.noise is expected: the plan must carry S~ and D~)");
+  ExpectedNoiseCovariances expected;
+  try {
+    expected = ComputeExpectedNoiseCovariances(pb, beliefs);
+  } catch (const SpecError& e) {
+    throw SpecError(file, "plan", std::string("the expected-noise covariances fail along the plan: ") + e.what());
   }
+  agree("expected_covariances", plan.expected_covariances, expected.S, "S~");
+  agree("expected_estimate_covariances", plan.expected_estimates, expected.D, "D~");
 }
 
 PlanFile ReadPlanFile(const std::string& path) {

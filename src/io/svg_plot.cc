@@ -206,6 +206,12 @@ std::string PlotSvg(const Problem& pb, const Plan* plan, const PlotOptions& opt)
       const ChanceModel chance(pb);
       std::vector<Eigen::MatrixXd> estimates;
       if (chance.closed_loop()) estimates = chance.EstimateCovariances(beliefs);
+      // Under execution.noise: expected the certified covariance is S~ + D~ (control.h).
+      std::vector<Eigen::MatrixXd> certified;
+      if (chance.expected_noise()) {
+        const ExpectedNoiseCovariances e = ComputeExpectedNoiseCovariances(pb, beliefs);
+        for (size_t k = 0; k < e.S.size(); ++k) certified.push_back(e.S[k] + e.D[k]);
+      }
       auto ellipse = [&](const Eigen::VectorXd& mean, const Eigen::MatrixXd& cov, int k,
                          const char* color, bool light) {
         if (ix < 0) {
@@ -239,7 +245,8 @@ std::string PlotSvg(const Problem& pb, const Plan* plan, const PlotOptions& opt)
         const char* color = kCellPalette[cell % 10];
         if (chance.closed_loop()) {
           ellipse(b.mean, b.covariance, k, color, true);
-          ellipse(b.mean, b.covariance + estimates[k], k, color, false);
+          ellipse(b.mean, certified.empty() ? Eigen::MatrixXd(b.covariance + estimates[k]) : certified[k], k,
+                  color, false);
         } else {
           ellipse(b.mean, b.covariance, k, color, false);
         }
@@ -280,7 +287,10 @@ std::string PlotSvg(const Problem& pb, const Plan* plan, const PlotOptions& opt)
   }
   o << "<text x=\"" << F(margin) << "\" y=\"" << F(height - 10) << "\" fill=\"#555\">"
     << "mean path coloured by discrete cell; ellipses: "
-    << (pb.execution.closed_loop() ? "a-priori covariance S + D (closed loop; dashed: MLO S)" : "covariance")
+    << (ChanceModel(pb).expected_noise()
+            ? "a-priori covariance S~ + D~ (closed loop, expected noise; dashed: MLO S)"
+        : pb.execution.closed_loop() ? "a-priori covariance S + D (closed loop; dashed: MLO S)"
+                                     : "covariance")
     << " at the chance level q = " << F(q) << " (eps " << pb.eps << ")</text>\n";
   o << "</svg>\n";
   return o.str();

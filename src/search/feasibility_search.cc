@@ -18,7 +18,7 @@
 #include "idprtl/verify.h"
 #include "search/cell_test.h"
 #include "search/convex_steering.h"
-#include "search/noise_margin.h"
+#include "control/noise_margin.h"
 #include "search/point_index.h"
 
 namespace idprtl {
@@ -319,7 +319,9 @@ class SearchCall {
         tree_(*tree),
         result_(*result),
         chance_(problem),
-        margin_(problem, chance_, options.noise_margin),
+        // Under execution.noise: expected the margin is the contract (always on, at the spec's
+        // chances, no fallback); else the search's option.
+        margin_(problem, chance_, options.noise_margin || chance_.expected_noise()),
         steer_bounds_(steer_bounds),
         steering_(steering),
         rng_(options.seed),
@@ -334,7 +336,10 @@ class SearchCall {
     for (int k = 0; k <= K_; ++k) tests_.emplace_back(pb_, path_.required[k]);
     if (opt_.convex_steering && !chance_.closed_loop() && !pb_.system.noise.state_dependent())
       for (int k = 0; k <= K_; ++k) convex_cells_.push_back(internal::ConvexCellLiterals(pb_, path_.required[k]));
-    if (margin_.active()) {
+    if (chance_.expected_noise()) {
+      // The contract's chances on S~ + D~: the cells' own tests.
+      margin_tests_ = tests_;
+    } else if (margin_.active()) {
       // The margin's atoms at chance 1 - noise_margin_eps_factor eps (each atom's own eps).
       margin_problem_ = std::make_unique<Problem>(pb_);
       for (Atom& atom : margin_problem_->atoms)
@@ -363,6 +368,7 @@ class SearchCall {
 
   void Run();
   bool margin_active() const { return margin_.active(); }
+  bool expected_noise() const { return chance_.expected_noise(); }
 
  private:
   // R_cell at b (the compiled required sets give HoldsAtBelief's truth values).
@@ -490,6 +496,7 @@ class SearchCall {
   mutable Eigen::MatrixXd margin_scratch_;
   std::vector<Eigen::MatrixXd> run_margin_;  // Sigma along the walked run (noise margin)
   Eigen::MatrixXd margin_lap_start_;         // Sigma[H] of the plan being closed (noise margin)
+  decltype(LapOptions::step) expected_step_;  // the laps' recursion under execution.noise: expected
   std::vector<Eigen::MatrixXd> run_D_;  // D along the current steering run (closed_loop)
   // Options::convex_steering: per cell, its literals if its required set is convex (empty
   // when the option is off or does not apply).
@@ -1028,6 +1035,27 @@ bool SearchCall::LapsHold(const Plan& plan, const std::vector<Belief>& beliefs) 
     return true;
   std::vector<Eigen::MatrixXd> estimates;
   if (chance_.closed_loop() && !ClosedLoopPrefixHolds(plan, beliefs, &estimates)) return false;
+  auto stop = [&] { return OutOfTime(); };
+  if (chance_.expected_noise()) {
+    // execution.noise: expected: the verifier's laps, on (S~, D~) of the expected noise, exact
+    // until both converge (no lap rule).
+    const std::vector<Eigen::MatrixXd> sigma = margin_.Along(beliefs);
+    std::vector<Belief> expected(beliefs);
+    std::vector<Eigen::MatrixXd> expected_estimates(sigma.size());
+    for (size_t k = 0; k < sigma.size(); ++k) {
+      expected[k].covariance = sigma[k].leftCols(n_);
+      expected_estimates[k] = sigma[k].rightCols(n_);
+    }
+    if (!expected_step_) expected_step_ = ExpectedNoiseLapStep(pb_);
+    LapOptions lo;
+    lo.max_laps = opt_.max_laps;
+    lo.step = expected_step_;
+    auto visit = [&](const LapPosition& at) {
+      if (at.lap >= 2 && !chance_.InputsHold(plan.inputs[at.step], *at.estimate)) return false;
+      return margin_tests_[plan.cells[at.step]].Holds(*at.mean, *at.chance);
+    };
+    return UnrollLaps(chance_, dynamics_, expected, expected_estimates, l, lo, visit, stop).complete();
+  }
   // The noise margin continues lap after lap from Sigma[H] (the start of lap 2).
   Eigen::MatrixXd sigma;
   auto visit = [&](const LapPosition& at) {
@@ -1044,7 +1072,6 @@ bool SearchCall::LapsHold(const Plan& plan, const std::vector<Belief>& beliefs) 
     }
     return HoldsChance(plan.cells[at.step], *at.mean, *at.chance);
   };
-  auto stop = [&] { return OutOfTime(); };
   LapOptions lo;
   lo.max_laps = opt_.max_laps;
   LapUnrolling u = UnrollLaps(chance_, dynamics_, beliefs, estimates, l, lo, visit, stop);
@@ -1267,7 +1294,7 @@ FeasibilitySearch::Result FeasibilitySearch::Impl::Run(const AbstractPath& path,
     // The noise margin is the search's preference, not the contract: when the search with it
     // finds no plan, the same tree (its vertices hold on S + D as well) grows on without it.
     const double left = options.time_budget - std::chrono::duration<double>(Clock::now() - start).count();
-    if (call.margin_active() && options.noise_margin_fallback && result.status == Status::kExhausted && left > 0) {
+    if (call.margin_active() && !call.expected_noise() && options.noise_margin_fallback && result.status == Status::kExhausted && left > 0) {
       FeasibilitySearch::Options plain = options;
       plain.noise_margin = false;
       plain.time_budget = left;

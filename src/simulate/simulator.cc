@@ -658,11 +658,22 @@ SimulationResult Simulate(const Problem& pb, const Plan& plan, const SimulateOpt
   std::vector<Belief> nominal_run = NominalRun(pb, plan, beliefs, opt, &lay);
   if (pb.execution.closed_loop()) {
     // The certified pairs are those of the closed-loop chances: the witness is taken on
-    // S + D (D along the executed positions, control.h).
+    // S + D (D along the executed positions, control.h), under execution.noise: expected on
+    // S~ + D~ of the expected noise.
     const ChanceModel chance(pb);
-    const std::vector<Eigen::MatrixXd> D = chance.EstimateCovariances(nominal_run);
-    for (size_t k = 0; k < nominal_run.size(); ++k)
-      nominal_run[k].covariance = chance.Covariance(nominal_run[k].covariance, D[k]);
+    if (chance.expected_noise()) {
+      try {
+        const ExpectedNoiseCovariances e = ComputeExpectedNoiseCovariances(pb, nominal_run);
+        for (size_t k = 0; k < nominal_run.size(); ++k) nominal_run[k].covariance = e.S[k] + e.D[k];
+      } catch (const SpecError& e) {
+        throw SpecError(opt.plan_source, "plan",
+                        std::string("the expected-noise covariances fail along the plan: ") + e.what());
+      }
+    } else {
+      const std::vector<Eigen::MatrixXd> D = chance.EstimateCovariances(nominal_run);
+      for (size_t k = 0; k < nominal_run.size(); ++k)
+        nominal_run[k].covariance = chance.Covariance(nominal_run[k].covariance, D[k]);
+    }
   }
   res.laps = lay.laps;
   res.positions = lay.positions;
@@ -707,7 +718,8 @@ SimulationResult Simulate(const Problem& pb, const Plan& plan, const SimulateOpt
         res.certified_controller = true;
         res.controller_note = std::string("the spec's controller (execution: lqr") +
                               (ex.given ? "" : ", default weights") + "), the one certified" +
-                              (ex.closed_loop() ? " (chance: closed_loop)" : " (chance: mlo)");
+                              (ex.expected_noise() ? " (chance: closed_loop, noise: expected)"
+                               : ex.closed_loop() ? " (chance: closed_loop)" : " (chance: mlo)");
       } else {
         res.controller_note =
             "the spec's (A, B) has no stabilizing LQR for its weights: nominal inputs open loop";

@@ -508,7 +508,7 @@ void LoadExecution(const Reader& rd, const YAML::Node& node, Problem* pb) {
   e.input_weight = Eigen::MatrixXd::Identity(m, m);
   if (node.IsDefined() && !node.IsNull()) {
     e.given = true;
-    rd.RequireMap(node, "execution", {"controller", "state_weight", "input_weight", "chance"});
+    rd.RequireMap(node, "execution", {"controller", "state_weight", "input_weight", "chance", "noise"});
     if (node["controller"].IsDefined()) {
       const std::string c = rd.String(node["controller"], "execution.controller");
       if (c != "lqr") rd.Fail("execution.controller", "unknown controller '" + c + "' (expected: lqr)");
@@ -522,6 +522,15 @@ void LoadExecution(const Reader& rd, const YAML::Node& node, Problem* pb) {
       if (c == "mlo") e.chance = ExecutionSettings::Chance::kMlo;
       else if (c == "closed_loop") e.chance = ExecutionSettings::Chance::kClosedLoop;
       else rd.Fail("execution.chance", "unknown chance '" + c + "' (expected: mlo, closed_loop)");
+    }
+    if (node["noise"].IsDefined()) {
+      const std::string w = rd.String(node["noise"], "execution.noise");
+      if (w == "nominal") e.noise = ExecutionSettings::Noise::kNominal;
+      else if (w == "expected") e.noise = ExecutionSettings::Noise::kExpected;
+      else rd.Fail("execution.noise", "unknown noise '" + w + "' (expected: nominal, expected)");
+      if (e.noise == ExecutionSettings::Noise::kExpected && !e.closed_loop())
+        rd.Fail("execution.noise", "expected needs chance: closed_loop (under mlo the noise is "
+                                   "always at the planned means)");
     }
   }
   std::optional<LqrController> lqr =

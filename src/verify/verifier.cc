@@ -53,9 +53,9 @@ class Run {
 
   Run(const Problem& pb, const Plan& plan, const std::vector<Belief>& beliefs,
       const std::vector<Eigen::MatrixXd>& estimates, const ChanceModel& chance,
-      const VerifyOptions& opt, bool use_lap_rule)
+      const VerifyOptions& opt, bool use_lap_rule, decltype(LapOptions::step) step)
       : pb_(pb), plan_(plan), beliefs_(beliefs), estimates_(estimates), chance_(chance),
-        dyn_(pb), H_(plan.steps()) {
+        dyn_(pb), H_(plan.steps()), step_(std::move(step)) {
     nlits_ = 2 * static_cast<int>(pb.atoms.size());
     Eigen::MatrixXd sum;
     if (!plan.loop_start) {
@@ -72,12 +72,13 @@ class Run {
       chance_.Covariance(beliefs[k].covariance, Estimate(k), &sum);
       Record(beliefs[k].mean, sum);
     }
-    rule_applicable_ = use_lap_rule && LapStartsNoLessCertain(beliefs[l_].covariance,
+    rule_applicable_ = use_lap_rule && !step_ && LapStartsNoLessCertain(beliefs[l_].covariance,
                                                               beliefs[H_].covariance);
     LapOptions lo;
     lo.max_laps = opt.max_laps;
     lo.convergence_tolerance = opt.convergence_tolerance;
     lo.use_lap_rule = use_lap_rule;
+    lo.step = step_;
     unrolling_ = UnrollLaps(chance_, dyn_, beliefs, estimates, l_, lo, [&](const LapPosition& at) {
       if (at.step == l_) lap_starts_.push_back({*at.covariance, *at.estimate, at.bound});
       // The executed input's back-off on the laps after the first (the first is the plan's
@@ -131,6 +132,8 @@ class Run {
         S2 = beliefs_[k + 1].covariance;
         D2 = Acl * D * Acl.transpose() + bounds_[k];
         D2 = (0.5 * (D2 + D2.transpose())).eval();
+      } else if (step_) {
+        step_(S, D, beliefs_[k + 1].mean, &S2, &D2);
       } else {
         dyn_.CovarianceStep(S, beliefs_[k + 1].mean, &S2);
         if (chance_.closed_loop()) chance_.EstimateStep(D, S, S2, &D2);
@@ -183,6 +186,7 @@ class Run {
   std::vector<LapStart> lap_starts_;
   mutable Eigen::MatrixXd zero_;
   mutable std::vector<Eigen::MatrixXd> bounds_;
+  decltype(LapOptions::step) step_;  // the laps' recursion (empty: the contract's)
 };
 
 // Explains why `node` is false at `pos`, in words, filling the violation.
@@ -469,9 +473,22 @@ VerifyResult VerifyPlan(const Problem& pb, const Plan& plan, const VerifyOptions
   }
   // Input bounds: the nominal inputs, and under closed_loop the executed input u + F e,
   // e ~ N(0, D[k]), with its chance back-off (spec-format.md, "Execution").
+  // Under execution.noise: expected the chance state is (S~, D~) of the expected noise
+  // (control.h, ExpectedNoiseCovariances): the atoms and back-offs, lap after lap, are on it.
   const ChanceModel chance(pb);
   std::vector<Eigen::MatrixXd> estimates;
+  decltype(LapOptions::step) step;
   if (chance.closed_loop()) estimates = chance.EstimateCovariances(beliefs);
+  if (chance.expected_noise()) {
+    try {
+      ExpectedNoiseCovariances expected = ComputeExpectedNoiseCovariances(pb, beliefs);
+      for (int k = 0; k <= H; ++k) beliefs[k].covariance = std::move(expected.S[k]);
+      estimates = std::move(expected.D);
+      step = ExpectedNoiseLapStep(pb);
+    } catch (const SpecError& e) {
+      return Fail(K::kMalformed, -1, std::string("the expected-noise covariances fail along the plan: ") + e.what());
+    }
+  }
   for (int k = 0; k < H; ++k) {
     if (auto fail = InputFailure(pb, chance, plan.inputs[k], estimates.empty() ? nullptr : &estimates[k], k, 0))
       return *fail;
@@ -509,7 +526,7 @@ VerifyResult VerifyPlan(const Problem& pb, const Plan& plan, const VerifyOptions
   try {
     for (int attempt = 0; attempt < 2; ++attempt) {
       const bool use_rule = attempt == 0;
-      Run run(pb, plan, beliefs, estimates, chance, opt, use_rule);
+      Run run(pb, plan, beliefs, estimates, chance, opt, use_rule, step);
       const bool last = !use_rule || !run.ruled();  // not ruled: these were the exact laps
       res.laps = run.laps();
       res.lap_rule = run.rule();
@@ -563,7 +580,8 @@ VerifyResult VerifyPlan(const Problem& pb, const Plan& plan, const VerifyOptions
   } else {
     os << ", no loop";
   }
-  if (chance.closed_loop()) os << ", closed-loop chances (S + D)";
+  if (chance.expected_noise()) os << ", closed-loop chances on the expected noise (S~ + D~)";
+  else if (chance.closed_loop()) os << ", closed-loop chances (S + D)";
   res.message = os.str();
   return res;
 }

@@ -1,4 +1,6 @@
-#include "noise_margin.h"
+#include "control/noise_margin.h"
+
+#include <memory>
 
 #include <algorithm>
 #include <cctype>
@@ -131,3 +133,37 @@ std::vector<Eigen::MatrixXd> NoiseMargin::Along(const std::vector<Belief>& belie
 }
 
 }  // namespace idprtl::internal
+
+namespace idprtl {
+
+ExpectedNoiseCovariances ComputeExpectedNoiseCovariances(const Problem& problem,
+                                                         const std::vector<Belief>& beliefs) {
+  ExpectedNoiseCovariances out;
+  const ChanceModel chance(problem);
+  if (!chance.expected_noise()) return out;
+  const internal::NoiseMargin margin(problem, chance, true);
+  const int n = problem.system.n();
+  for (const Eigen::MatrixXd& sigma : margin.Along(beliefs)) {
+    out.S.push_back(sigma.leftCols(n));
+    out.D.push_back(sigma.rightCols(n));
+  }
+  return out;
+}
+
+decltype(LapOptions::step) ExpectedNoiseLapStep(const Problem& problem) {
+  const ChanceModel chance(problem);
+  auto margin = std::make_shared<internal::NoiseMargin>(problem, chance, true);
+  auto sigma = std::make_shared<Eigen::MatrixXd>();
+  const int n = problem.system.n();
+  return [margin, sigma, n](const Eigen::MatrixXd& S, const Eigen::MatrixXd& D, const Eigen::VectorXd& next_mean,
+                            Eigen::MatrixXd* S_next, Eigen::MatrixXd* D_next) {
+    sigma->resize(n, 2 * n);
+    sigma->leftCols(n) = S;
+    sigma->rightCols(n) = D;
+    margin->Step(*sigma, next_mean, sigma.get());
+    *S_next = sigma->leftCols(n);
+    *D_next = sigma->rightCols(n);
+  };
+}
+
+}  // namespace idprtl
