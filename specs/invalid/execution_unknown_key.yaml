@@ -1,4 +1,4 @@
-# expect: execution.chances: unknown key (expected one of: chance, controller, input_weight, state_weight)
+# expect: execution.chances: unknown key (expected one of: chance, controller, input_weight, noise, state_weight)
 # a typo in execution
 name: invalid-example
 system:
