@@ -13,7 +13,8 @@ Two counts of (literal, position) pairs on the true state, each against 1 - eps 
 - the plan's cells: at every position, each predicate its discrete-path cell names (a box:
   each face; a negated box: its best face on the true state);
 - every certified pair: each face literal of each box and its negation, wherever the plan's
-  own S + D (`covariances`, `estimate_covariances`) certifies it.
+  own S + D (`covariances`, `estimate_covariances`) certifies it; under `execution.noise:
+  expected` the plan's S~ + D~ (`expected_covariances`, `expected_estimate_covariances`).
 Also prints the predicted position sd sqrt(S + D) against the simulated one at the last
 position. numpy and PyYAML only; a different random stream from `idprtl simulate`."""
 import json, re, sys
@@ -62,6 +63,9 @@ plan = plan_file["plan"]
 U = np.array(plan["inputs"], float); M = np.array(plan["means"], float)
 F = np.array(plan["feedback_gain"], float)
 S = np.array(plan["covariances"], float); D = np.array(plan["estimate_covariances"], float)
+if "expected_covariances" in plan:  # execution.noise: expected: certified on S~ + D~
+    S = np.array(plan["expected_covariances"], float)
+    D = np.array(plan["expected_estimate_covariances"], float)
 H = len(U)
 m0 = np.array(spec["initial"]["mean"], float); S0 = matrix(spec["initial"]["covariance"])
 cells = plan["cells"]; dcells = plan_file["discrete_path"]["cells"]
@@ -133,5 +137,5 @@ for label, pairs in (("plan's cells", cell_pairs), ("every certified pair", ever
 print(f"runs {runs}, steps {H}, inputs projected: {projected}/{runs * H} "
       f"({100 * projected / max(1, runs * H):.2f}%){'' if saturate else ' (--no-saturation)'}")
 emp = np.cov((traj[-1] - M[-1]).T)
-print("position sd predicted (S+D):", np.sqrt(np.diag(S[-1] + D[-1]))[:2],
+print("position sd predicted (" + ("S~+D~" if "expected_covariances" in plan else "S+D") + "):", np.sqrt(np.diag(S[-1] + D[-1]))[:2],
       "simulated:", np.sqrt(np.diag(emp))[:2])

@@ -205,7 +205,8 @@ void Commands::Register(CLI::App& app) {
   solve->add_flag("--no-noise-margin", solve_.no_noise_margin,
                   "closed_loop with state-dependent noise: search without the margin for the noise along the "
                   "true state (default: the search also requires the atoms with W's expectation over N(m, S + D); "
-                  "docs/closed_loop.md)");
+                  "docs/closed_loop.md). Under execution.noise: expected that margin is the spec's certificate "
+                  "itself: this flag, --no-margin-fallback and --noise-margin-eps-factor do not apply");
   solve->add_flag("--no-margin-fallback", solve_.no_margin_fallback,
                   "with the noise margin: no fallback to the search without it (default: a search of an abstract "
                   "path may fall back once 10 searches of it with the margin failed or half the time limit is used)");

@@ -464,6 +464,15 @@ PYBIND11_MODULE(_idprtl, m) {
         if (p.plan().estimates.empty()) return py::none();
         return Matrices(p.plan().estimates);
       }, "H+1 x n x n: D, the filter mean's covariance around the nominal mean (closed_loop; else None)")
+      .def_property_readonly("expected_covariances", [](const PyPlan& p) -> py::object {
+        if (p.plan().expected_covariances.empty()) return py::none();
+        return Matrices(p.plan().expected_covariances);
+      }, "H+1 x n x n: S~ of the expected noise (execution.noise: expected; else None)")
+      .def_property_readonly("expected_estimate_covariances", [](const PyPlan& p) -> py::object {
+        if (p.plan().expected_estimates.empty()) return py::none();
+        return Matrices(p.plan().expected_estimates);
+      }, "H+1 x n x n: D~ of the expected noise; S~ + D~ is what the chances are certified on "
+         "(execution.noise: expected; else None)")
       .def_property_readonly("feedback_gain", [](const PyPlan& p) -> py::object {
         if (!p.plan().feedback_gain) return py::none();
         const Eigen::MatrixXd& F = *p.plan().feedback_gain;

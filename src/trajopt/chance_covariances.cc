@@ -15,14 +15,21 @@ ChanceCovarianceRun VisitChanceCovariances(
     const BeliefDynamics& dynamics, const ChanceModel& model, const Belief& initial,
     const std::vector<Eigen::VectorXd>& means, std::optional<int> loop_start, int max_laps,
     double tolerance,
-    const std::function<void(int, const Eigen::MatrixXd&, const Eigen::MatrixXd&)>& visit) {
+    const std::function<void(int, const Eigen::MatrixXd&, const Eigen::MatrixXd&)>& visit,
+    const decltype(LapOptions::step)& chance_step) {
   ChanceCovarianceRun run;
   const int H = static_cast<int>(means.size()) - 1;
   const bool closed = model.closed_loop();
   const Eigen::Index n = initial.covariance.rows();
-  Eigen::MatrixXd S = initial.covariance, next, D = Eigen::MatrixXd::Zero(n, n), C;
+  Eigen::MatrixXd S = initial.covariance, next, D = Eigen::MatrixXd::Zero(n, n), C, next_D;
   // One step of S (and of D under closed_loop) to the mean of position k + 1.
   auto step = [&](int k) {
+    if (chance_step) {
+      chance_step(S, D, means[k + 1], &next, &next_D);
+      S.swap(next);
+      D.swap(next_D);
+      return;
+    }
     dynamics.CovarianceStep(S, means[k + 1], &next);
     if (closed) model.EstimateStep(D, S, next, &D);
     S.swap(next);

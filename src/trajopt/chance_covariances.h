@@ -26,11 +26,13 @@ struct ChanceCovarianceRun {
 /// the first pass (with a loop, position H is reported as l) (means[0..H], means.size() = H +
 /// 1), then for a loop starting at l every later lap's positions l..H-1 (position H of a lap
 /// is position l of the next), until the lap-start S and, under closed_loop, D change by at
-/// most `tolerance` (relative, max norm) or `max_laps`.
+/// most `tolerance` (relative, max norm) or `max_laps`. With `chance_step` (execution.noise:
+/// expected, ExpectedNoiseLapStep) S and D are that recursion's S~ and D~ instead.
 ChanceCovarianceRun VisitChanceCovariances(
     const BeliefDynamics& dynamics, const ChanceModel& model, const Belief& initial,
     const std::vector<Eigen::VectorXd>& means, std::optional<int> loop_start, int max_laps,
     double tolerance,
-    const std::function<void(int, const Eigen::MatrixXd&, const Eigen::MatrixXd&)>& visit);
+    const std::function<void(int, const Eigen::MatrixXd&, const Eigen::MatrixXd&)>& visit,
+    const decltype(LapOptions::step)& chance_step = nullptr);
 
 }  // namespace idprtl::internal

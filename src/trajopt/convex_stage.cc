@@ -242,7 +242,8 @@ struct ConvexStage::Impl {
           [&](int k, const Eigen::MatrixXd& C, const Eigen::MatrixXd& D) {
             for (int a = 0; a < A; ++a) b.sigma[k](a) = std::max(b.sigma[k](a), std::sqrt(Sigma2(a, C)));
             if (closed && k < L.H) b.input[k] = b.input[k].cwiseMax(model.InputBackoff(D));
-          });
+          },
+          floor || !model.expected_noise() ? nullptr : ExpectedNoiseLapStep(problem));
       *converged = *converged && run.converged;
     }
     return b;

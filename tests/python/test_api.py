@@ -349,3 +349,34 @@ def test_closed_loop_plans_carry_the_gain_and_the_estimate_covariances(tmp_path,
     # MLO plans carry neither.
     mlo = idprtl.solve(reach_avoid, seed=0).plan
     assert mlo.estimate_covariances is None and mlo.feedback_gain is None
+
+
+def test_expected_noise_plans_carry_their_certified_covariances(tmp_path):
+    # execution.noise: expected (docs/closed_loop.md): the plan carries S~ and D~, S~ + D~ is
+    # at least the contract's S + D where the camera is worse off the mean, and a plan file
+    # without them is bad input.
+    text = open(os.path.join(SOURCE_DIR, "tests", "data", "specs", "closed_loop_2d_camera.yaml")).read()
+    text = text.replace("chance: closed_loop}", "chance: closed_loop, noise: expected}")
+    spec = tmp_path / "camera_expected.yaml"
+    spec.write_text(text)
+    problem = idprtl.load_spec(str(spec))
+    r = idprtl.solve(problem, seed=0)
+    assert r.status == "feasible"
+    plan = r.plan
+    data = json.loads(r.to_json())["plan"]
+    H = data["steps"]
+    assert plan.expected_covariances.shape == (H + 1, 4, 4)
+    np.testing.assert_array_equal(plan.expected_covariances, np.array(data["expected_covariances"]))
+    np.testing.assert_array_equal(plan.expected_estimate_covariances,
+                                  np.array(data["expected_estimate_covariances"]))
+    certified = plan.expected_covariances + plan.expected_estimate_covariances
+    contract = plan.covariances + plan.estimate_covariances
+    assert np.max(certified[:, 0, 0] - contract[:, 0, 0]) > 1e-3
+    ok, message = idprtl.verify(problem, plan)[:2]
+    assert ok and "expected noise" in message
+    d = json.loads(r.to_json())
+    del d["plan"]["expected_covariances"]
+    path = tmp_path / "no_s.json"
+    path.write_text(json.dumps(d))
+    with pytest.raises(idprtl.SpecError, match="expected_covariances"):
+        idprtl.verify(problem, idprtl.load_plan(str(path)))
