@@ -1,4 +1,4 @@
-// The search-side noise margin (src/search/noise_margin.h): its recursion is the contract's
+// The search-side noise margin (src/control/noise_margin.h): its recursion is the contract's
 // S + D when the noise is taken at the nominal mean, its expected noise is exact for a quartic
 // field, and it is inactive where it must change nothing.
 #include "control/noise_margin.h"

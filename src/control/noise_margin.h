@@ -1,6 +1,10 @@
 #pragma once
-// The search-side noise margin for closed-loop chances under state-dependent noise
-// (FeasibilitySearch::Options::noise_margin; docs/closed_loop.md, "The noise margin").
+// The expected-noise recursion for closed-loop chances under state-dependent noise: the
+// search-side noise margin (FeasibilitySearch::Options::noise_margin; docs/closed_loop.md,
+// "The noise margin") and, under `execution.noise: expected`, the certificate itself (the
+// verifier, plan files, simulate and the convex stage use it through control.h's
+// ComputeExpectedNoiseCovariances and ExpectedNoiseLapStep; docs/closed_loop.md, "Expected
+// noise"). The text below is the margin's, the contract's nominal-noise view:
 //
 // The contract certifies the atoms on N(m, S + D), with S and D computed with W at the nominal
 // means. When the plan is flown the measurement noise is drawn at the true state
