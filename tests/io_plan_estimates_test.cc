@@ -12,6 +12,7 @@ namespace idprtl {
 namespace {
 
 using testing::ClosedLoopDouble;
+using testing::SpecErrorOf;
 
 
 PlanFile Feasible(const Problem& pb) {
@@ -25,14 +26,6 @@ PlanFile Feasible(const Problem& pb) {
   return f;
 }
 
-std::string Message(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const SpecError& e) {
-    return e.what();
-  }
-  return "";
-}
 
 TEST(PlanEstimates, FeedbackGainAndEstimateCovariancesRoundTripExactly) {
   Problem pb = ClosedLoopDouble();
@@ -43,7 +36,7 @@ TEST(PlanEstimates, FeedbackGainAndEstimateCovariancesRoundTripExactly) {
   EXPECT_EQ(*back.plan->feedback_gain, *f.plan->feedback_gain);
   ASSERT_EQ(back.plan->estimates.size(), 7u);
   for (int k = 0; k <= 6; ++k) EXPECT_EQ(back.plan->estimates[k], f.plan->estimates[k]);
-  EXPECT_EQ(Message([&] { CheckPlanFitsProblem(pb, *back.plan, "p.json"); }), "");
+  EXPECT_EQ(SpecErrorOf([&] { CheckPlanFitsProblem(pb, *back.plan, "p.json"); }), "");
 }
 
 TEST(PlanEstimates, ClosedLoopPlanWithoutOrWithWrongDIsBadInput) {
@@ -51,23 +44,23 @@ TEST(PlanEstimates, ClosedLoopPlanWithoutOrWithWrongDIsBadInput) {
   PlanFile f = Feasible(pb);
   Plan no_d = *f.plan;
   no_d.estimates.clear();
-  EXPECT_EQ(Message([&] { CheckPlanFitsProblem(pb, no_d, "p.json"); }),
+  EXPECT_EQ(SpecErrorOf([&] { CheckPlanFitsProblem(pb, no_d, "p.json"); }),
             "p.json: plan.estimate_covariances: missing (the spec's execution.chance is "
             "closed_loop: the plan must carry D)");
   Plan wrong = *f.plan;
   wrong.estimates[3](0, 0) *= 1.001;
-  EXPECT_EQ(Message([&] { CheckPlanFitsProblem(pb, wrong, "p.json"); })
+  EXPECT_EQ(SpecErrorOf([&] { CheckPlanFitsProblem(pb, wrong, "p.json"); })
                 .rfind("p.json: plan.estimate_covariances[3]: differs from the D recomputed", 0),
             0u);
   Plan gain = *f.plan;
   (*gain.feedback_gain)(0, 0) += 0.01;
-  EXPECT_EQ(Message([&] { CheckPlanFitsProblem(pb, gain, "p.json"); })
+  EXPECT_EQ(SpecErrorOf([&] { CheckPlanFitsProblem(pb, gain, "p.json"); })
                 .rfind("p.json: plan.feedback_gain: differs from the spec's LQR gain", 0),
             0u);
   // Under mlo they are informative only.
   Problem mlo = pb;
   mlo.execution.chance = ExecutionSettings::Chance::kMlo;
-  EXPECT_EQ(Message([&] { CheckPlanFitsProblem(mlo, no_d, "p.json"); }), "");
+  EXPECT_EQ(SpecErrorOf([&] { CheckPlanFitsProblem(mlo, no_d, "p.json"); }), "");
 }
 
 TEST(PlanEstimates, MalformedStatedBeliefsAreBadInput) {
@@ -84,7 +77,7 @@ TEST(PlanEstimates, MalformedStatedBeliefsAreBadInput) {
     return good.substr(0, a) + value + good.substr(b + 1);
   };
   auto parse = [&](const std::string& text) {
-    return Message([&] { ParsePlanFile(text, "p.json"); });
+    return SpecErrorOf([&] { ParsePlanFile(text, "p.json"); });
   };
   EXPECT_EQ(parse(with("means", "0")), "p.json: plan.means: expected a list of 7 rows (steps + 1)");
   EXPECT_EQ(parse(with("means", "true")), "p.json: plan.means: expected a list of 7 rows (steps + 1)");

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "idprtl/error.h"
 #include "idprtl/spec.h"
 
 namespace idprtl::testing {
@@ -46,5 +47,14 @@ CommandResult RunCli(const std::string& args) {
 }
 
 Problem SpecFromText(const std::string& yaml) { return ParseSpec(yaml, "test.yaml"); }
+
+std::string SpecErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const SpecError& e) {
+    return e.what();
+  }
+  return "";
+}
 
 }  // namespace idprtl::testing

@@ -1,5 +1,6 @@
 #pragma once
 // Helpers shared by the tests: paths in the source tree and running the CLI.
+#include <functional>
 #include <string>
 
 #include "idprtl/problem.h"
@@ -26,5 +27,8 @@ Problem SpecFromText(const std::string& yaml);
 /// closed-loop chances and explicit LQR weights, shared by the closed-loop tests (and the
 /// Python tests, which load the same file).
 Problem ClosedLoopDouble();
+
+/// The message of the SpecError that `f` throws, or "" if it throws none.
+std::string SpecErrorOf(const std::function<void()>& f);
 
 }  // namespace idprtl::testing

@@ -23,6 +23,7 @@ namespace idprtl {
 namespace {
 
 using testing::RunCli;
+using testing::SpecErrorOf;
 using testing::SpecFromText;
 using testing::TempDir;
 
@@ -137,14 +138,6 @@ TEST(ExpectedNoise, TheVerifierJudgesTheLoopOnTheExpectedNoise) {
   }
 }
 
-std::string Message(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const SpecError& e) {
-    return e.what();
-  }
-  return "";
-}
 
 TEST(ExpectedNoise, PlanFilesCarryAndCheckTheExpectedCovariances) {
   const Problem pb = SpecFromText(Hover(1, ", noise: expected"));
@@ -163,32 +156,32 @@ TEST(ExpectedNoise, PlanFilesCarryAndCheckTheExpectedCovariances) {
     EXPECT_EQ(back.plan->expected_covariances[k], plan.expected_covariances[k]);
     EXPECT_EQ(back.plan->expected_estimates[k], plan.expected_estimates[k]);
   }
-  EXPECT_EQ(Message([&] { CheckPlanFitsProblem(pb, *back.plan, "p.json"); }), "");
+  EXPECT_EQ(SpecErrorOf([&] { CheckPlanFitsProblem(pb, *back.plan, "p.json"); }), "");
   Plan missing = plan;
   missing.expected_estimates.clear();
-  EXPECT_EQ(Message([&] { CheckPlanFitsProblem(pb, missing, "p.json"); }),
+  EXPECT_EQ(SpecErrorOf([&] { CheckPlanFitsProblem(pb, missing, "p.json"); }),
             "p.json: plan.expected_estimate_covariances: missing (the spec's execution.noise is "
             "expected: the plan must carry S~ and D~)");
   Plan wrong = plan;
   wrong.expected_covariances[2](0, 0) *= 1.001;
-  EXPECT_EQ(Message([&] { CheckPlanFitsProblem(pb, wrong, "p.json"); })
+  EXPECT_EQ(SpecErrorOf([&] { CheckPlanFitsProblem(pb, wrong, "p.json"); })
                 .rfind("p.json: plan.expected_covariances[2]: differs from the S~ recomputed", 0),
             0u);
   Plan shape = plan;
   shape.expected_estimates[1] = Eigen::MatrixXd::Zero(2, 2);
-  EXPECT_EQ(Message([&] { CheckPlanFitsProblem(pb, shape, "p.json"); }),
+  EXPECT_EQ(SpecErrorOf([&] { CheckPlanFitsProblem(pb, shape, "p.json"); }),
             "p.json: plan.expected_estimate_covariances[1]: expected a finite 1 x 1 matrix");
   // Under the nominal noise they are informative only.
-  EXPECT_EQ(Message([&] { CheckPlanFitsProblem(SpecFromText(Hover(1, "")), missing, "p.json"); }), "");
+  EXPECT_EQ(SpecErrorOf([&] { CheckPlanFitsProblem(SpecFromText(Hover(1, "")), missing, "p.json"); }), "");
   // A malformed list is bad input when read.
   std::string bad = text;
   const size_t at = bad.find("\"expected_covariances\": [");
   ASSERT_NE(at, std::string::npos);
   bad.replace(at, 25, "\"expected_covariances\": [null, ");
-  EXPECT_EQ(Message([&] { ParsePlanFile(bad, "p.json"); })
+  EXPECT_EQ(SpecErrorOf([&] { ParsePlanFile(bad, "p.json"); })
                 .rfind("p.json: plan.expected_covariances", 0),
             0u)
-      << Message([&] { ParsePlanFile(bad, "p.json"); });
+      << SpecErrorOf([&] { ParsePlanFile(bad, "p.json"); });
 
   // At the command line: exit 2, one line naming the file and the key, for verify.
   const std::string dir = TempDir();
