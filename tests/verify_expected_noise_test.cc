@@ -30,7 +30,8 @@ using testing::TempDir;
 // A 1-D hover at x = 0 under a sensor best there: W(x) = 0.01 + 4 x^2 (quadratic: its
 // expectation over N(0, T) is 0.01 + 4 T, and the 3-point quadrature is exact), R = 0.01.
 std::string Hover(double home, const std::string& noise,
-                  const std::string& w = "{diagonal: [\"0.01 + 4 * x0^2\"]}") {
+                  const std::string& w = "{diagonal: [\"0.01 + 4 * x0^2\"]}", double S0 = 1e-4,
+                  double input_bound = 1.0) {
   std::ostringstream os;
   os.precision(17);
   os << R"(name: expected-hover
@@ -40,9 +41,9 @@ system:
   C: [[1]]
   disturbance: [[0.01]]
   noise: )" << w << R"(
-  input_bounds: {lower: [-1], upper: [1]}
+  input_bounds: {lower: [)" << -input_bound << "], upper: [" << input_bound << R"(]}
   state_bounds: {lower: [-10], upper: [10]}
-initial: {mean: [0], covariance: [[0.0001]]}
+initial: {mean: [0], covariance: [[)" << S0 << R"(]]}
 predicates: {home: {box: {x0: [)" << -home << ", " << home << R"(]}}}
 formula: "G home"
 execution: {chance: closed_loop)" << noise << "}\n";
@@ -138,6 +139,28 @@ TEST(ExpectedNoise, TheVerifierJudgesTheLoopOnTheExpectedNoise) {
   }
 }
 
+
+// The back-offs are on D~ too. From S0 = 0.5 the contract's D peaks at 0.50 (back-off
+// q |F| sqrt(D) = 0.72), while D~ peaks at 0.10 (0.32): with W~ above W(m) the filter corrects
+// less, so its mean wanders less. Inputs bounded by 0.5: the contract's plan fails its
+// back-off, the expected-noise one keeps it.
+TEST(ExpectedNoise, TheInputBackoffIsOnDTilde) {
+  const std::string quadratic = "{diagonal: [\"0.01 + 4 * x0^2\"]}";
+  {
+    VerifyResult r = VerifyPlan(SpecFromText(Hover(5, "", quadratic, 0.5, 0.5)), HoverPlan(30));
+    EXPECT_FALSE(r.valid);
+    EXPECT_EQ(r.violation.kind, Violation::Kind::kInputBounds) << r.message;
+  }
+  {
+    const Problem pb = SpecFromText(Hover(5, ", noise: expected", quadratic, 0.5, 0.5));
+    VerifyResult r = VerifyPlan(pb, HoverPlan(30));
+    EXPECT_TRUE(r.valid) << r.message;
+    const ExpectedNoiseCovariances e = ComputeExpectedNoiseCovariances(pb, SimulatePlan(pb, HoverPlan(30).inputs));
+    double peak = 0.0;
+    for (const Eigen::MatrixXd& D : e.D) peak = std::max(peak, D(0, 0));
+    EXPECT_NEAR(peak, 0.1016, 1e-3);
+  }
+}
 
 TEST(ExpectedNoise, PlanFilesCarryAndCheckTheExpectedCovariances) {
   const Problem pb = SpecFromText(Hover(1, ", noise: expected"));
