@@ -246,8 +246,17 @@ struct ConvexStage::Impl {
           floor || !model.expected_noise() ? nullptr : ExpectedNoiseLapStep(problem));
       *converged = *converged && run.converged;
     }
+    // With references, the round's own plan moves its means off them, and the LP puts a
+    // binding back-off exactly at the bound: a relative slack of kReferenceSlack keeps a change
+    // far below the rounds' resolution (7e-7 on a back-off of 0.6 in a held-out patrol under
+    // execution.noise: expected, 4 rounds in a row) from failing the verification.
+    if (!references.empty()) {
+      for (Eigen::VectorXd& s : b.sigma) s *= 1.0 + kReferenceSlack;
+      for (Eigen::VectorXd& u : b.input) u *= 1.0 + kReferenceSlack;
+    }
     return b;
   }
+  static constexpr double kReferenceSlack = 1e-4;
 
   // Column indices.
   int MeanCol(int k, int i) const { return k * n + i; }
