@@ -122,6 +122,17 @@ void NoiseMargin::Step(const Eigen::MatrixXd& Sigma, const Eigen::VectorXd& next
   out->rightCols(n) = 0.5 * (out->rightCols(n) + out->rightCols(n).transpose()).eval();
 }
 
+ExpectedNoiseCovariances NoiseMargin::Split(const std::vector<Eigen::MatrixXd>& sigma) const {
+  ExpectedNoiseCovariances out;
+  out.S.reserve(sigma.size());
+  out.D.reserve(sigma.size());
+  for (const Eigen::MatrixXd& s : sigma) {
+    out.S.push_back(s.leftCols(n_));
+    out.D.push_back(s.rightCols(n_));
+  }
+  return out;
+}
+
 std::vector<Eigen::MatrixXd> NoiseMargin::Along(const std::vector<Belief>& beliefs) const {
   std::vector<Eigen::MatrixXd> out;
   if (!active_ || beliefs.empty()) return out;
@@ -142,12 +153,7 @@ ExpectedNoiseCovariances ComputeExpectedNoiseCovariances(const Problem& problem,
   const ChanceModel chance(problem);
   if (!chance.expected_noise()) return out;
   const internal::NoiseMargin margin(problem, chance, true);
-  const int n = problem.system.n();
-  for (const Eigen::MatrixXd& sigma : margin.Along(beliefs)) {
-    out.S.push_back(sigma.leftCols(n));
-    out.D.push_back(sigma.rightCols(n));
-  }
-  return out;
+  return margin.Split(margin.Along(beliefs));
 }
 
 decltype(LapOptions::step) ExpectedNoiseLapStep(const Problem& problem) {

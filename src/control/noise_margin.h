@@ -56,6 +56,8 @@ class NoiseMargin {
   void Step(const Eigen::MatrixXd& Sigma, const Eigen::VectorXd& next_mean, Eigen::MatrixXd* out) const;
   /// Sigma along the means of beliefs b[0..H].
   std::vector<Eigen::MatrixXd> Along(const std::vector<Belief>& beliefs) const;
+  /// The S~ and D~ blocks of a run of Sigma (as ComputeExpectedNoiseCovariances returns them).
+  ExpectedNoiseCovariances Split(const std::vector<Eigen::MatrixXd>& sigma) const;
 
   /// S~ + D~ (the atoms' covariance) and D~ (the input back-off's).
   Eigen::MatrixXd State(const Eigen::MatrixXd& Sigma) const { return Sigma.leftCols(n_) + Sigma.rightCols(n_); }

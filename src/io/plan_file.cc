@@ -446,12 +446,13 @@ void CheckPlanFitsProblem(const Problem& pb, const Plan& plan, const std::string
   agree("estimate_covariances", plan.estimates, chance.EstimateCovariances(beliefs), "D");
   if (!chance.expected_noise()) return;
   // execution.noise: expected: S~ and D~ of the expected noise must be there and agree.
-  for (const auto& [key, list] : {std::pair<std::string, const std::vector<Eigen::MatrixXd>*>{
-                                      "expected_covariances", &plan.expected_covariances},
-                                  {"expected_estimate_covariances", &plan.expected_estimates}})
-    if (list->empty())
+  auto present = [&](const std::string& key, const std::vector<Eigen::MatrixXd>& list) {
+    if (list.empty())
       throw SpecError(file, "plan." + key,
                       "missing (the spec's execution.noise is expected: the plan must carry S~ and D~)");
+  };
+  present("expected_covariances", plan.expected_covariances);
+  present("expected_estimate_covariances", plan.expected_estimates);
   ExpectedNoiseCovariances expected;
   try {
     expected = ComputeExpectedNoiseCovariances(pb, beliefs);

@@ -495,7 +495,7 @@ class SearchCall {
   mutable Eigen::MatrixXd chance_scratch_;
   mutable Eigen::MatrixXd margin_scratch_;
   std::vector<Eigen::MatrixXd> run_margin_;  // Sigma along the walked run (noise margin)
-  Eigen::MatrixXd margin_lap_start_;         // Sigma[H] of the plan being closed (noise margin)
+  std::vector<Eigen::MatrixXd> margin_along_;  // Sigma[0..H] of the plan being closed (noise margin)
   decltype(LapOptions::step) expected_step_;  // the laps' recursion under execution.noise: expected
   std::vector<Eigen::MatrixXd> run_D_;  // D along the current steering run (closed_loop)
   // Options::convex_steering: per cell, its literals if its required set is convex (empty
@@ -999,12 +999,11 @@ bool SearchCall::ClosedLoopPrefixHolds(const Plan& plan, const std::vector<Belie
     if (!HoldsChance(plan.cells[k], beliefs[k], (*estimates)[k])) return false;
   }
   if (!margin_.active()) return true;
-  const std::vector<Eigen::MatrixXd> sigma = margin_.Along(beliefs);
+  margin_along_ = margin_.Along(beliefs);  // continued by LapsHold's laps
   for (int k = 0; k < H; ++k) {
-    if (!MarginInputsHold(plan.inputs[k], sigma[k])) return false;
-    if (!MarginHolds(plan.cells[k], beliefs[k].mean, sigma[k])) return false;
+    if (!MarginInputsHold(plan.inputs[k], margin_along_[k])) return false;
+    if (!MarginHolds(plan.cells[k], beliefs[k].mean, margin_along_[k])) return false;
   }
-  margin_lap_start_ = sigma.back();  // Sigma[H], continued by LapsHold's laps
   return true;
 }
 
@@ -1039,13 +1038,10 @@ bool SearchCall::LapsHold(const Plan& plan, const std::vector<Belief>& beliefs) 
   if (chance_.expected_noise()) {
     // execution.noise: expected: the verifier's laps, on (S~, D~) of the expected noise, exact
     // until both converge (no lap rule).
-    const std::vector<Eigen::MatrixXd> sigma = margin_.Along(beliefs);
+    // Sigma along the plan: ClosedLoopPrefixHolds' (the margin is always active here).
+    ExpectedNoiseCovariances split = margin_.Split(margin_along_);
     std::vector<Belief> expected(beliefs);
-    std::vector<Eigen::MatrixXd> expected_estimates(sigma.size());
-    for (size_t k = 0; k < sigma.size(); ++k) {
-      expected[k].covariance = sigma[k].leftCols(n_);
-      expected_estimates[k] = sigma[k].rightCols(n_);
-    }
+    for (size_t k = 0; k < expected.size(); ++k) expected[k].covariance = std::move(split.S[k]);
     if (!expected_step_) expected_step_ = ExpectedNoiseLapStep(pb_);
     LapOptions lo;
     lo.max_laps = opt_.max_laps;
@@ -1054,7 +1050,7 @@ bool SearchCall::LapsHold(const Plan& plan, const std::vector<Belief>& beliefs) 
       if (at.lap >= 2 && !chance_.InputsHold(plan.inputs[at.step], *at.estimate)) return false;
       return margin_tests_[plan.cells[at.step]].Holds(*at.mean, *at.chance);
     };
-    return UnrollLaps(chance_, dynamics_, expected, expected_estimates, l, lo, visit, stop).complete();
+    return UnrollLaps(chance_, dynamics_, expected, split.D, l, lo, visit, stop).complete();
   }
   // The noise margin continues lap after lap from Sigma[H] (the start of lap 2).
   Eigen::MatrixXd sigma;
@@ -1064,7 +1060,7 @@ bool SearchCall::LapsHold(const Plan& plan, const std::vector<Belief>& beliefs) 
       return false;
     if (margin_.active()) {
       if (at.lap >= 2) {
-        if (at.lap == 2 && at.step == l) sigma = margin_lap_start_;
+        if (at.lap == 2 && at.step == l) sigma = margin_along_.back();
         else margin_.Step(sigma, *at.mean, &sigma);
         if (!MarginInputsHold(plan.inputs[at.step], sigma) || !MarginHolds(plan.cells[at.step], *at.mean, sigma))
           return false;

@@ -231,6 +231,9 @@ struct ConvexStage::Impl {
     if (closed) b.input.assign(L.H, Eigen::VectorXd::Zero(rows));
     std::vector<Eigen::VectorXd> means(L.H + 1, problem.initial.mean);
     const bool floor = references.empty() && floor_round;
+    // Under execution.noise: expected (not in the floor round) the rounds' S and D are S~, D~.
+    const decltype(LapOptions::step) chance_step =
+        floor || !model.expected_noise() ? nullptr : ExpectedNoiseLapStep(problem);
     for (std::size_t r = 0; r < std::max<std::size_t>(1, references.size()); ++r) {
       if (!references.empty()) {
         const std::vector<Eigen::VectorXd>& ref = references[r];
@@ -243,7 +246,7 @@ struct ConvexStage::Impl {
             for (int a = 0; a < A; ++a) b.sigma[k](a) = std::max(b.sigma[k](a), std::sqrt(Sigma2(a, C)));
             if (closed && k < L.H) b.input[k] = b.input[k].cwiseMax(model.InputBackoff(D));
           },
-          floor || !model.expected_noise() ? nullptr : ExpectedNoiseLapStep(problem));
+          chance_step);
       *converged = *converged && run.converged;
     }
     // With references, the round's own plan moves its means off them, and the LP puts a

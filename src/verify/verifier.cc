@@ -478,7 +478,6 @@ VerifyResult VerifyPlan(const Problem& pb, const Plan& plan, const VerifyOptions
   const ChanceModel chance(pb);
   std::vector<Eigen::MatrixXd> estimates;
   decltype(LapOptions::step) step;
-  if (chance.closed_loop()) estimates = chance.EstimateCovariances(beliefs);
   if (chance.expected_noise()) {
     try {
       ExpectedNoiseCovariances expected = ComputeExpectedNoiseCovariances(pb, beliefs);
@@ -488,6 +487,8 @@ VerifyResult VerifyPlan(const Problem& pb, const Plan& plan, const VerifyOptions
     } catch (const SpecError& e) {
       return Fail(K::kMalformed, -1, std::string("the expected-noise covariances fail along the plan: ") + e.what());
     }
+  } else if (chance.closed_loop()) {
+    estimates = chance.EstimateCovariances(beliefs);
   }
   for (int k = 0; k < H; ++k) {
     if (auto fail = InputFailure(pb, chance, plan.inputs[k], estimates.empty() ? nullptr : &estimates[k], k, 0))

@@ -324,6 +324,16 @@ def test_the_gil_is_released_during_simulate(reach_avoid):
     assert elapsed > 0.1 and len(ticks) > 3, (elapsed, len(ticks))
 
 
+def assert_without_is_bad_input(problem, result, key, tmp_path):
+    """The result's plan file without plan[key] is bad input for verify (SpecError naming it)."""
+    d = json.loads(result.to_json())
+    del d["plan"][key]
+    path = tmp_path / ("no_" + key + ".json")
+    path.write_text(json.dumps(d))
+    with pytest.raises(idprtl.SpecError, match=key):
+        idprtl.verify(problem, idprtl.load_plan(str(path)))
+
+
 def test_closed_loop_plans_carry_the_gain_and_the_estimate_covariances(tmp_path, reach_avoid):
     problem = idprtl.load_spec(os.path.join(SOURCE_DIR, "tests", "data", "specs", "closed_loop_double.yaml"))
     r = idprtl.solve(problem, seed=0)
@@ -340,12 +350,7 @@ def test_closed_loop_plans_carry_the_gain_and_the_estimate_covariances(tmp_path,
     # A plan made from the inputs gets the same F and D; a plan file without D is bad input.
     again = idprtl.Plan(problem, plan.inputs, plan.loop_start)
     np.testing.assert_allclose(again.estimate_covariances, plan.estimate_covariances, rtol=1e-12, atol=1e-15)
-    d = json.loads(r.to_json())
-    del d["plan"]["estimate_covariances"]
-    path = tmp_path / "no_d.json"
-    path.write_text(json.dumps(d))
-    with pytest.raises(idprtl.SpecError, match="estimate_covariances"):
-        idprtl.verify(problem, idprtl.load_plan(str(path)))
+    assert_without_is_bad_input(problem, r, "estimate_covariances", tmp_path)
     # MLO plans carry neither.
     mlo = idprtl.solve(reach_avoid, seed=0).plan
     assert mlo.estimate_covariances is None and mlo.feedback_gain is None
@@ -374,9 +379,4 @@ def test_expected_noise_plans_carry_their_certified_covariances(tmp_path):
     assert np.max(certified[:, 0, 0] - contract[:, 0, 0]) > 1e-3
     ok, message = idprtl.verify(problem, plan)[:2]
     assert ok and "expected noise" in message
-    d = json.loads(r.to_json())
-    del d["plan"]["expected_covariances"]
-    path = tmp_path / "no_s.json"
-    path.write_text(json.dumps(d))
-    with pytest.raises(idprtl.SpecError, match="expected_covariances"):
-        idprtl.verify(problem, idprtl.load_plan(str(path)))
+    assert_without_is_bad_input(problem, r, "expected_covariances", tmp_path)
