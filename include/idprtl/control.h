@@ -139,8 +139,9 @@ struct LapOptions {
       step;
 };
 
-/// True iff S[H] <= S[l] in the PSD order (smallest eigenvalue of S[l] - S[H] >= -1e-12 of
-/// the scale of S[l]).
+/// True iff S[H] <= S[l] in the PSD order, tested scale-free (covariance_tests.h,
+/// PsdOrderScaled): the smallest eigenvalue of D (S[l] - S[H]) D >= -1e-12 with
+/// D = diag(1 / sqrt(max(S[l]_ii, S[H]_ii))).
 bool LapStartsNoLessCertain(const Eigen::MatrixXd& S_l, const Eigen::MatrixXd& S_H);
 
 /// Upper bounds (k = l..H-1; entries below l empty) on the correction covariance G - S' at

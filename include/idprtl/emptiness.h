@@ -138,6 +138,7 @@ struct CovarianceLowerBound {
   /// all[i]: at every step k >= 1 (= CovarianceLowerBoundSd).
   std::vector<double> all;
   std::string how;  // how W was bounded, or why nothing is proven
+  int steps = 0;    // steps of the recursions computed (the bound on later steps comes from there)
 };
 CovarianceLowerBound ComputeCovarianceLowerBound(const Problem& problem);
 

@@ -21,6 +21,7 @@
 
 #include "abstraction/interval_expr.h"
 #include "idprtl/belief.h"
+#include "idprtl/covariance_tests.h"
 #include "idprtl/emptiness.h"
 #include "idprtl/error.h"
 
@@ -30,7 +31,7 @@ namespace {
 using internal::Interval;
 using internal::IntervalExpression;
 
-constexpr int kMaxSteps = 20000;   // of the recursion, until it converges
+constexpr int kMaxSteps = 20000;   // of the recursions, at most
 constexpr int kStoredSteps = 512;  // steps kept one by one (CovarianceLowerBound::at)
 constexpr int kBisections = 400;   // boxes evaluated per noise expression
 
@@ -142,7 +143,7 @@ std::optional<Eigen::VectorXd> NoiseLowerBound(const Problem& pb, std::string* h
   }
   if (how) {
     std::ostringstream os;
-    os.precision(4);
+    os.precision(6);
     os << "state-dependent noise: W >= diag(";
     for (Eigen::Index i = 0; i < lb.size(); ++i) os << (i ? ", " : "") << lb(i);
     os << ") over the state bounds, by interval evaluation";
@@ -166,42 +167,93 @@ CovarianceLowerBound ComputeCovarianceLowerBound(const Problem& problem) {
   if (problem.system.noise.state_dependent()) sys.noise = NoiseModel(Eigen::MatrixXd(wmin->asDiagonal()));
   BeliefDynamics dyn(sys);
   const int n = problem.system.n();
-  Eigen::MatrixXd S = problem.initial.covariance, next(n, n);
   const Eigen::VectorXd mean = problem.initial.mean;  // constant (lower-bound) noise: the mean is irrelevant
-  std::vector<double> rest(na, INFINITY), all(na, INFINITY);
+  auto quad = [&](const Eigen::MatrixXd& M, std::vector<double>* v) {
+    v->resize(na);
+    for (size_t i = 0; i < na; ++i) (*v)[i] = problem.atoms[i].h.dot(M * problem.atoms[i].h);
+  };
+  // Two recursions: S from S0 (every plan's S_k is above it, step by step) and Z from 0. The
+  // map is monotone and Z_1 = f(0) >= 0 = Z_0, so Z_k is non-decreasing; S_0 >= Z_0 gives
+  // S_j >= Z_j >= Z_K for every j >= K. Z_K is a bound on everything after step K whatever
+  // the speed of convergence: no per-step convergence test is needed for soundness (a slow
+  // contraction passes a 1e-12 per-step test far from its limit, and a test against the
+  // largest entry lets a state of variance 1e12 hide one that still changes).
+  Eigen::MatrixXd S = problem.initial.covariance, Z = Eigen::MatrixXd::Zero(n, n), next(n, n), prev_S, prev_Z;
+  std::vector<double> v, tail_min(na, INFINITY), all(na, INFINITY);
   std::vector<std::vector<double>> at;
-  bool converged = false;
+  int K = 0;
   for (int k = 1; k <= kMaxSteps; ++k) {
+    prev_S = S;
+    prev_Z = Z;
     dyn.CovarianceStep(S, mean, &next);
-    std::vector<double> v(na);
+    S = next;
+    dyn.CovarianceStep(Z, mean, &next);
+    Z = next;
+    K = k;
+    quad(S, &v);
     for (size_t i = 0; i < na; ++i) {
-      const Eigen::VectorXd& h = problem.atoms[i].h;
-      v[i] = h.dot(next * h);
       all[i] = std::min(all[i], v[i]);
-      if (k > kStoredSteps) rest[i] = std::min(rest[i], v[i]);
+      if (k > kStoredSteps) tail_min[i] = std::min(tail_min[i], v[i]);
     }
     if (k <= kStoredSteps) at.push_back(v);
-    const double scale = std::max(1e-300, next.cwiseAbs().maxCoeff());
-    const double change = (next - S).cwiseAbs().maxCoeff() / scale;
-    S = next;
-    if (change < 1e-12) {
-      converged = true;
-      break;
+    // Stop where Z is as good as it gets: S and Z have met (scaled, covariance_tests.h), or,
+    // past the stored steps, Z no longer moves.
+    if (ScaledChange(S, Z) < 1e-9) break;
+    if (k >= kStoredSteps && ScaledChange(Z, prev_Z) < 1e-13) break;
+  }
+  // Bounds on sqrt(h' S_j h) for every j >= K, per atom the largest that holds:
+  //  - Z_K (always);
+  //  - S_K itself where the recursion is non-decreasing there, S_{K+1} >= S_K;
+  //  - L, the Schur complement of S_K onto the coordinates that no longer move (zero
+  //    elsewhere), when f(L) >= L: L <= S_K, so S_{K+j} >= f^j(L) >= L (a state never
+  //    measured keeps its variance this way while another still falls).
+  std::vector<double> tail;
+  quad(Z, &tail);
+  dyn.CovarianceStep(S, mean, &next);
+  auto raise = [&](const Eigen::MatrixXd& L) {
+    quad(L, &v);
+    for (size_t i = 0; i < na; ++i) tail[i] = std::max(tail[i], v[i]);
+  };
+  if (PsdOrderScaled(next, S, 0.0)) raise(S);
+  {
+    std::vector<int> settled, moving;
+    for (int i = 0; i < n; ++i) {
+      const double d = std::abs(next(i, i) - S(i, i)), s = std::max(next(i, i), S(i, i));
+      (d <= 1e-12 * s ? settled : moving).push_back(i);
+    }
+    if (!settled.empty() && !moving.empty()) {
+      const int a = static_cast<int>(settled.size()), b = static_cast<int>(moving.size());
+      Eigen::MatrixXd Saa(a, a), Sab(a, b), Sbb(b, b);
+      for (int i = 0; i < a; ++i) {
+        for (int j = 0; j < a; ++j) Saa(i, j) = S(settled[i], settled[j]);
+        for (int j = 0; j < b; ++j) Sab(i, j) = S(settled[i], moving[j]);
+      }
+      for (int i = 0; i < b; ++i)
+        for (int j = 0; j < b; ++j) Sbb(i, j) = S(moving[i], moving[j]);
+      // Schur complement Saa - Sab Sbb^+ Sba (pseudo-inverse: Sbb may be singular).
+      const Eigen::MatrixXd schur = Saa - Sab * Sbb.completeOrthogonalDecomposition().pseudoInverse() * Sab.transpose();
+      Eigen::MatrixXd L = Eigen::MatrixXd::Zero(n, n);
+      for (int i = 0; i < a; ++i)
+        for (int j = 0; j < a; ++j) L(settled[i], settled[j]) = 0.5 * (schur(i, j) + schur(j, i));
+      L *= 1.0 - 1e-9;  // below S_K with room for the rounding of the complement
+      Eigen::MatrixXd fL(n, n);
+      dyn.CovarianceStep(L, mean, &fL);
+      if (IsPositiveSemidefiniteScaled(S - L, 0.0) && PsdOrderScaled(fL, L, 0.0)) raise(L);
     }
   }
-  if (!converged) {
-    out.how = "the covariance recursion did not converge within 20000 steps: no tightening";
-    return out;
+  std::vector<double> rest(na);
+  for (size_t i = 0; i < na; ++i) {
+    rest[i] = std::min(tail_min[i], tail[i]);
+    all[i] = std::min(all[i], tail[i]);
   }
-  // The recursion has converged to its fixed point (relative change < 1e-12 per step, and it
-  // contracts geometrically there); the factor keeps a margin far above the drift left and
-  // above the rounding of sqrt(h'Sh) (and, with W_min, of a recursion other than the plan's).
-  auto sd = [](double v) { return std::isfinite(v) && v > 0 ? std::sqrt(v) * (1.0 - 1e-6) : 0.0; };
-  if (static_cast<int>(at.size()) < kStoredSteps) rest = at.back();  // converged there
-  for (auto& v : at)
-    for (double& x : v) x = sd(x);
+  // Every value above is a bound (no convergence is assumed); the factor keeps a margin above
+  // the rounding of sqrt(h'Sh) (and, with W_min, of a recursion other than the plan's).
+  auto sd = [](double x) { return std::isfinite(x) && x > 0 ? std::sqrt(x) * (1.0 - 1e-6) : 0.0; };
+  for (auto& row : at)
+    for (double& x : row) x = sd(x);
   for (size_t i = 0; i < na; ++i) out.rest[i] = sd(rest[i]), out.all[i] = sd(all[i]);
   out.at = std::move(at);
+  out.steps = K;
   out.how = problem.system.noise.state_dependent()
                 ? why + "; S_lb[k] = Riccati(S_lb[k-1], W_min)"
                 : "constant noise: W_min = W, the covariances of every plan (exact)";

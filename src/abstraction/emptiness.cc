@@ -496,7 +496,7 @@ std::string CovarianceDetail(const Problem& pb, const EmptinessOptions& opt, con
   }
   Queries q(pb, opt, levels, true, Deadline{});  // subformulas and the convex pieces of the disjunctive ones
   std::ostringstream d;
-  d.precision(4);
+  d.precision(6);
   int named = 0;
   for (int id : q.props()) {
     if (id < f.size() && (f.node(id).kind == NodeKind::kTrue || f.node(id).kind == NodeKind::kFalse)) continue;

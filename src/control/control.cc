@@ -1,5 +1,7 @@
 #include "idprtl/control.h"
 
+#include "idprtl/covariance_tests.h"
+
 #include <algorithm>
 #include <cmath>
 #include <complex>
@@ -206,17 +208,16 @@ bool ChanceModel::InputsHold(const Eigen::VectorXd& u, const Eigen::MatrixXd& D,
 // Laps
 
 bool LapStartsNoLessCertain(const Eigen::MatrixXd& S_l, const Eigen::MatrixXd& S_H) {
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(S_l - S_H, Eigen::EigenvaluesOnly);
-  const double scale = std::max(1e-300, S_l.cwiseAbs().maxCoeff());
-  return es.eigenvalues().minCoeff() >= -1e-12 * scale;
+  // Scale-free (spec-format.md): on both matrices scaled by sqrt(max(S_l,ii, S_H,ii)), so that
+  // an unmeasured state of variance 1e12 cannot hide a small one that grows.
+  return PsdOrderScaled(S_l, S_H, 1e-12);
 }
 
 namespace {
 
+// The lap-convergence measure: every entry against its own scale (covariance_tests.h).
 double RelativeChange(const Eigen::MatrixXd& now, const Eigen::MatrixXd& before) {
-  const double d = (now - before).norm();
-  if (d == 0.0) return 0.0;
-  return d / std::max(before.norm(), 1e-300);
+  return ScaledChange(now, before);
 }
 
 }  // namespace

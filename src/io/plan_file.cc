@@ -13,6 +13,7 @@
 
 #include "idprtl/belief.h"
 #include "idprtl/control.h"
+#include "idprtl/covariance_tests.h"
 #include "idprtl/error.h"
 #include "idprtl/plan.h"
 
@@ -436,10 +437,10 @@ void CheckPlanFitsProblem(const Problem& pb, const Plan& plan, const std::string
   auto agree = [&](const std::string& key, const std::vector<Eigen::MatrixXd>& stated,
                    const std::vector<Eigen::MatrixXd>& recomputed, const char* what) {
     for (int k = 0; k <= H; ++k) {
-      const double d = RelDiff(stated[k], recomputed[k]);
+      const double d = ScaledChange(stated[k], recomputed[k]);  // scale-free, covariance_tests.h
       if (!(d <= 1e-6))
         throw SpecError(file, "plan." + key + "[" + std::to_string(k) + "]",
-                        std::string("differs from the ") + what + " recomputed from the inputs (relative " +
+                        std::string("differs from the ") + what + " recomputed from the inputs (scaled " +
                             Num6(d) + " > 1e-06)");
     }
   };

@@ -14,6 +14,7 @@
 
 #include "idprtl/belief.h"
 #include "idprtl/control.h"
+#include "idprtl/covariance_tests.h"
 #include "idprtl/error.h"
 #include "idprtl/spec.h"
 #include "spec/polytope.h"
@@ -219,14 +220,17 @@ class Reader {
           Fail(key + ".diagonal[" + std::to_string(i) + "]",
                std::string("variance must be ") + (strict ? "positive" : "non-negative") +
                    ", got " + Num(M(i, i)));
-    const double scale = std::max(1.0, M.cwiseAbs().maxCoeff());
-    const double asym = (M - M.transpose()).cwiseAbs().maxCoeff();
-    if (asym > 1e-9 * scale) Fail(key, "matrix is not symmetric (max |M - M'| = " + Num(asym) + ")");
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(0.5 * (M + M.transpose()));
-    const double min_eig = es.eigenvalues().minCoeff();
-    if (strict && !(min_eig > 1e-12 * scale))
+    // Scale-free (covariance_tests.h): each entry against sqrt(M_ii M_jj), so that a
+    // variance of 1e4 beside one of 1e-9 is as definite as diag(1, 1).
+    if (ScaledAsymmetry(M) > 1e-9)
+      Fail(key, "matrix is not symmetric (max |M - M'| = " + Num((M - M.transpose()).cwiseAbs().maxCoeff()) + ")");
+    const double min_eig = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(0.5 * (M + M.transpose()),
+                                                                          Eigen::EigenvaluesOnly)
+                               .eigenvalues()
+                               .minCoeff();
+    if (strict && !IsPositiveDefiniteScaled(M))
       Fail(key, "matrix is not positive definite (smallest eigenvalue " + Num(min_eig) + ")");
-    if (!strict && min_eig < -1e-10 * scale)
+    if (!strict && !IsPositiveSemidefiniteScaled(M))
       Fail(key, "matrix is not positive semidefinite (smallest eigenvalue " + Num(min_eig) + ")");
   }
 

@@ -1,12 +1,13 @@
 #include "trajopt/chance_covariances.h"
 
+#include "idprtl/covariance_tests.h"
+
 namespace idprtl::internal {
 namespace {
 
+// Scale-free (spec-format.md): every entry against its own scale (covariance_tests.h).
 double RelativeChange(const Eigen::MatrixXd& now, const Eigen::MatrixXd& before) {
-  const double change = (now - before).cwiseAbs().maxCoeff();
-  const double scale = std::max(1e-300, before.cwiseAbs().maxCoeff());
-  return change / scale;
+  return ScaledChange(now, before);
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 
 #include "idprtl/belief.h"
 #include "idprtl/control.h"
+#include "idprtl/covariance_tests.h"
 #include "idprtl/error.h"
 #include "idprtl/ltl.h"
 #include "idprtl/verify.h"
@@ -462,7 +463,8 @@ VerifyResult VerifyPlan(const Problem& pb, const Plan& plan, const VerifyOptions
       if (plan.beliefs[k].mean.size() != n)
         return Fail(K::kMalformed, k, "stated mean " + std::to_string(k) + " has the wrong size");
       double dm = RelDiff(plan.beliefs[k].mean, beliefs[k].mean);
-      double dS = RelDiff(plan.beliefs[k].covariance, beliefs[k].covariance);
+      // Covariances scale-free (covariance_tests.h): a small state's entry against its own scale.
+      double dS = ScaledChange(plan.beliefs[k].covariance, beliefs[k].covariance);
       if (dm > opt.belief_tolerance || dS > opt.belief_tolerance)
         return Fail(K::kBeliefMismatch, k,
                     "step " + std::to_string(k) + ": the stated " + (dm > opt.belief_tolerance ? "mean" : "covariance") +

@@ -1,0 +1,148 @@
+// Scale-free covariance tests (issue 25; spec-format.md, "Numerical tests on covariances are
+// scale-free"): a state with a huge variance (never measured, or in other units) must not
+// hide a small one that still changes. Each spec in tests/data/specs/scale/ states its truth,
+// computed by numpy from the contract's recursion.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "idprtl/belief.h"
+#include "idprtl/control.h"
+#include "idprtl/covariance_tests.h"
+#include "idprtl/emptiness.h"
+#include "idprtl/plan.h"
+#include "idprtl/spec.h"
+#include "idprtl/synthesis.h"
+#include "idprtl/verify.h"
+#include "test_util.h"
+
+namespace idprtl {
+namespace {
+
+using testing::CommandResult;
+using testing::RunCli;
+using testing::SourcePath;
+
+std::string ReadText(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+Problem Scale(const std::string& name) { return LoadSpec(SourcePath("tests/data/specs/scale/" + name)); }
+
+// sqrt(h' S_k h) of the exact recursion (constant noise: every plan's covariance), k = 0..K.
+std::vector<double> ExactSd(const Problem& pb, const Eigen::VectorXd& h, int K) {
+  BeliefDynamics dyn(pb.system);
+  Eigen::MatrixXd S = pb.initial.covariance, next;
+  std::vector<double> sd{std::sqrt(h.dot(S * h))};
+  for (int k = 0; k < K; ++k) {
+    dyn.CovarianceStep(S, pb.initial.mean, &next);
+    S = next;
+    sd.push_back(std::sqrt(h.dot(S * h)));
+  }
+  return sd;
+}
+
+// The bound is below the exact sd of every step (here the exact sd is every plan's) and, where
+// the recursion is slow, no longer stuck at its step-1 value.
+void ExpectBoundBelowExact(const Problem& pb, int K) {
+  const CovarianceLowerBound b = ComputeCovarianceLowerBound(pb);
+  for (size_t i = 0; i < pb.atoms.size(); ++i) {
+    const std::vector<double> exact = ExactSd(pb, pb.atoms[i].h, K);
+    double best = INFINITY;
+    for (int k = 1; k <= K; ++k) {
+      best = std::min(best, exact[k]);
+      const double lb = k <= static_cast<int>(b.at.size()) ? b.at[k - 1][i] : b.rest[i];
+      EXPECT_LE(lb, exact[k]) << pb.atoms[i].name << " at step " << k;
+    }
+    EXPECT_LE(b.all[i], best) << pb.atoms[i].name << ": best sd over " << K << " steps";
+  }
+}
+
+TEST(CovarianceScale, LowerBoundBelowExactWithUnmeasuredState) {
+  ExpectBoundBelowExact(Scale("unmeasured_hides_falling.yaml"), 3000);
+}
+
+TEST(CovarianceScale, LowerBoundBelowExactBesideHugeVariance) {
+  ExpectBoundBelowExact(Scale("huge_beside_weak.yaml"), 3000);
+}
+
+TEST(CovarianceScale, LowerBoundBelowExactInOtherUnits) {
+  ExpectBoundBelowExact(Scale("millimetres_kilometres.yaml"), 3000);
+}
+
+// The three feasible specs: the emptiness check must not prove them empty (a false
+// `infeasible`), under mlo and closed_loop chances.
+TEST(CovarianceScale, NoFalseProofOfEmptiness) {
+  for (const char* name : {"unmeasured_hides_falling.yaml", "huge_beside_weak.yaml", "millimetres_kilometres.yaml"}) {
+    const Problem pb = Scale(name);
+    const EmptinessResult r = CheckEmptiness(pb);
+    EXPECT_NE(r.status, EmptinessResult::Status::kEmpty) << name << ": " << r.proof_detail;
+  }
+}
+
+TEST(CovarianceScale, NoFalseProofUnderClosedLoop) {
+  std::string text = ReadText(SourcePath("tests/data/specs/scale/unmeasured_hides_falling.yaml"));
+  text += "execution: {chance: closed_loop}\n";
+  const Problem pb = ParseSpec(text, "closed_loop.yaml");
+  const EmptinessResult r = CheckEmptiness(pb);
+  EXPECT_NE(r.status, EmptinessResult::Status::kEmpty) << r.proof_detail;
+}
+
+// The false `feasible`: the 2-step hover loop keeps S22 growing towards 0.00995; G target fails
+// from step 39 on. The order test must see x2's growth beside x1's variance of 1e12.
+TEST(CovarianceScale, FirstLapOrderTestIsScaleFree) {
+  const Eigen::MatrixXd S_l = Eigen::Vector2d(1e12, 1e-4).asDiagonal();
+  Eigen::MatrixXd S_H = S_l;
+  S_H(1, 1) = 1.01e-4;
+  EXPECT_FALSE(LapStartsNoLessCertain(S_l, S_H));
+  EXPECT_TRUE(LapStartsNoLessCertain(S_H, S_l));
+  EXPECT_TRUE(LapStartsNoLessCertain(S_l, S_l));
+}
+
+TEST(CovarianceScale, VerifierRejectsHoverLoopThatLosesTheTarget) {
+  const Problem pb = Scale("unmeasured_hides_growing.yaml");
+  const PlanFile pf = ReadPlanFile(SourcePath("tests/data/plans/scale_hover_loop.json"));
+  ASSERT_TRUE(pf.plan.has_value());
+  const VerifyResult v = VerifyPlan(pb, *pf.plan);
+  EXPECT_FALSE(v.valid) << v.message;
+}
+
+TEST(CovarianceScale, SolveNeverCallsTheGrowingSpecFeasible) {
+  const CommandResult r = RunCli("solve " + SourcePath("tests/data/specs/scale/unmeasured_hides_growing.yaml") +
+                                 " --quiet --time-limit 20 -o " + testing::TempDir() + "/p.json");
+  EXPECT_EQ(r.exit_code, 1) << r.out << r.err;  // infeasible: constant noise, the bound is exact
+  EXPECT_NE(r.out.find("infeasible"), std::string::npos) << r.out;
+}
+
+TEST(CovarianceScale, DefinitenessIsScaleFree) {
+  const CommandResult r = RunCli("check " + SourcePath("tests/data/specs/scale/noise_spread_scales.yaml"));
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_TRUE(IsPositiveDefiniteScaled(Eigen::Vector2d(1e4, 1e-9).asDiagonal()));
+  EXPECT_TRUE(IsPositiveDefiniteScaled(Eigen::Vector2d(1e-300, 1e300).asDiagonal()));
+  Eigen::Matrix2d singular;
+  singular << 1e8, 1e-1, 1e-1, 1e-10;  // correlation 1: singular
+  EXPECT_FALSE(IsPositiveDefiniteScaled(singular));
+  Eigen::Matrix2d not_psd;
+  not_psd << 1e8, 2e-1, 2e-1, 1e-10;  // correlation 2
+  EXPECT_FALSE(IsPositiveSemidefiniteScaled(not_psd));
+  EXPECT_TRUE(IsPositiveSemidefiniteScaled(Eigen::Vector2d(1e12, 0).asDiagonal()));
+}
+
+TEST(CovarianceScale, ScaledChangeSeesTheSmallState) {
+  const Eigen::MatrixXd a = Eigen::Vector2d(1e12, 1e-4).asDiagonal();
+  Eigen::MatrixXd b = a;
+  b(1, 1) = 2e-4;
+  EXPECT_GT(ScaledChange(b, a), 0.4);
+  EXPECT_EQ(ScaledChange(a, a), 0.0);
+  // A change of units leaves it unchanged.
+  const Eigen::Matrix2d T = Eigen::Vector2d(1e-3, 1e3).asDiagonal();
+  EXPECT_NEAR(ScaledChange(T * b * T, T * a * T), ScaledChange(b, a), 1e-12);
+}
+
+}  // namespace
+}  // namespace idprtl
