@@ -144,5 +144,22 @@ TEST(CovarianceScale, ScaledChangeSeesTheSmallState) {
   EXPECT_NEAR(ScaledChange(T * b * T, T * a * T), ScaledChange(b, a), 1e-12);
 }
 
+// MLO specs need not be stabilizable: the steering uses the discounted LQR (SteeringRiccati)
+// where the DARE has no stabilizing solution; never an internal error.
+TEST(CovarianceScale, NotStabilizableUnderMloSolves) {
+  const CommandResult r = RunCli("solve " + SourcePath("tests/data/specs/scale/not_stabilizable_mlo.yaml") +
+                                 " --quiet --time-limit 30 -o " + testing::TempDir() + "/ns.json");
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+  const Problem pb = Scale("not_stabilizable_mlo.yaml");
+  double gamma = 0;
+  EXPECT_FALSE(SolveDiscreteRiccati(pb.system.A, pb.system.B, Eigen::MatrixXd::Identity(2, 2), Eigen::MatrixXd::Identity(1, 1)));
+  const auto P = SteeringRiccati(pb.system.A, pb.system.B, Eigen::MatrixXd::Identity(2, 2), Eigen::MatrixXd::Identity(1, 1), &gamma);
+  ASSERT_TRUE(P.has_value());
+  EXPECT_LT(gamma, 1.0);
+  // The discounted gain still stabilizes what the input can move (x2).
+  const Eigen::MatrixXd K = LqrGain(gamma * pb.system.A, gamma * pb.system.B, Eigen::MatrixXd::Identity(1, 1), *P);
+  EXPECT_LT(std::abs(1.0 - 0.5 * K(0, 1)), 1.0);
+}
+
 }  // namespace
 }  // namespace idprtl

@@ -48,6 +48,16 @@ struct LqrController {
 std::optional<LqrController> SolveLqr(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
                                       const Eigen::MatrixXd& Q, const Eigen::MatrixXd& R);
 
+/// The Riccati solution the search's steering uses (LQR of (A, B, Q, R)): the stabilizing DARE
+/// solution when there is one; otherwise (allowed under `mlo`: a state the inputs cannot move,
+/// e.g. one that is never controlled) the solution of the discounted problem (gamma A, gamma B)
+/// with gamma below 1 / |lambda| of every mode the inputs cannot move, so that the gain steers
+/// what can be steered. `discount` (optional) gets gamma (1 without a discount). nullopt only if
+/// the doubling fails on the discounted problems too.
+std::optional<Eigen::MatrixXd> SteeringRiccati(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
+                                               const Eigen::MatrixXd& Q, const Eigen::MatrixXd& R,
+                                               double* discount = nullptr);
+
 /// Popov-Belevitch-Hautus test: rank [A - lambda I, B] = n for every eigenvalue |lambda| >= 1.
 /// On failure `why` names the mode.
 bool IsStabilizable(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,

@@ -17,7 +17,8 @@ struct VerifyOptions {
   double convergence_tolerance = 1e-13;
   /// Relative tolerance on the beliefs stated in a plan against the recomputed ones.
   double belief_tolerance = 1e-6;
-  /// Relative tolerance of the loop closure m[H] = m[l].
+  /// Relative tolerance of the loop closure m[H] = m[l], per state against the larger of
+  /// |m[l]_i| and the width of its state bounds (scale-free).
   double loop_tolerance = 1e-6;
 };
 

@@ -155,7 +155,7 @@ class Queries {
     }
   }
 
-  // y' within the loop-closure tolerance of A z + B u: |A z + B u - y'|_inf <= 1e-6 max(1, |y'|_inf).
+  // y' within the loop-closure tolerance of A z + B u, per state (the verifier's rule).
   void AddStep(z3::solver& s, const std::vector<z3::expr>& z, const std::vector<z3::expr>& u,
                const std::vector<z3::expr>& y, const std::string& t_name = "t_loop") {
     const InputBounds& ib = pb_.input_bounds;
@@ -179,29 +179,22 @@ class Queries {
       for (int i = 0; i < n; ++i) s.add(y[i] == step[i]);
       return;
     }
-    // t = max(1, |y'|_inf): with finite bounds the largest magnitude inside them is a
-    // sound (larger) stand-in; otherwise t is pinned to the maximum by a disjunction.
-    double big = 1.0;
-    bool finite = true;
+    // The verifier's loop closure is per state (verifier.cc): |m[H]_i - m[l]_i| <= 1e-6
+    // max(|m[l]_i|, width_i). Inside finite bounds, max(|lo_i|, |hi_i|) (widened by their
+    // tolerance) is a sound (larger) stand-in for |y'_i|; otherwise t_i is pinned to |y'_i|.
+    std::vector<z3::expr> tols;
     for (int i = 0; i < n; ++i) {
       const double lo = pb_.state_bounds.lower(i), hi = pb_.state_bounds.upper(i);
-      if (!std::isfinite(lo) || !std::isfinite(hi)) finite = false;
-      else big = std::max({big, std::abs(lo) + Tol(lo), std::abs(hi) + Tol(hi)});
-    }
-    z3::expr t = finite ? Num(big) : ctx_.real_const(t_name.c_str());
-    if (!finite) {
-      z3::expr_vector is_max(ctx_);
-      s.add(t >= 1);
-      is_max.push_back(t == 1);
-      for (int i = 0; i < n; ++i) {
-        s.add(t >= y[i] && t >= -y[i]);
-        is_max.push_back(t == y[i]);
-        is_max.push_back(t == -y[i]);
+      if (std::isfinite(lo) && std::isfinite(hi)) {
+        tols.push_back(Num(1e-6 * std::max({hi - lo, std::abs(lo) + Tol(lo), std::abs(hi) + Tol(hi)})));
+        continue;
       }
-      s.add(z3::mk_or(is_max));
+      z3::expr t = ctx_.real_const((t_name + "_" + std::to_string(i)).c_str());
+      s.add(t >= 1 && t >= y[i] && t >= -y[i]);
+      s.add(t == 1 || t == y[i] || t == -y[i]);
+      tols.push_back(Num(1e-6) * t);
     }
-    const z3::expr tol = Num(1e-6) * t;
-    for (int i = 0; i < n; ++i) s.add(step[i] - y[i] <= tol && y[i] - step[i] <= tol);
+    for (int i = 0; i < n; ++i) s.add(step[i] - y[i] <= tols[i] && y[i] - step[i] <= tols[i]);
   }
 
   // Every label y can take in a model of s (all-SAT over the subformula truths).

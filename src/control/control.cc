@@ -205,6 +205,40 @@ bool ChanceModel::InputsHold(const Eigen::VectorXd& u, const Eigen::MatrixXd& D,
 }
 
 // ---------------------------------------------------------------------------------------------
+// Steering without a stabilizing solution
+
+std::optional<Eigen::MatrixXd> SteeringRiccati(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
+                                               const Eigen::MatrixXd& Q, const Eigen::MatrixXd& R,
+                                               double* discount) {
+  if (discount) *discount = 1.0;
+  if (std::optional<Eigen::MatrixXd> P = SolveDiscreteRiccati(A, B, Q, R)) return P;
+  // Not stabilizable (a mode of |lambda| >= 1 the inputs cannot move, e.g. a state that is
+  // never controlled): the discounted problem, sum gamma^2k (x'Qx + u'Ru), is the standard one
+  // for (gamma A, gamma B), and with gamma |lambda| < 1 for the modes it cannot move it has a
+  // stabilizing solution. Its gain steers what the inputs can steer; the rest drifts as it must.
+  const int n = static_cast<int>(A.rows());
+  Eigen::ComplexEigenSolver<Eigen::MatrixXcd> es(A.cast<std::complex<double>>(), false);
+  double worst = 1.0;  // the largest |lambda| of a mode the inputs cannot move
+  for (int i = 0; i < n; ++i) {
+    const std::complex<double> lambda = es.eigenvalues()(i);
+    if (std::abs(lambda) < 1.0 - 1e-9) continue;
+    Eigen::MatrixXcd M(n, n + B.cols());
+    M.leftCols(n) = A.cast<std::complex<double>>() - lambda * Eigen::MatrixXcd::Identity(n, n);
+    M.rightCols(B.cols()) = B.cast<std::complex<double>>();
+    Eigen::JacobiSVD<Eigen::MatrixXcd> svd(M);
+    const double largest = svd.singularValues().maxCoeff();
+    if (svd.singularValues().minCoeff() <= 1e-8 * std::max(largest, 1e-300)) worst = std::max(worst, std::abs(lambda));
+  }
+  for (double gamma = 0.999 / worst; gamma > 1e-3; gamma *= 0.5) {
+    if (std::optional<Eigen::MatrixXd> P = SolveDiscreteRiccati(gamma * A, gamma * B, Q, R)) {
+      if (discount) *discount = gamma;
+      return P;
+    }
+  }
+  return std::nullopt;
+}
+
+// ---------------------------------------------------------------------------------------------
 // Laps
 
 bool LapStartsNoLessCertain(const Eigen::MatrixXd& S_l, const Eigen::MatrixXd& S_H) {

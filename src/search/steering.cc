@@ -177,13 +177,16 @@ BeliefSteering::BeliefSteering(const Problem& problem, const LqrWeights& weights
   const LinearSystem& s = problem.system;
   Q_ = weights.state * Eigen::MatrixXd::Identity(s.n(), s.n());
   R_ = weights.input * Eigen::MatrixXd::Identity(s.m(), s.m());
-  std::optional<Eigen::MatrixXd> P = SolveDiscreteRiccati(s.A, s.B, Q_, R_);
+  // A spec that is not stabilizable is valid under `mlo` (spec-format.md, "Execution"): the
+  // steering then uses the discounted LQR (control.h, SteeringRiccati).
+  double gamma = 1.0;
+  std::optional<Eigen::MatrixXd> P = SteeringRiccati(s.A, s.B, Q_, R_, &gamma);
   if (!P) {
     throw std::invalid_argument(
-        "steering: the discrete Riccati equation has no solution ((A, B) not stabilizable?)");
+        "steering: the discrete Riccati equation has no solution, even discounted");
   }
   riccati_ = *P;
-  gain_ = LqrGain(s.A, s.B, R_, riccati_);
+  gain_ = LqrGain(gamma * s.A, gamma * s.B, R_, riccati_);
   noise_variables_ = NoiseVariables(s);
   // The state bounds, pulled inwards by a hair (StateBounds::Contains accepts 1e-9 outside).
   state_lower_ = problem.state_bounds.lower;

@@ -513,9 +513,18 @@ VerifyResult VerifyPlan(const Problem& pb, const Plan& plan, const VerifyOptions
   // Loop closure.
   if (plan.loop_start) {
     const Eigen::VectorXd& ml = beliefs[*plan.loop_start].mean;
-    const double gap = (beliefs[H].mean - ml).cwiseAbs().maxCoeff();
-    const double allowed = opt.loop_tolerance * std::max(1.0, ml.cwiseAbs().maxCoeff());
-    if (gap > allowed)
+    // Per state, against its own scale (a change of units must not change the verdict): the
+    // larger of |m[l]_i| and the width of the state's bounds (a finite box, spec-format.md).
+    double gap = 0.0;
+    bool open = false;
+    for (int i = 0; i < n; ++i) {
+      const double d = std::abs(beliefs[H].mean(i) - ml(i));
+      const double width = pb.state_bounds.upper(i) - pb.state_bounds.lower(i);
+      const double scale = std::max(std::abs(ml(i)), std::isfinite(width) ? width : 1.0);
+      gap = std::max(gap, d);
+      if (!(d <= opt.loop_tolerance * scale)) open = true;
+    }
+    if (open)
       return Fail(K::kLoopNotClosed, H,
                   "the loop does not close: mean at step " + std::to_string(H) + " " +
                       VecStr(beliefs[H].mean, pb.system.state_names) + " differs from the mean at loop start " +

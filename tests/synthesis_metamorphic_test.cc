@@ -1,0 +1,249 @@
+// Metamorphic tests of units (issue 25; spec-format.md: "A verdict must not change when a
+// state is rescaled"). A spec is rewritten exactly in other units, x' = T x with T diagonal:
+// A' = T A T^-1, B' = T B, C' = C T^-1, R' = T R T, the initial belief, the state bounds, the
+// predicates, the noise expressions (each state name x becomes (x / s)) and the LQR state
+// weight (Q' = T^-1 Q T^-1) are transformed; inputs and outputs keep their units. Under `mlo`
+// a variant also gains a state that is never measured nor moved, with variance 1e12.
+//
+// For every spec of specs/, specs/examples/ and tests/data/specs/ (and its scale/ cases),
+// with the original's verdict and plan at seed 0:
+//  - the original plan's inputs are a valid plan of every variant (the verifier is
+//    scale-free), also at the inexact scales 1e3 / 1e-3;
+//  - `infeasible` stays `infeasible` with the same proof tag;
+//  - `feasible` never becomes `infeasible`, and every plan a variant's solve returns is valid
+//    for the original too (its inputs, mapped back).
+// Scales: 2^10 / 2^-10 alternately (about 1e3), 2^13 / 2^-13 (about 1e4, 1e-4), exact in
+// binary; and 1e3 / 1e-3 for the verifier.
+#include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+#include "idprtl/plan.h"
+#include "idprtl/spec.h"
+#include "idprtl/synthesis.h"
+#include "idprtl/verify.h"
+#include "test_util.h"
+
+namespace idprtl {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Reads a matrix node (list of rows or {diagonal: [...]}) as rows x cols.
+Eigen::MatrixXd Matrix(const YAML::Node& node, int rows, int cols) {
+  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(rows, cols);
+  if (node.IsMap()) {
+    const YAML::Node d = node["diagonal"];
+    for (int i = 0; i < rows; ++i) M(i, i) = d[i].as<double>();
+  } else {
+    for (int i = 0; i < rows; ++i)
+      for (int j = 0; j < cols; ++j) M(i, j) = node[i][j].as<double>();
+  }
+  return M;
+}
+
+YAML::Node Rows(const Eigen::MatrixXd& M) {
+  YAML::Node out(YAML::NodeType::Sequence);
+  for (int i = 0; i < M.rows(); ++i) {
+    YAML::Node row(YAML::NodeType::Sequence);
+    for (int j = 0; j < M.cols(); ++j) row.push_back(M(i, j));
+    row.SetStyle(YAML::EmitterStyle::Flow);
+    out.push_back(row);
+  }
+  return out;
+}
+
+struct Rescaling {
+  std::vector<double> s;  // x'_i = s_i x_i
+  bool add_unmeasured = false;
+};
+
+// The spec text of `spec` in the units of `r` (see the file comment).
+std::string Rescale(const std::string& path, const Rescaling& r) {
+  YAML::Node spec = YAML::Clone(YAML::LoadFile(path));
+  YAML::Node sys = spec["system"];
+  const int n = static_cast<int>(sys["A"].IsMap() ? sys["A"]["diagonal"].size() : sys["A"].size());
+  const int m = static_cast<int>(sys["B"].IsMap() ? sys["B"]["diagonal"].size() : sys["B"][0].size());
+  const int p = static_cast<int>(sys["C"].IsMap() ? sys["C"]["diagonal"].size() : sys["C"].size());
+  std::vector<std::string> names;
+  if (sys["states"])
+    for (const auto& x : sys["states"]) names.push_back(x.as<std::string>());
+  else
+    for (int i = 0; i < n; ++i) names.push_back("x" + std::to_string(i));
+  Eigen::VectorXd s(n);
+  for (int i = 0; i < n; ++i) s(i) = r.s[i % r.s.size()];
+  const Eigen::MatrixXd T = s.asDiagonal(), Ti = s.cwiseInverse().asDiagonal();
+  const int n2 = n + (r.add_unmeasured ? 1 : 0);
+  auto grow = [&](const Eigen::MatrixXd& M, bool rows, bool cols, double corner) {
+    Eigen::MatrixXd G = Eigen::MatrixXd::Zero(M.rows() + (rows ? 1 : 0), M.cols() + (cols ? 1 : 0));
+    G.topLeftCorner(M.rows(), M.cols()) = M;
+    if (rows && cols) G(M.rows(), M.cols()) = corner;
+    return G;
+  };
+  const bool add = r.add_unmeasured;
+  sys["A"] = Rows(grow(T * Matrix(sys["A"], n, n) * Ti, add, add, 1.0));
+  sys["B"] = Rows(grow(T * Matrix(sys["B"], n, m), add, false, 0.0));
+  sys["C"] = Rows(grow(Matrix(sys["C"], p, n) * Ti, false, add, 0.0));
+  sys["disturbance"] = Rows(grow(T * Matrix(sys["disturbance"], n, n) * T, add, add, 0.0));
+  if (add) {
+    names.push_back("unmeasured_x");
+    YAML::Node st(YAML::NodeType::Sequence);
+    for (const auto& x : names) st.push_back(x);
+    st.SetStyle(YAML::EmitterStyle::Flow);
+    sys["states"] = st;
+  }
+  // Noise expressions: each state name x -> (x/s).
+  if (sys["noise"].IsMap())
+    for (std::size_t k = 0; k < sys["noise"]["diagonal"].size(); ++k) {
+      YAML::Node e = sys["noise"]["diagonal"][k];
+      std::string text = e.as<std::string>();
+      double v;
+      std::istringstream is(text);
+      if (is >> v && is.eof()) continue;  // a number
+      for (int i = 0; i < n; ++i) {
+        std::ostringstream rep;
+        rep.precision(17);
+        rep << "(" << names[i] << "/" << s(i) << ")";
+        text = std::regex_replace(text, std::regex("\\b" + names[i] + "\\b"), rep.str());
+      }
+      sys["noise"]["diagonal"][k] = text;
+    }
+  auto scale_vector = [&](YAML::Node node, double extra) {
+    YAML::Node out(YAML::NodeType::Sequence);
+    for (int i = 0; i < n; ++i) out.push_back(s(i) * node[i].as<double>());
+    if (add) out.push_back(extra);
+    out.SetStyle(YAML::EmitterStyle::Flow);
+    return out;
+  };
+  sys["state_bounds"]["lower"] = scale_vector(sys["state_bounds"]["lower"], -1e6);
+  sys["state_bounds"]["upper"] = scale_vector(sys["state_bounds"]["upper"], 1e6);
+  YAML::Node init = spec["initial"];
+  init["mean"] = scale_vector(init["mean"], 0.0);
+  init["covariance"] = Rows(grow(T * Matrix(init["covariance"], n, n) * T, add, add, 1e12));
+  for (auto it = spec["predicates"].begin(); it != spec["predicates"].end(); ++it) {
+    YAML::Node pr = it->second;
+    if (pr["box"]) {
+      for (auto f = pr["box"].begin(); f != pr["box"].end(); ++f) {
+        const std::string name = f->first.as<std::string>();
+        const int i = static_cast<int>(std::find(names.begin(), names.end(), name) - names.begin());
+        YAML::Node iv(YAML::NodeType::Sequence);
+        iv.push_back(s(i) * f->second[0].as<double>());
+        iv.push_back(s(i) * f->second[1].as<double>());
+        iv.SetStyle(YAML::EmitterStyle::Flow);
+        pr["box"][name] = iv;
+      }
+    } else {
+      YAML::Node h(YAML::NodeType::Sequence);
+      for (int i = 0; i < n; ++i) h.push_back(pr["h"][i].as<double>() / s(i));
+      if (add) h.push_back(0.0);
+      h.SetStyle(YAML::EmitterStyle::Flow);
+      pr["h"] = h;
+    }
+  }
+  if (spec["execution"] && spec["execution"]["state_weight"]) {
+    YAML::Node q = spec["execution"]["state_weight"];
+    Eigen::MatrixXd Q = q.IsScalar() ? Eigen::MatrixXd(q.as<double>() * Eigen::MatrixXd::Identity(n, n))
+                                     : Matrix(q, n, n);
+    spec["execution"]["state_weight"] = Rows(grow(Ti * Q * Ti, add, add, 0.0));
+  } else if (spec["execution"]) {
+    // The default weight is I in the spec's units: state it, so that the variant means the same.
+    spec["execution"]["state_weight"] = Rows(grow(Ti * Ti, add, add, 0.0));
+  }
+  YAML::Emitter out;
+  out.SetDoublePrecision(17);
+  out << spec;
+  return out.c_str();
+}
+
+bool ClosedLoop(const std::string& path) {
+  const YAML::Node spec = YAML::LoadFile(path);
+  return spec["execution"] && spec["execution"]["chance"] && spec["execution"]["chance"].as<std::string>() == "closed_loop";
+}
+
+Synthesizer::Result Solve(const Problem& pb) {
+  Synthesizer::Options o = Synthesizer::Options::FromProblem(pb);
+  o.seed = 0;
+  o.time_limit = std::min(o.time_limit, 6.0);
+  Synthesizer s(pb, o);
+  return s.Solve();
+}
+
+// Only the inputs and the loop: the verifier recomputes the rest in the problem's own units.
+Plan InputsOnly(const Plan& p) {
+  Plan q;
+  q.inputs = p.inputs;
+  q.loop_start = p.loop_start;
+  return q;
+}
+
+std::vector<std::string> Specs() {
+  std::vector<std::string> out;
+  for (const char* dir : {"specs", "specs/examples", "tests/data/specs", "tests/data/specs/scale"})
+    for (const auto& e : fs::directory_iterator(testing::SourcePath(dir)))
+      if (e.path().extension() == ".yaml") out.push_back(fs::relative(e.path(), testing::SourcePath("")).string());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+class Units : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(Units, VerdictsAndPlansDoNotDependOnUnits) {
+  const std::string path = testing::SourcePath(GetParam());
+  const Problem original = LoadSpec(path);
+  const Synthesizer::Result r0 = Solve(original);
+  std::vector<std::pair<std::string, Rescaling>> variants = {
+      {"2^10/2^-10", {{1024.0, 1.0 / 1024}, false}},
+      {"2^-13/2^13", {{1.0 / 8192, 8192.0}, false}}};
+  if (!ClosedLoop(path)) variants.push_back({"2^10/2^-10 + unmeasured 1e12", {{1024.0, 1.0 / 1024}, true}});
+  for (const auto& [label, rescaling] : variants) {
+    SCOPED_TRACE(label);
+    const std::string text = Rescale(path, rescaling);
+    if (const char* dump = std::getenv("IDPRTL_METAMORPHIC_DUMP")) {  // the variants, to run by hand
+      std::string file = GetParam() + "." + label + ".yaml";
+      for (char& c : file)
+        if (c == '/' || c == ' ' || c == '^' || c == '+') c = '_';
+      std::ofstream(std::string(dump) + "/" + file) << text;
+    }
+    const Problem scaled = ParseSpec(text, GetParam() + " (" + label + ")");
+    if (r0.plan) {
+      const VerifyResult v = VerifyPlan(scaled, InputsOnly(*r0.plan));
+      EXPECT_TRUE(v.valid) << "the original plan in other units: " << v.message;
+    }
+    const Synthesizer::Result r = Solve(scaled);
+    if (r0.status == Synthesizer::Status::kInfeasible) {
+      EXPECT_EQ(r.status, Synthesizer::Status::kInfeasible) << r.message;
+      EXPECT_EQ(r.proof, r0.proof);
+    }
+    if (r0.status == Synthesizer::Status::kFeasible) EXPECT_NE(r.status, Synthesizer::Status::kInfeasible) << r.message;
+    if (r.status == Synthesizer::Status::kInfeasible) EXPECT_EQ(r0.status, Synthesizer::Status::kInfeasible) << r.message;
+    if (r.plan) {
+      const VerifyResult back = VerifyPlan(original, InputsOnly(*r.plan));
+      EXPECT_TRUE(back.valid) << "the variant's plan in the original units: " << back.message;
+    }
+    std::printf("[metamorphic] %s | %s | original %s%s | variant %s%s\n", GetParam().c_str(), label.c_str(),
+                ToString(r0.status), r0.proof.empty() ? "" : (" (" + r0.proof + ")").c_str(), ToString(r.status),
+                r.proof.empty() ? "" : (" (" + r.proof + ")").c_str());
+  }
+  // Inexact units (1e3 / 1e-3): the verifier only.
+  if (r0.plan) {
+    const Problem scaled = ParseSpec(Rescale(path, {{1e3, 1e-3}, false}), GetParam() + " (1e3/1e-3)");
+    const VerifyResult v = VerifyPlan(scaled, InputsOnly(*r0.plan));
+    EXPECT_TRUE(v.valid) << "1e3/1e-3: " << v.message;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Specs, Units, ::testing::ValuesIn(Specs()), [](const auto& info) {
+  std::string name = info.param;
+  for (char& c : name)
+    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+  return name;
+});
+
+}  // namespace
+}  // namespace idprtl
