@@ -144,6 +144,16 @@ TEST(CovarianceScale, ScaledChangeSeesTheSmallState) {
   EXPECT_NEAR(ScaledChange(T * b * T, T * a * T), ScaledChange(b, a), 1e-12);
 }
 
+// Advice that is true: BMC is exact, the emptiness check's run exists only within the
+// verifier's tolerances, so raising the bound is not the advice.
+TEST(CovarianceScale, UnknownOnlyWithinToleranceDoesNotAdviseADeeperBound) {
+  const CommandResult r = RunCli("solve " + SourcePath("tests/data/specs/scale/only_within_tolerance.yaml") +
+                                 " --quiet -o " + testing::TempDir() + "/tol.json");
+  EXPECT_EQ(r.exit_code, 3) << r.out << r.err;
+  EXPECT_NE(r.out.find("only within the verifier's tolerances"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("raise --max-bound"), std::string::npos) << r.out;
+}
+
 // MLO specs need not be stabilizable: the steering uses the discounted LQR (SteeringRiccati)
 // where the DARE has no stabilizing solution; never an internal error.
 TEST(CovarianceScale, NotStabilizableUnderMloSolves) {

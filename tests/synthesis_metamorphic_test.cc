@@ -166,10 +166,12 @@ bool ClosedLoop(const std::string& path) {
   return spec["execution"] && spec["execution"]["chance"] && spec["execution"]["chance"].as<std::string>() == "closed_loop";
 }
 
-Synthesizer::Result Solve(const Problem& pb) {
+// `limit`: seconds. A proof returns as soon as it is found, so the variants of an infeasible
+// spec get a generous limit (a loaded CI machine must not turn a proof into `unknown`).
+Synthesizer::Result Solve(const Problem& pb, double limit) {
   Synthesizer::Options o = Synthesizer::Options::FromProblem(pb);
   o.seed = 0;
-  o.time_limit = std::min(o.time_limit, 6.0);
+  o.time_limit = limit;
   Synthesizer s(pb, o);
   return s.Solve();
 }
@@ -196,7 +198,7 @@ class Units : public ::testing::TestWithParam<std::string> {};
 TEST_P(Units, VerdictsAndPlansDoNotDependOnUnits) {
   const std::string path = testing::SourcePath(GetParam());
   const Problem original = LoadSpec(path);
-  const Synthesizer::Result r0 = Solve(original);
+  const Synthesizer::Result r0 = Solve(original, 6.0);
   std::vector<std::pair<std::string, Rescaling>> variants = {
       {"2^10/2^-10", {{1024.0, 1.0 / 1024}, false}},
       {"2^-13/2^13", {{1.0 / 8192, 8192.0}, false}}};
@@ -215,7 +217,7 @@ TEST_P(Units, VerdictsAndPlansDoNotDependOnUnits) {
       const VerifyResult v = VerifyPlan(scaled, InputsOnly(*r0.plan));
       EXPECT_TRUE(v.valid) << "the original plan in other units: " << v.message;
     }
-    const Synthesizer::Result r = Solve(scaled);
+    const Synthesizer::Result r = Solve(scaled, r0.status == Synthesizer::Status::kInfeasible ? 60.0 : 6.0);
     if (r0.status == Synthesizer::Status::kInfeasible) {
       EXPECT_EQ(r.status, Synthesizer::Status::kInfeasible) << r.message;
       EXPECT_EQ(r.proof, r0.proof);

@@ -383,9 +383,17 @@ Synthesizer::Result Synthesizer::Solve() {
         std::string why = "no abstract path up to bound " + std::to_string(proposal.bound) +
                           " (a bounded result, not a proof)";
         if (!shortest_note.empty()) why += "; " + shortest_note;
-        if (emptiness->status == EmptinessResult::Status::kNonEmpty)
+        if (emptiness->status == EmptinessResult::Status::kNonEmpty && emptiness->witness->bound > proposal.bound)
           why += "; the abstraction has a path at bound " + std::to_string(emptiness->witness->bound) +
                  ", raise --max-bound";
+        else if (emptiness->status == EmptinessResult::Status::kNonEmpty)
+          // The emptiness check's run uses the verifier's tolerances; BMC's exact encoding has
+          // no path at that bound, nor up to this one: the run exists only within tolerance.
+          why += "; the abstraction has a run at bound " + std::to_string(emptiness->witness->bound) +
+                 " only within the verifier's tolerances (BMC's exact encoding has no path up to bound " +
+                 std::to_string(proposal.bound) +
+                 "): the spec may be feasible only within the verifier's tolerance, and a larger --max-bound "
+                 "helps only if an exact path is longer than that";
         else
           why += "; " + emptiness->message;
         return finish(Status::kUnknown, why);
