@@ -140,9 +140,17 @@ class DiscretePlanner {
   const Statistics& cumulative_statistics() const;
 
  private:
+  friend Result ExplicitFirstPath(const Problem& problem, const Options& options);
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+/// The explicit first-path search alone, never Z3: what the first Next() of a fresh planner
+/// with these options answers when that search finds a path (kPath, the same path), or
+/// kUnknown with the reason the search gave up (docs/discrete_layer.md, "Explicit first
+/// path"). Its work is counted, not timed; options.time_budget_seconds is not used. For a
+/// caller that wants a cheap first proposal before deciding how deep Z3 must look.
+DiscretePlanner::Result ExplicitFirstPath(const Problem& problem, const DiscretePlanner::Options& options);
 
 /// Minimal required sets for a lasso of cells (design/abstraction.md): starting from
 /// `start[k]`, greedily drops every state subformula whose removal keeps the formula true on

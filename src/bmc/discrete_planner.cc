@@ -948,7 +948,11 @@ struct DiscretePlanner::Impl {
     path.loop = canonical.loop;
     const int cells = static_cast<int>(path.labels.size());
     const int natural = path.loop ? cells : cells - 1;
-    if (natural > options.max_bound) return std::nullopt;
+    if (natural > options.max_bound) {
+      explicit_outcome = "a path at bound " + std::to_string(natural) + ", above max_bound " +
+                         std::to_string(options.max_bound);
+      return std::nullopt;
+    }
     path.bound = options.shortest ? natural : std::max(natural, options.initial_bound);
     if (!HoldsOnSets(formula, path.labels, path.loop))
       throw std::logic_error("DiscretePlanner: internal error: the explicit path does not satisfy "
@@ -1048,6 +1052,22 @@ const std::vector<int>& DiscretePlanner::initial_label() const { return impl_->i
 const std::vector<int>& DiscretePlanner::state_subformulas() const { return impl_->subformulas; }
 const DiscretePlanner::Statistics& DiscretePlanner::cumulative_statistics() const {
   return impl_->cumulative;
+}
+
+DiscretePlanner::Result ExplicitFirstPath(const Problem& problem, const DiscretePlanner::Options& options) {
+  DiscretePlanner::Impl impl(problem, options);
+  const auto t0 = Clock::now();
+  std::optional<DiscretePlanner::Result> found = impl.ExplicitFirst();
+  if (found) {
+    found->statistics.total_seconds = SecondsSince(t0);
+    return *found;
+  }
+  DiscretePlanner::Result r;
+  r.status = DiscretePlanner::Status::kUnknown;
+  r.message = "explicit search: " + impl.explicit_outcome;
+  r.statistics.explicit_seconds = SecondsSince(t0);
+  r.statistics.total_seconds = r.statistics.explicit_seconds;
+  return r;
 }
 
 PathListing FirstPaths(const Problem& problem, int count, const DiscretePlanner::Options& options) {

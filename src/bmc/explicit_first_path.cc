@@ -2,6 +2,8 @@
 
 #include "bmc/explicit_first_path.h"
 
+#include "bmc/explicit_cells.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -16,22 +18,6 @@
 
 namespace idprtl::internal {
 namespace {
-
-constexpr double kMargin = 1e-9;  // strict atoms must hold by this much (state-space distance)
-
-// h'x < a (strict) or h'x <= a over the state, with |h| = 1.
-struct StateRow {
-  Eigen::VectorXd h;
-  double a = 0.0;
-  bool strict = false;
-};
-using Term = std::vector<StateRow>;  // a conjunction
-using Dnf = std::vector<Term>;       // a disjunction of conjunctions
-
-// A limit was reached: the search ends without an answer.
-struct LimitReached {
-  std::string what;
-};
 
 // The minimal monotone DNF of a positive Boolean function of the U/R subformulas: each term a
 // set of them (bits), no term a superset of another. {} is false, {0} is true.
@@ -76,7 +62,8 @@ class Search {
   Search(const Problem& problem, const std::vector<int>& subformulas,
          const std::vector<char>& initial_bits, const ExplicitPathLimits& limits,
          ExplicitPathSearch* out)
-      : problem_(problem), formula_(problem.formula), limits_(limits), out_(out) {
+      : problem_(problem), formula_(problem.formula), limits_(limits), out_(out),
+        geometry_(problem, NonConstantNodes(problem.formula, subformulas), limits, limits.max_lps, out) {
     const int size = formula_.size();
     sf_index_.assign(size, -1);
     for (size_t s = 0; s < subformulas.size(); ++s) {
@@ -84,7 +71,7 @@ class Search {
       if (kind == NodeKind::kTrue || kind == NodeKind::kFalse) continue;  // constants: no bit
       sf_index_[subformulas[s]] = static_cast<int>(nodes_.size());
       nodes_.push_back(subformulas[s]);
-      if (initial_bits[s]) initial_mask_ |= std::uint64_t{1} << (nodes_.size() - 1);
+      if (initial_bits[s] && nodes_.size() <= 64) initial_mask_ |= std::uint64_t{1} << (nodes_.size() - 1);
     }
     all_subformulas_ = subformulas;
     temporal_bit_.assign(size, -1);
@@ -103,18 +90,10 @@ class Search {
       return Fail("more than " + std::to_string(limits_.max_subformulas) + " state subformulas");
     if (static_cast<int>(temporal_.size()) > std::min(limits_.max_temporal, 63))
       return Fail("more than " + std::to_string(limits_.max_temporal) + " U/R subformulas");
-    for (int node : nodes_) {
-      std::optional<std::vector<Dnf>> yes = LevelsOf(node, true), no = LevelsOf(node, false);
-      if (!yes || !no)
-        return Fail("a disjunction with more than " + std::to_string(limits_.max_terms) +
-                    " DNF terms in a state subformula");
-      levels_true_.push_back(std::move(*yes));
-      levels_false_.push_back(std::move(*no));
-    }
-    const LinearSystem& sys = problem_.system;
-    n_ = sys.n();
-    m_ = sys.m();
-    admissible_zero_ = (problem_.input_bounds.c.array() >= 0.0).all();
+    if (!geometry_.Prepare())
+      return Fail("a disjunction with more than " + std::to_string(limits_.max_terms) +
+                  " DNF terms in a state subformula");
+    admissible_zero_ = geometry_.admissible_zero();
     return true;
   }
 
@@ -158,287 +137,29 @@ class Search {
     return false;
   }
 
-  // ---- propositional layer: DNF of the state subformulas ----
-
-  // The node (or its negation) as a conjunction of disjunctions ("levels"): a conjunction
-  // keeps its operands' levels apart, only a disjunction is multiplied out into one DNF.
-  std::optional<std::vector<Dnf>> LevelsOf(int node, bool positive) {
-    const FormulaNode& n = formula_.node(node);
-    const bool binary = n.kind == NodeKind::kAnd || n.kind == NodeKind::kOr;
-    if (binary && (n.kind == NodeKind::kAnd) == positive) {
-      std::optional<std::vector<Dnf>> l = LevelsOf(n.left, positive), r = LevelsOf(n.right, positive);
-      if (!l || !r) return std::nullopt;
-      l->insert(l->end(), r->begin(), r->end());
-      return l;
-    }
-    std::optional<Dnf> dnf = ToDnf(node, positive);
-    if (!dnf) return std::nullopt;
-    return std::vector<Dnf>{std::move(*dnf)};
-  }
-
-  std::optional<Dnf> ToDnf(int node, bool positive) {
-    const FormulaNode& n = formula_.node(node);
-    switch (n.kind) {
-      case NodeKind::kTrue: return positive ? Dnf{Term{}} : Dnf{};
-      case NodeKind::kFalse: return positive ? Dnf{} : Dnf{Term{}};
-      case NodeKind::kLiteral: {
-        const Atom& atom = problem_.atoms[n.literal.atom];
-        // The literal holds at x iff a - h'x > 0 (negated: < 0); its negation non-strictly.
-        const bool holds_below = !n.literal.negated;  // h'x < a
-        const bool below = positive ? holds_below : !holds_below;
-        StateRow row;
-        const double norm = atom.h.norm();
-        row.strict = positive;
-        if (norm == 0.0) {
-          const double margin = atom.a;  // a - h'x = a everywhere
-          const bool holds = positive ? (n.literal.negated ? margin < 0 : margin > 0)
-                                      : (n.literal.negated ? margin >= 0 : margin <= 0);
-          return holds ? Dnf{Term{}} : Dnf{};
-        }
-        row.h = (below ? 1.0 : -1.0) * atom.h / norm;
-        row.a = (below ? 1.0 : -1.0) * atom.a / norm;
-        return Dnf{Term{row}};
-      }
-      case NodeKind::kAnd:
-      case NodeKind::kOr: {
-        std::optional<Dnf> l = ToDnf(n.left, positive), r = ToDnf(n.right, positive);
-        if (!l || !r) return std::nullopt;
-        const bool conjunction = (n.kind == NodeKind::kAnd) == positive;
-        Dnf out;
-        if (conjunction) {
-          if (l->size() * r->size() > static_cast<size_t>(limits_.max_terms)) return std::nullopt;
-          for (const Term& x : *l)
-            for (const Term& y : *r) {
-              Term t = x;
-              t.insert(t.end(), y.begin(), y.end());
-              out.push_back(std::move(t));
-            }
-        } else {
-          out = *l;
-          out.insert(out.end(), r->begin(), r->end());
-          if (out.size() > static_cast<size_t>(limits_.max_terms)) return std::nullopt;
-        }
-        return out;
-      }
-      default:
-        return std::nullopt;  // not propositional: cannot happen for a state subformula
-    }
-  }
-
-  // The mask of the subformulas true at the mean x, or nullopt if x is outside the state
-  // bounds or within kMargin of an atom's boundary (then the point decides nothing).
-  std::optional<std::uint64_t> LabelAt(const Eigen::VectorXd& x) const {
-    // Exactly inside (StateBounds::Contains allows a tolerance; the abstraction does not).
-    const StateBounds& b = problem_.state_bounds;
-    for (int i = 0; i < n_; ++i)
-      if (x(i) < b.lower(i) || x(i) > b.upper(i)) return std::nullopt;
-    for (const Atom& atom : problem_.atoms) {
-      const double norm = atom.h.norm();
-      if (norm > 0.0 && std::abs(atom.a - atom.h.dot(x)) <= kMargin * norm) return std::nullopt;
-    }
-    std::uint64_t mask = 0;
-    for (size_t j = 0; j < nodes_.size(); ++j)
-      if (HoldsAtMean(problem_, nodes_[j], x)) mask |= std::uint64_t{1} << j;
-    return mask;
-  }
-
-  // ---- linear programs: variables x, state-level rows mapped by s = M x + d ----
-
-  struct Program {
-    Eigen::VectorXd lower, upper;  // bounds of x
-    std::vector<Eigen::VectorXd> g;  // rows g'x (<|<=) rhs
-    std::vector<double> rhs;
-    std::vector<char> strict;
-    void Add(const Eigen::VectorXd& row, double b, bool is_strict) {
-      g.push_back(row);
-      rhs.push_back(b);
-      strict.push_back(is_strict);
-    }
-    void Truncate(size_t size) {
-      g.resize(size);
-      rhs.resize(size);
-      strict.resize(size);
-    }
-  };
-  struct Level {  // one disjunction: pick a term, its rows mapped by (M, d)
-    const Dnf* dnf;
-    const Eigen::MatrixXd* M;
-    const Eigen::VectorXd* d;
-  };
-
-  // The box of x given by the variable bounds and the rows in one variable (closed: an
-  // over-approximation of the feasible set).
-  void Box(const Program& p, Eigen::VectorXd* lo, Eigen::VectorXd* hi) const {
-    *lo = p.lower;
-    *hi = p.upper;
-    for (size_t r = 0; r < p.g.size(); ++r) {
-      int var = -1, count = 0;
-      for (int j = 0; j < p.g[r].size(); ++j)
-        if (p.g[r](j) != 0.0) var = j, ++count;
-      if (count != 1) continue;
-      const double bound = p.rhs[r] / p.g[r](var);
-      if (p.g[r](var) > 0)
-        (*hi)(var) = std::min((*hi)(var), bound);
-      else
-        (*lo)(var) = std::max((*lo)(var), bound);
-    }
-  }
-  // True when interval arithmetic over Box() shows that some row cannot hold: no LP needed.
-  bool IntervalInfeasible(const Program& p, const Eigen::VectorXd& lo,
-                          const Eigen::VectorXd& hi) const {
-    for (int j = 0; j < lo.size(); ++j)
-      if (lo(j) > hi(j)) return true;
-    for (size_t r = 0; r < p.g.size(); ++r) {
-      double least = 0.0;  // min of g'x over the box
-      for (int j = 0; j < p.g[r].size(); ++j) {
-        const double g = p.g[r](j);
-        if (g == 0.0) continue;
-        least += g > 0 ? g * lo(j) : g * hi(j);
-      }
-      if (std::isnan(least)) continue;  // inf - inf: says nothing
-      if (p.strict[r] ? least >= p.rhs[r] - kMargin : least > p.rhs[r]) return true;
-    }
-    return false;
-  }
-
-  // A point of the program's feasible set with every strict row holding by kMargin, or nullopt.
-  // Interval arithmetic and the box's centre settle most programs here without an LP.
-  std::optional<Eigen::VectorXd> SolveProgram(const Program& p) {
-    Eigen::VectorXd lo, hi;
-    Box(p, &lo, &hi);
-    if (IntervalInfeasible(p, lo, hi)) return std::nullopt;
-    Eigen::VectorXd centre(lo.size());
-    for (int j = 0; j < lo.size(); ++j) {
-      const bool l = std::isfinite(lo(j)), h = std::isfinite(hi(j));
-      centre(j) = l && h ? 0.5 * (lo(j) + hi(j)) : l ? lo(j) + 1.0 : h ? hi(j) - 1.0 : 0.0;
-    }
-    if (RowsHoldAt(p, 0, centre)) return centre;
-    if (++out_->lps > limits_.max_lps) throw LimitReached{"more than " + std::to_string(limits_.max_lps) + " linear programs"};
-    const int nx = static_cast<int>(p.lower.size());
-    const int rows = static_cast<int>(p.g.size());
-    Eigen::VectorXd c = Eigen::VectorXd::Zero(nx + 1);
-    c(nx) = -1.0;  // maximize the margin t of the strict rows
-    Eigen::MatrixXd A = Eigen::MatrixXd::Zero(rows, nx + 1);
-    Eigen::VectorXd b(rows);
-    for (int r = 0; r < rows; ++r) {
-      A.row(r).head(nx) = p.g[r].transpose();
-      A(r, nx) = p.strict[r] ? 1.0 : 0.0;
-      b(r) = p.rhs[r];
-    }
-    Eigen::VectorXd lower(nx + 1), upper(nx + 1);
-    lower << p.lower, -1.0;
-    upper << p.upper, 1.0;
-    // GLPK's point holds within GLPK's own tolerances (about 1e-7 on rows and bounds), not
-    // ours: it is re-checked (bounds exactly, non-strict rows exactly, strict rows by
-    // kMargin) before it is trusted. A point that fails is solved again once with every row
-    // and bound pulled in by a relative 1e-6 (a point of a slightly smaller set), and dropped
-    // if that fails too: the search then misses this branch, which it may (it proves nothing).
-    for (int attempt = 0; attempt < 2; ++attempt) {
-      if (attempt == 1) {
-        for (int r = 0; r < rows; ++r) b(r) -= 1e-6 * std::max(1.0, std::abs(b(r)));
-        for (int j = 0; j < nx; ++j) {
-          const double lo = p.lower(j), hi = p.upper(j);
-          const double d = 1e-6 * std::max(1.0, std::max(std::abs(lo), std::abs(hi)));
-          if (std::isfinite(lo) && std::isfinite(hi) && hi - lo <= 2 * d) continue;
-          if (std::isfinite(lo)) lower(j) = lo + d;
-          if (std::isfinite(hi)) upper(j) = hi - d;
-        }
-      }
-      const LpResult result = SolveLp(c, A, b, lower, upper, /*presolve=*/false);
-      if (result.status != LpStatus::kOptimal || !(result.x(nx) > kMargin)) return std::nullopt;
-      Eigen::VectorXd x = result.x.head(nx);
-      ++out_->rechecked_points;
-      if (PointHolds(p, x)) return x;
-      ++out_->rejected_points;
-    }
-    return std::nullopt;
-  }
-  bool PointHolds(const Program& p, const Eigen::VectorXd& x) const {
-    for (int j = 0; j < x.size(); ++j)
-      if (!(x(j) >= p.lower(j) && x(j) <= p.upper(j))) return false;
-    return RowsHoldAt(p, 0, x);
-  }
-  bool RowsHoldAt(const Program& p, size_t from, const Eigen::VectorXd& x) const {
-    for (size_t r = from; r < p.g.size(); ++r) {
-      const double v = p.g[r].dot(x);
-      if (p.strict[r] ? !(v < p.rhs[r] - kMargin) : !(v <= p.rhs[r])) return false;
-    }
-    return true;
-  }
-  // Levels with fewer terms first: the unconditional constraints (conjunctions) narrow the box
-  // before any choice, so that interval arithmetic refutes most dead branches early.
-  static void OrderLevels(std::vector<Level>* levels) {
-    std::stable_sort(levels->begin(), levels->end(), [](const Level& x, const Level& y) {
-      return x.dnf->size() < y.dnf->size();
-    });
-  }
-  // Branch and bound over one term per level; on success `witness` is a feasible point.
-  bool Branch(Program* p, const std::vector<Level>& levels, size_t i, Eigen::VectorXd* witness,
-              bool have_witness) {
-    if (i == levels.size()) {
-      if (have_witness) return true;
-      std::optional<Eigen::VectorXd> x = SolveProgram(*p);
-      if (!x) return false;
-      *witness = *x;
-      return true;
-    }
-    const Level& level = levels[i];
-    for (const Term& term : *level.dnf) {
-      const size_t mark = p->g.size();
-      for (const StateRow& row : term)
-        p->Add(level.M->transpose() * row.h, row.a - row.h.dot(*level.d), row.strict);
-      Eigen::VectorXd x = *witness;
-      bool ok = false;
-      if (have_witness && RowsHoldAt(*p, mark, x)) {
-        ok = Branch(p, levels, i + 1, &x, true);
-      } else if (std::optional<Eigen::VectorXd> y = SolveProgram(*p)) {
-        x = *y;
-        ok = Branch(p, levels, i + 1, &x, true);
-      }
-      p->Truncate(mark);
-      if (ok) {
-        *witness = x;
-        return true;
-      }
-    }
-    return false;
-  }
-  void AddLevels(std::uint64_t mask, const Eigen::MatrixXd* M, const Eigen::VectorXd* d,
-                 std::vector<Level>* levels) const {
-    for (size_t j = 0; j < nodes_.size(); ++j)
-      for (const Dnf& dnf : (mask >> j & 1) ? levels_true_[j] : levels_false_[j])
-        levels->push_back({&dnf, M, d});
-  }
-  void AddStateBounds(const Eigen::MatrixXd& M, const Eigen::VectorXd& d, Program* p) const {
-    const StateBounds& b = problem_.state_bounds;
-    for (int i = 0; i < n_; ++i) {
-      if (std::isfinite(b.upper(i))) p->Add(M.row(i).transpose(), b.upper(i) - d(i), false);
-      if (std::isfinite(b.lower(i))) p->Add(-M.row(i).transpose(), d(i) - b.lower(i), false);
-    }
-  }
-
   // ---- cells and transitions, computed on demand ----
 
   // Index of the realizable cell with this mask, or -1 if R(mask) is empty.
   int CellOf(std::uint64_t mask) {
     auto it = cell_index_.find(mask);
     if (it != cell_index_.end()) return it->second;
-    Program p;
-    p.lower.resize(n_);
-    p.upper.resize(n_);
-    for (int i = 0; i < n_; ++i) {
-      p.lower(i) = problem_.state_bounds.lower(i);
-      p.upper(i) = problem_.state_bounds.upper(i);
-    }
-    const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(n_, n_);
-    const Eigen::VectorXd zero = Eigen::VectorXd::Zero(n_);
-    std::vector<Level> levels;
-    AddLevels(mask, &I, &zero, &levels);
-    Eigen::VectorXd witness(n_);
-    OrderLevels(&levels);
-    const int index = Branch(&p, levels, 0, &witness, false) ? AddCell(mask, witness) : -1;
+    const std::optional<Eigen::VectorXd> witness = geometry_.CellWitness(Bits(mask));
+    const int index = witness ? AddCell(mask, *witness) : -1;
     cell_index_[mask] = index;
     return index;
+  }
+  std::vector<char> Bits(std::uint64_t mask) const {
+    std::vector<char> bits(nodes_.size());
+    for (size_t j = 0; j < nodes_.size(); ++j) bits[j] = (mask >> j & 1) != 0;
+    return bits;
+  }
+  std::optional<std::uint64_t> LabelAt(const Eigen::VectorXd& x) const {
+    const std::optional<std::vector<char>> bits = geometry_.LabelAt(x);
+    if (!bits) return std::nullopt;
+    std::uint64_t mask = 0;
+    for (size_t j = 0; j < bits->size(); ++j)
+      if ((*bits)[j]) mask |= std::uint64_t{1} << j;
+    return mask;
   }
   int AddCell(std::uint64_t mask, const Eigen::VectorXd& witness) {
     cells_.push_back({mask, witness});
@@ -464,43 +185,8 @@ class Search {
     Sample(from);
     auto it = edges_.find({from, to});
     if (it != edges_.end()) return it->second;
-    const LinearSystem& sys = problem_.system;
-    const InputBounds& ib = problem_.input_bounds;
-    Program p;
-    std::vector<Level> levels;
-    Eigen::MatrixXd Mz, My;
-    Eigen::VectorXd dz = Eigen::VectorXd::Zero(n_), dy;
-    int u0 = 0;  // offset of u in x
-    if (from < 0) {  // x = u, y = A m0 + B u
-      p.lower = Eigen::VectorXd::Constant(m_, -std::numeric_limits<double>::infinity());
-      p.upper = Eigen::VectorXd::Constant(m_, std::numeric_limits<double>::infinity());
-      My = sys.B;
-      dy = sys.A * problem_.initial.mean;
-    } else {  // x = (z, u), y = A z + B u
-      u0 = n_;
-      p.lower = Eigen::VectorXd::Constant(n_ + m_, -std::numeric_limits<double>::infinity());
-      p.upper = Eigen::VectorXd::Constant(n_ + m_, std::numeric_limits<double>::infinity());
-      for (int i = 0; i < n_; ++i) {
-        p.lower(i) = problem_.state_bounds.lower(i);
-        p.upper(i) = problem_.state_bounds.upper(i);
-      }
-      Mz = Eigen::MatrixXd::Zero(n_, n_ + m_);
-      Mz.leftCols(n_).setIdentity();
-      My.resize(n_, n_ + m_);
-      My << sys.A, sys.B;
-      dy = Eigen::VectorXd::Zero(n_);
-      AddLevels(cells_[from].mask, &Mz, &dz, &levels);
-    }
-    for (int r = 0; r < ib.H.rows(); ++r) {
-      Eigen::VectorXd row = Eigen::VectorXd::Zero(p.lower.size());
-      row.segment(u0, m_) = ib.H.row(r).transpose();
-      p.Add(row, ib.c(r), false);
-    }
-    AddStateBounds(My, dy, &p);
-    AddLevels(cells_[to].mask, &My, &dy, &levels);
-    Eigen::VectorXd witness(p.lower.size());
-    OrderLevels(&levels);
-    const bool exists = Branch(&p, levels, 0, &witness, false);
+    const std::vector<char> from_bits = from < 0 ? std::vector<char>() : Bits(cells_[from].mask);
+    const bool exists = geometry_.EdgeExists(from < 0 ? nullptr : &from_bits, Bits(cells_[to].mask));
     edges_[{from, to}] = exists;
     return exists;
   }
@@ -703,7 +389,7 @@ class Search {
   const Formula& formula_;
   const ExplicitPathLimits& limits_;
   ExplicitPathSearch* out_;
-  int n_ = 0, m_ = 0;
+  CellGeometry geometry_;
   bool admissible_zero_ = false;
   std::vector<int> all_subformulas_;
   std::vector<int> nodes_;  // non-constant state subformulas; bit j of a mask is nodes_[j]
@@ -712,7 +398,6 @@ class Search {
   std::vector<int> temporal_;  // U and R nodes; bit b of an obligation term is temporal_[b]
   std::vector<int> temporal_bit_;
   std::vector<char> temporal_sink_;  // truth of temporal_[b] on the all-literals-false sink
-  std::vector<std::vector<Dnf>> levels_true_, levels_false_;  // per subformula and polarity
   std::vector<Cell> cells_;
   std::map<std::uint64_t, int> cell_index_;
   std::map<std::pair<int, int>, bool> edges_;
@@ -726,9 +411,22 @@ class Search {
 
 }  // namespace
 
+std::vector<int> NonConstantNodes(const Formula& formula, const std::vector<int>& subformulas) {
+  std::vector<int> nodes;
+  for (int node : subformulas) {
+    const NodeKind kind = formula.node(node).kind;
+    if (kind != NodeKind::kTrue && kind != NodeKind::kFalse) nodes.push_back(node);
+  }
+  return nodes;
+}
+
 ExplicitPathSearch FindExplicitFirstPath(const Problem& problem, const std::vector<int>& subformulas,
                                          const std::vector<char>& initial_bits, int max_bound,
                                          const ExplicitPathLimits& limits) {
+  // Above max_subformulas the labels are too many to enumerate: the chain search finds the
+  // cells from their predecessors instead (explicit_chain_search.cc).
+  if (static_cast<int>(NonConstantNodes(problem.formula, subformulas).size()) > limits.max_subformulas)
+    return FindExplicitChainPath(problem, subformulas, initial_bits, max_bound, limits);
   ExplicitPathSearch out;
   Search search(problem, subformulas, initial_bits, limits, &out);
   if (!search.Prepare()) return out;

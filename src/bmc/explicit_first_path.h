@@ -31,7 +31,8 @@
 namespace idprtl::internal {
 
 struct ExplicitPathLimits {
-  int max_subformulas = 12;   // non-constant state subformulas
+  // The label search (FindExplicitFirstPath up to max_subformulas):
+  int max_subformulas = 12;   // non-constant state subformulas (2^12 labels enumerated)
   int max_temporal = 60;      // U and R subformulas (bits of an obligation)
   int max_terms = 64;         // DNF terms of one disjunction in a subformula or its negation
   int max_bound = 16;         // largest bound searched (also at most DiscretePlanner's)
@@ -39,6 +40,13 @@ struct ExplicitPathLimits {
   int max_states = 4000;      // (cell, obligation) states kept
   int max_cycle_nodes = 2000;  // loop cells tried while closing loops
   int max_evaluations = 2000;   // lassos checked with the LTL evaluator
+  // The chain search (above max_subformulas; FindExplicitChainPath): no bound of its own
+  // (the caller's max_bound), work limited instead.
+  int chain_max_terms = 8;        // terms of an obligation (it stays linear in the path)
+  int chain_max_cells = 2000;     // realizable cells found
+  int chain_max_states = 100000;  // (cell, obligation) states kept
+  int chain_max_lps = 20000;      // linear programs solved
+  int chain_max_cycle_nodes = 20000;  // loop cells tried; beyond, longer loops are not tried
 };
 
 struct ExplicitPath {
@@ -57,8 +65,22 @@ struct ExplicitPathSearch {
   int rejected_points = 0;   // of these, outside the program by our (exact) reading
 };
 
+/// The non-constant nodes of `subformulas`, in order (bit j of a label is the j-th).
+std::vector<int> NonConstantNodes(const Formula& formula, const std::vector<int>& subformulas);
+
 /// `initial_bits[s]`: whether subformulas[s] holds at the initial belief (its label).
+/// Above limits.max_subformulas this is FindExplicitChainPath.
 ExplicitPathSearch FindExplicitFirstPath(const Problem& problem, const std::vector<int>& subformulas,
+                                         const std::vector<char>& initial_bits, int max_bound,
+                                         const ExplicitPathLimits& limits);
+
+/// The search for many state subformulas (explicit_chain_search.cc, docs/discrete_layer.md
+/// "Explicit first path"): cells are found as the successors of the cells reached (every
+/// label one step can reach, by a search over the bits), obligations are simplified with
+/// implications between U/R subformulas (F(b1 & F b2) implies F b2), and given up on when
+/// one has more than chain_max_terms terms; loops come from a table of the cell graph's
+/// cycles, shortest first. Breadth first in order of the bound, as FindExplicitFirstPath.
+ExplicitPathSearch FindExplicitChainPath(const Problem& problem, const std::vector<int>& subformulas,
                                          const std::vector<char>& initial_bits, int max_bound,
                                          const ExplicitPathLimits& limits);
 

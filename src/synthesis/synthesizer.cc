@@ -24,6 +24,7 @@
 #include "idprtl/search.h"
 #include "idprtl/trajopt.h"
 #include "idprtl/verify.h"
+#include "bmc/explicit_first_path.h"
 #include "synthesis/refinement.h"
 
 namespace idprtl {
@@ -34,6 +35,10 @@ using Clock = std::chrono::steady_clock;
 // With a user's max_bound, how long BMC's first call may run before the shortest-run search
 // is asked whether any path exists up to that bound (docs/discrete_layer.md, "Shortest run").
 constexpr double kShortcutSliceSeconds = 0.05;
+
+// With the automatic bound, the deepest bound the explicit chain search's first proposal may
+// have (its work limits end it long before on large problems).
+constexpr int kExplicitProbeBound = 100000;
 
 double Since(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
@@ -275,7 +280,29 @@ Synthesizer::Result Synthesizer::Solve() {
       const NodeKind kind = problem_.formula.node(node).kind;
       if (kind != NodeKind::kTrue && kind != NodeKind::kFalse) ++non_constant;
     }
-    if (non_constant >= 7) {
+    // Above 12 the explicit search is the chain search (docs/discrete_layer.md): it finds a
+    // visit of 64 boxes in order in a fraction of a second, while the emptiness check's
+    // product needs seconds there (and gives up within its share at 128 boxes), and Z3 at the
+    // deep bound its witness asks for does not answer in minutes. Its path goes first, at its
+    // own bound (automatic bound: however deep; else up to max_bound); the emptiness check
+    // runs first only where it gives up.
+    if (non_constant > internal::ExplicitPathLimits().max_subformulas) {
+      DiscretePlanner::Options xo = bmc_options;
+      if (automatic_bound) xo.max_bound = kExplicitProbeBound;
+      xo.initial_bound = std::min(xo.initial_bound, xo.max_bound);
+      const Clock::time_point t0 = Clock::now();
+      DiscretePlanner::Result x = ExplicitFirstPath(problem_, xo);
+      st.bmc_seconds += Since(t0);
+      if (x.has_path()) {
+        if (automatic_bound && x.bound > bmc_options.max_bound) {
+          bmc_options.initial_bound = x.bound;
+          bmc_options.max_bound = x.bound + kDefaultBound / 2;
+          planner = std::make_unique<DiscretePlanner>(problem_, bmc_options);
+        }
+        first_proposal = std::move(x.path);
+      }
+    }
+    if (non_constant >= 7 && !first_proposal) {
       if (check_emptiness(/*up_front=*/true)) return infeasible_by_proof();
       if (emptiness->status == EmptinessResult::Status::kNonEmpty) {
         AbstractPath w = *emptiness->witness;
