@@ -456,7 +456,8 @@ TEST(DiscretePlanner, TinyTimeBudgetGivesUnknown) {
   EXPECT_NE(r.message.find("time budget"), std::string::npos) << r.message;
 }
 
-// F a1 | ... | F a13 on a line: 13 state subformulas, more than the explicit search takes.
+// F a1 | ... | F a13 on a line: 13 state subformulas, more than the label search takes; the
+// chain search gives up on its first obligation (13 eventualities, none implying another).
 std::string ThirteenTargets() {
   std::string predicates, formula;
   for (int i = 1; i <= 13; ++i) {
@@ -553,7 +554,7 @@ TEST(DiscretePlanner, ExplicitSearchLeavesLargeProblemsToZ3) {
   ASSERT_TRUE(r.has_path()) << r.message;
   ExpectValidPath(p, *r.path);
   EXPECT_GE(r.statistics.checks, 1);
-  EXPECT_NE(r.message.find("explicit search: more than 12 state subformulas"), std::string::npos)
+  EXPECT_NE(r.message.find("explicit search: an obligation of more than 8 terms"), std::string::npos)
       << r.message;
 }
 

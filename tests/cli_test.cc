@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
+#include <fstream>
 
 #include "test_util.h"
 
@@ -61,6 +63,67 @@ TEST(VerifyCli, PlanForAnotherSystemIsBadInput) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_EQ(r.err, SourcePath("specs/plans/quadrotor_inspection_both.json") +
                        ": plan.inputs[0]: expected 2 inputs (the spec's), got 3\n");
+}
+
+}  // namespace
+}  // namespace idprtl
+
+namespace idprtl {
+namespace {
+
+// Visit r unit boxes in order on a grid (serpentine, 3 apart), then rest at home forever: a 2-D
+// double integrator, the generator of benchmarks/long_sequence.py (family "order").
+std::string LongSequenceSpec(int r) {
+  int cols = 1;
+  while (cols * cols < r) ++cols;
+  const int rows = (r + cols - 1) / cols;
+  std::string s = "name: long-sequence-" + std::to_string(r) + "\nsystem:\n  states: [px, py, vx, vy]\n"
+                  "  inputs: [ax, ay]\n  dt: 0.25\n"
+                  "  A: [[1, 0, 0.25, 0], [0, 1, 0, 0.25], [0, 0, 1, 0], [0, 0, 0, 1]]\n"
+                  "  B: [[0.03125, 0], [0, 0.03125], [0.25, 0], [0, 0.25]]\n  C: [[1, 0, 0, 0], [0, 1, 0, 0]]\n"
+                  "  disturbance: {diagonal: [0.0001, 0.0001, 0.0004, 0.0004]}\n  noise: {diagonal: [0.01, 0.01]}\n"
+                  "  input_bounds: {lower: [-1, -1], upper: [1, 1]}\n"
+                  "  state_bounds: {lower: [0, 0, -1.5, -1.5], upper: [" + std::to_string(3 * cols + 2) + ", " +
+                  std::to_string(3 * rows + 2) + ", 1.5, 1.5]}\n"
+                  "initial:\n  mean: [0.5, 0.5, 0, 0]\n  covariance: {diagonal: [0.0001, 0.0001, 0.0001, 0.0001]}\n"
+                  "eps: 0.05\npredicates:\n  home: {box: {px: [0, 1], py: [0, 1]}}\n";
+  for (int i = 0; i < r; ++i) {
+    const int row = i / cols, col = row % 2 ? cols - 1 - i % cols : i % cols;
+    const int x = 3 * col + 2, y = 3 * row + 2;
+    s += "  b" + std::to_string(i + 1) + ": {box: {px: [" + std::to_string(x) + ", " + std::to_string(x + 1) +
+         "], py: [" + std::to_string(y) + ", " + std::to_string(y + 1) + "]}}\n";
+  }
+  std::string f = "F G home";
+  for (int i = r; i >= 1; --i) f = "F(b" + std::to_string(i) + " & " + f + ")";
+  return s + "formula: \"" + f + "\"\n";
+}
+
+// Issue 29: 64 boxes in order (65 state subformulas, bound 2r + 4 = 132), beyond the explicit
+// search's label enumeration (12) and, before the chain search, beyond what solve answered at
+// 60 s on a loaded machine. A functional check: a generous time limit, the plan re-verified.
+TEST(SolveCli, SixtyFourBoxesInOrderSolveAndTheirPlanVerifies) {
+  const std::string spec = testing::TempDir() + "/long_sequence_64.yaml";
+  const std::string plan = testing::TempDir() + "/long_sequence_64.json";
+  {
+    std::ofstream out(spec);
+    out << LongSequenceSpec(64);
+  }
+  std::remove(plan.c_str());
+  auto r = RunCli("solve " + spec + " --quiet --time-limit 60 -o " + plan);
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_EQ(r.out.rfind("feasible: ", 0), 0u) << r.out;
+  EXPECT_NE(r.out.find("bound 132"), std::string::npos) << r.out;
+  auto v = RunCli("verify " + spec + " " + plan);
+  EXPECT_EQ(v.exit_code, 0) << v.out << v.err;
+  EXPECT_EQ(v.out.rfind("valid: ", 0), 0u) << v.out;
+  // The discrete layer alone (check with a bound that admits the path): the same bound.
+  {
+    std::ofstream out(spec, std::ios::app);
+    out << "solver:\n  max_bound: 140\n  time_limit: 60\n";
+  }
+  auto c = RunCli("check " + spec + " --paths 1");
+  EXPECT_EQ(c.exit_code, 0) << c.err;
+  EXPECT_NE(c.out.find("path 1: bound 132, 132 cells, loop from cell 131"), std::string::npos) << c.out;
 }
 
 }  // namespace
