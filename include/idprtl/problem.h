@@ -79,7 +79,11 @@ struct InputBounds {
 struct StateBounds {
   Eigen::VectorXd lower, upper;  // entries may be +-infinity
   static constexpr double kTolerance = 1e-9;
-  /// True iff lower - tol <= x <= upper + tol (tol scaled by 1 + |bound|).
+  /// The tolerance of state i's bounds: kTolerance times the larger of |bound| and the width
+  /// of the bounds (1 + |bound| where the width is not finite), so that it scales with the
+  /// state's units (a verdict must not change when a state is rescaled).
+  double Slack(Eigen::Index i, double bound) const;
+  /// True iff lower - tol <= x <= upper + tol (tol: Slack).
   bool Contains(const Eigen::VectorXd& x, int* violated_index = nullptr) const;
 };
 

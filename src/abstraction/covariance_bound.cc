@@ -38,12 +38,12 @@ constexpr int kBisections = 400;   // boxes evaluated per noise expression
 // The region a valid plan's means lie in: state_bounds widened by their tolerance, outward.
 std::vector<Interval> MeanBox(const Problem& pb) {
   std::vector<Interval> box;
-  const double tol = StateBounds::kTolerance;
+  const StateBounds& sb = pb.state_bounds;
   for (int i = 0; i < pb.system.n(); ++i) {
-    const double lo = pb.state_bounds.lower(i), hi = pb.state_bounds.upper(i);
+    const double lo = sb.lower(i), hi = sb.upper(i);
     Interval v;
-    v.lo = std::isfinite(lo) ? std::nextafter(lo - 2 * tol * (1 + std::abs(lo)), -INFINITY) : -INFINITY;
-    v.hi = std::isfinite(hi) ? std::nextafter(hi + 2 * tol * (1 + std::abs(hi)), INFINITY) : INFINITY;
+    v.lo = std::isfinite(lo) ? std::nextafter(lo - 2 * sb.Slack(i, lo), -INFINITY) : -INFINITY;
+    v.hi = std::isfinite(hi) ? std::nextafter(hi + 2 * sb.Slack(i, hi), INFINITY) : INFINITY;
     box.push_back(v);
   }
   return box;

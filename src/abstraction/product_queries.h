@@ -146,12 +146,16 @@ class Queries {
   }
 
   double Tol(double bound) const { return opt_.verifier_tolerances ? 1e-9 * (1.0 + std::abs(bound)) : 0.0; }
+  // The state bounds' own tolerance (StateBounds::Slack), doubled for the rounding of Num.
+  double StateTol(size_t i, double bound) const {
+    return opt_.verifier_tolerances ? 2.0 * pb_.state_bounds.Slack(static_cast<Eigen::Index>(i), bound) : 0.0;
+  }
 
   void AddInBounds(z3::solver& s, const std::vector<z3::expr>& x) {
     for (size_t i = 0; i < x.size(); ++i) {
       const double lo = pb_.state_bounds.lower(i), hi = pb_.state_bounds.upper(i);
-      if (std::isfinite(lo)) s.add(x[i] >= Num(lo - Tol(lo)));
-      if (std::isfinite(hi)) s.add(x[i] <= Num(hi + Tol(hi)));
+      if (std::isfinite(lo)) s.add(x[i] >= Num(lo - StateTol(i, lo)));
+      if (std::isfinite(hi)) s.add(x[i] <= Num(hi + StateTol(i, hi)));
     }
   }
 
@@ -186,7 +190,7 @@ class Queries {
     for (int i = 0; i < n; ++i) {
       const double lo = pb_.state_bounds.lower(i), hi = pb_.state_bounds.upper(i);
       if (std::isfinite(lo) && std::isfinite(hi)) {
-        tols.push_back(Num(1e-6 * std::max({hi - lo, std::abs(lo) + Tol(lo), std::abs(hi) + Tol(hi)})));
+        tols.push_back(Num(1e-6 * std::max({hi - lo, std::abs(lo) + StateTol(i, lo), std::abs(hi) + StateTol(i, hi)})));
         continue;
       }
       z3::expr t = ctx_.real_const((t_name + "_" + std::to_string(i)).c_str());

@@ -14,6 +14,7 @@
 #include "idprtl/belief.h"
 #include "idprtl/control.h"
 #include "idprtl/search.h"
+#include "idprtl/covariance_tests.h"
 #include "idprtl/steering.h"
 #include "idprtl/verify.h"
 #include "search/cell_test.h"
@@ -128,7 +129,8 @@ void NodeBox(const Problem& pb, int node, Eigen::VectorXd* lower, Eigen::VectorX
 // The embedding of a belief for the nearest-neighbour index: [m; sqrt(diag S)]. Its Euclidean
 // distance is the 2-Wasserstein distance between the product-of-marginals Gaussians, a lower
 // bound of the 2-Wasserstein distance of the beliefs (any coupling of the joints couples the
-// marginals).
+// marginals). In the spec's units: the search is not invariant to a change of units (its
+// verdicts are; docs/semantics.md, "Units").
 void Embed(const Belief& b, std::vector<double>* point) {
   const int n = static_cast<int>(b.mean.size());
   point->resize(2 * n);
@@ -229,8 +231,7 @@ Problem SteeringProblem(const Problem& pb, const ChanceModel& chance) {
   for (int k = 0; k < 2000; ++k) {
     dyn.CovarianceStep(S, pb.initial.mean, &S2);
     chance.EstimateStep(D, S, S2, &D2);
-    const bool settled = (S2 - S).norm() <= 1e-9 * std::max(1e-300, S.norm()) &&
-                         (D2 - D).norm() <= 1e-9 * std::max(1e-300, D.norm());
+    const bool settled = ScaledChange(S2, S) <= 1e-9 && ScaledChange(D2, D) <= 1e-9;  // scale-free
     S.swap(S2);
     D.swap(D2);
     if (!D.allFinite()) return pb;
@@ -968,14 +969,14 @@ bool SearchCall::CloseOneCellLoop(const std::vector<Eigen::VectorXd>& inputs,
       Belief next;
       dynamics_.Step(beliefs.back(), u_eq, &next);
       plan.inputs.push_back(u_eq);
-      const double change = (next.covariance - beliefs.back().covariance).norm();
+      const double change = ScaledChange(next.covariance, beliefs.back().covariance);  // scale-free
       beliefs.push_back(std::move(next));
       ++hovered;
       if (!Holds(K_, beliefs.back()) || !pb_.state_bounds.Contains(beliefs.back().mean)) {
         ok = false;
         break;
       }
-      if (change <= 1e-10 * std::max(1e-300, beliefs.back().covariance.norm()) ||
+      if (change <= 1e-10 ||
           hovered >= std::max(1, opt_.max_hover_steps))
         break;
     }

@@ -27,11 +27,16 @@ bool InputBounds::Contains(const Eigen::VectorXd& u) const {
   return true;
 }
 
+double StateBounds::Slack(Eigen::Index i, double bound) const {
+  const double width = upper(i) - lower(i);
+  return kTolerance * (std::isfinite(width) ? std::max(std::abs(bound), width) : 1.0 + std::abs(bound));
+}
+
 bool StateBounds::Contains(const Eigen::VectorXd& x, int* violated_index) const {
   for (Eigen::Index i = 0; i < x.size(); ++i) {
     const bool ok = std::isfinite(x(i)) &&
-                    x(i) >= lower(i) - kTolerance * (1.0 + std::abs(lower(i))) &&
-                    x(i) <= upper(i) + kTolerance * (1.0 + std::abs(upper(i)));
+                    x(i) >= lower(i) - Slack(i, lower(i)) &&
+                    x(i) <= upper(i) + Slack(i, upper(i));
     if (!ok) {
       if (violated_index) *violated_index = static_cast<int>(i);
       return false;
