@@ -8,6 +8,7 @@
 // the linear one of Latvala, Biere, Heljanko and Junttila (LMCS 2006), unrolled
 // incrementally on one solver; see docs/discrete_layer.md for the details and the reasons.
 
+#include <atomic>
 #include <memory>
 #include <optional>
 #include <string>
@@ -80,6 +81,9 @@ class DiscretePlanner {
     /// needed, so a problem solved on its first path never creates a Z3 context. Never gives
     /// a verdict of its own: kExhausted always comes from Z3. false: Z3 from the first call.
     bool explicit_first_path = true;
+    /// Raised from outside to stop (idprtl/interrupt.h): a Z3 check running then ends within
+    /// milliseconds, and Next() returns kUnknown with the message "interrupted". Null: none.
+    const std::atomic<bool>* stop = nullptr;
 
     /// True iff the options are usable; otherwise names the field and the rule in `error`.
     bool IsValid(std::string* error) const;
@@ -88,7 +92,7 @@ class DiscretePlanner {
   enum class Status {
     kPath,       // `path` satisfies the formula; found at bound `bound`
     kExhausted,  // no (further) path up to bound `bound` (= max_bound): a sound verdict
-    kUnknown,    // Z3 gave up or the time budget ran out; see `message`
+    kUnknown,    // Z3 gave up, the time budget ran out or the stop flag was raised; see `message`
   };
 
   struct Statistics {

@@ -22,6 +22,7 @@
 // All work is counted (cells, product nodes, automaton alternatives); beyond a limit the
 // answer is kTooLarge, never a verdict.
 
+#include <atomic>
 #include <map>
 #include <optional>
 #include <string>
@@ -62,6 +63,9 @@ struct EmptinessOptions {
   /// The same in CPU seconds of the calling thread (not inflated by other processes on a
   /// loaded machine, so what it cuts does not depend on the load). 0: no limit.
   double cpu_budget_seconds = 0.0;
+  /// Raised from outside to stop the check (idprtl/interrupt.h): the call then throws
+  /// Interrupted, within milliseconds also in the middle of a Z3 check. Null: none.
+  const std::atomic<bool>* stop = nullptr;
 };
 
 struct EmptinessResult {
@@ -82,7 +86,8 @@ struct EmptinessResult {
   double seconds = 0.0;
 };
 
-/// Decides emptiness. Throws std::runtime_error only if Z3 itself fails.
+/// Decides emptiness. Throws std::runtime_error only if Z3 itself fails, Interrupted when
+/// options.stop was raised.
 EmptinessResult CheckEmptiness(const Problem& problem, const EmptinessOptions& options = {});
 
 /// Refinement driven by a search failure (docs/discrete_layer.md, "Refinement"): a run of the
@@ -115,7 +120,7 @@ struct RefinedWitness {
 /// over steps); `options.refine` is ignored (always refined), `options.split_only` names the
 /// subformulas to split (empty: all). kTooLarge past the limits, or "nothing to refine" when
 /// no state subformula to split is disjunctive. Throws std::runtime_error only
-/// if Z3 itself fails.
+/// if Z3 itself fails, Interrupted when options.stop was raised.
 RefinedWitness FindRefinedWitness(const Problem& problem, Formula* formula, const EmptinessOptions& options = {});
 
 /// The convex pieces a refined product splits a state subformula into: its DNF terms when it
@@ -173,6 +178,8 @@ struct ShortestRunOptions {
   /// out, kTooLarge. 0: no limit.
   double time_budget_seconds = 0.0;
   double cpu_budget_seconds = 0.0;
+  /// As EmptinessOptions::stop (Interrupted).
+  const std::atomic<bool>* stop = nullptr;
 };
 
 struct ShortestRunResult {
@@ -194,7 +201,7 @@ struct ShortestRunResult {
   double seconds = 0.0;
 };
 
-/// Throws std::runtime_error only if Z3 itself fails.
+/// Throws std::runtime_error only if Z3 itself fails, Interrupted when options.stop was raised.
 ShortestRunResult ShortestRunBound(const Problem& problem, const ShortestRunOptions& options = {});
 
 }  // namespace idprtl

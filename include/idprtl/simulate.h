@@ -13,6 +13,7 @@
 // the repeating loop. See docs/simulate.md.
 
 #include <Eigen/Dense>
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <optional>
@@ -65,6 +66,10 @@ struct SimulateOptions {
   /// Called now and then with (runs done, runs in total), from a worker thread, never from two
   /// threads at once.
   std::function<void(int done, int total)> progress;
+  /// Raised from outside (e.g. by SIGINT; idprtl/interrupt.h) to stop the batch: no run starts
+  /// after it, the runs under way finish, and the result covers the runs that finished
+  /// (SimulationResult::interrupted). Null: none.
+  const std::atomic<bool>* stop = nullptr;
 
   /// False, with the field and the rule broken in `why`, if an option is out of range.
   bool IsValid(std::string* why) const;
@@ -111,7 +116,11 @@ struct ConjunctFigures {
 };
 
 struct SimulationResult {
+  /// The runs every figure below is over: SimulateOptions::runs, or when interrupted the runs
+  /// that finished (which ones depends on the timing; run_on_* are 0 for the others).
   int runs = 0;
+  int runs_requested = 0;    // SimulateOptions::runs
+  bool interrupted = false;  // SimulateOptions::stop was raised before every run finished
   std::uint64_t seed = 0;
   int threads = 0;
   int laps = 0;                      // executed laps (0 without loop)

@@ -4,6 +4,7 @@
 // (FeasibilitySearch, search.h), which realizes them or reports how far it got.
 
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <optional>
@@ -152,9 +153,13 @@ class Synthesizer {
   /// Called after every iteration (for progress lines); may be empty.
   void set_progress(std::function<void(const Iteration&)> progress) { progress_ = std::move(progress); }
 
+  /// Never throws Interrupted: a raised Options::stop ends the solve `unknown` with the
+  /// message "interrupted" (also in the middle of a Z3 check or an LP).
   Result Solve();
 
  private:
+  Result SolveInto(Result* result);  // Solve's body; `result` keeps the statistics when interrupted
+
   const Problem& problem_;
   Options options_;
   std::function<void(const Iteration&)> progress_;

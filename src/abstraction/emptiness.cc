@@ -412,6 +412,7 @@ EmptinessResult Run(const Problem& pb, const EmptinessOptions& opt, const StepIn
     res.status = EmptinessResult::Status::kTooLarge;
     res.message = "emptiness check gave up: " + t.what;
   } catch (const z3::exception& e) {
+    ThrowIfStopRaised(opt.stop);  // canceled by the stop flag
     throw std::runtime_error(std::string("CheckEmptiness: z3 error: ") + e.msg());
   }
   return res;
@@ -468,7 +469,7 @@ bool StepIndexMatters(const Problem& pb, const EmptinessOptions& opt, const Step
   std::vector<double> most = all;
   for (const auto& l : idx.levels)
     for (size_t i = 0; i < most.size(); ++i) most[i] = std::max(most[i], l[i]);
-  Queries q(pb, opt, {all, most}, true, Deadline{});
+  Queries q(pb, opt, {all, most}, true, Deadline::StopOnly(opt.stop));
   const Formula& f = pb.formula;
   for (int id : q.props()) {
     if (id < f.size() && (f.node(id).kind == NodeKind::kTrue || f.node(id).kind == NodeKind::kFalse)) continue;
@@ -494,7 +495,7 @@ std::string CovarianceDetail(const Problem& pb, const EmptinessOptions& opt, con
       for (size_t i = 0; i < m.size(); ++i) m[i] = std::min(m[i], idx.levels[j2][i]);
     levels.push_back(m);
   }
-  Queries q(pb, opt, levels, true, Deadline{});  // subformulas and the convex pieces of the disjunctive ones
+  Queries q(pb, opt, levels, true, Deadline::StopOnly(opt.stop));  // subformulas and the convex pieces of the disjunctive ones
   std::ostringstream d;
   d.precision(4);
   int named = 0;
@@ -535,7 +536,7 @@ std::string CovarianceDetail(const Problem& pb, const EmptinessOptions& opt, con
 
 EmptinessResult CheckEmptiness(const Problem& pb, const EmptinessOptions& opt) {
   const auto start = std::chrono::steady_clock::now();
-  const Deadline deadline = Deadline::Make(opt.time_budget_seconds, opt.cpu_budget_seconds);
+  const Deadline deadline = Deadline::Make(opt.time_budget_seconds, opt.cpu_budget_seconds, opt.stop);
   using S = EmptinessResult::Status;
   const CovarianceLowerBound bound = ComputeCovarianceLowerBound(pb);
   const std::vector<double>& sd = bound.all;
@@ -609,6 +610,7 @@ EmptinessResult CheckEmptiness(const Problem& pb, const EmptinessOptions& opt) {
   } catch (const TooLarge&) {
     // Out of time while checking whether the step index matters: no proof from it.
   } catch (const z3::exception& e) {
+    ThrowIfStopRaised(opt.stop);  // canceled by the stop flag
     throw std::runtime_error(std::string("CheckEmptiness: z3 error: ") + e.msg());
   }
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -624,7 +626,7 @@ std::vector<std::vector<Literal>> RefinementPieces(const Formula& formula, int n
 RefinedWitness FindRefinedWitness(const Problem& pb, Formula* formula, const EmptinessOptions& opt) {
   if (formula->size() < pb.formula.size() || formula->root() != pb.formula.root())
     throw std::invalid_argument("FindRefinedWitness: `formula` is not a copy of the problem's formula");
-  const Deadline deadline = Deadline::Make(opt.time_budget_seconds, opt.cpu_budget_seconds);
+  const Deadline deadline = Deadline::Make(opt.time_budget_seconds, opt.cpu_budget_seconds, opt.stop);
   const CovarianceLowerBound bound = ComputeCovarianceLowerBound(pb);
   const bool tighten = opt.covariance_tightening &&
                        std::any_of(bound.all.begin(), bound.all.end(), [](double v) { return v > 0; });

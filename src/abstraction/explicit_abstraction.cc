@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "abstraction/exact_real.h"
+#include "common/z3_interrupt.h"
 #include "idprtl/abstraction.h"
 #include "idprtl/belief.h"
 
@@ -139,7 +140,7 @@ ExplicitAbstraction::ExplicitAbstraction(const Problem& problem) {
     Queries q(problem);
     z3::context& ctx = q.ctx();
     {
-      z3::solver s(ctx);
+      z3::solver s = internal::MakeSolver(ctx, /*simple=*/false);
       std::vector<z3::expr> m = q.Point("m");
       q.AddInBounds(s, m);
       cells_ = q.AllLabels(s, subformulas_, m);
@@ -151,7 +152,7 @@ ExplicitAbstraction::ExplicitAbstraction(const Problem& problem) {
       return static_cast<int>(it - cells_.begin());
     };
     auto successors_of = [&](const std::vector<int>* from) {
-      z3::solver s(ctx);
+      z3::solver s = internal::MakeSolver(ctx, /*simple=*/false);
       std::vector<z3::expr> z = q.Point("z");
       std::vector<z3::expr> u = q.Input();
       if (from) {

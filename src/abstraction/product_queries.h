@@ -17,8 +17,10 @@
 #include <vector>
 
 #include "abstraction/exact_real.h"
+#include "common/z3_interrupt.h"
 #include "idprtl/belief.h"
 #include "idprtl/emptiness.h"
+#include "idprtl/interrupt.h"
 #include "idprtl/ltl.h"
 
 namespace idprtl {
@@ -32,7 +34,7 @@ struct TooLarge {
 
 // EmptinessOptions::time_budget_seconds (wall clock) and cpu_budget_seconds (CPU time of the
 // calling thread, which other processes on a loaded machine do not inflate), from the start
-// of the call (0: none).
+// of the call (0: none), and the options' stop flag (Interrupted once it is raised).
 inline double ThreadCpuSeconds() {
   timespec t{};
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
@@ -43,12 +45,20 @@ struct Deadline {
   bool set = false;
   double cpu_at = 0.0;
   bool cpu_set = false;
+  const std::atomic<bool>* stop = nullptr;
   void Check() const {
+    ThrowIfStopRaised(stop);
     if (set && std::chrono::steady_clock::now() > at) throw TooLarge{"time budget exhausted"};
     if (cpu_set && ThreadCpuSeconds() > cpu_at) throw TooLarge{"CPU time budget exhausted"};
   }
-  static Deadline Make(double wall_seconds, double cpu_seconds) {
+  static Deadline StopOnly(const std::atomic<bool>* stop) {
     Deadline d;
+    d.stop = stop;
+    return d;
+  }
+  static Deadline Make(double wall_seconds, double cpu_seconds, const std::atomic<bool>* stop) {
+    Deadline d;
+    d.stop = stop;
     if (wall_seconds > 0) {
       d.set = true;
       d.at = std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
@@ -213,7 +223,7 @@ class Queries {
       deadline_.Check();
       ++*checks;
       const z3::check_result r = s.check();
-      if (r == z3::unknown) throw std::runtime_error("CheckEmptiness: z3: " + s.reason_unknown());
+      if (r == z3::unknown) Unknown(s);
       if (r == z3::unsat) break;
       z3::model model = s.get_model();
       Set label;
@@ -235,7 +245,7 @@ class Queries {
   // mean exactly). `reach` >= 1: the cell's means are also reachable from the initial mean in
   // exactly `reach` steps (a chain of steps with the same tolerances, inside the bounds).
   std::vector<Set> Successors(const Set* from, int from_level, int to, int reach, int* checks) {
-    z3::solver s(ctx_, z3::solver::simple());
+    z3::solver s = MakeSolver(ctx_, /*simple=*/true);
     const int n = pb_.system.n();
     std::vector<z3::expr> z = Vars("z", n), u = Vars("u", pb_.system.m()), y = Vars("y", n);
     if (from && reach >= 1) {
@@ -265,12 +275,12 @@ class Queries {
   // Is the proposition (node or term id) true at some mean in the bounds, atoms shifted by
   // `scale`?
   bool Realizable(int id, double scale, int level) {
-    z3::solver s(ctx_, z3::solver::simple());
+    z3::solver s = MakeSolver(ctx_, /*simple=*/true);
     std::vector<z3::expr> x = Vars("x", pb_.system.n());
     AddInBounds(s, x);
     s.add(PropTruth(id, x, scale, level));
     const z3::check_result r = s.check();
-    if (r == z3::unknown) throw std::runtime_error("CheckEmptiness: z3: " + s.reason_unknown());
+    if (r == z3::unknown) Unknown(s);
     return r == z3::sat;
   }
   const Set& props() const { return props_; }
@@ -296,6 +306,12 @@ class Queries {
   }
 
  private:
+  // A check that answered `unknown`: canceled by the stop flag (Interrupted) or a Z3 failure.
+  [[noreturn]] void Unknown(const z3::solver& s) const {
+    ThrowIfStopRaised(deadline_.stop);
+    throw std::runtime_error("CheckEmptiness: z3: " + s.reason_unknown());
+  }
+
   Deadline deadline_;
   const Problem& pb_;
   const EmptinessOptions& opt_;
@@ -306,6 +322,7 @@ class Queries {
   std::vector<int> term_owner_;             // the refined subformula of each term
   Set refined_;
   z3::context ctx_;
+  Z3InterruptGuard interrupt_{ctx_, deadline_.stop};  // after ctx_
 };
 
 // Tarjan's SCCs, iteratively. comp[v] = component id (reverse topological order).

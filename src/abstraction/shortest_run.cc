@@ -198,7 +198,7 @@ struct Key3Hash {
 ShortestRunResult ShortestRunBound(const Problem& pb, const ShortestRunOptions& opt) {
   const auto start = std::chrono::steady_clock::now();
   ShortestRunResult res;
-  const Deadline deadline = Deadline::Make(opt.time_budget_seconds, opt.cpu_budget_seconds);
+  const Deadline deadline = Deadline::Make(opt.time_budget_seconds, opt.cpu_budget_seconds, opt.stop);
   const Formula& f = pb.formula;
   const int cap = opt.max_bound >= 0 ? opt.max_bound : ShortestRunResult::kNoRun - 1;
   try {
@@ -206,6 +206,7 @@ ShortestRunResult ShortestRunBound(const Problem& pb, const ShortestRunOptions& 
     Automaton automaton(f, prog, opt.max_branching);
     EmptinessOptions eo;
     eo.verifier_tolerances = opt.verifier_tolerances;
+    eo.stop = opt.stop;
     // One level, no shift: the plain mean abstraction.
     Queries q(pb, eo, {std::vector<double>(pb.atoms.size(), 0.0)}, false, deadline);
 
@@ -416,6 +417,7 @@ ShortestRunResult ShortestRunBound(const Problem& pb, const ShortestRunOptions& 
     res.status = ShortestRunResult::Status::kTooLarge;
     res.message = "shortest-run search gave up: " + t.what;
   } catch (const z3::exception& e) {
+    ThrowIfStopRaised(opt.stop);  // canceled by the stop flag
     throw std::runtime_error(std::string("ShortestRunBound: z3 error: ") + e.msg());
   }
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

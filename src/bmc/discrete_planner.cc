@@ -30,8 +30,10 @@
 
 #include "abstraction/exact_real.h"
 #include "bmc/explicit_first_path.h"
+#include "common/z3_interrupt.h"
 #include "idprtl/belief.h"
 #include "idprtl/bmc.h"
+#include "idprtl/interrupt.h"
 #include "idprtl/ltl.h"
 
 namespace idprtl {
@@ -211,6 +213,7 @@ struct Z3Planner {
   // would give different plans depending on what the process solved before (measured: 40 of
   // 63 listings differed).
   z3::context ctx;
+  internal::Z3InterruptGuard interrupt;  // Options::stop (after ctx)
   z3::solver solver;
   int fresh_counter = 0;
   std::vector<z3::expr> A, B, H, c, m0, lower, upper;  // exact data (row-major matrices)
@@ -234,6 +237,7 @@ struct Z3Planner {
         subformulas(state_subformulas),
         sf_index(subformula_index),
         initial_bits(initial),
+        interrupt(ctx, o.stop),
         solver(ctx, z3::solver::simple()) {
     SetSolverParams(UINT_MAX);
     temporal_index.assign(formula.size(), -1);
@@ -282,6 +286,7 @@ struct Z3Planner {
     params.set("arith.solver", 2u);
     params.set("relevancy", 0u);
     params.set("timeout", timeout_ms);
+    internal::NoZ3CtrlC(&params);  // Ctrl-C is the program's (Options::stop)
     solver.set(params);
   }
 
@@ -769,6 +774,12 @@ struct Z3Planner {
       while (true) {
         const int K = current_bound;
         st.bound = K;
+        if (StopRaised(options.stop)) {
+          result.status = Status::kUnknown;
+          result.bound = K;
+          result.message = "interrupted";
+          return finish();
+        }
         if (!bounds.count(K)) {
           const auto te = Clock::now();
           AddBound(K);
@@ -809,7 +820,9 @@ struct Z3Planner {
         if (answer == z3::unknown) {
           result.status = Status::kUnknown;
           result.bound = K;
-          result.message = "z3: " + solver.reason_unknown() + " at bound " + std::to_string(K);
+          result.message = StopRaised(options.stop)
+                               ? "interrupted"
+                               : "z3: " + solver.reason_unknown() + " at bound " + std::to_string(K);
           return finish();
         }
         if (solver.unsat_core().empty()) {
@@ -833,7 +846,7 @@ struct Z3Planner {
     } catch (const z3::exception& e) {
       result.status = Status::kUnknown;
       result.path.reset();
-      result.message = std::string("z3 error: ") + e.msg();
+      result.message = StopRaised(options.stop) ? "interrupted" : std::string("z3 error: ") + e.msg();
       return finish();
     }
   }

@@ -1,10 +1,9 @@
 #include "cli/commands.h"
 
+#include "cli/sigint.h"
 #include "cli/simulate_command.h"
 
-#include <atomic>
 #include <cmath>
-#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
@@ -111,14 +110,10 @@ int Plot(const std::string& spec_path, const std::string& plan_path, const std::
   return 0;
 }
 
-std::atomic<bool> g_interrupted{false};
-
-extern "C" void OnSigint(int) {
-  g_interrupted.store(true);
-  std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C ends the program at once
-}
-
 int Solve(const SolveArgs& a) {
+  // From the start: a Ctrl-C while the spec loads ends the solve at once, `unknown`; one while
+  // the files are written (after the solve) changes nothing.
+  const SigintFlag sigint;
   Problem pb = LoadSpec(a.spec);
   Synthesizer::Options opt = Synthesizer::Options::FromProblem(pb);
   if (a.seed) opt.seed = *a.seed;
@@ -133,9 +128,7 @@ int Solve(const SolveArgs& a) {
   if (a.stage == "convex_first") opt.rrt_first_samples = 0;
   std::string why;
   if (!opt.IsValid(&why)) throw SpecError("idprtl solve", "", why);
-  opt.stop = &g_interrupted;
-  g_interrupted.store(false);
-  std::signal(SIGINT, OnSigint);
+  opt.stop = sigint.flag();
 
   Synthesizer synth(pb, opt);
   if (!a.quiet)
@@ -146,7 +139,6 @@ int Solve(const SolveArgs& a) {
       if (!it.path.empty()) std::fprintf(stderr, "           path %s\n", it.path.c_str());
     });
   Synthesizer::Result r = synth.Solve();
-  std::signal(SIGINT, SIG_DFL);
   if (!a.out.empty()) WritePlanFile(r.ToPlanFile(pb), a.out);
   if (!a.plot.empty()) {
     PlotOptions po;
@@ -186,6 +178,9 @@ void Commands::Register(CLI::App& app) {
 
   CLI::App* solve = app.add_subcommand("solve", "Synthesize a plan (progress on stderr, summary on stdout)");
   solve->add_option("SPEC", solve_.spec, "problem spec (YAML)")->required();
+  solve->footer(
+      "Exit status: 0 feasible, 1 infeasible (proved), 2 bad input, 3 unknown (also when interrupted by Ctrl-C: "
+      "the reason \"interrupted\"; the plan file is written).");
   solve->add_option("-o,--output", solve_.out, "plan file to write (JSON, written atomically)");
   solve->add_option("--seed", solve_.seed, "random seed (default: the spec's solver.seed, else 0)");
   solve->add_option("--time-limit", solve_.time_limit, "seconds for the whole solve (default: solver.time_limit, else 60)")

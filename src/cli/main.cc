@@ -1,6 +1,6 @@
 // idprtl command line: a thin wrapper over the library (../shared/contracts/plan-format.md).
 // Exit status: 0 success / valid / feasible, 1 invalid / infeasible, 2 bad input or usage,
-// 3 unknown.
+// 3 unknown (solve) or interrupted by Ctrl-C (solve, simulate), 4 internal error (a bug).
 
 #include <CLI/CLI.hpp>
 #include <iostream>
@@ -15,6 +15,10 @@ int main(int argc, char** argv) {
   CLI::App app{"idprtl: task and motion planning with active perception for PRTL tasks"};
   app.set_version_flag("--version", std::string("idprtl ") + idprtl::kVersion);
   app.require_subcommand(1);
+  app.footer(
+      "Exit status: 0 success (feasible, valid, ran), 1 infeasible (proved) or invalid plan, 2 bad input or "
+      "usage, 3 unknown (solve; also when interrupted by Ctrl-C) or interrupted by Ctrl-C (simulate), 4 internal "
+      "error (a bug: please report it).");
   idprtl::cli::Commands cmds;
   cmds.Register(app);
   try {

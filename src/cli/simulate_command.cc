@@ -1,5 +1,7 @@
 #include "cli/simulate_command.h"
 
+#include "cli/sigint.h"
+
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
@@ -29,6 +31,7 @@ struct SimulateArgs {
 };
 
 int RunSimulate(const SimulateArgs& a) {
+  const SigintFlag sigint;  // Ctrl-C: no run starts after it; exit 3 (see below)
   Problem pb = LoadSpec(a.spec);
   PlanFile pf = ReadPlanFile(a.plan);
   if (!pf.plan)
@@ -45,6 +48,7 @@ int RunSimulate(const SimulateArgs& a) {
   opt.state_weight = a.state_weight;
   opt.input_weight = a.input_weight;
   opt.plan_source = a.plan;
+  opt.stop = sigint.flag();
   // Progress for long batches: a line at most every second, after the first second.
   const auto start = std::chrono::steady_clock::now();
   double last = 0.0;
@@ -57,6 +61,10 @@ int RunSimulate(const SimulateArgs& a) {
       std::fprintf(stderr, "[%7.2fs] %d/%d runs\n", t, done, total);
     };
   SimulationResult r = Simulate(pb, *pf.plan, opt, pf.discrete_cells);
+  if (r.interrupted && r.runs == 0) {  // nothing to report: no file is written
+    std::cout << "interrupted before any run finished (of " << r.runs_requested << "); nothing written\n";
+    return 3;
+  }
 
   // Render everything first, then write: no partial output on failure.
   const std::string report = r.ToJson(pb);
@@ -87,7 +95,7 @@ int RunSimulate(const SimulateArgs& a) {
   std::cout << r.BriefReport();
   if (!a.out.empty()) std::cout << "report written to " << a.out << "\n";
   if (!a.plot.empty()) std::cout << "plot written to " << a.plot << "\n";
-  return 0;
+  return r.interrupted ? 3 : 0;
 }
 
 }  // namespace
@@ -96,6 +104,9 @@ void RegisterSimulate(CLI::App& app, std::function<int()>* chosen) {
   auto args = std::make_shared<SimulateArgs>();
   CLI::App* sim = app.add_subcommand(
       "simulate", "Execute a plan in closed loop under real noise; report how often it succeeds");
+  sim->footer(
+      "Exit status: 0 ran, 2 bad input, 3 interrupted by Ctrl-C (no run starts after it; the report, if any run "
+      "finished, covers the runs that did and says \"interrupted\": true).");
   // Ranges are checked by SimulateOptions::IsValid: `simulate: --runs: must be at least 1, ...`.
   sim->add_option("SPEC", args->spec, "problem spec (YAML)")->required();
   sim->add_option("PLAN", args->plan, "plan file (JSON)")->required();

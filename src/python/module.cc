@@ -176,7 +176,8 @@ void CheckFits(const Problem& pb, const PyPlan& pp) { CheckPlanFitsProblem(pb, p
 
 unsigned long g_main_thread = 0;  // threading.main_thread().ident
 
-// Ctrl-C during a solve on the main thread. Python runs its signal handlers only on the main
+// Ctrl-C during a solve (or a simulation: the same, but the call then raises KeyboardInterrupt)
+// on the main thread. Python runs its signal handlers only on the main
 // thread, and only between bytecodes, so nothing would notice a Ctrl-C while the solve runs.
 //  - Python's handler for SIGINT is its default one (KeyboardInterrupt; scripts, notebooks):
 //    for the solve, a C handler takes SIGINT over and raises the solve's stop flag (as `idprtl
@@ -206,6 +207,87 @@ SigintWatch HowToWatchSigint() {
   return SigintWatch::kPoll;
 }
 
+// Runs `body` (a solve or a simulation that polls `*stop`) with Ctrl-C watched as above, the
+// GIL released. `*sigint` tells whether the flag was raised by a Ctrl-C: SIGINT taken over, or
+// a KeyboardInterrupt that a program's handler raised. Another exception from such a handler
+// is raised after the body ends; an exception from the body is rethrown.
+template <class R, class Body>
+R RunWatchingSigint(std::atomic<bool>* stop, Body body, bool* sigint) {
+  *sigint = false;
+  const SigintWatch watch = HowToWatchSigint();
+  if (watch == SigintWatch::kNone) {
+    py::gil_scoped_release release;
+    return body();
+  }
+  if (watch == SigintWatch::kTakeOver) {
+    struct sigaction ours {}, theirs {};
+    ours.sa_handler = OnSigint;
+    sigemptyset(&ours.sa_mask);
+    R r;
+    g_sigint_stop = stop;
+    sigaction(SIGINT, &ours, &theirs);
+    {
+      struct Restore {  // also when the body throws
+        struct sigaction* theirs;
+        ~Restore() {
+          sigaction(SIGINT, theirs, nullptr);
+          g_sigint_stop = nullptr;
+        }
+      } restore{&theirs};
+      py::gil_scoped_release release;
+      r = body();
+    }
+    *sigint = stop->load();
+    return r;
+  }
+  R result;
+  std::exception_ptr failure;
+  std::mutex mu;
+  std::condition_variable cv;
+  bool done = false;
+  PyObject *type = nullptr, *value = nullptr, *trace = nullptr;
+  PyThreadState* state = PyEval_SaveThread();
+  std::thread worker([&] {
+    try {
+      result = body();
+    } catch (...) {
+      failure = std::current_exception();
+    }
+    std::lock_guard<std::mutex> lock(mu);
+    done = true;
+    cv.notify_one();
+  });
+  {
+    std::unique_lock<std::mutex> lock(mu);
+    while (!cv.wait_for(lock, std::chrono::milliseconds(20), [&] { return done; })) {
+      if (stop->load()) continue;
+      lock.unlock();
+      PyEval_RestoreThread(state);
+      if (PyErr_CheckSignals() != 0) {
+        PyErr_Fetch(&type, &value, &trace);
+        stop->store(true);
+      }
+      state = PyEval_SaveThread();
+      lock.lock();
+    }
+  }
+  worker.join();
+  PyEval_RestoreThread(state);
+  if (type && !PyErr_GivenExceptionMatches(type, PyExc_KeyboardInterrupt)) {
+    PyErr_Restore(type, value, trace);
+    throw py::error_already_set();
+  }
+  *sigint = type != nullptr;
+  Py_XDECREF(type);
+  Py_XDECREF(value);
+  Py_XDECREF(trace);
+  if (failure) std::rethrow_exception(failure);
+  return result;
+}
+
+// A solve interrupted by Ctrl-C returns `unknown` / "interrupted" (as `idprtl solve` does); a
+// Ctrl-C that came when the solve had finished anyway is handed to Python (KeyboardInterrupt,
+// as without idprtl).
 Synthesizer::Result RunSolve(const Problem& pb, Synthesizer::Options opt, double* wall_seconds) {
   std::atomic<bool> stop{false};
   opt.stop = &stop;
@@ -219,78 +301,13 @@ Synthesizer::Result RunSolve(const Problem& pb, Synthesizer::Options opt, double
     *wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return r;
   };
-  const SigintWatch watch = HowToWatchSigint();
-  if (watch == SigintWatch::kNone) {
-    py::gil_scoped_release release;
-    return solve();
+  bool sigint = false;
+  Synthesizer::Result r = RunWatchingSigint<Synthesizer::Result>(&stop, solve, &sigint);
+  if (sigint) {
+    if (r.status == Synthesizer::Status::kUnknown) r.message = "interrupted";
+    else PyErr_SetInterrupt();
   }
-  if (watch == SigintWatch::kTakeOver) {
-    struct sigaction ours {}, theirs {};
-    ours.sa_handler = OnSigint;
-    sigemptyset(&ours.sa_mask);
-    Synthesizer::Result r;
-    g_sigint_stop = &stop;
-    sigaction(SIGINT, &ours, &theirs);
-    {
-      struct Restore {  // also when the solve throws
-        struct sigaction* theirs;
-        ~Restore() {
-          sigaction(SIGINT, theirs, nullptr);
-          g_sigint_stop = nullptr;
-        }
-      } restore{&theirs};
-      py::gil_scoped_release release;
-      r = solve();
-    }
-    if (stop.load()) {
-      if (r.status == Synthesizer::Status::kUnknown) r.message = "interrupted";
-      else PyErr_SetInterrupt();  // too late for the solve: Python's KeyboardInterrupt
-    }
-    return r;
-  }
-  Synthesizer::Result result;
-  std::exception_ptr failure;
-  std::mutex mu;
-  std::condition_variable cv;
-  bool done = false;
-  PyObject *type = nullptr, *value = nullptr, *trace = nullptr;
-  PyThreadState* state = PyEval_SaveThread();
-  std::thread worker([&] {
-    try {
-      result = solve();
-    } catch (...) {
-      failure = std::current_exception();
-    }
-    std::lock_guard<std::mutex> lock(mu);
-    done = true;
-    cv.notify_one();
-  });
-  {
-    std::unique_lock<std::mutex> lock(mu);
-    while (!cv.wait_for(lock, std::chrono::milliseconds(20), [&] { return done; })) {
-      if (stop.load()) continue;
-      lock.unlock();
-      PyEval_RestoreThread(state);
-      if (PyErr_CheckSignals() != 0) {
-        PyErr_Fetch(&type, &value, &trace);
-        stop.store(true);
-      }
-      state = PyEval_SaveThread();
-      lock.lock();
-    }
-  }
-  worker.join();
-  PyEval_RestoreThread(state);
-  if (type && !PyErr_GivenExceptionMatches(type, PyExc_KeyboardInterrupt)) {
-    PyErr_Restore(type, value, trace);
-    throw py::error_already_set();
-  }
-  Py_XDECREF(type);
-  Py_XDECREF(value);
-  Py_XDECREF(trace);
-  if (failure) std::rethrow_exception(failure);
-  if (type && result.status == Synthesizer::Status::kUnknown) result.message = "interrupted";
-  return result;
+  return r;
 }
 
 PyResult SolveCall(const ProblemPtr& pb, std::optional<std::uint64_t> seed,
@@ -364,11 +381,15 @@ py::object SimulateCall(const ProblemPtr& pb, const PyPlan& plan, int runs, std:
   opt.laps = laps;
   opt.feedback = feedback;
   opt.plan_source = plan.source;
-  std::string report;
-  {
-    py::gil_scoped_release release;
-    SimulationResult r = Simulate(*pb, plan.plan(), opt, plan.file->discrete_cells);
-    report = r.ToJson(*pb);
+  // Ctrl-C (watched as for solve) stops the batch; the call then raises KeyboardInterrupt.
+  std::atomic<bool> stop{false};
+  opt.stop = &stop;
+  bool sigint = false;
+  const std::string report = RunWatchingSigint<std::string>(
+      &stop, [&] { return Simulate(*pb, plan.plan(), opt, plan.file->discrete_cells).ToJson(*pb); }, &sigint);
+  if (sigint) {
+    PyErr_SetNone(PyExc_KeyboardInterrupt);
+    throw py::error_already_set();
   }
   // Leaked on purpose: a static py::object would be released after the interpreter is gone.
   static py::object* loads = new py::object(py::module_::import("json").attr("loads"));

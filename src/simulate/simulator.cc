@@ -22,6 +22,7 @@
 #include "idprtl/belief.h"
 #include "idprtl/control.h"
 #include "idprtl/error.h"
+#include "idprtl/interrupt.h"
 #include "idprtl/ltl.h"
 #include "idprtl/simulate.h"
 #include "idprtl/verify.h"
@@ -767,7 +768,7 @@ SimulationResult Simulate(const Problem& pb, const Plan& plan, const SimulateOpt
   workers.reserve(threads);
   for (int t = 0; t < threads; ++t) workers.emplace_back(sh);
   std::atomic<int> next{0}, done{0};
-  std::atomic<bool> stop{false};
+  std::atomic<bool> stop{false}, interrupted{false};
   std::mutex progress_mutex, error_mutex;
   std::exception_ptr error;
   int error_run = std::numeric_limits<int>::max();
@@ -783,6 +784,11 @@ SimulationResult Simulate(const Problem& pb, const Plan& plan, const SimulateOpt
       if (begin >= opt.runs || stop.load()) return;
       const int end = std::min(opt.runs, begin + kChunk);
       for (int i = begin; i < end; ++i) {
+        if (StopRaised(opt.stop)) {  // between runs: every run counted is a whole one
+          interrupted.store(true);
+          stop.store(true);
+          return;
+        }
         try {
           workers[t].Run(i);
         } catch (...) {
@@ -807,6 +813,15 @@ SimulationResult Simulate(const Problem& pb, const Plan& plan, const SimulateOpt
     for (auto& th : pool) th.join();
   }
   if (error) std::rethrow_exception(error);
+  // Interrupted: the figures are over the runs that finished (which ones depends on the timing).
+  const int runs = interrupted.load() ? done.load() : opt.runs;
+  res.interrupted = interrupted.load();
+  res.runs_requested = opt.runs;
+  res.runs = runs;
+  if (res.interrupted)
+    res.sample_paths.erase(std::remove_if(res.sample_paths.begin(), res.sample_paths.end(),
+                                          [](const std::vector<Eigen::VectorXd>& p) { return p.empty(); }),
+                           res.sample_paths.end());
 
   // Sum the tallies (integers: the same whatever the split).
   Tally total;
@@ -834,12 +849,12 @@ SimulationResult Simulate(const Problem& pb, const Plan& plan, const SimulateOpt
   }
   for (size_t i = 1; i < sh.nodes.size(); ++i)
     res.conjuncts.push_back({pb.NodeString(sh.nodes[i]),
-                             Proportion::Wilson(total.conj_true[i], opt.runs),
-                             Proportion::Wilson(total.conj_belief[i], opt.runs)});
-  res.on_belief = Proportion::Wilson(total.belief_ok, opt.runs);
-  res.on_true = Proportion::Wilson(total.true_ok, opt.runs);
+                             Proportion::Wilson(total.conj_true[i], runs),
+                             Proportion::Wilson(total.conj_belief[i], runs)});
+  res.on_belief = Proportion::Wilson(total.belief_ok, runs);
+  res.on_true = Proportion::Wilson(total.true_ok, runs);
   res.projected_inputs = Proportion::Wilson(total.projected, total.steps);
-  res.left_state_bounds = Proportion::Wilson(total.left_bounds, opt.runs);
+  res.left_state_bounds = Proportion::Wilson(total.left_bounds, runs);
 
   // Per literal and per position.
   std::vector<PositionFigures> all;
@@ -852,8 +867,8 @@ SimulationResult Simulate(const Problem& pb, const Plan& plan, const SimulateOpt
     f.position = r.position;
     std::tie(f.step, f.lap) = lay.StepOf(r.position);
     f.target = 1.0 - pb.atoms[r.literal.atom].eps;
-    f.on_true = Proportion::Wilson(total.req_true[i], opt.runs);
-    f.on_belief = Proportion::Wilson(total.req_belief[i], opt.runs);
+    f.on_true = Proportion::Wilson(total.req_true[i], runs);
+    f.on_belief = Proportion::Wilson(total.req_belief[i], runs);
     LiteralFigures& lf = per_literal[r.literal];
     lf.name = f.literal;
     lf.target = f.target;
@@ -867,7 +882,7 @@ SimulationResult Simulate(const Problem& pb, const Plan& plan, const SimulateOpt
     all.push_back(std::move(f));
   }
   for (auto& [lit, lf] : per_literal) {
-    const long long trials = static_cast<long long>(lf.positions) * opt.runs;
+    const long long trials = static_cast<long long>(lf.positions) * runs;
     lf.on_true = Proportion::Wilson(sums[lit].first, trials);
     lf.on_belief = Proportion::Wilson(sums[lit].second, trials);
     res.literals.push_back(lf);
@@ -876,9 +891,9 @@ SimulationResult Simulate(const Problem& pb, const Plan& plan, const SimulateOpt
     return a.on_true.successes < b.on_true.successes;
   });
   // The issue-12 figures of one (literal, position) pair: below 1 - eps - 3 SE (SE of the
-  // target at opt.runs runs), below 0.9.
+  // target at runs runs), below 0.9.
   auto count_pair = [&](double fraction, double target, int* below_3se, int* below_090) {
-    const double se = std::sqrt(target * (1.0 - target) / std::max(1, opt.runs));
+    const double se = std::sqrt(target * (1.0 - target) / std::max(1, runs));
     if (fraction < target - 3.0 * se) ++*below_3se;
     if (fraction < 0.9) ++*below_090;
   };
@@ -891,7 +906,7 @@ SimulationResult Simulate(const Problem& pb, const Plan& plan, const SimulateOpt
   res.certified_pairs = static_cast<int>(certified.size());
   for (size_t i = 0; i < certified.size(); ++i) {
     const RequiredLiteral& c = certified[i];
-    const double fraction = static_cast<double>(total.cert_true[i]) / std::max(1, opt.runs);
+    const double fraction = static_cast<double>(total.cert_true[i]) / std::max(1, runs);
     count_pair(fraction, 1.0 - pb.atoms[c.literal.atom].eps, &res.certified_below_3se, &res.certified_below_090);
     if (fraction < res.certified_worst_fraction || res.certified_worst_position < 0) {
       res.certified_worst_fraction = fraction;
@@ -915,6 +930,9 @@ std::string SimulationResult::BriefReport() const {
       << "]";
     return s.str();
   };
+  if (interrupted)
+    os << "interrupted: the figures below are over the " << runs << " of " << runs_requested
+       << " runs that finished\n";
   os << "simulated " << runs << " runs (seed " << seed << ", " << threads << " thread"
      << (threads == 1 ? "" : "s") << ", " << std::setprecision(2) << wall_seconds
      << " s): " << positions << " positions";
@@ -965,6 +983,8 @@ std::string SimulationResult::ToJson(const Problem& pb, bool timing) const {
   j["format"] = "idprtl-simulation/1";
   j["spec"] = pb.name;
   j["runs"] = runs;
+  j["runs_requested"] = runs_requested;
+  j["interrupted"] = interrupted;
   j["seed"] = seed;
   j["positions"] = positions;
   j["laps"] = laps;

@@ -57,6 +57,7 @@ FailureRefinement::Outcome FailureRefinement::Try(const AbstractPath& path, int 
   eo.split_only = want;
   eo.cpu_budget_seconds = s.emptiness_cpu_seconds;
   eo.time_budget_seconds = std::max(0.05, remaining());
+  eo.stop = stop;  // Interrupted, for the synthesizer
   Clock::time_point t = Clock::now();
   const RefinedWitness rw = FindRefinedWitness(problem_, &refined.formula, eo);
   out.emptiness_seconds = Since(t);

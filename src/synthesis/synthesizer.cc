@@ -21,6 +21,7 @@
 
 #include "idprtl/bmc.h"
 #include "idprtl/emptiness.h"
+#include "idprtl/interrupt.h"
 #include "idprtl/search.h"
 #include "idprtl/trajopt.h"
 #include "idprtl/verify.h"
@@ -165,9 +166,25 @@ PlanFile Synthesizer::Result::ToPlanFile(const Problem& problem) const {
   return f;
 }
 
+// An Interrupted from below (the emptiness check, the shortest-run search, an LP of the
+// convex stage) ends the solve as a raised flag seen between the stages does.
 Synthesizer::Result Synthesizer::Solve() {
   const Clock::time_point start = Clock::now();
   Result result;
+  try {
+    return SolveInto(&result);
+  } catch (const Interrupted&) {
+    result.status = Status::kUnknown;
+    result.message = "interrupted";
+    result.plan.reset();
+    result.statistics.total_seconds = Since(start);
+    return result;
+  }
+}
+
+Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
+  const Clock::time_point start = Clock::now();
+  Result& result = *result_out;
   Statistics& st = result.statistics;
   auto finish = [&](Status status, std::string message) {
     result.status = status;
@@ -189,6 +206,7 @@ Synthesizer::Result Synthesizer::Solve() {
   bmc_options.max_bound = automatic_bound ? kDefaultBound : options_.max_bound;
   bmc_options.initial_bound = std::min(2, bmc_options.max_bound);
   bmc_options.time_budget_seconds = options_.time_limit;
+  bmc_options.stop = options_.stop;
   auto planner = std::make_unique<DiscretePlanner>(problem_, bmc_options);
   FeasibilitySearch search(problem_);
   std::optional<EmptinessResult> emptiness;
@@ -211,6 +229,7 @@ Synthesizer::Result Synthesizer::Solve() {
     const double share = std::max(1.0, 0.1 * options_.time_limit);
     eo.cpu_budget_seconds = up_front ? std::min(1.0, share) : share;
     eo.time_budget_seconds = std::max(0.05, remaining());
+    eo.stop = options_.stop;
     emptiness_short = up_front && share > 1.0;
     emptiness = CheckEmptiness(problem_, eo);
     st.emptiness_seconds += Since(t0);
@@ -331,6 +350,7 @@ Synthesizer::Result Synthesizer::Solve() {
         // `unknown`, no proof). Inflated by the verifier's tolerances it can have shorter runs
         // that the BMC does not (a step of exactly |u| onto a strict face), and answer nothing.
         so.verifier_tolerances = false;
+        so.stop = options_.stop;
         so.cpu_budget_seconds = std::max(1.0, 0.02 * options_.time_limit);
         so.time_budget_seconds = std::max(0.05, std::min(remaining(), 4 * so.cpu_budget_seconds));
         const ShortestRunResult shortest = ShortestRunBound(problem_, so);

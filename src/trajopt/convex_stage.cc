@@ -10,6 +10,7 @@
 
 #include "idprtl/belief.h"
 #include "idprtl/emptiness.h"
+#include "idprtl/interrupt.h"
 #include "idprtl/trajopt.h"
 #include "trajopt/chance_covariances.h"
 #include "trajopt/sparse_lp.h"
@@ -375,10 +376,13 @@ struct ConvexStage::Impl {
     ++lp_solves;
     last_cols = lp.cols();
     last_rows = lp.rows();
-    auto r = internal::SolveSparseLp(lp, options.solver == LpSolver::kGlpk ? internal::SparseLpSolver::kGlpk
-                                                                         : internal::SparseLpSolver::kClp,
-                                     &lp_cache);
-    return r;
+    try {
+      return internal::SolveSparseLp(lp, options.solver == LpSolver::kGlpk ? internal::SparseLpSolver::kGlpk
+                                                                           : internal::SparseLpSolver::kClp,
+                                     &lp_cache, stop);
+    } catch (const Interrupted&) {
+      throw TimeUp{};  // the stop flag, inside the simplex: kTimeout, as between the LPs
+    }
   }
 
   enum class ProbeStatus { kFeasible, kRelaxedInfeasible, kPickFailed, kBadCell };

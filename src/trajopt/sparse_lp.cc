@@ -2,6 +2,7 @@
 
 #include <glpk.h>
 
+#include <ClpEventHandler.hpp>
 #include <ClpSimplex.hpp>
 #include <CoinPackedMatrix.hpp>
 #include <algorithm>
@@ -11,10 +12,19 @@
 #include <unordered_map>
 #include <vector>
 
+#include "idprtl/interrupt.h"
+
 namespace idprtl::internal {
 namespace {
 
-SparseLpResult SolveGlpk(const SparseLp& in) {
+// GLPK's simplex has no callback: with a stop flag it runs in slices of kGlpkSliceIterations
+// (glp_smcp::it_lim; iterations, not seconds, so the answer does not depend on the timing) and
+// the flag is polled between them. An LP that needs fewer iterations is solved exactly as
+// without the flag. After a first slice with the presolver (which leaves no basis behind) the
+// slices continue from the basis of the last one, without it.
+constexpr int kGlpkSliceIterations = 2000;
+
+SparseLpResult SolveGlpk(const SparseLp& in, const std::atomic<bool>* stop) {
   const int n = in.cols(), m = in.rows();
   glp_term_out(GLP_OFF);
   glp_prob* lp = glp_create_prob();
@@ -47,8 +57,17 @@ SparseLpResult SolveGlpk(const SparseLp& in) {
   glp_init_smcp(&parm);
   parm.msg_lev = GLP_MSG_OFF;
   parm.presolve = GLP_ON;
+  if (stop) parm.it_lim = kGlpkSliceIterations;
   SparseLpResult r;
-  const int rc = glp_simplex(lp, &parm);
+  int rc = glp_simplex(lp, &parm);
+  while (stop && rc == GLP_EITLIM) {
+    if (StopRaised(stop)) {
+      glp_delete_prob(lp);
+      throw Interrupted();
+    }
+    parm.presolve = GLP_OFF;
+    rc = glp_simplex(lp, &parm);
+  }
   if (rc == GLP_ENOPFS) {
     r.status = SparseLpStatus::kInfeasible;
   } else if (rc == GLP_ENODFS) {
@@ -72,7 +91,19 @@ SparseLpResult SolveGlpk(const SparseLp& in) {
 
 // CLP's dual simplex; `column_status` / `row_status`, when not empty, are the starting basis
 // (ClpSimplex::Status values) and receive the final one.
-SparseLpResult SolveClp(const SparseLp& in, std::vector<unsigned char>* column_status = nullptr,
+// Ends CLP's simplex at the end of an iteration once the stop flag is raised (status 5).
+class ClpStop : public ClpEventHandler {
+ public:
+  explicit ClpStop(const std::atomic<bool>* stop) : stop_(stop) {}
+  int event(Event which) override { return which == endOfIteration && StopRaised(stop_) ? 0 : -1; }
+  ClpEventHandler* clone() const override { return new ClpStop(*this); }
+
+ private:
+  const std::atomic<bool>* stop_;
+};
+
+SparseLpResult SolveClp(const SparseLp& in, const std::atomic<bool>* stop,
+                        std::vector<unsigned char>* column_status = nullptr,
                         std::vector<unsigned char>* row_status = nullptr) {
   const int n = in.cols(), m = in.rows();
   const double inf = COIN_DBL_MAX;
@@ -94,12 +125,18 @@ SparseLpResult SolveClp(const SparseLp& in, std::vector<unsigned char>* column_s
     for (int j = 0; j < n; ++j) model.setColumnStatus(j, static_cast<ClpSimplex::Status>((*column_status)[j]));
     for (int i = 0; i < m; ++i) model.setRowStatus(i, static_cast<ClpSimplex::Status>((*row_status)[i]));
   }
+  if (stop) {
+    const ClpStop handler(stop);
+    model.passInEventHandler(&handler);  // (CLP keeps a clone)
+  }
   model.dual();
-  if (warm && model.status() != 0 && model.status() != 1 && model.status() != 2) {
+  const bool verdict = model.status() == 0 || model.status() == 1 || model.status() == 2;
+  if (!verdict && StopRaised(stop)) throw Interrupted();  // nothing cached
+  if (warm && !verdict) {
     // Neither verdict from the given basis (e.g. numerical trouble): solve again from scratch.
     column_status->clear();
     row_status->clear();
-    return SolveClp(in, column_status, row_status);
+    return SolveClp(in, stop, column_status, row_status);
   }
   SparseLpResult r;
   switch (model.status()) {
@@ -158,8 +195,8 @@ bool SameLp(const SparseLp& a, const SparseLp& b) {
          a.objective == b.objective && a.col_lower == b.col_lower && a.col_upper == b.col_upper;
 }
 
-SparseLpResult SolveOne(const SparseLp& lp, SparseLpSolver solver) {
-  return solver == SparseLpSolver::kGlpk ? SolveGlpk(lp) : SolveClp(lp);
+SparseLpResult SolveOne(const SparseLp& lp, SparseLpSolver solver, const std::atomic<bool>* stop) {
+  return solver == SparseLpSolver::kGlpk ? SolveGlpk(lp, stop) : SolveClp(lp, stop);
 }
 
 // The cache keeps at most this many coefficients (over all its blocks; the newest block always).
@@ -198,7 +235,8 @@ std::vector<int> SparseLpBlocks(const SparseLp& lp, int* num_blocks) {
   return block;
 }
 
-SparseLpResult SolveSparseLp(const SparseLp& lp, SparseLpSolver solver, SparseLpCache* cache) {
+SparseLpResult SolveSparseLp(const SparseLp& lp, SparseLpSolver solver, SparseLpCache* cache,
+                             const std::atomic<bool>* stop) {
   // A row without coefficients only constrains 0.
   std::vector<int> row_nnz(lp.rows(), 0);
   for (int i : lp.entry_row) ++row_nnz[i];
@@ -210,7 +248,7 @@ SparseLpResult SolveSparseLp(const SparseLp& lp, SparseLpSolver solver, SparseLp
   // One block: looked up in the cache, else solved (warm-started from a block with the same
   // columns, when the cache has one) and remembered.
   auto solve_block = [&](const SparseLp& part) -> SparseLpResult {
-    if (cache == nullptr) return SolveOne(part, solver);
+    if (cache == nullptr) return SolveOne(part, solver, stop);
     std::vector<std::uint64_t> row_keys = RowKeys(part);
     const std::uint64_t column_hash = ColumnHash(part);
     std::uint64_t hash = column_hash;
@@ -247,10 +285,10 @@ SparseLpResult SolveSparseLp(const SparseLp& lp, SparseLpSolver solver, SparseLp
         break;
       }
       ++cache->solves_;
-      e.result = SolveClp(part, &e.column_status, &e.row_status);
+      e.result = SolveClp(part, stop, &e.column_status, &e.row_status);
     } else {
       ++cache->solves_;
-      e.result = SolveOne(part, solver);
+      e.result = SolveOne(part, solver, stop);
     }
     e.lp = part;
     e.row_keys = std::move(row_keys);

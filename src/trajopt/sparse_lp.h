@@ -6,6 +6,7 @@
 // as the convex stage's default.
 
 #include <Eigen/Dense>
+#include <atomic>
 #include <cstdint>
 #include <list>
 #include <vector>
@@ -60,7 +61,7 @@ class SparseLpCache {
   int solves() const { return solves_; }
 
  private:
-  friend SparseLpResult SolveSparseLp(const SparseLp&, SparseLpSolver, SparseLpCache*);
+  friend SparseLpResult SolveSparseLp(const SparseLp&, SparseLpSolver, SparseLpCache*, const std::atomic<bool>*);
   struct Entry {
     SparseLp lp;
     SparseLpSolver solver;
@@ -79,7 +80,11 @@ class SparseLpCache {
 /// by block, which gives the same optimum (the objective is a sum over columns) at a fraction
 /// of the simplex cost (e.g. one block per robot of a multi-robot problem). The blocks are
 /// looked up in `cache` (if given) and the block found infeasible last time is solved first.
-SparseLpResult SolveSparseLp(const SparseLp& lp, SparseLpSolver solver, SparseLpCache* cache = nullptr);
+/// `stop` (may be null): once it is raised, a simplex running ends within an iteration (CLP's
+/// event handler) or a slice of iterations (GLPK) and the call throws Interrupted; nothing
+/// interrupted is cached.
+SparseLpResult SolveSparseLp(const SparseLp& lp, SparseLpSolver solver, SparseLpCache* cache = nullptr,
+                             const std::atomic<bool>* stop = nullptr);
 
 /// The block of each column (0-based, in order of first column) and their number.
 std::vector<int> SparseLpBlocks(const SparseLp& lp, int* num_blocks);
