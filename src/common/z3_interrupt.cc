@@ -1,5 +1,7 @@
 #include "common/z3_interrupt.h"
 
+#include <pthread.h>
+
 #include <chrono>
 #include <condition_variable>
 #include <list>
@@ -10,14 +12,16 @@
 namespace idprtl::internal {
 namespace {
 
-// The watcher: one detached thread, started with the first guard that has a flag, that sleeps
-// while no guard is registered. Z3_interrupt is called with the registry's mutex held, and a
-// guard unregisters under it before its context goes, so a context is never interrupted after
-// its guard is gone. (Leaked on purpose: the thread may still wait at exit.)
+// The watcher: one thread for the process, started with the first guard that has a flag,
+// that sleeps while no guard is registered. Z3_interrupt is called with the registry's mutex
+// held, and a guard unregisters under it before its context goes, so a context is never
+// interrupted after its guard is gone. (Leaked on purpose: the thread may still wait at exit.)
+// A forked child (multiprocessing) has no watcher thread: the first guard there starts one.
 struct Watcher {
   std::mutex mu;
   std::condition_variable cv;
   std::list<std::pair<Z3_context, const std::atomic<bool>*>> guarded;
+  bool running = false;
 
   void Loop() {
     std::unique_lock<std::mutex> lock(mu);
@@ -32,10 +36,23 @@ struct Watcher {
     }
   }
 
+  // With mu held.
+  void EnsureRunning() {
+    if (running) return;
+    running = true;
+    std::thread([this] { Loop(); }).detach();
+  }
+
   static Watcher& Get() {
     static Watcher* watcher = [] {
       auto* w = new Watcher;
-      std::thread([w] { w->Loop(); }).detach();
+      pthread_atfork([] { Get().mu.lock(); }, [] { Get().mu.unlock(); },
+                     [] {
+                       Watcher& c = Get();
+                       c.running = false;
+                       c.guarded.clear();  // the threads that registered them are gone
+                       c.mu.unlock();
+                     });
       return w;
     }();
     return *watcher;
@@ -58,6 +75,7 @@ Z3InterruptGuard::Z3InterruptGuard(z3::context& ctx, const std::atomic<bool>* st
   if (!stop_) return;
   Watcher& w = Watcher::Get();
   std::lock_guard<std::mutex> lock(w.mu);
+  w.EnsureRunning();
   w.guarded.emplace_back(ctx_, stop_);
   w.cv.notify_one();
 }

@@ -61,9 +61,13 @@ install(FILES ${_idprtl_installed} DESTINATION ${IDPRTL_PYTHON_INSTALL_DIR}/idpr
 
 if(IDPRTL_BUILD_TESTS)
   # The pytest suite (tests/python), with the interpreter found above.
+  # (test_sigint.py runs on its own, SigintTests: Ctrl-C at 20 moments of a slow solve, ~2 min.)
   add_test(NAME PythonTests
-    COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/python)
-  set_tests_properties(PythonTests PROPERTIES TIMEOUT 600
+    COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
+            --ignore=${PROJECT_SOURCE_DIR}/tests/python/test_sigint.py ${PROJECT_SOURCE_DIR}/tests/python)
+  add_test(NAME SigintTests
+    COMMAND ${Python3_EXECUTABLE} -m pytest -q -s -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/python/test_sigint.py)
+  set_tests_properties(PythonTests SigintTests PROPERTIES TIMEOUT 600
     ENVIRONMENT "PYTHONPATH=${IDPRTL_PYTHON_DIR};IDPRTL_CLI=$<TARGET_FILE:idprtl_cli>;IDPRTL_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
   # `cmake --install` puts a working package where the interpreter looks for that prefix.
   add_test(NAME PythonModuleInstalls

@@ -22,7 +22,7 @@ namespace {
 // the flag is polled between them. An LP that needs fewer iterations is solved exactly as
 // without the flag. After a first slice with the presolver (which leaves no basis behind) the
 // slices continue from the basis of the last one, without it.
-constexpr int kGlpkSliceIterations = 2000;
+constexpr int kGlpkSliceIterations = 500;
 
 SparseLpResult SolveGlpk(const SparseLp& in, const std::atomic<bool>* stop) {
   const int n = in.cols(), m = in.rows();

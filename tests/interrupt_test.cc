@@ -1,0 +1,174 @@
+// Tests of cancellation (idprtl/interrupt.h): a stop flag raised from another thread ends the
+// emptiness check inside Z3, a CLP or GLPK simplex, BMC and a whole solve, as Interrupted or as
+// `unknown` / "interrupted", never as a Z3 or solver error. The latencies are measured by
+// tests/python/test_sigint.py (docs/python.md); here the bound is a generous 5 s.
+
+#include "idprtl/interrupt.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <limits>
+#include <random>
+#include <stdexcept>
+#include <thread>
+#include <type_traits>
+
+#include "idprtl/bmc.h"
+#include "idprtl/emptiness.h"
+#include "idprtl/spec.h"
+#include "idprtl/synthesis.h"
+#include "test_util.h"
+#include "trajopt/sparse_lp.h"
+
+namespace idprtl {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using testing::SourcePath;
+
+double Since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+// Raises `flag` after `seconds` on its own thread; the time it was raised is kept.
+class RaiseLater {
+ public:
+  RaiseLater(std::atomic<bool>* flag, double seconds)
+      : thread_([this, flag, seconds] {
+          std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
+          raised_at_ = Clock::now();
+          flag->store(true);
+        }) {}
+  ~RaiseLater() { Join(); }
+  void Join() {
+    if (thread_.joinable()) thread_.join();
+  }
+  Clock::time_point raised_at() {
+    Join();
+    return raised_at_;
+  }
+
+ private:
+  Clock::time_point raised_at_;
+  std::thread thread_;
+};
+
+Problem Slow() { return LoadSpec(SourcePath("tests/data/specs/sigint_narrow_passages.yaml")); }
+
+TEST(Interrupted, IsNoRuntimeErrorSoThatSolverFailureHandlersDoNotTakeIt) {
+  EXPECT_FALSE((std::is_base_of_v<std::runtime_error, Interrupted>));
+  EXPECT_STREQ(Interrupted().what(), "interrupted");
+  std::atomic<bool> flag{false};
+  EXPECT_NO_THROW(ThrowIfStopRaised(&flag));
+  EXPECT_NO_THROW(ThrowIfStopRaised(nullptr));
+  flag.store(true);
+  EXPECT_THROW(ThrowIfStopRaised(&flag), Interrupted);
+}
+
+TEST(CheckEmptiness, AFlagRaisedDuringTheCheckThrowsInterruptedNotAZ3Error) {
+  const Problem pb = Slow();
+  // Uninterrupted, the check of this spec runs about 0.5-1 s (idle machine); without a budget
+  // it would run longer. Raised at 0.2 s, it must end with Interrupted.
+  std::atomic<bool> stop{false};
+  EmptinessOptions eo;
+  eo.stop = &stop;
+  RaiseLater raise(&stop, 0.2);
+  try {
+    CheckEmptiness(pb, eo);
+    ADD_FAILURE() << "the check ended before the flag was raised; the spec is no longer slow enough";
+  } catch (const Interrupted&) {
+    EXPECT_LT(Since(raise.raised_at()), 5.0);
+  }
+}
+
+TEST(CheckEmptiness, ARaisedFlagStopsEveryCallAtOnce) {
+  const Problem pb = Slow();
+  std::atomic<bool> stop{true};
+  EmptinessOptions eo;
+  eo.stop = &stop;
+  EXPECT_THROW(CheckEmptiness(pb, eo), Interrupted);
+  ShortestRunOptions so;
+  so.stop = &stop;
+  EXPECT_THROW(ShortestRunBound(pb, so), Interrupted);
+}
+
+TEST(DiscretePlanner, ARaisedFlagGivesUnknownInterrupted) {
+  const Problem pb = Slow();
+  std::atomic<bool> stop{true};
+  DiscretePlanner::Options o;
+  o.explicit_first_path = false;  // straight to Z3
+  o.stop = &stop;
+  DiscretePlanner planner(pb, o);
+  const DiscretePlanner::Result r = planner.Next();
+  EXPECT_EQ(r.status, DiscretePlanner::Status::kUnknown);
+  EXPECT_EQ(r.message, "interrupted");
+}
+
+// A random LP (rows of positive coefficients, maximize the sum of x in [0, 1]) that needs
+// more than GLPK's slice of iterations (0.05-0.15 s per solve).
+internal::SparseLp BigLp(int rows, int cols) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> coef(0.1, 1.0);
+  std::uniform_int_distribution<int> col(0, cols - 1);
+  internal::SparseLp lp;
+  lp.objective = -Eigen::VectorXd::Ones(cols);
+  lp.col_lower = Eigen::VectorXd::Zero(cols);
+  lp.col_upper = Eigen::VectorXd::Ones(cols);
+  for (int i = 0; i < rows; ++i) {
+    const int r = lp.AddRow(-std::numeric_limits<double>::infinity(), 0.2 * cols / rows);
+    std::vector<char> used(cols, 0);
+    for (int k = 0; k < 12; ++k) {
+      const int j = col(rng);
+      if (used[j]) continue;
+      used[j] = 1;
+      lp.Add(r, j, coef(rng));
+    }
+  }
+  return lp;
+}
+
+TEST(SolveSparseLp, ARaisedFlagEndsTheSimplexWithInterruptedAndCachesNothing) {
+  const internal::SparseLp lp = BigLp(400, 400);
+  for (auto solver : {internal::SparseLpSolver::kClp, internal::SparseLpSolver::kGlpk}) {
+    SCOPED_TRACE(solver == internal::SparseLpSolver::kClp ? "clp" : "glpk");
+    // Without the flag: optimal (the answer the flag must not change when it stays down).
+    std::atomic<bool> down{false};
+    const internal::SparseLpResult plain = internal::SolveSparseLp(lp, solver, nullptr, &down);
+    ASSERT_EQ(plain.status, internal::SparseLpStatus::kOptimal);
+    const internal::SparseLpResult no_flag = internal::SolveSparseLp(lp, solver);
+    ASSERT_EQ(no_flag.status, internal::SparseLpStatus::kOptimal);
+    EXPECT_NEAR(plain.objective, no_flag.objective, 1e-6 * std::abs(no_flag.objective));
+    // Raised before: CLP stops at the end of its first iteration, GLPK after its first slice
+    // of iterations (this LP needs more).
+    std::atomic<bool> up{true};
+    internal::SparseLpCache cache;
+    EXPECT_THROW(internal::SolveSparseLp(lp, solver, &cache, &up), Interrupted);
+    // Nothing interrupted was kept: the same LP with the flag down is solved, not looked up.
+    const internal::SparseLpResult again = internal::SolveSparseLp(lp, solver, &cache, &down);
+    EXPECT_EQ(again.status, internal::SparseLpStatus::kOptimal);
+    EXPECT_EQ(cache.hits(), 0);
+  }
+}
+
+TEST(Synthesizer, AFlagRaisedAtAnyOfTenMomentsGivesUnknownInterruptedNeverAnError) {
+  const Problem pb = Slow();
+  std::mt19937 rng(25);
+  std::uniform_real_distribution<double> moment(0.0, 2.0);
+  for (int i = 0; i < 10; ++i) {
+    const double at = moment(rng);
+    SCOPED_TRACE("raised at " + std::to_string(at) + " s");
+    std::atomic<bool> stop{false};
+    Synthesizer::Options o = Synthesizer::Options::FromProblem(pb);
+    o.time_limit = 60;
+    o.stop = &stop;
+    Synthesizer synth(pb, o);
+    RaiseLater raise(&stop, at);
+    const Synthesizer::Result r = synth.Solve();  // must not throw
+    ASSERT_EQ(r.status, Synthesizer::Status::kUnknown) << r.message;
+    EXPECT_EQ(r.message, "interrupted");
+    EXPECT_LT(Since(raise.raised_at()), 5.0);
+  }
+}
+
+}  // namespace
+}  // namespace idprtl
