@@ -16,23 +16,28 @@ namespace {
 // that sleeps while no guard is registered. Z3_interrupt is called with the registry's mutex
 // held, and a guard unregisters under it before its context goes, so a context is never
 // interrupted after its guard is gone. (Leaked on purpose: the thread may still wait at exit.)
-// A forked child (multiprocessing) has no watcher thread: the first guard there starts one.
+// A forked child (multiprocessing) has no watcher thread, and the parent's waiting thread
+// would block a notify of the copied condition variable for good (glibc), so the child gets
+// a new mutex and condition variable (the old ones are leaked) and its first guard starts a
+// thread.
 struct Watcher {
-  std::mutex mu;
-  std::condition_variable cv;
+  std::mutex* mu = new std::mutex;
+  std::condition_variable* cv = new std::condition_variable;
   std::list<std::pair<Z3_context, const std::atomic<bool>*>> guarded;
   bool running = false;
 
   void Loop() {
-    std::unique_lock<std::mutex> lock(mu);
+    std::mutex* m = mu;  // (a forked child's thread gets the new ones)
+    std::condition_variable* c = cv;
+    std::unique_lock<std::mutex> lock(*m);
     for (;;) {
       if (guarded.empty()) {
-        cv.wait(lock);
+        c->wait(lock);
         continue;
       }
       for (const auto& [ctx, stop] : guarded)
         if (stop->load(std::memory_order_relaxed)) Z3_interrupt(ctx);
-      cv.wait_for(lock, std::chrono::milliseconds(Z3InterruptGuard::kPollMilliseconds));
+      c->wait_for(lock, std::chrono::milliseconds(Z3InterruptGuard::kPollMilliseconds));
     }
   }
 
@@ -46,12 +51,13 @@ struct Watcher {
   static Watcher& Get() {
     static Watcher* watcher = [] {
       auto* w = new Watcher;
-      pthread_atfork([] { Get().mu.lock(); }, [] { Get().mu.unlock(); },
+      pthread_atfork([] { Get().mu->lock(); }, [] { Get().mu->unlock(); },
                      [] {
                        Watcher& c = Get();
+                       c.mu = new std::mutex;
+                       c.cv = new std::condition_variable;
                        c.running = false;
                        c.guarded.clear();  // the threads that registered them are gone
-                       c.mu.unlock();
                      });
       return w;
     }();
@@ -74,16 +80,16 @@ z3::solver MakeSolver(z3::context& ctx, bool simple) {
 Z3InterruptGuard::Z3InterruptGuard(z3::context& ctx, const std::atomic<bool>* stop) : ctx_(ctx), stop_(stop) {
   if (!stop_) return;
   Watcher& w = Watcher::Get();
-  std::lock_guard<std::mutex> lock(w.mu);
+  std::lock_guard<std::mutex> lock(*w.mu);
   w.EnsureRunning();
   w.guarded.emplace_back(ctx_, stop_);
-  w.cv.notify_one();
+  w.cv->notify_one();
 }
 
 Z3InterruptGuard::~Z3InterruptGuard() {
   if (!stop_) return;
   Watcher& w = Watcher::Get();
-  std::lock_guard<std::mutex> lock(w.mu);
+  std::lock_guard<std::mutex> lock(*w.mu);
   for (auto it = w.guarded.begin(); it != w.guarded.end(); ++it)
     if (it->first == ctx_ && it->second == stop_) {
       w.guarded.erase(it);

@@ -189,3 +189,36 @@ def test_python_simulate_raises_keyboard_interrupt_on_sigint(reach_avoid_plan):
     latency = float(returned) - sent
     print(f"Python simulate: SIGINT latency {latency:.3f} s")
     assert latency < LATENCY_LIMIT
+
+
+FORK_SCRIPT = """
+import multiprocessing as mp, os, signal, sys, time, idprtl
+spec = sys.argv[1]
+print(idprtl.solve(idprtl.load_spec(spec), time_limit=0.3).status, flush=True)  # the parent's Z3 watcher runs
+def child(q):
+    r = idprtl.solve(idprtl.load_spec(spec), time_limit=60)
+    q.put((r.status, r.message, time.monotonic()))
+ctx = mp.get_context("fork")
+q = ctx.Queue()
+p = ctx.Process(target=child, args=(q,))
+p.start()
+time.sleep(0.25)
+sent = time.monotonic()
+os.kill(p.pid, signal.SIGINT)
+status, message, done = q.get(timeout=60)
+p.join()
+print(status, "|", message, "|", done - sent, flush=True)
+"""
+
+
+def test_a_forked_child_interrupts_z3_too():
+    # glibc: a condition variable copied by fork, with the parent's thread waiting on it, blocks
+    # a notify in the child for good (the child's Z3 watcher has its own).
+    p = python(FORK_SCRIPT, SLOW)
+    out, err = p.communicate(timeout=120)
+    assert p.returncode == 0, err
+    first, last = out.strip().splitlines()
+    assert first == "unknown"
+    status, message, latency = [s.strip() for s in last.split("|")]
+    assert (status, message) == ("unknown", "interrupted")
+    assert float(latency) < LATENCY_LIMIT
