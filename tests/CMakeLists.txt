@@ -37,3 +37,6 @@ set_tests_properties(EmbeddingExampleBuildsAgainstInstalledPackage PROPERTIES TI
 if(TARGET emptiness_noise_bound_test)
   target_link_libraries(emptiness_noise_bound_test PRIVATE muparser::muparser)
 endif()
+if(TARGET interrupt_test)
+  target_link_libraries(interrupt_test PRIVATE PkgConfig::Z3)  # tests the Z3 interrupt guard directly
+endif()

@@ -6,6 +6,7 @@
 #include "idprtl/interrupt.h"
 
 #include <gtest/gtest.h>
+#include <z3++.h>
 
 #include <atomic>
 #include <chrono>
@@ -15,6 +16,7 @@
 #include <thread>
 #include <type_traits>
 
+#include "common/z3_interrupt.h"
 #include "idprtl/bmc.h"
 #include "idprtl/emptiness.h"
 #include "idprtl/spec.h"
@@ -65,14 +67,54 @@ TEST(Interrupted, IsNoRuntimeErrorSoThatSolverFailureHandlersDoNotTakeIt) {
   EXPECT_THROW(ThrowIfStopRaised(&flag), Interrupted);
 }
 
+// The pigeonhole formula (pigeons + 1 into `holes` holes): hard for Z3's SAT core (minutes
+// for 10 holes).
+void AddPigeonhole(z3::context& ctx, z3::solver& s, int holes) {
+  std::vector<std::vector<z3::expr>> in;
+  for (int p = 0; p <= holes; ++p) {
+    in.emplace_back();
+    z3::expr_vector some(ctx);
+    for (int h = 0; h < holes; ++h) {
+      in[p].push_back(ctx.bool_const(("p" + std::to_string(p) + "h" + std::to_string(h)).c_str()));
+      some.push_back(in[p][h]);
+    }
+    s.add(z3::mk_or(some));
+  }
+  for (int h = 0; h < holes; ++h)
+    for (int p = 0; p <= holes; ++p)
+      for (int q = p + 1; q <= holes; ++q) s.add(!in[p][h] || !in[q][h]);
+}
+
+TEST(Z3InterruptGuard, AFlagRaisedDuringACheckEndsItUnknownSoon) {
+  z3::context ctx;
+  std::atomic<bool> stop{false};
+  internal::Z3InterruptGuard guard(ctx, &stop);
+  z3::solver s = internal::MakeSolver(ctx, /*simple=*/true);
+  AddPigeonhole(ctx, s, 10);
+  RaiseLater raise(&stop, 0.2);
+  const Clock::time_point start = Clock::now();
+  const z3::check_result r = s.check();
+  ASSERT_GT(Since(start), 0.15) << "the check ended before the flag was raised";
+  EXPECT_EQ(r, z3::unknown);
+  EXPECT_LT(Since(raise.raised_at()), 5.0);
+}
+
+TEST(Z3InterruptGuard, WithoutAFlagItDoesNothing) {
+  z3::context ctx;
+  internal::Z3InterruptGuard guard(ctx, nullptr);
+  z3::solver s = internal::MakeSolver(ctx, /*simple=*/false);
+  AddPigeonhole(ctx, s, 4);
+  EXPECT_EQ(s.check(), z3::unsat);
+}
+
 TEST(CheckEmptiness, AFlagRaisedDuringTheCheckThrowsInterruptedNotAZ3Error) {
   const Problem pb = Slow();
-  // Uninterrupted, the check of this spec runs about 0.5-1 s (idle machine); without a budget
-  // it would run longer. Raised at 0.2 s, it must end with Interrupted.
+  // Uninterrupted, the check of this spec takes 0.42 s (26 Z3 checks) on an idle machine of
+  // 2026. Raised at 0.1 s, it must end with Interrupted.
   std::atomic<bool> stop{false};
   EmptinessOptions eo;
   eo.stop = &stop;
-  RaiseLater raise(&stop, 0.2);
+  RaiseLater raise(&stop, 0.1);
   try {
     CheckEmptiness(pb, eo);
     ADD_FAILURE() << "the check ended before the flag was raised; the spec is no longer slow enough";
