@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "idprtl/abstract_path.h"
+#include "idprtl/interrupt.h"
 #include "idprtl/problem.h"
 
 namespace idprtl {
