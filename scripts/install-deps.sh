@@ -2,7 +2,10 @@
 # Installs the Debian 12 packages idprtl needs to build and test, and only those that are
 # missing. Safe to run again: it checks first, and does nothing when everything is there.
 #   scripts/install-deps.sh            build + test dependencies
-#   scripts/install-deps.sh --fuzz     also clang (for the libFuzzer target)
+#   scripts/install-deps.sh --fuzz     also clang and its runtime libraries (libFuzzer, the
+#                                      sanitizers: libclang-rt-dev, only recommended by clang,
+#                                      which --no-install-recommends leaves out) for the
+#                                      libFuzzer targets; .ci/run passes it
 set -euo pipefail
 
 packages=(
@@ -15,7 +18,7 @@ packages=(
 )
 for arg in "$@"; do
   case "$arg" in
-    --fuzz) packages+=(clang) ;;
+    --fuzz) packages+=(clang libclang-rt-dev) ;;
     *) echo "install-deps.sh: unknown option '$arg'" >&2; exit 2 ;;
   esac
 done
