@@ -193,6 +193,9 @@ class JsonReader {
   Eigen::MatrixXd Mat(const json& j, const std::string& key, int rows, int cols) const {
     if (!j.is_array() || static_cast<int>(j.size()) != rows)
       Fail(key, "expected a " + std::to_string(rows) + " x " + std::to_string(cols) + " matrix");
+    // The shape first: rows x cols is allocated only when the text holds that many numbers
+    // (a list of n empty rows would otherwise ask for n x n doubles from 3 n bytes of text).
+    for (int i = 0; i < rows; ++i) (void)Vec(j[i], key + "[" + std::to_string(i) + "]", cols);
     Eigen::MatrixXd m(rows, cols);
     for (int i = 0; i < rows; ++i) m.row(i) = Vec(j[i], key + "[" + std::to_string(i) + "]", cols).transpose();
     return m;
@@ -218,6 +221,8 @@ PlanFile ParsePlanFile(const std::string& text, const std::string& file_name) {
     j = json::parse(text);
   } catch (const json::parse_error& e) {
     throw SpecError(file_name, "", std::string("JSON syntax error: ") + e.what());
+  } catch (const json::exception& e) {  // out_of_range.406: a number beyond double, 1e400
+    throw SpecError(file_name, "", std::string("malformed JSON: ") + e.what());
   }
   try {
     if (!j.is_object()) rd.Fail("", "expected a JSON object");
@@ -322,6 +327,10 @@ PlanFile ParsePlanFile(const std::string& text, const std::string& file_name) {
         for (size_t i = 0; i < p["cells"].size(); ++i) {
           const json& c = p["cells"][i];
           if (!c.is_number_integer()) rd.Fail("plan.cells[" + std::to_string(i) + "]", "expected an integer");
+          const bool fits = c.is_number_unsigned() ? c.get<unsigned long long>() <= 2147483647ULL
+                                                   : c.get<long long>() >= -2147483648LL &&
+                                                         c.get<long long>() <= 2147483647LL;
+          if (!fits) rd.Fail("plan.cells[" + std::to_string(i) + "]", "out of range");
           plan.cells.push_back(c.get<int>());
         }
       f.plan = std::move(plan);
@@ -329,15 +338,22 @@ PlanFile ParsePlanFile(const std::string& text, const std::string& file_name) {
     if (j.contains("stats") && j["stats"].is_object()) {
       const json& s = j["stats"];
       auto num = [&](const char* k, double d) { return s.contains(k) && s[k].is_number() ? s[k].get<double>() : d; };
-      f.stats.bound = static_cast<int>(num("bound", 0));
-      f.stats.iterations = static_cast<int>(num("iterations", 0));
-      f.stats.tree_nodes = static_cast<long long>(num("tree_nodes", 0));
+      // Counts: a number outside the integer type is out of range (its cast would be undefined).
+      auto count = [&](const char* k, double limit) {
+        const double v = num(k, 0);
+        if (!(std::abs(v) < limit)) rd.Fail(std::string("stats.") + k, "out of range");
+        return v;
+      };
+      constexpr double kInt = 2147483648.0, kLongLong = 9223372036854775808.0;
+      f.stats.bound = static_cast<int>(count("bound", kInt));
+      f.stats.iterations = static_cast<int>(count("iterations", kInt));
+      f.stats.tree_nodes = static_cast<long long>(count("tree_nodes", kLongLong));
       f.stats.bmc_seconds = num("bmc_seconds", 0);
       f.stats.search_seconds = num("search_seconds", 0);
       f.stats.total_seconds = num("total_seconds", 0);
       if (s.contains("stage") && s["stage"].is_string()) f.stats.stage = s["stage"].get<std::string>();
       f.stats.convex_seconds = num("convex_seconds", 0);
-      f.stats.refinements = static_cast<int>(num("refinements", 0));
+      f.stats.refinements = static_cast<int>(count("refinements", kInt));
     }
     return f;
   } catch (const json::exception& e) {

@@ -123,7 +123,9 @@ std::string PlotSvg(const Problem& pb, const Plan* plan, const PlotOptions& opt)
   o << "<text x=\"" << F(margin) << "\" y=\"38\" fill=\"#555\">" << Esc(pb.ReadableFormula()) << "</text>\n";
 
   for (size_t v = 0; v < views.size(); ++v) {
-    const auto [ix, iy] = views[v];
+    // Not a structured binding: the lambdas below capture these, which clang 14 (the fuzz
+    // build, tests/fuzz) does not allow for bindings.
+    const int ix = views[v].first, iy = views[v].second;
     Frame fr;
     fr.x0 = margin + v * (panel + margin);
     fr.y0 = margin;

@@ -52,7 +52,8 @@ int main(int argc, char** argv) {
   const idprtl::Problem pb = idprtl::LoadSpec(argv[1]);
   const std::string dir = argv[2];
   using S = idprtl::PlanStatus;
-  const std::vector<std::pair<double, double>> patrol = {{1, 0}, {1, 0}, {0, 0}, {-1, 0}, {-1, 0}, {0, 0}};
+  const std::vector<std::pair<double, double>> patrol = {
+      {0.8, 0}, {0.8, 0}, {0.8, 0}, {0, 0}, {-0.8, 0}, {-0.8, 0}, {-0.8, 0}, {0, 0}};
   Write(pb, dir, "patrol_loop", FromMoves(patrol, 0), S::kFeasible, "");
   std::vector<std::pair<double, double>> prefixed = {{0, 0.5}, {0, -0.5}};
   prefixed.insert(prefixed.end(), patrol.begin(), patrol.end());
