@@ -42,8 +42,8 @@ for target in fuzz_spec fuzz_formula fuzz_plan; do
     status=1
     grep -E 'ERROR|SUMMARY|==[0-9]+==|Test unit written' "$log" | head -20 || true
   fi
-  done_line=$(grep -E '^#[0-9]+ +DONE' "$log" | tail -1 || true)
-  runs=$(sed -n 's/^stat::number_executed_units: *//p' "$log" | tail -1)
+  done_line=$(grep -E '^#[0-9]+[[:space:]]+DONE' "$log" | tail -1 | tr -s '\t ' ' ' || true)
+  runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
   echo "fuzz-smoke: $target ${seconds}s: ${runs:-?} runs; ${done_line:-no DONE line}; $result"
 done
 exit $status
