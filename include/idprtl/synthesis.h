@@ -162,6 +162,8 @@ class Synthesizer {
 
   const Problem& problem_;
   Options options_;
+  /// During Solve: why the stop flag is up (interrupted, or the time limit).
+  std::function<std::string()> stop_reason_;
   std::function<void(const Iteration&)> progress_;
 };
 

@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -50,6 +51,25 @@ struct Deadline {
     ThrowIfStopRaised(stop);
     if (set && std::chrono::steady_clock::now() > at) throw TooLarge{"time budget exhausted"};
     if (cpu_set && ThreadCpuSeconds() > cpu_at) throw TooLarge{"CPU time budget exhausted"};
+  }
+  // Seconds left of the tighter budget (wall clock, or CPU time of this thread as a stand-in
+  // for a Z3 check's wall time); +infinity without a budget.
+  double Left() const {
+    double left = std::numeric_limits<double>::infinity();
+    if (set) left = std::min(left, std::chrono::duration<double>(at - std::chrono::steady_clock::now()).count());
+    if (cpu_set) left = std::min(left, cpu_at - ThreadCpuSeconds());
+    return left;
+  }
+  bool Expired() const { return Left() <= 0.0; }
+  // Bounds the next check of `s` by the budget left (Z3's `timeout`, in ms), so that one long
+  // check cannot run past it (the budget was only checked between checks).
+  void Bound(z3::context& ctx, z3::solver& s) const {
+    if (!set && !cpu_set) return;
+    const double left = std::max(Left(), 0.001);
+    z3::params p(ctx);
+    p.set("timeout", static_cast<unsigned>(std::min(left * 1000.0 + 1.0, 4.0e9)));
+    NoZ3CtrlC(&p);
+    s.set(p);
   }
   static Deadline StopOnly(const std::atomic<bool>* stop) {
     Deadline d;
@@ -219,8 +239,7 @@ class Queries {
     while (true) {
       deadline_.Check();
       ++*checks;
-      const z3::check_result r = s.check();
-      if (r == z3::unknown) Unknown(s);
+      const z3::check_result r = Check(s);
       if (r == z3::unsat) break;
       z3::model model = s.get_model();
       Set label;
@@ -276,8 +295,7 @@ class Queries {
     std::vector<z3::expr> x = Vars("x", pb_.system.n());
     AddInBounds(s, x);
     s.add(PropTruth(id, x, scale, level));
-    const z3::check_result r = s.check();
-    if (r == z3::unknown) Unknown(s);
+    const z3::check_result r = Check(s);
     return r == z3::sat;
   }
   const Set& props() const { return props_; }
@@ -304,6 +322,21 @@ class Queries {
 
  private:
   // A check that answered `unknown`: canceled by the stop flag (Interrupted) or a Z3 failure.
+  // s.check() within the deadline: sat or unsat; a check cut by the budget ends the query as
+  // TooLarge (an interrupt as Interrupted), any other `unknown` is an error. A check cut by the
+  // wall-clock stand-in while CPU budget is left (a loaded machine) is asked again.
+  z3::check_result Check(z3::solver& s) {
+    while (true) {
+      deadline_.Bound(ctx_, s);
+      const z3::check_result r = s.check();
+      if (r != z3::unknown) return r;
+      ThrowIfStopRaised(deadline_.stop);
+      if (deadline_.Expired()) throw TooLarge{"time budget exhausted (inside a Z3 check)"};
+      const std::string why = s.reason_unknown();
+      if (why != "timeout" && why != "canceled") Unknown(s);
+    }
+  }
+
   [[noreturn]] void Unknown(const z3::solver& s) const {
     ThrowIfStopRaised(deadline_.stop);
     throw std::runtime_error("CheckEmptiness: z3: " + s.reason_unknown());

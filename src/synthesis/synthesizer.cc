@@ -26,6 +26,7 @@
 #include "idprtl/trajopt.h"
 #include "idprtl/verify.h"
 #include "bmc/explicit_first_path.h"
+#include "synthesis/deadline_stop.h"
 #include "synthesis/refinement.h"
 
 namespace idprtl {
@@ -173,18 +174,30 @@ PlanFile Synthesizer::Result::ToPlanFile(const Problem& problem) const {
 
 // An Interrupted from below (the emptiness check, the shortest-run search, an LP of the
 // convex stage) ends the solve as a raised flag seen between the stages does.
+// The time limit is also a stop flag (deadline_stop.h): a stage that runs past it (one long Z3
+// check or LP) ends there as an interrupt would, and is reported as the time limit.
 Synthesizer::Result Synthesizer::Solve() {
   const Clock::time_point start = Clock::now();
   Result result;
+  const std::atomic<bool>* caller = options_.stop;
+  internal::DeadlineStop deadline(
+      caller, start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options_.time_limit)));
+  options_.stop = deadline.flag();
+  stop_reason_ = [&] {
+    return deadline.caller_raised() ? std::string("interrupted")
+                                    : "time limit of " + std::to_string(options_.time_limit) + " s reached";
+  };
   try {
-    return SolveInto(&result);
+    result = SolveInto(&result);
   } catch (const Interrupted&) {
     result.status = Status::kUnknown;
-    result.message = "interrupted";
+    result.message = stop_reason_();
     result.plan.reset();
     result.statistics.total_seconds = Since(start);
-    return result;
   }
+  options_.stop = caller;
+  stop_reason_ = nullptr;
+  return result;
 }
 
 Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
@@ -350,7 +363,7 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
   std::map<std::string, int> loop_only_failures;  // of them, the last ones in a row that only missed the loop
   constexpr int kLoopOnlyFailuresBeforeRefining = 3;
   for (int iteration = 0;; ++iteration) {
-    if (stopped()) return finish(Status::kUnknown, "interrupted");
+    if (stopped()) return finish(Status::kUnknown, stop_reason_());
     if (remaining() <= 0) return finish(Status::kUnknown, "time limit of " + std::to_string(options_.time_limit) + " s reached");
 
     Clock::time_point t = Clock::now();
@@ -401,7 +414,7 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
     st.bmc_seconds += Since(t);
     st.bound = proposal.bound;
     if (proposal.status == DiscretePlanner::Status::kUnknown) {
-      if (stopped()) return finish(Status::kUnknown, "interrupted");
+      if (stopped()) return finish(Status::kUnknown, stop_reason_());
       return finish(Status::kUnknown, remaining() <= 0 ? "time limit reached in the discrete layer (" + proposal.message + ")"
                                                        : "discrete layer: " + proposal.message);
     }
@@ -507,7 +520,7 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
                           (quick.margin_fallback ? "; without the noise margin" : "") + ")",
                       "plan found and verified: ");
       }
-      if (quick.status == FeasibilitySearch::Status::kStopped) return finish(Status::kUnknown, "interrupted");
+      if (quick.status == FeasibilitySearch::Status::kStopped) return finish(Status::kUnknown, stop_reason_());
       if (remaining() <= 0) return finish(Status::kUnknown, "time limit of " + std::to_string(options_.time_limit) + " s reached");
     }
     if (options_.convex_stage) {
@@ -530,7 +543,7 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
                       "feasible (convex stage: " + std::to_string(lp.lp_solves) + " LPs, " + std::to_string(lp.seconds) + " s)",
                       "plan found by the convex stage and verified: ");
       }
-      if (stopped()) return finish(Status::kUnknown, "interrupted");
+      if (stopped()) return finish(Status::kUnknown, stop_reason_());
       if (lp.status == ConvexStage::Status::kInfeasible && constant_noise && lp.failed_cell >= 0) {
         // Exact for the durations tried: the LP without disjunctive constraints has no solution.
         st.iterations = searches;
@@ -570,7 +583,7 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
       return accept({found.plan, found.verification}, "sparse_rrt",
                     convex_note + (found.margin_fallback ? "feasible (without the noise margin)" : "feasible"),
                     "plan found and verified: ");
-    if (found.status == FeasibilitySearch::Status::kStopped) return finish(Status::kUnknown, "interrupted");
+    if (found.status == FeasibilitySearch::Status::kStopped) return finish(Status::kUnknown, stop_reason_());
     if (found.status == FeasibilitySearch::Status::kTimeout || remaining() <= 0) {
       it.outcome = "time limit";
       it.elapsed = Since(start);
@@ -652,7 +665,7 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
         if (progress_) progress_(it);
         return infeasible_by_proof();
       }
-      if (stopped()) return finish(Status::kUnknown, "interrupted");
+      if (stopped()) return finish(Status::kUnknown, stop_reason_());
       if (ro.kind != RK::kNotTried) convex_note += "refinement: " + ro.message + "; ";
       if (attempts_left && remaining() > 0) {
         search_again();
