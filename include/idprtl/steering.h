@@ -7,6 +7,7 @@
 #include <Eigen/Dense>
 #include <optional>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <functional>
 #include <vector>
@@ -16,6 +17,15 @@
 #include "idprtl/problem.h"
 
 namespace idprtl {
+
+/// Thrown when the search's LQR steering has no gain for a spec (the Riccati equation does not
+/// converge, even discounted: e.g. states in units so far apart that double arithmetic cannot
+/// resolve the Riccati steps, docs/semantics.md "Units"). The synthesizer reports it as
+/// `unknown` with its message; it is a std::invalid_argument for other callers.
+class SteeringUnavailable : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
 
 /// The L1-closest admissible input: argmin ||u - reference||_1 subject to H u <= c
 /// (Algorithm 3's projection). A box is clipped; a polytope is solved as a small LP over GLPK,

@@ -182,8 +182,9 @@ BeliefSteering::BeliefSteering(const Problem& problem, const LqrWeights& weights
   double gamma = 1.0;
   std::optional<Eigen::MatrixXd> P = SteeringRiccati(s.A, s.B, Q_, R_, &gamma);
   if (!P) {
-    throw std::invalid_argument(
-        "steering: the discrete Riccati equation has no solution, even discounted");
+    throw SteeringUnavailable(
+        "the search's LQR steering has no gain for this spec (its discrete Riccati equation does not "
+        "converge, even discounted; states whose units are too far apart for double arithmetic?)");
   }
   riccati_ = *P;
   gain_ = LqrGain(gamma * s.A, gamma * s.B, R_, riccati_);

@@ -600,6 +600,23 @@ Problem Build(const YAML::Node& root, const std::string& file) {
     if (!used && !p.atoms.empty())
       pb.warnings.push_back("predicate '" + p.name + "' is not used by the formula");
   }
+  // Warning: state units far apart (docs/semantics.md, "Units"). The verdicts stay sound, but
+  // the search works in the spec's units: with the widths of the state bounds 1e16 or more
+  // apart, benchmarks/units_limit.py measured solve failing to find plans it finds otherwise.
+  {
+    double lo = INFINITY, hi = 0.0;
+    int ilo = -1, ihi = -1;
+    for (int i = 0; i < pb.system.n(); ++i) {
+      const double w = pb.state_bounds.upper(i) - pb.state_bounds.lower(i);
+      if (!(w > 0) || !std::isfinite(w)) continue;
+      if (w < lo) lo = w, ilo = i;
+      if (w > hi) hi = w, ihi = i;
+    }
+    if (ilo >= 0 && hi / lo >= 1e16)
+      pb.warnings.push_back("the widths of the state bounds of '" + pb.system.state_names[ihi] + "' and '" +
+                            pb.system.state_names[ilo] + "' are " + Num(hi / lo) +
+                            " apart: the search may not find plans in such units (docs/semantics.md, \"Units\")");
+  }
   if (root["solver"].IsDefined() && !root["solver"].IsNull()) LoadSolver(rd, root["solver"], &pb);
   LoadExecution(rd, root["execution"], &pb);
   return pb;

@@ -23,6 +23,7 @@
 #include "idprtl/emptiness.h"
 #include "idprtl/interrupt.h"
 #include "idprtl/search.h"
+#include "idprtl/steering.h"
 #include "idprtl/trajopt.h"
 #include "idprtl/verify.h"
 #include "bmc/explicit_first_path.h"
@@ -192,6 +193,12 @@ Synthesizer::Result Synthesizer::Solve() {
   } catch (const Interrupted&) {
     result.status = Status::kUnknown;
     result.message = stop_reason_();
+    result.plan.reset();
+    result.statistics.total_seconds = Since(start);
+  } catch (const SteeringUnavailable& e) {
+    // Not a proof of anything: the continuous layer cannot run on this spec.
+    result.status = Status::kUnknown;
+    result.message = std::string("the continuous layer cannot run: ") + e.what();
     result.plan.reset();
     result.statistics.total_seconds = Since(start);
   }
