@@ -75,6 +75,7 @@ def main():
     ap.add_argument('--sizes', default='6,7,8,9,10')
     ap.add_argument('--refutation-runs', type=int, default=None, help='runs of the refutations (default: --runs)')
     ap.add_argument('--time-limit', default='120')
+    ap.add_argument('--skip', default='', help='comma-separated substrings of spec paths to leave out')
     ap.add_argument('--held-out', action='store_true',
                     help='only the held-out families (never tuned on): "spread" = any order with boxes 1.5 wide, '
                          '4 apart, |u| <= 1.5; "mixed" = the first half in order, the rest in any order; each '
@@ -115,9 +116,16 @@ def main():
                                    a.refutation_runs or a.runs, a.time_limit)
                 rows.append(('%s r = %d' % (kind, r), '--max-bound %d' % (needed - 1), st, t, out))
                 print('| %s r = %d | --max-bound %d | %s | %.3f | %s |' % (kind, r, needed - 1, st, t, out[:160]), flush=True)
-        for spec in () if a.held_out else ('specs/examples/separating_wall.yaml', 'specs/examples/infeasible_by_uncertainty.yaml',
-                     'specs/examples/stepping_stones_gaps.yaml', 'specs/examples/stepping_stones_gaps_noise.yaml',
-                     'specs/examples/infeasible_by_abstraction.yaml'):
+        specs = ['specs/examples/separating_wall.yaml', 'specs/examples/infeasible_by_uncertainty.yaml',
+                 'specs/examples/stepping_stones_gaps.yaml', 'specs/examples/stepping_stones_gaps_noise.yaml',
+                 'specs/examples/infeasible_by_abstraction.yaml']
+        # Issue 25's cases (tests/data/specs/scale; each file states its truth): scales that hid
+        # a small state, a spec feasible only within the verifier's tolerance, the belief
+        # stepping stones (infeasible; a proof is not found yet).
+        specs += ['tests/data/specs/scale/%s.yaml' % n for n in (
+            'unmeasured_hides_falling', 'huge_beside_weak', 'millimetres_kilometres', 'unmeasured_hides_growing',
+            'noise_spread_scales', 'not_stabilizable_mlo', 'only_within_tolerance', 'belief_stepping_stones')]
+        for spec in () if a.held_out else [x for x in specs if not any(k in x for k in a.skip.split(',') if k)]:
             st, t, out = solve(a.idprtl, spec, [], a.runs, a.time_limit)
             rows.append((os.path.basename(spec), 'spec', st, t, out))
             print('| %s | spec | %s | %.3f | %s |' % (os.path.basename(spec), st, t, out[:160]), flush=True)
