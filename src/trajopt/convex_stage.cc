@@ -26,6 +26,16 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // Disjunct-choice failures in a row after which a duration's growth first stops (see Solve).
 constexpr int kPickFailureLimit = 3;
 
+// Long horizons (Solve, constant noise): once more than kLongHorizon positions come before the
+// cells a probe changes, it optimizes only a window at the end: the last kWindowCells cells (the
+// one whose duration is probed included), extended back to at least kWindowMinPositions
+// positions, from the state the accepted solution has there. Without it every probe re-solves
+// the whole prefix: K cells, each a few LPs over up to H positions (r = 128 boxes in order:
+// 260 cells, LPs of up to 1,281 steps, 11.7 s).
+constexpr int kLongHorizon = 128;
+constexpr int kWindowCells = 4;
+constexpr int kWindowMinPositions = 48;
+
 struct TimeUp {};
 
 // A required subformula that is not a single conjunction: its disjuncts (conjunctions).
@@ -307,7 +317,7 @@ struct ConvexStage::Impl {
       for (int i = 0; i < n; ++i) {
         const int c = MeanCol(k, i);
         if (k == 0) {
-          lp.col_lower(c) = lp.col_upper(c) = problem.initial.mean(i);
+          lp.col_lower(c) = lp.col_upper(c) = start_mean ? (*start_mean)(i) : problem.initial.mean(i);
           continue;
         }
         if (std::isfinite(sb.lower(i))) lp.col_lower(c) = sb.lower(i) + Margin(sb.lower(i));
@@ -497,6 +507,50 @@ struct ConvexStage::Impl {
     return Probe(L, backoffs);
   }
 
+  // A window of layout L (long horizons, constant noise; see Solve): positions s..H are
+  // optimized, the mean at s fixed to that of `prev_x` (a solution over `prev`, whose positions
+  // 0..s are those of L: the same cells, the same durations), and positions 0..s-1 keep
+  // `prev_x`. The LP is L's restricted to the window (the same rows and back-offs, by absolute
+  // position), so a feasible window joined to prev_x's prefix is a feasible point of L's LP;
+  // its x is returned over L's columns. An infeasible window says nothing about L (the fixed
+  // prefix may be what blocks it): the caller falls back to ProbeLayout.
+  ProbeOut WindowProbe(const Layout& L, int s, const Layout& prev, const Eigen::VectorXd& prev_x) {
+    bool converged = true;
+    const Backoffs full = Sigmas(L, &converged);
+    Layout W;
+    W.cell_of.assign(L.cell_of.begin() + s, L.cell_of.end());
+    W.H = L.H - s;
+    if (L.loop) W.loop = *L.loop - s;
+    Backoffs b;
+    b.sigma.assign(full.sigma.begin() + s, full.sigma.end());
+    if (!full.input.empty()) b.input.assign(full.input.begin() + s, full.input.end());
+    Eigen::VectorXd x0(n);
+    for (int i = 0; i < n; ++i) x0(i) = prev_x(MeanCol(s, i));
+    start_mean = &x0;
+    ProbeOut o;
+    try {
+      o = Probe(W, b);
+    } catch (...) {
+      start_mean = nullptr;
+      throw;
+    }
+    start_mean = nullptr;
+    ++window_probes;
+    if (o.status != ProbeStatus::kFeasible) return o;
+    Eigen::VectorXd x(static_cast<Eigen::Index>((L.H + 1) * n + L.H * 2 * m));
+    for (int k = 0; k <= L.H; ++k)
+      for (int i = 0; i < n; ++i) x(MeanCol(k, i)) = k < s ? prev_x(MeanCol(k, i)) : o.x(MeanCol(k - s, i));
+    for (int k = 0; k < L.H; ++k)
+      for (int j = 0; j < m; ++j) {
+        x(PosCol(L, k, j)) = k < s ? prev_x(PosCol(prev, k, j)) : o.x(PosCol(W, k - s, j));
+        x(NegCol(L, k, j)) = k < s ? prev_x(NegCol(prev, k, j)) : o.x(NegCol(W, k - s, j));
+      }
+    o.x = std::move(x);
+    return o;
+  }
+  const Eigen::VectorXd* start_mean = nullptr;  // the mean at position 0 (else the initial one)
+  int window_probes = 0;
+
   Plan MakePlan(const Layout& L, const Eigen::VectorXd& x) const {
     Plan plan;
     for (int k = 0; k < L.H; ++k) {
@@ -678,6 +732,25 @@ ConvexStage::Result ConvexStage::Solve(const AbstractPath& path, const Options& 
       bool next_round = false;
       Impl::ProbeOut best;
       Layout final_layout;
+      // Long horizons (constant noise): the last accepted probe's solution, over cur_layout.
+      // A probe then optimizes only a window at the end (WindowProbe), the cells before it fixed
+      // to cur_x; where the window finds no duration, the whole prefix is probed as before.
+      Layout cur_layout;
+      Eigen::VectorXd cur_x;
+      bool have_cur = false;
+      // The first position of the window for probes that change cells >= `last_free` (first
+      // position of cell `cell`: start(cell)); -1: no window. The window starts kWindowCells
+      // cells before, earlier while it has fewer than kWindowMinPositions fixed-duration
+      // positions, and is used once the positions before last_free are more than kLongHorizon.
+      auto window_start = [&](int last_free) {
+        if (!im.constant_noise || !have_cur || last_free < 1) return -1;
+        std::vector<int> start(last_free + 1, 0);
+        for (int c = 1; c <= last_free; ++c) start[c] = start[c - 1] + d[c - 1];
+        if (start[last_free] <= kLongHorizon) return -1;
+        int cs = std::max(0, last_free - kWindowCells + 1);
+        while (cs > 0 && start[last_free] - start[cs] < kWindowMinPositions) --cs;
+        return cs > 0 ? start[cs] : -1;
+      };
       // Cells 1..K in turn: the least positions of cell j-1 before cell j is reached.
       for (int j = 1; j <= K; ++j) {
         auto probe = [&](int t) {
@@ -689,8 +762,20 @@ ConvexStage::Result ConvexStage::Solve(const AbstractPath& path, const Options& 
         };
         bool relaxed_only = true;
         int t = -1;
+        if (const int s = window_start(j - 1); s > 0) {
+          auto window = [&](int t) {
+            std::vector<int> dd(d.begin(), d.begin() + j + 1);
+            dd[j - 1] = t;
+            dd[j] = 1;
+            return im.WindowProbe(MakeLayout(dd, j + 1, false, 0), s, cur_layout, cur_x);
+          };
+          im.pick_failure_limit = 0;
+          bool unused = true;
+          t = im.LeastFeasible(d[j - 1], options.max_steps_per_cell, window, &best, &unused);
+        }
         const std::vector<int> d_before = d;
         for (const int limit : {kPickFailureLimit, 0}) {
+          if (t >= 0) break;  // (the window found it)
           // First with the growth cut after a few disjunct failures in a row (a stretch that no
           // single disjunct fits is seldom cured by waiting longer, and the LPs grow with the
           // wait), so slower arrivals come sooner; then, if that was cut and failed, in full.
@@ -726,6 +811,13 @@ ConvexStage::Result ConvexStage::Solve(const AbstractPath& path, const Options& 
                             " (" + best.why + ")");
         }
         d[j - 1] = t;
+        {
+          std::vector<int> dd(d.begin(), d.begin() + j + 1);
+          dd[j] = 1;
+          cur_layout = MakeLayout(dd, j + 1, false, 0);
+          cur_x = best.x;
+          have_cur = true;
+        }
       }
       if (next_round) continue;
       if (!loop) {
@@ -754,8 +846,21 @@ ConvexStage::Result ConvexStage::Solve(const AbstractPath& path, const Options& 
           return im.ProbeLayout(MakeLayout(dd, K + 1, true, *path.loop), &conv);
         };
         int t = -1;
+        // A window first (as for the cells above; it must hold cell L - 1, which grows too).
+        if (const int s = L >= 1 ? window_start(std::min(L - 1, K)) : -1; s > 0) {
+          auto window = [&](int t) {
+            std::vector<int> dd = d;
+            dd[K] = t;
+            if (L >= 1) dd[L - 1] = d[L - 1] + t - 1;
+            return im.WindowProbe(MakeLayout(dd, K + 1, true, *path.loop), s, cur_layout, cur_x);
+          };
+          im.pick_failure_limit = 0;
+          bool unused = true;
+          t = im.LeastFeasible(1, options.max_steps_per_cell, window, &best, &unused);
+        }
         const std::vector<int> d_before = d;
         for (const int limit : {kPickFailureLimit, 0}) {  // as for the cells above
+          if (t >= 0) break;
           im.pick_failure_limit = limit;
           im.growth_cut = false;
           d = d_before;
