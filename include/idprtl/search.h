@@ -37,6 +37,12 @@ class FeasibilitySearch {
   struct Options {
     /// N: iterations per cell; a call runs at most N (K + 1) iterations of Algorithm 2.
     int samples_per_cell = 2000;
+    /// C > 0: the call also ends (kExhausted) after C N iterations in a row in which no vertex
+    /// reached a deeper cell (0: never). Paths of at most C cells are not affected (their
+    /// budget N (K + 1) is at most C N). The synthesizer's first Sparse-RRT slice uses it, so
+    /// that a long path stuck at one cell does not spend the iterations of all its cells there
+    /// before the convex stage (the tree is kept: the full search continues from it).
+    int stall_cells = 0;
     /// delta_BN: BestNearest returns the cheapest active vertex within this belief distance of
     /// the sample, else the nearest one. Distances are the 2-Wasserstein bound of
     /// docs/feasibility_search.md, in state units.

@@ -19,6 +19,7 @@
 #include <unordered_map>
 #include <utility>
 
+#include "bmc/chain_implication.h"
 #include "bmc/explicit_cells.h"
 #include "bmc/explicit_first_path.h"
 #include "idprtl/ltl.h"
@@ -88,7 +89,7 @@ class ChainSearch {
     implied_.assign(temporal_.size(), Set(words_, 0));
     for (size_t a = 0; a < temporal_.size(); ++a)
       for (size_t b = 0; b < temporal_.size(); ++b)
-        if (Implies(temporal_[a], temporal_[b])) Put(&implied_[a], static_cast<int>(b));
+        if (implication_.Implies(temporal_[a], temporal_[b])) Put(&implied_[a], static_cast<int>(b));
     return true;
   }
 
@@ -136,41 +137,6 @@ class ChainSearch {
     std::vector<int> cells;
     Set holds;  // the U/R subformulas that hold at its first cell when it repeats forever
   };
-
-  // ---- implications between subformulas (sound, not complete) ----
-
-  bool Implies(int x, int y) {
-    if (x == y) return true;
-    const std::uint64_t key = static_cast<std::uint64_t>(x) << 32 | static_cast<std::uint32_t>(y);
-    auto it = implies_memo_.find(key);
-    if (it != implies_memo_.end()) return it->second;
-    implies_memo_[key] = false;  // (no cycles: children have smaller ids; a guard anyway)
-    const bool result = ImpliesUncached(x, y);
-    implies_memo_[key] = result;
-    return result;
-  }
-  bool ImpliesUncached(int x, int y) {
-    const FormulaNode& X = formula_.node(x);
-    const FormulaNode& Y = formula_.node(y);
-    if (Y.kind == NodeKind::kTrue || X.kind == NodeKind::kFalse) return true;
-    // Two state subformulas (or parts of one): only by identity, above.
-    if (formula_.IsPropositional(x) && formula_.IsPropositional(y)) return false;
-    if (X.kind == NodeKind::kAnd && (Implies(X.left, y) || Implies(X.right, y))) return true;
-    if (Y.kind == NodeKind::kAnd) return Implies(x, Y.left) && Implies(x, Y.right);
-    if (X.kind == NodeKind::kOr) return Implies(X.left, y) && Implies(X.right, y);
-    if (Y.kind == NodeKind::kOr && (Implies(x, Y.left) || Implies(x, Y.right))) return true;
-    if (Y.kind == NodeKind::kUntil) {
-      if (Implies(x, Y.right)) return true;  // g implies f U g
-      // f U g implies f' U g' if f implies f' and g implies f' U g'.
-      if (X.kind == NodeKind::kUntil && Implies(X.left, Y.left) && Implies(X.right, y)) return true;
-    }
-    if (Y.kind == NodeKind::kRelease) {
-      if (Implies(x, Y.left) && Implies(x, Y.right)) return true;  // f' & g' implies f' R g'
-      if (X.kind == NodeKind::kRelease && Implies(X.left, Y.left) && Implies(X.right, Y.right)) return true;
-    }
-    if (X.kind == NodeKind::kRelease && Implies(X.right, y)) return true;  // f R g implies g
-    return false;
-  }
 
   // ---- obligations ----
 
@@ -455,7 +421,7 @@ class ChainSearch {
   std::vector<char> temporal_sink_;
   size_t words_ = 1;
   std::vector<Set> implied_;
-  std::unordered_map<std::uint64_t, bool> implies_memo_;
+  SubformulaImplication implication_{formula_};
   std::vector<Cell> cells_;
   std::map<std::vector<char>, int> cell_index_;
   std::map<int, std::vector<int>> successors_;
@@ -468,6 +434,40 @@ class ChainSearch {
 };
 
 }  // namespace
+
+bool SubformulaImplication::Implies(int x, int y) {
+  if (x == y) return true;
+  const std::uint64_t key = static_cast<std::uint64_t>(x) << 32 | static_cast<std::uint32_t>(y);
+  auto it = memo_.find(key);
+  if (it != memo_.end()) return it->second;
+  memo_[key] = false;  // (no cycles: children have smaller ids; a guard anyway)
+  const bool result = Uncached(x, y);
+  memo_[key] = result;
+  return result;
+}
+
+bool SubformulaImplication::Uncached(int x, int y) {
+  const FormulaNode& X = formula_.node(x);
+  const FormulaNode& Y = formula_.node(y);
+  if (Y.kind == NodeKind::kTrue || X.kind == NodeKind::kFalse) return true;
+  // Two state subformulas (or parts of one): only by identity, above.
+  if (formula_.IsPropositional(x) && formula_.IsPropositional(y)) return false;
+  if (X.kind == NodeKind::kAnd && (Implies(X.left, y) || Implies(X.right, y))) return true;
+  if (Y.kind == NodeKind::kAnd) return Implies(x, Y.left) && Implies(x, Y.right);
+  if (X.kind == NodeKind::kOr) return Implies(X.left, y) && Implies(X.right, y);
+  if (Y.kind == NodeKind::kOr && (Implies(x, Y.left) || Implies(x, Y.right))) return true;
+  if (Y.kind == NodeKind::kUntil) {
+    if (Implies(x, Y.right)) return true;  // g implies f U g
+    // f U g implies f' U g' if f implies f' and g implies f' U g'.
+    if (X.kind == NodeKind::kUntil && Implies(X.left, Y.left) && Implies(X.right, y)) return true;
+  }
+  if (Y.kind == NodeKind::kRelease) {
+    if (Implies(x, Y.left) && Implies(x, Y.right)) return true;  // f' & g' implies f' R g'
+    if (X.kind == NodeKind::kRelease && Implies(X.left, Y.left) && Implies(X.right, Y.right)) return true;
+  }
+  if (X.kind == NodeKind::kRelease && Implies(X.right, y)) return true;  // f R g implies g
+  return false;
+}
 
 ExplicitPathSearch FindExplicitChainPath(const Problem& problem, const std::vector<int>& subformulas,
                                          const std::vector<char>& initial_bits, int max_bound,

@@ -154,6 +154,7 @@ bool FeasibilitySearch::Options::IsValid(std::string* error) const {
     return false;
   };
   if (samples_per_cell < 1) return fail("samples_per_cell: must be >= 1");
+  if (stall_cells < 0) return fail("stall_cells: must be >= 0");
   if (!(near_radius > 0.0) || !std::isfinite(near_radius))
     return fail("near_radius: must be positive and finite");
   if (!(drain_radius >= 0.0) || !std::isfinite(drain_radius))
@@ -1118,8 +1119,21 @@ void SearchCall::Run() {
   }
   std::vector<double> query(2 * n_, 0.0);
   int it = 0;
+  // Stall: iterations since the deepest cell last grew (Options::stall_cells).
+  const long long stall_limit = static_cast<long long>(opt_.stall_cells) * opt_.samples_per_cell;
+  int deepest_seen = result_.deepest_cell, deepest_at = 0;
+  bool stalled = false;
   for (; it < max_iterations && !done_; ++it) {
     if (OutOfTime()) break;
+    if (stall_limit > 0) {
+      if (result_.deepest_cell > deepest_seen) {
+        deepest_seen = result_.deepest_cell;
+        deepest_at = it;
+      } else if (it - deepest_at >= stall_limit) {
+        stalled = true;
+        break;
+      }
+    }
     // Sample (Algorithm 2 line 4): a cell k by 1 / (active vertices in k); the target mean in
     // cell k or k + 1 (Algorithm 3 line 10). The sample is the certain belief N(m, 0), so
     // BestNearest favours certain vertices of cell k near it.
@@ -1148,6 +1162,7 @@ void SearchCall::Run() {
     std::ostringstream os;
     os << (stopped_     ? "stopped"
            : timed_out_ ? "time budget exhausted"
+           : stalled    ? "stalled (no deeper cell in " + std::to_string(stall_limit) + " iterations)"
                         : "samples exhausted")
        << " after " << it << " iterations; deepest cell " << result_.deepest_cell << " of " << K_;
     if (result_.deepest_cell == K_ && path_.loop) os << "; the loop could not be closed";

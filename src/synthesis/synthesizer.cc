@@ -35,6 +35,12 @@ using Clock = std::chrono::steady_clock;
 // With a user's max_bound, how long BMC's first call may run before the shortest-run search
 // is asked whether any path exists up to that bound (docs/discrete_layer.md, "Shortest run").
 constexpr double kShortcutSliceSeconds = 0.05;
+// The portfolio's first Sparse-RRT slice ends after this many cells' samples in a row without a
+// deeper cell (FeasibilitySearch::Options::stall_cells): on a long path it would otherwise spend
+// the samples of every cell at the one it is stuck at (r = 128 boxes in order, 258 cells: 2.6 s
+// before the convex stage, which then solves it in a second). Paths of at most 16 cells are not
+// affected.
+constexpr int kSliceStallCells = 16;
 
 // With the automatic bound, the deepest bound the explicit chain search's first proposal may
 // have (its work limits end it long before on large problems).
@@ -475,6 +481,7 @@ Synthesizer::Result Synthesizer::Solve() {
                                    : std::min(options_.rrt_first_samples, options_.samples);
       slice.seed = (options_.seed + static_cast<std::uint64_t>(iteration)) ^ 0x9e3779b97f4a7c15ULL;
       slice.time_budget = std::max(1e-3, remaining());
+      slice.stall_cells = kSliceStallCells;
       t = Clock::now();
       FeasibilitySearch::Result quick = search.Search(path, slice, options_.stop);
       st.search_seconds += Since(t);
