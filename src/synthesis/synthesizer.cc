@@ -37,10 +37,11 @@ using Clock = std::chrono::steady_clock;
 constexpr double kShortcutSliceSeconds = 0.05;
 // The portfolio's first Sparse-RRT slice ends after this many cells' samples in a row without a
 // deeper cell (FeasibilitySearch::Options::stall_cells): on a long path it would otherwise spend
-// the samples of every cell at the one it is stuck at (r = 128 boxes in order, 258 cells: 2.6 s
-// before the convex stage, which then solves it in a second). Paths of at most 16 cells are not
-// affected.
-constexpr int kSliceStallCells = 16;
+// the samples of every cell at the one it is stuck at (r = 128 boxes in order, 258 cells, seed 0:
+// 2.9 s before the convex stage, which then solves it in a second; with 32, 0.7 s). Paths of at
+// most 32 cells are not affected. 16 also cut slices that succeed later (the shuffled family of
+// benchmarks/long_sequence.py, whose legs cross the map), 32 did not there.
+constexpr int kSliceStallCells = 32;
 
 // With the automatic bound, the deepest bound the explicit chain search's first proposal may
 // have (its work limits end it long before on large problems).

@@ -214,7 +214,8 @@ struct ConvexStage::Impl {
     std::vector<Eigen::VectorXd> input;  // steps 0..H-1 (closed_loop only)
   };
 
-  Backoffs Sigmas(const Layout& L, bool* converged) {
+  // `from`: only positions from..H (and steps from..H-1) are returned (a window's).
+  Backoffs Sigmas(const Layout& L, bool* converged, int from = 0) {
     const int A = static_cast<int>(problem.atoms.size());
     const bool closed = model.closed_loop();
     const Eigen::Index rows = problem.input_bounds.H.rows();
@@ -232,8 +233,8 @@ struct ConvexStage::Impl {
                                          });
       }
       Backoffs b;
-      b.sigma.assign(first_pass_sigma.begin(), first_pass_sigma.begin() + L.H + 1);
-      if (closed) b.input.assign(first_pass_input.begin(), first_pass_input.begin() + L.H);
+      b.sigma.assign(first_pass_sigma.begin() + from, first_pass_sigma.begin() + L.H + 1);
+      if (closed) b.input.assign(first_pass_input.begin() + from, first_pass_input.begin() + L.H);
       return b;
     }
     Backoffs b;
@@ -266,6 +267,10 @@ struct ConvexStage::Impl {
     if (!references.empty()) {
       for (Eigen::VectorXd& s : b.sigma) s *= 1.0 + kReferenceSlack;
       for (Eigen::VectorXd& u : b.input) u *= 1.0 + kReferenceSlack;
+    }
+    if (from > 0) {
+      b.sigma.erase(b.sigma.begin(), b.sigma.begin() + from);
+      if (closed) b.input.erase(b.input.begin(), b.input.begin() + from);
     }
     return b;
   }
@@ -516,14 +521,11 @@ struct ConvexStage::Impl {
   // prefix may be what blocks it): the caller falls back to ProbeLayout.
   ProbeOut WindowProbe(const Layout& L, int s, const Layout& prev, const Eigen::VectorXd& prev_x) {
     bool converged = true;
-    const Backoffs full = Sigmas(L, &converged);
+    const Backoffs b = Sigmas(L, &converged, s);  // (positions s..H: the window's)
     Layout W;
     W.cell_of.assign(L.cell_of.begin() + s, L.cell_of.end());
     W.H = L.H - s;
     if (L.loop) W.loop = *L.loop - s;
-    Backoffs b;
-    b.sigma.assign(full.sigma.begin() + s, full.sigma.end());
-    if (!full.input.empty()) b.input.assign(full.input.begin() + s, full.input.end());
     Eigen::VectorXd x0(n);
     for (int i = 0; i < n; ++i) x0(i) = prev_x(MeanCol(s, i));
     start_mean = &x0;
@@ -535,7 +537,6 @@ struct ConvexStage::Impl {
       throw;
     }
     start_mean = nullptr;
-    ++window_probes;
     if (o.status != ProbeStatus::kFeasible) return o;
     Eigen::VectorXd x(static_cast<Eigen::Index>((L.H + 1) * n + L.H * 2 * m));
     for (int k = 0; k <= L.H; ++k)
@@ -549,7 +550,6 @@ struct ConvexStage::Impl {
     return o;
   }
   const Eigen::VectorXd* start_mean = nullptr;  // the mean at position 0 (else the initial one)
-  int window_probes = 0;
 
   Plan MakePlan(const Layout& L, const Eigen::VectorXd& x) const {
     Plan plan;
