@@ -167,5 +167,47 @@ TEST(LassoEvaluation, StateSubformulaLevelAsksOnlyTheMaximalPropositionalNodes) 
   EXPECT_FALSE(asked.count(b));
 }
 
+
+// Switching leaves off one at a time (MinimizeRequired's use) gives, after every attempt, the
+// answer of a fresh evaluation of the changed leaves, and keeps exactly the removals after
+// which the formula still holds.
+TEST(LeafRemovalEvaluation, AgreesWithAFreshEvaluationAfterEveryRemoval) {
+  std::mt19937 rng(29);
+  int kept = 0, undone = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    Formula f;
+    f.set_root(RandomFormula(f, rng, 4));
+    const std::vector<int> leaves = f.StateSubformulas();
+    const int length = 1 + static_cast<int>(rng() % 5);
+    const std::optional<int> loop =
+        rng() % 3 == 0 ? std::nullopt : std::optional<int>(static_cast<int>(rng() % length));
+    // Start from every leaf true everywhere (so that the formula usually holds).
+    std::vector<std::vector<char>> on(length, std::vector<char>(f.size(), 0));
+    for (auto& row : on)
+      for (int s : leaves) row[s] = rng() % 5 != 0;
+    auto fresh = [&] {
+      return HoldsOnLasso(f, length, loop, LeafLevel::kStateSubformulas,
+                          [&](int node, int k) { return on[k][node] != 0; });
+    };
+    if (!fresh()) continue;
+    LeafRemovalEvaluation ev(f, length, loop, [&](int node, int k) { return on[k][node] != 0; });
+    ASSERT_TRUE(ev.Holds());
+    for (int k = 0; k < length; ++k)
+      for (int s : leaves) {
+        const char before = on[k][s];
+        on[k][s] = 0;
+        const bool expected = fresh();
+        const bool got = ev.TryRemove(s, k);
+        ASSERT_EQ(got, expected) << "trial " << trial << " leaf " << s << " position " << k;
+        if (!got) on[k][s] = before;  // undone, as TryRemove does
+        if (before && got) ++kept;
+        if (before && !got) ++undone;
+        ASSERT_TRUE(ev.Holds());
+      }
+  }
+  EXPECT_GT(kept, 100);
+  EXPECT_GT(undone, 100);
+}
+
 }  // namespace
 }  // namespace idprtl

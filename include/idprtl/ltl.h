@@ -16,6 +16,7 @@
 // the Z3 encoding that it is used to check.
 
 #include <functional>
+#include <map>
 #include <optional>
 #include <vector>
 
@@ -39,6 +40,8 @@ class LassoEvaluation {
 
   bool Holds() const { return length_ > 0 && truth_[root_][0]; }
   bool Holds(int node, int position) const { return truth_[node][position]; }
+  /// Every row: truth()[node][position], positions 0..length (the last one the sink).
+  const std::vector<std::vector<char>>& truth() const { return truth_; }
   int length() const { return length_; }
   std::optional<int> loop_start() const { return loop_; }
 
@@ -50,6 +53,31 @@ class LassoEvaluation {
   std::optional<int> loop_;
   int root_;
   std::vector<std::vector<char>> truth_;  // [node][position], size length_ + 1 (sink)
+};
+
+/// A LassoEvaluation over state subformulas whose leaves can be switched off one at a time
+/// (MinimizeRequired): TryRemove(node, k) makes leaf `node` false at position k and
+/// recomputes only the nodes above it; if the formula still holds at position 0 the change
+/// stays, else it is undone. Every answer equals a fresh LassoEvaluation of the changed leaves.
+class LeafRemovalEvaluation {
+ public:
+  LeafRemovalEvaluation(const Formula& formula, int length, std::optional<int> loop_start,
+                        const std::function<bool(int node, int position)>& leaf);
+  bool Holds() const;
+  /// True (and kept) iff the formula holds with leaf `node` false at `position` as well. A
+  /// node that is not a leaf, or a leaf already false there, changes nothing.
+  bool TryRemove(int node, int position);
+
+ private:
+  const std::vector<int>& Ancestors(int leaf);
+  const Formula& formula_;
+  int length_;
+  std::optional<int> loop_;
+  std::vector<std::vector<char>> truth_;
+  std::vector<char> is_leaf_;
+  std::vector<std::vector<int>> parents_;
+  std::map<int, std::vector<int>> ancestors_;
+  std::vector<std::vector<char>> saved_;
 };
 
 /// Convenience: does the formula hold at position 0?

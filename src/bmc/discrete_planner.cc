@@ -121,14 +121,20 @@ std::vector<std::vector<int>> MinimizeRequired(const Formula& formula,
     set.erase(std::unique(set.begin(), set.end()), set.end());
     std::erase_if(set, [&](int node) { return formula.node(node).kind == NodeKind::kTrue; });
   }
-  if (!HoldsOnSets(formula, sets, loop))
+  if (sets.empty() || !HoldsOnSets(formula, sets, loop))
     throw std::invalid_argument("MinimizeRequired: the formula does not hold on the start sets");
-  for (auto& set : sets) {
+  // Each removal is checked by recomputing only the nodes above the removed subformula (the
+  // same answers as evaluating the whole lasso again, which made this cubic: 258 cells of 33
+  // subformulas each, visiting 128 boxes around 32 obstacles, took 8 s).
+  LeafRemovalEvaluation ev(formula, static_cast<int>(sets.size()), loop,
+                           [&](int node, int k) { return LeafHolds(formula, node, sets[k]); });
+  for (size_t k = 0; k < sets.size(); ++k) {
+    std::vector<int>& set = sets[k];
     for (size_t i = 0; i < set.size();) {
-      const int removed = set[i];
-      set.erase(set.begin() + i);
-      if (HoldsOnSets(formula, sets, loop)) continue;  // not needed here
-      set.insert(set.begin() + i, removed);
+      if (ev.TryRemove(set[i], static_cast<int>(k))) {
+        set.erase(set.begin() + i);  // not needed here
+        continue;
+      }
       ++i;
     }
   }
