@@ -143,6 +143,36 @@ TEST_P(ConvexStageBothSolvers, LoopClosureIsExact) {
   EXPECT_TRUE(v.valid) << v.message;
 }
 
+// A long patrol (150 cells alternating near and low, then a loop over the last two): past 128
+// positions the duration probes solve windows at the end of the path (the last LP is then
+// smaller than the whole path's), and the plan is as valid as the one from whole-prefix LPs.
+TEST(ConvexStage, LongHorizonWindowsGiveAVerifiedPlan) {
+  const Problem pb = SpecFromText(kPatrol);
+  std::vector<std::vector<int>> required{{}};
+  for (int i = 0; i < 150; ++i) required.push_back({Node(pb, i % 2 ? "low" : "near")});
+  const AbstractPath path = Path(required, static_cast<int>(required.size()) - 2);
+  ConvexStage::Options windows;
+  ConvexStage::Options whole;
+  whole.window_after_positions = 0;
+  ConvexStage a(pb), b(pb);
+  const ConvexStage::Result w = a.Solve(path, windows);
+  const ConvexStage::Result f = b.Solve(path, whole);
+  ASSERT_TRUE(w.success()) << w.message;
+  ASSERT_TRUE(f.success()) << f.message;
+  EXPECT_GT(w.plan->steps(), 2 * windows.window_after_positions);
+  EXPECT_TRUE(VerifyPlan(pb, *w.plan).valid);
+  EXPECT_TRUE(VerifyPlan(pb, *f.plan).valid);
+  // Whole-prefix LPs end with the whole path's columns (n = 2 means per position, 2 m = 2
+  // input parts per step); the windowed run's last LP is a window.
+  EXPECT_EQ(f.lp_columns, 2 * (f.plan->steps() + 1) + 2 * f.plan->steps());
+  EXPECT_LT(w.lp_columns, f.lp_columns / 2);
+  ASSERT_TRUE(w.plan->loop_start);
+  EXPECT_EQ(w.plan->cells[*w.plan->loop_start], path.size() - 2);
+  ConvexStage::Options bad;
+  bad.window_after_positions = -1;
+  EXPECT_THROW(a.Solve(path, bad), std::invalid_argument);
+}
+
 INSTANTIATE_TEST_SUITE_P(Solvers, ConvexStageBothSolvers,
                          ::testing::Values(ConvexStage::LpSolver::kClp, ConvexStage::LpSolver::kGlpk));
 

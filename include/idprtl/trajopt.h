@@ -85,6 +85,11 @@ class ConvexStage {
     double margin = 1e-7;
     /// Wall-clock budget of one Solve, seconds.
     double time_budget = 10.0;
+    /// Long horizons, constant noise: once more than this many positions come before the
+    /// cells a duration probe changes, the probe solves only a window of the last cells from
+    /// the accepted solution's state, the whole prefix where the window finds no duration
+    /// (docs/feasibility_search.md, "Long horizons"). 0: always the whole prefix.
+    int window_after_positions = 128;
 
     bool IsValid(std::string* error) const;
   };

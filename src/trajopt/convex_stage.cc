@@ -26,13 +26,12 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // Disjunct-choice failures in a row after which a duration's growth first stops (see Solve).
 constexpr int kPickFailureLimit = 3;
 
-// Long horizons (Solve, constant noise): once more than kLongHorizon positions come before the
-// cells a probe changes, it optimizes only a window at the end: the last kWindowCells cells (the
-// one whose duration is probed included), extended back to at least kWindowMinPositions
-// positions, from the state the accepted solution has there. Without it every probe re-solves
-// the whole prefix: K cells, each a few LPs over up to H positions (r = 128 boxes in order:
-// 260 cells, LPs of up to 1,281 steps, 11.7 s).
-constexpr int kLongHorizon = 128;
+// Long horizons (Solve, constant noise): once more than Options::window_after_positions (128)
+// positions come before the cells a probe changes, it optimizes only a window at the end: the
+// last kWindowCells cells (the one whose duration is probed included), extended back to at
+// least kWindowMinPositions positions, from the state the accepted solution has there. Without
+// it every probe re-solves the whole prefix: K cells, each a few LPs over up to H positions
+// (r = 128 boxes in order: 258 cells, 649 LPs of up to 1,281 steps, 11.7-14.7 s).
 constexpr int kWindowCells = 4;
 constexpr int kWindowMinPositions = 48;
 
@@ -90,6 +89,7 @@ bool ConvexStage::Options::IsValid(std::string* error) const {
   if (max_disjuncts < 1) return *error = "max_disjuncts must be at least 1", false;
   if (!(margin >= 0)) return *error = "margin must be non-negative", false;
   if (!(time_budget > 0)) return *error = "time_budget must be positive", false;
+  if (window_after_positions < 0) return *error = "window_after_positions must be non-negative", false;
   return true;
 }
 
@@ -741,12 +741,12 @@ ConvexStage::Result ConvexStage::Solve(const AbstractPath& path, const Options& 
       // The first position of the window for probes that change cells >= `last_free` (first
       // position of cell `cell`: start(cell)); -1: no window. The window starts kWindowCells
       // cells before, earlier while it has fewer than kWindowMinPositions fixed-duration
-      // positions, and is used once the positions before last_free are more than kLongHorizon.
+      // positions, and is used once the positions before last_free are more than window_after_positions.
       auto window_start = [&](int last_free) {
-        if (!im.constant_noise || !have_cur || last_free < 1) return -1;
+        if (!im.constant_noise || !have_cur || last_free < 1 || options.window_after_positions <= 0) return -1;
         std::vector<int> start(last_free + 1, 0);
         for (int c = 1; c <= last_free; ++c) start[c] = start[c - 1] + d[c - 1];
-        if (start[last_free] <= kLongHorizon) return -1;
+        if (start[last_free] <= options.window_after_positions) return -1;
         int cs = std::max(0, last_free - kWindowCells + 1);
         while (cs > 0 && start[last_free] - start[cs] < kWindowMinPositions) --cs;
         return cs > 0 ? start[cs] : -1;
