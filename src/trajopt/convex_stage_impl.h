@@ -1,0 +1,607 @@
+#pragma once
+// The convex stage's LP machinery (private; included by convex_stage.cc only): the layout of
+// positions, the back-offs, the LP of a layout, its probes (disjunct choice) and the window of
+// long horizons. convex_stage.cc has the duration search over it (ConvexStage::Solve).
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "idprtl/belief.h"
+#include "idprtl/emptiness.h"
+#include "idprtl/trajopt.h"
+#include "trajopt/chance_covariances.h"
+#include "trajopt/sparse_lp.h"
+
+namespace idprtl {
+namespace convex_detail {
+
+using Clock = std::chrono::steady_clock;
+using internal::SparseLp;
+using internal::SparseLpStatus;
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Disjunct-choice failures in a row after which a duration's growth first stops (see Solve).
+constexpr int kPickFailureLimit = 3;
+
+// Long horizons (Solve, constant noise): once more than Options::window_after_positions (128)
+// positions come before the cells a probe changes, it optimizes only a window at the end: the
+// last kWindowCells cells (the one whose duration is probed included), extended back to at
+// least kWindowMinPositions positions, from the state the accepted solution has there. Without
+// it every probe re-solves the whole prefix: K cells, each a few LPs over up to H positions
+// (r = 128 boxes in order: 258 cells, 649 LPs of up to 1,281 steps, 11.7-14.7 s).
+constexpr int kWindowCells = 4;
+constexpr int kWindowMinPositions = 48;
+
+struct TimeUp {};
+
+// A required subformula that is not a single conjunction: its disjuncts (conjunctions).
+struct Item {
+  int node = -1;
+  std::vector<std::vector<Literal>> disjuncts;
+};
+
+struct CellInfo {
+  std::vector<Literal> convex;  // conjunction of the single-conjunction subformulas
+  std::vector<Item> items;
+  bool unsatisfiable = false;   // a required subformula is false
+  bool too_many_disjuncts = false;
+};
+
+// Positions of one LP: the cell of each constrained position. Finite: positions 0..H all
+// constrained. Loop: positions 0..H-1, and m[H] = m[l].
+struct Layout {
+  int H = 0;
+  std::optional<int> loop;  // l
+  std::vector<int> cell_of;
+  int positions() const { return static_cast<int>(cell_of.size()); }
+};
+
+inline Layout MakeLayout(const std::vector<int>& durations, int cells, bool loop, int loop_cell) {
+  Layout L;
+  for (int j = 0; j < cells; ++j) {
+    if (loop && j == loop_cell) L.loop = L.positions();
+    for (int t = 0; t < durations[j]; ++t) L.cell_of.push_back(j);
+  }
+  L.H = loop ? L.positions() : L.positions() - 1;
+  return L;
+}
+
+}  // namespace convex_detail
+
+using namespace convex_detail;  // (this header is convex_stage.cc's only)
+
+struct ConvexStage::Impl {
+  Problem problem;
+  BeliefDynamics dynamics;
+  ChanceModel model;  // the chance covariance (S or S + D) and the executed-input back-offs
+  int n = 0, m = 0;
+  bool constant_noise = true;
+  std::vector<std::vector<int>> atom_support;  // nonzero entries of each atom's h
+
+  // Per call.
+  Options options;
+  const std::atomic<bool>* stop = nullptr;
+  Clock::time_point start;
+  AbstractPath path;
+  std::vector<CellInfo> cells;
+  int lp_solves = 0;
+  // Blocks (robots) solved before, exact: unchanged blocks are not solved again, changed ones
+  // start from the basis of the same block's last solve.
+  internal::SparseLpCache lp_cache;
+  int last_cols = 0, last_rows = 0;
+  // Reference means for state-dependent noise: the LP means of every earlier round of this
+  // solve. A position's back-off is the largest along any of them, so the rounds only add
+  // back-off and settle instead of trading one violated step for another. None in the first
+  // round, whose covariances come from `floor_dynamics` where a noise floor is proven, else
+  // from the initial mean held still.
+  std::vector<std::vector<Eigen::VectorXd>> references;
+  // State-dependent noise: the dynamics with W replaced by its proven floor diag(W_min)
+  // (NoiseLowerBound), constant; nullopt where none is proven. Under mlo its covariances are a
+  // lower bound on every plan's (the Riccati map is monotone in W), so the first round's LP
+  // does not exclude a mean path for its covariances; the rounds after it use the real W.
+  std::optional<BeliefDynamics> floor_dynamics;
+  bool floor_tried = false;  // floor_dynamics computed (on the first need)
+  bool floor_round = false;  // this round (without references) uses floor_dynamics
+
+  bool HasFloor() {
+    if (!floor_tried && !constant_noise) {
+      floor_tried = true;
+      if (const std::optional<Eigen::VectorXd> floor = NoiseLowerBound(problem)) {
+        LinearSystem sys = problem.system;
+        sys.noise = NoiseModel(Eigen::MatrixXd(floor->asDiagonal()));
+        floor_dynamics.emplace(sys);
+      }
+    }
+    return floor_dynamics.has_value();
+  }
+  // Constant noise: first-pass back-offs sqrt(h' C_k h) per position and atom, and the
+  // executed-input back-offs per step and input row (closed_loop; D does not depend on the means).
+  std::vector<Eigen::VectorXd> first_pass_sigma, first_pass_input;
+
+  explicit Impl(const Problem& pb) : problem(pb), dynamics(pb), model(pb) {
+    n = problem.system.n();
+    m = problem.system.m();
+    constant_noise = !problem.system.noise.state_dependent();
+    for (const Atom& a : problem.atoms) {
+      std::vector<int> s;
+      for (int i = 0; i < a.h.size(); ++i)
+        if (a.h(i) != 0.0) s.push_back(i);
+      atom_support.push_back(std::move(s));
+    }
+  }
+
+  void CheckTime() const {
+    if ((stop && stop->load()) ||
+        std::chrono::duration<double>(Clock::now() - start).count() > options.time_budget)
+      throw TimeUp{};
+  }
+
+  void Prepare(const AbstractPath& p, const Options& o, const std::atomic<bool>* s) {
+    std::string why;
+    if (!o.IsValid(&why)) throw std::invalid_argument("ConvexStage::Options: " + why);
+    if (p.required.empty()) throw std::invalid_argument("abstract path: no cells");
+    if (p.loop && (*p.loop < 0 || *p.loop >= p.size()))
+      throw std::invalid_argument("abstract path: loop " + std::to_string(*p.loop) + " out of range");
+    options = o;
+    stop = s;
+    start = Clock::now();
+    path = p;
+    lp_solves = 0;
+    references.clear();
+    floor_round = false;
+    cells.assign(p.size(), {});
+    for (int k = 0; k < p.size(); ++k) {
+      for (int node : p.required[k]) {
+        if (node < 0 || node >= problem.formula.size() || !problem.formula.IsPropositional(node))
+          throw std::invalid_argument("abstract path: required[" + std::to_string(k) + "] holds node " +
+                                      std::to_string(node) + ", not a propositional node of the formula");
+        std::vector<std::vector<Literal>> dnf;
+        const bool small = problem.formula.Dnf(node, o.max_disjuncts, &dnf);
+        std::erase_if(dnf, Formula::IsContradictory);  // no LP point satisfies l and !l
+        if (!small) {
+          cells[k].too_many_disjuncts = true;
+        } else if (dnf.empty()) {
+          cells[k].unsatisfiable = true;
+        } else if (dnf.size() == 1) {
+          for (const Literal& l : dnf[0]) cells[k].convex.push_back(l);
+        } else {
+          cells[k].items.push_back({node, std::move(dnf)});
+        }
+      }
+      std::sort(cells[k].convex.begin(), cells[k].convex.end());
+      cells[k].convex.erase(std::unique(cells[k].convex.begin(), cells[k].convex.end()), cells[k].convex.end());
+    }
+  }
+
+  double Sigma2(int atom, const Eigen::MatrixXd& S) const {
+    const Eigen::VectorXd& h = problem.atoms[atom].h;
+    const std::vector<int>& nz = atom_support[atom];
+    double v = 0.0;
+    for (int i : nz)
+      for (int j : nz) v += h(i) * h(j) * S(i, j);
+    return std::max(0.0, v);
+  }
+
+  // Back-offs of one layout: sqrt(h' C h) per constrained position and atom, the largest over
+  // every chance covariance C (S, or S + D under closed_loop) the position sees (every lap of a
+  // loop), and under closed_loop the executed-input back-offs q sqrt(H_r F D F' H_r') per step
+  // and input row, the largest over the laps (empty under mlo).
+  struct Backoffs {
+    std::vector<Eigen::VectorXd> sigma;  // positions 0..H
+    std::vector<Eigen::VectorXd> input;  // steps 0..H-1 (closed_loop only)
+  };
+
+  // `from`: only positions from..H (and steps from..H-1) are returned (a window's).
+  Backoffs Sigmas(const Layout& L, bool* converged, int from = 0) {
+    const int A = static_cast<int>(problem.atoms.size());
+    const bool closed = model.closed_loop();
+    const Eigen::Index rows = problem.input_bounds.H.rows();
+    *converged = true;
+    if (constant_noise && !L.loop) {
+      if (static_cast<int>(first_pass_sigma.size()) < L.H + 1) {
+        const int want = std::max(L.H + 1, 2 * static_cast<int>(first_pass_sigma.size()));
+        std::vector<Eigen::VectorXd> means(want, problem.initial.mean);
+        first_pass_sigma.assign(want, Eigen::VectorXd::Zero(A));
+        first_pass_input.assign(closed ? want : 0, Eigen::VectorXd::Zero(rows));
+        internal::VisitChanceCovariances(dynamics, model, problem.initial, means, std::nullopt, 1, 1.0,
+                                         [&](int k, const Eigen::MatrixXd& C, const Eigen::MatrixXd& D) {
+                                           for (int a = 0; a < A; ++a) first_pass_sigma[k](a) = std::sqrt(Sigma2(a, C));
+                                           if (closed) first_pass_input[k] = model.InputBackoff(D);
+                                         });
+      }
+      Backoffs b;
+      b.sigma.assign(first_pass_sigma.begin() + from, first_pass_sigma.begin() + L.H + 1);
+      if (closed) b.input.assign(first_pass_input.begin() + from, first_pass_input.begin() + L.H);
+      return b;
+    }
+    Backoffs b;
+    b.sigma.assign(L.H + 1, Eigen::VectorXd::Zero(A));
+    if (closed) b.input.assign(L.H, Eigen::VectorXd::Zero(rows));
+    std::vector<Eigen::VectorXd> means(L.H + 1, problem.initial.mean);
+    const bool floor = references.empty() && floor_round;
+    // Under execution.noise: expected (not in the floor round) the rounds' S and D are S~, D~.
+    const decltype(LapOptions::step) chance_step =
+        floor || !model.expected_noise() ? nullptr : ExpectedNoiseLapStep(problem);
+    for (std::size_t r = 0; r < std::max<std::size_t>(1, references.size()); ++r) {
+      if (!references.empty()) {
+        const std::vector<Eigen::VectorXd>& ref = references[r];
+        for (int k = 0; k <= L.H; ++k) means[k] = ref[std::min<std::size_t>(k, ref.size() - 1)];
+      }
+      const internal::ChanceCovarianceRun run = internal::VisitChanceCovariances(
+          floor ? *floor_dynamics : dynamics, model, problem.initial, means, L.loop, options.max_laps,
+          options.lap_tolerance,
+          [&](int k, const Eigen::MatrixXd& C, const Eigen::MatrixXd& D) {
+            for (int a = 0; a < A; ++a) b.sigma[k](a) = std::max(b.sigma[k](a), std::sqrt(Sigma2(a, C)));
+            if (closed && k < L.H) b.input[k] = b.input[k].cwiseMax(model.InputBackoff(D));
+          },
+          chance_step);
+      *converged = *converged && run.converged;
+    }
+    // With references, the round's own plan moves its means off them, and the LP puts a
+    // binding back-off exactly at the bound: a relative slack of kReferenceSlack keeps a change
+    // far below the rounds' resolution (7e-7 on a back-off of 0.6 in a held-out patrol under
+    // execution.noise: expected, 4 rounds in a row) from failing the verification.
+    if (!references.empty()) {
+      for (Eigen::VectorXd& s : b.sigma) s *= 1.0 + kReferenceSlack;
+      for (Eigen::VectorXd& u : b.input) u *= 1.0 + kReferenceSlack;
+    }
+    if (from > 0) {
+      b.sigma.erase(b.sigma.begin(), b.sigma.begin() + from);
+      if (closed) b.input.erase(b.input.begin(), b.input.begin() + from);
+    }
+    return b;
+  }
+  static constexpr double kReferenceSlack = 1e-4;
+
+  // Column indices.
+  int MeanCol(int k, int i) const { return k * n + i; }
+  int PosCol(const Layout& L, int k, int j) const { return (L.H + 1) * n + k * 2 * m + j; }
+  int NegCol(const Layout& L, int k, int j) const { return PosCol(L, k, j) + m; }
+
+  double Margin(double a) const { return options.margin * (1.0 + std::abs(a)); }
+
+  void AddLiteralRow(SparseLp* lp, int k, const Literal& lit, const Eigen::VectorXd& sigma) const {
+    const Atom& atom = problem.atoms[lit.atom];
+    const double s = lit.negated ? -1.0 : 1.0;
+    const int row = lp->AddRow(-kInf, s * atom.a - atom.q * sigma(lit.atom) - Margin(atom.a));
+    for (int i : atom_support[lit.atom]) lp->Add(row, MeanCol(k, i), s * atom.h(i));
+  }
+
+  // Slack of a literal at a mean: >= 0 iff its LP row holds.
+  double LiteralSlack(const Literal& lit, const Eigen::VectorXd& x, int k, const Eigen::VectorXd& sigma) const {
+    const Atom& atom = problem.atoms[lit.atom];
+    const double s = lit.negated ? -1.0 : 1.0;
+    double hm = 0.0;
+    for (int i : atom_support[lit.atom]) hm += atom.h(i) * x(MeanCol(k, i));
+    return s * (atom.a - hm) - atom.q * sigma(lit.atom) - Margin(atom.a);
+  }
+
+  double DisjunctSlack(const std::vector<Literal>& conj, const Eigen::VectorXd& x, int k,
+                       const Eigen::VectorXd& sigma) const {
+    double v = kInf;
+    for (const Literal& l : conj) v = std::min(v, LiteralSlack(l, x, k, sigma));
+    return v;
+  }
+
+  // picks[k][i]: disjunct of item i of position k's cell, or -1 (the item left out).
+  using Picks = std::vector<std::vector<int>>;
+
+  SparseLp BuildLp(const Layout& L, const Backoffs& backoffs, const Picks& picks) const {
+    const std::vector<Eigen::VectorXd>& sigma = backoffs.sigma;
+    const bool closed = model.closed_loop();
+    SparseLp lp;
+    const int cols = (L.H + 1) * n + L.H * 2 * m;
+    lp.objective = Eigen::VectorXd::Zero(cols);
+    lp.col_lower = Eigen::VectorXd::Constant(cols, -kInf);
+    lp.col_upper = Eigen::VectorXd::Constant(cols, kInf);
+    const StateBounds& sb = problem.state_bounds;
+    for (int k = 0; k <= L.H; ++k)
+      for (int i = 0; i < n; ++i) {
+        const int c = MeanCol(k, i);
+        if (k == 0) {
+          lp.col_lower(c) = lp.col_upper(c) = start_mean ? (*start_mean)(i) : problem.initial.mean(i);
+          continue;
+        }
+        if (std::isfinite(sb.lower(i))) lp.col_lower(c) = sb.lower(i) + Margin(sb.lower(i));
+        if (std::isfinite(sb.upper(i))) lp.col_upper(c) = sb.upper(i) - Margin(sb.upper(i));
+      }
+    const InputBounds& ib = problem.input_bounds;
+    const LinearSystem& sys = problem.system;
+    for (int k = 0; k < L.H; ++k) {
+      for (int j = 0; j < m; ++j) {
+        const int p = PosCol(L, k, j), q = NegCol(L, k, j);
+        lp.objective(p) = lp.objective(q) = 1.0;
+        lp.col_lower(p) = lp.col_lower(q) = 0.0;
+        if (ib.is_box && !closed) {
+          const double lo = ib.lower(j) + Margin(ib.lower(j)), hi = ib.upper(j) - Margin(ib.upper(j));
+          if (lo <= 0.0 && hi >= 0.0) {
+            lp.col_upper(p) = hi;
+            lp.col_upper(q) = -lo;
+          } else {
+            const int row = lp.AddRow(lo, hi);
+            lp.Add(row, p, 1.0);
+            lp.Add(row, q, -1.0);
+          }
+        }
+      }
+      // General bounds H u <= c, and under closed_loop every bound (a box too) as the executed
+      // input u + F e keeps it: H_r u + q sqrt(H_r F D_k F' H_r') <= c_r (D_k fixed: linear).
+      if (!ib.is_box || closed)
+        for (int r = 0; r < ib.H.rows(); ++r) {
+          const double backoff = closed ? backoffs.input[k](r) : 0.0;
+          const int row = lp.AddRow(-kInf, ib.c(r) - backoff - Margin(ib.c(r)));
+          for (int j = 0; j < m; ++j) {
+            lp.Add(row, PosCol(L, k, j), ib.H(r, j));
+            lp.Add(row, NegCol(L, k, j), -ib.H(r, j));
+          }
+        }
+      // m_{k+1} - A m_k - B (u+ - u-) = 0
+      for (int i = 0; i < n; ++i) {
+        const int row = lp.AddRow(0.0, 0.0);
+        lp.Add(row, MeanCol(k + 1, i), 1.0);
+        for (int c = 0; c < n; ++c) lp.Add(row, MeanCol(k, c), -sys.A(i, c));
+        for (int j = 0; j < m; ++j) {
+          lp.Add(row, PosCol(L, k, j), -sys.B(i, j));
+          lp.Add(row, NegCol(L, k, j), sys.B(i, j));
+        }
+      }
+    }
+    if (L.loop)
+      for (int i = 0; i < n; ++i) {
+        const int row = lp.AddRow(0.0, 0.0);
+        lp.Add(row, MeanCol(L.H, i), 1.0);
+        lp.Add(row, MeanCol(*L.loop, i), -1.0);
+      }
+    for (int k = 0; k < L.positions(); ++k) {
+      const CellInfo& cell = cells[L.cell_of[k]];
+      for (const Literal& lit : cell.convex) AddLiteralRow(&lp, k, lit, sigma[k]);
+      for (std::size_t i = 0; i < cell.items.size(); ++i)
+        if (picks[k][i] >= 0)
+          for (const Literal& lit : cell.items[i].disjuncts[picks[k][i]]) AddLiteralRow(&lp, k, lit, sigma[k]);
+    }
+    return lp;
+  }
+
+  internal::SparseLpResult RunLp(const SparseLp& lp) {
+    CheckTime();
+    ++lp_solves;
+    last_cols = lp.cols();
+    last_rows = lp.rows();
+    auto r = internal::SolveSparseLp(lp, options.solver == LpSolver::kGlpk ? internal::SparseLpSolver::kGlpk
+                                                                         : internal::SparseLpSolver::kClp,
+                                     &lp_cache);
+    return r;
+  }
+
+  enum class ProbeStatus { kFeasible, kRelaxedInfeasible, kPickFailed, kBadCell };
+  struct ProbeOut {
+    ProbeStatus status = ProbeStatus::kPickFailed;
+    Eigen::VectorXd x;
+    std::string why;
+  };
+
+  ProbeOut Probe(const Layout& L, const Backoffs& backoffs) {
+    const std::vector<Eigen::VectorXd>& sigma = backoffs.sigma;
+    ProbeOut out;
+    for (int j : L.cell_of)
+      if (cells[j].unsatisfiable || cells[j].too_many_disjuncts) {
+        out.status = ProbeStatus::kBadCell;
+        out.why = cells[j].unsatisfiable ? "a required subformula of cell " + std::to_string(j) + " is false"
+                                         : "cell " + std::to_string(j) + " has a subformula with more than " +
+                                               std::to_string(options.max_disjuncts) + " disjuncts";
+        return out;
+      }
+    Picks picks(L.positions());
+    bool any_items = false;
+    for (int k = 0; k < L.positions(); ++k) {
+      picks[k].assign(cells[L.cell_of[k]].items.size(), -1);
+      any_items = any_items || !picks[k].empty();
+    }
+    internal::SparseLpResult r = RunLp(BuildLp(L, backoffs, picks));
+    if (r.status != SparseLpStatus::kOptimal) {
+      out.status = ProbeStatus::kRelaxedInfeasible;
+      out.why = "the LP without disjunctions is infeasible";
+      return out;
+    }
+    if (!any_items) {
+      out.status = ProbeStatus::kFeasible;
+      out.x = std::move(r.x);
+      return out;
+    }
+    Eigen::VectorXd x = std::move(r.x);
+    // Positions in order: where x satisfies a disjunct, the one with the largest slack is kept;
+    // at the first stretch where it satisfies none, one disjunct is chosen for the stretch and
+    // the LP solved again; later positions stay free until x reaches them.
+    int budget = 8 * L.positions() + 64;  // LPs per probe
+    bool cleared = false;
+    for (;;) {
+      int seg_start = -1, seg_end = -1, seg_item = -1;
+      for (int k = 0; k < L.positions() && seg_start < 0; ++k) {
+        const CellInfo& cell = cells[L.cell_of[k]];
+        for (std::size_t i = 0; i < cell.items.size(); ++i) {
+          if (picks[k][i] >= 0) continue;
+          int best = -1;
+          double best_slack = -kInf;
+          for (std::size_t d = 0; d < cell.items[i].disjuncts.size(); ++d) {
+            const double sl = DisjunctSlack(cell.items[i].disjuncts[d], x, k, sigma[k]);
+            if (sl > best_slack) best_slack = sl, best = static_cast<int>(d);
+          }
+          if (best_slack >= 0.0) {
+            picks[k][i] = best;
+          } else if (seg_start < 0) {
+            seg_start = seg_end = k;
+            seg_item = static_cast<int>(i);
+          }
+        }
+      }
+      if (seg_start < 0) break;
+      // The stretch: following positions of the same cell where the item is violated.
+      const int cell_index = L.cell_of[seg_start];
+      const Item& item = cells[cell_index].items[seg_item];
+      auto violated = [&](int k) {
+        for (const auto& conj : item.disjuncts)
+          if (DisjunctSlack(conj, x, k, sigma[k]) >= 0.0) return false;
+        return true;
+      };
+      while (seg_end + 1 < L.positions() && L.cell_of[seg_end + 1] == cell_index &&
+             picks[seg_end + 1][seg_item] < 0 && violated(seg_end + 1))
+        ++seg_end;
+      std::vector<std::pair<double, int>> order;
+      for (std::size_t d = 0; d < item.disjuncts.size(); ++d) {
+        double worst = kInf;
+        for (int k = seg_start; k <= seg_end; ++k)
+          worst = std::min(worst, DisjunctSlack(item.disjuncts[d], x, k, sigma[k]));
+        order.push_back({-worst, static_cast<int>(d)});
+      }
+      std::sort(order.begin(), order.end());
+      auto place = [&]() {
+        for (const auto& [unused, d] : order) {
+          if (--budget < 0) return false;
+          for (int k = seg_start; k <= seg_end; ++k) picks[k][seg_item] = d;
+          internal::SparseLpResult t = RunLp(BuildLp(L, backoffs, picks));
+          if (t.status == SparseLpStatus::kOptimal) {
+            x = std::move(t.x);
+            return true;
+          }
+        }
+        for (int k = seg_start; k <= seg_end; ++k) picks[k][seg_item] = -1;
+        return false;
+      };
+      if (place()) continue;
+      if (!cleared && budget > 0) {
+        // The earlier choices may be what blocks this stretch: drop them once and try again.
+        cleared = true;
+        for (auto& row : picks) std::fill(row.begin(), row.end(), -1);
+        if (place()) continue;
+      }
+      out.status = ProbeStatus::kPickFailed;
+      out.why = "no disjunct of a subformula of cell " + std::to_string(cell_index) + " works on positions " +
+                std::to_string(seg_start) + ".." + std::to_string(seg_end);
+      return out;
+    }
+    out.status = ProbeStatus::kFeasible;
+    out.x = std::move(x);
+    return out;
+  }
+
+  ProbeOut ProbeLayout(const Layout& L, bool* converged) {
+    const Backoffs backoffs = Sigmas(L, converged);
+    return Probe(L, backoffs);
+  }
+
+  // A window of layout L (long horizons, constant noise; see Solve): positions s..H are
+  // optimized, the mean at s fixed to that of `prev_x` (a solution over `prev`, whose positions
+  // 0..s are those of L: the same cells, the same durations), and positions 0..s-1 keep
+  // `prev_x`. The LP is L's restricted to the window (the same rows and back-offs, by absolute
+  // position), so a feasible window joined to prev_x's prefix is a feasible point of L's LP;
+  // its x is returned over L's columns. An infeasible window says nothing about L (the fixed
+  // prefix may be what blocks it): the caller falls back to ProbeLayout.
+  ProbeOut WindowProbe(const Layout& L, int s, const Layout& prev, const Eigen::VectorXd& prev_x) {
+    bool converged = true;
+    const Backoffs b = Sigmas(L, &converged, s);  // (positions s..H: the window's)
+    Layout W;
+    W.cell_of.assign(L.cell_of.begin() + s, L.cell_of.end());
+    W.H = L.H - s;
+    if (L.loop) W.loop = *L.loop - s;
+    Eigen::VectorXd x0(n);
+    for (int i = 0; i < n; ++i) x0(i) = prev_x(MeanCol(s, i));
+    start_mean = &x0;
+    ProbeOut o;
+    try {
+      o = Probe(W, b);
+    } catch (...) {
+      start_mean = nullptr;
+      throw;
+    }
+    start_mean = nullptr;
+    if (o.status != ProbeStatus::kFeasible) return o;
+    Eigen::VectorXd x(static_cast<Eigen::Index>((L.H + 1) * n + L.H * 2 * m));
+    for (int k = 0; k <= L.H; ++k)
+      for (int i = 0; i < n; ++i) x(MeanCol(k, i)) = k < s ? prev_x(MeanCol(k, i)) : o.x(MeanCol(k - s, i));
+    for (int k = 0; k < L.H; ++k)
+      for (int j = 0; j < m; ++j) {
+        x(PosCol(L, k, j)) = k < s ? prev_x(PosCol(prev, k, j)) : o.x(PosCol(W, k - s, j));
+        x(NegCol(L, k, j)) = k < s ? prev_x(NegCol(prev, k, j)) : o.x(NegCol(W, k - s, j));
+      }
+    o.x = std::move(x);
+    return o;
+  }
+  const Eigen::VectorXd* start_mean = nullptr;  // the mean at position 0 (else the initial one)
+
+  Plan MakePlan(const Layout& L, const Eigen::VectorXd& x) const {
+    Plan plan;
+    for (int k = 0; k < L.H; ++k) {
+      Eigen::VectorXd u(m);
+      for (int j = 0; j < m; ++j) u(j) = x(PosCol(L, k, j)) - x(NegCol(L, k, j));
+      plan.inputs.push_back(std::move(u));
+    }
+    plan.loop_start = L.loop;
+    plan.beliefs = SimulatePlan(dynamics, problem.initial, plan.inputs);
+    plan.cells = L.cell_of;
+    if (L.loop) plan.cells.push_back(path.loop ? *path.loop : 0);
+    return plan;
+  }
+
+  std::vector<Eigen::VectorXd> MeansOf(const Layout& L, const Eigen::VectorXd& x) const {
+    std::vector<Eigen::VectorXd> means(L.H + 1, Eigen::VectorXd(n));
+    for (int k = 0; k <= L.H; ++k)
+      for (int i = 0; i < n; ++i) means[k](i) = x(MeanCol(k, i));
+    return means;
+  }
+
+  // Growth of one duration: after this many disjunct-choice failures in a row the growth stops
+  // (growth_cut) when pick_failure_limit > 0; 0: up to the limit.
+  int pick_failure_limit = 0;
+  bool growth_cut = false;
+
+  // Least d in [from, limit] for which probe(d) is feasible (exponential growth, then bisection
+  // when options.minimal_durations). Returns -1 if none; `relaxed_only`: every failure was an
+  // infeasible relaxation.
+  template <typename F>
+  int LeastFeasible(int from, int limit, F&& probe, ProbeOut* best, bool* relaxed_only) {
+    *relaxed_only = true;
+    int last_bad = from - 1, good = -1, pick_failures = 0;
+    for (int step = 1, d = from; d <= limit; d = std::min(limit, last_bad + step), step *= 2) {
+      if (pick_failure_limit > 0 && pick_failures >= pick_failure_limit) {
+        growth_cut = true;  // the caller tries slower arrivals first, and the full growth last
+        break;
+      }
+      ProbeOut o = probe(d);
+      pick_failures = o.status == ProbeStatus::kPickFailed ? pick_failures + 1 : 0;
+      if (o.status == ProbeStatus::kFeasible) {
+        good = d;
+        *best = std::move(o);
+        break;
+      }
+      if (o.status == ProbeStatus::kBadCell) {
+        *best = std::move(o);
+        *relaxed_only = false;
+        return -1;
+      }
+      if (o.status != ProbeStatus::kRelaxedInfeasible) *relaxed_only = false;
+      *best = std::move(o);
+      last_bad = d;
+      if (d == limit) break;
+    }
+    if (good < 0) return -1;
+    while (options.minimal_durations && good - last_bad > 1) {
+      const int mid = last_bad + (good - last_bad) / 2;
+      ProbeOut o = probe(mid);
+      if (o.status == ProbeStatus::kFeasible) {
+        good = mid;
+        *best = std::move(o);
+      } else {
+        last_bad = mid;
+      }
+    }
+    return good;
+  }
+};
+
+}  // namespace idprtl
