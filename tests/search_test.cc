@@ -664,6 +664,34 @@ TEST(FeasibilitySearch, CovarianceThatCanNeverFitFailsAndReportsTheDeepestCell) 
   EXPECT_EQ(r.iterations, 900);
 }
 
+// stall_cells: the same stuck search ends after stall_cells * N iterations without a deeper
+// cell (here 1 * 300 after cell 1 was reached), and a limit of as many cells as the path has
+// changes nothing (the budget N (K + 1) comes first).
+TEST(FeasibilitySearch, StalledSearchEndsEarlyAndShortPathsAreUnaffected) {
+  const Problem pb = NarrowCellProblem();
+  const AbstractPath path = ThreeCellPath(pb);
+  FeasibilitySearch::Options options;
+  options.samples_per_cell = 300;
+  options.stall_cells = 1;
+  FeasibilitySearch stalled_search(pb);
+  const FeasibilitySearch::Result stalled = stalled_search.Search(path, options);
+  EXPECT_FALSE(stalled.success());
+  EXPECT_EQ(stalled.status, FeasibilitySearch::Status::kExhausted);
+  EXPECT_EQ(stalled.deepest_cell, 1);
+  EXPECT_LT(stalled.iterations, 900);
+  EXPECT_GE(stalled.iterations, 300);
+  EXPECT_NE(stalled.message.find("stalled (no deeper cell in 300 iterations)"), std::string::npos)
+      << stalled.message;
+  options.stall_cells = 3;
+  FeasibilitySearch full_search(pb);
+  const FeasibilitySearch::Result full = full_search.Search(path, options);
+  EXPECT_EQ(full.iterations, 900);
+  EXPECT_EQ(full.message.find("stalled"), std::string::npos) << full.message;
+  options.stall_cells = -1;
+  FeasibilitySearch bad(pb);
+  EXPECT_THROW(bad.Search(path, options), std::invalid_argument);
+}
+
 // The paper's quadrotor along home -> ... -> pole1 -> ... -> pole2 -> ... -> home (loop).
 AbstractPath QuadrotorPath(const Problem& pb) {
   const int safe = Node(pb, "line", true);
