@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <fstream>
 
+#include "idprtl/plan.h"
 #include "test_util.h"
 
 namespace idprtl {
@@ -124,6 +125,17 @@ TEST(SolveCli, SixtyFourBoxesInOrderSolveAndTheirPlanVerifies) {
   auto c = RunCli("check " + spec + " --paths 1");
   EXPECT_EQ(c.exit_code, 0) << c.err;
   EXPECT_NE(c.out.find("path 1: bound 132, 132 cells, loop from cell 131"), std::string::npos) << c.out;
+}
+
+// Honest statistics (issue 22): the emptiness check's seconds are in the plan file, and the
+// reader reads them back.
+TEST(SolveCli, PlanFileStatsCarryTheEmptinessSeconds) {
+  const std::string plan = testing::TempDir() + "/wall.json";
+  const auto r = RunCli("solve " + SourcePath("specs/examples/separating_wall.yaml") + " --quiet -o " + plan);
+  ASSERT_EQ(r.exit_code, 1) << r.out << r.err;  // infeasible: the emptiness check ran
+  const PlanFile f = ReadPlanFile(plan);
+  EXPECT_GT(f.stats.emptiness_seconds, 0.0);
+  EXPECT_LE(f.stats.emptiness_seconds, f.stats.total_seconds);
 }
 
 }  // namespace

@@ -56,6 +56,9 @@ struct PlanStats {
   double convex_seconds = 0.0;
   /// Refinements driven by search failures (optional key `refinements`, written when positive).
   int refinements = 0;
+  /// Seconds in the unbounded emptiness check (optional key `emptiness_seconds`, written when
+  /// positive; idprtl extension).
+  double emptiness_seconds = 0.0;
 };
 
 /// The whole plan file.

@@ -129,6 +129,7 @@ std::string PlanFileToJson(const PlanFile& f) {
   if (!s.stage.empty()) os << ", \"stage\": " << json(s.stage).dump();
   if (s.convex_seconds > 0) os << ", \"convex_seconds\": " << w.Number(s.convex_seconds);
   if (s.refinements > 0) os << ", \"refinements\": " << s.refinements;
+  if (s.emptiness_seconds > 0) os << ", \"emptiness_seconds\": " << w.Number(s.emptiness_seconds);
   os << "}\n";
   os << "}\n";
   return os.str();
@@ -355,6 +356,7 @@ PlanFile ParsePlanFile(const std::string& text, const std::string& file_name) {
       if (s.contains("stage") && s["stage"].is_string()) f.stats.stage = s["stage"].get<std::string>();
       f.stats.convex_seconds = num("convex_seconds", 0);
       f.stats.refinements = static_cast<int>(count("refinements", kInt));
+      f.stats.emptiness_seconds = num("emptiness_seconds", 0);
     }
     return f;
   } catch (const json::exception& e) {

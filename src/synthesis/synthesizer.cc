@@ -177,6 +177,7 @@ PlanFile Synthesizer::Result::ToPlanFile(const Problem& problem) const {
   f.stats.stage = statistics.stage;
   f.stats.convex_seconds = statistics.convex_seconds;
   f.stats.refinements = statistics.refinements;
+  f.stats.emptiness_seconds = statistics.emptiness_seconds;
   return f;
 }
 
