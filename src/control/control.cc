@@ -68,20 +68,38 @@ std::optional<LqrController> SolveLqr(const Eigen::MatrixXd& A, const Eigen::Mat
   return c;
 }
 
-bool IsStabilizable(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, std::string* why) {
+namespace {
+
+// The Popov-Belevitch-Hautus pieces: for every eigenvalue lambda of A with |lambda| >= 1 - 1e-9,
+// the singular values of [A - lambda I, B] (a mode the inputs cannot move has one near 0).
+struct UnitCircleMode {
+  std::complex<double> lambda;
+  Eigen::VectorXd singular_values;
+};
+std::vector<UnitCircleMode> UnitCircleModes(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) {
   const int n = static_cast<int>(A.rows());
-  if (n == 0) return true;
+  std::vector<UnitCircleMode> modes;
+  if (n == 0) return modes;
   Eigen::ComplexEigenSolver<Eigen::MatrixXcd> es(A.cast<std::complex<double>>(), false);
-  const double scale = std::max(1.0, A.cwiseAbs().maxCoeff() + B.cwiseAbs().maxCoeff());
   for (int i = 0; i < n; ++i) {
     const std::complex<double> lambda = es.eigenvalues()(i);
     if (std::abs(lambda) < 1.0 - 1e-9) continue;
     Eigen::MatrixXcd M(n, n + B.cols());
-    M.leftCols(n) = A.cast<std::complex<double>>() -
-                    lambda * Eigen::MatrixXcd::Identity(n, n);
+    M.leftCols(n) = A.cast<std::complex<double>>() - lambda * Eigen::MatrixXcd::Identity(n, n);
     M.rightCols(B.cols()) = B.cast<std::complex<double>>();
-    Eigen::JacobiSVD<Eigen::MatrixXcd> svd(M);
-    if (svd.singularValues().minCoeff() <= 1e-9 * scale) {
+    modes.push_back({lambda, Eigen::JacobiSVD<Eigen::MatrixXcd>(M).singularValues()});
+  }
+  return modes;
+}
+
+}  // namespace
+
+bool IsStabilizable(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, std::string* why) {
+  if (A.rows() == 0) return true;
+  const double scale = std::max(1.0, A.cwiseAbs().maxCoeff() + B.cwiseAbs().maxCoeff());
+  for (const UnitCircleMode& mode : UnitCircleModes(A, B)) {
+    const std::complex<double> lambda = mode.lambda;
+    if (mode.singular_values.minCoeff() <= 1e-9 * scale) {
       if (why) {
         std::ostringstream os;
         os.precision(6);
@@ -216,18 +234,11 @@ std::optional<Eigen::MatrixXd> SteeringRiccati(const Eigen::MatrixXd& A, const E
   // never controlled): the discounted problem, sum gamma^2k (x'Qx + u'Ru), is the standard one
   // for (gamma A, gamma B), and with gamma |lambda| < 1 for the modes it cannot move it has a
   // stabilizing solution. Its gain steers what the inputs can steer; the rest drifts as it must.
-  const int n = static_cast<int>(A.rows());
-  Eigen::ComplexEigenSolver<Eigen::MatrixXcd> es(A.cast<std::complex<double>>(), false);
   double worst = 1.0;  // the largest |lambda| of a mode the inputs cannot move
-  for (int i = 0; i < n; ++i) {
-    const std::complex<double> lambda = es.eigenvalues()(i);
-    if (std::abs(lambda) < 1.0 - 1e-9) continue;
-    Eigen::MatrixXcd M(n, n + B.cols());
-    M.leftCols(n) = A.cast<std::complex<double>>() - lambda * Eigen::MatrixXcd::Identity(n, n);
-    M.rightCols(B.cols()) = B.cast<std::complex<double>>();
-    Eigen::JacobiSVD<Eigen::MatrixXcd> svd(M);
-    const double largest = svd.singularValues().maxCoeff();
-    if (svd.singularValues().minCoeff() <= 1e-8 * std::max(largest, 1e-300)) worst = std::max(worst, std::abs(lambda));
+  for (const UnitCircleMode& mode : UnitCircleModes(A, B)) {
+    const double largest = mode.singular_values.maxCoeff();
+    if (mode.singular_values.minCoeff() <= 1e-8 * std::max(largest, 1e-300))
+      worst = std::max(worst, std::abs(mode.lambda));
   }
   for (double gamma = 0.999 / worst; gamma > 1e-3; gamma *= 0.5) {
     if (std::optional<Eigen::MatrixXd> P = SolveDiscreteRiccati(gamma * A, gamma * B, Q, R)) {
@@ -246,15 +257,6 @@ bool LapStartsNoLessCertain(const Eigen::MatrixXd& S_l, const Eigen::MatrixXd& S
   // an unmeasured state of variance 1e12 cannot hide a small one that grows.
   return PsdOrderScaled(S_l, S_H, 1e-12);
 }
-
-namespace {
-
-// The lap-convergence measure: every entry against its own scale (covariance_tests.h).
-double RelativeChange(const Eigen::MatrixXd& now, const Eigen::MatrixXd& before) {
-  return ScaledChange(now, before);
-}
-
-}  // namespace
 
 std::vector<Eigen::MatrixXd> BoundedCorrections(const BeliefDynamics& dynamics,
                                               const std::vector<Belief>& beliefs, int l) {
@@ -322,8 +324,9 @@ LapUnrolling UnrollLaps(const ChanceModel& chance, const BeliefDynamics& dynamic
   out.laps = 1;
   auto converged = [&](const Eigen::MatrixXd& S_end, const Eigen::MatrixXd& S_start,
                        const Eigen::MatrixXd& D_end, const Eigen::MatrixXd& D_start) {
-    if (RelativeChange(S_end, S_start) >= options.convergence_tolerance) return false;
-    return !closed || RelativeChange(D_end, D_start) < options.convergence_tolerance;
+    // Scale-free (covariance_tests.h): every entry against its own scale.
+    if (ScaledChange(S_end, S_start) >= options.convergence_tolerance) return false;
+    return !closed || ScaledChange(D_end, D_start) < options.convergence_tolerance;
   };
   if (rule && !closed) {
     out.rule = LapUnrolling::Rule::kFirstLap;
@@ -356,7 +359,7 @@ LapUnrolling UnrollLaps(const ChanceModel& chance, const BeliefDynamics& dynamic
         D = 0.5 * (next + next.transpose());
       }
       out.laps = lap;
-      if (RelativeChange(D, D_start) < options.convergence_tolerance) {
+      if (ScaledChange(D, D_start) < options.convergence_tolerance) {
         out.rule = LapUnrolling::Rule::kBoundedLaps;
         out.repeating_lap = lap;
         return out;

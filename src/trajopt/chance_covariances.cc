@@ -3,15 +3,6 @@
 #include "idprtl/covariance_tests.h"
 
 namespace idprtl::internal {
-namespace {
-
-// Scale-free (spec-format.md): every entry against its own scale (covariance_tests.h).
-double RelativeChange(const Eigen::MatrixXd& now, const Eigen::MatrixXd& before) {
-  return ScaledChange(now, before);
-}
-
-}  // namespace
-
 ChanceCovarianceRun VisitChanceCovariances(
     const BeliefDynamics& dynamics, const ChanceModel& model, const Belief& initial,
     const std::vector<Eigen::VectorXd>& means, std::optional<int> loop_start, int max_laps,
@@ -53,8 +44,8 @@ ChanceCovarianceRun VisitChanceCovariances(
       visit(k + 1 == H ? l : k + 1, C, D);
     }
     run.laps = lap;
-    const bool settled = RelativeChange(S, lap_S) <= tolerance &&
-                         (!closed || RelativeChange(D, lap_D) <= tolerance ||
+    const bool settled = ScaledChange(S, lap_S) <= tolerance &&
+                         (!closed || ScaledChange(D, lap_D) <= tolerance ||
                           D.cwiseAbs().maxCoeff() <= 1e-300);
     lap_S = S;
     lap_D = D;
