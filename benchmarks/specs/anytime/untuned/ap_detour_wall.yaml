@@ -1,5 +1,8 @@
-# Anytime suite, untuned. Active perception with an obstacle: the beacon sits south at (5, -2),
-# a wall stands between the start and the goal, and the goal at (8, 2) is 0.5 wide in py.
+# Anytime suite, untuned. Active perception with an obstacle: the beacon sits at (8, 0.5),
+# a wall stands between the start and the goal, and the goal at (8, 2) is 0.6 wide in py
+# (sd below 0.182). Checked with a numpy Kalman filter along straight legs (not with the
+# solver): direct, hovering at the goal, sd 0.230; from a hover at the beacon in 15-20 steps,
+# 0.151-0.177. (A first version, beacon at (5, -2), was out of reach by that check.)
 name: anytime-ap-detour-wall
 system:
   states: [px, py, vx, vy]
@@ -9,8 +12,8 @@ system:
   B: [[0.02, 0], [0, 0.02], [0.2, 0], [0, 0.2]]
   C: [[1, 0, 0, 0], [0, 1, 0, 0]]
   disturbance: {diagonal: [0.0001, 0.0001, 0.0004, 0.0004]}
-  noise: {diagonal: ["0.001 + 1.0 * (1 - exp(-((px - 5)^2 + (py + 2)^2) / 4))",
-                     "0.001 + 1.0 * (1 - exp(-((px - 5)^2 + (py + 2)^2) / 4))"]}
+  noise: {diagonal: ["0.001 + 1.0 * (1 - exp(-((px - 8)^2 + (py - 0.5)^2) / 3))",
+                     "0.001 + 1.0 * (1 - exp(-((px - 8)^2 + (py - 0.5)^2) / 3))"]}
   input_bounds: {lower: [-1, -1], upper: [1, 1]}
   state_bounds: {lower: [-1, -4, -2, -2], upper: [10, 5, 2, 2]}
 initial:
@@ -19,5 +22,5 @@ initial:
 eps: 0.05
 predicates:
   wall: {box: {px: [3, 4], py: [0.5, 5]}}
-  goal: {box: {px: [7.5, 8.5], py: [1.75, 2.25]}}
+  goal: {box: {px: [7.5, 8.5], py: [1.7, 2.3]}}
 formula: "G !wall & F goal"
