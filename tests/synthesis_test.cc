@@ -58,13 +58,17 @@ TEST(Synthesizer, AFailedMergedLassoIsNotSearchedAgain) {
       "formula: \"F G a | G q | F G w\"\n");
   Synthesizer::Options o = Synthesizer::Options::FromProblem(pb);
   o.time_limit = 120;  // (it ends when bound 6 is exhausted, after about 0.5 s of CPU)
+  o.rrt_first_samples = 0;  // every path goes to the convex stage, whose blocks are exact
   o.max_bound = 6;
   Synthesizer synth(pb, o);
   std::vector<std::string> searched;
   synth.set_progress([&](const Synthesizer::Iteration& it) { searched.push_back(it.path); });
   const Synthesizer::Result r = synth.Solve();
   EXPECT_EQ(r.status, Synthesizer::Status::kUnknown) << r.message;
-  EXPECT_NE(r.message.find("bound exhausted"), std::string::npos) << r.message;
+  // Exact counterexamples only (the convex stage's): more time cannot help, so the solve ends
+  // at the user's bound (docs/anytime_search.md), long before the time limit.
+  EXPECT_NE(r.message.find("max bound 6 reached"), std::string::npos) << r.message;
+  EXPECT_LT(r.statistics.total_seconds, 60.0) << r.message;
   EXPECT_TRUE(r.proof.empty()) << r.proof;
   ASSERT_GE(searched.size(), 2u);
   std::vector<std::string> sorted = searched;
@@ -203,17 +207,28 @@ TEST(SolveCli, TooSmallTimeLimitExitsThreeWithinTheLimit) {
   std::filesystem::remove_all(dir);
 }
 
-TEST(SolveCli, TooSmallSampleBudgetExitsThree) {
-  // One sample per cell cannot realize the quadrotor's paths: every path up to the bound is
-  // tried and blocked, and the solve ends unknown (never infeasible: search failures are no proof).
-  // (Two samples per cell did not either, until the steering kept its runs in the state bounds.)
+TEST(SolveCli, TooSmallSampleBudgetRetriesUntilTheTimeLimit) {
+  // One sample per cell rarely realizes the quadrotor's paths in a search. Search failures are
+  // no proof (docs/anytime_search.md): every path up to the bound is tried and soft-blocked,
+  // then retried with rounds twice as long, until a plan is found or the time limit ends the
+  // solve. It is never infeasible, and never unknown before the time limit. (Before the anytime
+  // schedule it ended `unknown`, "bound exhausted", after about 1 s of the 60.)
   const std::string dir = TempDir();
+  const double limit = 3.0;
   auto r = RunCli("solve " + SourcePath("specs/quadrotor_inspection_both.yaml") + " -o " + dir +
-                  "/p.json --quiet --samples 1 --max-bound 8 --time-limit 60");
-  EXPECT_EQ(r.exit_code, 3) << r.out << r.err;
+                  "/p.json --quiet --samples 1 --max-bound 8 --time-limit " + std::to_string(limit));
   PlanFile f = ReadPlanFile(dir + "/p.json");
-  EXPECT_EQ(f.status, PlanStatus::kUnknown);
-  EXPECT_NE(f.reason.find("bound exhausted"), std::string::npos) << f.reason;
+  if (r.exit_code == 0) {
+    EXPECT_EQ(f.status, PlanStatus::kFeasible);
+    ASSERT_TRUE(f.plan.has_value());
+    EXPECT_TRUE(VerifyPlan(LoadSpec(SourcePath("specs/quadrotor_inspection_both.yaml")), *f.plan).valid);
+    EXPECT_GT(f.stats.retried_paths, 0) << "solved in the first round of every path";
+  } else {
+    EXPECT_EQ(r.exit_code, 3) << r.out << r.err;
+    EXPECT_EQ(f.status, PlanStatus::kUnknown);
+    EXPECT_NE(f.reason.find("time limit"), std::string::npos) << f.reason;
+    EXPECT_GE(f.stats.total_seconds, 0.9 * limit) << f.reason;
+  }
   std::filesystem::remove_all(dir);
 }
 

@@ -109,8 +109,14 @@ class DiscretePlanner {
     std::optional<AbstractPath> path;  // kPath only
     int bound = 0;  // kPath: bound of the path; kExhausted: bound proved path-free
     /// kExhausted only: true when the constraints independent of the bound are already
-    /// unsatisfiable, which proves that the abstraction has no path at any bound.
+    /// unsatisfiable, which proves that the abstraction has no path at any bound (given the
+    /// hard blocks).
     bool no_path_at_any_bound = false;
+    /// kExhausted only: the soft blocks in force take part in the exhaustion (releasing one
+    /// may give a path). With soft_blocks_at_any_bound, they (with the hard blocks) exclude
+    /// every path at every bound, so that raising the bound cannot help before a release.
+    bool soft_blocks_involved = false;
+    bool soft_blocks_at_any_bound = false;
     std::string message;  // kUnknown: the reason (e.g. "z3: timeout"); otherwise a summary
     Statistics statistics;
 
@@ -132,6 +138,21 @@ class DiscretePlanner {
   /// std::invalid_argument for a malformed counterexample (cells that are not sets of state
   /// subformulas, a failed_cell out of range, a loop start out of range).
   void Block(const Counterexample& counterexample);
+
+  /// A soft block (the anytime search, docs/anytime_search.md): excludes what Block() would,
+  /// until Release(handle). For counterexamples that are no proof (a failed Sparse-RRT
+  /// search), which must get more effort later. Returns the block's handle. Throws as Block().
+  int BlockSoft(const Counterexample& counterexample);
+  /// Lifts the soft block `handle`: later answers may again be paths it excluded. A handle
+  /// that is unknown or already released is ignored.
+  void Release(int handle);
+  /// Soft blocks in force.
+  int soft_blocks() const;
+
+  /// Raises Options::max_bound (never lowers it): after kExhausted at the old bound, the
+  /// following Next() calls look further, up to `bound`.
+  void RaiseMaxBound(int bound);
+  int max_bound() const;
 
   /// Sets Options::time_budget_seconds for the following Next() calls (<= 0: no limit).
   void set_time_budget(double seconds);

@@ -59,6 +59,11 @@ struct PlanStats {
   /// Seconds in the unbounded emptiness check (optional key `emptiness_seconds`, written when
   /// positive; idprtl extension).
   double emptiness_seconds = 0.0;
+  /// The anytime schedule (docs/anytime_search.md): Sparse-RRT restarts and soft blocks
+  /// retried (optional keys `restarts` and `retried_paths`, written when positive; idprtl
+  /// extension).
+  int restarts = 0;
+  int retried_paths = 0;
 };
 
 /// The whole plan file.

@@ -121,6 +121,10 @@ class FeasibilitySearch {
     double time_budget = 30.0;
     /// Keep trees between calls and reuse the vertices of a shared required-set prefix.
     bool reuse_trees = true;
+    /// A restart (against heavy-tailed run times; the synthesizer's restart schedule,
+    /// docs/feasibility_search.md): the kept tree this path would continue is dropped, and the
+    /// call starts from a fresh tree (which is then kept as usual).
+    bool restart = false;
     /// Trees kept for reuse (least recently used dropped first).
     int max_cached_trees = 4;
 

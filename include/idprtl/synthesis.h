@@ -31,9 +31,15 @@ class Synthesizer {
     int max_bound = 0;
     /// N: feasibility-search samples per cell of each abstract path.
     int samples = 2000;
-    /// Sparse-RRT searches of one merged abstract path (new seeds, its tree continued) before
-    /// the path's counterexample is blocked.
+    /// Sparse-RRT searches of one merged abstract path in its first round (new seeds) before
+    /// the path's counterexample goes back to BMC as a soft block. The anytime schedule
+    /// (docs/anytime_search.md) retries soft blocks when BMC runs out of paths, each round
+    /// twice as long as the path's round before.
     int search_attempts = 20;
+    /// Restarts against heavy-tailed search times: a path's searches form runs of Luby
+    /// lengths, run i continuing one tree for luby(i) * restart_unit searches; then the tree
+    /// is dropped and a new one grown (with a new seed). 0: one tree for ever (no restarts).
+    int restart_unit = 4;
     /// Portfolio (docs/feasibility_search.md): try the convex LP stage (trajopt.h) on each
     /// abstract path before the belief Sparse-RRT. With constant noise, a path whose LP without
     /// disjunctions is infeasible at cell j for every duration tried is blocked at cell j
@@ -87,6 +93,10 @@ class Synthesizer {
     /// Refinements driven by search failures (docs/discrete_layer.md): refined products asked
     /// after the continuous layer failed on a path with non-convex required cells.
     int refinements = 0;
+    /// The anytime schedule (docs/anytime_search.md): Sparse-RRT restarts (a fresh tree on a
+    /// path searched before), and soft blocks released for another round of searches.
+    int restarts = 0;
+    int retried_paths = 0;
     double total_seconds = 0.0;
     /// The stage that produced the plan: "convex" or "sparse_rrt" (empty without a plan).
     std::string stage;
@@ -108,6 +118,8 @@ class Synthesizer {
       visit("convex_lp_solves", convex_lp_solves);
       visit("convex_blocked", convex_blocked);
       visit("refinements", refinements);
+      visit("restarts", restarts);
+      visit("retried_paths", retried_paths);
       visit("total_seconds", total_seconds);
       visit("stage", stage);
     }

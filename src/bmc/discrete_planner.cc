@@ -24,6 +24,7 @@
 #include <climits>
 #include <cmath>
 #include <map>
+#include <set>
 #include <memory>
 #include <sstream>
 #include <stdexcept>
@@ -189,12 +190,14 @@ struct Z3Planner {
   // group i with a required set containing req[i] (req holds no two equal neighbours but
   // possibly the last two).
   struct PrefixBlock {
+    z3::expr guard;  // true for a hard block; a soft block's literal, assumed while in force
     std::vector<std::vector<int>> req;  // subformula indices, t = 0..j
     std::vector<std::vector<z3::expr>> a;
   };
   // An exact lasso (canonical): e[k][t] is forced when the destuttered cells up to position k
   // are exactly d_0.. of the lasso's infinite sequence, the current one being d_t.
   struct ExactBlock {
+    z3::expr guard;  // as PrefixBlock::guard
     std::vector<std::vector<char>> cells;  // membership per subformula index
     std::optional<int> loop;
     bool vacuous = false;  // d_0 differs from the initial label: blocks nothing
@@ -231,6 +234,7 @@ struct Z3Planner {
   std::map<int, Bound> bounds;
   std::vector<PrefixBlock> prefix_blocks;
   std::vector<ExactBlock> exact_blocks;
+  std::map<int, z3::expr> soft_guards;  // handle -> guard of the soft blocks in force
   int current_bound = -1;
   int largest_unsat_bound = -1;  // no path up to this bound (blocks only remove paths)
 
@@ -560,7 +564,7 @@ struct Z3Planner {
     const int j = static_cast<int>(b->req.size()) - 1;
     if (k == 0) {
       if (j == 0) {
-        solver.add(!ReqContains(0, b->req[0]));
+        solver.add(z3::implies(b->guard, !ReqContains(0, b->req[0])));
         return;
       }
       z3::expr a0 = Fresh("pa");
@@ -590,7 +594,7 @@ struct Z3Planner {
       if (t >= 1) solver.add(z3::implies(prev[t - 1] && p.adv && ReqContains(k, b->req[t]), a));
       row.push_back(a);
     }
-    solver.add(!(prev[j - 1] && p.adv && ReqContains(k, b->req[j])));
+    solver.add(z3::implies(b->guard, !(prev[j - 1] && p.adv && ReqContains(k, b->req[j]))));
     b->a.push_back(row);
   }
 
@@ -625,7 +629,7 @@ struct Z3Planner {
     const Bound& bound = bounds.at(K);
     const int size = static_cast<int>(b.cells.size());
     if (!b.loop) {
-      solver.add(z3::implies(bound.act, bound.loop || !b.e[K][size - 1]));
+      solver.add(z3::implies(bound.act && b.guard, bound.loop || !b.e[K][size - 1]));
       return;
     }
     // The monitor is at the same index of the lasso at L-1 and at K, and (unless the lasso's
@@ -637,7 +641,7 @@ struct Z3Planner {
       for (int t = *b.loop; t < size; ++t) {
         z3::expr same = bound.select[i] && b.e[i - 1][t] && b.e[K][t];
         if (!single_cell_loop) same = same && bound.advances[i];
-        solver.add(z3::implies(bound.act, !same));
+        solver.add(z3::implies(bound.act && b.guard, !same));
       }
   }
 
@@ -649,12 +653,18 @@ struct Z3Planner {
     return bits;
   }
 
-  // `cx` has passed DiscretePlanner::Impl::Validate.
-  void Block(const Counterexample& cx) {
+  // `cx` has passed DiscretePlanner::Impl::Validate. handle >= 0: a soft block (its
+  // constraints hold under a guard literal, assumed by every check until Release(handle)).
+  void Block(const Counterexample& cx, int handle = -1) {
     const AbstractPath& path = cx.path;
+    z3::expr guard = ctx.bool_val(true);
+    if (handle >= 0) {
+      guard = Fresh("soft");
+      soft_guards.emplace(handle, guard);
+    }
     if (cx.kind == Counterexample::Kind::kPrefix) {
       const int j = cx.failed_cell;
-      PrefixBlock b;
+      PrefixBlock b{guard, {}, {}};
       for (int t = 0; t <= j; ++t) {
         std::vector<char> bits = Bits(path.required[t]);
         std::vector<int> req;
@@ -676,7 +686,7 @@ struct Z3Planner {
     std::vector<std::vector<char>> cells;
     for (const auto& label : path.labels) cells.push_back(Bits(label));
     Lasso<std::vector<char>> canonical = Canonical(cells, path.loop);
-    ExactBlock b;
+    ExactBlock b{guard, {}, {}, false, {}};
     b.cells = std::move(canonical.cells);
     b.loop = canonical.loop;
     b.vacuous = b.cells[0] != initial_bits;
@@ -745,6 +755,7 @@ struct Z3Planner {
       z3::expr_vector assumptions(ctx);
       assumptions.push_back(bounds.at(K).act);
       for (int k = 1; k <= K - mid; ++k) assumptions.push_back(positions[k].st);
+      for (const auto& entry : soft_guards) assumptions.push_back(entry.second);
       const auto tc = Clock::now();
       const z3::check_result answer = solver.check(assumptions);
       st->z3_seconds += SecondsSince(tc);
@@ -807,6 +818,7 @@ struct Z3Planner {
         SetSolverParams(timeout_ms);
         z3::expr_vector assumptions(ctx);
         assumptions.push_back(bounds.at(K).act);
+        for (const auto& entry : soft_guards) assumptions.push_back(entry.second);
         const auto tc = Clock::now();
         const z3::check_result answer = solver.check(assumptions);
         st.z3_seconds += SecondsSince(tc);
@@ -831,7 +843,8 @@ struct Z3Planner {
                                : "z3: " + solver.reason_unknown() + " at bound " + std::to_string(K);
           return finish();
         }
-        if (solver.unsat_core().empty()) {
+        const z3::expr_vector core = solver.unsat_core();
+        if (core.empty()) {
           result.status = Status::kExhausted;
           result.bound = options.max_bound;
           result.no_path_at_any_bound = true;
@@ -840,10 +853,26 @@ struct Z3Planner {
               "unsatisfiable";
           return finish();
         }
+        // Which assumptions the core holds: the bound's literal, soft guards.
+        bool bound_in_core = false, soft_in_core = false;
+        for (unsigned i = 0; i < core.size(); ++i) {
+          if (z3::eq(core[i], bounds.at(K).act)) bound_in_core = true;
+          else soft_in_core = true;  // (only the bound's literal and soft guards are assumed)
+        }
+        if (!bound_in_core) {
+          // The soft blocks with the bound-independent constraints exclude every bound.
+          result.status = Status::kExhausted;
+          result.bound = options.max_bound;
+          result.soft_blocks_involved = true;
+          result.soft_blocks_at_any_bound = true;
+          result.message = "no path at any bound that the soft blocks leave";
+          return finish();
+        }
         largest_unsat_bound = std::max(largest_unsat_bound, K);
         if (K >= options.max_bound) {
           result.status = Status::kExhausted;
           result.bound = K;
+          result.soft_blocks_involved = soft_in_core;
           result.message = "no path up to bound " + std::to_string(K);
           return finish();
         }
@@ -855,6 +884,10 @@ struct Z3Planner {
       result.message = StopRaised(options.stop) ? "interrupted" : std::string("z3 error: ") + e.msg();
       return finish();
     }
+  }
+
+  void Release(int handle) {
+    if (soft_guards.erase(handle)) largest_unsat_bound = -1;  // released paths may be shorter
   }
 
   // The following Next() calls look for paths from this bound on (bounds only grow).
@@ -876,7 +909,10 @@ struct DiscretePlanner::Impl {
   std::vector<char> initial_bits;
   std::vector<int> initial_label;
   std::unique_ptr<Z3Planner> z3;
-  std::vector<Counterexample> pending;  // blocks received before Z3 was needed
+  // Blocks received before Z3 was needed, with their soft handle (-1: hard).
+  std::vector<std::pair<Counterexample, int>> pending;
+  std::set<int> soft_in_force;
+  int next_handle = 0;
   bool explicit_tried = false;
   int explicit_bound = -1;  // the bound of the explicit path, if one was returned
   std::string explicit_outcome;  // how the explicit search ended
@@ -904,7 +940,7 @@ struct DiscretePlanner::Impl {
     try {
       z3 = std::make_unique<Z3Planner>(problem, options, subformulas, sf_index, initial_bits);
       if (explicit_bound >= 0) z3->StartAt(explicit_bound);
-      for (const Counterexample& cx : pending) z3->Block(cx);
+      for (const auto& [cx, handle] : pending) z3->Block(cx, handle);
       pending.clear();
     } catch (const z3::exception& e) {
       z3.reset();
@@ -939,18 +975,38 @@ struct DiscretePlanner::Impl {
     for (const auto& label : path.labels) check_cell(label, "labels");
   }
 
-  void Block(const Counterexample& cx) {
+  void Block(const Counterexample& cx, int handle = -1) {
     Validate(cx);
     explicit_answer.reset();
+    if (handle >= 0) soft_in_force.insert(handle);
     if (z3) {
       try {
-        z3->Block(cx);
+        z3->Block(cx, handle);
       } catch (const z3::exception& e) {
         throw std::runtime_error(std::string("DiscretePlanner::Block: z3 error: ") + e.msg());
       }
     } else {
-      pending.push_back(cx);
+      pending.emplace_back(cx, handle);
     }
+  }
+
+  void Release(int handle) {
+    if (!soft_in_force.erase(handle)) return;
+    if (z3) {
+      z3->Release(handle);
+      return;
+    }
+    for (auto it = pending.begin(); it != pending.end(); ++it)
+      if (it->second == handle) {
+        pending.erase(it);
+        break;
+      }
+  }
+
+  void RaiseMaxBound(int bound) {
+    if (bound <= options.max_bound) return;
+    options.max_bound = bound;
+    if (z3) z3->options.max_bound = bound;
   }
 
   // The explicit search's path as a Result, or nullopt.
@@ -1062,6 +1118,21 @@ DiscretePlanner::~DiscretePlanner() = default;
 DiscretePlanner::Result DiscretePlanner::Next() { return impl_->Next(); }
 
 void DiscretePlanner::Block(const Counterexample& counterexample) { impl_->Block(counterexample); }
+
+int DiscretePlanner::BlockSoft(const Counterexample& counterexample) {
+  const int handle = impl_->next_handle;
+  impl_->Block(counterexample, handle);
+  ++impl_->next_handle;
+  return handle;
+}
+
+void DiscretePlanner::Release(int handle) { impl_->Release(handle); }
+
+int DiscretePlanner::soft_blocks() const { return static_cast<int>(impl_->soft_in_force.size()); }
+
+void DiscretePlanner::RaiseMaxBound(int bound) { impl_->RaiseMaxBound(bound); }
+
+int DiscretePlanner::max_bound() const { return impl_->options.max_bound; }
 
 void DiscretePlanner::set_time_budget(double seconds) {
   impl_->options.time_budget_seconds = std::isnan(seconds) ? 0.0 : seconds;

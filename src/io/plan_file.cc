@@ -130,6 +130,8 @@ std::string PlanFileToJson(const PlanFile& f) {
   if (s.convex_seconds > 0) os << ", \"convex_seconds\": " << w.Number(s.convex_seconds);
   if (s.refinements > 0) os << ", \"refinements\": " << s.refinements;
   if (s.emptiness_seconds > 0) os << ", \"emptiness_seconds\": " << w.Number(s.emptiness_seconds);
+  if (s.restarts > 0) os << ", \"restarts\": " << s.restarts;
+  if (s.retried_paths > 0) os << ", \"retried_paths\": " << s.retried_paths;
   os << "}\n";
   os << "}\n";
   return os.str();
@@ -357,6 +359,8 @@ PlanFile ParsePlanFile(const std::string& text, const std::string& file_name) {
       f.stats.convex_seconds = num("convex_seconds", 0);
       f.stats.refinements = static_cast<int>(count("refinements", kInt));
       f.stats.emptiness_seconds = num("emptiness_seconds", 0);
+      f.stats.restarts = static_cast<int>(count("restarts", kInt));
+      f.stats.retried_paths = static_cast<int>(count("retried_paths", kInt));
     }
     return f;
   } catch (const json::exception& e) {

@@ -1244,7 +1244,8 @@ FeasibilitySearch::Result FeasibilitySearch::Impl::Run(const AbstractPath& path,
       }
     }
     if (best != cache.end()) {
-      tree = std::move(*best);
+      // A restart drops the tree it would continue (the other kept trees stay).
+      if (!options.restart) tree = std::move(*best);
       cache.erase(best);
     }
   } else {

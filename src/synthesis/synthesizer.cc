@@ -29,6 +29,7 @@
 #include "bmc/explicit_first_path.h"
 #include "synthesis/deadline_stop.h"
 #include "synthesis/refinement.h"
+#include "synthesis/retry_schedule.h"
 
 namespace idprtl {
 namespace {
@@ -121,6 +122,7 @@ bool Synthesizer::Options::IsValid(std::string* error) const {
   if (!(noise_margin_eps_factor > 0) || !std::isfinite(noise_margin_eps_factor))
     return *error = "noise_margin_eps_factor must be a positive number", false;
   if (margin_only_attempts < 0) return *error = "margin_only_attempts must be non-negative", false;
+  if (restart_unit < 0) return *error = "restart_unit must be non-negative", false;
   return true;
 }
 
@@ -178,6 +180,8 @@ PlanFile Synthesizer::Result::ToPlanFile(const Problem& problem) const {
   f.stats.convex_seconds = statistics.convex_seconds;
   f.stats.refinements = statistics.refinements;
   f.stats.emptiness_seconds = statistics.emptiness_seconds;
+  f.stats.restarts = statistics.restarts;
+  f.stats.retried_paths = statistics.retried_paths;
   return f;
 }
 
@@ -219,7 +223,12 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
   const Clock::time_point start = Clock::now();
   Result& result = *result_out;
   Statistics& st = result.statistics;
+  // The anytime schedule (synthesis/retry_schedule.h): Sparse-RRT failures per merged path,
+  // its rounds, its restarts, and the soft blocks to retry when BMC runs out of paths.
+  internal::RetrySchedule schedule({std::max(1, options_.search_attempts), options_.restart_unit});
   auto finish = [&](Status status, std::string message) {
+    st.restarts = schedule.restarts();
+    st.retried_paths = schedule.retried();
     result.status = status;
     result.message = std::move(message);
     // Plan format 1.1: a closed-loop plan carries F and D (control.h), whichever stage found it.
@@ -277,7 +286,6 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
                                            : "the abstraction has no run that satisfies the formula, of any length");
   };
   ConvexStage convex(problem_);
-  const int kSearchAttempts = std::max(1, options_.search_attempts);
   // The convex stage is deterministic in the (merged) abstract path: a path it failed on is
   // not solved again when a later iteration proposes it again (the same cells with another
   // bound or other repeated cells), its result is reused (timeouts are not kept).
@@ -371,10 +379,13 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
   // but the same merged required sets would give the search the same problem again, so it is
   // blocked at once (issue 13 item 5). Prefix blocks are on merged required sets already.
   std::set<std::pair<std::vector<std::vector<int>>, std::optional<int>>> failed_lassos;
+  std::set<std::string> hard_lassos;  // keys of those blocked by exact counterexamples
   int searches = 0;
   bool shortcut_pending = !automatic_bound;
   std::string shortest_note;  // set when the shortest-run search answered for BMC
-  std::map<std::string, int> search_failures;  // Sparse-RRT failures per merged path
+  // With the automatic bound, the bound is raised when every soft block has had this many
+  // retry rounds (and again one round later), so that every bound gets its share too.
+  int bound_level = 0;
   std::map<std::string, int> loop_only_failures;  // of them, the last ones in a row that only missed the loop
   constexpr int kLoopOnlyFailuresBeforeRefining = 3;
   for (int iteration = 0;; ++iteration) {
@@ -474,20 +485,47 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
         return finish(Status::kUnknown, why);
       }
       if (check_emptiness()) return infeasible_by_proof();
-      return finish(Status::kUnknown, "bound exhausted: every abstract path up to bound " + std::to_string(proposal.bound) +
-                                          " failed in the feasibility search (" + std::to_string(st.blocked) +
-                                          (st.blocked == 1 ? " counterexample" : " counterexamples") +
-                                          "); raise --max-bound or --samples");
+      // Anytime (docs/anytime_search.md): search failures are no proof. With the automatic
+      // bound, a deeper bound first once every soft block has had `bound_level` rounds; then
+      // the least-tried soft block goes back to the search for a round twice as long.
+      const bool deeper_may_help = automatic_bound && !proposal.no_path_at_any_bound && !proposal.soft_blocks_at_any_bound;
+      if (deeper_may_help && (!schedule.has_soft_blocks() || schedule.least_round() >= bound_level)) {
+        ++bound_level;
+        bmc_options.max_bound = planner->max_bound() + kDefaultBound / 2;
+        planner->RaiseMaxBound(bmc_options.max_bound);
+        continue;
+      }
+      if (std::optional<internal::RetrySchedule::Release> r = schedule.ReleaseLeastTried()) {
+        for (int handle : r->handles) planner->Release(handle);
+        continue;
+      }
+      // Only exact counterexamples (the convex stage's infeasible LPs) exclude the paths left:
+      // more time does not change that.
+      const std::string n = std::to_string(st.blocked) + (st.blocked == 1 ? " counterexample" : " counterexamples");
+      if (proposal.no_path_at_any_bound)
+        return finish(Status::kUnknown, "every abstract path, at every bound, is excluded by exact counterexamples of the "
+                                        "convex stage (" + n + "; infeasible LPs for the durations tried, not a proof)");
+      return finish(Status::kUnknown, "max bound " + std::to_string(proposal.bound) +
+                                          " reached: every abstract path up to it is excluded by exact counterexamples of the "
+                                          "convex stage (" + n + "); raise --max-bound");
     }
     const AbstractPath& proposed = *proposal.path;
     std::vector<int> first_cell;
     const AbstractPath path = MergeRepeatedCells(proposed, &first_cell);
+    // The merged path's key: of the convex stage's failures and of the search's schedule.
+    const std::string key = convex_key(path);
 
-    if (failed_lassos.count({path.required, path.loop})) {
-      planner->Block(Counterexample::ExactLasso(proposed));
+    // A merged lasso that failed before, proposed again with other labels: blocked at once,
+    // hard if the convex stage's exact counterexample blocked it, soft if searches did (unless
+    // it is in a retry round now).
+    if (failed_lassos.count({path.required, path.loop}) && (hard_lassos.count(key) || schedule.soft_blocked(key))) {
+      if (hard_lassos.count(key)) planner->Block(Counterexample::ExactLasso(proposed));
+      else schedule.AddSoftBlock(key, planner->BlockSoft(Counterexample::ExactLasso(proposed)));
       ++st.blocked;
       continue;
     }
+    const internal::RetrySchedule::Search planned = schedule.Next(key);
+    bool restart_pending = planned.restart;  // the first search of this iteration restarts
     Iteration it;
     it.index = ++searches;  // (a restart of BMC with a deeper bound is no iteration)
     // A plan from any stage comes with VerifyPlan's verdict on exactly that plan (it is not
@@ -511,13 +549,13 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
     it.bound = proposal.bound;
     it.path = PathText(problem_, path);
     it.cells = path.size();
-    // The merged path's key: of the convex stage's failures and of the search failures.
-    const std::string key = convex_key(path);
 
     // Portfolio: a short Sparse-RRT slice, the convex stage, then the Sparse-RRT in full.
     std::string convex_note;
     if (options_.convex_stage && options_.rrt_first_samples > 0) {
-      FeasibilitySearch::Options slice = search_options(search_failures[key]);
+      FeasibilitySearch::Options slice = search_options(schedule.failures(key));
+      slice.restart = restart_pending;
+      restart_pending = false;
       slice.samples_per_cell = problem_.system.n() <= options_.rrt_first_max_states
                                    ? options_.samples
                                    : std::min(options_.rrt_first_samples, options_.samples);
@@ -567,6 +605,7 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
         if (lp.only_loop_failed || lp.failed_cell >= path.size()) {
           planner->Block(Counterexample::ExactLasso(proposed));
           failed_lassos.insert({path.required, path.loop});
+          hard_lassos.insert(key);
           it.outcome = "lasso blocked by the convex stage (" + lp.message + ")";
         } else {
           planner->Block(Counterexample::Prefix(proposed, first_cell[lp.failed_cell]));
@@ -582,7 +621,8 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
       convex_note = std::string("convex stage ") + ToString(lp.status) + ": " + lp.message + "; ";
     }
 
-    FeasibilitySearch::Options so = search_options(search_failures[key]);
+    FeasibilitySearch::Options so = search_options(schedule.failures(key));
+    so.restart = restart_pending;
     so.seed = options_.seed + static_cast<std::uint64_t>(iteration);
     so.time_budget = std::max(1e-3, remaining());
     t = Clock::now();
@@ -620,11 +660,13 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
     const int failed = found.deepest_cell + 1;
     // A failed Sparse-RRT search is no proof, and since blocks are on merged required sets a
     // block excludes every labelling of this search problem: the same merged path is searched
-    // again first (new seeds, the cached tree grows on), up to kSearchAttempts searches.
-    const int failures = ++search_failures[key];
+    // again first (new seeds; the tree grows on, or restarts on the schedule's Luby runs),
+    // until its round's searches are used up (kSearchAttempts in the first round).
+    const bool round_over = schedule.Failed(key);
+    const int failures = schedule.failures(key);
     int& loop_streak = loop_only_failures[key];
     loop_streak = found.only_loop_failed ? loop_streak + 1 : 0;
-    const bool attempts_left = failures < kSearchAttempts && remaining() > 0;
+    const bool attempts_left = !round_over && remaining() > 0;
     // Every cell reached and the loop not closed, search after search: the tree grows on, but
     // another seed rarely closes that loop; the refined path's convex cells often do (a
     // closed-loop patrol: 20 such searches, then solved on the refined path). So after
@@ -688,13 +730,16 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
         continue;
       }
     }
+    // The round is over: a soft block, which carries the path's effort and is retried when
+    // BMC runs out of paths (synthesis/retry_schedule.h).
+    const std::string effort = " (soft, after " + std::to_string(failures) + " searches)";
     if (found.only_loop_failed || failed >= path.size()) {
-      planner->Block(Counterexample::ExactLasso(proposed));
+      schedule.AddSoftBlock(key, planner->BlockSoft(Counterexample::ExactLasso(proposed)));
       failed_lassos.insert({path.required, path.loop});
-      it.outcome = convex_note + "lasso blocked (loop not closed)";
+      it.outcome = convex_note + "lasso blocked (loop not closed)" + effort;
     } else {
-      planner->Block(Counterexample::Prefix(proposed, first_cell[failed]));
-      it.outcome = convex_note + "prefix blocked at cell " + std::to_string(failed);
+      schedule.AddSoftBlock(key, planner->BlockSoft(Counterexample::Prefix(proposed, first_cell[failed])));
+      it.outcome = convex_note + "prefix blocked at cell " + std::to_string(failed) + effort;
     }
     ++st.blocked;
     it.elapsed = Since(start);
