@@ -108,7 +108,9 @@ def main():
                 ([('untuned', s) for s in UNTUNED] if a.part in ('untuned', 'all') else [])
     seeds = parse_seeds(a.seeds)
     os.makedirs(a.out, exist_ok=True)
-    jobs = [(label, path, part, spec, seed) for label, path in builds for part, spec in suite for seed in seeds]
+    # Interleaved (each spec and seed by every build in turn), so that the builds see the same
+    # load on a shared machine.
+    jobs = [(label, path, part, spec, seed) for part, spec in suite for seed in seeds for label, path in builds]
     rows = []
     with tempfile.TemporaryDirectory() as tmp, ThreadPoolExecutor(max_workers=a.jobs) as pool:
         futures = [pool.submit(run_one, label, path, part, spec, seed, a.time_limit, tmp)

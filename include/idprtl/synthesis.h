@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 
@@ -15,6 +16,10 @@
 #include "idprtl/problem.h"
 
 namespace idprtl {
+
+namespace internal {
+class ProofThread;
+}
 
 class Synthesizer {
  public:
@@ -67,6 +72,12 @@ class Synthesizer {
     /// (the convex stage is then the fallback): on the 4-state peer problems it is 10-100
     /// times faster than the LPs (docs/feasibility_search.md).
     int rrt_first_max_states = 6;
+    /// Threads of a solve (docs/anytime_search.md, "Threads"): with 2 or more the unbounded
+    /// emptiness check (the proof) runs on its own thread beside BMC and the search, and the
+    /// first conclusive answer wins; with 1 the check runs in turn, as a stage. 0: automatic,
+    /// the hardware's count, at most 4. At most 256. The same seed and the same count give the
+    /// same plan; a race can change only when a proof is found and which one is reported.
+    int threads = 0;
     /// Raised from outside (e.g. by SIGINT) to stop the solve; polled often.
     const std::atomic<bool>* stop = nullptr;
 
@@ -84,7 +95,11 @@ class Synthesizer {
     int blocked = 0;         // counterexamples handed back to the discrete layer
     long long tree_nodes = 0;
     double bmc_seconds = 0.0;
-    double emptiness_seconds = 0.0;  // the unbounded emptiness check (emptiness.h), if run
+    /// The unbounded emptiness check (emptiness.h) on the solve's thread, or waiting for the
+    /// proof thread's answer.
+    double emptiness_seconds = 0.0;
+    /// The proof thread's run (threads >= 2), beside the rest: not part of total_seconds' sum.
+    double proof_thread_seconds = 0.0;
     double search_seconds = 0.0;    // Sparse-RRT
     double convex_seconds = 0.0;    // convex stage
     int convex_plans = 0;           // abstract paths the convex stage tried
@@ -112,6 +127,7 @@ class Synthesizer {
       visit("tree_nodes", tree_nodes);
       visit("bmc_seconds", bmc_seconds);
       visit("emptiness_seconds", emptiness_seconds);
+      visit("proof_thread_seconds", proof_thread_seconds);
       visit("search_seconds", search_seconds);
       visit("convex_seconds", convex_seconds);
       visit("convex_plans", convex_plans);
@@ -159,6 +175,7 @@ class Synthesizer {
 
   /// Throws std::invalid_argument for invalid options.
   Synthesizer(const Problem& problem, const Options& options);
+  ~Synthesizer();
   Synthesizer(const Synthesizer&) = delete;
   Synthesizer& operator=(const Synthesizer&) = delete;
 
@@ -174,6 +191,11 @@ class Synthesizer {
 
   const Problem& problem_;
   Options options_;
+  int threads_ = 1;  // options_.threads resolved
+  /// During Solve (threads >= 2): the proof thread, once started, and its flag (raised on a
+  /// proof; the solve's stop flag watches it).
+  std::unique_ptr<internal::ProofThread> proof_thread_;
+  std::atomic<bool> proof_raised_{false};
   /// During Solve: why the stop flag is up (interrupted, or the time limit).
   std::function<std::string()> stop_reason_;
   std::function<void(const Iteration&)> progress_;

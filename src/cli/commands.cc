@@ -3,6 +3,7 @@
 #include "cli/sigint.h"
 #include "cli/simulate_command.h"
 
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -35,6 +36,18 @@ CLI::Validator NumberAtLeast(double lowest, bool strict) {
       strict ? "POSITIVE" : "NONNEGATIVE");
 }
 const CLI::Validator kPositive = NumberAtLeast(0.0, true);
+// An integer in [lo, hi], said in one line.
+CLI::Validator IntegerIn(long lo, long hi) {
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        char* end = nullptr;
+        errno = 0;
+        const long v = std::strtol(text.c_str(), &end, 10);
+        if (!text.empty() && end && *end == '\0' && errno == 0 && v >= lo && v <= hi) return {};
+        return "must be an integer in " + std::to_string(lo) + ".." + std::to_string(hi) + ", got '" + text + "'";
+      },
+      "INT in " + std::to_string(lo) + ".." + std::to_string(hi));
+}
 const CLI::Validator kNonNegative = NumberAtLeast(0.0, false);
 
 int Check(const std::string& spec_path, int paths) {
@@ -125,6 +138,8 @@ int Solve(const SolveArgs& a) {
   if (a.no_noise_margin) opt.noise_margin = false;
   if (a.no_margin_fallback) opt.noise_margin_fallback = false;
   if (a.noise_margin_eps_factor) opt.noise_margin_eps_factor = *a.noise_margin_eps_factor;
+  if (a.threads) opt.threads = *a.threads;
+  if (a.restart_unit) opt.restart_unit = *a.restart_unit;
   if (a.stage == "convex_first") opt.rrt_first_samples = 0;
   std::string why;
   if (!opt.IsValid(&why)) throw SpecError("idprtl solve", "", why);
@@ -208,6 +223,15 @@ void Commands::Register(CLI::App& app) {
   solve->add_option("--noise-margin-eps-factor", solve_.noise_margin_eps_factor,
                     "the margin's atoms hold at chance 1 - FACTOR eps (default 2; 1: the spec's own level)")
       ->check(kPositive);
+  solve->add_option("--threads", solve_.threads,
+                    "threads of the solve: with 2 or more the proof (the unbounded emptiness check) runs beside "
+                    "the search, and the first conclusive answer wins (default: the hardware's count, at most 4; "
+                    "docs/anytime_search.md)")
+      ->check(IntegerIn(1, 256));
+  solve->add_option("--restart-unit", solve_.restart_unit,
+                    "Sparse-RRT restarts: a path's searches form runs of Luby lengths times this many searches, "
+                    "each run a fresh tree (default 4; 0: never restart; docs/anytime_search.md)")
+      ->check(IntegerIn(0, 1000000));
   solve->add_option("--plot", solve_.plot, "also write an SVG plot of the plan");
   solve->add_flag("--quiet,-q", solve_.quiet, "no progress lines on stderr");
   solve->callback([this] { chosen_ = [this] { return Solve(solve_); }; });

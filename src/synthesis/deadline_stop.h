@@ -5,7 +5,8 @@
 // a single long Z3 check or LP could run far past it (the belief stepping stones: 447 s of a
 // 60 s limit). A DeadlineStop raises its own flag when the caller's flag is raised or when the
 // deadline passes, whichever comes first; the synthesizer hands that flag down instead of the
-// caller's, and tells the two apart by the caller's flag.
+// caller's, and tells the two apart by the caller's flag. A third source may raise it too: the
+// proof thread's flag (synthesis/proof_thread.h), when a proof ends the solve.
 
 #include <atomic>
 #include <chrono>
@@ -20,8 +21,9 @@ class DeadlineStop {
   using Clock = std::chrono::steady_clock;
   static constexpr std::chrono::milliseconds kPoll{5};
 
-  DeadlineStop(const std::atomic<bool>* caller, Clock::time_point deadline)
-      : caller_(caller), deadline_(deadline), thread_([this] { Watch(); }) {}
+  DeadlineStop(const std::atomic<bool>* caller, Clock::time_point deadline,
+               const std::atomic<bool>* also = nullptr)
+      : caller_(caller), also_(also), deadline_(deadline), thread_([this] { Watch(); }) {}
   ~DeadlineStop() {
     {
       std::lock_guard<std::mutex> lock(mutex_);
@@ -42,7 +44,7 @@ class DeadlineStop {
   void Watch() {
     std::unique_lock<std::mutex> lock(mutex_);
     while (!done_) {
-      if (caller_raised() || Clock::now() >= deadline_) {
+      if (caller_raised() || (also_ && also_->load()) || Clock::now() >= deadline_) {
         raised_ = true;
         return;
       }
@@ -52,6 +54,7 @@ class DeadlineStop {
   }
 
   const std::atomic<bool>* caller_;
+  const std::atomic<bool>* also_;
   const Clock::time_point deadline_;
   std::atomic<bool> raised_{false};
   std::mutex mutex_;

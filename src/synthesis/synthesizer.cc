@@ -29,6 +29,7 @@
 #include "bmc/explicit_first_path.h"
 #include "synthesis/deadline_stop.h"
 #include "synthesis/refinement.h"
+#include "synthesis/proof_thread.h"
 #include "synthesis/retry_schedule.h"
 
 namespace idprtl {
@@ -123,6 +124,7 @@ bool Synthesizer::Options::IsValid(std::string* error) const {
     return *error = "noise_margin_eps_factor must be a positive number", false;
   if (margin_only_attempts < 0) return *error = "margin_only_attempts must be non-negative", false;
   if (restart_unit < 0) return *error = "restart_unit must be non-negative", false;
+  if (threads < 0 || threads > 256) return *error = "threads must be in 1..256 (or 0: automatic)", false;
   return true;
 }
 
@@ -130,7 +132,10 @@ Synthesizer::Synthesizer(const Problem& problem, const Options& options)
     : problem_(problem), options_(options) {
   std::string error;
   if (!options_.IsValid(&error)) throw std::invalid_argument("Synthesizer::Options: " + error);
+  threads_ = options_.threads > 0 ? options_.threads : internal::AutomaticThreads();
 }
+
+Synthesizer::~Synthesizer() = default;
 
 std::string Synthesizer::Result::BriefReport() const {
   std::ostringstream os;
@@ -193,8 +198,10 @@ Synthesizer::Result Synthesizer::Solve() {
   const Clock::time_point start = Clock::now();
   Result result;
   const std::atomic<bool>* caller = options_.stop;
+  proof_raised_ = false;
   internal::DeadlineStop deadline(
-      caller, start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options_.time_limit)));
+      caller, start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options_.time_limit)),
+      &proof_raised_);
   options_.stop = deadline.flag();
   stop_reason_ = [&] {
     return deadline.caller_raised() ? std::string("interrupted")
@@ -203,8 +210,19 @@ Synthesizer::Result Synthesizer::Solve() {
   try {
     result = SolveInto(&result);
   } catch (const Interrupted&) {
-    result.status = Status::kUnknown;
-    result.message = stop_reason_();
+    if (proof_thread_ && proof_thread_->proved()) {
+      // The proof thread's flag stopped a stage: its proof is the verdict.
+      const EmptinessResult proof = *proof_thread_->Wait(nullptr);
+      result.status = Status::kInfeasible;
+      result.proof = proof.proof;
+      result.proof_detail = proof.proof_detail;
+      result.message = proof.proof == "covariance-lower-bound"
+                           ? "no belief of any plan can satisfy the formula (covariance lower bound)"
+                           : "the abstraction has no run that satisfies the formula, of any length";
+    } else {
+      result.status = Status::kUnknown;
+      result.message = stop_reason_();
+    }
     result.plan.reset();
     result.statistics.total_seconds = Since(start);
   } catch (const SteeringUnavailable& e) {
@@ -213,6 +231,10 @@ Synthesizer::Result Synthesizer::Solve() {
     result.message = std::string("the continuous layer cannot run: ") + e.what();
     result.plan.reset();
     result.statistics.total_seconds = Since(start);
+  }
+  if (proof_thread_) {
+    result.statistics.proof_thread_seconds = proof_thread_->seconds();
+    proof_thread_.reset();  // stops the check if it still runs, and joins
   }
   options_.stop = caller;
   stop_reason_ = nullptr;
@@ -252,38 +274,76 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
   auto planner = std::make_unique<DiscretePlanner>(problem_, bmc_options);
   FeasibilitySearch search(problem_);
   std::optional<EmptinessResult> emptiness;
-  // The unbounded check, run at most once: when BMC runs out, or when the first proposal
-  // fails in the search (then the solve is not a quick one anyway). Returns true if it
-  // proved the problem infeasible.
-  // `up_front`: the run before any proposal, for its witness; it gets at most 1 s of the share
+  // The unbounded check (emptiness.h), run at most once on this thread, or on a thread of its
+  // own beside the search (threads >= 2, synthesis/proof_thread.h).
+  // With one thread, as before: when BMC runs out, or when the first proposal fails in the
+  // search (then the solve is not a quick one anyway), with a share of the time limit as its
+  // wall-clock budget (10 %, at least 1 s: on large products, e.g. 8 robots with 24
+  // subformulas, the enumeration of cells can take minutes; giving up only loses the proof).
+  // `kUpFront`: the run before any proposal, for its witness; it gets at most 1 s of the share
   // (on 8 robots the enumeration does not finish in 3 s, which then only delayed the solve),
   // and if it gave up, the run when BMC runs out gets the whole share again.
+  // With threads: the up-front run is the same (its witness decides the first proposal, so it
+  // must not race); the thread starts where the single-threaded solve would run the check
+  // (or after an up-front run that gave up), with the whole time left, and the solve goes on
+  // beside it. Where the solve needs the answer to go on (kNeeded: BMC ran out before any
+  // counterexample) it waits for it; elsewhere (kIfReady) it only takes a finished answer.
+  // Returns true if the check proved the problem infeasible (result.proof set).
+  enum class Need { kUpFront, kNeeded, kIfReady };
+  const bool proof_thread_allowed = threads_ >= 2;
   bool emptiness_short = false;
-  auto check_emptiness = [&](bool up_front = false) -> bool {
-    if (emptiness && !(emptiness_short && !up_front && emptiness->status == EmptinessResult::Status::kTooLarge))
-      return false;
-    const Clock::time_point t0 = Clock::now();
-    // A share of the time limit (10 %, at least 1 s): on large products (e.g. 8 robots, 24
-    // subformulas) the enumeration of cells can take minutes; giving up only loses the proof.
-    EmptinessOptions eo;
-    // The share is CPU time of this thread, so that a loaded machine does not cut a proof
-    // the same solve finds on an idle one; the wall clock only by the time limit.
-    const double share = std::max(1.0, 0.1 * options_.time_limit);
-    eo.cpu_budget_seconds = up_front ? std::min(1.0, share) : share;
-    eo.time_budget_seconds = std::max(0.05, remaining());
-    eo.stop = options_.stop;
-    emptiness_short = up_front && share > 1.0;
-    emptiness = CheckEmptiness(problem_, eo);
-    st.emptiness_seconds += Since(t0);
+  auto take_emptiness = [&](EmptinessResult r) {
+    emptiness = std::move(r);
     if (emptiness->status != EmptinessResult::Status::kEmpty) return false;
     result.proof = emptiness->proof;
     result.proof_detail = emptiness->proof_detail;
     return true;
   };
+  auto start_proof_thread = [&] {
+    if (proof_thread_) return;
+    EmptinessOptions eo;
+    eo.time_budget_seconds = std::max(0.05, remaining());
+    proof_thread_ = std::make_unique<internal::ProofThread>(problem_, eo, &proof_raised_);
+  };
+  auto check_emptiness = [&](Need need = Need::kIfReady) -> bool {
+    const bool settled = emptiness && !(emptiness_short && need != Need::kUpFront &&
+                                        emptiness->status == EmptinessResult::Status::kTooLarge);
+    if (settled) return false;
+    if (need != Need::kUpFront && proof_thread_allowed) {
+      start_proof_thread();
+      if (need == Need::kIfReady && !proof_thread_->done()) return false;
+      const Clock::time_point t0 = Clock::now();
+      std::optional<EmptinessResult> r = proof_thread_->Wait(options_.stop);
+      st.emptiness_seconds += Since(t0);
+      if (!r) throw Interrupted();  // the stop flag (Solve reports a proof if there is one)
+      emptiness_short = false;
+      return take_emptiness(std::move(*r));
+    }
+    const Clock::time_point t0 = Clock::now();
+    EmptinessOptions eo;
+    const double share = std::max(1.0, 0.1 * options_.time_limit);
+    eo.time_budget_seconds = std::max(0.05, std::min(remaining(), need == Need::kUpFront ? std::min(1.0, share) : share));
+    eo.stop = options_.stop;
+    emptiness_short = need == Need::kUpFront && (share > 1.0 || proof_thread_allowed);
+    EmptinessResult r = CheckEmptiness(problem_, eo);
+    st.emptiness_seconds += Since(t0);
+    const bool proved = take_emptiness(std::move(r));
+    if (!proved && proof_thread_allowed && emptiness->status == EmptinessResult::Status::kTooLarge) start_proof_thread();
+    return proved;
+  };
   auto infeasible_by_proof = [&] {
     return finish(Status::kInfeasible, result.proof == "covariance-lower-bound"
                                            ? "no belief of any plan can satisfy the formula (covariance lower bound)"
                                            : "the abstraction has no run that satisfies the formula, of any length");
+  };
+  // A raised stop flag ends the solve: with the proof thread's proof if it has one (its flag
+  // raised the stop flag), else `unknown` with the reason (interrupted, the time limit).
+  auto on_stop = [&] {
+    if (proof_thread_ && proof_thread_->proved()) {
+      take_emptiness(*proof_thread_->Wait(nullptr));
+      return infeasible_by_proof();
+    }
+    return finish(Status::kUnknown, stop_reason_());
   };
   ConvexStage convex(problem_);
   // The convex stage is deterministic in the (merged) abstract path: a path it failed on is
@@ -358,7 +418,7 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
       }
     }
     if (non_constant >= 7 && !first_proposal) {
-      if (check_emptiness(/*up_front=*/true)) return infeasible_by_proof();
+      if (check_emptiness(Need::kUpFront)) return infeasible_by_proof();
       if (emptiness->status == EmptinessResult::Status::kNonEmpty) {
         AbstractPath w = *emptiness->witness;
         if (automatic_bound && w.bound > bmc_options.max_bound) {
@@ -389,7 +449,7 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
   std::map<std::string, int> loop_only_failures;  // of them, the last ones in a row that only missed the loop
   constexpr int kLoopOnlyFailuresBeforeRefining = 3;
   for (int iteration = 0;; ++iteration) {
-    if (stopped()) return finish(Status::kUnknown, stop_reason_());
+    if (stopped()) return on_stop();
     if (remaining() <= 0) return finish(Status::kUnknown, "time limit of " + std::to_string(options_.time_limit) + " s reached");
 
     Clock::time_point t = Clock::now();
@@ -440,14 +500,14 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
     st.bmc_seconds += Since(t);
     st.bound = proposal.bound;
     if (proposal.status == DiscretePlanner::Status::kUnknown) {
-      if (stopped()) return finish(Status::kUnknown, stop_reason_());
+      if (stopped()) return on_stop();
       return finish(Status::kUnknown, remaining() <= 0 ? "time limit reached in the discrete layer (" + proposal.message + ")"
                                                        : "discrete layer: " + proposal.message);
     }
     if (proposal.status == DiscretePlanner::Status::kExhausted) {
       if (st.blocked == 0) {
         // Only a bound-free argument is a proof (plan-format 1.1); "none up to K" is unknown.
-        if (check_emptiness()) return infeasible_by_proof();
+        if (check_emptiness(Need::kNeeded)) return infeasible_by_proof();
         if (automatic_bound && emptiness->status == EmptinessResult::Status::kNonEmpty &&
             emptiness->witness->bound > bmc_options.max_bound) {
           // The abstraction has a path, deeper than BMC looked: look as deep as it needs,
@@ -500,7 +560,8 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
         continue;
       }
       // Only exact counterexamples (the convex stage's infeasible LPs) exclude the paths left:
-      // more time does not change that.
+      // more time does not change that, but the proof may still come (it is waited for).
+      if (check_emptiness(Need::kNeeded)) return infeasible_by_proof();
       const std::string n = std::to_string(st.blocked) + (st.blocked == 1 ? " counterexample" : " counterexamples");
       if (proposal.no_path_at_any_bound)
         return finish(Status::kUnknown, "every abstract path, at every bound, is excluded by exact counterexamples of the "
@@ -574,7 +635,7 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
                           (quick.margin_fallback ? "; without the noise margin" : "") + ")",
                       "plan found and verified: ");
       }
-      if (quick.status == FeasibilitySearch::Status::kStopped) return finish(Status::kUnknown, stop_reason_());
+      if (quick.status == FeasibilitySearch::Status::kStopped) return on_stop();
       if (remaining() <= 0) return finish(Status::kUnknown, "time limit of " + std::to_string(options_.time_limit) + " s reached");
     }
     if (options_.convex_stage) {
@@ -597,7 +658,7 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
                       "feasible (convex stage: " + std::to_string(lp.lp_solves) + " LPs, " + std::to_string(lp.seconds) + " s)",
                       "plan found by the convex stage and verified: ");
       }
-      if (stopped()) return finish(Status::kUnknown, stop_reason_());
+      if (stopped()) return on_stop();
       if (lp.status == ConvexStage::Status::kInfeasible && constant_noise && lp.failed_cell >= 0) {
         // Exact for the durations tried: the LP without disjunctive constraints has no solution.
         st.iterations = searches;
@@ -639,7 +700,7 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
       return accept({found.plan, found.verification}, "sparse_rrt",
                     convex_note + (found.margin_fallback ? "feasible (without the noise margin)" : "feasible"),
                     "plan found and verified: ");
-    if (found.status == FeasibilitySearch::Status::kStopped) return finish(Status::kUnknown, stop_reason_());
+    if (found.status == FeasibilitySearch::Status::kStopped) return on_stop();
     if (found.status == FeasibilitySearch::Status::kTimeout || remaining() <= 0) {
       it.outcome = "time limit";
       it.elapsed = Since(start);
@@ -723,7 +784,7 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
         if (progress_) progress_(it);
         return infeasible_by_proof();
       }
-      if (stopped()) return finish(Status::kUnknown, stop_reason_());
+      if (stopped()) return on_stop();
       if (ro.kind != RK::kNotTried) convex_note += "refinement: " + ro.message + "; ";
       if (attempts_left && remaining() > 0) {
         search_again();
