@@ -9,17 +9,16 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
-#include <signal.h>
-
 #include <atomic>
 #include <chrono>
-#include <condition_variable>
-#include <exception>
+#include <cmath>
+#include <fstream>
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <sstream>
 #include <string>
-#include <thread>
+#include <type_traits>
 #include <unordered_set>
 #include <vector>
 
@@ -33,6 +32,7 @@
 #include "idprtl/synthesis.h"
 #include "idprtl/verify.h"
 #include "idprtl/version.h"
+#include "watch.h"
 
 namespace py = pybind11;
 using namespace pybind11::literals;
@@ -41,6 +41,28 @@ namespace idprtl::python {
 namespace {
 
 using ProblemPtr = std::shared_ptr<Problem>;
+
+// Every Problem handed to Python is one of these: the spec's text is kept for pickling
+// (a Problem pickles as its text and source name, idprtl/api.py).
+struct PyProblem : Problem {
+  PyProblem(Problem p, std::string text) : Problem(std::move(p)), spec_text(std::move(text)) {}
+  std::string spec_text;
+};
+const std::string& SpecText(const Problem& p) { return static_cast<const PyProblem&>(p).spec_text; }
+
+ProblemPtr ProblemFromText(const std::string& text, const std::string& file_name) {
+  return std::make_shared<PyProblem>(ParseSpec(text, file_name), text);
+}
+
+// LoadSpec (spec.h), keeping the text.
+ProblemPtr ProblemFromFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw SpecError(path, "", "cannot open file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) throw SpecError(path, "", "cannot read file");
+  return ProblemFromText(ss.str(), path);
+}
 
 // Noise models with expressions must not be evaluated from two threads at once (problem.h),
 // and several Python threads may use one Problem (the GIL is released): a call that finds the
@@ -122,6 +144,8 @@ std::vector<Eigen::VectorXd> ToRows(const py::array_t<double, py::array::forceca
   for (py::ssize_t k = 0; k < a.shape(0); ++k) {
     Eigen::VectorXd v(width);
     for (int i = 0; i < width; ++i) v(i) = r(k, i);
+    if (!v.allFinite())
+      throw py::value_error(std::string(what) + ": row " + std::to_string(k) + " is not finite");
     rows.push_back(std::move(v));
   }
   return rows;
@@ -142,7 +166,7 @@ struct PyResult {
   Synthesizer::Status status = Synthesizer::Status::kUnknown;
   std::string message, brief;
   Synthesizer::Statistics statistics;
-  double wall_seconds = 0.0;  // see RunSolve
+  double wall_seconds = 0.0;  // the C++ solve's wall clock (SolveCall)
   std::shared_ptr<PyPlan> plan;  // null unless feasible
 };
 
@@ -168,165 +192,48 @@ py::dict StatisticsDict(const Synthesizer::Statistics& s, double wall_seconds) {
   return d;
 }
 
-// The size checks of `idprtl verify` / `simulate`: a plan that does not fit the spec is bad
-// input (SpecError), not an invalid plan.
-void CheckFits(const Problem& pb, const PyPlan& pp) { CheckPlanFitsProblem(pb, pp.plan(), pp.source); }
+// The checks of `idprtl verify` / `simulate`: a plan that does not fit the spec is bad input
+// (SpecError), not an invalid plan. Where the command line warns about a plan made for
+// another spec (by name), Python raises: a plan of another spec is a mistake.
+void CheckFits(const Problem& pb, const PyPlan& pp) {
+  if (!pp.file->spec.empty() && pp.file->spec != pb.name)
+    throw SpecError(pp.source, "spec",
+                    "the plan was made for spec '" + pp.file->spec + "', not for '" + pb.name + "'");
+  CheckPlanFitsProblem(pb, pp.plan(), pp.source);
+}
 
 // ---------------------------------------------------------------------------- solve
 
-unsigned long g_main_thread = 0;  // threading.main_thread().ident
+// ---------------------------------------------------------------------------- solve
 
-// Ctrl-C during a solve (or a simulation: the same, but the call then raises KeyboardInterrupt)
-// on the main thread. Python runs its signal handlers only on the main
-// thread, and only between bytecodes, so nothing would notice a Ctrl-C while the solve runs.
-//  - Python's handler for SIGINT is its default one (KeyboardInterrupt; scripts, notebooks):
-//    for the solve, a C handler takes SIGINT over and raises the solve's stop flag (as `idprtl
-//    solve` does); the solve ends `unknown` / "interrupted". The solve runs on this thread, so
-//    the call costs no thread switch. A Ctrl-C that comes when the solve has finished anyway
-//    is handed to Python (KeyboardInterrupt, as without idprtl).
-//  - Python has another handler for it (a program's own): the solve runs on a second thread
-//    while this one calls PyErr_CheckSignals every 20 ms (so every Python handler runs in
-//    time); an exception a handler raises stops the solve and is raised after it (a
-//    KeyboardInterrupt gives `unknown` / "interrupted" as above).
-//  - SIGINT ignored or at its system default, or not the main thread: nothing to watch.
-std::atomic<bool>* volatile g_sigint_stop = nullptr;
-extern "C" void OnSigint(int) {
-  if (std::atomic<bool>* stop = g_sigint_stop) stop->store(true);
+[[noreturn]] void RaiseKeyboardInterrupt(const char* attr, py::object value) {
+  py::object exc = py::reinterpret_borrow<py::object>(PyExc_KeyboardInterrupt)();
+  exc.attr(attr) = std::move(value);
+  PyErr_SetObject(PyExc_KeyboardInterrupt, exc.ptr());
+  throw py::error_already_set();
 }
 
-enum class SigintWatch { kNone, kTakeOver, kPoll };
-
-SigintWatch HowToWatchSigint() {
-  if (PyThread_get_thread_ident() != g_main_thread) return SigintWatch::kNone;
-  static py::object* signal_module = new py::object(py::module_::import("signal"));  // leaked
-  const py::object handler = signal_module->attr("getsignal")(signal_module->attr("SIGINT"));
-  if (handler.is(signal_module->attr("default_int_handler"))) return SigintWatch::kTakeOver;
-  if (handler.is_none() || handler.is(signal_module->attr("SIG_IGN")) ||
-      handler.is(signal_module->attr("SIG_DFL")))
-    return SigintWatch::kNone;
-  return SigintWatch::kPoll;
+// An exception kept from a callback, a handler or is_set() is raised; a KeyboardInterrupt
+// carries `value` as `attr` (the partial result), as one from Ctrl-C does.
+void RaiseWatched(Watched* w, const char* attr, const py::object& value) {
+  if (w->error) {
+    if (w->error.Is(PyExc_KeyboardInterrupt) && PyExceptionInstance_Check(w->error.value.ptr()))
+      w->error.value.attr(attr) = value;
+    w->error.Raise();
+  }
+  if (w->sigint) RaiseKeyboardInterrupt(attr, value);
 }
 
-// Runs `body` (a solve or a simulation that polls `*stop`) with Ctrl-C watched as above, the
-// GIL released. `*sigint` tells whether the flag was raised by a Ctrl-C: SIGINT taken over, or
-// a KeyboardInterrupt that a program's handler raised. Another exception from such a handler
-// is raised after the body ends; an exception from the body is rethrown.
-template <class R, class Body>
-R RunWatchingSigint(std::atomic<bool>* stop, Body body, bool* sigint) {
-  *sigint = false;
-  const SigintWatch watch = HowToWatchSigint();
-  if (watch == SigintWatch::kNone) {
-    py::gil_scoped_release release;
-    return body();
-  }
-  if (watch == SigintWatch::kTakeOver) {
-    struct sigaction ours {}, theirs {};
-    ours.sa_handler = OnSigint;
-    sigemptyset(&ours.sa_mask);
-    R r;
-    g_sigint_stop = stop;
-    sigaction(SIGINT, &ours, &theirs);
-    {
-      struct Restore {  // also when the body throws
-        struct sigaction* theirs;
-        ~Restore() {
-          sigaction(SIGINT, theirs, nullptr);
-          g_sigint_stop = nullptr;
-        }
-      } restore{&theirs};
-      py::gil_scoped_release release;
-      r = body();
-    }
-    *sigint = stop->load();
-    return r;
-  }
-  R result;
-  std::exception_ptr failure;
-  std::mutex mu;
-  std::condition_variable cv;
-  bool done = false;
-  PyObject *type = nullptr, *value = nullptr, *trace = nullptr;
-  PyThreadState* state = PyEval_SaveThread();
-  std::thread worker([&] {
-    try {
-      result = body();
-    } catch (...) {
-      failure = std::current_exception();
-    }
-    std::lock_guard<std::mutex> lock(mu);
-    done = true;
-    cv.notify_one();
-  });
-  {
-    std::unique_lock<std::mutex> lock(mu);
-    while (!cv.wait_for(lock, std::chrono::milliseconds(20), [&] { return done; })) {
-      if (stop->load()) continue;
-      lock.unlock();
-      PyEval_RestoreThread(state);
-      if (PyErr_CheckSignals() != 0) {
-        PyErr_Fetch(&type, &value, &trace);
-        stop->store(true);
-      }
-      state = PyEval_SaveThread();
-      lock.lock();
-    }
-  }
-  worker.join();
-  PyEval_RestoreThread(state);
-  if (type && !PyErr_GivenExceptionMatches(type, PyExc_KeyboardInterrupt)) {
-    PyErr_Restore(type, value, trace);
-    throw py::error_already_set();
-  }
-  *sigint = type != nullptr;
-  Py_XDECREF(type);
-  Py_XDECREF(value);
-  Py_XDECREF(trace);
-  if (failure) std::rethrow_exception(failure);
-  return result;
+py::dict IterationDict(const Synthesizer::Iteration& it) {
+  return py::dict("iteration"_a = it.index, "bound"_a = it.bound, "cells"_a = it.cells,
+                  "deepest_cell"_a = it.deepest_cell, "vertices"_a = it.vertices,
+                  "success"_a = it.success, "outcome"_a = it.outcome, "path"_a = it.path,
+                  "elapsed"_a = it.elapsed);
 }
 
-// A solve interrupted by Ctrl-C returns `unknown` / "interrupted" (as `idprtl solve` does); a
-// Ctrl-C that came when the solve had finished anyway is handed to Python (KeyboardInterrupt,
-// as without idprtl).
-Synthesizer::Result RunSolve(const Problem& pb, Synthesizer::Options opt, double* wall_seconds) {
-  std::atomic<bool> stop{false};
-  opt.stop = &stop;
-  auto solve = [&] {
-    const auto start = std::chrono::steady_clock::now();
-    Synthesizer::Result r;
-    {
-      Synthesizer synth(pb, opt);  // options were checked by the caller
-      r = synth.Solve();
-    }
-    *wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    return r;
-  };
-  bool sigint = false;
-  Synthesizer::Result r = RunWatchingSigint<Synthesizer::Result>(&stop, solve, &sigint);
-  if (sigint) {
-    if (r.status == Synthesizer::Status::kUnknown) r.message = "interrupted";
-    else PyErr_SetInterrupt();
-  }
-  return r;
-}
-
-PyResult SolveCall(const ProblemPtr& pb, std::optional<std::uint64_t> seed,
-               std::optional<double> time_limit, std::optional<int> max_bound,
-               std::optional<int> samples) {
-  Synthesizer::Options opt = Synthesizer::Options::FromProblem(*pb);
-  if (seed) opt.seed = *seed;
-  if (time_limit) opt.time_limit = *time_limit;
-  // As on the command line, a given bound is at least 1; None means the spec's or automatic.
-  if (max_bound && *max_bound < 1) throw py::value_error("solve: max_bound must be at least 1 (None: automatic)");
-  if (max_bound) opt.max_bound = *max_bound;
-  if (samples) opt.samples = *samples;
-  std::string why;
-  if (!opt.IsValid(&why)) throw py::value_error("solve: " + why);
-  Private priv;
-  double wall = 0.0;
-  Synthesizer::Result r = RunSolve(priv.Of(*pb), opt, &wall);
+PyResult MakeResult(const Problem& pb, const Synthesizer::Result& r, double wall) {
   PyResult out;
-  out.file = std::make_shared<PlanFile>(r.ToPlanFile(*pb));
+  out.file = std::make_shared<PlanFile>(r.ToPlanFile(pb));
   out.status = r.status;
   out.message = r.message;
   out.brief = r.BriefReport();
@@ -336,12 +243,100 @@ PyResult SolveCall(const ProblemPtr& pb, std::optional<std::uint64_t> seed,
   return out;
 }
 
-std::shared_ptr<PyPlan> LoadPlan(const std::string& path) {
-  auto file = std::make_shared<PlanFile>(ReadPlanFile(path));
+// The seconds a time limit may have (a duration in nanoseconds holds 292 years).
+constexpr double kMaxTimeLimit = 1e9;
+
+// A Ctrl-C (on the main thread) stops the solve and raises KeyboardInterrupt, its `result` the
+// Result so far (usually `unknown` / "interrupted"), also when the solve had just finished. A
+// set cancel token ends the solve `unknown` / "cancelled" (returned). `progress` (None: none)
+// is called with the GIL after every iteration; an exception from it stops the solve and is
+// raised.
+py::object SolveCall(const ProblemPtr& pb, std::optional<std::uint64_t> seed,
+                     std::optional<double> time_limit, std::optional<int> max_bound,
+                     std::optional<int> samples, py::object progress, py::object cancel) {
+  Synthesizer::Options opt = Synthesizer::Options::FromProblem(*pb);
+  if (seed) opt.seed = *seed;
+  if (time_limit && !(*time_limit <= kMaxTimeLimit))
+    throw py::value_error("solve: time_limit must be a number of seconds, at most 1e9");
+  if (time_limit) opt.time_limit = *time_limit;
+  // As on the command line, a given bound is at least 1; None means the spec's or automatic.
+  if (max_bound && *max_bound < 1) throw py::value_error("solve: max_bound must be at least 1 (None: automatic)");
+  if (max_bound) opt.max_bound = *max_bound;
+  if (samples) opt.samples = *samples;
+  std::string why;
+  if (!opt.IsValid(&why)) throw py::value_error("solve: " + why);
+  if (!progress.is_none() && !PyCallable_Check(progress.ptr()))
+    throw py::type_error("solve: progress must be callable (or None)");
+  if (!cancel.is_none() && !py::hasattr(cancel, "is_set"))
+    throw py::type_error("solve: cancel must have an is_set() method (e.g. a threading.Event), or be None");
+  std::atomic<bool> stop{false};
+  opt.stop = &stop;
+  Private priv;
+  const Problem& problem = priv.Of(*pb);
+  Watched w;
+  double wall = 0.0;
+  auto solve = [&] {
+    const auto start = std::chrono::steady_clock::now();
+    Synthesizer::Result r;
+    {
+      Synthesizer synth(problem, opt);  // options were checked above
+      if (!progress.is_none())
+        synth.set_progress([&](const Synthesizer::Iteration& it) {
+          py::gil_scoped_acquire gil;
+          if (w.error) return;
+          try {
+            progress(IterationDict(it));
+          } catch (py::error_already_set& e) {
+            w.error.Catch(e);
+            stop.store(true);
+          }
+        });
+      r = synth.Solve();
+    }
+    wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return r;
+  };
+  Synthesizer::Result r = RunWatched<Synthesizer::Result>(&stop, cancel, solve, &w);
+  if (w.cancelled && !w.sigint && !w.error && r.status == Synthesizer::Status::kUnknown &&
+      r.message == "interrupted")
+    r.message = "cancelled";
+  py::object result = py::cast(MakeResult(*pb, r, wall));
+  RaiseWatched(&w, "result", result);
+  return result;
+}
+
+// The pickled state of a Result (idprtl/api.py): its plan file, message, one-line report,
+// statistics (a dict, as .statistics gives it) and wall clock.
+PyResult ResultFromState(const std::string& json, const std::string& message,
+                         const std::string& brief, const py::dict& stats) {
+  PyResult out;
+  out.file = std::make_shared<PlanFile>(ParsePlanFile(json, "<pickle>"));
+  out.status = out.file->status == PlanStatus::kFeasible     ? Synthesizer::Status::kFeasible
+               : out.file->status == PlanStatus::kInfeasible ? Synthesizer::Status::kInfeasible
+                                                             : Synthesizer::Status::kUnknown;
+  out.message = message;
+  out.brief = brief;
+  // Visit hands out const references to the fields of `out.statistics`, which is not const.
+  out.statistics.Visit([&](const char* name, const auto& value) {
+    using T = std::decay_t<decltype(value)>;
+    if (stats.contains(name)) const_cast<T&>(value) = stats[name].cast<T>();
+  });
+  if (stats.contains("wall_seconds")) out.wall_seconds = stats["wall_seconds"].cast<double>();
+  if (out.file->plan) out.plan = std::make_shared<PyPlan>(PyPlan{out.file, "plan"});
+  return out;
+}
+
+std::shared_ptr<PyPlan> PlanOf(PlanFile pf, const std::string& source) {
+  auto file = std::make_shared<PlanFile>(std::move(pf));
   if (!file->plan)
-    throw SpecError(path, "plan",
+    throw SpecError(source, "plan",
                     std::string("the file has no plan (status '") + ToString(file->status) + "')");
-  return std::make_shared<PyPlan>(PyPlan{file, path});
+  return std::make_shared<PyPlan>(PyPlan{file, source});
+}
+
+std::shared_ptr<PyPlan> LoadPlan(const std::string& path) { return PlanOf(ReadPlanFile(path), path); }
+std::shared_ptr<PyPlan> LoadPlanString(const std::string& text, const std::string& file_name) {
+  return PlanOf(ParsePlanFile(text, file_name), file_name);
 }
 
 std::shared_ptr<PyPlan> MakePlan(const ProblemPtr& pb, const py::array_t<double, py::array::forcecast>& inputs,
@@ -356,6 +351,10 @@ std::shared_ptr<PyPlan> MakePlan(const ProblemPtr& pb, const py::array_t<double,
   if (loop_start && (*loop_start < 0 || *loop_start >= plan.steps()))
     throw py::value_error("Plan: loop_start must be in [0, " + std::to_string(plan.steps()) + ")");
   plan.beliefs = SimulatePlan(*pb, plan.inputs);
+  for (size_t k = 0; k < plan.beliefs.size(); ++k)
+    if (!plan.beliefs[k].mean.allFinite() || !plan.beliefs[k].covariance.allFinite())
+      throw py::value_error("Plan: inputs: the beliefs overflow at step " + std::to_string(k) +
+                            " (not finite); the inputs are too large");
   if (pb->execution.closed_loop()) AttachEstimates(*pb, &plan);  // F and D (plan-format 1.1)
   file->plan = std::move(plan);
   return std::make_shared<PyPlan>(PyPlan{file, "plan"});
@@ -381,19 +380,19 @@ py::object SimulateCall(const ProblemPtr& pb, const PyPlan& plan, int runs, std:
   opt.laps = laps;
   opt.feedback = feedback;
   opt.plan_source = plan.source;
-  // Ctrl-C (watched as for solve) stops the batch; the call then raises KeyboardInterrupt.
+  CheckFits(*pb, plan);
+  // Ctrl-C (watched as for solve) stops the batch; the call then raises KeyboardInterrupt,
+  // its `report` the report over the runs that finished (`"interrupted": true`).
   std::atomic<bool> stop{false};
   opt.stop = &stop;
-  bool sigint = false;
-  const std::string report = RunWatchingSigint<std::string>(
-      &stop, [&] { return Simulate(*pb, plan.plan(), opt, plan.file->discrete_cells).ToJson(*pb); }, &sigint);
-  if (sigint) {
-    PyErr_SetNone(PyExc_KeyboardInterrupt);
-    throw py::error_already_set();
-  }
+  Watched w;
+  const std::string text = RunWatched<std::string>(
+      &stop, py::none(), [&] { return Simulate(*pb, plan.plan(), opt, plan.file->discrete_cells).ToJson(*pb); }, &w);
   // Leaked on purpose: a static py::object would be released after the interpreter is gone.
   static py::object* loads = new py::object(py::module_::import("json").attr("loads"));
-  return (*loads)(report);
+  py::object report = (*loads)(text);
+  RaiseWatched(&w, "report", report);
+  return report;
 }
 
 py::list PredicateList(const Problem& pb) {
@@ -425,7 +424,7 @@ using namespace idprtl::python;
 PYBIND11_MODULE(_idprtl, m) {
   m.doc() = "idprtl: PRTL synthesis over Gaussian beliefs (C++ core; see the idprtl package)";
   m.attr("__version__") = kVersion;
-  g_main_thread = py::module_::import("threading").attr("main_thread")().attr("ident").cast<unsigned long>();
+  idprtl::python::g_main_thread = py::module_::import("threading").attr("main_thread")().attr("ident").cast<unsigned long>();
 
   // SpecError(ValueError): str() is the CLI's one-line message; .file, .key, .reason.
   // (Leaked on purpose, as `loads` above.)
@@ -444,6 +443,7 @@ PYBIND11_MODULE(_idprtl, m) {
 
   py::class_<Problem, std::shared_ptr<Problem>>(m, "Problem",
                                                 "A spec, loaded and checked (load_spec, load_spec_string)")
+      .def_property_readonly("spec_text", &SpecText, "the spec's YAML text, as loaded")
       .def_property_readonly("name", [](const Problem& p) { return p.name; })
       .def_property_readonly("description", [](const Problem& p) { return p.description; })
       .def_property_readonly("source", [](const Problem& p) { return p.source; })
@@ -476,7 +476,7 @@ PYBIND11_MODULE(_idprtl, m) {
       });
 
   py::class_<PyPlan, std::shared_ptr<PyPlan>>(m, "Plan", "A plan: inputs and its MLO beliefs")
-      .def(py::init(&MakePlan), "problem"_a, "inputs"_a, "loop_start"_a = py::none(),
+      .def(py::init(&MakePlan), "problem"_a.none(false), "inputs"_a.none(false), "loop_start"_a = py::none(),
            "A plan from inputs (H x m); the beliefs are computed from the problem's initial belief")
       .def_property_readonly("inputs", [](const PyPlan& p) { return Rows(p.plan().inputs); }, "H x m")
       .def_property_readonly("means", [](const PyPlan& p) { return Means(p.plan()); }, "H+1 x n (None if the file has none)")
@@ -534,21 +534,28 @@ PYBIND11_MODULE(_idprtl, m) {
       .def("__bool__", [](const PyResult& r) { return r.status == Synthesizer::Status::kFeasible; })
       .def("__repr__", [](const PyResult& r) { return "<idprtl.Result " + r.brief + ">"; });
 
-  m.def("load_spec", [](const std::string& path) -> std::shared_ptr<Problem> {
-    return std::make_shared<Problem>(LoadSpec(path));
-  }, "path"_a, "Reads and checks a spec file (YAML). Raises SpecError.");
-  m.def("load_spec_string", [](const std::string& text, const std::string& file_name) -> std::shared_ptr<Problem> {
-    return std::make_shared<Problem>(ParseSpec(text, file_name));
-  }, "text"_a, "file_name"_a = "<string>", "Same, from text; file_name is used in messages.");
-  m.def("solve", &SolveCall, "problem"_a, "seed"_a = 0, "time_limit"_a = 60.0, "max_bound"_a = py::none(),
-        "samples"_a = py::none(),
+  // The public functions are idprtl/api.py's wrappers of these (argument checks, paths,
+  // docstrings and signatures); these reject None for an object argument, never crash.
+  m.def("load_spec", &ProblemFromFile, "path"_a, "Reads and checks a spec file (YAML). Raises SpecError.");
+  m.def("load_spec_string", &ProblemFromText, "text"_a, "file_name"_a = "<string>",
+        "Same, from text; file_name is used in messages.");
+  m.def("solve", &SolveCall, "problem"_a.none(false), "seed"_a = 0, "time_limit"_a = 60.0,
+        "max_bound"_a = py::none(), "samples"_a = py::none(), "progress"_a = py::none(),
+        "cancel"_a = py::none(),
         "Synthesizes a plan. None for an argument: the spec's solver section, else the default.");
-  m.def("verify", &VerifyCall, "problem"_a, "plan"_a, "(valid, message) of the independent verifier");
-  m.def("simulate", &SimulateCall, "problem"_a, "plan"_a, "runs"_a = 1000, "seed"_a = 0,
-        "threads"_a = py::none(), py::kw_only(), "laps"_a = py::none(), "feedback"_a = true,
-        "Closed-loop Monte Carlo; the report as a dict (the `simulate --out` JSON)");
+  m.def("verify", &VerifyCall, "problem"_a.none(false), "plan"_a.none(false),
+        "(valid, message) of the independent verifier");
+  m.def("check_plan", [](const ProblemPtr& pb, const PyPlan& plan) { CheckFits(*pb, plan); },
+        "problem"_a.none(false), "plan"_a.none(false),
+        "SpecError unless the plan was made for this spec and fits it");
+  m.def("simulate", &SimulateCall, "problem"_a.none(false), "plan"_a.none(false), "runs"_a = 1000,
+        "seed"_a = 0, "threads"_a = py::none(), py::kw_only(), "laps"_a = py::none(),
+        "feedback"_a = true, "Closed-loop Monte Carlo; the report as a dict (the `simulate --out` JSON)");
+  m.def("result_from_state", &ResultFromState, "json"_a, "message"_a, "brief"_a, "statistics"_a);
   m.def("tune_process_allocator", &TuneProcessAllocator,
         "Process-wide malloc tuning for processes that solve many problems (idprtl/allocator.h); "
         "the sweep's workers call it. True if the C library accepted it.");
   m.def("load_plan", &LoadPlan, "path"_a, "Reads a plan file; SpecError if malformed or without a plan.");
+  m.def("load_plan_string", &LoadPlanString, "text"_a, "file_name"_a = "<string>",
+        "The same from the plan file's text; file_name is used in messages.");
 }

@@ -150,8 +150,14 @@ def test_a_plan_for_another_spec_is_bad_input(reach_avoid):
     quad = idprtl.load_spec(spec_path("quadrotor_inspection_both.yaml"))
     plan = idprtl.load_plan(spec_path("plans/quadrotor_inspection_both.json"))
     assert idprtl.verify(quad, plan)[0]
-    with pytest.raises(idprtl.SpecError, match=r"plan.inputs\[0\]: expected 2 inputs"):
+    # Made for another spec: said so (the command line only warns), before any size check.
+    with pytest.raises(idprtl.SpecError, match="spec: the plan was made for spec 'quadrotor-inspection-both', "
+                                               "not for 'reach-avoid'"):
         idprtl.verify(reach_avoid, plan)
+    # Renamed, it still does not fit: the size check.
+    renamed = idprtl.Plan.from_dict(dict(plan.to_dict(), spec=reach_avoid.name))
+    with pytest.raises(idprtl.SpecError, match=r"plan.inputs\[0\]: expected 2 inputs"):
+        idprtl.verify(reach_avoid, renamed)
 
 
 def test_verify_reports_what_the_cli_reports():
@@ -188,7 +194,7 @@ def test_simulate_is_reproducible_per_seed_and_equals_the_cli(tmp_path, reach_av
     loaded = idprtl.load_plan(str(plan_path))
     assert _timing_free(json.loads(out.read_text())) == _timing_free(
         idprtl.simulate(reach_avoid, loaded, runs=200, seed=5))
-    with pytest.raises(idprtl.SpecError, match="runs"):
+    with pytest.raises(ValueError, match="^simulate: runs must be at least 1, got 0$"):
         idprtl.simulate(reach_avoid, result.plan, runs=0)
 
 
@@ -242,8 +248,12 @@ import sys, time, idprtl
 problem = idprtl.load_spec(sys.argv[1])
 print("solving", flush=True)
 t = time.monotonic()
-r = idprtl.solve(problem, time_limit=60, max_bound=40, samples=200000)
-print(r.status, "|", r.message, "|", time.monotonic() - t, flush=True)
+try:
+    r = idprtl.solve(problem, time_limit=60, max_bound=40, samples=200000)
+    print("returned", "|", r.status, "|", r.message, "|", time.monotonic() - t, flush=True)
+except KeyboardInterrupt as e:
+    r = e.result
+    print("KeyboardInterrupt", "|", r.status, "|", r.message, "|", time.monotonic() - t, flush=True)
 """
 
 
@@ -261,8 +271,9 @@ def interrupted(script, spec):
 
 
 def test_ctrl_c_interrupts_a_solve(slow_spec):
-    status, message, seconds = interrupted(SLOW_SOLVE, slow_spec)
-    assert (status, message) == ("unknown", "interrupted")
+    # The Python convention: KeyboardInterrupt, with the partial Result on it.
+    raised, status, message, seconds = interrupted(SLOW_SOLVE, slow_spec)
+    assert (raised, status, message) == ("KeyboardInterrupt", "unknown", "interrupted")
     assert float(seconds) < 10
 
 

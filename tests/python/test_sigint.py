@@ -1,7 +1,9 @@
 """Ctrl-C at random moments: `idprtl solve` and Python's `solve` on a slow spec, each sent SIGINT
 at 20 seeded random moments, must end cleanly every time: exit 3 / `unknown` with the reason
-"interrupted" (never "internal error", exit 4, or a RuntimeError); `idprtl simulate` exits 3
-with a report over the runs that finished, Python's `simulate` raises KeyboardInterrupt.
+"interrupted" (never "internal error", exit 4, or a RuntimeError), where Python's `solve`
+raises KeyboardInterrupt with that Result as its `result`; `idprtl simulate` exits 3 with a
+report over the runs that finished, Python's `simulate` raises KeyboardInterrupt with that
+report as its `report`.
 
 The spec (tests/data/specs/sigint_narrow_passages.yaml) spends its first second or so in the
 up-front emptiness check (Z3) and the next seconds in the convex stage's LPs (CLP) and the
@@ -88,8 +90,12 @@ SOLVE_SCRIPT = """
 import sys, time, idprtl
 problem = idprtl.load_spec(sys.argv[1])
 print("solving", flush=True)
-r = idprtl.solve(problem, time_limit=60)
-print(r.status, "|", r.message, "|", time.monotonic(), flush=True)
+try:
+    r = idprtl.solve(problem, time_limit=60)
+    print("returned |", r.status, "|", r.message, "|", time.monotonic(), flush=True)
+except KeyboardInterrupt as e:
+    r = e.result
+    print("KeyboardInterrupt |", r.status, "|", r.message, "|", time.monotonic(), flush=True)
 """
 
 
@@ -98,7 +104,7 @@ def python(script, *args):
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
 
-def test_python_solve_returns_unknown_interrupted_after_sigint_at_20_random_moments():
+def test_python_solve_raises_keyboard_interrupt_with_the_partial_result_at_20_random_moments():
     latencies = []
     for at in moments(2026):
         p = python(SOLVE_SCRIPT, SLOW)
@@ -110,8 +116,8 @@ def test_python_solve_returns_unknown_interrupted_after_sigint_at_20_random_mome
         out, err = p.communicate(timeout=120)
         where = f"SIGINT at {at:.3f} s: "
         assert p.returncode == 0, where + err
-        status, message, returned = [s.strip() for s in out.split("|")]
-        assert (status, message) == ("unknown", "interrupted"), where + out
+        raised, status, message, returned = [s.strip() for s in out.split("|")]
+        assert (raised, status, message) == ("KeyboardInterrupt", "unknown", "interrupted"), where + out
         latencies.append(float(returned) - sent)  # time.monotonic is system-wide (CLOCK_MONOTONIC)
         assert latencies[-1] < LATENCY_LIMIT, where + f"{latencies[-1]:.3f} s"
     summary("Python solve", latencies)
@@ -170,7 +176,9 @@ print("simulating", flush=True)
 try:
     idprtl.simulate(problem, plan, runs=3000000)
     print("finished", flush=True)
-except KeyboardInterrupt:
+except KeyboardInterrupt as e:
+    r = e.report  # the report over the runs that finished
+    assert r["interrupted"] is True and 0 <= r["runs"] < 3000000, r
     print("KeyboardInterrupt |", time.monotonic(), flush=True)
 """
 
@@ -196,7 +204,10 @@ import multiprocessing as mp, os, signal, sys, time, idprtl
 spec = sys.argv[1]
 print(idprtl.solve(idprtl.load_spec(spec), time_limit=0.3).status, flush=True)  # the parent's Z3 watcher runs
 def child(q):
-    r = idprtl.solve(idprtl.load_spec(spec), time_limit=60)
+    try:
+        r = idprtl.solve(idprtl.load_spec(spec), time_limit=60)
+    except KeyboardInterrupt as e:
+        r = e.result
     q.put((r.status, r.message, time.monotonic()))
 ctx = mp.get_context("fork")
 q = ctx.Queue()

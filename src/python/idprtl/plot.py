@@ -40,7 +40,7 @@ def _views(problem, dims):
     names = list(problem.state_names)
     views = []
     for pair in dims:
-        if len(pair) != 2:
+        if not isinstance(pair, (list, tuple)) or len(pair) != 2:
             raise ValueError("dims: expected pairs of two state names, got %r" % (pair,))
         idx = []
         for d in pair:
@@ -170,7 +170,20 @@ def plot(problem, plan, ax=None, dims=None, ellipse_every=4, legend=True, title=
     ax: None (a new figure with one Axes per view), one Axes (one view: `dims` or the first
     default view), or a sequence of Axes (one per view). dims: "px,py", ("px", "py") or a
     list of such pairs (state names or indices); default: the views of ``idprtl plot``.
-    Returns the Axes (a list of them when there are several views)."""
+    Returns the Axes (a list of them when there are several views). A plan made for another
+    spec, or one that does not fit this spec, raises SpecError."""
+    from . import _idprtl, api
+    api._check_problem("plot", problem)
+    if plan is not None:
+        api._check_plan("plot", plan)
+        _idprtl.check_plan(problem, plan)
+    ellipse_every = api._check_int("plot", "ellipse_every", ellipse_every, 0)
+    legend = api._check_bool("plot", "legend", legend)
+    if title is not None:
+        api._check_str("plot", "title", title)
+    if dims is not None and not isinstance(dims, (str, list, tuple)):
+        raise TypeError("plot: dims must be None, \"px,py\", a pair or a list of pairs, not %s"
+                        % type(dims).__name__)
     views = _views(problem, dims)
     if plan is not None and plan.means is None:  # a plan file without beliefs: compute them
         from . import Plan
@@ -187,6 +200,10 @@ def plot(problem, plan, ax=None, dims=None, ellipse_every=4, legend=True, title=
         if len(axes) < len(views):
             raise ValueError("plot: %d views need %d Axes, got %d" % (len(views), len(views), len(axes)))
         axes = axes[:len(views)]
+        for a in axes:
+            if not hasattr(a, "plot"):
+                raise TypeError("plot: ax must be None, a matplotlib Axes or a sequence of them, "
+                                "not a sequence holding %s" % type(a).__name__)
     if title is None:
         title = problem.name + ("" if plan is not None else " (regions)")
     for i, (a, view) in enumerate(zip(axes, views)):
