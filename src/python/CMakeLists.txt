@@ -47,10 +47,10 @@ target_compile_options(_idprtl PRIVATE -Wall -Wextra)
 file(RELATIVE_PATH _idprtl_to_lib /${IDPRTL_PYTHON_INSTALL_DIR}/idprtl /${CMAKE_INSTALL_LIBDIR})
 set_target_properties(_idprtl PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${IDPRTL_PYTHON_PACKAGE}
-  INSTALL_RPATH "$ORIGIN/${_idprtl_to_lib}")
+  INSTALL_RPATH "$ORIGIN/${_idprtl_to_lib};$ORIGIN")  # $ORIGIN: the wheel's copy (setup.py)
 
 # The pure-Python files, copied into the package (a change re-runs the configure step).
-set(IDPRTL_PYTHON_SOURCES __init__.py api.py plot.py sweep.py)
+set(IDPRTL_PYTHON_SOURCES __init__.py __init__.pyi py.typed api.py plot.py sweep.py)
 foreach(f IN LISTS IDPRTL_PYTHON_SOURCES)
   configure_file(${CMAKE_CURRENT_SOURCE_DIR}/idprtl/${f} ${IDPRTL_PYTHON_PACKAGE}/${f} COPYONLY)
   list(APPEND _idprtl_installed ${IDPRTL_PYTHON_PACKAGE}/${f})
@@ -64,11 +64,16 @@ if(IDPRTL_BUILD_TESTS)
   # (test_sigint.py runs on its own, SigintTests: Ctrl-C at 20 moments of a slow solve, ~2 min.)
   add_test(NAME PythonTests
     COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
-            --ignore=${PROJECT_SOURCE_DIR}/tests/python/test_sigint.py ${PROJECT_SOURCE_DIR}/tests/python)
+            --ignore=${PROJECT_SOURCE_DIR}/tests/python/test_sigint.py
+            --ignore=${PROJECT_SOURCE_DIR}/tests/python/test_pip_install.py ${PROJECT_SOURCE_DIR}/tests/python)
   add_test(NAME SigintTests
     COMMAND ${Python3_EXECUTABLE} -m pytest -q -s -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/python/test_sigint.py)
-  set_tests_properties(PythonTests SigintTests PROPERTIES TIMEOUT 600
-    ENVIRONMENT "PYTHONPATH=${IDPRTL_PYTHON_DIR};IDPRTL_CLI=$<TARGET_FILE:idprtl_cli>;IDPRTL_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  # pip install into a venv and python3 -m build --wheel (pyproject.toml, setup.py), reusing this
+  # build folder; the package then imports and solves outside the source tree.
+  add_test(NAME PythonPipInstall
+    COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/python/test_pip_install.py)
+  set_tests_properties(PythonTests SigintTests PythonPipInstall PROPERTIES TIMEOUT 600
+    ENVIRONMENT "PYTHONPATH=${IDPRTL_PYTHON_DIR};IDPRTL_CLI=$<TARGET_FILE:idprtl_cli>;IDPRTL_SOURCE_DIR=${PROJECT_SOURCE_DIR};IDPRTL_BUILD_DIR=${PROJECT_BINARY_DIR}")
   # `cmake --install` puts a working package where the interpreter looks for that prefix.
   add_test(NAME PythonModuleInstalls
     COMMAND bash ${PROJECT_SOURCE_DIR}/tests/python/install_test.sh ${PROJECT_BINARY_DIR}
