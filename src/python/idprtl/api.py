@@ -9,6 +9,7 @@ import json
 import math
 import numbers
 import os
+import re
 
 from . import _idprtl
 from ._idprtl import Plan, Problem, Result, SpecError
@@ -247,6 +248,116 @@ def _result_from_state(text, message, brief, statistics):
     return _idprtl.result_from_state(text, message, brief, statistics)
 
 
+# ------------------------------------------------------------------------- Problem from Python
+
+_PLAIN_KEY = re.compile(r"^[A-Za-z_][A-Za-z0-9_.]*$")
+
+
+def _flow(value, where):
+    """`value` as YAML flow text: numbers exactly (repr), numpy arrays as nested lists."""
+    import numpy as np
+    if isinstance(value, np.ndarray):
+        value = value.tolist()
+    elif isinstance(value, np.generic):
+        value = value.item()
+    if value is None:
+        return "null"
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, numbers.Integral):
+        return str(int(value))
+    if isinstance(value, numbers.Real):
+        f = float(value)
+        if math.isnan(f):
+            return ".nan"  # the loader names the key
+        if math.isinf(f):
+            return ".inf" if f > 0 else "-.inf"
+        return repr(f)
+    if isinstance(value, str):
+        return json.dumps(value)  # a JSON string is a YAML double-quoted scalar
+    if isinstance(value, dict):
+        return "{" + ", ".join(_key(k, where) + ": " + _flow(v, "%s.%s" % (where, k)) for k, v in value.items()) + "}"
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_flow(v, "%s[%d]" % (where, i)) for i, v in enumerate(value)) + "]"
+    raise TypeError("Problem.from_dict: d: %s: a %s cannot be written in a spec" % (where, _type_name(value)))
+
+
+def _key(k, where):
+    if not isinstance(k, str):
+        raise TypeError("Problem.from_dict: d: %s: keys must be str, not %s" % (where, _type_name(k)))
+    return k if _PLAIN_KEY.match(k) else json.dumps(k)
+
+
+def _block(d, indent, where):
+    lines = []
+    for k, v in d.items():
+        path = k if not where else "%s.%s" % (where, k)
+        if isinstance(v, dict) and v and indent < 4:
+            lines.append(" " * indent + _key(k, where) + ":")
+            lines += _block(v, indent + 2, path)
+        else:
+            lines.append(" " * indent + _key(k, where) + ": " + _flow(v, path))
+    return lines
+
+
+def _problem_from_dict(d, file_name="<dict>"):
+    """A Problem from the spec's structure as a dict (the YAML file's keys), with numpy arrays
+    allowed where the YAML has matrices or vectors, predicates of idprtl.formula (box,
+    halfspace) allowed in ``predicates``, and an idprtl.formula formula as ``formula``.
+
+    It is checked by the same loader as a file, with the same messages ``FILE: KEY: REASON``
+    (FILE is ``file_name``, by default ``<dict>``). ``to_yaml()`` gives its text."""
+    from .formula import Formula, Predicate
+    if not isinstance(d, dict):
+        raise TypeError("Problem.from_dict: d must be a dict, not %s" % _type_name(d))
+    _check_str("Problem.from_dict", "file_name", file_name)
+    d = dict(d)
+    preds = d.get("predicates")
+    names = {}
+    if isinstance(preds, dict):
+        preds = dict(preds)
+        for name, p in preds.items():
+            if isinstance(p, Predicate):
+                if p.spec is None:
+                    raise ValueError("Problem.from_dict: d: predicates.%s: ap(%r) names a predicate, it does "
+                                     "not define one (use box or halfspace)" % (name, p.name))
+                names[id(p)] = name
+                preds[name] = p.spec
+    formula = d.get("formula")
+    if isinstance(formula, Formula):
+        if preds is None:
+            preds = {}
+        if isinstance(preds, dict):
+            for p in formula.predicates():
+                if id(p) in names:
+                    continue
+                if p.spec is None:  # ap(name): by name
+                    names[id(p)] = p.name
+                    continue
+                name = p.name
+                if name is None:
+                    i = 1
+                    while "p%d" % i in preds:
+                        i += 1
+                    name = "p%d" % i
+                if name in preds:
+                    raise ValueError("Problem.from_dict: d: predicates.%s: two different predicates have "
+                                     "this name" % name)
+                preds[name] = p.spec
+                names[id(p)] = name
+        d["formula"] = formula._render(lambda p: names.get(id(p)) or p._own_name())
+    if preds is not None:
+        d["predicates"] = preds
+    text = "\n".join(_block(d, 0, "")) + "\n"
+    return _idprtl.load_spec_string(text, file_name)
+
+
+def _problem_to_yaml(self):
+    """The spec's YAML text: the text it was loaded from (a file, a string, or the one
+    Problem.from_dict wrote); it loads back to an equal problem."""
+    return self.spec_text
+
+
 _plan_init = Plan.__init__
 
 
@@ -256,6 +367,8 @@ def _install():
     Plan.__init__ = _plan_new
     Result.__reduce__ = _result_reduce
     Plan.to_dict = _plan_to_dict
+    Problem.from_dict = staticmethod(_problem_from_dict)
+    Problem.to_yaml = _problem_to_yaml
     Plan.from_dict = staticmethod(_plan_from_dict)
 
 
