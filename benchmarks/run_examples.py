@@ -120,7 +120,7 @@ def run_sweep(specs, a):
         sys.exit('run_examples.py: cannot import idprtl from %s (%s); build it (IDPRTL_BUILD_PYTHON), run with '
                  'the interpreter it was built for (e.g. /usr/bin/python3), or use --cli' % (a.python_dir, e))
     rows = []
-    for r in sweep.run(specs, a.seeds, workers=a.workers, scheduler=a.scheduler, time_limit=a.time_limit):
+    for r in sweep.run_rows(specs, a.seeds, workers=a.workers, scheduler=a.scheduler, time_limit=a.time_limit):
         rows.append({'spec': r['spec'], 'seed': r['seed'], 'exit': EXIT.get(r['status'], 2),
                      'wall_seconds': round(r['wall_seconds'], 4), 'status': r['status'],
                      'reason': '' if r['status'] == 'feasible' else r['message'], 'proof': r['proof'], 'stage': r['stage'],

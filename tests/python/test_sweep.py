@@ -41,7 +41,13 @@ def test_sweep_on_an_existing_cluster_returns_the_serial_plans():
     # An existing cluster, as a lab's (`--scheduler ADDRESS`): here a LocalCluster of 2 workers.
     from distributed import LocalCluster
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
-        rows = sweep.run(SPECS[:2], [0, 4], scheduler=cluster.scheduler_address, time_limit=20, progress=False)
+        frame = sweep.run(SPECS[:2], [0, 4], scheduler=cluster.scheduler_address, time_limit=20, progress=False)
+    # A pandas DataFrame, one row per (spec, seed).
+    import pandas as pd
+    assert isinstance(frame, pd.DataFrame) and list(frame.columns) == sweep.FRAME_COLUMNS
+    assert str(frame["steps"].dtype) == "Int64" and str(frame["seed"].dtype) == "int64"
+    assert frame["seconds"].dtype == "float64" and (frame["status"] == "feasible").all()
+    rows = frame.to_dict("records")
     assert [(os.path.basename(r["spec"]), r["seed"]) for r in rows] == [
         ("reach_avoid.yaml", 0), ("reach_avoid.yaml", 4), ("either_or_active.yaml", 0), ("either_or_active.yaml", 4)]
     for r in rows:
@@ -49,6 +55,17 @@ def test_sweep_on_an_existing_cluster_returns_the_serial_plans():
             serial = sweep.solve_task(r["spec"], f.read(), r["seed"], 20.0)
         assert r["plan_digest"] and r["plan_digest"] == serial["plan_digest"]  # bit-identical inputs
         assert r["message"] == serial["message"]
+        assert (r["steps"], r["verified"], r["bound"]) == (serial["steps"], serial["verified"], serial["bound"])
+
+
+def test_sweep_frame_has_missing_values_without_a_plan():
+    from distributed import LocalCluster
+    import pandas as pd
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        frame = sweep.run(SPECS[2:], 2, scheduler=cluster.scheduler_address, time_limit=20, progress=False)
+    assert list(frame["status"]) == ["infeasible", "infeasible"] and list(frame["seed"]) == [0, 1]
+    assert frame["steps"].isna().all() and frame["verified"].isna().all() and frame["plan_digest"].isna().all()
+    assert (frame["proof"] != "").all()
 
 
 def test_sweep_bad_spec_is_one_line_and_writes_nothing(tmp_path):

@@ -14,9 +14,13 @@ The CSV has the columns spec, seed, status, seconds, iterations, bound, steps, v
 to stderr. Exit status: 0, or 1 if any plan called feasible fails the verifier (a bug), 2 for
 bad input (a spec that does not load: one line on stderr, nothing written).
 
-From Python: `idprtl.sweep.run(specs, seeds, ...)` returns the rows as dicts (with a few more
-keys: message, stage (which continuous stage found the plan), proof (the tag of an `infeasible` verdict's proof), loop_start, plan_digest, and wall_seconds: the wall clock of the solve()
-call on the worker).
+From Python: `idprtl.sweep.run(specs, seeds, ...)` returns a pandas DataFrame, one row per
+(spec, seed) in that order, with the CSV's columns and a few more: message, stage (which
+continuous stage found the plan), proof (the tag of an `infeasible` verdict's proof),
+loop_start, plan_digest, and wall_seconds: the wall clock of the solve() call on the worker.
+Without a plan, steps, loop_start, verified and plan_digest are missing values (pd.NA), and
+steps and loop_start have the nullable integer dtype Int64. `run_rows(...)` gives the same
+rows as dicts, as the CSV writes them.
 """
 import argparse
 import csv
@@ -115,12 +119,35 @@ def _worker_environment():
         os.environ["PYTHONPATH"] = os.pathsep.join([here] + paths)
 
 
+FRAME_COLUMNS = COLUMNS + ["message", "proof", "stage", "loop_start", "plan_digest", "wall_seconds"]
+
+
 def run(specs, seeds, workers=None, scheduler=None, time_limit=None, max_bound=None, samples=None,
         progress=True, client=None):
     """Solves every (spec, seed) pair, seed in range(seeds) (or the given list of seeds), as
-    Dask tasks; returns the rows in (spec, seed) order. `client`: an existing
-    distributed.Client; else `scheduler` (an address) or a LocalCluster of `workers`
-    processes (default: the CPU count)."""
+    Dask tasks; returns a pandas DataFrame, one row per pair in (spec, seed) order (columns:
+    FRAME_COLUMNS). `client`: an existing distributed.Client; else `scheduler` (an address) or
+    a LocalCluster of `workers` processes (default: the CPU count)."""
+    import pandas as pd
+    rows = run_rows(specs, seeds, workers=workers, scheduler=scheduler, time_limit=time_limit,
+                    max_bound=max_bound, samples=samples, progress=progress, client=client)
+    frame = pd.DataFrame([{k: (pd.NA if r[k] == "" and k in _MISSING_IF_EMPTY else r[k]) for k in FRAME_COLUMNS}
+                          for r in rows], columns=FRAME_COLUMNS)
+    for k in ("steps", "loop_start"):
+        frame[k] = frame[k].astype("Int64")
+    for k in ("seed", "iterations", "bound"):
+        frame[k] = frame[k].astype("int64")
+    for k in ("seconds", "wall_seconds"):
+        frame[k] = frame[k].astype("float64")
+    return frame
+
+
+_MISSING_IF_EMPTY = {"steps", "loop_start", "verified", "plan_digest"}
+
+
+def run_rows(specs, seeds, workers=None, scheduler=None, time_limit=None, max_bound=None, samples=None,
+             progress=True, client=None):
+    """run(), the rows as dicts (empty strings where a plan's fields are missing)."""
     seed_list = list(range(seeds)) if isinstance(seeds, int) else list(seeds)
     texts = _read_specs(specs)  # before importing Dask: bad input fails fast
     from distributed import Client, LocalCluster, as_completed
@@ -195,7 +222,7 @@ def main(argv=None):
         print("idprtl.sweep: --time-limit: must be positive", file=sys.stderr)
         return 2
     try:
-        rows = run(a.specs, a.seeds, workers=a.workers, scheduler=a.scheduler, time_limit=a.time_limit,
+        rows = run_rows(a.specs, a.seeds, workers=a.workers, scheduler=a.scheduler, time_limit=a.time_limit,
                    max_bound=a.max_bound, samples=a.samples, progress=not a.quiet)
     except idprtl.SpecError as e:
         print(e, file=sys.stderr)
