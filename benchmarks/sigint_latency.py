@@ -9,7 +9,7 @@ emptiness check, Z3, then seconds in the convex stage's LPs and the Sparse-RRT).
 sends SIGINT at --moments seeded random moments (half in the first 1.2 s, half in 1.2-4 s;
 seed = repeat index), as tests/python/test_sigint.py does (which checks the outcome and only
 a generous bound on the time). CLI latency: signal to process exit (the plan file written and
-the process torn down). Python latency: signal to the return of `solve`. Prints the median and
+the process torn down). Python latency: signal to the KeyboardInterrupt out of `solve`. Prints the median and
 maximum per repeat and over all. The target is 0.5 s.
 """
 import argparse
@@ -28,8 +28,12 @@ SOLVE_SCRIPT = """
 import sys, time, idprtl
 problem = idprtl.load_spec(sys.argv[1])
 print("solving", flush=True)
-r = idprtl.solve(problem, time_limit=60)
-print(r.status, "|", r.message, "|", time.monotonic(), flush=True)
+raised = "returned"
+try:
+    r = idprtl.solve(problem, time_limit=60)
+except KeyboardInterrupt as e:  # the partial Result is on the exception
+    r, raised = e.result, "KeyboardInterrupt"
+print(raised, "|", r.status, "|", r.message, "|", time.monotonic(), flush=True)
 """
 
 
@@ -72,8 +76,8 @@ def python_once(at):
     sent = time.monotonic()
     p.send_signal(signal.SIGINT)
     out, _ = p.communicate()
-    status, message, returned = [s.strip() for s in out.split("|")]
-    return float(returned) - sent, (status, message) == ("unknown", "interrupted")
+    raised, status, message, returned = [s.strip() for s in out.split("|")]
+    return float(returned) - sent, (raised, status, message) == ("KeyboardInterrupt", "unknown", "interrupted")
 
 
 def simulate_once(cli, at, plan, report):
@@ -114,7 +118,7 @@ def main():
                 if not args.no_python:
                     latency, ok = python_once(at)
                     if not ok:
-                        print(f"Python solve: SIGINT at {at:.3f} s did not return unknown / interrupted")
+                        print(f"Python solve: SIGINT at {at:.3f} s did not raise KeyboardInterrupt with unknown / interrupted")
                     py.append(latency)
             print(f"repeat {r}: " + line("idprtl solve", cli) + ("" if args.no_python else "; " + line("Python solve", py)))
             everything["idprtl solve"] += cli
