@@ -59,13 +59,20 @@ def test_sweep_on_an_existing_cluster_returns_the_serial_plans():
 
 
 def test_sweep_frame_has_missing_values_without_a_plan():
+    import pathlib
     from distributed import LocalCluster
-    import pandas as pd
     with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
-        frame = sweep.run(SPECS[2:], 2, scheduler=cluster.scheduler_address, time_limit=20, progress=False)
+        frame = sweep.run([pathlib.Path(SPECS[2])], 2, scheduler=cluster.scheduler_address, time_limit=20,
+                          progress=False)
+    assert list(frame["spec"]) == [SPECS[2]] * 2
     assert list(frame["status"]) == ["infeasible", "infeasible"] and list(frame["seed"]) == [0, 1]
     assert frame["steps"].isna().all() and frame["verified"].isna().all() and frame["plan_digest"].isna().all()
     assert (frame["proof"] != "").all()
+    import pytest
+    with pytest.raises(TypeError, match="list of spec paths"):
+        sweep.run(SPECS[0], 1)
+    with pytest.raises(TypeError, match="specs must be paths"):
+        sweep.run([None], 1)
 
 
 def test_sweep_bad_spec_is_one_line_and_writes_nothing(tmp_path):

@@ -100,7 +100,14 @@ def _read_specs(specs):
     """(name, text) per spec; loads each once so that a bad spec fails before any task runs."""
     import idprtl
     out = []
+    if isinstance(specs, (str, bytes, os.PathLike)):
+        raise TypeError("sweep.run: specs must be a list of spec paths, not one path")
     for spec in specs:
+        try:
+            spec = os.fsdecode(os.fspath(spec))
+        except TypeError:
+            raise TypeError("sweep.run: specs must be paths (str or os.PathLike), not %s"
+                            % type(spec).__name__) from None
         try:
             with open(spec, encoding="utf-8") as f:
                 text = f.read()
