@@ -361,15 +361,20 @@ def _problem_to_yaml(self):
 _plan_init = Plan.__init__
 
 
+def _named(f, cls, name):
+    f.__name__, f.__qualname__ = name, "%s.%s" % (cls.__name__, name)
+    return f
+
+
 def _install():
     Problem.__reduce__ = _problem_reduce
     Plan.__reduce__ = _plan_reduce
-    Plan.__init__ = _plan_new
+    Plan.__init__ = _named(_plan_new, Plan, "__init__")
     Result.__reduce__ = _result_reduce
-    Plan.to_dict = _plan_to_dict
-    Problem.from_dict = staticmethod(_problem_from_dict)
-    Problem.to_yaml = _problem_to_yaml
-    Plan.from_dict = staticmethod(_plan_from_dict)
+    Plan.to_dict = _named(_plan_to_dict, Plan, "to_dict")
+    Problem.from_dict = staticmethod(_named(_problem_from_dict, Problem, "from_dict"))
+    Problem.to_yaml = _named(_problem_to_yaml, Problem, "to_yaml")
+    Plan.from_dict = staticmethod(_named(_plan_from_dict, Plan, "from_dict"))
 
 
 _install()
