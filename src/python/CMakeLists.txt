@@ -47,7 +47,7 @@ target_compile_options(_idprtl PRIVATE -Wall -Wextra)
 file(RELATIVE_PATH _idprtl_to_lib /${IDPRTL_PYTHON_INSTALL_DIR}/idprtl /${CMAKE_INSTALL_LIBDIR})
 set_target_properties(_idprtl PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${IDPRTL_PYTHON_PACKAGE}
-  INSTALL_RPATH "$ORIGIN/${_idprtl_to_lib};$ORIGIN")  # $ORIGIN: the wheel's copy (setup.py)
+  INSTALL_RPATH "$ORIGIN;$ORIGIN/${_idprtl_to_lib}")  # $ORIGIN first: the wheel's copy (setup.py)
 
 # The pure-Python files, copied into the package (a change re-runs the configure step).
 set(IDPRTL_PYTHON_SOURCES __init__.py __init__.pyi py.typed api.py formula.py plot.py sweep.py)
