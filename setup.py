@@ -9,7 +9,8 @@ machine that built it (scripts/install-deps.sh), not a manylinux wheel.
 IDPRTL_CMAKE_BUILD_DIR=DIR reuses an existing CMake build folder (e.g. the README's `build`)
 instead of configuring a new one: `cmake --build DIR` then only brings it up to date.
 CMAKE_BUILD_PARALLEL_LEVEL sets the build's jobs (default 2). setuptools' own folders go to
-build-pip (ignored by git, apart from CMake's `build`), or to IDPRTL_BUILD_BASE.
+build-pip (ignored by git, apart from CMake's `build`), or to IDPRTL_BUILD_BASE, with the
+egg-info.
 """
 import glob
 import os
@@ -64,6 +65,9 @@ class CMakeBuild(build_ext):
         shutil.copyfile(os.path.realpath(libs[0]), os.path.join(os.path.dirname(target), needed.group(1)))
 
 
+BUILD_BASE = os.environ.get("IDPRTL_BUILD_BASE") or os.path.join(ROOT, "build-pip")
+os.makedirs(BUILD_BASE, exist_ok=True)
 setup(version=version(), ext_modules=[Extension("idprtl._idprtl", sources=[])],
       cmdclass={"build_ext": CMakeBuild},
-      options={"build": {"build_base": os.environ.get("IDPRTL_BUILD_BASE") or os.path.join(ROOT, "build-pip")}})
+      # The egg-info too, not in src/python: nothing is written into the source tree.
+      options={"build": {"build_base": BUILD_BASE}, "egg_info": {"egg_base": BUILD_BASE}})

@@ -64,6 +64,8 @@ def test_pip_install_into_a_venv_and_a_wheel(tmp_path):
                    "idprtl/__init__.pyi", "idprtl/libidprtl.so.0"):
         assert needed in names, (needed, names)
     assert any(n.startswith("idprtl/_idprtl") and n.endswith(".so") for n in names), names
+    # Nothing written into the source tree (the builds' folders are under tmp_path).
+    assert not any(n.endswith(".egg-info") for n in os.listdir(os.path.join(SOURCE_DIR, "src", "python")))
     python2 = venv(tmp_path / "w")
     run(python2, "-m", "pip", "install", "--no-index", str(tmp_path / "dist" / wheels[0]), env=env, cwd=str(tmp_path))
     out = run(python2, "-c", CHECK, str(tmp_path / "w"), spec_path("examples/reach_avoid.yaml"), env=env,
