@@ -140,6 +140,7 @@ int Solve(const SolveArgs& a) {
   if (a.noise_margin_eps_factor) opt.noise_margin_eps_factor = *a.noise_margin_eps_factor;
   if (a.threads) opt.threads = *a.threads;
   if (a.restart_unit) opt.restart_unit = *a.restart_unit;
+  if (a.search_attempts) opt.search_attempts = *a.search_attempts;
   if (a.stage == "convex_first") opt.rrt_first_samples = 0;
   std::string why;
   if (!opt.IsValid(&why)) throw SpecError("idprtl solve", "", why);
@@ -228,6 +229,10 @@ void Commands::Register(CLI::App& app) {
                     "the search, and the first conclusive answer wins (default: the hardware's count, at most 4; "
                     "docs/anytime_search.md)")
       ->check(IntegerIn(1, 256));
+  solve->add_option("--search-attempts", solve_.search_attempts,
+                    "Sparse-RRT searches of an abstract path in its first round, before it goes back to the "
+                    "discrete layer as a soft block; later rounds are twice as long (docs/anytime_search.md)")
+      ->check(IntegerIn(1, 1000000));
   solve->add_option("--restart-unit", solve_.restart_unit,
                     "Sparse-RRT restarts: a path's searches form runs of Luby lengths times this many searches, "
                     "each run a fresh tree (default 4; 0: never restart; docs/anytime_search.md)")

@@ -18,7 +18,7 @@ struct SolveArgs {
   bool no_noise_margin = false;
   bool no_margin_fallback = false;
   std::optional<double> noise_margin_eps_factor;
-  std::optional<int> threads, restart_unit;
+  std::optional<int> threads, restart_unit, search_attempts;
 };
 
 // Registers the subcommands and runs the one that was chosen.
