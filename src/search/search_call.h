@@ -26,6 +26,7 @@
 #include "search/convex_steering.h"
 #include "control/noise_margin.h"
 #include "search/point_index.h"
+#include "search/gramian_steering.h"
 #include "search/search_tree.h"
 
 namespace idprtl {
@@ -209,6 +210,7 @@ class SearchCall {
   const int K_;
   const Clock::time_point start_;
   std::vector<Eigen::VectorXd> boxes_lower_, boxes_upper_;
+  std::optional<internal::GramianSteering> gramian_steering_;  // SteerExactly's, built on first use
   std::vector<internal::CellTest> tests_;  // per cell: R_k compiled
   std::unique_ptr<Problem> margin_problem_;       // the atoms at the margin's chance level
   std::vector<internal::CellTest> margin_tests_;  // per cell: R_k on margin_problem_

@@ -41,8 +41,8 @@ bool SearchCall::SteerExactly(const Belief& from, const Eigen::VectorXd& to, int
   if ((from.mean - to).cwiseAbs().maxCoeff() <= 1e-12 * std::max(1.0, to.cwiseAbs().maxCoeff()))
     return true;  // already there
   for (int steps = std::max(1, n_ / std::max(1, s.m())); steps <= opt_.max_closing_steps; ++steps) {
-    std::optional<std::vector<Eigen::VectorXd>> U =
-        MinimumNormSteering(s.A, s.B, from.mean, to, steps);
+    if (!gramian_steering_) gramian_steering_.emplace(s.A, s.B);
+    std::optional<std::vector<Eigen::VectorXd>> U = gramian_steering_->Steer(from.mean, to, steps);
     if (!U) continue;
     bool admissible = true;
     for (const Eigen::VectorXd& u : *U)
