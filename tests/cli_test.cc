@@ -131,10 +131,18 @@ TEST(SolveCli, SixtyFourBoxesInOrderSolveAndTheirPlanVerifies) {
 // reader reads them back.
 TEST(SolveCli, PlanFileStatsCarryTheEmptinessSeconds) {
   const std::string plan = testing::TempDir() + "/wall.json";
-  const auto r = RunCli("solve " + SourcePath("specs/examples/separating_wall.yaml") + " --quiet -o " + plan);
+  // One thread: the check runs in turn, its time is the solve's.
+  auto r = RunCli("solve " + SourcePath("specs/examples/separating_wall.yaml") + " --threads 1 --quiet -o " + plan);
   ASSERT_EQ(r.exit_code, 1) << r.out << r.err;  // infeasible: the emptiness check ran
-  const PlanFile f = ReadPlanFile(plan);
+  PlanFile f = ReadPlanFile(plan);
   EXPECT_GT(f.stats.emptiness_seconds, 0.0);
+  EXPECT_LE(f.stats.emptiness_seconds, f.stats.total_seconds);
+  EXPECT_EQ(f.stats.proof_thread_seconds, 0.0);
+  // Two: the check runs on its own thread (docs/anytime_search.md), whose time is written too.
+  r = RunCli("solve " + SourcePath("specs/examples/separating_wall.yaml") + " --threads 2 --quiet -o " + plan);
+  ASSERT_EQ(r.exit_code, 1) << r.out << r.err;
+  f = ReadPlanFile(plan);
+  EXPECT_GT(f.stats.proof_thread_seconds, 0.0);
   EXPECT_LE(f.stats.emptiness_seconds, f.stats.total_seconds);
 }
 

@@ -196,5 +196,25 @@ TEST(SynthesizerAnytime, SameSeedSamePlanWithRetriesAndRestarts) {
   for (size_t k = 0; k < a.plan->inputs.size(); ++k) EXPECT_EQ(a.plan->inputs[k], b.plan->inputs[k]) << k;
 }
 
+// The active-perception regression (issue 22, item 4): on a detour to a beacon, BMC first
+// proposes paths whose loop must stay in the target, where no loop holds. When each of them
+// had 20 searches before the next path (2a5cf0f), every seed took 41-43 iterations to its
+// plan; with the short first round and the retries they take 3-10 (seeds 1-5). Iterations, not
+// time, are asserted (the same seed gives the same iterations; timings are benchmarks'
+// business: benchmarks/anytime_cactus.py).
+TEST(SynthesizerAnytime, ActivePerceptionDetourNeedsFewIterations) {
+  const Problem pb = LoadSpec(SourcePath("tests/data/specs/anytime/beacon_detour_wall.yaml"));
+  for (std::uint64_t seed : {1, 2, 3}) {
+    Synthesizer::Options o = Synthesizer::Options::FromProblem(pb);
+    o.seed = seed;
+    o.time_limit = 300;
+    o.threads = 1;
+    const Synthesizer::Result r = Synthesizer(pb, o).Solve();
+    ASSERT_TRUE(r.success()) << "seed " << seed << ": " << r.message;
+    EXPECT_TRUE(VerifyPlan(pb, *r.plan).valid) << seed;
+    EXPECT_LE(r.statistics.iterations, 12) << "seed " << seed;
+  }
+}
+
 }  // namespace
 }  // namespace idprtl

@@ -55,6 +55,7 @@ Synthesizer::Options ConvexOnly() {
   o.rrt_first_samples = 0;
   o.samples = 1;
   o.search_attempts = 1;
+  o.refine_after_searches = 1;  // the refinement at the first failure
   o.time_limit = 60;
   return o;
 }
@@ -145,6 +146,7 @@ TEST(SynthesisRefinement, SparseRrtCrossesTheSteppingStonesOnTheRefinedPath) {
   Synthesizer::Options o = Synthesizer::Options::FromProblem(pb);
   o.convex_stage = false;
   o.search_attempts = 1;
+  o.refine_after_searches = 1;  // the refinement at the first failure
   o.seed = 1;
   o.time_limit = 60;
   const Synthesizer::Result r = Synthesizer(pb, o).Solve();

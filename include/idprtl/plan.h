@@ -64,6 +64,9 @@ struct PlanStats {
   /// extension).
   int restarts = 0;
   int retried_paths = 0;
+  /// Seconds the proof thread ran beside the rest (threads >= 2; optional key
+  /// `proof_thread_seconds`, written when positive; not part of total_seconds' sum).
+  double proof_thread_seconds = 0.0;
 };
 
 /// The whole plan file.

@@ -40,11 +40,16 @@ class Synthesizer {
     /// the path's counterexample goes back to BMC as a soft block. The anytime schedule
     /// (docs/anytime_search.md) retries soft blocks when BMC runs out of paths, each round
     /// twice as long as the path's round before.
-    int search_attempts = 20;
+    int search_attempts = 2;
     /// Restarts against heavy-tailed search times: a path's searches form runs of Luby
     /// lengths, run i continuing one tree for luby(i) * restart_unit searches; then the tree
     /// is dropped and a new one grown (with a new seed). 0: one tree for ever (no restarts).
     int restart_unit = 4;
+    /// The refinement driven by search failures (docs/discrete_layer.md) is asked when a round
+    /// of a path ends after at least this many searches of it in all (or its loop is stuck):
+    /// a failed search is often luck, and a later seed succeeds on the coarse cells (the
+    /// closed-loop quadrotor: at its 11th search), where a refinement only costs.
+    int refine_after_searches = 20;
     /// Portfolio (docs/feasibility_search.md): try the convex LP stage (trajopt.h) on each
     /// abstract path before the belief Sparse-RRT. With constant noise, a path whose LP without
     /// disjunctions is infeasible at cell j for every duration tried is blocked at cell j

@@ -124,6 +124,7 @@ bool Synthesizer::Options::IsValid(std::string* error) const {
     return *error = "noise_margin_eps_factor must be a positive number", false;
   if (margin_only_attempts < 0) return *error = "margin_only_attempts must be non-negative", false;
   if (restart_unit < 0) return *error = "restart_unit must be non-negative", false;
+  if (refine_after_searches < 1) return *error = "refine_after_searches must be at least 1", false;
   if (threads < 0 || threads > 256) return *error = "threads must be in 1..256 (or 0: automatic)", false;
   return true;
 }
@@ -187,6 +188,7 @@ PlanFile Synthesizer::Result::ToPlanFile(const Problem& problem) const {
   f.stats.emptiness_seconds = statistics.emptiness_seconds;
   f.stats.restarts = statistics.restarts;
   f.stats.retried_paths = statistics.retried_paths;
+  f.stats.proof_thread_seconds = statistics.proof_thread_seconds;
   return f;
 }
 
@@ -350,9 +352,6 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
   // not solved again when a later iteration proposes it again (the same cells with another
   // bound or other repeated cells), its result is reused (timeouts are not kept).
   std::map<std::string, ConvexStage::Result> convex_failures;
-  std::map<std::string, double> convex_budgets;  // per merged path: the convex stage's share
-  constexpr double kConvexFloorSeconds = 0.25;
-  constexpr double kConvexSliceFactor = 2.0;
   auto convex_key = [](const AbstractPath& p) {
     std::string key = p.loop ? std::to_string(*p.loop) : "-";
     for (const auto& cell : p.required) {
@@ -451,9 +450,6 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
   int bound_level = 0;
   std::map<std::string, int> loop_only_failures;  // of them, the last ones in a row that only missed the loop
   constexpr int kLoopOnlyFailuresBeforeRefining = 3;
-  // Searches of a merged path before its refinement is asked (the first round's length before
-  // the anytime schedule: the closed-loop quadrotor succeeds on its coarse cells at its 11th).
-  constexpr int kRefineAfterSearches = 20;
   for (int iteration = 0;; ++iteration) {
     if (stopped()) return on_stop();
     if (remaining() <= 0) return finish(Status::kUnknown, "time limit of " + std::to_string(options_.time_limit) + " s reached");
@@ -619,7 +615,6 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
 
     // Portfolio: a short Sparse-RRT slice, the convex stage, then the Sparse-RRT in full.
     std::string convex_note;
-    double slice_seconds = -1.0;  // the slice's time, if it ran
     if (options_.convex_stage && options_.rrt_first_samples > 0) {
       FeasibilitySearch::Options slice = search_options(schedule.failures(key));
       slice.restart = restart_pending;
@@ -632,8 +627,7 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
       slice.stall_cells = kSliceStallCells;
       t = Clock::now();
       FeasibilitySearch::Result quick = search.Search(path, slice, options_.stop);
-      slice_seconds = Since(t);
-      st.search_seconds += slice_seconds;
+      st.search_seconds += Since(t);
       st.tree_nodes += quick.vertices;
       if (quick.success()) {
         it.deepest_cell = quick.deepest_cell;
@@ -648,19 +642,7 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
     }
     if (options_.convex_stage) {
       ConvexStage::Options co;
-      // After a slice, the convex stage's share of a path grows with the search's (anytime:
-      // neither stage starves the other): at most kConvexSliceFactor times the slice's time
-      // (at least kConvexFloorSeconds), doubled each time the same path comes back after a
-      // timeout. On a small beacon task with state-dependent noise (where its infeasibility is
-      // no counterexample) an LP stage without that share took 1.6 and 4.7 s on two paths
-      // whose Sparse-RRT searches took 0.01-0.1 s.
-      double& convex_share = convex_budgets[key];
-      if (slice_seconds >= 0) {
-        convex_share = std::max({convex_share, kConvexFloorSeconds, kConvexSliceFactor * slice_seconds});
-        co.time_budget = std::max(1e-3, std::min(remaining(), convex_share));
-      } else {
-        co.time_budget = std::max(1e-3, remaining());
-      }
+      co.time_budget = std::max(1e-3, remaining());
       t = Clock::now();
       const auto cached = convex_failures.find(key);
       const bool reused = cached != convex_failures.end();
@@ -671,7 +653,6 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
         st.convex_lp_solves += lp.lp_solves;
         if (!lp.success() && lp.status != ConvexStage::Status::kTimeout && !stopped())
           convex_failures.emplace(key, lp);
-        if (lp.status == ConvexStage::Status::kTimeout) convex_share *= 2;  // (a reference into the map)
       }
       if (lp.success()) {
         it.deepest_cell = path.size() - 1;
@@ -765,7 +746,7 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
     };
     // The refinement waits until the path had kRefineAfterSearches searches (at the end of a
     // round), or its loop is stuck.
-    const bool refine_now = loop_stuck || (round_over && failures >= kRefineAfterSearches);
+    const bool refine_now = loop_stuck || (round_over && failures >= options_.refine_after_searches);
     if (attempts_left && !loop_stuck) {
       search_again();
       continue;
