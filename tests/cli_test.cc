@@ -138,6 +138,10 @@ TEST(SolveCli, PlanFileStatsCarryTheEmptinessSeconds) {
   EXPECT_GT(f.stats.emptiness_seconds, 0.0);
   EXPECT_LE(f.stats.emptiness_seconds, f.stats.total_seconds);
   EXPECT_EQ(f.stats.proof_thread_seconds, 0.0);
+  // The stage times and the named rest make up the total (issue 22, honest statistics).
+  const double parts = f.stats.bmc_seconds + f.stats.emptiness_seconds + f.stats.search_seconds +
+                       f.stats.convex_seconds + f.stats.other_seconds;
+  EXPECT_NEAR(parts, f.stats.total_seconds, 1e-6 * f.stats.total_seconds + 1e-12);
   // Two: the check runs on its own thread (docs/anytime_search.md), whose time is written too.
   r = RunCli("solve " + SourcePath("specs/examples/separating_wall.yaml") + " --threads 2 --quiet -o " + plan);
   ASSERT_EQ(r.exit_code, 1) << r.out << r.err;

@@ -67,6 +67,9 @@ struct PlanStats {
   /// Seconds the proof thread ran beside the rest (threads >= 2; optional key
   /// `proof_thread_seconds`, written when positive; not part of total_seconds' sum).
   double proof_thread_seconds = 0.0;
+  /// total_seconds minus bmc, emptiness, search and convex seconds (optional key
+  /// `other_seconds`, written when positive): set-up, reports, the plan's estimates.
+  double other_seconds = 0.0;
 };
 
 /// The whole plan file.

@@ -118,6 +118,10 @@ class Synthesizer {
     int restarts = 0;
     int retried_paths = 0;
     double total_seconds = 0.0;
+    /// total_seconds minus the stage times above (bmc, emptiness, search, convex): setting up
+    /// (the steering's Riccati solutions, the search's tables), progress reports, and the
+    /// plan's estimate covariances.
+    double other_seconds = 0.0;
     /// The stage that produced the plan: "convex" or "sparse_rrt" (empty without a plan).
     std::string stage;
 
@@ -142,6 +146,7 @@ class Synthesizer {
       visit("restarts", restarts);
       visit("retried_paths", retried_paths);
       visit("total_seconds", total_seconds);
+      visit("other_seconds", other_seconds);
       visit("stage", stage);
     }
   };

@@ -133,6 +133,7 @@ std::string PlanFileToJson(const PlanFile& f) {
   if (s.restarts > 0) os << ", \"restarts\": " << s.restarts;
   if (s.retried_paths > 0) os << ", \"retried_paths\": " << s.retried_paths;
   if (s.proof_thread_seconds > 0) os << ", \"proof_thread_seconds\": " << w.Number(s.proof_thread_seconds);
+  if (s.other_seconds > 0) os << ", \"other_seconds\": " << w.Number(s.other_seconds);
   os << "}\n";
   os << "}\n";
   return os.str();
@@ -363,6 +364,7 @@ PlanFile ParsePlanFile(const std::string& text, const std::string& file_name) {
       f.stats.restarts = static_cast<int>(count("restarts", kInt));
       f.stats.retried_paths = static_cast<int>(count("retried_paths", kInt));
       f.stats.proof_thread_seconds = num("proof_thread_seconds", 0);
+      f.stats.other_seconds = num("other_seconds", 0);
     }
     return f;
   } catch (const json::exception& e) {

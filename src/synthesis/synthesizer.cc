@@ -172,6 +172,8 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
     if (problem_.execution.closed_loop() && result.plan && result.plan->estimates.empty())
       AttachEstimates(problem_, &*result.plan);
     st.total_seconds = Since(start);
+    st.other_seconds = std::max(0.0, st.total_seconds - (st.bmc_seconds + st.emptiness_seconds + st.search_seconds +
+                                                         st.convex_seconds));
     return result;
   };
   auto remaining = [&] { return options_.time_limit - Since(start); };
@@ -361,6 +363,7 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
   // With the automatic bound, the bound is raised when every soft block has had this many
   // retry rounds (and again one round later), so that every bound gets its share too.
   int bound_level = 0;
+  constexpr double kBmcSliceSeconds = 1.0;
   std::map<std::string, int> loop_only_failures;  // of them, the last ones in a row that only missed the loop
   constexpr int kLoopOnlyFailuresBeforeRefining = 3;
   for (int iteration = 0;; ++iteration) {
@@ -409,13 +412,24 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
         }
       }
     } else {
-      planner->set_time_budget(remaining());
+      // With soft blocks in force a slow BMC call must not hold up their retries: it gets a
+      // slice (a tenth of the time left, at least kBmcSliceSeconds), and when the slice runs
+      // out the least-tried soft block is released (below). (The closed-loop quadrotor under
+      // nominal noise, seed 2: a Z3 check at bound 30 with a lasso block ran 58 s of 60.)
+      const bool slice = schedule.has_soft_blocks();
+      planner->set_time_budget(slice ? std::min(remaining(), std::max(kBmcSliceSeconds, 0.1 * remaining())) : remaining());
       proposal = planner->Next();
     }
     st.bmc_seconds += Since(t);
     st.bound = proposal.bound;
     if (proposal.status == DiscretePlanner::Status::kUnknown) {
       if (stopped()) return on_stop();
+      if (remaining() > 0 && schedule.has_soft_blocks()) {
+        if (std::optional<internal::RetrySchedule::Release> r = schedule.ReleaseLeastTried()) {
+          for (int handle : r->handles) planner->Release(handle);
+          continue;
+        }
+      }
       return finish(Status::kUnknown, remaining() <= 0 ? "time limit reached in the discrete layer (" + proposal.message + ")"
                                                        : "discrete layer: " + proposal.message);
     }
@@ -464,7 +478,7 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
       // bound, a deeper bound first once every soft block has had `bound_level` rounds; then
       // the least-tried soft block goes back to the search for a round twice as long.
       const bool deeper_may_help = automatic_bound && !proposal.no_path_at_any_bound && !proposal.soft_blocks_at_any_bound;
-      if (deeper_may_help && (!schedule.has_soft_blocks() || schedule.least_round() >= bound_level)) {
+      if (deeper_may_help && (!schedule.has_soft_blocks() || schedule.least_round() > bound_level)) {
         ++bound_level;
         bmc_options.max_bound = planner->max_bound() + kDefaultBound / 2;
         planner->RaiseMaxBound(bmc_options.max_bound);

@@ -98,6 +98,7 @@ PlanFile Synthesizer::Result::ToPlanFile(const Problem& problem) const {
   f.stats.restarts = statistics.restarts;
   f.stats.retried_paths = statistics.retried_paths;
   f.stats.proof_thread_seconds = statistics.proof_thread_seconds;
+  f.stats.other_seconds = statistics.other_seconds;
   return f;
 }
 
