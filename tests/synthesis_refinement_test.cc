@@ -167,6 +167,10 @@ TEST(SynthesisRefinement, AStuckLoopIsRefinedAfterThreeSearches) {
   o.convex_stage = false;
   o.seed = 0;
   o.time_limit = 60;
+  // A first round long enough for three searches in a row (with the default of 2 the path goes
+  // back as a soft block first, and the patrol is solved on its 5th iteration without a
+  // refinement).
+  o.search_attempts = 20;
   std::vector<Synthesizer::Iteration> its;
   Synthesizer synthesizer(pb, o);
   synthesizer.set_progress([&](const Synthesizer::Iteration& it) { its.push_back(it); });
