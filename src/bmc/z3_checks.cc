@@ -54,6 +54,10 @@ AbstractPath Z3Planner::Extract(const z3::model& model, int K) {
     path.labels.push_back(std::move(item.label));
     path.required.push_back(std::move(item.required));
   }
+  // An interrupt (the stop flag, e.g. raised by the proof thread's proof) can cut the model's
+  // evaluation short after a `sat`: then the check counts as interrupted, not as a bug.
+  if (!HoldsOnSets(formula, path.required, path.loop) && StopRaised(options.stop))
+    throw z3::exception("canceled");
   if (!HoldsOnSets(formula, path.required, path.loop))
     throw std::logic_error(
         "DiscretePlanner: internal error: the solver's required sets do not "
