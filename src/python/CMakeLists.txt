@@ -50,7 +50,7 @@ set_target_properties(_idprtl PROPERTIES
   INSTALL_RPATH "$ORIGIN;$ORIGIN/${_idprtl_to_lib}")  # $ORIGIN first: the wheel's copy (setup.py)
 
 # The pure-Python files, copied into the package (a change re-runs the configure step).
-set(IDPRTL_PYTHON_SOURCES __init__.py __init__.pyi py.typed api.py formula.py plot.py sweep.py)
+set(IDPRTL_PYTHON_SOURCES __init__.py __init__.pyi py.typed api.py display.py formula.py plot.py sweep.py)
 foreach(f IN LISTS IDPRTL_PYTHON_SOURCES)
   configure_file(${CMAKE_CURRENT_SOURCE_DIR}/idprtl/${f} ${IDPRTL_PYTHON_PACKAGE}/${f} COPYONLY)
   list(APPEND _idprtl_installed ${IDPRTL_PYTHON_PACKAGE}/${f})

@@ -158,6 +158,8 @@ std::vector<Eigen::VectorXd> ToRows(const py::array_t<double, py::array::forceca
 struct PyPlan {
   std::shared_ptr<const PlanFile> file;  // file->plan is set
   std::string source = "plan";          // the file it came from, for messages
+  ProblemPtr problem;                   // the problem it was solved or built for (null: unknown,
+                                        // a plan file); Plan._repr_html_ plots over it
   const Plan& plan() const { return *file->plan; }
 };
 
@@ -231,15 +233,15 @@ py::dict IterationDict(const Synthesizer::Iteration& it) {
                   "elapsed"_a = it.elapsed);
 }
 
-PyResult MakeResult(const Problem& pb, const Synthesizer::Result& r, double wall) {
+PyResult MakeResult(const ProblemPtr& pb, const Synthesizer::Result& r, double wall) {
   PyResult out;
-  out.file = std::make_shared<PlanFile>(r.ToPlanFile(pb));
+  out.file = std::make_shared<PlanFile>(r.ToPlanFile(*pb));
   out.status = r.status;
   out.message = r.message;
   out.brief = r.BriefReport();
   out.statistics = r.statistics;
   out.wall_seconds = wall;
-  if (out.file->plan) out.plan = std::make_shared<PyPlan>(PyPlan{out.file, "plan"});
+  if (out.file->plan) out.plan = std::make_shared<PyPlan>(PyPlan{out.file, "plan", pb});
   return out;
 }
 
@@ -300,7 +302,7 @@ py::object SolveCall(const ProblemPtr& pb, std::optional<std::uint64_t> seed,
   if (w.cancelled && !w.sigint && !w.error && r.status == Synthesizer::Status::kUnknown &&
       r.message == "interrupted")
     r.message = "cancelled";
-  py::object result = py::cast(MakeResult(*pb, r, wall));
+  py::object result = py::cast(MakeResult(pb, r, wall));
   RaiseWatched(&w, "result", result);
   return result;
 }
@@ -308,7 +310,7 @@ py::object SolveCall(const ProblemPtr& pb, std::optional<std::uint64_t> seed,
 // The pickled state of a Result (idprtl/api.py): its plan file, message, one-line report,
 // statistics (a dict, as .statistics gives it) and wall clock.
 PyResult ResultFromState(const std::string& json, const std::string& message,
-                         const std::string& brief, const py::dict& stats) {
+                         const std::string& brief, const py::dict& stats, const ProblemPtr& problem) {
   PyResult out;
   out.file = std::make_shared<PlanFile>(ParsePlanFile(json, "<pickle>"));
   out.status = out.file->status == PlanStatus::kFeasible     ? Synthesizer::Status::kFeasible
@@ -322,7 +324,7 @@ PyResult ResultFromState(const std::string& json, const std::string& message,
     if (stats.contains(name)) const_cast<T&>(value) = stats[name].cast<T>();
   });
   if (stats.contains("wall_seconds")) out.wall_seconds = stats["wall_seconds"].cast<double>();
-  if (out.file->plan) out.plan = std::make_shared<PyPlan>(PyPlan{out.file, "plan"});
+  if (out.file->plan) out.plan = std::make_shared<PyPlan>(PyPlan{out.file, "plan", problem});
   return out;
 }
 
@@ -357,7 +359,7 @@ std::shared_ptr<PyPlan> MakePlan(const ProblemPtr& pb, const py::array_t<double,
                             " (not finite); the inputs are too large");
   if (pb->execution.closed_loop()) AttachEstimates(*pb, &plan);  // F and D (plan-format 1.1)
   file->plan = std::move(plan);
-  return std::make_shared<PyPlan>(PyPlan{file, "plan"});
+  return std::make_shared<PyPlan>(PyPlan{file, "plan", pb});
 }
 
 py::tuple VerifyCall(const ProblemPtr& pb, const PyPlan& plan) {
@@ -510,6 +512,8 @@ PYBIND11_MODULE(_idprtl, m) {
       .def_property_readonly("discrete_loop", [](const PyPlan& p) { return p.file->discrete_loop; })
       .def_property_readonly("spec", [](const PyPlan& p) { return p.file->spec; }, "the spec's name")
       .def_property_readonly("source", [](const PyPlan& p) { return p.source; })
+      .def_property_readonly("problem", [](const PyPlan& p) { return p.problem; },
+                             "the Problem it was solved or built for; None for a plan read from a file")
       .def("to_json", [](const PyPlan& p) { return PlanFileToJson(*p.file); }, "the plan file text")
       .def("__repr__", [](const PyPlan& p) {
         return "<idprtl.Plan " + std::to_string(p.plan().steps()) + " steps, " +
@@ -551,7 +555,13 @@ PYBIND11_MODULE(_idprtl, m) {
   m.def("simulate", &SimulateCall, "problem"_a.none(false), "plan"_a.none(false), "runs"_a = 1000,
         "seed"_a = 0, "threads"_a = py::none(), py::kw_only(), "laps"_a = py::none(),
         "feedback"_a = true, "Closed-loop Monte Carlo; the report as a dict (the `simulate --out` JSON)");
-  m.def("result_from_state", &ResultFromState, "json"_a, "message"_a, "brief"_a, "statistics"_a);
+  m.def("result_from_state", &ResultFromState, "json"_a, "message"_a, "brief"_a, "statistics"_a,
+        "problem"_a = py::none());
+  // The plan's problem for a plan read from its JSON (unpickling), after the checks of verify.
+  m.def("plan_with_problem", [](const PyPlan& plan, const ProblemPtr& pb) {
+    if (pb) CheckFits(*pb, plan);
+    return std::make_shared<PyPlan>(PyPlan{plan.file, plan.source, pb});
+  }, "plan"_a.none(false), "problem"_a = py::none());
   m.def("tune_process_allocator", &TuneProcessAllocator,
         "Process-wide malloc tuning for processes that solve many problems (idprtl/allocator.h); "
         "the sweep's workers call it. True if the C library accepted it.");

@@ -236,16 +236,23 @@ def _problem_reduce(self):
 
 
 def _plan_reduce(self):
-    return (load_plan_string, (self.to_json(), self.source))
+    return (_plan_from_state, (self.to_json(), self.source, self.problem))
+
+
+def _plan_from_state(text, source, problem=None):
+    plan = load_plan_string(text, source)
+    return plan if problem is None else _idprtl.plan_with_problem(plan, problem)
 
 
 def _result_reduce(self):
     stats = self.statistics
-    return (_result_from_state, (self.to_json(), self.message, repr(self)[len("<idprtl.Result "):-1], stats))
+    problem = self.plan.problem if self.plan is not None else None
+    return (_result_from_state, (self.to_json(), self.message, repr(self)[len("<idprtl.Result "):-1], stats,
+                                 problem))
 
 
-def _result_from_state(text, message, brief, statistics):
-    return _idprtl.result_from_state(text, message, brief, statistics)
+def _result_from_state(text, message, brief, statistics, problem=None):
+    return _idprtl.result_from_state(text, message, brief, statistics, problem)
 
 
 # ------------------------------------------------------------------------- Problem from Python
@@ -375,6 +382,9 @@ def _install():
     Problem.from_dict = staticmethod(_named(_problem_from_dict, Problem, "from_dict"))
     Problem.to_yaml = _named(_problem_to_yaml, Problem, "to_yaml")
     Plan.from_dict = staticmethod(_named(_plan_from_dict, Plan, "from_dict"))
+    from . import display
+    Plan._repr_html_ = _named(display.plan_html, Plan, "_repr_html_")
+    Result._repr_html_ = _named(display.result_html, Result, "_repr_html_")
 
 
 _install()
