@@ -9,6 +9,7 @@ start and the end), the start (white dot) and the loop start (black dot).
     idprtl.plot(problem, result.plan, dims=("px", "py"))
 """
 import math
+import re
 
 import numpy as np
 
@@ -75,8 +76,58 @@ def _clip_rect(lx, hx, ly, hy, a, b, c):
     return out
 
 
+def used_predicates(problem):
+    """The names of the predicates the formula mentions (the others are drawn faint)."""
+    words = set(re.findall(r"[A-Za-z_][A-Za-z0-9_.]*", problem.formula_text or problem.formula))
+    return {p["name"] for p in problem.predicates if p["name"] in words}
+
+
+def _cell_label(plan, cell):
+    """A legend label of a discrete cell: its atoms (as the plan file names them)."""
+    atoms = list(plan.discrete_cells[cell]) if cell < len(plan.discrete_cells) else []
+    text = ", ".join(atoms) if atoms else "no atom"
+    if len(text) > 28:
+        text = text[:26] + "..."
+    return "cell %d: %s" % (cell, text)
+
+
+# Offsets (points) and alignments tried for a label, in order: right-above, right-below,
+# left-above, left-below, further above, further below.
+_LABEL_PLACES = [((6, 6), "left", "bottom"), ((6, -6), "left", "top"), ((-6, 6), "right", "bottom"),
+                 ((-6, -6), "right", "top"), ((6, 18), "left", "bottom"), ((6, -18), "left", "top")]
+
+
+def _place_labels(ax, marks):
+    """Annotates each (text, x, y, gid) of `marks`, the first at its first place and every
+    further one at the first place whose box does not overlap the boxes placed before (the
+    last place tried stays if none is free). Needs the final limits (called after them)."""
+    fig = ax.figure
+    renderer = fig.canvas.get_renderer() if hasattr(fig.canvas, "get_renderer") else None
+    boxes = []
+    for text, x, y, gid in marks:
+        chosen = None
+        for offset, ha, va in _LABEL_PLACES:
+            label = ax.annotate(text, (x, y), xytext=offset, textcoords="offset points", ha=ha, va=va,
+                                fontsize=8, zorder=5, gid=gid)
+            if renderer is None:
+                chosen = label
+                break
+            box = label.get_window_extent(renderer)
+            if not any(box.overlaps(b) for b in boxes):
+                chosen = label
+                break
+            label.remove()
+        if chosen is None:  # no free place: the last one
+            chosen = ax.annotate(text, (x, y), xytext=_LABEL_PLACES[-1][0], textcoords="offset points",
+                                 ha=_LABEL_PLACES[-1][1], va=_LABEL_PLACES[-1][2], fontsize=8, zorder=5,
+                                 gid=gid)
+        if renderer is not None:
+            boxes.append(chosen.get_window_extent(renderer))
+
+
 def _draw_view(ax, problem, plan, view, ellipse_every, legend, title):
     from matplotlib.collections import LineCollection
+    from matplotlib.lines import Line2D
     from matplotlib.patches import Ellipse, Polygon, Rectangle
 
     ix, iy = view
@@ -85,17 +136,27 @@ def _draw_view(ax, problem, plan, view, ellipse_every, legend, title):
     x_lo, x_hi = (0.0, float(max(1, steps))) if ix < 0 else (lower[ix], upper[ix])
     y_lo, y_hi = lower[iy], upper[iy]
     finite = all(math.isfinite(v) for v in (x_lo, x_hi, y_lo, y_hi))
+    used = used_predicates(problem)
 
-    # Regions.
+    # Regions: a translucent fill under the ellipses and an outline above them (below the
+    # path), so that a small region stays visible under a large ellipse. Predicates the
+    # formula does not mention are drawn faint, dashed, and named so in the legend.
     for k, pred in enumerate(problem.predicates):
         colour = REGION_COLOURS[k % len(REGION_COLOURS)]
-        style = dict(facecolor=colour, edgecolor=colour, alpha=0.35, label=pred["name"])
+        in_formula = pred["name"] in used
+        fill = dict(facecolor=colour, edgecolor="none", alpha=0.35 if in_formula else 0.08, zorder=0.5,
+                    label=pred["name"] if in_formula else pred["name"] + " (unused)",
+                    gid="region" if in_formula else "unused_region")
+        outline = dict(fill=False, edgecolor=colour, linewidth=1.4 if in_formula else 0.6,
+                       linestyle="-" if in_formula else "--", alpha=1.0 if in_formula else 0.4,
+                       zorder=2.5, gid="region_outline")
         if pred["kind"] == "box":
             bx = (x_lo, x_hi) if ix < 0 else (max(pred["lower"][ix], x_lo), min(pred["upper"][ix], x_hi))
             by = (max(pred["lower"][iy], y_lo), min(pred["upper"][iy], y_hi))
             if bx[0] >= bx[1] or by[0] >= by[1] or not finite:
                 continue
-            ax.add_patch(Rectangle((bx[0], by[0]), bx[1] - bx[0], by[1] - by[0], **style))
+            for style in (fill, outline):
+                ax.add_patch(Rectangle((bx[0], by[0]), bx[1] - bx[0], by[1] - by[0], **style))
         else:
             atom = pred["atoms"][0]
             h = atom["h"]
@@ -105,8 +166,11 @@ def _draw_view(ax, problem, plan, view, ellipse_every, legend, title):
             poly = _clip_rect(x_lo, x_hi, y_lo, y_hi, 0.0 if ix < 0 else h[ix], h[iy], atom["a"])
             if len(poly) < 3:
                 continue
-            ax.add_patch(Polygon(poly, closed=True, **style))
+            for style in (fill, outline):
+                ax.add_patch(Polygon(poly, closed=True, **style))
 
+    marks = []
+    cell_handles = []
     if plan is not None and plan.means is not None and steps >= 0:
         means, covs = plan.means, plan.covariances
         cells = list(plan.cells) if len(plan.cells) else [0] * (steps + 1)
@@ -122,7 +186,7 @@ def _draw_view(ax, problem, plan, view, ellipse_every, legend, title):
             if ix < 0:
                 sd = math.sqrt(max(0.0, covs[k, iy, iy]))
                 ax.plot([k, k], [ys[k] - q * sd, ys[k] + q * sd], color=colour, alpha=0.5,
-                        linewidth=0.8, gid="ellipse")
+                        linewidth=0.8, gid="ellipse", zorder=1)
                 continue
             S = covs[k][np.ix_([ix, iy], [ix, iy])]
             vals, vecs = np.linalg.eigh(S)
@@ -130,23 +194,32 @@ def _draw_view(ax, problem, plan, view, ellipse_every, legend, title):
             angle = math.degrees(math.atan2(vecs[1, 1], vecs[0, 1]))
             ax.add_patch(Ellipse((xs[k], ys[k]), 2 * q * vals[1], 2 * q * vals[0], angle=angle,
                                  facecolor=colour, edgecolor=colour, alpha=0.12, linewidth=0.8,
-                                 gid="ellipse"))
+                                 gid="ellipse", zorder=1))
             ax.add_patch(Ellipse((xs[k], ys[k]), 2 * q * vals[1], 2 * q * vals[0], angle=angle,
-                                 fill=False, edgecolor=colour, linewidth=0.8, gid="ellipse"))
-        # The mean path, one segment per step, coloured by the cell of its first belief.
+                                 fill=False, edgecolor=colour, linewidth=0.8, gid="ellipse", zorder=1))
+        # The mean path, one segment per step, coloured by the cell of its first belief; the
+        # legend has one entry per cell the path visits (its colour and atoms).
         if steps > 0:
             segments = np.stack([np.column_stack([xs[:-1], ys[:-1]]),
                                  np.column_stack([xs[1:], ys[1:]])], axis=1)
             colours = [CELL_COLOURS[cells[k] % len(CELL_COLOURS)] for k in range(steps)]
             ax.add_collection(LineCollection(segments, colors=colours, linewidths=2, zorder=3,
-                                             gid="mean_path", label="mean path"))
+                                             gid="mean_path"))
+            if len(plan.cells):
+                for c in dict.fromkeys(cells[:steps]):  # in the order of the path
+                    cell_handles.append(Line2D([], [], color=CELL_COLOURS[c % len(CELL_COLOURS)], linewidth=2,
+                                               label=_cell_label(plan, c), gid="cell_legend"))
+            else:  # a plan file without cells: one colour
+                cell_handles.append(Line2D([], [], color=CELL_COLOURS[0], linewidth=2, label="mean path",
+                                           gid="cell_legend"))
+        ax.plot([xs[0]], [ys[0]], "o", markerfacecolor="white", markeredgecolor="black", zorder=4,
+                gid="start")
+        marks.append(("start" if loop != 0 else "start, loop", xs[0], ys[0], "start_label"))
         if loop is not None:
             ax.plot([xs[loop]], [ys[loop]], "o", markerfacecolor="black", markeredgecolor="black",
                     zorder=4, gid="loop")
-            ax.annotate("loop", (xs[loop], ys[loop]), xytext=(6, -12), textcoords="offset points")
-        ax.plot([xs[0]], [ys[0]], "o", markerfacecolor="white", markeredgecolor="black", zorder=4,
-                gid="start")
-        ax.annotate("start", (xs[0], ys[0]), xytext=(6, 6), textcoords="offset points")
+            if loop != 0:
+                marks.append(("loop", xs[loop], ys[loop], "loop_label"))
 
     names = list(problem.state_names)
     ax.set_xlabel("step" if ix < 0 else names[ix])
@@ -158,10 +231,14 @@ def _draw_view(ax, problem, plan, view, ellipse_every, legend, title):
             ax.set_aspect("equal", adjustable="box")
     else:
         ax.autoscale_view()
+    if ax.get_aspect() == "equal":
+        ax.apply_aspect()  # the final box, so that the labels' extents are the drawn ones
+    _place_labels(ax, marks)
     if title:
         ax.set_title(title, fontsize=10)
     if legend:
-        ax.legend(fontsize=7, loc="best", framealpha=0.7)
+        handles, _ = ax.get_legend_handles_labels()
+        ax.legend(handles=handles + cell_handles, fontsize=7, loc="best", framealpha=0.7)
 
 
 def plot(problem, plan, ax=None, dims=None, ellipse_every=4, legend=True, title=None):
@@ -206,6 +283,11 @@ def plot(problem, plan, ax=None, dims=None, ellipse_every=4, legend=True, title=
                                 "not a sequence holding %s" % type(a).__name__)
     if title is None:
         title = problem.name + ("" if plan is not None else " (regions)")
-    for i, (a, view) in enumerate(zip(axes, views)):
-        _draw_view(a, problem, plan, view, ellipse_every, legend and i == 0, title if i == 0 else None)
+    names = list(problem.state_names)
+    for a, view in zip(axes, views):
+        # Every view gets the legend and a title; with several views the title names the view.
+        view_title = title
+        if len(views) > 1:
+            view_title = "%s: %s-%s" % (title, "step" if view[0] < 0 else names[view[0]], names[view[1]])
+        _draw_view(a, problem, plan, view, ellipse_every, legend, view_title)
     return axes[0] if len(axes) == 1 else axes
