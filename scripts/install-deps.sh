@@ -16,6 +16,7 @@ packages=(
   python3 librsvg2-bin
   pybind11-dev python3-dev python3-numpy python3-matplotlib python3-distributed python3-pytest
   python3-venv python3-setuptools python3-wheel python3-build python3-pandas
+  python3-nbclient python3-nbformat python3-ipykernel
 )
 for arg in "$@"; do
   case "$arg" in

@@ -65,14 +65,18 @@ if(IDPRTL_BUILD_TESTS)
   add_test(NAME PythonTests
     COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
             --ignore=${PROJECT_SOURCE_DIR}/tests/python/test_sigint.py
-            --ignore=${PROJECT_SOURCE_DIR}/tests/python/test_pip_install.py ${PROJECT_SOURCE_DIR}/tests/python)
+            --ignore=${PROJECT_SOURCE_DIR}/tests/python/test_pip_install.py
+            --ignore=${PROJECT_SOURCE_DIR}/tests/python/test_notebook.py ${PROJECT_SOURCE_DIR}/tests/python)
   add_test(NAME SigintTests
     COMMAND ${Python3_EXECUTABLE} -m pytest -q -s -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/python/test_sigint.py)
   # pip install into a venv and python3 -m build --wheel (pyproject.toml, setup.py), reusing this
   # build folder; the package then imports and solves outside the source tree.
   add_test(NAME PythonPipInstall
     COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/python/test_pip_install.py)
-  set_tests_properties(PythonTests SigintTests PythonPipInstall PROPERTIES TIMEOUT 600
+  # docs/tutorial.ipynb executed headless (python3-nbclient, python3-ipykernel).
+  add_test(NAME PythonNotebook
+    COMMAND ${Python3_EXECUTABLE} -m pytest -q -s -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/python/test_notebook.py)
+  set_tests_properties(PythonTests SigintTests PythonPipInstall PythonNotebook PROPERTIES TIMEOUT 600
     ENVIRONMENT "PYTHONPATH=${IDPRTL_PYTHON_DIR};IDPRTL_CLI=$<TARGET_FILE:idprtl_cli>;IDPRTL_SOURCE_DIR=${PROJECT_SOURCE_DIR};IDPRTL_BUILD_DIR=${PROJECT_BINARY_DIR}")
   # `cmake --install` puts a working package where the interpreter looks for that prefix.
   add_test(NAME PythonModuleInstalls
