@@ -3,6 +3,10 @@ import csv
 import os
 import subprocess
 import sys
+import threading
+import time
+
+import pytest
 
 from idprtl import sweep
 from conftest import spec_path
@@ -86,3 +90,70 @@ def test_sweep_bad_spec_is_one_line_and_writes_nothing(tmp_path):
     p = subprocess.run([sys.executable, "-m", "idprtl.sweep", SPECS[0], "--seeds", "0", "--out", str(out)],
                        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, timeout=60)
     assert p.returncode == 2 and "--seeds: must be at least 1" in p.stderr and not out.exists()
+
+
+def run_sweep(*args, timeout=60):
+    start = time.monotonic()
+    p = subprocess.run([sys.executable, "-m", "idprtl.sweep", *args], stdout=subprocess.PIPE,
+                       stderr=subprocess.PIPE, text=True, timeout=timeout)
+    return p, time.monotonic() - start
+
+
+def test_bad_scheduler_address_is_one_line_and_exit_2_within_10_s(tmp_path):
+    out = tmp_path / "results.csv"
+    for address in ("tcp://127.0.0.1:1", "nonsense::x"):  # nothing listens there; malformed
+        p, seconds = run_sweep(SPECS[0], "--seeds", "1", "--scheduler", address, "--out", str(out))
+        assert p.returncode == 2, p.stderr
+        lines = p.stderr.strip().splitlines()
+        assert len(lines) == 1, p.stderr
+        assert lines[0].startswith("idprtl.sweep: --scheduler: cannot reach the scheduler %s: " % address)
+        assert seconds < 10, seconds
+        assert not out.exists()
+
+
+def test_out_in_a_missing_directory_is_an_error_not_created(tmp_path):
+    out = tmp_path / "no" / "such" / "results.csv"
+    p, seconds = run_sweep(SPECS[0], "--seeds", "1", "--out", str(out))
+    assert p.returncode == 2
+    assert p.stderr.strip().splitlines() == [
+        "idprtl.sweep: --out: the directory '%s' does not exist (it is not created)" % out.parent]
+    assert not (tmp_path / "no").exists()
+    p, _ = run_sweep(SPECS[0], "--seeds", "1", "--out", str(tmp_path))  # a directory
+    assert p.returncode == 2 and "is a directory" in p.stderr
+    with pytest.raises(FileNotFoundError, match="does not exist"):
+        sweep.write_csv([], str(out))
+    assert not (tmp_path / "no").exists()
+
+
+def test_progress_lines_come_every_5_s_while_no_task_finishes(tmp_path):
+    # A scheduler without workers: no task can finish, yet the progress lines come, and say
+    # that there are no workers.
+    from distributed import LocalCluster
+    with LocalCluster(n_workers=0, processes=True, dashboard_address=None) as cluster:
+        proc = subprocess.Popen([sys.executable, "-m", "idprtl.sweep", SPECS[0], "--seeds", "1", "--scheduler",
+                                 cluster.scheduler_address, "--out", str(tmp_path / "r.csv")],
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        lines, stamps = [], []
+
+        def read():
+            for line in proc.stderr:  # stamped as they come
+                if "solves" in line:
+                    lines.append(line.rstrip("\n"))
+                    stamps.append(time.monotonic())
+
+        reader = threading.Thread(target=read, daemon=True)
+        reader.start()
+        deadline = time.monotonic() + 25
+        try:
+            while time.monotonic() < deadline and len(lines) < 3:
+                time.sleep(0.05)
+        finally:
+            proc.kill()
+            proc.wait()
+            reader.join(5)
+        lines, stamps = lines[:3], stamps[:3]
+    assert len(lines) == 3, lines
+    assert all("0/1 solves" in line and "0 workers (waiting for workers)" in line for line in lines), lines
+    gaps = [b - a for a, b in zip(stamps, stamps[1:])]
+    assert all(4.0 < g < 7.5 for g in gaps), gaps  # every 5 s (PROGRESS_EVERY), loose for loaded machines
+    assert sweep.PROGRESS_EVERY == 5.0

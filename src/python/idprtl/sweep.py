@@ -11,8 +11,10 @@ the rows equal those of serial solves except `seconds` (and `wall_seconds`).
 
 The CSV has the columns spec, seed, status, seconds, iterations, bound, steps, verified
 (`yes`, `NO: <the verifier's message>`, or empty when there is no plan); a progress bar goes
-to stderr. Exit status: 0, or 1 if any plan called feasible fails the verifier (a bug), 2 for
-bad input (a spec that does not load: one line on stderr, nothing written).
+to stderr (a line every 5 s when not a terminal, also while no solve finishes). Exit status: 0,
+or 1 if any plan called feasible fails the verifier (a bug), 2 for bad input (a spec that does
+not load, an --out whose folder does not exist, a scheduler not reached within 5 s: one line
+on stderr, nothing written).
 
 From Python: `idprtl.sweep.run(specs, seeds, ...)` returns a pandas DataFrame, one row per
 (spec, seed) in that order, with the CSV's columns and a few more: message, stage (which
@@ -70,12 +72,18 @@ def solve_task(spec, text, seed, time_limit=None, max_bound=None, samples=None):
     return row
 
 
-class _Bar:
-    """A progress bar on stderr: redrawn in place on a terminal, else a line every 5 s."""
+PROGRESS_EVERY = 5.0  # seconds between progress lines (not on a terminal)
 
-    def __init__(self, total, stream=None):
+
+class _Bar:
+    """A progress bar on stderr: redrawn in place on a terminal, else a line every
+    PROGRESS_EVERY seconds, also while no task finishes (tick()); it then counts the workers,
+    so that a sweep whose workers are all gone says so."""
+
+    def __init__(self, total, stream=None, workers=None):
         self.total, self.done, self.stream = total, 0, stream or sys.stderr
         self.counts = {}
+        self.workers = workers  # a callable: the number of workers now, or None
         self.start = self.last = time.monotonic()
         self.tty = hasattr(self.stream, "isatty") and self.stream.isatty()
 
@@ -83,17 +91,63 @@ class _Bar:
         self.done += 1
         self.counts[row["status"]] = self.counts.get(row["status"], 0) + 1
         now = time.monotonic()
-        if self.tty or now - self.last >= 5 or self.done == self.total:
-            self.last = now
-            width = 30
-            filled = int(width * self.done / max(1, self.total))
-            counts = ", ".join("%d %s" % (v, k) for k, v in sorted(self.counts.items()))
-            line = "[%s%s] %d/%d solves, %.1f s (%s)" % ("#" * filled, "." * (width - filled), self.done,
-                                                         self.total, now - self.start, counts)
-            self.stream.write(("\r" + line) if self.tty else line + "\n")
-            if self.tty and self.done == self.total:
-                self.stream.write("\n")
-            self.stream.flush()
+        if self.tty or now - self.last >= PROGRESS_EVERY or self.done == self.total:
+            self._draw(now)
+
+    def tick(self):
+        """Called while waiting: a line when PROGRESS_EVERY seconds passed since the last."""
+        now = time.monotonic()
+        if now - self.last >= PROGRESS_EVERY:
+            self._draw(now)
+
+    def _draw(self, now):
+        self.last = now
+        width = 30
+        filled = int(width * self.done / max(1, self.total))
+        counts = ", ".join("%d %s" % (v, k) for k, v in sorted(self.counts.items()))
+        line = "[%s%s] %d/%d solves, %.1f s (%s)" % ("#" * filled, "." * (width - filled), self.done,
+                                                     self.total, now - self.start, counts)
+        if self.workers is not None and self.done < self.total:
+            try:
+                n = self.workers()
+            except Exception:  # noqa: BLE001 -- a progress line never stops the sweep
+                n = None
+            if n is not None:
+                line += ", %d worker%s" % (n, "" if n == 1 else "s")
+                if n == 0:
+                    line += " (waiting for workers)"
+        self.stream.write(("\r" + line) if self.tty else line + "\n")
+        if self.tty and self.done == self.total:
+            self.stream.write("\n")
+        self.stream.flush()
+
+
+class SchedulerError(ConnectionError):
+    """The scheduler given by address cannot be reached (or the address is malformed)."""
+
+
+CONNECT_TIMEOUT = 5.0  # seconds to reach a --scheduler
+
+
+def _connect(scheduler):
+    """A Client of the scheduler at `scheduler`, or SchedulerError (one line) within
+    CONNECT_TIMEOUT seconds. Dask's own log lines about the failed attempt are held back."""
+    import logging
+    from distributed import Client
+    loggers = [logging.getLogger(n) for n in ("distributed", "distributed.client", "distributed.core")]
+    levels = [lg.level for lg in loggers]
+    for lg in loggers:
+        lg.setLevel(logging.CRITICAL)
+    try:
+        return Client(scheduler, timeout=CONNECT_TIMEOUT)
+    except (OSError, ValueError, TypeError) as e:
+        # OSError: "Timed out trying to connect to ... after 5 s", refused, unknown host;
+        # ValueError: a malformed address. (TimeoutError is an OSError.)
+        reason = str(e).splitlines()[0] if str(e) else type(e).__name__
+        raise SchedulerError("cannot reach the scheduler %s: %s" % (scheduler, reason)) from None
+    finally:
+        for lg, level in zip(loggers, levels):
+            lg.setLevel(level)
 
 
 def _read_specs(specs):
@@ -157,13 +211,13 @@ def run_rows(specs, seeds, workers=None, scheduler=None, time_limit=None, max_bo
     """run(), the rows as dicts (empty strings where a plan's fields are missing)."""
     seed_list = list(range(seeds)) if isinstance(seeds, int) else list(seeds)
     texts = _read_specs(specs)  # before importing Dask: bad input fails fast
-    from distributed import Client, LocalCluster, as_completed
+    from distributed import Client, LocalCluster, wait
 
     cluster = None
     own_client = client is None
     if client is None:
         if scheduler:
-            client = Client(scheduler)
+            client = _connect(scheduler)
         else:
             _worker_environment()
             cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
@@ -175,14 +229,23 @@ def run_rows(specs, seeds, workers=None, scheduler=None, time_limit=None, max_bo
             for j, seed in enumerate(seed_list):
                 f = client.submit(solve_task, spec, text, seed, time_limit, max_bound, samples, pure=False)
                 futures[f] = (i, j)
-        bar = _Bar(len(futures)) if progress else None
+        bar = _Bar(len(futures), workers=lambda: len(client.scheduler_info().get("workers", {}))) \
+            if progress else None
         rows = [[None] * len(seed_list) for _ in texts]
-        for f in as_completed(list(futures)):
-            row = f.result()
-            i, j = futures[f]
-            rows[i][j] = row
-            if bar:
-                bar.update(row)
+        pending = set(futures)
+        while pending:
+            try:  # wake up at least once a second, so that the bar draws while nothing finishes
+                done, pending = wait(pending, timeout=1.0, return_when="FIRST_COMPLETED")
+            except TimeoutError:
+                done = ()
+            for f in sorted(done, key=lambda f: futures[f]):
+                row = f.result()
+                i, j = futures[f]
+                rows[i][j] = row
+                if bar:
+                    bar.update(row)
+            if bar and not done:
+                bar.tick()
         return [r for per_spec in rows for r in per_spec]
     finally:
         if own_client:
@@ -191,14 +254,31 @@ def run_rows(specs, seeds, workers=None, scheduler=None, time_limit=None, max_bo
                 cluster.close()
 
 
+def check_out(path):
+    """The reason the CSV cannot be written to `path` (its folder missing, not a folder, or
+    `path` a folder), or None. Folders are never created: a typo in --out is an error."""
+    directory = os.path.dirname(os.path.abspath(path))
+    if os.path.isdir(path):
+        return "'%s' is a directory" % path
+    if not os.path.exists(directory):
+        return "the directory '%s' does not exist (it is not created)" % directory
+    if not os.path.isdir(directory):
+        return "'%s' is not a directory" % directory
+    if not os.access(directory, os.W_OK):
+        return "the directory '%s' is not writable" % directory
+    return None
+
+
 def write_csv(rows, path, columns=COLUMNS):
-    """Writes the rows (the given columns) atomically."""
+    """Writes the rows (the given columns) atomically; the folder must exist (check_out)."""
     buf = io.StringIO()
     w = csv.DictWriter(buf, fieldnames=columns, extrasaction="ignore", lineterminator="\n")
     w.writeheader()
     w.writerows(rows)
+    why = check_out(path)
+    if why is not None:
+        raise FileNotFoundError("write_csv: %s" % why)
     directory = os.path.dirname(os.path.abspath(path))
-    os.makedirs(directory, exist_ok=True)
     tmp = os.path.join(directory, ".%s.tmp%d" % (os.path.basename(path), os.getpid()))
     with open(tmp, "w", encoding="utf-8") as f:
         f.write(buf.getvalue())
@@ -228,11 +308,18 @@ def main(argv=None):
     if a.time_limit is not None and not a.time_limit > 0:
         print("idprtl.sweep: --time-limit: must be positive", file=sys.stderr)
         return 2
+    why = check_out(a.out)  # before the sweep: a typo must not cost the sweep's time
+    if why is not None:
+        print("idprtl.sweep: --out: %s" % why, file=sys.stderr)
+        return 2
     try:
         rows = run_rows(a.specs, a.seeds, workers=a.workers, scheduler=a.scheduler, time_limit=a.time_limit,
                    max_bound=a.max_bound, samples=a.samples, progress=not a.quiet)
     except idprtl.SpecError as e:
         print(e, file=sys.stderr)
+        return 2
+    except SchedulerError as e:
+        print("idprtl.sweep: --scheduler: %s" % e, file=sys.stderr)
         return 2
     write_csv(rows, a.out)
     print("wrote %s (%d solves)" % (a.out, len(rows)))
