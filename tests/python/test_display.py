@@ -33,7 +33,7 @@ def test_feasible_result_shows_status_figures_and_a_plot(either_or):
     assert row(text, "loop") == ("from step %d" % plan.loop_start if plan.loop_start is not None else "no loop")
     assert row(text, "iterations") == str(result.statistics["iterations"])
     assert row(text, "bound") == str(result.statistics["bound"])
-    assert row(text, "time") == "%.3f s" % result.statistics["total_seconds"]
+    assert row(text, "time") == "%.3g s" % result.statistics["total_seconds"]
     assert row(text, "proof") is None  # only for infeasible
     (png,) = images(text)
     assert png.startswith(b"\x89PNG\r\n\x1a\n") and len(png) > 2000

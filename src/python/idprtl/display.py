@@ -85,7 +85,7 @@ def result_html(self):
     plan = self.plan
     if plan is not None:
         pairs += [("steps", plan.steps), ("loop", _loop_text(plan))]
-    pairs += [("time", "%.3f s" % stats["total_seconds"]), ("iterations", stats["iterations"]),
+    pairs += [("time", "%.3g s" % stats["total_seconds"]), ("iterations", stats["iterations"]),
               ("bound", stats["bound"])]
     if self.proof:
         pairs.append(("proof", self.proof + (": " + self.proof_detail if self.proof_detail else "")))
