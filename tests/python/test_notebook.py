@@ -20,6 +20,10 @@ NOTEBOOK = os.path.join(SOURCE_DIR, "docs", "tutorial.ipynb")
 def executed(tmp_path_factory):
     nb = nbformat.read(NOTEBOOK, as_version=4)
     os.environ.setdefault("PYDEVD_DISABLE_FILE_VALIDATION", "1")  # ipykernel's debugger note
+    # The kernel runs in a folder of its own: PYTHONPATH=build/python (relative, by hand) must
+    # still find the package.
+    paths = [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]
+    os.environ["PYTHONPATH"] = os.pathsep.join(os.path.abspath(p) for p in paths)
     # The kernel inherits this environment (PYTHONPATH=build/python under ctest).
     client = nbclient.NotebookClient(nb, timeout=180, kernel_name="python3",
                                      resources={"metadata": {"path": str(tmp_path_factory.mktemp("nb"))}})
