@@ -333,7 +333,7 @@ std::shared_ptr<PyPlan> PlanOf(PlanFile pf, const std::string& source) {
   if (!file->plan)
     throw SpecError(source, "plan",
                     std::string("the file has no plan (status '") + ToString(file->status) + "')");
-  return std::make_shared<PyPlan>(PyPlan{file, source});
+  return std::make_shared<PyPlan>(PyPlan{file, source, nullptr});
 }
 
 std::shared_ptr<PyPlan> LoadPlan(const std::string& path) { return PlanOf(ReadPlanFile(path), path); }
