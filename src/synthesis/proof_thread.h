@@ -10,6 +10,7 @@
 // otherwise only asks whether a proof has been found.
 
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <exception>
 #include <mutex>

@@ -79,7 +79,6 @@ std::optional<RetrySchedule::Release> RetrySchedule::ReleaseLeastTried() {
   ++p.round;
   p.round_left = RoundSearches(settings_.first_round_searches, p.round);
   r.round = p.round;
-  r.searches = p.failures;
   ++retried_;
   return r;
 }

@@ -65,7 +65,6 @@ class RetrySchedule {
     std::string key;
     std::vector<int> handles;
     int round = 0;
-    int searches = 0;
   };
   std::optional<Release> ReleaseLeastTried();
   /// The smallest round among the soft-blocked keys (0 without any).

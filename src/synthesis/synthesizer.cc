@@ -363,6 +363,14 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
   // With the automatic bound, the bound is raised when every soft block has had this many
   // retry rounds (and again one round later), so that every bound gets its share too.
   int bound_level = 0;
+  // Releases the least-tried soft block (all its handles) for its next round; false without
+  // soft blocks.
+  auto release_least_tried = [&] {
+    std::optional<internal::RetrySchedule::Release> r = schedule.ReleaseLeastTried();
+    if (!r) return false;
+    for (int handle : r->handles) planner->Release(handle);
+    return true;
+  };
   constexpr double kBmcSliceSeconds = 1.0;
   std::map<std::string, int> loop_only_failures;  // of them, the last ones in a row that only missed the loop
   constexpr int kLoopOnlyFailuresBeforeRefining = 3;
@@ -424,12 +432,7 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
     st.bound = proposal.bound;
     if (proposal.status == DiscretePlanner::Status::kUnknown) {
       if (stopped()) return on_stop();
-      if (remaining() > 0 && schedule.has_soft_blocks()) {
-        if (std::optional<internal::RetrySchedule::Release> r = schedule.ReleaseLeastTried()) {
-          for (int handle : r->handles) planner->Release(handle);
-          continue;
-        }
-      }
+      if (remaining() > 0 && release_least_tried()) continue;
       return finish(Status::kUnknown, remaining() <= 0 ? "time limit reached in the discrete layer (" + proposal.message + ")"
                                                        : "discrete layer: " + proposal.message);
     }
@@ -475,8 +478,9 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
       }
       if (check_emptiness()) return infeasible_by_proof();
       // Anytime (docs/anytime_search.md): search failures are no proof. With the automatic
-      // bound, a deeper bound first once every soft block has had `bound_level` rounds; then
-      // the least-tried soft block goes back to the search for a round twice as long.
+      // bound, a deeper bound first once every soft block has had more than `bound_level`
+      // rounds; else the least-tried soft block goes back to the search for a round twice as
+      // long.
       const bool deeper_may_help = automatic_bound && !proposal.no_path_at_any_bound && !proposal.soft_blocks_at_any_bound;
       if (deeper_may_help && (!schedule.has_soft_blocks() || schedule.least_round() > bound_level)) {
         ++bound_level;
@@ -484,10 +488,7 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
         planner->RaiseMaxBound(bmc_options.max_bound);
         continue;
       }
-      if (std::optional<internal::RetrySchedule::Release> r = schedule.ReleaseLeastTried()) {
-        for (int handle : r->handles) planner->Release(handle);
-        continue;
-      }
+      if (release_least_tried()) continue;
       // Only exact counterexamples (the convex stage's infeasible LPs) exclude the paths left:
       // more time does not change that, but the proof may still come (it is waited for).
       if (check_emptiness(Need::kNeeded)) return infeasible_by_proof();
