@@ -271,5 +271,20 @@ TEST(ChainSearch, ClaimsNoPathForAnUnsatisfiableOrder) {
   EXPECT_TRUE(Satisfies(other, *u.path));
 }
 
+// A formula the chain search cannot follow (a 5-robot patrol, 15 state subformulas: G F a_i &
+// G F b_i & G !o_i) ends within max(chain_min_lps, chain_lps_per_square n^2) = 450 LPs; before
+// the n^2 budget it used all 20,000 (5.7 s) before it gave up. A chain of the same size still
+// gets what it needs (the sequence test above: 20 boxes in order).
+TEST(ChainSearch, GivesUpWithinItsLpBudgetOnAPatrol) {
+  const Problem p = LoadSpec(testing::SourcePath("benchmarks/specs/patrol/patrol_5_layout0.yaml"));
+  const internal::ExplicitPathLimits limits;
+  const long long n = static_cast<long long>(internal::NonConstantNodes(p.formula, p.formula.StateSubformulas()).size());
+  ASSERT_EQ(n, 15);
+  const internal::ExplicitPathSearch s = Chain(p, 100000, limits);
+  const long long budget = std::max<long long>(limits.chain_min_lps, limits.chain_lps_per_square * n * n);
+  EXPECT_LE(s.lps, budget + 1) << s.outcome;
+  EXPECT_FALSE(s.path);
+}
+
 }  // namespace
 }  // namespace idprtl

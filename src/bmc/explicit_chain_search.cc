@@ -50,6 +50,12 @@ int Count(const Set& s) {
   return c;
 }
 
+// The chain search's LP budget (ExplicitPathLimits::chain_max_lps and its n^2 scaling).
+int ChainLpLimit(const ExplicitPathLimits& limits, long long n) {
+  const long long scaled = std::max<long long>(limits.chain_min_lps, limits.chain_lps_per_square * n * n);
+  return static_cast<int>(std::min<long long>(limits.chain_max_lps, scaled));
+}
+
 class ChainSearch {
  public:
   ChainSearch(const Problem& problem, const std::vector<int>& subformulas, const std::vector<char>& initial_bits,
@@ -59,7 +65,7 @@ class ChainSearch {
         limits_(limits),
         out_(out),
         nodes_(NonConstantNodes(problem.formula, subformulas)),
-        geometry_(problem, nodes_, limits, limits.chain_max_lps, out) {
+        geometry_(problem, nodes_, limits, ChainLpLimit(limits, static_cast<long long>(nodes_.size())), out) {
     sf_index_.assign(formula_.size(), -1);
     for (size_t s = 0; s < subformulas.size(); ++s) {
       const NodeKind kind = formula_.node(subformulas[s]).kind;

@@ -45,7 +45,13 @@ struct ExplicitPathLimits {
   int chain_max_terms = 8;        // terms of an obligation (it stays linear in the path)
   int chain_max_cells = 2000;     // realizable cells found
   int chain_max_states = 100000;  // (cell, obligation) states kept
-  int chain_max_lps = 20000;      // linear programs solved
+  int chain_max_lps = 20000;      // linear programs solved, at most
+  // ... and at most max(chain_min_lps, chain_lps_per_square n^2) for n non-constant state
+  // subformulas: the chains it is built for take about 0.6-1 n^2 (visit r boxes in order,
+  // with or without obstacles, r = 16..128: 244-15,406 LPs), while a formula it cannot follow
+  // (a 5-robot patrol, n = 15) used all 20,000 (5.7 s) before it gave up.
+  int chain_min_lps = 400;
+  int chain_lps_per_square = 2;
   int chain_max_cycle_nodes = 20000;  // loop cells tried; beyond, longer loops are not tried
 };
 
