@@ -121,7 +121,7 @@ def main():
                  'specs/examples/infeasible_by_abstraction.yaml']
         # Issue 25's cases (tests/data/specs/scale; each file states its truth): scales that hid
         # a small state, a spec feasible only within the verifier's tolerance, the belief
-        # stepping stones (infeasible; a proof is not found yet).
+        # stepping stones (infeasible, covariance-lower-bound by the index by thresholds).
         specs += ['tests/data/specs/scale/%s.yaml' % n for n in (
             'unmeasured_hides_falling', 'huge_beside_weak', 'millimetres_kilometres', 'unmeasured_hides_growing',
             'noise_spread_scales', 'not_stabilizable_mlo', 'only_within_tolerance', 'belief_stepping_stones')]

@@ -171,5 +171,34 @@ TEST(CovarianceScale, NotStabilizableUnderMloSolves) {
   EXPECT_LT(std::abs(1.0 - 0.5 * K(0, 1)), 1.0);
 }
 
+// The belief stepping stones (issue 25 item 6): the small stones hold at no belief from step 9
+// on (numpy: sd 0.1335 at step 9 against 0.1216 needed), and the goal is more than 8 steps
+// away. The covariance bound indexed by the steps at which a subformula stops holding
+// anywhere (2 levels, k* = 9) proves it; the index by value (up to 48 levels) had not in 120 s.
+TEST(CovarianceScale, BeliefSteppingStonesProved) {
+  const Problem pb = Scale("belief_stepping_stones.yaml");
+  EmptinessOptions o;
+  o.time_budget_seconds = 60;
+  const EmptinessResult r = CheckEmptiness(pb, o);
+  ASSERT_EQ(r.status, EmptinessResult::Status::kEmpty) << r.message;
+  EXPECT_EQ(r.proof, "covariance-lower-bound");
+  EXPECT_NE(r.proof_detail.find("counts steps up to 9 in 2 levels"), std::string::npos) << r.proof_detail;
+  EXPECT_NE(r.proof_detail.find("`stone2` holds at no belief from step 9 on"), std::string::npos) << r.proof_detail;
+  // Without the step index the coarse product has a run: the proof needs the steps.
+  o.index_by_step = false;
+  const EmptinessResult coarse = CheckEmptiness(pb, o);
+  EXPECT_EQ(coarse.status, EmptinessResult::Status::kNonEmpty);
+  EXPECT_TRUE(coarse.complete);
+}
+
+// The solve reports the proof with its tag: the proof runs beside the convex stage, which on
+// its first path could take the whole time limit.
+TEST(CovarianceScale, BeliefSteppingStonesSolveInfeasible) {
+  const CommandResult r =
+      RunCli("solve " + SourcePath("tests/data/specs/scale/belief_stepping_stones.yaml") + " --quiet --threads 2 --time-limit 60");
+  EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
+  EXPECT_NE(r.out.find("[proof: covariance-lower-bound"), std::string::npos) << r.out;
+}
+
 }  // namespace
 }  // namespace idprtl

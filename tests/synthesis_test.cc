@@ -193,11 +193,12 @@ TEST(SolveCli, InfeasibleExitsOneAndWritesThePlanFile) {
 
 TEST(SolveCli, TooSmallTimeLimitExitsThreeWithinTheLimit) {
   // The uncertainty-infeasible example with a huge sample budget: the search of its first
-  // abstract path runs until the time limit stops it.
+  // abstract path runs until the time limit stops it. One thread: with two the proof runs
+  // beside the search from the start and ends the solve with `infeasible` in about 0.3 s.
   const std::string dir = TempDir();
   auto t0 = std::chrono::steady_clock::now();
   auto r = RunCli("solve " + SourcePath("specs/examples/infeasible_by_uncertainty.yaml") + " -o " + dir +
-                  "/p.json --quiet --max-bound 40 --samples 1000000 --time-limit 1");
+                  "/p.json --quiet --max-bound 40 --samples 1000000 --time-limit 1 --threads 1");
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_EQ(r.exit_code, 3) << r.out << r.err;
   PlanFile f = ReadPlanFile(dir + "/p.json");
@@ -254,12 +255,13 @@ TEST(SolveCli, SigintStopsCleanlyWithStatusUnknownAndAPlanFile) {
   ASSERT_GE(pid, 0);
   if (pid == 0) {
     // A solve that cannot finish soon: the uncertainty-infeasible example with a long limit and
-    // a huge sample budget, so that its first search runs until it is stopped.
+    // a huge sample budget, so that its first search runs until it is stopped. One thread: with
+    // two the proof runs beside the search from the start and ends the solve in about 0.2 s.
     freopen("/dev/null", "w", stdout);
     freopen("/dev/null", "w", stderr);
     execl(IDPRTL_CLI, IDPRTL_CLI, "solve", SourcePath("specs/examples/infeasible_by_uncertainty.yaml").c_str(),
           "-o", plan.c_str(), "--time-limit", "120", "--max-bound", "40", "--samples", "1000000", "--quiet",
-          static_cast<char*>(nullptr));
+          "--threads", "1", static_cast<char*>(nullptr));
     _exit(127);
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));

@@ -85,6 +85,9 @@ struct EmptinessResult {
   long long transitions = 0;     // cell transitions decided
   long long product_nodes = 0;
   double seconds = 0.0;
+  /// kNonEmpty: false when a later attempt at a proof (the refined or step-indexed product)
+  /// was cut by the time budget, so that a longer run may still prove emptiness.
+  bool complete = true;
 };
 
 /// Decides emptiness. Throws std::runtime_error only if Z3 itself fails, Interrupted when

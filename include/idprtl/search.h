@@ -94,6 +94,14 @@ class FeasibilitySearch {
     bool retire_dead_ends = true;
     /// Chance that Propagate aims at cell k + 1 rather than cell k.
     double next_cell_probability = 0.5;
+    /// Information-guided sampling, used only where the measurement noise depends on the
+    /// state: this share of the target means is the most informative of
+    /// `information_candidates` uniform draws in the cell's box, scored by the mutual
+    /// information log det(I + W(m)^-1/2 C S C' W(m)^-1/2) of one measurement at m, with S the
+    /// initial covariance plus the disturbance (invariant to the units of states and outputs).
+    /// 0: uniform sampling only. docs/feasibility_search.md, "Information-guided sampling".
+    double information_share = 0.0;
+    int information_candidates = 8;
     /// Chance that a sampled target mean is moved to the nearest equilibrium (if that is still
     /// in the cell), so that steering can come to rest there.
     double equilibrium_target_probability = 0.5;

@@ -45,6 +45,9 @@ class Synthesizer {
     /// lengths, run i continuing one tree for luby(i) * restart_unit searches; then the tree
     /// is dropped and a new one grown (with a new seed). 0: one tree for ever (no restarts).
     int restart_unit = 4;
+    /// FeasibilitySearch::Options::information_share: the share of the Sparse-RRT's target
+    /// means drawn towards informative states where the noise depends on the state.
+    double information_share = 0.0;
     /// The refinement driven by search failures (docs/discrete_layer.md) is asked when a round
     /// of a path ends after at least this many searches of it in all (or its loop is stuck):
     /// a failed search is often luck, and a later seed succeeds on the coarse cells (the

@@ -460,6 +460,57 @@ StepIndex BuildStepIndex(const CovarianceLowerBound& b, int max_levels, int max_
   }
 }
 
+// The step index by thresholds: the steps at which some subformula or convex piece stops
+// holding at any mean. With smin[k], the minimum of the bound over steps >= k (non-decreasing
+// in k, and below the bound at every step >= k), whether a proposition holds somewhere is
+// non-increasing in k, so each proposition's first step without a mean is found by bisection.
+// Between two such steps every level is the smin of its first step (below the bound at each
+// of its steps: sound); the last level holds for every later step. Few levels, and k* only as
+// deep as the last threshold, where BuildStepIndex groups steps by 0.1% of the bound's value
+// (up to 48 levels over 400 steps: the belief stepping stones' product did not end in 120 s).
+StepIndex BuildThresholdIndex(const Problem& pb, const EmptinessOptions& opt, const CovarianceLowerBound& b,
+                              int max_steps, const Deadline& deadline) {
+  const int n = static_cast<int>(b.at.size()), na = static_cast<int>(b.rest.size());
+  const int last = std::min(n + 1, max_steps);  // smin[last] bounds every step >= last
+  std::vector<std::vector<double>> smin(n + 2, b.rest);
+  for (int k = n; k >= 1; --k)
+    for (int i = 0; i < na; ++i) smin[k][i] = std::min(smin[k + 1][i], b.at[k - 1][i]);
+  StepIndex idx;
+  bool varies = false;  // a constant bound has no thresholds (and needs no queries)
+  for (int i = 0; i < na; ++i) varies = varies || smin[1][i] < smin[last][i];
+  if (!varies) {
+    idx.levels.push_back(smin[1]);
+    idx.level_of.push_back(0);
+    return idx;
+  }
+  std::vector<std::vector<double>> levels(smin.begin() + 1, smin.begin() + last + 1);  // level k - 1: smin[k]
+  Queries q(pb, opt, levels, true, deadline);
+  const Formula& f = pb.formula;
+  std::vector<int> thresholds;
+  for (int id : q.props()) {
+    if (id < f.size() && (f.node(id).kind == NodeKind::kTrue || f.node(id).kind == NodeKind::kFalse)) continue;
+    if (!q.Realizable(id, 1.0, 0) || q.Realizable(id, 1.0, last - 1)) continue;
+    int lo = 1, hi = last;  // holds somewhere at lo, nowhere at hi
+    while (hi - lo > 1) {
+      const int mid = (lo + hi) / 2;
+      (q.Realizable(id, 1.0, mid - 1) ? lo : hi) = mid;
+    }
+    thresholds.push_back(hi);
+  }
+  std::sort(thresholds.begin(), thresholds.end());
+  thresholds.erase(std::unique(thresholds.begin(), thresholds.end()), thresholds.end());
+  int start = 1;
+  for (int t : thresholds) {
+    const int level = static_cast<int>(idx.levels.size());
+    idx.levels.push_back(smin[start]);
+    for (int k = start; k < t; ++k) idx.level_of.push_back(level);
+    start = t;
+  }
+  idx.levels.push_back(smin[start]);
+  idx.level_of.push_back(static_cast<int>(idx.levels.size()) - 1);
+  return idx;
+}
+
 // The step index can only exclude more runs than its smallest level does; it is worth a
 // product when some subformula or convex piece holds at some mean under the smallest bound
 // but under no mean at the largest one (e.g. a target that only the first, most certain
@@ -554,6 +605,8 @@ EmptinessResult CheckEmptiness(const Problem& pb, const EmptinessOptions& opt) {
     if (fine.status == S::kEmpty) {
       res = fine;
       refine = true;
+    } else if (fine.status == S::kTooLarge && deadline.Expired()) {
+      res.complete = false;
     }
   }
   std::optional<StepIndex> indexed;
@@ -562,20 +615,29 @@ EmptinessResult CheckEmptiness(const Problem& pb, const EmptinessOptions& opt) {
       // The bound indexed by the step: a product that also counts steps up to kstar, each
       // step's atoms tightened by that step's bound. Its witness (if any) is not used: the
       // coarse one above stays the answer; only its emptiness counts, as a proof.
-      StepIndex idx = BuildStepIndex(bound, opt.max_step_levels, opt.max_indexed_steps, 1e-3);
-      if (idx.levels.size() > 1 && StepIndexMatters(pb, opt, idx, sd)) {
-        for (bool r : {false, true}) {
-          if (r && !opt.refine) break;
-          std::string pieces;
-          const EmptinessResult e = Run(pb, opt, idx, r, &pieces, deadline);
-          if (e.status == S::kEmpty) {
-            res = e;
-            refine = r;
-            refined = pieces;
-            indexed = std::move(idx);
-            break;
+      // First the index by thresholds (few levels, shallow), then the finer one by value.
+      std::vector<StepIndex> tries;
+      tries.push_back(BuildThresholdIndex(pb, opt, bound, opt.max_indexed_steps, deadline));
+      tries.push_back(BuildStepIndex(bound, opt.max_step_levels, opt.max_indexed_steps, 1e-3));
+      for (StepIndex& idx : tries) {
+        if (indexed) break;
+        if (idx.levels.size() > 1 && StepIndexMatters(pb, opt, idx, sd)) {
+          for (bool r : {false, true}) {
+            if (r && !opt.refine) break;
+            std::string pieces;
+            const EmptinessResult e = Run(pb, opt, idx, r, &pieces, deadline);
+            if (e.status == S::kEmpty) {
+              res = e;
+              refine = r;
+              refined = pieces;
+              indexed = std::move(idx);
+              break;
+            }
+            if (e.status == S::kTooLarge) {  // out of time or too large, or nothing to refine
+              if (deadline.Expired()) res.complete = false;
+              break;
+            }
           }
-          if (e.status == S::kTooLarge) break;  // out of time or too large, or nothing to refine
         }
       }
     }
@@ -608,7 +670,8 @@ EmptinessResult CheckEmptiness(const Problem& pb, const EmptinessOptions& opt) {
       }
     }
   } catch (const TooLarge&) {
-    // Out of time while checking whether the step index matters: no proof from it.
+    // Out of time while building or checking the step index: no proof from it (yet).
+    res.complete = false;
   } catch (const z3::exception& e) {
     ThrowIfStopRaised(opt.stop);  // canceled by the stop flag
     throw std::runtime_error(std::string("CheckEmptiness: z3 error: ") + e.msg());

@@ -5,6 +5,7 @@
 
 #include <cerrno>
 #include <cmath>
+#include <sstream>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
@@ -49,6 +50,21 @@ CLI::Validator IntegerIn(long lo, long hi) {
       "INT in " + std::to_string(lo) + ".." + std::to_string(hi));
 }
 const CLI::Validator kNonNegative = NumberAtLeast(0.0, false);
+// A number in [lo, hi], said in one line.
+CLI::Validator NumberIn(double lo, double hi) {
+  std::ostringstream range;
+  range << lo << ".." << hi;
+  const std::string want = range.str();
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        const bool parsed = !text.empty() && end && *end == '\0' && std::isfinite(v);
+        if (parsed && v >= lo && v <= hi) return {};
+        return "must be a number in " + want + ", got '" + text + "'";
+      },
+      "NUMBER in " + want);
+}
 
 int Check(const std::string& spec_path, int paths) {
   Problem pb = LoadSpec(spec_path);
@@ -140,6 +156,7 @@ int Solve(const SolveArgs& a) {
   if (a.noise_margin_eps_factor) opt.noise_margin_eps_factor = *a.noise_margin_eps_factor;
   if (a.threads) opt.threads = *a.threads;
   if (a.restart_unit) opt.restart_unit = *a.restart_unit;
+  if (a.information_share) opt.information_share = *a.information_share;
   if (a.search_attempts) opt.search_attempts = *a.search_attempts;
   if (a.stage == "convex_first") opt.rrt_first_samples = 0;
   std::string why;
@@ -237,6 +254,10 @@ void Commands::Register(CLI::App& app) {
                     "Sparse-RRT restarts: a path's searches form runs of Luby lengths times this many searches, "
                     "each run a fresh tree (default 4; 0: never restart; docs/anytime_search.md)")
       ->check(IntegerIn(0, 1000000));
+  solve->add_option("--information-share", solve_.information_share,
+                    "share of the Sparse-RRT's target means drawn towards informative states, where the "
+                    "measurement noise depends on the state (docs/feasibility_search.md)")
+      ->check(NumberIn(0.0, 1.0));
   solve->add_option("--plot", solve_.plot, "also write an SVG plot of the plan");
   solve->add_flag("--quiet,-q", solve_.quiet, "no progress lines on stderr");
   solve->callback([this] { chosen_ = [this] { return Solve(solve_); }; });

@@ -19,6 +19,7 @@ struct SolveArgs {
   bool no_margin_fallback = false;
   std::optional<double> noise_margin_eps_factor;
   std::optional<int> threads, restart_unit, search_attempts;
+  std::optional<double> information_share;
 };
 
 // Registers the subcommands and runs the one that was chosen.

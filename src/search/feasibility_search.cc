@@ -61,6 +61,9 @@ bool FeasibilitySearch::Options::IsValid(std::string* error) const {
     return fail("noise_margin_eps_factor: must be a positive number");
   if (!(next_cell_probability >= 0.0 && next_cell_probability <= 1.0))
     return fail("next_cell_probability: must be in [0, 1]");
+  if (!(information_share >= 0.0 && information_share <= 1.0))
+    return fail("information_share: must be in [0, 1]");
+  if (information_candidates < 1) return fail("information_candidates: must be >= 1");
   if (!(equilibrium_target_probability >= 0.0 && equilibrium_target_probability <= 1.0))
     return fail("equilibrium_target_probability: must be in [0, 1]");
   if (max_closing_steps < 1) return fail("max_closing_steps: must be >= 1");

@@ -96,6 +96,13 @@ class SearchCall {
       boxes_lower_[k] = lo;
       boxes_upper_[k] = hi;
     }
+    if (opt_.information_share > 0.0 && pb_.system.noise.state_dependent()) {
+      // Information-guided sampling (Options::information_share): its own copy of W(x)
+      // (a NoiseModel must not be shared between threads) and C S C'.
+      info_noise_ = std::make_unique<NoiseModel>(pb_.system.noise);
+      const Eigen::MatrixXd S = pb_.initial.covariance + pb_.system.disturbance;
+      info_gram_ = pb_.system.C * S * pb_.system.C.transpose();
+    }
   }
 
   void Run();
@@ -210,6 +217,10 @@ class SearchCall {
   const int K_;
   const Clock::time_point start_;
   std::vector<Eigen::VectorXd> boxes_lower_, boxes_upper_;
+  // Information-guided sampling (search_tree.cc, SampleMean): W(x) and C S C'.
+  std::unique_ptr<NoiseModel> info_noise_;
+  Eigen::MatrixXd info_gram_, info_w_;
+  double Information(const Eigen::VectorXd& m);
   std::optional<internal::GramianSteering> gramian_steering_;  // SteerExactly's, built on first use
   std::vector<internal::CellTest> tests_;  // per cell: R_k compiled
   std::unique_ptr<Problem> margin_problem_;       // the atoms at the margin's chance level

@@ -117,11 +117,45 @@ std::optional<Eigen::VectorXd> SearchCall::SampleMean(int cell) {
   const Eigen::VectorXd& hi = boxes_upper_[cell];
   if ((lo.array() > hi.array()).any()) return std::nullopt;
   Eigen::VectorXd m(n_);
-  for (int attempt = 0; attempt < 100; ++attempt) {
-    for (int j = 0; j < n_; ++j) m(j) = lo(j) + (hi(j) - lo(j)) * Uniform();
-    if (HoldsMean(cell, m)) return m;
+  auto draw = [&]() -> bool {
+    for (int attempt = 0; attempt < 100; ++attempt) {
+      for (int j = 0; j < n_; ++j) m(j) = lo(j) + (hi(j) - lo(j)) * Uniform();
+      if (HoldsMean(cell, m)) return true;
+    }
+    return false;
+  };
+  if (info_noise_ && Uniform() < opt_.information_share) {
+    // The most informative of a few draws (Options::information_share).
+    std::optional<Eigen::VectorXd> best;
+    double best_score = -kInfinity;
+    for (int c = 0; c < opt_.information_candidates; ++c) {
+      if (!draw()) break;
+      const double score = Information(m);
+      if (!best || score > best_score) best = m, best_score = score;
+    }
+    return best;
   }
+  if (draw()) return m;
   return std::nullopt;
+}
+
+// Mutual information of one measurement at m about a belief of covariance S (the initial one
+// plus the disturbance): log det(I + W^-1/2 C S C' W^-1/2). Invariant to the units of the
+// states (C S C' does not change) and of the outputs (W and C S C' scale alike).
+double SearchCall::Information(const Eigen::VectorXd& m) {
+  try {
+    info_noise_->Evaluate(m, &info_w_);
+  } catch (const std::exception&) {
+    return -kInfinity;  // W not defined here: never preferred
+  }
+  const int p = static_cast<int>(info_w_.rows());
+  Eigen::VectorXd inv_sqrt(p);
+  for (int i = 0; i < p; ++i) inv_sqrt(i) = 1.0 / std::sqrt(std::max(info_w_(i, i), 1e-300));
+  Eigen::MatrixXd M = inv_sqrt.asDiagonal() * info_gram_ * inv_sqrt.asDiagonal();
+  M.diagonal().array() += 1.0;
+  const Eigen::LLT<Eigen::MatrixXd> llt(M);
+  if (llt.info() != Eigen::Success) return -kInfinity;
+  return 2.0 * llt.matrixL().toDenseMatrix().diagonal().array().log().sum();
 }
 
 int SearchCall::ChooseCell() {

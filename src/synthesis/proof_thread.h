@@ -24,10 +24,12 @@ namespace idprtl::internal {
 
 class ProofThread {
  public:
-  /// Starts CheckEmptiness(problem, options) at once; options.stop is replaced by the
-  /// thread's own flag (raised by the destructor). `proved`, if not null, is set when the check
-  /// ends with kEmpty. `problem` must outlive the object.
-  ProofThread(const Problem& problem, EmptinessOptions options, std::atomic<bool>* proved);
+  /// Starts CheckEmptiness(problem, options) after `delay` (at once when Wait is called, or
+  /// never when the object is destroyed first: a quick solve pays for no check); options.stop
+  /// is replaced by the thread's own flag (raised by the destructor). `proved`, if not null, is
+  /// set when the check ends with kEmpty. `problem` must outlive the object.
+  ProofThread(const Problem& problem, EmptinessOptions options, std::atomic<bool>* proved,
+              std::chrono::milliseconds delay = std::chrono::milliseconds(0));
   /// Stops the check (within milliseconds, also inside Z3) and joins.
   ~ProofThread();
   ProofThread(const ProofThread&) = delete;
@@ -47,6 +49,9 @@ class ProofThread {
   void Run(const Problem& problem, EmptinessOptions options);
 
   std::atomic<bool> end_{false};
+  bool hurry_ = false;  // Wait() was called: no more delay (under mutex_)
+  std::chrono::milliseconds delay_;
+  std::condition_variable wake_;
   std::atomic<bool> done_{false};
   std::atomic<bool>* proved_;
   std::optional<EmptinessResult> result_;

@@ -201,9 +201,9 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
   // (on 8 robots the enumeration does not finish in 3 s, which then only delayed the solve),
   // and if it gave up, the run when BMC runs out gets the whole share again.
   // With threads: the up-front run is the same (its witness decides the first proposal, so it
-  // must not race); the thread starts where the single-threaded solve would run the check
-  // (or after an up-front run that gave up), with the whole time left, and the solve goes on
-  // beside it. Where the solve needs the answer to go on (kNeeded: BMC ran out before any
+  // must not race); the thread starts before the first proposal (after the up-front run, if
+  // that did not settle it), with the whole time left, and the solve goes on beside it; its
+  // answer is taken where the single-threaded solve would run the check. Where the solve needs the answer to go on (kNeeded: BMC ran out before any
   // counterexample) it waits for it; elsewhere (kIfReady) it only takes a finished answer.
   // Returns true if the check proved the problem infeasible (result.proof set).
   enum class Need { kUpFront, kNeeded, kIfReady };
@@ -216,15 +216,18 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
     result.proof_detail = emptiness->proof_detail;
     return true;
   };
-  auto start_proof_thread = [&] {
+  auto start_proof_thread = [&](std::chrono::milliseconds delay = std::chrono::milliseconds(0)) {
     if (proof_thread_) return;
     EmptinessOptions eo;
     eo.time_budget_seconds = std::max(0.05, remaining());
-    proof_thread_ = std::make_unique<internal::ProofThread>(problem_, eo, &proof_raised_);
+    proof_thread_ = std::make_unique<internal::ProofThread>(problem_, eo, &proof_raised_, delay);
   };
   auto check_emptiness = [&](Need need = Need::kIfReady) -> bool {
+    // A short (up-front) run settles nothing that more time could change: not its give-up,
+    // nor a run of the product whose proof attempts (refined, step-indexed) it cut.
     const bool settled = emptiness && !(emptiness_short && need != Need::kUpFront &&
-                                        emptiness->status == EmptinessResult::Status::kTooLarge);
+                                        (emptiness->status == EmptinessResult::Status::kTooLarge ||
+                                         !emptiness->complete));
     if (settled) return false;
     if (need != Need::kUpFront && proof_thread_allowed) {
       start_proof_thread();
@@ -245,7 +248,9 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
     EmptinessResult r = CheckEmptiness(problem_, eo);
     st.emptiness_seconds += Since(t0);
     const bool proved = take_emptiness(std::move(r));
-    if (!proved && proof_thread_allowed && emptiness->status == EmptinessResult::Status::kTooLarge) start_proof_thread();
+    if (!proved && proof_thread_allowed &&
+        (emptiness->status == EmptinessResult::Status::kTooLarge || !emptiness->complete))
+      start_proof_thread();
     return proved;
   };
   auto infeasible_by_proof = [&] {
@@ -294,6 +299,7 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
     o.belief_lqr = options_.belief_lqr;
     o.noise_margin = options_.noise_margin;
     o.noise_margin_eps_factor = options_.noise_margin_eps_factor;
+    o.information_share = options_.information_share;
     o.noise_margin_fallback =
         options_.noise_margin_fallback &&
         (failures >= options_.margin_only_attempts || Since(start) > 0.5 * options_.time_limit);
@@ -350,6 +356,15 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
       }
     }
   }
+
+  // With threads, the proof runs beside everything that follows from here on (the convex
+  // stage and the search can take the whole time limit on their first path: the belief
+  // stepping stones' first convex stage did), unless the up-front run settled it. It starts
+  // after kProofDelay, so that a quick solve (the quadrotor: 7 ms) pays for no check.
+  constexpr std::chrono::milliseconds kProofDelay(200);
+  if (proof_thread_allowed &&
+      (!emptiness || emptiness->status == EmptinessResult::Status::kTooLarge || !emptiness->complete))
+    start_proof_thread(kProofDelay);
 
   // The merged search problems (required sets and loop) whose loop the search failed to
   // close. An exact-lasso block excludes one lasso of labels; another lasso with other labels

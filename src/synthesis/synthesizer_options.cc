@@ -41,6 +41,8 @@ bool Synthesizer::Options::IsValid(std::string* error) const {
     return *error = "noise_margin_eps_factor must be a positive number", false;
   if (margin_only_attempts < 0) return *error = "margin_only_attempts must be non-negative", false;
   if (restart_unit < 0) return *error = "restart_unit must be non-negative", false;
+  if (!(information_share >= 0.0 && information_share <= 1.0))
+    return *error = "information_share must be in [0, 1]", false;
   if (refine_after_searches < 1) return *error = "refine_after_searches must be at least 1", false;
   if (threads < 0 || threads > 256) return *error = "threads must be in 1..256 (or 0: automatic)", false;
   return true;
