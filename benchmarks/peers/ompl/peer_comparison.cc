@@ -124,6 +124,23 @@ const std::vector<ComparedProblem>& ComparedProblems() {
        {"goal"},
        false,
        OmplPlanner::kSst},
+      // Two more held-out problems of that class (issue 22), written and registered before
+      // they were first run and never tuned on: one wall with a gap near its lower end between
+      // a high start and a high goal, and a comb of three staggered walls.
+      {"heldout-offset-gap",
+       "benchmarks/peers/ompl/specs/heldout_offset_gap_deterministic.yaml",
+       "benchmarks/peers/ompl/specs/heldout_offset_gap_belief.yaml",
+       {"wall_low", "wall_high"},
+       {"goal"},
+       false,
+       OmplPlanner::kSst},
+      {"heldout-comb",
+       "benchmarks/peers/ompl/specs/heldout_comb_deterministic.yaml",
+       "benchmarks/peers/ompl/specs/heldout_comb_belief.yaml",
+       {"tooth_a", "tooth_b", "tooth_c"},
+       {"goal"},
+       false,
+       OmplPlanner::kSst},
       {"sequencing",
        "benchmarks/peers/ompl/specs/sequencing_deterministic.yaml",
        "benchmarks/peers/ompl/specs/sequencing_belief.yaml",
