@@ -15,6 +15,8 @@ Two counts of (literal, position) pairs on the true state, each against 1 - eps 
 - every certified pair: each face literal of each box and its negation, wherever the plan's
   own S + D (`covariances`, `estimate_covariances`) certifies it; under `execution.noise:
   expected` the plan's S~ + D~ (`expected_covariances`, `expected_estimate_covariances`).
+With --cp-beta B (e.g. 0.001): also the plan's pairs whose one-sided Clopper-Pearson upper
+bound at confidence 1 - B is below 1 - eps (the statistical certificate's test, issue 24).
 Also prints the predicted position sd sqrt(S + D) against the simulated one at the last
 position. numpy and PyYAML only; a different random stream from `idprtl simulate`."""
 import json, re, sys
@@ -23,6 +25,9 @@ import numpy as np
 import yaml
 from statistics import NormalDist
 
+cp_beta = None
+if "--cp-beta" in sys.argv:
+    i = sys.argv.index("--cp-beta"); cp_beta = float(sys.argv[i + 1]); del sys.argv[i:i + 2]
 args = [a for a in sys.argv[1:] if not a.startswith("--")]
 saturate = "--no-saturation" not in sys.argv
 spec = yaml.safe_load(open(args[0]))
@@ -130,6 +135,29 @@ for name, faces in boxes.items():
             if m + q * sd < a: every.append((np.mean(X <= a), (f"!{name}.{states[i]}.lo", k)))
             if m + q * sd < b: every.append((np.mean(X <= b), (f"{name}.{states[i]}.hi", k)))
             if m - q * sd > b: every.append((np.mean(X >= b), (f"!{name}.{states[i]}.hi", k)))
+
+
+def cp_upper(k, n, beta):
+    """One-sided Clopper-Pearson upper bound: the p with P(X <= k; n, p) = beta (bisection)."""
+    if k >= n: return 1.0
+    from math import lgamma, log, exp
+    def cdf(p):
+        lp, lq = log(p), log1p(-p)
+        return sum(exp(lgamma(n + 1) - lgamma(i + 1) - lgamma(n - i + 1) + i * lp + (n - i) * lq)
+                   for i in range(k + 1))
+    lo, hi = k / n, 1.0
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        if cdf(mid) > beta: lo = mid
+        else: hi = mid
+    return hi
+
+
+if cp_beta is not None:
+    from math import log1p
+    failing = [(f, pair) for f, pair in cell_pairs if cp_upper(round(f * runs), runs, cp_beta) < target]
+    print(f"plan's cells: {len(failing)}/{len(cell_pairs)} with CP upper bound ({100 * (1 - cp_beta):g}%) "
+          f"below 1 - eps" + (f", worst {min(failing)[0]:.4f} at {min(failing)[1]}" if failing else ""))
 for label, pairs in (("plan's cells", cell_pairs), ("every certified pair", every)):
     total, below, b09, worst = tally(pairs)
     print(f"{label}: {below}/{total} below 1 - eps - 3 SE ({100 * below / max(1, total):.2f}%), "
