@@ -2,8 +2,10 @@
 // Plans and plan files (../shared/contracts/plan-format.md, idprtl-plan/1).
 
 #include <Eigen/Dense>
+#include <cstdint>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "idprtl/problem.h"
@@ -72,6 +74,36 @@ struct PlanStats {
   double other_seconds = 0.0;
 };
 
+/// Runs of a flown whole task: successes of trials, with the 95% Wilson interval.
+struct FlownTask {
+  long long successes = 0, trials = 0;
+  double low = 0.0, high = 1.0;
+};
+
+/// Plan format 1.1, optional key `statistical_certificate` (idprtl extension, issue 24;
+/// include/idprtl/certificate.h, docs/closed_loop.md "Statistical certificate"): how the plan was
+/// flown before `solve` reported it, under `chance: closed_loop` with state-dependent noise.
+struct StatisticalCertificateRecord {
+  int runs = 0;            // flown runs (100..10^6)
+  std::uint64_t seed = 0;  // their seed (the solve's)
+  double beta = 1e-3;      // one-sided Clopper-Pearson confidence 1 - beta, beta in (0, 0.5)
+  int relied_pairs = 0;    // (atom, position) pairs the plan relies on, each tested
+  /// The relied pair with the lowest fraction on the true state: its literal, position,
+  /// successes of `runs`, and its Clopper-Pearson lower bound at 1 - beta.
+  std::string worst_literal;
+  int worst_position = -1;
+  long long worst_successes = 0;
+  double worst_pair_lower_bound = 0.0;
+  /// The whole task on the true state: one lap of the loop, and `laps` laps (the laps the
+  /// nominal covariance needs to settle; 0 for a plan without loop).
+  FlownTask one_lap, all_laps;
+  int laps = 0;
+  /// Rounds of the loop (1: the first plan passed) and the atoms whose eps the loop tightened
+  /// (name, eps the search used).
+  int rounds = 1;
+  std::vector<std::pair<std::string, double>> tightened;
+};
+
 /// The whole plan file.
 struct PlanFile {
   std::string format = "idprtl-plan/1";
@@ -85,6 +117,7 @@ struct PlanFile {
   std::optional<int> discrete_loop;
   std::optional<Plan> plan;  // present iff status is feasible
   PlanStats stats;
+  std::optional<StatisticalCertificateRecord> certificate;  // `statistical_certificate`
 };
 
 /// Reads a plan file. Throws SpecError (`FILE: KEY: REASON`) on malformed JSON or content;

@@ -107,6 +107,10 @@ struct PositionFigures {
   int position = 0, step = 0, lap = 0;  // lap 0: the prefix; >= 1: lap of the loop
   double target = 0.95;
   Proportion on_true, on_belief;
+  /// The literal's margin on the certified belief in its standard deviations, s (a - h'm) /
+  /// sqrt(h' S h) with S the covariance the chances are certified on (S, S + D or S~ + D~):
+  /// at least the atom's q where the literal is certified.
+  double certified_z = 0.0;
 };
 
 /// How often one top-level conjunct of the formula held.

@@ -83,6 +83,16 @@ class Synthesizer {
     /// the hardware's count, at most 4. At most 256. The same seed and the same count give the
     /// same plan; a race can change only when a proof is found and which one is reported.
     int threads = 0;
+    /// The statistical certificate (certificate.h, docs/closed_loop.md): under `chance:
+    /// closed_loop` with state-dependent noise, every verified plan is flown
+    /// `statistical_runs` times (seeded with `seed`) and each relied pair tested at confidence
+    /// 1 - `statistical_beta`; a failing pair tightens its atom's eps and the search repeats,
+    /// for at most `statistical_rounds` plans, then `unknown`. Never runs for constant noise
+    /// or `mlo`. `statistical_check = false` turns it off.
+    bool statistical_check = true;
+    int statistical_runs = 2000;      // 100..10^6
+    double statistical_beta = 1e-3;   // (0, 0.5)
+    int statistical_rounds = 4;       // >= 1
     /// Raised from outside (e.g. by SIGINT) to stop the solve; polled often.
     const std::atomic<bool>* stop = nullptr;
 
@@ -175,6 +185,9 @@ class Synthesizer {
     std::optional<Plan> plan;           // iff feasible: verified
     std::optional<AbstractPath> path;   // the abstract path of the plan
     Statistics statistics;
+    /// The statistical certificate of the plan, when the check ran and passed (certificate.h);
+    /// written to the plan file as `statistical_certificate`.
+    std::optional<StatisticalCertificateRecord> certificate;
 
     bool success() const { return status == Status::kFeasible; }
     /// status, plan length, loop, time, iterations on one line.
@@ -197,7 +210,8 @@ class Synthesizer {
   Result Solve();
 
  private:
-  Result SolveInto(Result* result);  // Solve's body; `result` keeps the statistics when interrupted
+  Result SolveRound();  // one CEGIS solve of problem_ (Solve without the statistical check)
+  Result SolveInto(Result* result);  // SolveRound's body; `result` keeps the statistics when interrupted
 
   const Problem& problem_;
   Options options_;

@@ -10,6 +10,7 @@
 #include <iostream>
 
 #include "idprtl/bmc.h"
+#include "idprtl/certificate.h"
 #include "idprtl/error.h"
 
 #include "idprtl/plan.h"
@@ -49,6 +50,25 @@ CLI::Validator IntegerIn(long lo, long hi) {
       "INT in " + std::to_string(lo) + ".." + std::to_string(hi));
 }
 const CLI::Validator kNonNegative = NumberAtLeast(0.0, false);
+// A number in the open interval (lo, hi), said in one line.
+CLI::Validator NumberOpenInterval(double lo, double hi) {
+  auto text_of = [](double v) {
+    std::string t = std::to_string(v);
+    t.erase(t.find_last_not_of('0') + 1);
+    if (!t.empty() && t.back() == '.') t.pop_back();
+    return t;
+  };
+  const std::string want = "a number in (" + text_of(lo) + ", " + text_of(hi) + ")";
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        const bool parsed = !text.empty() && end && *end == '\0' && std::isfinite(v);
+        if (parsed && v > lo && v < hi) return {};
+        return "must be " + want + ", got '" + text + "'";
+      },
+      "NUMBER in (" + text_of(lo) + ", " + text_of(hi) + ")");
+}
 
 int Check(const std::string& spec_path, int paths) {
   Problem pb = LoadSpec(spec_path);
@@ -97,6 +117,7 @@ int Verify(const std::string& spec_path, const std::string& plan_path) {
   // A plan whose sizes do not fit the spec, or that lacks (or misstates) D under closed_loop,
   // is bad input (exit 2), not an invalid plan.
   CheckPlanFitsProblem(pb, *pf.plan, plan_path);
+  CheckStatisticalCertificate(pb, pf, plan_path);
   if (!pf.spec.empty() && pf.spec != pb.name)
     std::cerr << "warning: plan was made for spec '" << pf.spec << "', checking against '"
               << pb.name << "'\n";
@@ -112,6 +133,7 @@ int Plot(const std::string& spec_path, const std::string& plan_path, const std::
   PlotOptions opt;
   if (!dims.empty()) opt.views.push_back(ParseDims(pb, dims));
   if (pf.plan) CheckPlanFitsProblem(pb, *pf.plan, plan_path);
+  if (pf.plan) CheckStatisticalCertificate(pb, pf, plan_path);
   opt.title = pb.name + " (" + ToString(pf.status) + ")";
   for (const auto& cell : pf.discrete_cells) {
     std::string names;
@@ -142,6 +164,9 @@ int Solve(const SolveArgs& a) {
   if (a.restart_unit) opt.restart_unit = *a.restart_unit;
   if (a.search_attempts) opt.search_attempts = *a.search_attempts;
   if (a.stage == "convex_first") opt.rrt_first_samples = 0;
+  if (a.no_statistical_check) opt.statistical_check = false;
+  if (a.statistical_runs) opt.statistical_runs = *a.statistical_runs;
+  if (a.statistical_beta) opt.statistical_beta = *a.statistical_beta;
   std::string why;
   if (!opt.IsValid(&why)) throw SpecError("idprtl solve", "", why);
   opt.stop = sigint.flag();
@@ -237,6 +262,16 @@ void Commands::Register(CLI::App& app) {
                     "Sparse-RRT restarts: a path's searches form runs of Luby lengths times this many searches, "
                     "each run a fresh tree (default 4; 0: never restart; docs/anytime_search.md)")
       ->check(IntegerIn(0, 1000000));
+  solve->add_flag("--no-statistical-check", solve_.no_statistical_check,
+                  "closed_loop with state-dependent noise: report the verified plan without flying it (default: "
+                  "each verified plan is flown and every pair it relies on tested; a failing pair tightens its "
+                  "atom and the search repeats; docs/closed_loop.md, \"Statistical certificate\")");
+  solve->add_option("--statistical-runs", solve_.statistical_runs,
+                    "runs of the statistical check (default 2000)")
+      ->check(IntegerIn(100, 1000000));
+  solve->add_option("--statistical-beta", solve_.statistical_beta,
+                    "the check's one-sided Clopper-Pearson bounds at confidence 1 - BETA (default 0.001)")
+      ->check(NumberOpenInterval(0.0, 0.5));
   solve->add_option("--plot", solve_.plot, "also write an SVG plot of the plan");
   solve->add_flag("--quiet,-q", solve_.quiet, "no progress lines on stderr");
   solve->callback([this] { chosen_ = [this] { return Solve(solve_); }; });

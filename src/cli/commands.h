@@ -19,6 +19,9 @@ struct SolveArgs {
   bool no_margin_fallback = false;
   std::optional<double> noise_margin_eps_factor;
   std::optional<int> threads, restart_unit, search_attempts;
+  bool no_statistical_check = false;
+  std::optional<int> statistical_runs;
+  std::optional<double> statistical_beta;
 };
 
 // Registers the subcommands and runs the one that was chosen.

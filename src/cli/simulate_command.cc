@@ -11,6 +11,7 @@
 #include <optional>
 #include <string>
 
+#include "idprtl/certificate.h"
 #include "idprtl/error.h"
 #include "idprtl/plan.h"
 #include "idprtl/plot.h"
@@ -37,6 +38,9 @@ int RunSimulate(const SimulateArgs& a) {
   if (!pf.plan)
     throw SpecError(a.plan, "plan",
                     std::string("the file has no plan (status '") + ToString(pf.status) + "')");
+  // A recorded statistical certificate must be what a re-run from its seed gives (bad input).
+  CheckPlanFitsProblem(pb, *pf.plan, a.plan);
+  CheckStatisticalCertificate(pb, pf, a.plan);
   SimulateOptions opt;
   opt.runs = a.runs;
   opt.seed = a.seed ? *a.seed : pb.solver.seed.value_or(0);

@@ -134,7 +134,24 @@ std::string PlanFileToJson(const PlanFile& f) {
   if (s.retried_paths > 0) os << ", \"retried_paths\": " << s.retried_paths;
   if (s.proof_thread_seconds > 0) os << ", \"proof_thread_seconds\": " << w.Number(s.proof_thread_seconds);
   if (s.other_seconds > 0) os << ", \"other_seconds\": " << w.Number(s.other_seconds);
-  os << "}\n";
+  os << "}" << (f.certificate ? "," : "") << "\n";
+  if (f.certificate) {
+    const StatisticalCertificateRecord& c = *f.certificate;
+    auto task = [&](const FlownTask& t) {
+      return "{\"successes\": " + std::to_string(t.successes) + ", \"trials\": " + std::to_string(t.trials) +
+             ", \"ci95\": [" + w.Number(t.low) + ", " + w.Number(t.high) + "]}";
+    };
+    os << "  \"statistical_certificate\": {\"runs\": " << c.runs << ", \"seed\": " << c.seed
+       << ", \"beta\": " << w.Number(c.beta) << ", \"relied_pairs\": " << c.relied_pairs
+       << ",\n    \"worst_pair\": {\"literal\": " << Str(c.worst_literal) << ", \"position\": " << c.worst_position
+       << ", \"successes\": " << c.worst_successes << "}, \"worst_pair_lower_bound\": "
+       << w.Number(c.worst_pair_lower_bound) << ",\n    \"task_success\": {\"laps\": " << c.laps
+       << ", \"one_lap\": " << task(c.one_lap) << ", \"all_laps\": " << task(c.all_laps) << "},\n"
+       << "    \"rounds\": " << c.rounds << ", \"tightened\": [";
+    for (size_t i = 0; i < c.tightened.size(); ++i)
+      os << (i ? ", " : "") << "{\"atom\": " << Str(c.tightened[i].first) << ", \"eps\": " << w.Number(c.tightened[i].second) << "}";
+    os << "]}\n";
+  }
   os << "}\n";
   return os.str();
 }
@@ -217,6 +234,81 @@ class JsonReader {
  private:
   std::string file_;
 };
+
+// Plan format 1.1, `statistical_certificate` (plan.h): every key required, of its type and range.
+StatisticalCertificateRecord ReadCertificate(const JsonReader& rd, const json& c, const PlanFile& f) {
+  const std::string base = "statistical_certificate";
+  if (!c.is_object()) rd.Fail(base, "expected an object");
+  if (f.status != PlanStatus::kFeasible) rd.Fail(base, "present, but the status is not feasible");
+  auto get = [&](const json& o, const std::string& k, const std::string& path) -> const json& {
+    if (!o.contains(k)) rd.Fail(path + "." + k, "missing");
+    return o[k];
+  };
+  auto integer = [&](const json& v, const std::string& key, long long lo, long long hi) {
+    if (!v.is_number_integer()) rd.Fail(key, "expected an integer");
+    if (v.is_number_unsigned() ? v.get<unsigned long long>() > static_cast<unsigned long long>(hi)
+                               : (v.get<long long>() < lo || v.get<long long>() > hi))
+      rd.Fail(key, "out of range (" + std::to_string(lo) + ".." + std::to_string(hi) + ")");
+    return v.get<long long>();
+  };
+  auto fraction = [&](const json& v, const std::string& key) {
+    const double x = rd.Number(v, key);
+    if (x < 0.0 || x > 1.0) rd.Fail(key, "expected a number in [0, 1]");
+    return x;
+  };
+  StatisticalCertificateRecord r;
+  r.runs = static_cast<int>(integer(get(c, "runs", base), base + ".runs", 100, 1000000));
+  const json& seed = get(c, "seed", base);
+  if (!seed.is_number_unsigned() && !(seed.is_number_integer() && seed.get<long long>() >= 0))
+    rd.Fail(base + ".seed", "expected a non-negative integer");
+  r.seed = seed.get<std::uint64_t>();
+  r.beta = rd.Number(get(c, "beta", base), base + ".beta");
+  if (!(r.beta > 0.0 && r.beta < 0.5)) rd.Fail(base + ".beta", "expected a number in (0, 0.5)");
+  r.relied_pairs = static_cast<int>(integer(get(c, "relied_pairs", base), base + ".relied_pairs", 0, 1LL << 30));
+  const json& w = get(c, "worst_pair", base);
+  const std::string wk = base + ".worst_pair";
+  if (!w.is_object()) rd.Fail(wk, "expected an object");
+  const json& lit = get(w, "literal", wk);
+  if (!lit.is_string()) rd.Fail(wk + ".literal", "expected text");
+  r.worst_literal = lit.get<std::string>();
+  r.worst_position = static_cast<int>(integer(get(w, "position", wk), wk + ".position", -1, 1LL << 30));
+  r.worst_successes = integer(get(w, "successes", wk), wk + ".successes", 0, r.runs);
+  r.worst_pair_lower_bound = fraction(get(c, "worst_pair_lower_bound", base), base + ".worst_pair_lower_bound");
+  const json& t = get(c, "task_success", base);
+  const std::string tk = base + ".task_success";
+  if (!t.is_object()) rd.Fail(tk, "expected an object");
+  r.laps = static_cast<int>(integer(get(t, "laps", tk), tk + ".laps", 0, 1LL << 30));
+  auto task = [&](const std::string& k) {
+    const json& o = get(t, k, tk);
+    const std::string ok = tk + "." + k;
+    if (!o.is_object()) rd.Fail(ok, "expected an object");
+    FlownTask ft;
+    ft.trials = integer(get(o, "trials", ok), ok + ".trials", 1, r.runs);
+    if (ft.trials != r.runs) rd.Fail(ok + ".trials", "expected the runs (" + std::to_string(r.runs) + ")");
+    ft.successes = integer(get(o, "successes", ok), ok + ".successes", 0, ft.trials);
+    const json& ci = get(o, "ci95", ok);
+    if (!ci.is_array() || ci.size() != 2) rd.Fail(ok + ".ci95", "expected [low, high]");
+    ft.low = fraction(ci[0], ok + ".ci95[0]");
+    ft.high = fraction(ci[1], ok + ".ci95[1]");
+    if (ft.low > ft.high) rd.Fail(ok + ".ci95", "low above high");
+    return ft;
+  };
+  r.one_lap = task("one_lap");
+  r.all_laps = task("all_laps");
+  r.rounds = static_cast<int>(integer(get(c, "rounds", base), base + ".rounds", 1, 1000));
+  const json& tl = get(c, "tightened", base);
+  if (!tl.is_array()) rd.Fail(base + ".tightened", "expected a list");
+  for (size_t i = 0; i < tl.size(); ++i) {
+    const std::string ik = base + ".tightened[" + std::to_string(i) + "]";
+    if (!tl[i].is_object()) rd.Fail(ik, "expected an object");
+    const json& a = get(tl[i], "atom", ik);
+    if (!a.is_string()) rd.Fail(ik + ".atom", "expected text");
+    const double e = rd.Number(get(tl[i], "eps", ik), ik + ".eps");
+    if (!(e > 0.0 && e < 1.0)) rd.Fail(ik + ".eps", "expected a number in (0, 1)");
+    r.tightened.emplace_back(a.get<std::string>(), e);
+  }
+  return r;
+}
 
 }  // namespace
 
@@ -366,6 +458,7 @@ PlanFile ParsePlanFile(const std::string& text, const std::string& file_name) {
       f.stats.proof_thread_seconds = num("proof_thread_seconds", 0);
       f.stats.other_seconds = num("other_seconds", 0);
     }
+    if (j.contains("statistical_certificate")) f.certificate = ReadCertificate(rd, j["statistical_certificate"], f);
     return f;
   } catch (const json::exception& e) {
     throw SpecError(file_name, "", std::string("malformed plan file: ") + e.what());

@@ -531,6 +531,35 @@ PYBIND11_MODULE(_idprtl, m) {
       .def_property_readonly("statistics", [](const PyResult& r) { return StatisticsDict(r.statistics, r.wall_seconds); },
                              "the plan file's stats, blocked (counterexamples), and wall_seconds: "
                              "the C++ solve's wall clock, clean-up included")
+      .def_property_readonly(
+          "statistical_certificate",
+          [](const PyResult& r) -> py::object {
+            if (!r.file->certificate) return py::none();
+            const StatisticalCertificateRecord& c = *r.file->certificate;
+            auto task = [](const FlownTask& t) {
+              return py::dict("successes"_a = t.successes, "trials"_a = t.trials,
+                              "fraction"_a = t.trials ? static_cast<double>(t.successes) / t.trials : 0.0,
+                              "ci95"_a = py::make_tuple(t.low, t.high));
+            };
+            return py::dict("runs"_a = c.runs, "seed"_a = c.seed, "beta"_a = c.beta, "relied_pairs"_a = c.relied_pairs,
+                            "worst_pair"_a = py::dict("literal"_a = c.worst_literal, "position"_a = c.worst_position,
+                                                      "successes"_a = c.worst_successes),
+                            "worst_pair_lower_bound"_a = c.worst_pair_lower_bound, "laps"_a = c.laps,
+                            "task_success_one_lap"_a = task(c.one_lap), "task_success_all_laps"_a = task(c.all_laps),
+                            "rounds"_a = c.rounds);
+          },
+          "the statistical certificate (closed_loop, state-dependent noise; docs/closed_loop.md): runs, seed, "
+          "beta, relied pairs, the worst pair and its lower bound, the flown task success (one lap and all "
+          "laps, 95% intervals); None when the check did not run")
+      .def_property_readonly("task_success",
+                             [](const PyResult& r) -> py::object {
+                               if (!r.file->certificate) return py::none();
+                               const FlownTask& t = r.file->certificate->one_lap;
+                               return py::make_tuple(t.trials ? static_cast<double>(t.successes) / t.trials : 0.0,
+                                                     t.low, t.high);
+                             },
+                             "the flown whole-task success of one lap, (fraction, low, high) with its 95% "
+                             "interval, when the statistical check ran; else None")
       .def_property_readonly("discrete_cells", [](const PyResult& r) { return r.file->discrete_cells; })
       .def_property_readonly("discrete_loop", [](const PyResult& r) { return r.file->discrete_loop; })
       .def("to_json", [](const PyResult& r) { return PlanFileToJson(*r.file); },

@@ -109,7 +109,7 @@ Synthesizer::~Synthesizer() = default;
 // convex stage) ends the solve as a raised flag seen between the stages does.
 // The time limit is also a stop flag (deadline_stop.h): a stage that runs past it (one long Z3
 // check or LP) ends there as an interrupt would, and is reported as the time limit.
-Synthesizer::Result Synthesizer::Solve() {
+Synthesizer::Result Synthesizer::SolveRound() {
   const Clock::time_point start = Clock::now();
   Result result;
   const std::atomic<bool>* caller = options_.stop;

@@ -43,6 +43,11 @@ bool Synthesizer::Options::IsValid(std::string* error) const {
   if (restart_unit < 0) return *error = "restart_unit must be non-negative", false;
   if (refine_after_searches < 1) return *error = "refine_after_searches must be at least 1", false;
   if (threads < 0 || threads > 256) return *error = "threads must be in 1..256 (or 0: automatic)", false;
+  if (statistical_runs < 100 || statistical_runs > 1000000)
+    return *error = "statistical_runs must be in 100..1000000", false;
+  if (!(statistical_beta > 0.0 && statistical_beta < 0.5))
+    return *error = "statistical_beta must be in (0, 0.5)", false;
+  if (statistical_rounds < 1) return *error = "statistical_rounds must be at least 1", false;
   return true;
 }
 
@@ -61,6 +66,20 @@ std::string Synthesizer::Result::BriefReport() const {
   if (!proof.empty()) os << " [proof: " << proof << (proof_detail.empty() ? "" : ": " + proof_detail) << "]";
   os << "; " << statistics.total_seconds << " s, " << statistics.iterations << " iteration"
      << (statistics.iterations == 1 ? "" : "s") << ", bound " << statistics.bound;
+  if (certificate) {
+    // The flown whole task (issue 24 item 4): where users look.
+    const StatisticalCertificateRecord& c = *certificate;
+    auto task = [&](const FlownTask& t) {
+      std::ostringstream s;
+      s.setf(std::ios::fixed);
+      s.precision(3);
+      s << (t.trials ? static_cast<double>(t.successes) / t.trials : 0.0) << " [" << t.low << ", " << t.high << "]";
+      return s.str();
+    };
+    os << "; flown task success " << task(c.one_lap) << " one lap";
+    if (c.laps > 1) os << ", " << task(c.all_laps) << " over " << c.laps << " laps";
+    os << " (" << c.runs << " runs, " << c.relied_pairs << " relied pairs pass at 1 - beta = " << 1.0 - c.beta << ")";
+  }
   return os.str();
 }
 
@@ -76,6 +95,7 @@ PlanFile Synthesizer::Result::ToPlanFile(const Problem& problem) const {
     f.proof_detail = proof_detail;
   }
   f.formula = problem.FormulaString();
+  if (status == Status::kFeasible) f.certificate = certificate;
   if (path) {
     for (const auto& cell : path->required) f.discrete_cells.push_back(CellNames(problem, cell));
     f.discrete_loop = path->loop;

@@ -87,6 +87,11 @@ def result_html(self):
         pairs += [("steps", plan.steps), ("loop", _loop_text(plan))]
     pairs += [("time", "%.3g s" % stats["total_seconds"]), ("iterations", stats["iterations"]),
               ("bound", stats["bound"])]
+    cert = getattr(self, "statistical_certificate", None)
+    if cert is not None:
+        one = cert["task_success_one_lap"]
+        pairs.append(("flown task success", "%.3f [%.3f, %.3f] one lap, %d runs" % (
+            one["fraction"], one["ci95"][0], one["ci95"][1], cert["runs"])))
     if self.proof:
         pairs.append(("proof", self.proof + (": " + self.proof_detail if self.proof_detail else "")))
     head = ('<b>idprtl.Result</b> <span style="color:%s;font-weight:bold">%s</span>'

@@ -1,0 +1,317 @@
+// The simulate engine (engine.h): the layout of the executed run, the nominal run, the
+// admissible-input projection, one run (Executor) and a batch of runs on worker threads.
+//
+// The executed run has the positions of the verifier's run with `laps` laps: 0..l-1, then
+// laps of l..H-1 (without loop: 0..H). A run of P positions executes P - 1 inputs: the input
+// at the last position only leads out of the run, whose last lap is the repeating loop.
+
+#include "simulate/engine.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <exception>
+#include <limits>
+#include <mutex>
+#include <thread>
+
+#include "common/lp.h"
+#include "idprtl/error.h"
+#include "idprtl/interrupt.h"
+#include "simulate/rng.h"
+#include "simulate/truth_table.h"
+
+namespace idprtl::internal {
+
+Eigen::MatrixXd PsdSqrt(const Eigen::MatrixXd& M) {
+  if (M.size() == 0) return M;
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(0.5 * (M + M.transpose()));
+  Eigen::VectorXd d = es.eigenvalues().cwiseMax(0.0).cwiseSqrt();
+  return es.eigenvectors() * d.asDiagonal();
+}
+
+std::string LiteralName(const Problem& pb, const Literal& l) {
+  return (l.negated ? "!" : "") + pb.atoms[l.atom].name;
+}
+
+std::vector<Belief> NominalRun(const Problem& pb, const Plan& plan,
+                               const std::vector<Belief>& beliefs, const SimulateOptions& opt,
+                               Layout* lay) {
+  lay->H = plan.steps();
+  lay->loop = plan.loop_start;
+  std::vector<Belief> run;
+  if (!plan.loop_start) {
+    run = beliefs;
+    lay->laps = 0;
+    lay->positions = static_cast<int>(run.size());
+    return run;
+  }
+  const int l = *plan.loop_start, H = lay->H;
+  lay->period = H - l;
+  BeliefDynamics dyn(pb);
+  for (int k = 0; k < l; ++k) run.push_back(beliefs[k]);
+  Eigen::MatrixXd P = beliefs[l].covariance, S, S2;
+  for (int lap = 1;; ++lap) {
+    S = P;
+    for (int k = l; k < H; ++k) {
+      run.push_back({beliefs[k].mean, S});
+      const Eigen::VectorXd& next = k + 1 < H ? beliefs[k + 1].mean : beliefs[l].mean;
+      dyn.CovarianceStep(S, next, &S2);
+      S.swap(S2);
+    }
+    const double change = (S - P).norm() / std::max(P.norm(), 1e-300);
+    const bool done = opt.laps ? lap >= *opt.laps
+                               : (change < opt.settle_tolerance || lap >= opt.max_default_laps);
+    if (done) {
+      lay->laps = lap;
+      break;
+    }
+    P = S;
+  }
+  lay->positions = static_cast<int>(run.size());
+  lay->loop_position = l + (lay->laps - 1) * lay->period;
+  return run;
+}
+
+namespace {
+
+std::mutex g_lp_mutex;  // GLPK is not known to be thread-safe
+
+// Admissible-input projection: clip to a box; L1-nearest point of a polytope by LP.
+bool Project(const InputBounds& ib, Eigen::VectorXd* u) {
+  if (ib.is_box) {
+    const Eigen::VectorXd before = *u;
+    *u = u->cwiseMax(ib.lower).cwiseMin(ib.upper);
+    return (*u - before).cwiseAbs().maxCoeff() > 0.0;
+  }
+  if (ib.Contains(*u)) return false;
+  // min sum t  s.t.  u' - t <= u,  -u' - t <= -u,  H u' <= c;  variables (u', t), t >= 0.
+  const int m = static_cast<int>(u->size()), r = static_cast<int>(ib.H.rows());
+  Eigen::VectorXd cost(2 * m);
+  cost << Eigen::VectorXd::Zero(m), Eigen::VectorXd::Ones(m);
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(2 * m + r, 2 * m);
+  Eigen::VectorXd b(2 * m + r);
+  const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(m, m);
+  A.block(0, 0, m, m) = I;
+  A.block(0, m, m, m) = -I;
+  A.block(m, 0, m, m) = -I;
+  A.block(m, m, m, m) = -I;
+  A.block(2 * m, 0, r, m) = ib.H;
+  b << *u, -*u, ib.c;
+  const double inf = std::numeric_limits<double>::infinity();
+  Eigen::VectorXd lower(2 * m), upper = Eigen::VectorXd::Constant(2 * m, inf);
+  lower << Eigen::VectorXd::Constant(m, -inf), Eigen::VectorXd::Zero(m);
+  internal::LpResult res;
+  {
+    std::lock_guard<std::mutex> lock(g_lp_mutex);
+    res = internal::SolveLp(cost, A, b, lower, upper);
+  }
+  if (res.status == internal::LpStatus::kOptimal) *u = res.x.head(m);
+  return true;
+}
+
+// One worker: its own copy of the system (and so of the noise model) and its workspace.
+class Executor {
+ public:
+  explicit Executor(const Shared& sh)
+      : sh_(sh),
+        sys_(sh.pb.system),
+        truth_belief_(sh.pb, sh.lay.positions),
+        truth_true_(sh.pb, sh.lay.positions) {
+    tally_.req_true.assign(sh.required.size(), 0);
+    tally_.req_belief.assign(sh.required.size(), 0);
+    tally_.cert_true.assign(sh.certified.size(), 0);
+    tally_.conj_true.assign(sh.nodes.size(), 0);
+    tally_.conj_belief.assign(sh.nodes.size(), 0);
+  }
+
+  void Run(int index) {
+    const Problem& pb = sh_.pb;
+    const LinearSystem& s = sys_;
+    const int n = s.n(), p = s.p(), P = sh_.lay.positions;
+    Rng rng(sh_.opt.seed, static_cast<std::uint64_t>(index));
+    zn_.resize(n);
+    zp_.resize(p);
+    rng.Fill(&zn_);
+    x_ = pb.initial.mean + sh_.sqrt_S0 * zn_;
+    m_ = pb.initial.mean;
+    S_ = pb.initial.covariance;
+    std::vector<Eigen::VectorXd>* path =
+        index < static_cast<int>(sh_.paths->size()) ? &(*sh_.paths)[index] : nullptr;
+    bool left = false;
+    for (int pos = 0;; ++pos) {
+      truth_true_.SetState(pb, pos, x_);
+      truth_belief_.SetBelief(pb, pos, m_, S_);
+      if (path) path->push_back(x_);
+      if (!pb.state_bounds.Contains(m_)) left = true;
+      if (pos + 1 == P) break;
+      const int step = sh_.lay.StepOf(pos).first;
+      u_ = sh_.plan.inputs[step];
+      if (sh_.feedback) u_.noalias() += sh_.gain * (m_ - sh_.nominal[step].mean);
+      if (sh_.opt.saturate) tally_.projected += Project(pb.input_bounds, &u_) ? 1 : 0;
+      else tally_.projected += pb.input_bounds.Contains(u_) ? 0 : 1;
+      // W at the nominal mean of the next position (diagnostic), else at the true state.
+      const Eigen::VectorXd* nominal_next =
+          sh_.opt.noise_at_nominal ? &sh_.nominal[sh_.lay.StepOf(pos + 1).first].mean : nullptr;
+      ++tally_.steps;
+      // True system.
+      rng.Fill(&zn_);
+      xn_.noalias() = s.A * x_;
+      xn_.noalias() += s.B * u_;
+      xn_.noalias() += sh_.sqrt_R * zn_;
+      x_.swap(xn_);
+      s.noise.Evaluate(nominal_next ? *nominal_next : x_, &W_true_);
+      Eigen::LLT<Eigen::MatrixXd> wl(W_true_);
+      if (wl.info() != Eigen::Success)
+        throw SpecError(pb.source, "system.noise", "W is not positive definite at a true state");
+      rng.Fill(&zp_);
+      y_.noalias() = s.C * x_;
+      y_.noalias() += wl.matrixL() * zp_;
+      // Kalman filter: the planning equations with the received y, W at the prediction.
+      mp_.noalias() = s.A * m_;
+      mp_.noalias() += s.B * u_;
+      tmp_.noalias() = s.A * S_;
+      G_.noalias() = tmp_ * s.A.transpose();
+      G_ += s.disturbance;
+      s.noise.Evaluate(nominal_next ? *nominal_next : mp_, &W_filter_);
+      CG_.noalias() = s.C * G_;
+      innovation_ = W_filter_;
+      innovation_.noalias() += CG_ * s.C.transpose();
+      Eigen::LLT<Eigen::MatrixXd> llt(0.5 * (innovation_ + innovation_.transpose()));
+      if (llt.info() != Eigen::Success)
+        throw SpecError(pb.source, "system.noise",
+                        "innovation covariance is not positive definite");
+      M_ = llt.solve(CG_);  // p x n; the Kalman gain is M'
+      r_.noalias() = y_ - s.C * mp_;
+      m_ = mp_;
+      m_.noalias() += M_.transpose() * r_;
+      IKC_.noalias() = -M_.transpose() * s.C;
+      IKC_.diagonal().array() += 1.0;
+      tmp_.noalias() = IKC_ * G_;
+      S_.noalias() = tmp_ * IKC_.transpose();
+      tmp2_.noalias() = M_.transpose() * W_filter_;
+      S_.noalias() += tmp2_ * M_;
+      S_ = (0.5 * (S_ + S_.transpose())).eval();
+    }
+    truth_belief_.Evaluate(pb, P, sh_.lay.loop_position, sh_.nodes, &holds_belief_);
+    truth_true_.Evaluate(pb, P, sh_.lay.loop_position, sh_.nodes, &holds_true_);
+    for (size_t i = 0; i < sh_.nodes.size(); ++i) {
+      tally_.conj_belief[i] += holds_belief_[i];
+      tally_.conj_true[i] += holds_true_[i];
+    }
+    const bool ok_belief = holds_belief_[0], ok_true = holds_true_[0];
+    (*sh_.run_belief)[index] = ok_belief;
+    (*sh_.run_true)[index] = ok_true;
+    tally_.belief_ok += ok_belief;
+    tally_.true_ok += ok_true;
+    tally_.left_bounds += left;
+    for (size_t i = 0; i < sh_.required.size(); ++i) {
+      const RequiredLiteral& r = sh_.required[i];
+      tally_.req_true[i] += truth_true_.at(r.position, r.literal);
+      tally_.req_belief[i] += truth_belief_.at(r.position, r.literal);
+    }
+    for (size_t i = 0; i < sh_.certified.size(); ++i)
+      tally_.cert_true[i] += truth_true_.at(sh_.certified[i].position, sh_.certified[i].literal);
+  }
+
+  const Tally& tally() const { return tally_; }
+
+ private:
+  const Shared& sh_;
+  LinearSystem sys_;
+  TruthTable truth_belief_, truth_true_;
+  std::vector<char> holds_belief_, holds_true_;
+  Tally tally_;
+  Eigen::VectorXd zn_, zp_, x_, xn_, m_, mp_, u_, y_, r_;
+  Eigen::MatrixXd S_, G_, W_true_, W_filter_, CG_, innovation_, M_, IKC_, tmp_, tmp2_;
+};
+
+}  // namespace
+
+Batch FlyBatch(const Shared& sh) {
+  const SimulateOptions& opt = sh.opt;
+  Batch batch;
+  int threads = opt.threads > 0
+                    ? opt.threads
+                    : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  threads = std::min(threads, opt.runs);
+  batch.threads = threads;
+  std::vector<Executor> workers;
+  workers.reserve(threads);
+  for (int t = 0; t < threads; ++t) workers.emplace_back(sh);
+  std::atomic<int> next{0}, done{0};
+  std::atomic<bool> stop{false}, interrupted{false};
+  std::mutex progress_mutex, error_mutex;
+  std::exception_ptr error;
+  int error_run = std::numeric_limits<int>::max();
+  const int report_every = std::max(1, opt.runs / 100);
+  constexpr int kChunk = 8;
+  auto work = [&](int t) {
+    // GLPK (the polytope projection) keeps an environment per thread: free it on the way out.
+    struct LpCleanup {
+      ~LpCleanup() { ReleaseLpThreadResources(); }
+    } cleanup;
+    for (;;) {
+      const int begin = next.fetch_add(kChunk);
+      if (begin >= opt.runs || stop.load()) return;
+      const int end = std::min(opt.runs, begin + kChunk);
+      for (int i = begin; i < end; ++i) {
+        if (StopRaised(opt.stop)) {  // between runs: every run counted is a whole one
+          interrupted.store(true);
+          stop.store(true);
+          return;
+        }
+        try {
+          workers[t].Run(i);
+        } catch (...) {
+          std::lock_guard<std::mutex> lock(error_mutex);
+          if (i < error_run) error_run = i, error = std::current_exception();
+          stop.store(true);
+          return;
+        }
+        const int d = done.fetch_add(1) + 1;
+        if (opt.progress && (d % report_every == 0 || d == opt.runs)) {
+          std::lock_guard<std::mutex> lock(progress_mutex);
+          opt.progress(d, opt.runs);
+        }
+      }
+    }
+  };
+  if (threads == 1) {
+    work(0);
+  } else {
+    std::vector<std::thread> pool;
+    for (int t = 0; t < threads; ++t) pool.emplace_back(work, t);
+    for (auto& th : pool) th.join();
+  }
+  if (error) std::rethrow_exception(error);
+  // Interrupted: the figures are over the runs that finished (which ones depends on the timing).
+  batch.interrupted = interrupted.load();
+  batch.runs = batch.interrupted ? done.load() : opt.runs;
+  Tally& total = batch.total;
+  total.req_true.assign(sh.required.size(), 0);
+  total.req_belief.assign(sh.required.size(), 0);
+  total.cert_true.assign(sh.certified.size(), 0);
+  total.conj_true.assign(sh.nodes.size(), 0);
+  total.conj_belief.assign(sh.nodes.size(), 0);
+  for (const Executor& w : workers) {
+    const Tally& t = w.tally();
+    total.belief_ok += t.belief_ok;
+    total.true_ok += t.true_ok;
+    total.projected += t.projected;
+    total.steps += t.steps;
+    total.left_bounds += t.left_bounds;
+    for (size_t i = 0; i < sh.required.size(); ++i) {
+      total.req_true[i] += t.req_true[i];
+      total.req_belief[i] += t.req_belief[i];
+    }
+    for (size_t i = 0; i < sh.certified.size(); ++i) total.cert_true[i] += t.cert_true[i];
+    for (size_t i = 0; i < sh.nodes.size(); ++i) {
+      total.conj_true[i] += t.conj_true[i];
+      total.conj_belief[i] += t.conj_belief[i];
+    }
+  }
+  return batch;
+}
+
+}  // namespace idprtl::internal
