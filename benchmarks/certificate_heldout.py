@@ -2,7 +2,7 @@
 plan with the independent Monte Carlo (closed_loop_independent_mc.py, 2000 runs, CP 99.9%).
 
 Usage: /usr/bin/python3 certificate_heldout.py IDPRTL OUTDIR [--seeds 1-5] [--extra "ARGS"]
-       [--specs a.yaml,b.yaml]
+       [--specs a.yaml,b.yaml] [--time-limit S]
 Prints one line per (spec, seed) and a summary per spec: feasible count, median solve wall time,
 and per plan: relied pairs with CP upper bound below 1 - eps, certified pairs below
 1 - eps - 3 SE (and their share), below 0.9."""
@@ -16,6 +16,7 @@ def opt(name, default):
     return default
 seeds = opt("--seeds", "1-5"); a, b = map(int, seeds.split("-"))
 extra = opt("--extra", "").split()
+limit = opt("--time-limit", "60")
 specs = opt("--specs", ",".join(os.path.join(here, "specs/certificate", f) for f in
                                 ("steep_range.yaml", "capped_steep.yaml", "quadrotor_camera.yaml"))).split(",")
 idprtl, out = args[0], args[1]
@@ -26,7 +27,7 @@ for spec in specs:
     for seed in range(a, b + 1):
         plan = os.path.join(out, f"{name}_{seed}.json")
         t0 = time.time()
-        r = subprocess.run([idprtl, "solve", spec, "--seed", str(seed), "--quiet", "--time-limit", "60",
+        r = subprocess.run([idprtl, "solve", spec, "--seed", str(seed), "--quiet", "--time-limit", limit,
                             "-o", plan] + extra, capture_output=True, text=True)
         dt = time.time() - t0; times.append(dt)
         line = f"{name} seed {seed}: exit {r.returncode} {dt:.2f} s"
@@ -38,8 +39,13 @@ for spec in specs:
             ev = re.search(r"every certified pair: (\d+)/(\d+) below 1 - eps - 3 SE \(([\d.]+)%\), (\d+) below 0.9, worst ([\d.]+)", mc)
             line += f"; relied CP-failing {cp.group(1)}/{cp.group(2)}; certified below 3SE {ev.group(1)}/{ev.group(2)} ({ev.group(3)}%), below 0.9 {ev.group(4)}, worst {ev.group(5)}"
             summary = [l for l in r.stdout.splitlines() if "flown" in l]
-            if summary: line += "; " + summary[0].strip()
+            if summary: line += "; flown" + summary[0].split("flown", 1)[1]
+            plan_json = json.load(open(plan))
+            if "statistical_certificate" in plan_json:
+                c = plan_json["statistical_certificate"]
+                line += f"; rounds {c['rounds']}, tightened {[(t['atom'], round(t['eps'], 4)) for t in c['tightened']]}"
         else:
             line += "; " + (r.stdout.strip().splitlines() or r.stderr.strip().splitlines() or [""])[-1][:160]
         print(line, flush=True)
-    print(f"{name}: {feasible}/{b - a + 1} feasible, median solve {statistics.median(times):.2f} s", flush=True)
+    print(f"{name}: {feasible}/{b - a + 1} feasible, median solve {statistics.median(times):.2f} s "
+          f"(wall clock of the idprtl process; load average {os.getloadavg()[0]:.1f})", flush=True)

@@ -246,8 +246,11 @@ StatisticalCertificateRecord ReadCertificate(const JsonReader& rd, const json& c
   };
   auto integer = [&](const json& v, const std::string& key, long long lo, long long hi) {
     if (!v.is_number_integer()) rd.Fail(key, "expected an integer");
-    if (v.is_number_unsigned() ? v.get<unsigned long long>() > static_cast<unsigned long long>(hi)
-                               : (v.get<long long>() < lo || v.get<long long>() > hi))
+    const bool out = v.is_number_unsigned()
+                         ? v.get<unsigned long long>() > static_cast<unsigned long long>(hi) ||
+                               (lo > 0 && v.get<unsigned long long>() < static_cast<unsigned long long>(lo))
+                         : (v.get<long long>() < lo || v.get<long long>() > hi);
+    if (out)
       rd.Fail(key, "out of range (" + std::to_string(lo) + ".." + std::to_string(hi) + ")");
     return v.get<long long>();
   };

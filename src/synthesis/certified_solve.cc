@@ -12,7 +12,9 @@
 // of that atom, not only where it failed. The measured ratio of true to certified spread sets
 // it: the pair held at the fraction f on the true state with a certified margin of z
 // certified standard deviations, so the flown spread is about z / Phi^-1(f) certified ones,
-// and q becomes q0 times that ratio (at least 1.1 times the q it had, so that rounds progress).
+// and q becomes q0 times that ratio (at least 1.1 times the q it had, so that rounds progress),
+// for the failed atom and the opposite face of its predicate (the spread along h is the
+// spread along -h; a first version tightened one face, and the next plan failed the other).
 // A plan valid for the tightened problem is valid for the spec (its atoms are only stricter);
 // an infeasible verdict of a tightened problem is no proof for the spec (`unknown`).
 
@@ -160,14 +162,22 @@ Synthesizer::Result Synthesizer::Solve() {
     std::map<int, double> q_new;
     const boost::math::normal normal;
     for (const FailingPair& f : check.failing) {
-      Atom& atom = tightened.atoms[f.atom];
+      const Atom& atom = tightened.atoms[f.atom];
       const double q0 = problem_.atoms[f.atom].q;
       const double n = options_.statistical_runs;
       const double frac = std::clamp(f.successes / n, 0.5 / n, 1.0 - 0.5 / n);
       const double z_true = boost::math::quantile(normal, frac);
       const double ratio = z_true > 0.05 * q0 ? std::max(1.0, f.certified_z) / z_true : 2.0;
       const double q = std::max(1.1 * atom.q, q0 * ratio);
-      q_new[f.atom] = std::max(q_new[f.atom], q);
+      // The spread along h is the spread along -h: the opposite face of the same predicate
+      // (a box's other side on that axis) gets the same q, else it fails in the next round.
+      for (int b = 0; b < static_cast<int>(problem_.atoms.size()); ++b) {
+        const Atom& other = problem_.atoms[b];
+        if (b != f.atom && (other.predicate != problem_.atoms[f.atom].predicate ||
+                            (other.h + problem_.atoms[f.atom].h).norm() > 1e-12 * other.h.norm()))
+          continue;
+        q_new[b] = std::max(q_new[b], std::max(q, 1.1 * tightened.atoms[b].q));
+      }
     }
     for (const auto& [a, q] : q_new) {
       Atom& atom = tightened.atoms[a];

@@ -391,3 +391,21 @@ def test_expected_noise_plans_carry_their_certified_covariances(tmp_path):
     ok, message = idprtl.verify(problem, plan)[:2]
     assert ok and "expected noise" in message
     assert_without_is_bad_input(problem, r, "expected_covariances", tmp_path)
+
+
+def test_result_shows_the_flown_task_success_when_the_statistical_check_ran():
+    # closed_loop with state-dependent noise: the check runs (docs/closed_loop.md); constant
+    # noise: it does not, and both fields are None.
+    capped = idprtl.load_spec(os.path.join(SOURCE_DIR, "tests/data/specs/certificate_steep_range_wide.yaml"))
+    r = idprtl.solve(capped, seed=1)
+    assert r.status == "feasible"
+    cert = r.statistical_certificate
+    assert cert["runs"] == 2000 and cert["seed"] == 1 and cert["relied_pairs"] > 0
+    frac, low, high = r.task_success
+    one = cert["task_success_one_lap"]
+    assert frac == one["fraction"] and (low, high) == tuple(one["ci95"]) and low <= frac <= high
+    assert json.loads(r.to_json())["statistical_certificate"]["runs"] == 2000
+    assert "flown task success" in repr(r)
+    constant = idprtl.load_spec(os.path.join(SOURCE_DIR, "tests/data/specs/closed_loop_double.yaml"))
+    r2 = idprtl.solve(constant, seed=0)
+    assert r2.status == "feasible" and r2.statistical_certificate is None and r2.task_success is None
