@@ -130,6 +130,7 @@ class Executor {
     const LinearSystem& s = sys_;
     const int n = s.n(), p = s.p(), P = sh_.lay.positions;
     Rng rng(sh_.opt.seed, static_cast<std::uint64_t>(index));
+    const bool beliefs = sh_.opt.belief_figures;
     zn_.resize(n);
     zp_.resize(p);
     rng.Fill(&zn_);
@@ -141,7 +142,7 @@ class Executor {
     bool left = false;
     for (int pos = 0;; ++pos) {
       truth_true_.SetState(pb, pos, x_);
-      truth_belief_.SetBelief(pb, pos, m_, S_);
+      if (beliefs) truth_belief_.SetBelief(pb, pos, m_, S_);
       if (path) path->push_back(x_);
       if (!pb.state_bounds.Contains(m_)) left = true;
       if (pos + 1 == P) break;
@@ -161,12 +162,12 @@ class Executor {
       xn_.noalias() += sh_.sqrt_R * zn_;
       x_.swap(xn_);
       s.noise.Evaluate(nominal_next ? *nominal_next : x_, &W_true_);
-      Eigen::LLT<Eigen::MatrixXd> wl(W_true_);
-      if (wl.info() != Eigen::Success)
+      wl_.compute(W_true_);  // (workspace kept: no allocation per step)
+      if (wl_.info() != Eigen::Success)
         throw SpecError(pb.source, "system.noise", "W is not positive definite at a true state");
       rng.Fill(&zp_);
       y_.noalias() = s.C * x_;
-      y_.noalias() += wl.matrixL() * zp_;
+      y_.noalias() += wl_.matrixL() * zp_;
       // Kalman filter: the planning equations with the received y, W at the prediction.
       mp_.noalias() = s.A * m_;
       mp_.noalias() += s.B * u_;
@@ -177,11 +178,12 @@ class Executor {
       CG_.noalias() = s.C * G_;
       innovation_ = W_filter_;
       innovation_.noalias() += CG_ * s.C.transpose();
-      Eigen::LLT<Eigen::MatrixXd> llt(0.5 * (innovation_ + innovation_.transpose()));
-      if (llt.info() != Eigen::Success)
+      sym_ = 0.5 * (innovation_ + innovation_.transpose());
+      llt_.compute(sym_);
+      if (llt_.info() != Eigen::Success)
         throw SpecError(pb.source, "system.noise",
                         "innovation covariance is not positive definite");
-      M_ = llt.solve(CG_);  // p x n; the Kalman gain is M'
+      M_ = llt_.solve(CG_);  // p x n; the Kalman gain is M'
       r_.noalias() = y_ - s.C * mp_;
       m_ = mp_;
       m_.noalias() += M_.transpose() * r_;
@@ -193,7 +195,8 @@ class Executor {
       S_.noalias() += tmp2_ * M_;
       S_ = (0.5 * (S_ + S_.transpose())).eval();
     }
-    truth_belief_.Evaluate(pb, P, sh_.lay.loop_position, sh_.nodes, &holds_belief_);
+    if (beliefs) truth_belief_.Evaluate(pb, P, sh_.lay.loop_position, sh_.nodes, &holds_belief_);
+    else holds_belief_.assign(sh_.nodes.size(), 0);
     truth_true_.Evaluate(pb, P, sh_.lay.loop_position, sh_.nodes, &holds_true_);
     for (size_t i = 0; i < sh_.nodes.size(); ++i) {
       tally_.conj_belief[i] += holds_belief_[i];
@@ -208,7 +211,7 @@ class Executor {
     for (size_t i = 0; i < sh_.required.size(); ++i) {
       const RequiredLiteral& r = sh_.required[i];
       tally_.req_true[i] += truth_true_.at(r.position, r.literal);
-      tally_.req_belief[i] += truth_belief_.at(r.position, r.literal);
+      if (beliefs) tally_.req_belief[i] += truth_belief_.at(r.position, r.literal);
     }
     for (size_t i = 0; i < sh_.certified.size(); ++i)
       tally_.cert_true[i] += truth_true_.at(sh_.certified[i].position, sh_.certified[i].literal);
@@ -223,7 +226,8 @@ class Executor {
   std::vector<char> holds_belief_, holds_true_;
   Tally tally_;
   Eigen::VectorXd zn_, zp_, x_, xn_, m_, mp_, u_, y_, r_;
-  Eigen::MatrixXd S_, G_, W_true_, W_filter_, CG_, innovation_, M_, IKC_, tmp_, tmp2_;
+  Eigen::MatrixXd S_, G_, W_true_, W_filter_, CG_, innovation_, sym_, M_, IKC_, tmp_, tmp2_;
+  Eigen::LLT<Eigen::MatrixXd> wl_, llt_;
 };
 
 }  // namespace

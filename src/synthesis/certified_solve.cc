@@ -75,6 +75,7 @@ Synthesizer::Result Synthesizer::Solve() {
   Problem tightened = problem_;
   std::map<int, double> eps_of;  // atom -> the eps the search certifies (tightened atoms only)
   Statistics total;
+  std::string last_failure;  // the failing pairs of the previous round's plan
   auto done = [&](Result r) {
     Add(r.statistics, &total);
     total.total_seconds = Since(start);
@@ -107,6 +108,9 @@ Synthesizer::Result Synthesizer::Solve() {
                     " atom(s), and the tightened problem is infeasible (" + r.message + "): no proof for the spec";
         r.proof.clear();
         r.proof_detail.clear();
+      } else if (!r.success()) {
+        r.message = "statistical check, round " + std::to_string(round) + " (the previous plan failed " +
+                    last_failure + "; eps tightened for " + std::to_string(eps_of.size()) + " atom(s)): " + r.message;
       }
     }
     if (!r.success()) return done(r);
@@ -158,6 +162,7 @@ Synthesizer::Result Synthesizer::Solve() {
       return done(r);
     }
     Add(r.statistics, &total);
+    last_failure = failed;
     // Tighten each failed atom once per round, by its worst pair's ratio of spreads.
     std::map<int, double> q_new;
     const boost::math::normal normal;

@@ -44,6 +44,7 @@ SimulationResult Fly(const Problem& pb, const Plan& plan,
   so.sample_paths = 0;
   so.worst_positions = INT_MAX;
   so.stop = stop;
+  so.belief_figures = false;  // the true state only
   SimulationResult r = Simulate(pb, plan, so, cells);
   if (r.interrupted) throw Interrupted();
   return r;
