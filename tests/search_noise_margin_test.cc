@@ -129,6 +129,7 @@ TEST(NoiseMargin, TheMarginsPlanHoldsItsCertifiedPairsWhenFlown) {
     so.noise_margin = margin;
     so.noise_margin_eps_factor = 1.0;
     so.noise_margin_fallback = false;  // the margin's own plan, not the margin-free search's
+    so.statistical_check = false;       // the search's plans as they come (the check would replace them)
     Synthesizer synthesizer(pb, so);
     Synthesizer::Result r = synthesizer.Solve();
     EXPECT_EQ(r.status, Synthesizer::Status::kFeasible) << r.message;
@@ -210,6 +211,7 @@ TEST(NoiseMargin, TheFallbackWaitsForTheMarginOnlyAttempts) {
     so.samples = 300;
     so.noise_margin_eps_factor = 1e-12;
     so.margin_only_attempts = margin_only;
+    so.statistical_check = false;  // the search's iterations only (the check adds rounds of its own)
     Synthesizer synthesizer(pb, so);
     synthesizer.set_progress([&](const Synthesizer::Iteration& it) { its->push_back(it); });
     return synthesizer.Solve();

@@ -20,6 +20,9 @@ struct SolveArgs {
   std::optional<double> noise_margin_eps_factor;
   std::optional<int> threads, restart_unit, search_attempts;
   std::optional<double> information_share;
+  bool no_statistical_check = false;
+  std::optional<int> statistical_runs;
+  std::optional<double> statistical_beta;
 };
 
 // Registers the subcommands and runs the one that was chosen.
