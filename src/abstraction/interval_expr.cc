@@ -431,4 +431,123 @@ double IntervalExpression::Point(int id, const std::vector<double>& x) const {
   return std::nan("");
 }
 
+ExpressionShape IntervalExpression::ShapeOver(const std::vector<Interval>& box) const { return Shape(root_, box); }
+
+ExpressionShape IntervalExpression::Shape(int id, const std::vector<Interval>& box) const {
+  const Node& n = nodes_[id];
+  const ExpressionShape kKink{false, -1};
+  const ExpressionShape kAnalytic{true, -1};  // smooth, not a polynomial
+  auto shape = [&](int i) { return Shape(n.args[i], box); };
+  auto value = [&](int i) { return Eval(n.args[i], box); };
+  auto join = [](const ExpressionShape& a, const ExpressionShape& b, bool multiply) {
+    if (!a.smooth || !b.smooth) return ExpressionShape{false, -1};
+    if (a.degree < 0 || b.degree < 0) return ExpressionShape{true, -1};
+    return ExpressionShape{true, multiply ? a.degree + b.degree : std::max(a.degree, b.degree)};
+  };
+  if (Eval(id, box).nan) return kKink;
+  switch (n.op) {
+    case Op::kNum: return {true, 0};
+    case Op::kVar: return {true, box[n.var].lo == box[n.var].hi ? 0 : 1};
+    case Op::kNeg: return shape(0);
+    case Op::kAdd:
+    case Op::kSub: return join(shape(0), shape(1), false);
+    case Op::kMul: return join(shape(0), shape(1), true);
+    case Op::kDiv: {
+      const Interval d = value(1);
+      const ExpressionShape b = shape(1);
+      if (HasZero(d) || !b.smooth) return kKink;
+      const ExpressionShape a = shape(0);
+      if (!a.smooth) return kKink;
+      return b.degree == 0 ? a : kAnalytic;
+    }
+    case Op::kPow: {
+      const ExpressionShape a = shape(0), b = shape(1);
+      if (!a.smooth || !b.smooth) return kKink;
+      const Interval y = value(1);
+      if (b.degree == 0 && y.lo == y.hi && IsInteger(y.lo) && y.lo >= 0 && y.lo <= 64) {
+        return {true, a.degree < 0 ? -1 : a.degree * static_cast<int>(y.lo)};
+      }
+      const Interval x = value(0);
+      if (b.degree == 0 && y.lo == y.hi && IsInteger(y.lo)) return HasZero(x) ? kKink : kAnalytic;
+      return x.lo > 0 ? kAnalytic : kKink;
+    }
+    case Op::kAbs: {
+      const Interval x = value(0);
+      const ExpressionShape a = shape(0);
+      return (x.lo >= 0 || x.hi <= 0) ? a : kKink;
+    }
+    case Op::kSqrt:
+    case Op::kLog:
+    case Op::kLog10:
+    case Op::kLog2: {
+      const ExpressionShape a = shape(0);
+      return a.smooth && value(0).lo > 0 ? kAnalytic : kKink;
+    }
+    case Op::kExp: return shape(0).smooth ? kAnalytic : kKink;
+    case Op::kMin:
+    case Op::kMax: {
+      // One argument that lies below (min) or above (max) every other over the whole box.
+      const bool is_min = n.op == Op::kMin;
+      std::vector<Interval> v;
+      for (size_t i = 0; i < n.args.size(); ++i) v.push_back(value(static_cast<int>(i)));
+      for (size_t i = 0; i < v.size(); ++i) {
+        bool wins = true;
+        for (size_t j = 0; j < v.size() && wins; ++j)
+          if (j != i) wins = is_min ? v[i].hi <= v[j].lo : v[i].lo >= v[j].hi;
+        if (wins) return shape(static_cast<int>(i));
+      }
+      return kKink;
+    }
+    case Op::kSum:
+    case Op::kAvg: {
+      ExpressionShape s = shape(0);
+      for (size_t i = 1; i < n.args.size(); ++i) s = join(s, shape(static_cast<int>(i)), false);
+      return s;
+    }
+  }
+  return kKink;
+}
+
+double IntervalExpression::EvaluateOnBranch(const std::vector<double>& x, const std::vector<double>& ref) const {
+  return Branch(root_, x, ref);
+}
+
+double IntervalExpression::Branch(int id, const std::vector<double>& x, const std::vector<double>& ref) const {
+  const Node& n = nodes_[id];
+  auto arg = [&](int i) { return Branch(n.args[i], x, ref); };
+  switch (n.op) {
+    case Op::kNum: return n.value;
+    case Op::kVar: return x[n.var];
+    case Op::kNeg: return -arg(0);
+    case Op::kAdd: return arg(0) + arg(1);
+    case Op::kSub: return arg(0) - arg(1);
+    case Op::kMul: return arg(0) * arg(1);
+    case Op::kDiv: return arg(0) / arg(1);
+    case Op::kPow: return std::pow(arg(0), arg(1));
+    case Op::kAbs: return Point(n.args[0], ref) >= 0 ? arg(0) : -arg(0);
+    case Op::kSqrt: return std::sqrt(arg(0));
+    case Op::kExp: return std::exp(arg(0));
+    case Op::kLog: return std::log(arg(0));
+    case Op::kLog10: return std::log10(arg(0));
+    case Op::kLog2: return std::log2(arg(0));
+    case Op::kMin:
+    case Op::kMax: {
+      size_t best = 0;
+      double v = Point(n.args[0], ref);
+      for (size_t i = 1; i < n.args.size(); ++i) {
+        const double w = Point(n.args[i], ref);
+        if (n.op == Op::kMin ? w < v : w > v) v = w, best = i;
+      }
+      return arg(static_cast<int>(best));
+    }
+    case Op::kSum:
+    case Op::kAvg: {
+      double s = 0.0;
+      for (size_t i = 0; i < n.args.size(); ++i) s += arg(static_cast<int>(i));
+      return n.op == Op::kAvg ? s / static_cast<double>(n.args.size()) : s;
+    }
+  }
+  return std::nan("");
+}
+
 }  // namespace idprtl::internal

@@ -31,6 +31,21 @@ struct Interval {
   bool nan = false;           // NaN possible as well
 };
 
+/// What an expression is over a box (IntervalExpression::ShapeOver): the quadrature of the
+/// expected noise (src/control/noise_margin.cc) picks its rule by it.
+struct ExpressionShape {
+  /// Every min and max keeps one argument over the box (its interval lies below, for min, or
+  /// above, for max, every other's), every abs argument keeps its sign, sqrt, log and a
+  /// non-integer power see a positive argument, no division by an interval holding 0, and no
+  /// NaN: the expression is one analytic branch on the box. False: a kink or a singularity
+  /// may lie inside.
+  bool smooth = true;
+  /// On that branch, its total degree as a polynomial in the variables that vary over the box
+  /// (a constant: 0); -1 if it is not a polynomial there (exp, log, sqrt, division by a
+  /// non-constant, a non-integer or negative power). Meaningful only when smooth.
+  int degree = 0;
+};
+
 class IntervalExpression {
  public:
   /// Parses `text` over the variables `vars`; nullopt with the reason in `why` if the
@@ -39,6 +54,12 @@ class IntervalExpression {
                                                  std::string* why = nullptr);
   /// Contains every value of the expression at points of the box (one interval per variable).
   Interval Evaluate(const std::vector<Interval>& box) const;
+  /// The expression's shape over the box (ExpressionShape).
+  ExpressionShape ShapeOver(const std::vector<Interval>& box) const;
+  /// The analytic branch the expression takes at `ref`, evaluated at `x`: every min and max
+  /// takes the argument that wins at `ref` (the first on a tie), every abs the sign it has
+  /// there. At x = ref, EvaluatePoint(ref).
+  double EvaluateOnBranch(const std::vector<double>& x, const std::vector<double>& ref) const;
   /// The same tree in plain doubles (as muParser computes it), for cross-checks.
   double EvaluatePoint(const std::vector<double>& x) const;
   /// Variables the expression uses.
@@ -54,7 +75,9 @@ class IntervalExpression {
   };
   Interval Eval(int node, const std::vector<Interval>& box) const;
   Interval Eval1(int node, const std::vector<Interval>& box) const;
+  ExpressionShape Shape(int node, const std::vector<Interval>& box) const;
   double Point(int node, const std::vector<double>& x) const;
+  double Branch(int node, const std::vector<double>& x, const std::vector<double>& ref) const;
   friend class ExpressionParser;
   std::vector<Node> nodes_;
   int root_ = -1;

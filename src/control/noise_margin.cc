@@ -5,7 +5,9 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <limits>
 
+#include "control/quadrature.h"
 #include "idprtl/error.h"
 
 namespace idprtl::internal {
@@ -38,6 +40,10 @@ NoiseMargin::NoiseMargin(const Problem& problem, const ChanceModel& chance, bool
       for (const std::string& e : noise_.expressions()) used = used || UsesName(e, problem.system.state_names[s]);
       if (used) used_.push_back(s);
     }
+    const std::vector<std::string>& texts = noise_.expressions();
+    for (const std::string& e : texts) shapes_.push_back(IntervalExpression::Parse(e, problem.system.state_names));
+    for (size_t e = 0; e < texts.size(); ++e)
+      distinct_.push_back(static_cast<int>(std::find(texts.begin(), texts.end(), texts[e]) - texts.begin()));
   }
 }
 
@@ -47,57 +53,289 @@ Eigen::MatrixXd NoiseMargin::Initial(const Eigen::MatrixXd& S0) const {
   return Sigma;
 }
 
+namespace {
+
+constexpr double kBoxSigmas = 6.0;          // the box the shapes are taken over: m +- 6 sd
+constexpr double kVariateSigmas = 2.5;      // a control variate needs its branch on m +- 2.5 sd
+constexpr double kAgreement = 0.01;         // two rules agree: |a - b| <= 1% of the larger
+constexpr long kMaxTensorPoints = 4096;     // the largest tensor Gauss-Hermite rule
+constexpr long kFirstHalton = 64, kMaxHalton = 16384;
+
+struct NotAVariance {};
+
+bool Agree(double a, double b) { return std::abs(a - b) <= kAgreement * std::max(std::abs(a), std::abs(b)); }
+
+long Power(int q, int k) {
+  long out = 1;
+  for (int i = 0; i < k; ++i) out = out > kMaxTensorPoints ? out : out * q;
+  return out;
+}
+
+}  // namespace
+
+void NoiseMargin::AddPoint(const Eigen::VectorXd& mean, const Eigen::Ref<const Eigen::VectorXd>& z,
+                           double weight) const {
+  x_ = mean;
+  dx_.noalias() = L_ * z;
+  for (size_t i = 0; i < used_.size(); ++i) x_(used_[i]) += dx_(static_cast<Eigen::Index>(i));
+  noise_.Evaluate(x_, &Wx_);
+  acc_ += weight * Wx_;
+  ++counts_.points;
+}
+
+void NoiseMargin::TensorGaussHermite(const Eigen::VectorXd& mean, int q) const {
+  const int k = static_cast<int>(used_.size());
+  const HermiteRule& rule = GaussHermite(q);
+  acc_.setZero(p_, p_);
+  z_.setZero(k);
+  const long count = Power(q, k);
+  for (long c = 0; c < count; ++c) {
+    double weight = 1.0;
+    long r = c;
+    for (int i = 0; i < k; ++i, r /= q) {
+      const int digit = static_cast<int>(r % q);
+      z_(i) = rule.nodes[digit];
+      weight *= rule.weights[digit];
+    }
+    AddPoint(mean, z_, weight);
+  }
+}
+
+void NoiseMargin::SigmaPoints(const Eigen::VectorXd& mean) const {
+  // 2k + 1 points: +- sqrt(3) along each axis (1/6 each) and the centre with the rest of the
+  // mass, 1 - k/3 (negative for k > 3; exact for polynomials of degree <= 3).
+  const int k = static_cast<int>(used_.size());
+  const double node = std::sqrt(3.0);
+  acc_.setZero(p_, p_);
+  z_.setZero(k);
+  AddPoint(mean, z_, 1.0 - k / 3.0);
+  for (int i = 0; i < k; ++i) {
+    for (double sign : {-1.0, 1.0}) {
+      z_.setZero();
+      z_(i) = sign * node;
+      AddPoint(mean, z_, 1.0 / 6.0);
+    }
+  }
+}
+
+void NoiseMargin::ExpectedNoiseGaussHermite(const Eigen::VectorXd& mean, const Eigen::MatrixXd& P, int q,
+                                            Eigen::MatrixXd* W) const {
+  noise_.Evaluate(mean, W);
+  const int k = static_cast<int>(used_.size());
+  if (k == 0) return;
+  Pu_.resize(k, k);
+  for (int i = 0; i < k; ++i)
+    for (int j = 0; j < k; ++j) Pu_(i, j) = P(used_[i], used_[j]);
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Pu_);
+  L_ = es.eigenvectors() * es.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
+  const HermiteRule& rule = GaussHermite(q);
+  acc_.setZero(p_, p_);
+  z_.setZero(k);
+  try {
+    long count = 1;
+    for (int i = 0; i < k; ++i) count *= q;
+    for (long c = 0; c < count; ++c) {
+      double weight = 1.0;
+      long r = c;
+      for (int i = 0; i < k; ++i, r /= q) {
+        z_(i) = rule.nodes[r % q];
+        weight *= rule.weights[r % q];
+      }
+      AddPoint(mean, z_, weight);
+    }
+  } catch (const SpecError&) {
+    return;
+  }
+  *W = W->cwiseMax(acc_);
+}
+
+// Quasi-Monte Carlo for the entries of kind 2, into est_: N doubled until N and 2N agree for
+// every such entry. Where the expression's branch at the mean is a polynomial, the same points
+// also give E[P] + mean(W - P), P that branch and E[P] exact by Gauss-Hermite (a control
+// variate: W - P vanishes wherever the branch holds, so a kink far out in the tails, which
+// plain points resolve slowly against a quartic's heavy tails, costs few points). It is used
+// only where that branch holds over m +- 4 sd (the mass beyond is below 1e-4 per variable);
+// an entry
+// settles when either estimate agrees between N and 2N, the control-variate one first.
+void NoiseMargin::HaltonExpectation(const Eigen::VectorXd& mean, const std::vector<int>& kind) const {
+  const int k = static_cast<int>(used_.size());
+  z_.resize(k);
+  bool direct = true;
+  for (int e = 0; e < p_; ++e) direct = direct && (kind[e] != 2 || shapes_[e].has_value());
+  // The control variates: E[P] per distinct entry (NaN: none).
+  cv_.setConstant(p_, std::numeric_limits<double>::quiet_NaN());
+  ref_.assign(mean.data(), mean.data() + n_);
+  point_ = ref_;
+  if (direct) {
+    for (int i = 0; i < k; ++i) {
+      const double half = kVariateSigmas * std::sqrt(std::max(0.0, Pu_(i, i)));
+      box_[used_[i]] = {mean(used_[i]) - half, mean(used_[i]) + half, false};
+    }
+    for (int e = 0; e < p_; ++e) {
+      if (kind[e] != 2 || distinct_[e] != e) continue;
+      const ExpressionShape branch = shapes_[e]->ShapeOver(box_);
+      const int q = branch.smooth && branch.degree >= 0 ? ExactGaussHermiteOrder(branch.degree) : 0;
+      if (q == 0 || Power(q, k) > kMaxTensorPoints) continue;
+      const HermiteRule& rule = GaussHermite(q);
+      double sum = 0.0;
+      for (long c = 0, count = Power(q, k); c < count; ++c) {
+        double weight = 1.0;
+        long r = c;
+        for (int i = 0; i < k; ++i, r /= q) {
+          z_(i) = rule.nodes[r % q];
+          weight *= rule.weights[r % q];
+        }
+        dx_.noalias() = L_ * z_;
+        for (int i = 0; i < k; ++i) point_[used_[i]] = mean(used_[i]) + dx_(i);
+        sum += weight * shapes_[e]->EvaluateOnBranch(point_, ref_);
+        ++counts_.points;
+      }
+      cv_(e) = sum;
+    }
+  }
+  acc_.setZero(p_, p_);
+  diff_.setZero(p_);
+  prev_.setZero(p_);
+  prev_cv_.setZero(p_);
+  std::vector<int> settled(p_, 0);  // 0: not yet, 1: plain, 2: control variate
+  long n = 0;
+  bool all = false;
+  for (long target = kFirstHalton; target <= kMaxHalton && !all; target *= 2) {
+    if (halton_.cols() < target) {  // the points are the same in every call: kept
+      const long from = halton_.cols();
+      halton_.conservativeResize(k, target);
+      for (long j = from; j < target; ++j) {
+        HaltonNormal(j + 1, k, &fill_);
+        for (int i = 0; i < k; ++i) halton_(i, j) = fill_[i];
+      }
+    }
+    if (!direct) {
+      for (; n < target; ++n) AddPoint(mean, halton_.col(n), 1.0);
+    } else {
+      // Each distinct expression once per point, by the interval module's point evaluation.
+      for (; n < target; ++n) {
+        dx_.noalias() = L_ * halton_.col(n);
+        for (int i = 0; i < k; ++i) point_[used_[i]] = mean(used_[i]) + dx_(i);
+        for (int e = 0; e < p_; ++e) {
+          if (kind[e] != 2 || distinct_[e] != e) continue;
+          const double v = shapes_[e]->EvaluatePoint(point_);
+          if (!(v > 0) || !std::isfinite(v)) throw NotAVariance();
+          acc_(e, e) += v;
+          if (!std::isnan(cv_(e))) diff_(e) += v - shapes_[e]->EvaluateOnBranch(point_, ref_);
+        }
+        ++counts_.points;
+      }
+    }
+    all = true;
+    for (int e = 0; e < p_; ++e) {
+      if (kind[e] != 2 || settled[e]) continue;
+      const int d = direct ? distinct_[e] : e;
+      const double plain = acc_(d, d) / static_cast<double>(n);
+      const double variate = std::isnan(cv_(d)) ? plain : cv_(d) + diff_(d) / static_cast<double>(n);
+      if (target > kFirstHalton && Agree(variate, prev_cv_(e))) {
+        settled[e] = 2, est_(e) = variate;
+      } else if (target > kFirstHalton && Agree(plain, prev_(e))) {
+        settled[e] = 1, est_(e) = plain;
+      } else {
+        est_(e) = plain;  // the last plain estimate, if none agrees by kMaxHalton
+        all = false;
+      }
+      prev_(e) = plain, prev_cv_(e) = variate;
+    }
+  }
+  if (!all) ++counts_.unsettled;
+}
+
 void NoiseMargin::ExpectedNoise(const Eigen::VectorXd& mean, const Eigen::MatrixXd& P,
                                 Eigen::MatrixXd* W) const {
   noise_.Evaluate(mean, W);
   const int k = static_cast<int>(used_.size());
   if (k == 0) return;
+  ++counts_.calls;
   // The marginal of the used variables, N(mean_u, P_u) = mean_u + L z, z ~ N(0, I).
   Pu_.resize(k, k);
   for (int i = 0; i < k; ++i)
     for (int j = 0; j < k; ++j) Pu_(i, j) = P(used_[i], used_[j]);
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Pu_);
   L_ = es.eigenvectors() * es.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
-  const double node = std::sqrt(3.0);
-  acc_.setZero(p_, p_);
-  auto add = [&](const Eigen::VectorXd& z, double weight) {
-    x_ = mean;
-    const Eigen::VectorXd dx = L_ * z;
-    for (int i = 0; i < k; ++i) x_(used_[i]) += dx(i);
-    noise_.Evaluate(x_, &Wx_);
-    acc_ += weight * Wx_;
-  };
+  // Each entry's shape over the box m +- 6 sd: 0 = exact order known (poly_order), 1 = smooth,
+  // raise the Gauss-Hermite order, 2 = quasi-Monte Carlo.
+  box_.resize(n_);
+  for (int s = 0; s < n_; ++s) box_[s] = {mean(s), mean(s), false};
+  for (int i = 0; i < k; ++i) {
+    const double half = kBoxSigmas * std::sqrt(std::max(0.0, Pu_(i, i)));
+    box_[used_[i]] = {mean(used_[i]) - half, mean(used_[i]) + half, false};
+  }
+  std::vector<int> kind(p_, 2), order(p_, 0);
+  for (int e = 0; e < p_; ++e) {
+    if (e >= static_cast<int>(shapes_.size()) || !shapes_[e]) continue;
+    const ExpressionShape shape = shapes_[e]->ShapeOver(box_);
+    if (!shape.smooth) continue;
+    if (shape.degree < 0) {
+      kind[e] = k <= 4 ? 1 : 2;
+      continue;
+    }
+    if (k > 4) {
+      if (shape.degree <= 3) kind[e] = 0, order[e] = -1;  // the 2k + 1 points
+      continue;
+    }
+    const int q = ExactGaussHermiteOrder(shape.degree);
+    if (q > 0 && Power(q, k) <= kMaxTensorPoints) kind[e] = 0, order[e] = q;
+  }
+  est_.setZero(p_);
   try {
-    Eigen::VectorXd z = Eigen::VectorXd::Zero(k);
-    if (k <= 4) {
-      // Tensor Gauss-Hermite: nodes -sqrt(3), 0, sqrt(3), weights 1/6, 2/3, 1/6.
-      int count = 1;
-      for (int i = 0; i < k; ++i) count *= 3;
-      for (int c = 0; c < count; ++c) {
-        double weight = 1.0;
-        for (int i = 0, r = c; i < k; ++i, r /= 3) {
-          const int digit = r % 3;
-          z(i) = (digit - 1) * node;
-          weight *= digit == 1 ? 2.0 / 3.0 : 1.0 / 6.0;
-        }
-        add(z, weight);
+    // The sigma points for the low-degree entries with many variables.
+    if (std::count(order.begin(), order.end(), -1) > 0) {
+      SigmaPoints(mean);
+      for (int e = 0; e < p_; ++e)
+        if (order[e] == -1) est_(e) = acc_(e, e);
+    }
+    // The Gauss-Hermite orders, raised while an entry needs a higher one.
+    std::vector<bool> settled(p_);
+    for (int e = 0; e < p_; ++e) settled[e] = kind[e] == 2 || order[e] == -1;
+    prev_.setZero(p_);
+    bool first = true, raised = false;
+    for (int q : GaussHermiteOrders()) {
+      if (Power(q, k) > kMaxTensorPoints) break;
+      bool needed = false, later = false;
+      for (int e = 0; e < p_; ++e) {
+        if (settled[e]) continue;
+        needed = needed || kind[e] == 1 || order[e] == q;
+        later = later || order[e] > q;
       }
-    } else {
-      // 2k + 1 points: +- sqrt(3) along each axis (1/6 each) and the centre with the rest of
-      // the mass, 1 - k/3 (negative for k > 3; the expectation of a quadratic stays exact).
-      add(z, 1.0 - k / 3.0);
-      for (int i = 0; i < k; ++i) {
-        for (double sign : {-1.0, 1.0}) {
-          z.setZero();
-          z(i) = sign * node;
-          add(z, 1.0 / 6.0);
+      if (!needed && !later) break;
+      if (!needed) continue;  // only polynomials of a higher degree are left
+      TensorGaussHermite(mean, q);
+      for (int e = 0; e < p_; ++e) {
+        if (settled[e]) continue;
+        const double value = acc_(e, e);
+        if (kind[e] == 0 && order[e] == q) {
+          est_(e) = value, settled[e] = true;
+        } else if (kind[e] == 1) {
+          if (!first) raised = true;
+          if (!first && Agree(value, prev_(e))) est_(e) = value, settled[e] = true;
+          prev_(e) = value;
         }
       }
+      first = false;
+    }
+    bool halton = false;
+    for (int e = 0; e < p_; ++e) {
+      if (!settled[e]) kind[e] = 2;  // a smooth entry that did not settle within the budget
+      halton = halton || kind[e] == 2;
+    }
+    if (raised) ++counts_.raised;
+    if (!raised && !halton) ++counts_.exact;
+    if (halton) {
+      ++counts_.halton;
+      HaltonExpectation(mean, kind);
     }
   } catch (const SpecError&) {
     return;  // a quadrature point where the expression is not a variance: no margin here
+  } catch (const NotAVariance&) {
+    return;
   }
-  *W = W->cwiseMax(acc_);
+  for (int e = 0; e < p_; ++e) (*W)(e, e) = std::max((*W)(e, e), est_(e));
 }
 
 void NoiseMargin::Step(const Eigen::MatrixXd& Sigma, const Eigen::VectorXd& next_mean,

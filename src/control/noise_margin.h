@@ -27,13 +27,24 @@
 // search checks the contract's covariances too, and VerifyPlan stays the final gate on the
 // contract's semantics (the plan file holds S and D).
 //
-// E[W(x')] is taken by Gauss-Hermite quadrature (3 nodes per variable, tensor product over the
-// state variables the noise expressions use, exact for polynomials of degree <= 5 in each;
-// more than 4 such variables: the 2k + 1 points m +- sqrt(3) sd along the principal axes).
+// E[W(x')] is taken entry by entry with a rule chosen by the entry's shape over the box
+// m +- 6 sd of the used state variables (IntervalExpression::ShapeOver; docs/closed_loop.md,
+// "How E[W] is taken"): a polynomial there gets the Gauss-Hermite order that is exact for its
+// degree (3 nodes per variable up to degree 5, the rule of the first versions); a smooth
+// non-polynomial (exp, sqrt, ...) gets orders 3, 5, 9, ... until two agree within 1%; a kink
+// (min, max, abs whose branch changes inside the box), an expression the interval evaluator
+// does not parse, or a smooth one that did not settle gets quasi-Monte Carlo (Halton points)
+// at N = 64, 128, ... until N and 2N agree within 1% (at most 16384 points). The tensor rules
+// are used up to 4096 points (k <= 4 variables with degree <= 5: 3^k); with more than 4
+// variables a polynomial of degree <= 3 gets the 2k + 1 points m +- sqrt(3) sd along the
+// principal axes and everything else quasi-Monte Carlo.
 // Inactive (no margin at all, not even rounding) under mlo or with constant noise.
 
 #include <Eigen/Dense>
+#include <optional>
 #include <vector>
+
+#include "abstraction/interval_expr.h"
 
 #include "idprtl/control.h"
 #include "idprtl/problem.h"
@@ -63,8 +74,24 @@ class NoiseMargin {
   Eigen::MatrixXd State(const Eigen::MatrixXd& Sigma) const { return Sigma.leftCols(n_) + Sigma.rightCols(n_); }
   auto Estimate(const Eigen::MatrixXd& Sigma) const { return Sigma.rightCols(n_); }
 
-  /// W~ at a state distributed as N(mean, P): max(E[W], W(mean)) entry by entry (diagonal).
+  /// W~ at a state distributed as N(mean, P): max(E[W], W(mean)) entry by entry (diagonal),
+  /// E[W] by the rule the header comment describes.
   void ExpectedNoise(const Eigen::VectorXd& mean, const Eigen::MatrixXd& P, Eigen::MatrixXd* W) const;
+  /// The same with one fixed tensor Gauss-Hermite rule of order q for every entry (for tests:
+  /// the rule of the first versions is q = 3).
+  void ExpectedNoiseGaussHermite(const Eigen::VectorXd& mean, const Eigen::MatrixXd& P, int q,
+                                 Eigen::MatrixXd* W) const;
+
+  /// What ExpectedNoise did, summed over its calls (for tests and measurements).
+  struct RuleCounts {
+    long calls = 0;       // calls with at least one used variable
+    long exact = 0;       // every entry a polynomial with its exact order
+    long raised = 0;      // some entry needed Gauss-Hermite orders raised to agreement
+    long halton = 0;      // some entry needed quasi-Monte Carlo
+    long unsettled = 0;   // quasi-Monte Carlo stopped at its largest N without agreement
+    long points = 0;      // noise evaluations
+  };
+  const RuleCounts& counts() const { return counts_; }
 
  private:
   bool active_ = false;
@@ -72,8 +99,20 @@ class NoiseMargin {
   Eigen::MatrixXd A_, M_, C_, R_;
   NoiseModel noise_;
   std::vector<int> used_;  // state variables the noise expressions use
+  std::vector<std::optional<IntervalExpression>> shapes_;  // per diagonal entry (nullopt: unparsed)
+  std::vector<int> distinct_;  // per entry: the first entry with the same expression
+  // E[W] on the tensor Gauss-Hermite rule of order q, into acc_ (p x p); points counted.
+  void TensorGaussHermite(const Eigen::VectorXd& mean, int q) const;
+  void SigmaPoints(const Eigen::VectorXd& mean) const;
+  void HaltonExpectation(const Eigen::VectorXd& mean, const std::vector<int>& kind) const;
+  void AddPoint(const Eigen::VectorXd& mean, const Eigen::Ref<const Eigen::VectorXd>& z, double weight) const;
+  mutable RuleCounts counts_;
+  mutable std::vector<Interval> box_;
+  mutable Eigen::MatrixXd halton_;  // the Halton points mapped to N(0, I), k x (as many as used)
+  mutable std::vector<double> point_, ref_, fill_;
+  mutable Eigen::VectorXd cv_, diff_, prev_cv_;
   mutable Eigen::MatrixXd Wt_, Wx_, acc_, G_, T_, CG_, Sy_, Pu_, L_;
-  mutable Eigen::VectorXd x_;
+  mutable Eigen::VectorXd x_, z_, dx_, est_, prev_;
 };
 
 }  // namespace idprtl::internal
