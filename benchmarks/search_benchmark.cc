@@ -1,12 +1,12 @@
 // Feasibility-search benchmark: success rate, median time, median plan length and median final
-// covariance trace over many seeds, with and without the belief-LQR pass, on three fixed
-// abstract paths (the quadrotor hand-written path and two 2-D paths).
+// covariance trace over many seeds on three fixed abstract paths (the quadrotor hand-written
+// path and two 2-D paths). (The belief-LQR rows are gone with the belief-LQR:
+// docs/feasibility_search.md, "Belief-LQR: removed".)
 //
 //   search_benchmark [--seeds N] [--only NAME] [--budget SECONDS] [--verbose]
-//                    [--drain R] [--near R] [--steps T] [--samples N] [--blqr-weight W]
-//                    [--blqr-shift D] [--blqr-running W] [--blqr-iterations N]
-//                    [--blqr on|off|both]   (option overrides; defaults are the library's)
-//   --only index: the point index alone; --only steering: single belief-LQR steering runs.
+//                    [--drain R] [--near R] [--steps T] [--samples N]
+//                    (option overrides; defaults are the library's)
+//   --only index: the point index alone.
 
 #include <algorithm>
 #include <chrono>
@@ -23,7 +23,6 @@
 #include "idprtl/spec.h"
 #include "idprtl/steering.h"
 #include "idprtl/verify.h"
-#include "search/belief_lqr.h"
 #include "search/point_index.h"
 
 namespace {
@@ -158,39 +157,6 @@ void IndexBenchmark(double spread) {
       1e6 * std::chrono::duration<double>(t2 - t1).count() / kQueries, found);
 }
 
-// One belief-LQR steering run against its LQR start (no search): from the spec's initial belief
-// towards `target` for `steps` steps, with the search's default iLQR options.
-void SteeringRunBenchmark(const char* name, const char* spec, const std::vector<double>& target,
-                          int steps) {
-  const Problem pb = idprtl::LoadSpec(std::string(IDPRTL_SOURCE_DIR) + "/" + spec);
-  const FeasibilitySearch::Options defaults;
-  const idprtl::LqrWeights weights{defaults.lqr_state_weight, defaults.lqr_input_weight};
-  const idprtl::BeliefSteering steering(pb, weights);
-  const idprtl::internal::BeliefLqr blqr(steering, weights);
-  Eigen::VectorXd t = Eigen::VectorXd::Zero(pb.system.n());
-  for (size_t i = 0; i < target.size(); ++i) t(static_cast<Eigen::Index>(i)) = target[i];
-  const Eigen::VectorXd u_eq = Eigen::VectorXd::Zero(pb.system.m());
-  const idprtl::SteeringRun lqr = steering.SteerLqr(pb.initial, t, u_eq, steps);
-  idprtl::internal::BeliefLqrOptions options;
-  options.max_iterations = defaults.belief_lqr_iterations;
-  options.max_shift = defaults.belief_lqr_max_shift;
-  for (double w : {defaults.belief_lqr_weight, 1000.0}) {
-    const auto t0 = std::chrono::steady_clock::now();
-    const idprtl::internal::BeliefLqrResult r =
-        blqr.Optimize(t, u_eq, lqr, idprtl::internal::BeliefLqrWeights{w, 0.0}, options);
-    const double us =
-        1e6 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    double moved = 0.0;
-    for (size_t k = 0; k < lqr.beliefs.size(); ++k)
-      moved = std::max(moved, (r.run.beliefs[k].mean - lqr.beliefs[k].mean).norm());
-    std::printf(
-        "| %s | %d | %g | %d | %.2f -> %.2f | %.4f -> %.4f | %.3f -> %.3f | %.3f | %.0f |\n", name,
-        steps, w, r.rounds, r.costs.front(), r.costs.back(), lqr.beliefs.back().covariance.trace(),
-        r.run.beliefs.back().covariance.trace(), (lqr.beliefs.back().mean - t).norm(),
-        (r.run.beliefs.back().mean - t).norm(), moved, us);
-  }
-}
-
 double Median(std::vector<double> v) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
@@ -211,7 +177,6 @@ int main(int argc, char** argv) {
   double budget = 5.0;
   std::string only;
   bool verbose = false;
-  std::vector<bool> blqr_modes = {true, false};
   FeasibilitySearch::Options base;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--seeds") && i + 1 < argc)
@@ -228,25 +193,12 @@ int main(int argc, char** argv) {
       base.max_propagation_steps = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--samples") && i + 1 < argc)
       base.samples_per_cell = std::atoi(argv[++i]);
-    else if (!std::strcmp(argv[i], "--blqr-weight") && i + 1 < argc)
-      base.belief_lqr_weight = std::atof(argv[++i]);
-    else if (!std::strcmp(argv[i], "--blqr-shift") && i + 1 < argc)
-      base.belief_lqr_max_shift = std::atof(argv[++i]);
-    else if (!std::strcmp(argv[i], "--blqr-running") && i + 1 < argc)
-      base.belief_lqr_running_weight = std::atof(argv[++i]);
-    else if (!std::strcmp(argv[i], "--blqr-iterations") && i + 1 < argc)
-      base.belief_lqr_iterations = std::atoi(argv[++i]);
-    else if (!std::strcmp(argv[i], "--blqr") && i + 1 < argc)
-      blqr_modes = !std::strcmp(argv[++i], "on")  ? std::vector<bool>{true}
-                   : !std::strcmp(argv[i], "off") ? std::vector<bool>{false}
-                                                  : std::vector<bool>{true, false};
     else if (!std::strcmp(argv[i], "--budget") && i + 1 < argc)
       budget = std::atof(argv[++i]);
     else {
       std::fprintf(stderr,
                    "usage: %s [--seeds N] [--only NAME] [--budget SECONDS] [--verbose] [--drain R] "
-                   "[--near R] [--steps T] [--samples N] [--blqr-weight W] [--blqr-shift D] "
-                   "[--blqr-running W] [--blqr-iterations N] [--blqr on|off|both]\n",
+                   "[--near R] [--steps T] [--samples N]\n",
                    argv[0]);
       return 2;
     }
@@ -256,20 +208,10 @@ int main(int argc, char** argv) {
     IndexBenchmark(10.0);
   }
   if (only == "index") return 0;
-  if (only.empty() || only == "steering") {
-    std::printf(
-        "| steering run | T | tr S_T weight | rounds | cost | tr S_T | distance to target | "
-        "largest mean change | us |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
-    SteeringRunBenchmark("beacon-smooth start -> (7, 0)",
-                         "benchmarks/specs/search_beacon_smooth.yaml", {7.0, 0.0}, 30);
-    SteeringRunBenchmark("quadrotor start -> pole1 (2, 5, 3.4)",
-                         "specs/quadrotor_inspection_both.yaml", {2.0, 5.0, 3.4}, 30);
-  }
-  if (only == "steering") return 0;
   std::printf(
-      "| path | belief-LQR | success | median s | median steps | median final tr S | median min "
+      "| path | success | median s | median steps | median final tr S | median min "
       "tr S | median tr S entering the target cells |\n");
-  std::printf("| --- | --- | --- | --- | --- | --- | --- | --- |\n");
+  std::printf("| --- | --- | --- | --- | --- | --- | --- |\n");
   int invalid = 0;
   for (const Scenario& sc : Scenarios()) {
     if (!only.empty() && only != sc.name) continue;
@@ -283,7 +225,7 @@ int main(int argc, char** argv) {
           targets.push_back(j);
           break;
         }
-    for (bool blqr : blqr_modes) {
+    {
       int ok = 0;
       std::vector<double> seconds, steps, traces, min_traces;
       std::vector<std::vector<double>> entry_traces(path.size());
@@ -291,7 +233,6 @@ int main(int argc, char** argv) {
         FeasibilitySearch search(pb);
         FeasibilitySearch::Options options = base;
         options.seed = static_cast<std::uint64_t>(seed);
-        options.belief_lqr = blqr;
         options.time_budget = budget;
         const FeasibilitySearch::Result r = search.Search(path, options);
         seconds.push_back(r.seconds);
@@ -323,8 +264,7 @@ int main(int argc, char** argv) {
       std::string entries;
       for (int j : targets)
         entries += (entries.empty() ? "" : " / ") + Format("%.3g", Median(entry_traces[j]));
-      std::printf("| %s | %s | %d/%d | %.3f | %.0f | %.4g | %.4g | %s |\n", sc.name,
-                  blqr ? "on" : "off", ok, seeds, Median(seconds), Median(steps), Median(traces),
+      std::printf("| %s | %d/%d | %.3f | %.0f | %.4g | %.4g | %s |\n", sc.name, ok, seeds, Median(seconds), Median(steps), Median(traces),
                   Median(min_traces), entries.c_str());
       std::fflush(stdout);
     }

@@ -1,5 +1,5 @@
 // Tests of the continuous layer: steering primitives (DARE, L1 projection, minimum-norm
-// steering, belief-LQR) and the Sparse-RRT feasibility search on fixed abstract paths.
+// steering) and the Sparse-RRT feasibility search on fixed abstract paths.
 
 #include "idprtl/search.h"
 
@@ -353,38 +353,6 @@ std::string StripSpecText() {
   return text.str();
 }
 
-TEST(BeliefSteering, BeliefLqrEndsWithASmallerCovarianceThanLqr) {
-  const Problem pb = SpecFromText(StripSpecText());
-  BeliefSteering steering(pb, LqrWeights{1.0, 1.0});
-  const Eigen::Vector4d target(8.0, 0.0, 0.0, 0.0);
-  const Eigen::Vector2d u_eq(0.0, 0.0);
-  const SteeringRun lqr = steering.SteerLqr(pb.initial, target, u_eq, 30);
-  const SteeringRun blqr = steering.SteerBeliefLqr(pb.initial, target, u_eq, lqr, 50.0, 0.5);
-  const double trace_lqr = lqr.beliefs.back().covariance.trace();
-  const double trace_blqr = blqr.beliefs.back().covariance.trace();
-  EXPECT_LT(trace_blqr, 0.75 * trace_lqr) << trace_lqr << " vs " << trace_blqr;
-  // It went towards the informative line py = 1 on the way (LQR alone stays on py = 0).
-  double max_y = -1e9;
-  for (const Belief& b : blqr.beliefs) max_y = std::max(max_y, b.mean(1));
-  EXPECT_GT(max_y, 0.2);
-  for (const Eigen::VectorXd& u : blqr.inputs) EXPECT_TRUE(pb.input_bounds.Contains(u));
-}
-
-TEST(BeliefSteering, ConstantNoiseLeavesTheLqrRunUnchanged) {
-  std::string spec = StripSpecText();
-  const std::string noisy =
-      R"x(noise: {diagonal: ["min(4, (py - 1)^2 + 0.0004)", "min(4, (py - 1)^2 + 0.0004)"]})x";
-  spec.replace(spec.find(noisy), noisy.size(), "noise: {diagonal: [0.25, 0.25]}");
-  const Problem pb = SpecFromText(spec);
-  BeliefSteering steering(pb, LqrWeights{});
-  const Eigen::Vector4d target(3.0, 1.0, 0.0, 0.0);
-  const SteeringRun lqr = steering.SteerLqr(pb.initial, target, Eigen::Vector2d::Zero(), 10);
-  const SteeringRun blqr =
-      steering.SteerBeliefLqr(pb.initial, target, Eigen::Vector2d::Zero(), lqr, 50.0, 0.5);
-  ASSERT_EQ(blqr.inputs.size(), lqr.inputs.size());
-  for (size_t k = 0; k < lqr.inputs.size(); ++k) EXPECT_EQ(blqr.inputs[k], lqr.inputs[k]);
-}
-
 TEST(BeliefSteering, AStoppedRunIsThePrefixOfTheFullRun) {
   const Problem pb = SpecFromText(StripSpecText());
   BeliefSteering steering(pb, LqrWeights{1.0, 1.0});
@@ -531,7 +499,7 @@ TEST(FeasibilitySearch, FindsTheTargetThatPlainLqrSteeringNeverReaches) {
   const SteeringRun direct =
       steering.SteerLqr(pb.initial, Eigen::Vector4d(8, 0, 0, 0), Eigen::Vector2d::Zero(), 300);
   for (const Belief& b : direct.beliefs) ASSERT_FALSE(HoldsAtBelief(pb, target, b));
-  // The search (belief-LQR on) finds a plan; it detours through the informative strip.
+  // The search finds a plan; it detours through the informative strip.
   AbstractPath path;
   path.required = {{}, {target}};
   FeasibilitySearch search(pb);
@@ -542,33 +510,6 @@ TEST(FeasibilitySearch, FindsTheTargetThatPlainLqrSteeringNeverReaches) {
   double max_y = -1e9;
   for (const Belief& b : r.plan->beliefs) max_y = std::max(max_y, b.mean(1));
   EXPECT_GT(max_y, 0.5);
-}
-
-TEST(FeasibilitySearch, BeliefLqrSolvesMoreSeedsThanPlainLqrOnASmallBudget) {
-  // The strip problem with a tall workspace, so that random targets rarely fall in the strip;
-  // 20 iterations per cell. Deterministic counts (measured: 21 and 16 of 30); the margin is
-  // modest because random targets also find the strip.
-  std::string spec = StripSpecText();
-  const std::string bounds = "upper: [10, 5, 2, 2]";
-  spec.replace(spec.find(bounds), bounds.size(), "upper: [10, 30, 2, 2]");
-  const Problem pb = SpecFromText(spec);
-  AbstractPath path;
-  path.required = {{}, {Node(pb, "target")}};
-  int solved[2] = {0, 0};
-  for (int with_blqr = 0; with_blqr < 2; ++with_blqr)
-    for (int seed = 0; seed < 30; ++seed) {
-      FeasibilitySearch search(pb);
-      FeasibilitySearch::Options options;
-      options.seed = seed;
-      options.samples_per_cell = 20;
-      options.belief_lqr = with_blqr == 1;
-      const FeasibilitySearch::Result r = search.Search(path, options);
-      if (r.success()) {
-        ++solved[with_blqr];
-        EXPECT_TRUE(VerifyPlan(pb, *r.plan).valid);
-      }
-    }
-  EXPECT_GT(solved[1], solved[0]) << "belief-LQR " << solved[1] << ", LQR " << solved[0];
 }
 
 TEST(FeasibilitySearch, SingleIntegratorGoesThroughThreeCells) {
@@ -609,11 +550,9 @@ TEST(FeasibilitySearch, RetiringDeadEndsSavesIterationsBehindAWall) {
   EXPECT_LT(iterations[1], iterations[0]) << "on " << iterations[1] << ", off " << iterations[0];
 }
 
-TEST(FeasibilitySearch, RetiringDeadEndsWithBeliefLqrKeepsEveryPlanValid) {
-  // Active perception through the narrow passage (state-dependent noise) with the belief-LQR
-  // pass on: each propagation walks two runs from the same vertex, and the first may retire it
-  // (Expand then skips the second if that pruned it). Dead ends are retired, every plan
-  // verifies, and no candidate plan is rejected.
+TEST(FeasibilitySearch, RetiringDeadEndsOnActivePerceptionKeepsEveryPlanValid) {
+  // Active perception through the narrow passage (state-dependent noise): dead ends are
+  // retired, every plan verifies, and no candidate plan is rejected.
   const Problem pb = LoadSpec(SourcePath("specs/examples/narrow_passage_active.yaml"));
   AbstractPath path;
   path.required = {{Node(pb, "wall1", true), Node(pb, "wall2", true)},
@@ -624,7 +563,6 @@ TEST(FeasibilitySearch, RetiringDeadEndsWithBeliefLqrKeepsEveryPlanValid) {
     FeasibilitySearch search(pb);
     FeasibilitySearch::Options options;
     options.seed = seed;
-    options.belief_lqr = true;
     const FeasibilitySearch::Result r = search.Search(path, options);
     ExpectValid(pb, r, path);
     EXPECT_EQ(r.verification_failures, 0) << seed;
@@ -770,34 +708,6 @@ TEST(FeasibilitySearch, PolytopeInputBoundsAreRespectedAlongTheWholePlan) {
   EXPECT_TRUE(saturated);  // the bounds were active somewhere, so the LP mattered
 }
 
-// With constant noise the belief-LQR pass would return the LQR run itself, so the search
-// skips it: with the pass on or off it does exactly the same work (a second walk of the same
-// run would add propagations and drained beliefs).
-TEST(FeasibilitySearch, BeliefLqrPassIsSkippedWhereItCannotChangeTheRun) {
-  const Problem pb = LoadSpec(SourcePath("specs/examples/narrow_passage.yaml"));
-  ASSERT_FALSE(pb.system.noise.state_dependent());
-  DiscretePlanner planner(pb);
-  const DiscretePlanner::Result proposal = planner.Next();
-  ASSERT_TRUE(proposal.has_path()) << proposal.message;
-  for (std::uint64_t seed = 0; seed < 5; ++seed) {
-    FeasibilitySearch::Options on, off;
-    on.seed = off.seed = seed;
-    on.belief_lqr = true;
-    off.belief_lqr = false;
-    const FeasibilitySearch::Result a = FeasibilitySearch(pb).Search(*proposal.path, on);
-    const FeasibilitySearch::Result b = FeasibilitySearch(pb).Search(*proposal.path, off);
-    ASSERT_EQ(a.success(), b.success()) << "seed " << seed;
-    EXPECT_EQ(a.iterations, b.iterations) << "seed " << seed;
-    EXPECT_EQ(a.propagations, b.propagations) << "seed " << seed;
-    EXPECT_EQ(a.drained, b.drained) << "seed " << seed;
-    EXPECT_EQ(a.vertices, b.vertices) << "seed " << seed;
-    if (a.success()) {
-      ASSERT_EQ(a.plan->steps(), b.plan->steps()) << "seed " << seed;
-      for (int k = 0; k < a.plan->steps(); ++k)
-        ASSERT_TRUE(a.plan->inputs[k] == b.plan->inputs[k]) << "seed " << seed << ", step " << k;
-    }
-  }
-}
 
 TEST(FeasibilitySearch, SameSeedGivesTheSamePlanBitForBit) {
   const Problem pb = LoadSpec(SourcePath("specs/quadrotor_inspection_both.yaml"));

@@ -151,23 +151,18 @@ TEST(SolveCli, QuadrotorSolvesAndTheWrittenPlanVerifies) {
   std::filesystem::remove_all(dir);
 }
 
-// --belief-lqr reaches the search: the same seed gives another plan, and it verifies.
-TEST(SolveCli, BeliefLqrFlagChangesThePlanWhichVerifies) {
+// --belief-lqr was removed (docs/feasibility_search.md, "Belief-LQR: removed"): one line
+// that says so, exit 2, nothing written.
+TEST(SolveCli, RemovedBeliefLqrFlagSaysSoInOneLine) {
   const std::string dir = TempDir();
   const std::string spec = SourcePath("specs/examples/reach_avoid_active.yaml");
-  auto off = RunCli("solve " + spec + " -o " + dir + "/off.json --seed 0 --quiet");
-  auto on = RunCli("solve " + spec + " -o " + dir + "/on.json --seed 0 --quiet --belief-lqr");
-  ASSERT_EQ(off.exit_code, 0) << off.out << off.err;
-  ASSERT_EQ(on.exit_code, 0) << on.out << on.err;
-  auto v = RunCli("verify " + spec + " " + dir + "/on.json");
-  EXPECT_EQ(v.exit_code, 0) << v.out << v.err;
-  auto read = [](const std::string& path) {
-    std::ifstream in(path);
-    std::stringstream s;
-    s << in.rdbuf();
-    return nlohmann::json::parse(s.str())["plan"]["inputs"];
-  };
-  EXPECT_NE(read(dir + "/on.json"), read(dir + "/off.json"));
+  for (const std::string flag : {"--belief-lqr", "--belief-lqr=1"}) {
+    auto r = RunCli("solve " + spec + " -o " + dir + "/plan.json --seed 0 --quiet " + flag);
+    EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_EQ(r.err.rfind("idprtl: --belief-lqr was removed", 0), 0u) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(dir + "/plan.json"));
+  }
   std::filesystem::remove_all(dir);
 }
 

@@ -55,16 +55,6 @@ class FeasibilitySearch {
     /// LQR weights: Q = lqr_state_weight I, R = lqr_input_weight I.
     double lqr_state_weight = 1.0;
     double lqr_input_weight = 1.0;
-    /// Run the belief-LQR pass of Algorithm 3 (lines 16-19, iLQR over (m, vech S), see
-    /// src/search/belief_lqr.h) after the LQR run. Skipped where it cannot change the run:
-    /// constant measurement noise or both covariance weights 0. Off by default: measured with
-    /// search_benchmark (docs/feasibility_search.md) it costs 10-60x the search time for the
-    /// same or fewer successes; it lowers the covariance at the quadrotor's poles.
-    bool belief_lqr = false;
-    /// With the belief-LQR pass on, also offer the LQR run it was linearized about as a
-    /// candidate segment (the paper keeps only the belief-LQR run). The two trade off
-    /// differently: the LQR run tracks the target, the belief-LQR run is more certain.
-    bool keep_nominal_run = true;
     /// Under closed_loop with state-dependent noise: require every atom (and input back-off)
     /// also on the noise margin's covariance, with W taken as its expectation along the true
     /// state N(m, S + D) instead of at the nominal mean (src/search/noise_margin.h,
@@ -77,17 +67,6 @@ class FeasibilitySearch {
     double noise_margin_eps_factor = 2.0;
     /// False: no fallback (a search with the margin that finds no plan fails).
     bool noise_margin_fallback = true;
-    /// Weight of the covariance at the end of a propagation (tr S_T) in the belief-LQR cost,
-    /// against the tracking cost.
-    double belief_lqr_weight = 50.0;
-    /// Weight of each covariance along the propagation (sum_k tr S_k) in the belief-LQR cost.
-    double belief_lqr_running_weight = 0.0;
-    /// Trust region of the belief-LQR iterations: largest change (state units, infinity norm)
-    /// of any mean in one iLQR round.
-    double belief_lqr_max_shift = 0.5;
-    /// Most iLQR rounds of the belief-LQR pass (it also stops when a round improves the cost
-    /// by less than 1e-4 relative, or no step size lowers it).
-    int belief_lqr_iterations = 5;
     /// Retire dead ends: a vertex whose propagation leaves its cell at the first step (inside
     /// the state bounds) is made inactive, so it draws no more samples (unless it is its
     /// cell's last active vertex). docs/feasibility_search.md, "Speed against OMPL's SST".

@@ -1,8 +1,8 @@
 #pragma once
 // Steering of Gaussian beliefs for the feasibility search (paper Algorithm 3, `Propagate`):
 // the LQR gain (control.h), the L1-closest admissible input,
-// minimum-norm exact steering of the mean (loop closing), the nearest equilibrium, and LQR /
-// belief-LQR steering runs under the MLO belief dynamics (belief.h).
+// minimum-norm exact steering of the mean (loop closing), the nearest equilibrium, and LQR
+// steering runs under the MLO belief dynamics (belief.h).
 
 #include <Eigen/Dense>
 #include <optional>
@@ -82,7 +82,7 @@ struct SteeringRun {
   std::vector<Belief> beliefs;
 };
 
-/// LQR and belief-LQR steering of beliefs for one Problem. Holds a BeliefDynamics, so one
+/// LQR steering of beliefs for one Problem. Holds a BeliefDynamics, so one
 /// instance must not be used from two threads at once. Copyable.
 class BeliefSteering {
  public:
@@ -103,25 +103,6 @@ class BeliefSteering {
   SteeringRun SteerLqr(const Belief& start, const Eigen::VectorXd& target,
                        const Eigen::VectorXd& target_input, int steps,
                        const std::function<bool(const Belief&)>& stop) const;
-
-  /// Algorithm 3 lines 16-19, belief-LQR (B-LQR, after Platt et al. 2010): iLQR over the
-  /// belief state (m, vech S) linearized along the run, from `nominal` (a run from SteerLqr
-  /// that starts at `start`), for the cost
-  ///   sum_k (m_k - target)'Q(m_k - target) + (u_k - u_eq)'R(u_k - u_eq)
-  ///     + (m_T - target)'P(m_T - target) + covariance_weight * tr S_T + running_weight * sum_{k>=1} tr S_k
-  /// (P the DARE solution), dS'/dm through W(m) with dW/dm by central differences. Each of at
-  /// most `iterations` rounds is accepted only if it lowers the true cost and moves no mean by
-  /// more than `max_shift` (infinity norm) from the previous round (line search on the
-  /// feed-forward step). Inputs always satisfy the input bounds. With constant noise or zero
-  /// weights it returns the nominal run. Details: src/search/belief_lqr.h.
-  SteeringRun SteerBeliefLqr(const Belief& start, const Eigen::VectorXd& target,
-                             const Eigen::VectorXd& target_input, const SteeringRun& nominal,
-                             double covariance_weight, double max_shift,
-                             double running_weight = 0.0, int iterations = 5) const;
-
-  /// True iff SteerBeliefLqr with this covariance weight can differ from its nominal run:
-  /// the noise depends on the state and the weight is not 0.
-  bool BeliefLqrCanChangeRun(double covariance_weight) const;
 
   const Eigen::MatrixXd& gain() const { return gain_; }
   const Eigen::MatrixXd& riccati() const { return riccati_; }

@@ -55,9 +55,6 @@ class Synthesizer {
     /// disjunctions is infeasible at cell j for every duration tried is blocked at cell j
     /// without running the Sparse-RRT; otherwise the Sparse-RRT is the fallback.
     bool convex_stage = true;
-    /// Run the feasibility search's belief-LQR pass (FeasibilitySearch::Options::belief_lqr;
-    /// off by default, see docs/feasibility_search.md).
-    bool belief_lqr = false;
     /// FeasibilitySearch::Options::noise_margin and noise_margin_eps_factor (closed_loop,
     /// state-dependent noise only).
     bool noise_margin = true;

@@ -134,7 +134,6 @@ int Solve(const SolveArgs& a) {
   if (a.max_bound) opt.max_bound = *a.max_bound;
   if (a.samples) opt.samples = *a.samples;
   if (!a.stage.empty()) opt.convex_stage = a.stage != "sparse_rrt";
-  if (a.belief_lqr) opt.belief_lqr = true;
   if (a.no_noise_margin) opt.noise_margin = false;
   if (a.no_margin_fallback) opt.noise_margin_fallback = false;
   if (a.noise_margin_eps_factor) opt.noise_margin_eps_factor = *a.noise_margin_eps_factor;
@@ -210,9 +209,6 @@ void Commands::Register(CLI::App& app) {
                     "Sparse-RRT slice; then the convex LP stage; then the Sparse-RRT), 'convex_first' (the convex stage, then "
                     "the Sparse-RRT) or 'sparse_rrt' (Sparse-RRT only)")
       ->check(CLI::IsMember({"portfolio", "convex_first", "sparse_rrt"}));
-  solve->add_flag("--belief-lqr", solve_.belief_lqr,
-                  "steer with the belief-LQR (iLQR over mean and covariance) as well; slower, "
-                  "lower covariances where the noise depends on the state (default: off)");
   solve->add_flag("--no-noise-margin", solve_.no_noise_margin,
                   "closed_loop with state-dependent noise: search without the margin for the noise along the "
                   "true state (default: the search also requires the atoms with W's expectation over N(m, S + D); "

@@ -4,6 +4,7 @@
 
 #include <CLI/CLI.hpp>
 #include <iostream>
+#include <string>
 
 #include "cli/commands.h"
 #include "idprtl/allocator.h"
@@ -21,6 +22,17 @@ int main(int argc, char** argv) {
       "error (a bug: please report it).");
   idprtl::cli::Commands cmds;
   cmds.Register(app);
+  // Options that were removed: one line that says so, not CLI11's "The following arguments
+  // were not expected".
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--") break;
+    if (arg == "--belief-lqr" || arg.rfind("--belief-lqr=", 0) == 0) {
+      std::cerr << "idprtl: --belief-lqr was removed: the belief-LQR pass solved fewer active-perception "
+                   "tasks, slower, without lower covariances (docs/feasibility_search.md, \"Belief-LQR: removed\")\n";
+      return 2;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -1,5 +1,5 @@
 // Belief-space Sparse-RRT along an abstract path (paper Algorithm 2, fSearch) with the
-// propagation of Algorithm 3 (LQR then belief-LQR steering, loop closing by minimum-norm
+// propagation of Algorithm 3 (LQR steering, loop closing by minimum-norm
 // steering). Notation: cells 0..K of the path, R_k = path.required[k], b = N(m, S).
 //
 // This file holds the driver: the options, FeasibilitySearch::Search with its tree cache and
@@ -50,13 +50,6 @@ bool FeasibilitySearch::Options::IsValid(std::string* error) const {
     return fail("lqr_state_weight: must be positive and finite");
   if (!(lqr_input_weight > 0.0) || !std::isfinite(lqr_input_weight))
     return fail("lqr_input_weight: must be positive and finite");
-  if (!(belief_lqr_weight >= 0.0) || !std::isfinite(belief_lqr_weight))
-    return fail("belief_lqr_weight: must be >= 0 and finite");
-  if (!(belief_lqr_max_shift > 0.0) || !std::isfinite(belief_lqr_max_shift))
-    return fail("belief_lqr_max_shift: must be positive and finite");
-  if (!(belief_lqr_running_weight >= 0.0) || !std::isfinite(belief_lqr_running_weight))
-    return fail("belief_lqr_running_weight: must be >= 0 and finite");
-  if (belief_lqr_iterations < 1) return fail("belief_lqr_iterations: must be at least 1");
   if (!(noise_margin_eps_factor > 0.0) || !std::isfinite(noise_margin_eps_factor))
     return fail("noise_margin_eps_factor: must be a positive number");
   if (!(next_cell_probability >= 0.0 && next_cell_probability <= 1.0))

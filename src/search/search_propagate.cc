@@ -1,5 +1,5 @@
 // The feasibility search's propagation (paper Algorithm 3, lines 10-20): the steering calls
-// (LQR, belief-LQR, the convex one-LP steering) from a vertex towards a target, and the walk
+// (LQR, the convex one-LP steering) from a vertex towards a target, and the walk
 // that keeps the valid part of a run as a new vertex.
 
 #include <algorithm>
@@ -87,11 +87,9 @@ void SearchCall::Expand(int vertex, int target_cell, Eigen::VectorXd target) {
   const int steps = std::uniform_int_distribution<int>(1, opt_.max_propagation_steps)(rng_);
   const Belief start = from.belief;  // copy: the vertex vector may grow below
   const Eigen::MatrixXd start_estimate = from.estimate;
-  // Where the belief-LQR run would be the LQR run itself (constant noise, weight 0), walking
-  // it a second time would only find its own vertex again; and since Walk() keeps nothing
-  // after the first belief where it stops, the run ends there (same inputs, fewer steps).
-  if (!opt_.belief_lqr || !steering_.BeliefLqrCanChangeRun(opt_.belief_lqr_weight +
-                                                            opt_.belief_lqr_running_weight)) {
+  // Walk() keeps nothing after the first belief where it stops, so the run ends there (same
+  // inputs, fewer steps).
+  {
     // Under closed_loop the stop test carries D along the run (the beliefs come in order);
     // the walk reuses those D (run_D_[j] after step j, matrices kept from call to call).
     const bool closed = chance_.closed_loop();
@@ -114,16 +112,7 @@ void SearchCall::Expand(int vertex, int target_cell, Eigen::VectorXd target) {
     });
     // Under mlo the walk's tests are exactly WalkStopsAt's: it need not repeat them.
     if (!done_) Walk(vertex, cell, run, closed ? &run_D_ : nullptr, !closed, last_stops);
-    return;
   }
-  // The belief-LQR pass linearizes about the whole nominal run.
-  const SteeringRun nominal = steering_.SteerLqr(start, target, eq_input, steps);
-  const SteeringRun informed = steering_.SteerBeliefLqr(
-      start, target, eq_input, nominal, opt_.belief_lqr_weight, opt_.belief_lqr_max_shift,
-      opt_.belief_lqr_running_weight, opt_.belief_lqr_iterations);
-  if (opt_.keep_nominal_run && !done_) Walk(vertex, cell, nominal);
-  // The first walk may have retired the vertex as a dead end (and pruned it, if a leaf).
-  if (!done_ && tree_.vertices[vertex].alive) Walk(vertex, cell, informed);
 }
 
 // Walk() ends at this belief: out of the state bounds, in the next cell, or out of this one.

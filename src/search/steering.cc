@@ -8,7 +8,6 @@
 #include <stdexcept>
 
 #include "common/lp.h"
-#include "search/belief_lqr.h"
 
 namespace idprtl {
 
@@ -257,26 +256,6 @@ SteeringRun BeliefSteering::SteerLqr(const Belief& start, const Eigen::VectorXd&
     if (stop(run.beliefs.back())) break;
   }
   return run;
-}
-
-bool BeliefSteering::BeliefLqrCanChangeRun(double covariance_weight) const {
-  return dynamics_.system().noise.state_dependent() && covariance_weight != 0.0;
-}
-
-SteeringRun BeliefSteering::SteerBeliefLqr(const Belief& start, const Eigen::VectorXd& target,
-                                           const Eigen::VectorXd& target_input,
-                                           const SteeringRun& nominal, double covariance_weight,
-                                           double max_shift, double running_weight,
-                                           int iterations) const {
-  (void)start;  // the nominal run starts there
-  internal::BeliefLqrOptions options;
-  options.max_shift = max_shift;
-  options.max_iterations = iterations;
-  const internal::BeliefLqr blqr(*this, LqrWeights{Q_(0, 0), R_(0, 0)});
-  return blqr
-      .Optimize(target, target_input, nominal,
-                internal::BeliefLqrWeights{covariance_weight, running_weight}, options)
-      .run;
 }
 
 }  // namespace idprtl

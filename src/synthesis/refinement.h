@@ -38,7 +38,7 @@ class FailureRefinement {
   struct Settings {
     bool convex_stage = true;  // try the convex stage on the refined path first
     bool sparse_rrt = true;    // then the Sparse-RRT
-    /// The Sparse-RRT's options as the synthesizer sets them (samples, belief-LQR, noise
+    /// The Sparse-RRT's options as the synthesizer sets them (samples, noise
     /// margin); the refinement sets its convex steering, seed and time budget.
     FeasibilitySearch::Options search;
     std::uint64_t seed = 0;

@@ -291,7 +291,6 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
   auto search_options = [&](int failures) {
     FeasibilitySearch::Options o;
     o.samples_per_cell = options_.samples;
-    o.belief_lqr = options_.belief_lqr;
     o.noise_margin = options_.noise_margin;
     o.noise_margin_eps_factor = options_.noise_margin_eps_factor;
     o.noise_margin_fallback =
