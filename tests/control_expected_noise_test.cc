@@ -118,6 +118,45 @@ TEST(ExpectedNoise, CappedHoverSpreadDoesNotDependOnTheQuadrature) {
   }
 }
 
+// Two variables: the repository's closed-loop quadrotor, whose camera field is capped,
+// min(0.25, 0.5 ((py-5)^2 + (pz-3.4)^2)^2 + 0.0004), against Simpson's rule on a fine grid.
+TEST(ExpectedNoise, QuadrotorCappedFieldInTwoVariablesIsCloseToAFineGrid) {
+  const Problem pb = LoadSpec(std::string(IDPRTL_SOURCE_DIR) + "/specs/quadrotor_inspection_closed_loop.yaml");
+  const internal::NoiseMargin margin(pb, ChanceModel(pb), true);
+  auto field = [](double y, double z) {
+    const double r2 = (y - 5) * (y - 5) + (z - 3.4) * (z - 3.4);
+    return std::min(0.25, 0.5 * r2 * r2 + 0.0004);
+  };
+  int above = 0, total = 0;
+  double worst = 0;
+  for (double dy = -1.2; dy <= 1.21; dy += 0.4)
+    for (double dz = -1.2; dz <= 1.21; dz += 0.4)
+      for (double sd : {0.03, 0.07, 0.15, 0.3}) {
+        Eigen::VectorXd m(6);
+        m << 2, 5 + dy, 3.4 + dz, 0, 0, 0;
+        const Eigen::MatrixXd P = Eigen::MatrixXd::Identity(6, 6) * sd * sd;
+        Eigen::MatrixXd W;
+        margin.ExpectedNoise(m, P, &W);
+        const int N = 400;
+        const double L = 8, h = 2 * L / N;
+        double sum = 0;
+        for (int i = 0; i <= N; ++i)
+          for (int j = 0; j <= N; ++j) {
+            const double a = -L + i * h, b = -L + j * h;
+            const double w = (i == 0 || i == N ? 1 : (i % 2 ? 4 : 2)) * (j == 0 || j == N ? 1 : (j % 2 ? 4 : 2));
+            sum += w * field(m(1) + sd * a, m(2) + sd * b) * std::exp(-0.5 * (a * a + b * b)) / (2 * M_PI);
+          }
+        const double ref = std::max(sum * h * h / 9, field(m(1), m(2)));
+        const double rel = Relative(W(0, 0), ref);
+        worst = std::max(worst, rel);
+        above += rel > 0.01;
+        ++total;
+        EXPECT_LT(rel, 0.025) << "dy " << dy << " dz " << dz << " sd " << sd << ": " << W(0, 0) << " vs " << ref;
+        EXPECT_EQ(W(0, 0), W(1, 1));  // the same expression, the same points
+      }
+  EXPECT_LE(above, total / 20) << "worst " << worst;
+}
+
 TEST(ExpectedNoise, PolynomialsStayExact) {
   std::string text = kCapped;
   const std::string field = "[\"min(0.25, 0.0004 + 100 * (px - 5)^2)\"]";

@@ -336,6 +336,18 @@ std::optional<IntervalExpression> IntervalExpression::Parse(const std::string& t
   ExpressionParser p(text, vars, &e);
   if (!p.Run(why)) return std::nullopt;
   std::sort(e.used_.begin(), e.used_.end());
+  // Which subtrees hold a min, max or abs (children come before their parents? not assumed:
+  // a fixed point over the nodes).
+  e.branches_.assign(e.nodes_.size(), false);
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (size_t i = 0; i < e.nodes_.size(); ++i) {
+      const Node& n = e.nodes_[i];
+      bool b = n.op == Op::kMin || n.op == Op::kMax || n.op == Op::kAbs;
+      for (int a : n.args) b = b || e.branches_[a];
+      if (b && !e.branches_[i]) e.branches_[i] = true, changed = true;
+    }
+  }
   return e;
 }
 
@@ -548,6 +560,101 @@ double IntervalExpression::Branch(int id, const std::vector<double>& x, const st
     }
   }
   return std::nan("");
+}
+
+void IntervalExpression::BranchChoices(const std::vector<double>& ref, std::vector<int>* choices) const {
+  choices->assign(nodes_.size(), 0);
+  for (size_t id = 0; id < nodes_.size(); ++id) {
+    const Node& n = nodes_[id];
+    if (n.op == Op::kAbs) (*choices)[id] = Point(n.args[0], ref) >= 0 ? 1 : -1;
+    if (n.op != Op::kMin && n.op != Op::kMax) continue;
+    int best = 0;
+    double v = Point(n.args[0], ref);
+    for (size_t i = 1; i < n.args.size(); ++i) {
+      const double w = Point(n.args[i], ref);
+      if (n.op == Op::kMin ? w < v : w > v) v = w, best = static_cast<int>(i);
+    }
+    (*choices)[id] = best;
+  }
+}
+
+void IntervalExpression::EvaluateWithBranch(const std::vector<double>& x, const std::vector<int>& choices,
+                                            double* value, double* branch) const {
+  Dual(root_, x, choices, value, branch);
+}
+
+void IntervalExpression::Dual(int id, const std::vector<double>& x, const std::vector<int>& choices, double* v,
+                              double* b) const {
+  if (!branches_[id]) {
+    *v = *b = Point(id, x);
+    return;
+  }
+  const Node& n = nodes_[id];
+  double v0, b0, v1, b1;
+  switch (n.op) {
+    case Op::kNeg: Dual(n.args[0], x, choices, &v0, &b0); *v = -v0, *b = -b0; return;
+    case Op::kAdd:
+    case Op::kSub:
+    case Op::kMul:
+    case Op::kDiv:
+    case Op::kPow: {
+      Dual(n.args[0], x, choices, &v0, &b0);
+      Dual(n.args[1], x, choices, &v1, &b1);
+      auto f = [&](double p, double q) {
+        switch (n.op) {
+          case Op::kAdd: return p + q;
+          case Op::kSub: return p - q;
+          case Op::kMul: return p * q;
+          case Op::kDiv: return p / q;
+          default: return std::pow(p, q);
+        }
+      };
+      *v = f(v0, v1), *b = f(b0, b1);
+      return;
+    }
+    case Op::kAbs:
+      Dual(n.args[0], x, choices, &v0, &b0);
+      *v = v0 >= 0 ? v0 : -v0;
+      *b = choices[id] >= 0 ? b0 : -b0;
+      return;
+    case Op::kSqrt:
+    case Op::kExp:
+    case Op::kLog:
+    case Op::kLog10:
+    case Op::kLog2: {
+      Dual(n.args[0], x, choices, &v0, &b0);
+      double (*f)(double) = n.op == Op::kSqrt ? static_cast<double (*)(double)>(std::sqrt)
+                            : n.op == Op::kExp ? static_cast<double (*)(double)>(std::exp)
+                            : n.op == Op::kLog ? static_cast<double (*)(double)>(std::log)
+                            : n.op == Op::kLog10 ? static_cast<double (*)(double)>(std::log10)
+                                                 : static_cast<double (*)(double)>(std::log2);
+      *v = f(v0), *b = f(b0);
+      return;
+    }
+    case Op::kMin:
+    case Op::kMax: {
+      double r = 0, chosen = 0;
+      for (size_t i = 0; i < n.args.size(); ++i) {
+        Dual(n.args[i], x, choices, &v0, &b0);
+        r = i == 0 ? v0 : (n.op == Op::kMin ? std::min(r, v0) : std::max(r, v0));
+        if (static_cast<int>(i) == choices[id]) chosen = b0;
+      }
+      *v = r, *b = chosen;
+      return;
+    }
+    case Op::kSum:
+    case Op::kAvg: {
+      double sv = 0, sb = 0;
+      for (int a : n.args) {
+        Dual(a, x, choices, &v0, &b0);
+        sv += v0, sb += b0;
+      }
+      const double k = n.op == Op::kAvg ? static_cast<double>(n.args.size()) : 1.0;
+      *v = sv / k, *b = sb / k;
+      return;
+    }
+    default: *v = *b = Point(id, x); return;
+  }
 }
 
 }  // namespace idprtl::internal

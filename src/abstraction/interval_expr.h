@@ -60,6 +60,12 @@ class IntervalExpression {
   /// takes the argument that wins at `ref` (the first on a tie), every abs the sign it has
   /// there. At x = ref, EvaluatePoint(ref).
   double EvaluateOnBranch(const std::vector<double>& x, const std::vector<double>& ref) const;
+  /// The choices EvaluateOnBranch makes at `ref` (one per node), for EvaluateWithBranch.
+  void BranchChoices(const std::vector<double>& ref, std::vector<int>* choices) const;
+  /// EvaluatePoint(x) and EvaluateOnBranch(x, ref) in one walk, `choices` from
+  /// BranchChoices(ref); the subtrees without min, max or abs are evaluated once.
+  void EvaluateWithBranch(const std::vector<double>& x, const std::vector<int>& choices, double* value,
+                          double* branch) const;
   /// The same tree in plain doubles (as muParser computes it), for cross-checks.
   double EvaluatePoint(const std::vector<double>& x) const;
   /// Variables the expression uses.
@@ -78,10 +84,13 @@ class IntervalExpression {
   ExpressionShape Shape(int node, const std::vector<Interval>& box) const;
   double Point(int node, const std::vector<double>& x) const;
   double Branch(int node, const std::vector<double>& x, const std::vector<double>& ref) const;
+  void Dual(int node, const std::vector<double>& x, const std::vector<int>& choices, double* value,
+            double* branch) const;
   friend class ExpressionParser;
   std::vector<Node> nodes_;
   int root_ = -1;
   std::vector<int> used_;
+  std::vector<bool> branches_;  // per node: its subtree holds a min, max or abs
 };
 
 /// Outward interval operations (exposed for tests).

@@ -58,12 +58,18 @@ namespace {
 constexpr double kBoxSigmas = 6.0;          // the box the shapes are taken over: m +- 6 sd
 constexpr double kVariateSigmas = 2.5;      // a control variate needs its branch on m +- 2.5 sd
 constexpr double kAgreement = 0.01;         // two rules agree: |a - b| <= 1% of the larger
+// Quasi-Monte Carlo estimates at N and 2N agree: within 0.25%. Their error is not the gap
+// between them (measured on the quadrotor's capped field: at 1%, 42 of 676 (mean, sd) ended
+// 1-6.5% off a fine grid; at 0.25%, see docs/closed_loop.md).
+constexpr double kHaltonAgreement = 0.0025;
 constexpr long kMaxTensorPoints = 4096;     // the largest tensor Gauss-Hermite rule
 constexpr long kFirstHalton = 64, kMaxHalton = 16384;
 
 struct NotAVariance {};
 
-bool Agree(double a, double b) { return std::abs(a - b) <= kAgreement * std::max(std::abs(a), std::abs(b)); }
+bool Agree(double a, double b, double tolerance = kAgreement) {
+  return std::abs(a - b) <= tolerance * std::max(std::abs(a), std::abs(b));
+}
 
 long Power(int q, int k) {
   long out = 1;
@@ -164,6 +170,7 @@ void NoiseMargin::HaltonExpectation(const Eigen::VectorXd& mean, const std::vect
   for (int e = 0; e < p_; ++e) direct = direct && (kind[e] != 2 || shapes_[e].has_value());
   // The control variates: E[P] per distinct entry (NaN: none).
   cv_.setConstant(p_, std::numeric_limits<double>::quiet_NaN());
+  choices_.resize(p_);
   ref_.assign(mean.data(), mean.data() + n_);
   point_ = ref_;
   if (direct) {
@@ -191,6 +198,7 @@ void NoiseMargin::HaltonExpectation(const Eigen::VectorXd& mean, const std::vect
         ++counts_.points;
       }
       cv_(e) = sum;
+      shapes_[e]->BranchChoices(ref_, &choices_[e]);
     }
   }
   acc_.setZero(p_, p_);
@@ -218,10 +226,15 @@ void NoiseMargin::HaltonExpectation(const Eigen::VectorXd& mean, const std::vect
         for (int i = 0; i < k; ++i) point_[used_[i]] = mean(used_[i]) + dx_(i);
         for (int e = 0; e < p_; ++e) {
           if (kind[e] != 2 || distinct_[e] != e) continue;
-          const double v = shapes_[e]->EvaluatePoint(point_);
+          double v, branch;
+          if (std::isnan(cv_(e))) {
+            v = shapes_[e]->EvaluatePoint(point_);
+          } else {
+            shapes_[e]->EvaluateWithBranch(point_, choices_[e], &v, &branch);
+            diff_(e) += v - branch;
+          }
           if (!(v > 0) || !std::isfinite(v)) throw NotAVariance();
           acc_(e, e) += v;
-          if (!std::isnan(cv_(e))) diff_(e) += v - shapes_[e]->EvaluateOnBranch(point_, ref_);
         }
         ++counts_.points;
       }
@@ -232,9 +245,9 @@ void NoiseMargin::HaltonExpectation(const Eigen::VectorXd& mean, const std::vect
       const int d = direct ? distinct_[e] : e;
       const double plain = acc_(d, d) / static_cast<double>(n);
       const double variate = std::isnan(cv_(d)) ? plain : cv_(d) + diff_(d) / static_cast<double>(n);
-      if (target > kFirstHalton && Agree(variate, prev_cv_(e))) {
+      if (target > kFirstHalton && Agree(variate, prev_cv_(e), kHaltonAgreement)) {
         settled[e] = 2, est_(e) = variate;
-      } else if (target > kFirstHalton && Agree(plain, prev_(e))) {
+      } else if (target > kFirstHalton && Agree(plain, prev_(e), kHaltonAgreement)) {
         settled[e] = 1, est_(e) = plain;
       } else {
         est_(e) = plain;  // the last plain estimate, if none agrees by kMaxHalton

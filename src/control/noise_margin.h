@@ -34,7 +34,8 @@
 // non-polynomial (exp, sqrt, ...) gets orders 3, 5, 9, ... until two agree within 1%; a kink
 // (min, max, abs whose branch changes inside the box), an expression the interval evaluator
 // does not parse, or a smooth one that did not settle gets quasi-Monte Carlo (Halton points)
-// at N = 64, 128, ... until N and 2N agree within 1% (at most 16384 points). The tensor rules
+// at N = 64, 128, ... until N and 2N agree within 0.25% (at most 16384 points; with a control
+// variate where the branch at the mean is a polynomial, HaltonExpectation). The tensor rules
 // are used up to 4096 points (k <= 4 variables with degree <= 5: 3^k); with more than 4
 // variables a polynomial of degree <= 3 gets the 2k + 1 points m +- sqrt(3) sd along the
 // principal axes and everything else quasi-Monte Carlo.
@@ -111,6 +112,7 @@ class NoiseMargin {
   mutable Eigen::MatrixXd halton_;  // the Halton points mapped to N(0, I), k x (as many as used)
   mutable std::vector<double> point_, ref_, fill_;
   mutable Eigen::VectorXd cv_, diff_, prev_cv_;
+  mutable std::vector<std::vector<int>> choices_;  // per entry: its branch at the mean
   mutable Eigen::MatrixXd Wt_, Wx_, acc_, G_, T_, CG_, Sy_, Pu_, L_;
   mutable Eigen::VectorXd x_, z_, dx_, est_, prev_;
 };
