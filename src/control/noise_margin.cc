@@ -29,6 +29,7 @@ bool UsesName(const std::string& text, const std::string& name) {
 NoiseMargin::NoiseMargin(const Problem& problem, const ChanceModel& chance, bool enabled, bool force)
     : n_(problem.system.n()), p_(problem.system.p()), noise_(problem.system.noise) {
   active_ = enabled && chance.closed_loop() && (force || problem.system.noise.state_dependent());
+  three_point_ = !chance.expected_noise();
   if (!active_) return;
   A_ = problem.system.A;
   M_ = chance.closed_loop_matrix();
@@ -271,6 +272,19 @@ void NoiseMargin::ExpectedNoise(const Eigen::VectorXd& mean, const Eigen::Matrix
     for (int j = 0; j < k; ++j) Pu_(i, j) = P(used_[i], used_[j]);
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Pu_);
   L_ = es.eigenvectors() * es.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
+  if (three_point_) {
+    // The search-side margin under nominal noise (a heuristic, never verified): the 3-point
+    // rule of the first versions, cheap (the robust rule made the nominal quadrotor 1/5).
+    try {
+      if (k <= 4) TensorGaussHermite(mean, 3);
+      else SigmaPoints(mean);
+    } catch (const SpecError&) {
+      return;
+    }
+    ++counts_.exact;
+    *W = W->cwiseMax(acc_);
+    return;
+  }
   // Each entry's shape over the box m +- 6 sd: 0 = exact order known (poly_order), 1 = smooth,
   // raise the Gauss-Hermite order, 2 = quasi-Monte Carlo.
   box_.resize(n_);

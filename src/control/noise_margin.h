@@ -27,7 +27,10 @@
 // search checks the contract's covariances too, and VerifyPlan stays the final gate on the
 // contract's semantics (the plan file holds S and D).
 //
-// E[W(x')] is taken entry by entry with a rule chosen by the entry's shape over the box
+// Under execution.noise: nominal (the margin is a search heuristic, never verified) E[W(x')]
+// is the 3-point Gauss-Hermite rule below for polynomials (2k + 1 points past 4 variables).
+// Under expected (the certificate) it is taken entry by entry with a rule chosen by the
+// entry's shape over the box
 // m +- 6 sd of the used state variables (IntervalExpression::ShapeOver; docs/closed_loop.md,
 // "How E[W] is taken"): a polynomial there gets the Gauss-Hermite order that is exact for its
 // degree (3 nodes per variable up to degree 5, the rule of the first versions); a smooth
@@ -96,6 +99,7 @@ class NoiseMargin {
 
  private:
   bool active_ = false;
+  bool three_point_ = false;  // nominal noise: the margin keeps the 3-point rule (docs/closed_loop.md)
   int n_ = 0, p_ = 0;
   Eigen::MatrixXd A_, M_, C_, R_;
   NoiseModel noise_;
