@@ -336,6 +336,18 @@ std::optional<IntervalExpression> IntervalExpression::Parse(const std::string& t
   ExpressionParser p(text, vars, &e);
   if (!p.Run(why)) return std::nullopt;
   std::sort(e.used_.begin(), e.used_.end());
+  // Which subtrees hold a min, max or abs (children come before their parents? not assumed:
+  // a fixed point over the nodes).
+  e.branches_.assign(e.nodes_.size(), false);
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (size_t i = 0; i < e.nodes_.size(); ++i) {
+      const Node& n = e.nodes_[i];
+      bool b = n.op == Op::kMin || n.op == Op::kMax || n.op == Op::kAbs;
+      for (int a : n.args) b = b || e.branches_[a];
+      if (b && !e.branches_[i]) e.branches_[i] = true, changed = true;
+    }
+  }
   return e;
 }
 
@@ -429,6 +441,220 @@ double IntervalExpression::Point(int id, const std::vector<double>& x) const {
     }
   }
   return std::nan("");
+}
+
+ExpressionShape IntervalExpression::ShapeOver(const std::vector<Interval>& box) const { return Shape(root_, box); }
+
+ExpressionShape IntervalExpression::Shape(int id, const std::vector<Interval>& box) const {
+  const Node& n = nodes_[id];
+  const ExpressionShape kKink{false, -1};
+  const ExpressionShape kAnalytic{true, -1};  // smooth, not a polynomial
+  auto shape = [&](int i) { return Shape(n.args[i], box); };
+  auto value = [&](int i) { return Eval(n.args[i], box); };
+  auto join = [](const ExpressionShape& a, const ExpressionShape& b, bool multiply) {
+    if (!a.smooth || !b.smooth) return ExpressionShape{false, -1};
+    if (a.degree < 0 || b.degree < 0) return ExpressionShape{true, -1};
+    return ExpressionShape{true, multiply ? a.degree + b.degree : std::max(a.degree, b.degree)};
+  };
+  if (Eval(id, box).nan) return kKink;
+  switch (n.op) {
+    case Op::kNum: return {true, 0};
+    case Op::kVar: return {true, box[n.var].lo == box[n.var].hi ? 0 : 1};
+    case Op::kNeg: return shape(0);
+    case Op::kAdd:
+    case Op::kSub: return join(shape(0), shape(1), false);
+    case Op::kMul: return join(shape(0), shape(1), true);
+    case Op::kDiv: {
+      const Interval d = value(1);
+      const ExpressionShape b = shape(1);
+      if (HasZero(d) || !b.smooth) return kKink;
+      const ExpressionShape a = shape(0);
+      if (!a.smooth) return kKink;
+      return b.degree == 0 ? a : kAnalytic;
+    }
+    case Op::kPow: {
+      const ExpressionShape a = shape(0), b = shape(1);
+      if (!a.smooth || !b.smooth) return kKink;
+      const Interval y = value(1);
+      if (b.degree == 0 && y.lo == y.hi && IsInteger(y.lo) && y.lo >= 0 && y.lo <= 64) {
+        return {true, a.degree < 0 ? -1 : a.degree * static_cast<int>(y.lo)};
+      }
+      const Interval x = value(0);
+      if (b.degree == 0 && y.lo == y.hi && IsInteger(y.lo)) return HasZero(x) ? kKink : kAnalytic;
+      return x.lo > 0 ? kAnalytic : kKink;
+    }
+    case Op::kAbs: {
+      const Interval x = value(0);
+      const ExpressionShape a = shape(0);
+      return (x.lo >= 0 || x.hi <= 0) ? a : kKink;
+    }
+    case Op::kSqrt:
+    case Op::kLog:
+    case Op::kLog10:
+    case Op::kLog2: {
+      const ExpressionShape a = shape(0);
+      return a.smooth && value(0).lo > 0 ? kAnalytic : kKink;
+    }
+    case Op::kExp: return shape(0).smooth ? kAnalytic : kKink;
+    case Op::kMin:
+    case Op::kMax: {
+      // One argument that lies below (min) or above (max) every other over the whole box.
+      const bool is_min = n.op == Op::kMin;
+      std::vector<Interval> v;
+      for (size_t i = 0; i < n.args.size(); ++i) v.push_back(value(static_cast<int>(i)));
+      for (size_t i = 0; i < v.size(); ++i) {
+        bool wins = true;
+        for (size_t j = 0; j < v.size() && wins; ++j)
+          if (j != i) wins = is_min ? v[i].hi <= v[j].lo : v[i].lo >= v[j].hi;
+        if (wins) return shape(static_cast<int>(i));
+      }
+      return kKink;
+    }
+    case Op::kSum:
+    case Op::kAvg: {
+      ExpressionShape s = shape(0);
+      for (size_t i = 1; i < n.args.size(); ++i) s = join(s, shape(static_cast<int>(i)), false);
+      return s;
+    }
+  }
+  return kKink;
+}
+
+double IntervalExpression::EvaluateOnBranch(const std::vector<double>& x, const std::vector<double>& ref) const {
+  return Branch(root_, x, ref);
+}
+
+double IntervalExpression::Branch(int id, const std::vector<double>& x, const std::vector<double>& ref) const {
+  const Node& n = nodes_[id];
+  auto arg = [&](int i) { return Branch(n.args[i], x, ref); };
+  switch (n.op) {
+    case Op::kNum: return n.value;
+    case Op::kVar: return x[n.var];
+    case Op::kNeg: return -arg(0);
+    case Op::kAdd: return arg(0) + arg(1);
+    case Op::kSub: return arg(0) - arg(1);
+    case Op::kMul: return arg(0) * arg(1);
+    case Op::kDiv: return arg(0) / arg(1);
+    case Op::kPow: return std::pow(arg(0), arg(1));
+    case Op::kAbs: return Point(n.args[0], ref) >= 0 ? arg(0) : -arg(0);
+    case Op::kSqrt: return std::sqrt(arg(0));
+    case Op::kExp: return std::exp(arg(0));
+    case Op::kLog: return std::log(arg(0));
+    case Op::kLog10: return std::log10(arg(0));
+    case Op::kLog2: return std::log2(arg(0));
+    case Op::kMin:
+    case Op::kMax: {
+      size_t best = 0;
+      double v = Point(n.args[0], ref);
+      for (size_t i = 1; i < n.args.size(); ++i) {
+        const double w = Point(n.args[i], ref);
+        if (n.op == Op::kMin ? w < v : w > v) v = w, best = i;
+      }
+      return arg(static_cast<int>(best));
+    }
+    case Op::kSum:
+    case Op::kAvg: {
+      double s = 0.0;
+      for (size_t i = 0; i < n.args.size(); ++i) s += arg(static_cast<int>(i));
+      return n.op == Op::kAvg ? s / static_cast<double>(n.args.size()) : s;
+    }
+  }
+  return std::nan("");
+}
+
+void IntervalExpression::BranchChoices(const std::vector<double>& ref, std::vector<int>* choices) const {
+  choices->assign(nodes_.size(), 0);
+  for (size_t id = 0; id < nodes_.size(); ++id) {
+    const Node& n = nodes_[id];
+    if (n.op == Op::kAbs) (*choices)[id] = Point(n.args[0], ref) >= 0 ? 1 : -1;
+    if (n.op != Op::kMin && n.op != Op::kMax) continue;
+    int best = 0;
+    double v = Point(n.args[0], ref);
+    for (size_t i = 1; i < n.args.size(); ++i) {
+      const double w = Point(n.args[i], ref);
+      if (n.op == Op::kMin ? w < v : w > v) v = w, best = static_cast<int>(i);
+    }
+    (*choices)[id] = best;
+  }
+}
+
+void IntervalExpression::EvaluateWithBranch(const std::vector<double>& x, const std::vector<int>& choices,
+                                            double* value, double* branch) const {
+  Dual(root_, x, choices, value, branch);
+}
+
+void IntervalExpression::Dual(int id, const std::vector<double>& x, const std::vector<int>& choices, double* v,
+                              double* b) const {
+  if (!branches_[id]) {
+    *v = *b = Point(id, x);
+    return;
+  }
+  const Node& n = nodes_[id];
+  double v0, b0, v1, b1;
+  switch (n.op) {
+    case Op::kNeg: Dual(n.args[0], x, choices, &v0, &b0); *v = -v0, *b = -b0; return;
+    case Op::kAdd:
+    case Op::kSub:
+    case Op::kMul:
+    case Op::kDiv:
+    case Op::kPow: {
+      Dual(n.args[0], x, choices, &v0, &b0);
+      Dual(n.args[1], x, choices, &v1, &b1);
+      auto f = [&](double p, double q) {
+        switch (n.op) {
+          case Op::kAdd: return p + q;
+          case Op::kSub: return p - q;
+          case Op::kMul: return p * q;
+          case Op::kDiv: return p / q;
+          default: return std::pow(p, q);
+        }
+      };
+      *v = f(v0, v1), *b = f(b0, b1);
+      return;
+    }
+    case Op::kAbs:
+      Dual(n.args[0], x, choices, &v0, &b0);
+      *v = v0 >= 0 ? v0 : -v0;
+      *b = choices[id] >= 0 ? b0 : -b0;
+      return;
+    case Op::kSqrt:
+    case Op::kExp:
+    case Op::kLog:
+    case Op::kLog10:
+    case Op::kLog2: {
+      Dual(n.args[0], x, choices, &v0, &b0);
+      double (*f)(double) = n.op == Op::kSqrt ? static_cast<double (*)(double)>(std::sqrt)
+                            : n.op == Op::kExp ? static_cast<double (*)(double)>(std::exp)
+                            : n.op == Op::kLog ? static_cast<double (*)(double)>(std::log)
+                            : n.op == Op::kLog10 ? static_cast<double (*)(double)>(std::log10)
+                                                 : static_cast<double (*)(double)>(std::log2);
+      *v = f(v0), *b = f(b0);
+      return;
+    }
+    case Op::kMin:
+    case Op::kMax: {
+      double r = 0, chosen = 0;
+      for (size_t i = 0; i < n.args.size(); ++i) {
+        Dual(n.args[i], x, choices, &v0, &b0);
+        r = i == 0 ? v0 : (n.op == Op::kMin ? std::min(r, v0) : std::max(r, v0));
+        if (static_cast<int>(i) == choices[id]) chosen = b0;
+      }
+      *v = r, *b = chosen;
+      return;
+    }
+    case Op::kSum:
+    case Op::kAvg: {
+      double sv = 0, sb = 0;
+      for (int a : n.args) {
+        Dual(a, x, choices, &v0, &b0);
+        sv += v0, sb += b0;
+      }
+      const double k = n.op == Op::kAvg ? static_cast<double>(n.args.size()) : 1.0;
+      *v = sv / k, *b = sb / k;
+      return;
+    }
+    default: *v = *b = Point(id, x); return;
+  }
 }
 
 }  // namespace idprtl::internal

@@ -31,6 +31,21 @@ struct Interval {
   bool nan = false;           // NaN possible as well
 };
 
+/// What an expression is over a box (IntervalExpression::ShapeOver): the quadrature of the
+/// expected noise (src/control/noise_margin.cc) picks its rule by it.
+struct ExpressionShape {
+  /// Every min and max keeps one argument over the box (its interval lies below, for min, or
+  /// above, for max, every other's), every abs argument keeps its sign, sqrt, log and a
+  /// non-integer power see a positive argument, no division by an interval holding 0, and no
+  /// NaN: the expression is one analytic branch on the box. False: a kink or a singularity
+  /// may lie inside.
+  bool smooth = true;
+  /// On that branch, its total degree as a polynomial in the variables that vary over the box
+  /// (a constant: 0); -1 if it is not a polynomial there (exp, log, sqrt, division by a
+  /// non-constant, a non-integer or negative power). Meaningful only when smooth.
+  int degree = 0;
+};
+
 class IntervalExpression {
  public:
   /// Parses `text` over the variables `vars`; nullopt with the reason in `why` if the
@@ -39,6 +54,18 @@ class IntervalExpression {
                                                  std::string* why = nullptr);
   /// Contains every value of the expression at points of the box (one interval per variable).
   Interval Evaluate(const std::vector<Interval>& box) const;
+  /// The expression's shape over the box (ExpressionShape).
+  ExpressionShape ShapeOver(const std::vector<Interval>& box) const;
+  /// The analytic branch the expression takes at `ref`, evaluated at `x`: every min and max
+  /// takes the argument that wins at `ref` (the first on a tie), every abs the sign it has
+  /// there. At x = ref, EvaluatePoint(ref).
+  double EvaluateOnBranch(const std::vector<double>& x, const std::vector<double>& ref) const;
+  /// The choices EvaluateOnBranch makes at `ref` (one per node), for EvaluateWithBranch.
+  void BranchChoices(const std::vector<double>& ref, std::vector<int>* choices) const;
+  /// EvaluatePoint(x) and EvaluateOnBranch(x, ref) in one walk, `choices` from
+  /// BranchChoices(ref); the subtrees without min, max or abs are evaluated once.
+  void EvaluateWithBranch(const std::vector<double>& x, const std::vector<int>& choices, double* value,
+                          double* branch) const;
   /// The same tree in plain doubles (as muParser computes it), for cross-checks.
   double EvaluatePoint(const std::vector<double>& x) const;
   /// Variables the expression uses.
@@ -54,11 +81,16 @@ class IntervalExpression {
   };
   Interval Eval(int node, const std::vector<Interval>& box) const;
   Interval Eval1(int node, const std::vector<Interval>& box) const;
+  ExpressionShape Shape(int node, const std::vector<Interval>& box) const;
   double Point(int node, const std::vector<double>& x) const;
+  double Branch(int node, const std::vector<double>& x, const std::vector<double>& ref) const;
+  void Dual(int node, const std::vector<double>& x, const std::vector<int>& choices, double* value,
+            double* branch) const;
   friend class ExpressionParser;
   std::vector<Node> nodes_;
   int root_ = -1;
   std::vector<int> used_;
+  std::vector<bool> branches_;  // per node: its subtree holds a min, max or abs
 };
 
 /// Outward interval operations (exposed for tests).
