@@ -44,6 +44,7 @@ pkg_check_modules(Z3 REQUIRED IMPORTED_TARGET z3)
 find_library(GLPK_LIBRARY glpk REQUIRED)
 find_path(GLPK_INCLUDE_DIR glpk.h REQUIRED)
 pkg_check_modules(CLP REQUIRED IMPORTED_TARGET clp)
+pkg_check_modules(CBC REQUIRED IMPORTED_TARGET cbc)
 
 add_subdirectory(src)
 

@@ -69,13 +69,13 @@ def verdict_problem(row):
     return ''
 
 
-def run_one(idprtl, spec, seed, time_limit, workdir, stage=None):
+def run_one(idprtl, spec, seed, time_limit, workdir, stage=None, extra=()):
     plan = os.path.join(workdir, 'plan-%s-%d.json' % (os.path.basename(spec), seed))
     load = os.getloadavg()[0]
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.monotonic()
     p = subprocess.run([idprtl, 'solve', spec, '-o', plan, '--seed', str(seed),
-                        '--time-limit', str(time_limit), '--quiet'] + (['--stage', stage] if stage else []),
+                        '--time-limit', str(time_limit), '--quiet'] + (['--stage', stage] if stage else []) + list(extra),
                        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     wall = time.monotonic() - t0
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
@@ -83,7 +83,7 @@ def run_one(idprtl, spec, seed, time_limit, workdir, stage=None):
     row = {'spec': os.path.relpath(spec), 'seed': seed, 'exit': p.returncode, 'wall_seconds': round(wall, 4),
            'cpu_seconds': round(cpu, 4), 'load1': round(load, 2),
            'status': '', 'reason': '', 'proof': '', 'total_seconds': '', 'iterations': '', 'bound': '', 'steps': '',
-           'loop_start': '', 'verified': '', 'stage': ''}
+           'loop_start': '', 'verified': '', 'stage': '', 'convex_program': ''}
     if os.path.exists(plan):
         with open(plan) as f:
             data = json.load(f)
@@ -95,6 +95,7 @@ def run_one(idprtl, spec, seed, time_limit, workdir, stage=None):
         row['iterations'] = stats.get('iterations', '')
         row['bound'] = stats.get('bound', '')
         row['stage'] = stats.get('stage', '')
+        row['convex_program'] = stats.get('convex_program', '')
         if data.get('plan'):
             row['steps'] = data['plan'].get('steps', '')
             row['loop_start'] = data['plan'].get('loop_start', '')
@@ -152,6 +153,12 @@ def summarize(rows):
             if r['stage']:
                 stages[r['stage']] = stages.get(r['stage'], 0) + 1
         stage_text = ', '.join('%s %d' % kv for kv in sorted(stages.items())) or '-'
+        programs = {}
+        for r in rs:  # the plan's stats.convex_program (--cli runs): lp / milp
+            if r.get('convex_program'):
+                programs[r['convex_program']] = programs.get(r['convex_program'], 0) + 1
+        if programs:
+            stage_text += ' (convex program: %s)' % ', '.join('%s %d' % kv for kv in sorted(programs.items()))
         cpu_text = ''
         if cli:
             cpus = [float(r['cpu_seconds']) for r in rs]
@@ -177,12 +184,15 @@ def main():
     ap.add_argument('--idprtl', default='build/bin/idprtl', help='the executable (with --cli)')
     ap.add_argument('--stage', choices=['portfolio', 'convex_first', 'sparse_rrt'], help='passed to idprtl solve (implies --cli)')
     ap.add_argument('--name', default='examples', help='output files NAME.csv and NAME.md')
+    ap.add_argument('--solve-arg', action='append', default=[], metavar='ARG',
+                    help='an argument passed on to idprtl solve (implies --cli; repeat for more, '
+                         'e.g. --solve-arg=--disjunctions --solve-arg=milp)')
     a = ap.parse_args()
     specs = a.specs or sorted(glob.glob('specs/quadrotor_inspection*.yaml')) + sorted(glob.glob('specs/examples/*.yaml'))
     specs = [os.path.relpath(s) for s in specs]
     os.makedirs(a.out, exist_ok=True)
     rows = []
-    if a.stage:
+    if a.stage or a.solve_arg:
         a.cli = True
     if not a.cli:
         rows = run_sweep(specs, a)
@@ -190,7 +200,7 @@ def main():
         with tempfile.TemporaryDirectory() as work:
             for spec in specs:
                 for seed in range(a.seeds):
-                    r = run_one(a.idprtl, spec, seed, a.time_limit, work, a.stage)
+                    r = run_one(a.idprtl, spec, seed, a.time_limit, work, a.stage, a.solve_arg)
                     rows.append(r)
                     print('%-45s seed %2d: %-10s %7.3f s %s' % (r['spec'], seed, r['status'], r['wall_seconds'],
                                                              '' if r['verified'] in ('', 'yes') else r['verified']),

@@ -11,7 +11,7 @@ set -euo pipefail
 packages=(
   build-essential cmake pkg-config
   libeigen3-dev libz3-dev libyaml-cpp-dev libmuparser-dev libboost-dev
-  nlohmann-json3-dev libcli11-dev libnanoflann-dev libglpk-dev coinor-libclp-dev
+  nlohmann-json3-dev libcli11-dev libnanoflann-dev libglpk-dev coinor-libclp-dev coinor-libcbc-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 librsvg2-bin
   pybind11-dev python3-dev python3-numpy python3-matplotlib python3-distributed python3-pytest

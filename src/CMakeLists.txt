@@ -18,7 +18,7 @@ target_include_directories(idprtl
 target_link_libraries(idprtl
   PUBLIC Eigen3::Eigen
   PRIVATE yaml-cpp muparser::muparser nlohmann_json::nlohmann_json nanoflann::nanoflann
-          Boost::headers PkgConfig::Z3 PkgConfig::CLP ${GLPK_LIBRARY} Threads::Threads)
+          Boost::headers PkgConfig::Z3 PkgConfig::CLP PkgConfig::CBC ${GLPK_LIBRARY} Threads::Threads)
 target_compile_options(idprtl PRIVATE -Wall -Wextra)
 set_target_properties(idprtl PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 

@@ -52,6 +52,9 @@ struct PlanStats {
   /// Which stage produced the plan: "convex" (the LP stage, trajopt.h) or "sparse_rrt"; empty
   /// without a plan. Written as the optional key `stage`.
   std::string stage;
+  /// "lp" or "milp": whether the convex stage solved only LPs or also a MIP for disjunctive
+  /// cells (optional key `convex_program`, written when the convex stage ran; idprtl extension).
+  std::string convex_program;
   /// Seconds in the convex stage (optional key `convex_seconds`, written when positive).
   double convex_seconds = 0.0;
   /// Refinements driven by search failures (optional key `refinements`, written when positive).

@@ -14,6 +14,7 @@
 #include "idprtl/abstract_path.h"
 #include "idprtl/plan.h"
 #include "idprtl/problem.h"
+#include "idprtl/trajopt.h"
 
 namespace idprtl {
 
@@ -55,6 +56,10 @@ class Synthesizer {
     /// disjunctions is infeasible at cell j for every duration tried is blocked at cell j
     /// without running the Sparse-RRT; otherwise the Sparse-RRT is the fallback.
     bool convex_stage = true;
+    /// The convex stage's disjunctive cells (ConvexStage::Options::disjunctions, milp_solver;
+    /// docs/feasibility_search.md, "Disjunctions as a MILP").
+    ConvexStage::Disjunctions disjunctions = ConvexStage::Disjunctions::kAuto;
+    ConvexStage::MilpSolver milp_solver = ConvexStage::MilpSolver::kCbc;
     /// Run the feasibility search's belief-LQR pass (FeasibilitySearch::Options::belief_lqr;
     /// off by default, see docs/feasibility_search.md).
     bool belief_lqr = false;
@@ -109,6 +114,10 @@ class Synthesizer {
     double convex_seconds = 0.0;    // convex stage
     int convex_plans = 0;           // abstract paths the convex stage tried
     long long convex_lp_solves = 0; // LPs it solved
+    long long convex_milp_solves = 0;  // MIPs it solved (the MILP path for disjunctions)
+    /// "milp" if a convex solve of this synthesis solved a MIP, "lp" if the convex stage ran
+    /// LPs only, empty if it never ran (plan stats key `convex_program`).
+    std::string convex_program;
     int convex_blocked = 0;         // counterexamples named by the convex stage
     /// Refinements driven by search failures (docs/discrete_layer.md): refined products asked
     /// after the continuous layer failed on a path with non-convex required cells.
@@ -141,6 +150,8 @@ class Synthesizer {
       visit("convex_seconds", convex_seconds);
       visit("convex_plans", convex_plans);
       visit("convex_lp_solves", convex_lp_solves);
+      visit("convex_milp_solves", convex_milp_solves);
+      visit("convex_program", convex_program);
       visit("convex_blocked", convex_blocked);
       visit("refinements", refinements);
       visit("restarts", restarts);

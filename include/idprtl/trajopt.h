@@ -58,6 +58,13 @@ namespace idprtl {
 class ConvexStage {
  public:
   enum class LpSolver { kClp, kGlpk };
+  /// How a cell's disjunctive required subformulas are solved (issue 23).
+  enum class Disjunctions {
+    kAuto,  // a MILP where a subformula's DNF has more than max_disjuncts terms, else kDnf
+    kDnf,   // LP probes over the DNF, one disjunct per stretch (more: the cell fails)
+    kMilp,  // a MILP (AND/OR tree, big-M, one binary per OR child and position) for all
+  };
+  enum class MilpSolver { kGlpk, kCbc };
 
   struct Options {
     /// LP solver. CLP's dual simplex is the default: docs/feasibility_search.md measures both.
@@ -79,8 +86,18 @@ class ConvexStage {
     int max_laps = 1000;
     /// Relative change of the lap-start covariance at which the laps stop.
     double lap_tolerance = 1e-12;
-    /// A required subformula whose DNF has more disjuncts is handed over (not tried).
+    /// A required subformula whose DNF has more disjuncts is handed over (not tried) by the
+    /// LP disjunct choice; under Disjunctions::kAuto it goes to the MILP.
     int max_disjuncts = 64;
+    Disjunctions disjunctions = Disjunctions::kAuto;
+    /// MIP solver of the MILP path (docs/feasibility_search.md, "Disjunctions as a MILP").
+    MilpSolver milp_solver = MilpSolver::kCbc;
+    /// Most binaries of one MILP; a larger model is not solved (the probe falls back to the
+    /// LP disjunct choice, or fails the cell where the DNF is too large, saying so).
+    int max_binaries = 20000;
+    /// Wall-clock limit of one MIP solve, seconds (the remaining time_budget if smaller). A MIP
+    /// that hits it is a failed probe (a search failure), never an infeasibility.
+    double milp_time_limit = 1.0;
     /// Margin added to every strict chance inequality: s h'm <= s a - q sigma - margin (1 + |a|).
     double margin = 1e-7;
     /// Wall-clock budget of one Solve, seconds.
@@ -116,6 +133,7 @@ class ConvexStage {
     int lp_solves = 0;
     int lp_columns = 0, lp_rows = 0;  // size of the last LP solved
     int noise_rounds = 0;  // covariance rounds used (1 for constant noise)
+    int milp_solves = 0;   // MIP solves (0: only LPs ran)
     double seconds = 0.0;
 
     bool success() const { return status == Status::kFeasible; }

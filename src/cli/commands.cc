@@ -142,6 +142,9 @@ int Solve(const SolveArgs& a) {
   if (a.restart_unit) opt.restart_unit = *a.restart_unit;
   if (a.search_attempts) opt.search_attempts = *a.search_attempts;
   if (a.stage == "convex_first") opt.rrt_first_samples = 0;
+  if (a.disjunctions == "dnf") opt.disjunctions = ConvexStage::Disjunctions::kDnf;
+  if (a.disjunctions == "milp") opt.disjunctions = ConvexStage::Disjunctions::kMilp;
+  if (a.milp_solver == "glpk") opt.milp_solver = ConvexStage::MilpSolver::kGlpk;
   std::string why;
   if (!opt.IsValid(&why)) throw SpecError("idprtl solve", "", why);
   opt.stop = sigint.flag();
@@ -210,6 +213,13 @@ void Commands::Register(CLI::App& app) {
                     "Sparse-RRT slice; then the convex LP stage; then the Sparse-RRT), 'convex_first' (the convex stage, then "
                     "the Sparse-RRT) or 'sparse_rrt' (Sparse-RRT only)")
       ->check(CLI::IsMember({"portfolio", "convex_first", "sparse_rrt"}));
+  solve->add_option("--disjunctions", solve_.disjunctions,
+                    "the convex stage's disjunctive cells: 'auto' (the default: a MILP where a subformula's DNF has "
+                    "more than 64 disjuncts, else LP probes over the DNF), 'dnf' (LP probes only; larger DNFs fail the "
+                    "cell) or 'milp' (a MILP wherever a cell has a disjunction)")
+      ->check(CLI::IsMember({"auto", "dnf", "milp"}));
+  solve->add_option("--milp-solver", solve_.milp_solver, "MIP solver of the convex stage's MILP: 'cbc' (default) or 'glpk'")
+      ->check(CLI::IsMember({"glpk", "cbc"}));
   solve->add_flag("--belief-lqr", solve_.belief_lqr,
                   "steer with the belief-LQR (iLQR over mean and covariance) as well; slower, "
                   "lower covariances where the noise depends on the state (default: off)");

@@ -12,6 +12,8 @@ struct SolveArgs {
   std::optional<std::uint64_t> seed;
   std::optional<double> time_limit;
   std::optional<int> max_bound, samples;
+  std::string disjunctions;  // "auto", "dnf", "milp" or empty (auto)
+  std::string milp_solver;   // "glpk", "cbc" or empty (cbc)
   std::string stage;  // "portfolio", "convex_first", "sparse_rrt" or empty (the default: portfolio)
   bool quiet = false;
   bool belief_lqr = false;

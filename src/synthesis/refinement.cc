@@ -128,11 +128,14 @@ FailureRefinement::Outcome FailureRefinement::Try(const AbstractPath& path, int 
     ConvexStage convex(refined);
     ConvexStage::Options co;
     co.time_budget = std::max(1e-3, remaining());
+    co.disjunctions = s.disjunctions;
+    co.milp_solver = s.milp_solver;
     t = Clock::now();
     const ConvexStage::Result lp = convex.Solve(fine, co, stop);
     out.convex_seconds = Since(t);
     ++out.convex_plans;
     out.convex_lp_solves += lp.lp_solves;
+    out.convex_milp_solves += lp.milp_solves;
     if (lp.success() && accept(lp.plan, "convex")) return out;
     if (lp.status == ConvexStage::Status::kTimeout || remaining() <= 0 || (stop && stop->load())) {
       out.kind = Kind::kTimeout;

@@ -25,6 +25,7 @@
 #include "idprtl/plan.h"
 #include "idprtl/problem.h"
 #include "idprtl/search.h"
+#include "idprtl/trajopt.h"
 #include "idprtl/verify.h"
 
 namespace idprtl::internal {
@@ -37,6 +38,8 @@ class FailureRefinement {
  public:
   struct Settings {
     bool convex_stage = true;  // try the convex stage on the refined path first
+    ConvexStage::Disjunctions disjunctions = ConvexStage::Disjunctions::kAuto;
+    ConvexStage::MilpSolver milp_solver = ConvexStage::MilpSolver::kCbc;
     bool sparse_rrt = true;    // then the Sparse-RRT
     /// The Sparse-RRT's options as the synthesizer sets them (samples, belief-LQR, noise
     /// margin); the refinement sets its convex steering, seed and time budget.
@@ -71,6 +74,7 @@ class FailureRefinement {
     double emptiness_seconds = 0.0, convex_seconds = 0.0, search_seconds = 0.0;
     int convex_plans = 0;
     long long convex_lp_solves = 0;
+    long long convex_milp_solves = 0;
     long long tree_nodes = 0;
   };
 

@@ -571,6 +571,8 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
     if (options_.convex_stage) {
       ConvexStage::Options co;
       co.time_budget = std::max(1e-3, remaining());
+      co.disjunctions = options_.disjunctions;
+      co.milp_solver = options_.milp_solver;
       t = Clock::now();
       const auto cached = convex_failures.find(key);
       const bool reused = cached != convex_failures.end();
@@ -579,6 +581,9 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
       if (!reused) {
         ++st.convex_plans;
         st.convex_lp_solves += lp.lp_solves;
+        st.convex_milp_solves += lp.milp_solves;
+        if (lp.milp_solves > 0) st.convex_program = "milp";
+        else if (st.convex_program.empty()) st.convex_program = "lp";
         if (!lp.success() && lp.status != ConvexStage::Status::kTimeout && !stopped())
           convex_failures.emplace(key, lp);
       }
@@ -687,6 +692,8 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
       // where a refinement only costs.
       internal::FailureRefinement::Settings rs;
       rs.convex_stage = options_.convex_stage;
+      rs.disjunctions = options_.disjunctions;
+      rs.milp_solver = options_.milp_solver;
       rs.search = search_options(failures);
       rs.seed = so.seed ^ 0x5851f42d4c957f2dULL;
       rs.time_budget = std::max(1e-3, remaining());
@@ -701,6 +708,9 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
         st.search_seconds += ro.search_seconds;
         st.convex_plans += ro.convex_plans;
         st.convex_lp_solves += ro.convex_lp_solves;
+        st.convex_milp_solves += ro.convex_milp_solves;
+        if (ro.convex_milp_solves > 0) st.convex_program = "milp";
+        else if (ro.convex_plans > 0 && st.convex_program.empty()) st.convex_program = "lp";
         st.tree_nodes += ro.tree_nodes;
       }
       if (ro.kind == RK::kSolved)

@@ -93,6 +93,7 @@ PlanFile Synthesizer::Result::ToPlanFile(const Problem& problem) const {
   f.stats.total_seconds = statistics.total_seconds;
   f.stats.stage = statistics.stage;
   f.stats.convex_seconds = statistics.convex_seconds;
+  f.stats.convex_program = statistics.convex_program;
   f.stats.refinements = statistics.refinements;
   f.stats.emptiness_seconds = statistics.emptiness_seconds;
   f.stats.restarts = statistics.restarts;

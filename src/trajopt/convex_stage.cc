@@ -34,6 +34,8 @@ bool ConvexStage::Options::IsValid(std::string* error) const {
   if (max_laps < 1) return *error = "max_laps must be at least 1", false;
   if (!(lap_tolerance > 0)) return *error = "lap_tolerance must be positive", false;
   if (max_disjuncts < 1) return *error = "max_disjuncts must be at least 1", false;
+  if (max_binaries < 0) return *error = "max_binaries must be non-negative", false;
+  if (!(milp_time_limit > 0)) return *error = "milp_time_limit must be positive", false;
   if (!(margin >= 0)) return *error = "margin must be non-negative", false;
   if (!(time_budget > 0)) return *error = "time_budget must be positive", false;
   if (window_after_positions < 0) return *error = "window_after_positions must be non-negative", false;
@@ -87,6 +89,9 @@ ConvexStage::Result ConvexStage::SolveWithDurations(const AbstractPath& path, co
           const Impl::Backoffs backoffs = im.Sigmas(P, &conv);
           Impl::Picks none(P.positions());
           for (int k = 0; k < P.positions(); ++k) none[k].assign(im.cells[P.cell_of[k]].items.size(), -1);
+          bool milp = false;
+          for (int c : P.cell_of) milp = milp || im.cells[c].milp || im.cells[c].milp_fallback;
+          if (milp) return im.Probe(P, backoffs).status == Impl::ProbeStatus::kRelaxedInfeasible;
           return im.RunLp(im.BuildLp(P, backoffs, none)).status != SparseLpStatus::kOptimal;
         };
         int lo = 0, hi = K;  // find least j with prefix_infeasible(j)
@@ -102,7 +107,7 @@ ConvexStage::Result ConvexStage::SolveWithDurations(const AbstractPath& path, co
           }
           res.failed_cell = lo;
           res.message = "cell " + std::to_string(lo) + " cannot be reached with these durations (the LP over cells 0.." +
-                        std::to_string(lo) + " is infeasible)";
+                        std::to_string(lo) + " is infeasible" + (out.why.find("MILP") != std::string::npos ? ", or its MILP" : "") + ")";
         }
       }
     }
@@ -111,6 +116,7 @@ ConvexStage::Result ConvexStage::SolveWithDurations(const AbstractPath& path, co
     res.message = "time budget reached";
   }
   res.lp_solves = im.lp_solves;
+  res.milp_solves = im.milp_solves;
   res.lp_columns = im.last_cols;
   res.lp_rows = im.last_rows;
   res.seconds = std::chrono::duration<double>(Clock::now() - im.start).count();
@@ -130,6 +136,7 @@ ConvexStage::Result ConvexStage::Solve(const AbstractPath& path, const Options& 
     res.message = std::move(message);
     res.durations = d;
     res.lp_solves = im.lp_solves;
+    res.milp_solves = im.milp_solves;
     res.lp_columns = im.last_cols;
     res.lp_rows = im.last_rows;
     res.seconds = std::chrono::duration<double>(Clock::now() - im.start).count();

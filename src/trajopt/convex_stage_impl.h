@@ -16,6 +16,7 @@
 #include "idprtl/interrupt.h"
 #include "idprtl/trajopt.h"
 #include "trajopt/chance_covariances.h"
+#include "trajopt/disjunction_milp.h"
 #include "trajopt/sparse_lp.h"
 
 namespace idprtl {
@@ -41,17 +42,22 @@ constexpr int kWindowMinPositions = 48;
 
 struct TimeUp {};
 
-// A required subformula that is not a single conjunction: its disjuncts (conjunctions).
+// A required subformula that is not a single conjunction: its disjuncts (conjunctions), and
+// its AND/OR tree for the MILP (disjunction_milp.h).
 struct Item {
   int node = -1;
-  std::vector<std::vector<Literal>> disjuncts;
+  std::vector<std::vector<Literal>> disjuncts;  // empty where the DNF is too large (milp_only)
+  internal::DisjunctionTree tree;
+  bool milp_only = false;
 };
 
 struct CellInfo {
   std::vector<Literal> convex;  // conjunction of the single-conjunction subformulas
   std::vector<Item> items;
   bool unsatisfiable = false;   // a required subformula is false
-  bool too_many_disjuncts = false;
+  bool too_many_disjuncts = false;  // a DNF too large and no MILP (Disjunctions::kDnf)
+  bool milp = false;            // the cell's items go to the MILP
+  bool milp_fallback = false;   // kAuto, a DNF too large: split items; the MILP where picks fail
 };
 
 // Positions of one LP: the cell of each constrained position. Finite: positions 0..H all
@@ -92,6 +98,7 @@ struct ConvexStage::Impl {
   AbstractPath path;
   std::vector<CellInfo> cells;
   int lp_solves = 0;
+  int milp_solves = 0;
   // Blocks (robots) solved before, exact: unchanged blocks are not solved again, changed ones
   // start from the basis of the same block's last solve.
   internal::SparseLpCache lp_cache;
@@ -154,6 +161,7 @@ struct ConvexStage::Impl {
     start = Clock::now();
     path = p;
     lp_solves = 0;
+    milp_solves = 0;
     references.clear();
     floor_round = false;
     cells.assign(p.size(), {});
@@ -165,14 +173,49 @@ struct ConvexStage::Impl {
         std::vector<std::vector<Literal>> dnf;
         const bool small = problem.formula.Dnf(node, o.max_disjuncts, &dnf);
         std::erase_if(dnf, Formula::IsContradictory);  // no LP point satisfies l and !l
-        if (!small) {
+        if (!small && o.disjunctions == Disjunctions::kDnf) {
           cells[k].too_many_disjuncts = true;
+        } else if (!small && o.disjunctions == Disjunctions::kMilp) {
+          cells[k].items.push_back({node, {}, internal::MakeDisjunctionTree(problem.formula, node), true});
+          cells[k].milp = true;
+        } else if (!small) {
+          // kAuto: the node's top-level conjuncts, each an item of its own (its DNF, where small;
+          // else MILP only); the LP disjunct choice first, the MILP where it fails.
+          cells[k].milp_fallback = true;
+          std::vector<int> conjuncts, stack{node};
+          while (!stack.empty()) {
+            const int c = stack.back();
+            stack.pop_back();
+            const FormulaNode& fn = problem.formula.node(c);
+            if (fn.kind == NodeKind::kAnd) {
+              stack.push_back(fn.right);
+              stack.push_back(fn.left);
+            } else {
+              conjuncts.push_back(c);
+            }
+          }
+          for (int c : conjuncts) {
+            std::vector<std::vector<Literal>> cd;
+            const bool c_small = problem.formula.Dnf(c, o.max_disjuncts, &cd);
+            std::erase_if(cd, Formula::IsContradictory);
+            if (!c_small) {
+              cells[k].items.push_back({c, {}, internal::MakeDisjunctionTree(problem.formula, c), true});
+              cells[k].milp = true;
+            } else if (cd.empty()) {
+              cells[k].unsatisfiable = true;
+            } else if (cd.size() == 1) {
+              for (const Literal& l : cd[0]) cells[k].convex.push_back(l);
+            } else {
+              cells[k].items.push_back({c, std::move(cd), internal::MakeDisjunctionTree(problem.formula, c), false});
+            }
+          }
         } else if (dnf.empty()) {
           cells[k].unsatisfiable = true;
         } else if (dnf.size() == 1) {
           for (const Literal& l : dnf[0]) cells[k].convex.push_back(l);
         } else {
-          cells[k].items.push_back({node, std::move(dnf)});
+          cells[k].items.push_back({node, std::move(dnf), internal::MakeDisjunctionTree(problem.formula, node), false});
+          cells[k].milp = cells[k].milp || o.disjunctions == Disjunctions::kMilp;
         }
       }
       std::sort(cells[k].convex.begin(), cells[k].convex.end());
@@ -418,7 +461,26 @@ struct ConvexStage::Impl {
       out.x = std::move(r.x);
       return out;
     }
+    bool milp = false;
+    for (int j : L.cell_of) milp = milp || cells[j].milp;
+    std::string fallback;  // why the MILP was not solved
+    if (milp) {
+      ProbeOut o = MilpProbe(L, backoffs, std::move(r.x), &fallback);
+      if (fallback.empty()) return o;
+      r.x = std::move(o.x);
+      for (int j : L.cell_of)
+        if (cells[j].milp && std::any_of(cells[j].items.begin(), cells[j].items.end(),
+                                         [](const Item& it) { return it.milp_only; })) {
+          out.status = ProbeStatus::kBadCell;
+          out.why = fallback + "; cell " + std::to_string(j) + " has a subformula with more than " +
+                    std::to_string(options.max_disjuncts) + " disjuncts";
+          return out;
+        }
+    }
     Eigen::VectorXd x = std::move(r.x);
+    bool fallback_cells = false;
+    for (int j : L.cell_of) fallback_cells = fallback_cells || cells[j].milp_fallback;
+    const Eigen::VectorXd relaxed = fallback_cells && fallback.empty() ? x : Eigen::VectorXd();
     // Positions in order: where x satisfies a disjunct, the one with the largest slack is kept;
     // at the first stretch where it satisfies none, one disjunct is chosen for the stretch and
     // the LP solved again; later positions stay free until x reaches them.
@@ -484,14 +546,43 @@ struct ConvexStage::Impl {
         for (auto& row : picks) std::fill(row.begin(), row.end(), -1);
         if (place()) continue;
       }
+      if (relaxed.size() > 0) {
+        // kAuto, a cell whose DNF is too large: the MILP decides where the choice failed.
+        std::string unused;
+        ProbeOut o = MilpProbe(L, backoffs, relaxed, &unused);
+        if (unused.empty()) return o;
+        fallback = unused;
+      }
       out.status = ProbeStatus::kPickFailed;
-      out.why = "no disjunct of a subformula of cell " + std::to_string(cell_index) + " works on positions " +
-                std::to_string(seg_start) + ".." + std::to_string(seg_end);
+      out.why = (fallback.empty() ? "" : fallback + "; ") + "no disjunct of a subformula of cell " +
+                std::to_string(cell_index) + " works on positions " + std::to_string(seg_start) + ".." +
+                std::to_string(seg_end);
       return out;
     }
     out.status = ProbeStatus::kFeasible;
     out.x = std::move(x);
     return out;
+  }
+
+  // The MILP path of Probe (milp_stage.cc): `x` solves the LP without disjunctions. Every item
+  // of the layout is encoded by its tree, lazily: the root conjuncts x violates are added (big-M,
+  // binaries) and the MILP solved, its choice polished by the LP of the chosen literals, until
+  // the point satisfies every item. MILP infeasible: kRelaxedInfeasible (exact for these
+  // durations, as the LP's); time limit: kPickFailed. `fallback` set (and nothing decided) when
+  // the model is too large or cannot be big-M encoded; out.x is then `x` again.
+  ProbeOut MilpProbe(const Layout& L, const Backoffs& backoffs, Eigen::VectorXd x, std::string* fallback);
+
+  // The LP row of a literal at position k (as AddLiteralRow).
+  internal::LiteralRow LiteralRowAt(int k, const Literal& lit, const Eigen::VectorXd& sigma) const {
+    const Atom& atom = problem.atoms[lit.atom];
+    const double s = lit.negated ? -1.0 : 1.0;
+    internal::LiteralRow r;
+    r.rhs = s * atom.a - atom.q * sigma(lit.atom) - Margin(atom.a);
+    for (int i : atom_support[lit.atom]) {
+      r.cols.push_back(MeanCol(k, i));
+      r.vals.push_back(s * atom.h(i));
+    }
+    return r;
   }
 
   ProbeOut ProbeLayout(const Layout& L, bool* converged) {
