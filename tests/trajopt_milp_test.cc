@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "idprtl/plan.h"
 #include "idprtl/trajopt.h"
 #include "idprtl/verify.h"
 #include "test_util.h"
@@ -293,6 +294,24 @@ TEST(ConvexMilp, MipTimeLimitIsAFailureNotAProof) {
   EXPECT_EQ(r.status, ConvexStage::Status::kFailed) << r.message;
   EXPECT_NE(r.message.find("hit its time limit"), std::string::npos) << r.message;
   EXPECT_GT(r.milp_solves, 0);
+}
+
+}  // namespace
+}  // namespace idprtl
+
+namespace idprtl {
+namespace {
+
+TEST(ConvexMilp, PlanStatsCarryTheConvexProgram) {
+  PlanFile f;
+  f.status = PlanStatus::kUnknown;
+  f.reason = "time limit";
+  f.stats.convex_program = "milp";
+  const std::string text = PlanFileToJson(f);
+  EXPECT_NE(text.find("\"convex_program\": \"milp\""), std::string::npos) << text;
+  EXPECT_EQ(ParsePlanFile(text, "plan.json").stats.convex_program, "milp");
+  f.stats.convex_program.clear();  // the convex stage never ran: no key
+  EXPECT_EQ(PlanFileToJson(f).find("convex_program"), std::string::npos);
 }
 
 }  // namespace
