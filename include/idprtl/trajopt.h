@@ -113,8 +113,9 @@ class ConvexStage {
 
   enum class Status {
     kFeasible,    // a verified plan
-    kInfeasible,  // the LP without disjunctive constraints is infeasible for every duration
-                  // tried at `failed_cell` (exact for those durations; not a proof over all)
+    kInfeasible,  // the LP without disjunctive constraints (or, on the MILP path, the MILP of
+                  // the disjunctions) is infeasible for every duration tried at `failed_cell`
+                  // (exact for those durations; not a proof over all)
     kFailed,      // a heuristic step failed: disjunct choice, covariance rounds, loop settling
     kTimeout,     // the time budget ran out (or the stop flag was raised)
   };

@@ -595,7 +595,8 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
       }
       if (stopped()) return on_stop();
       if (lp.status == ConvexStage::Status::kInfeasible && constant_noise && lp.failed_cell >= 0) {
-        // Exact for the durations tried: the LP without disjunctive constraints has no solution.
+        // Exact for the durations tried: the LP without disjunctive constraints (or the MILP of
+        // the disjunctions, trajopt.h) has no solution.
         st.iterations = searches;
         it.deepest_cell = lp.failed_cell - 1;
         if (lp.only_loop_failed || lp.failed_cell >= path.size()) {
