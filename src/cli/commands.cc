@@ -183,6 +183,9 @@ int Solve(const SolveArgs& a) {
   if (a.no_statistical_check) opt.statistical_check = false;
   if (a.statistical_runs) opt.statistical_runs = *a.statistical_runs;
   if (a.statistical_beta) opt.statistical_beta = *a.statistical_beta;
+  if (a.disjunctions == "dnf") opt.disjunctions = ConvexStage::Disjunctions::kDnf;
+  if (a.disjunctions == "milp") opt.disjunctions = ConvexStage::Disjunctions::kMilp;
+  if (a.milp_solver == "glpk") opt.milp_solver = ConvexStage::MilpSolver::kGlpk;
   std::string why;
   if (!opt.IsValid(&why)) throw SpecError("idprtl solve", "", why);
   opt.stop = sigint.flag();
@@ -251,6 +254,13 @@ void Commands::Register(CLI::App& app) {
                     "Sparse-RRT slice; then the convex LP stage; then the Sparse-RRT), 'convex_first' (the convex stage, then "
                     "the Sparse-RRT) or 'sparse_rrt' (Sparse-RRT only)")
       ->check(CLI::IsMember({"portfolio", "convex_first", "sparse_rrt"}));
+  solve->add_option("--disjunctions", solve_.disjunctions,
+                    "the convex stage's disjunctive cells: 'auto' (the default: a MILP where a subformula's DNF has "
+                    "more than 64 disjuncts, else LP probes over the DNF), 'dnf' (LP probes only; larger DNFs fail the "
+                    "cell) or 'milp' (a MILP wherever a cell has a disjunction)")
+      ->check(CLI::IsMember({"auto", "dnf", "milp"}));
+  solve->add_option("--milp-solver", solve_.milp_solver, "MIP solver of the convex stage's MILP: 'cbc' (default) or 'glpk'")
+      ->check(CLI::IsMember({"glpk", "cbc"}));
   solve->add_flag("--no-noise-margin", solve_.no_noise_margin,
                   "closed_loop with state-dependent noise: search without the margin for the noise along the "
                   "true state (default: the search also requires the atoms with W's expectation over N(m, S + D); "

@@ -585,6 +585,8 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
     if (options_.convex_stage) {
       ConvexStage::Options co;
       co.time_budget = std::max(1e-3, remaining());
+      co.disjunctions = options_.disjunctions;
+      co.milp_solver = options_.milp_solver;
       t = Clock::now();
       const auto cached = convex_failures.find(key);
       const bool reused = cached != convex_failures.end();
@@ -593,6 +595,9 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
       if (!reused) {
         ++st.convex_plans;
         st.convex_lp_solves += lp.lp_solves;
+        st.convex_milp_solves += lp.milp_solves;
+        if (lp.milp_solves > 0) st.convex_program = "milp";
+        else if (st.convex_program.empty()) st.convex_program = "lp";
         if (!lp.success() && lp.status != ConvexStage::Status::kTimeout && !stopped())
           convex_failures.emplace(key, lp);
       }
@@ -604,7 +609,8 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
       }
       if (stopped()) return on_stop();
       if (lp.status == ConvexStage::Status::kInfeasible && constant_noise && lp.failed_cell >= 0) {
-        // Exact for the durations tried: the LP without disjunctive constraints has no solution.
+        // Exact for the durations tried: the LP without disjunctive constraints (or the MILP of
+        // the disjunctions, trajopt.h) has no solution.
         st.iterations = searches;
         it.deepest_cell = lp.failed_cell - 1;
         if (lp.only_loop_failed || lp.failed_cell >= path.size()) {
@@ -701,6 +707,8 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
       // where a refinement only costs.
       internal::FailureRefinement::Settings rs;
       rs.convex_stage = options_.convex_stage;
+      rs.disjunctions = options_.disjunctions;
+      rs.milp_solver = options_.milp_solver;
       rs.search = search_options(failures);
       rs.seed = so.seed ^ 0x5851f42d4c957f2dULL;
       rs.time_budget = std::max(1e-3, remaining());
@@ -715,6 +723,9 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
         st.search_seconds += ro.search_seconds;
         st.convex_plans += ro.convex_plans;
         st.convex_lp_solves += ro.convex_lp_solves;
+        st.convex_milp_solves += ro.convex_milp_solves;
+        if (ro.convex_milp_solves > 0) st.convex_program = "milp";
+        else if (ro.convex_plans > 0 && st.convex_program.empty()) st.convex_program = "lp";
         st.tree_nodes += ro.tree_nodes;
       }
       if (ro.kind == RK::kSolved)
