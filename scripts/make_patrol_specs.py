@@ -4,6 +4,7 @@ G F a_i & G F b_i & G !o_i.
 
   scripts/make_patrol_specs.py --robots 5 --layout 0 -o benchmarks/specs/patrol/patrol_5_layout0.yaml
   scripts/make_patrol_specs.py --all benchmarks/specs/patrol   # robots 2,3,5,8 x layouts 0..4
+  scripts/make_patrol_specs.py --all benchmarks/specs/patrol --sizes 12,16,24,32 --layouts 0,3,4
 
 Every robot has its own states (px_i, py_i, vx_i, vy_i) and inputs (ax_i, ay_i) with the example
 suite's double integrator (dt 0.25, |a| <= 1, positions in [0, 10], |v| <= 1.5) and constant
@@ -14,6 +15,8 @@ o_i: a box across the segment between them; start) is drawn from a random genera
 benchmarks were looked at while building; layouts 1 and 2 were held out in the first round and
 looked at (profiled) in the second; layouts 3 and 4 were generated before the second round's changes
 and held out (never run or looked at until the final measurement).
+Issue 23 added 12, 16, 24 and 32 robots (up to 128 states) with --sizes, layouts 0 (tuned on
+while building the decomposition, src/synthesis/decomposition.h) and 3, 4 (held out).
 """
 import argparse
 import os
@@ -107,12 +110,13 @@ def main():
     ap.add_argument("--robots", type=int, default=2)
     ap.add_argument("--layout", type=int, default=0)
     ap.add_argument("-o", "--output")
-    ap.add_argument("--all", metavar="DIR", help="write robots 2, 3, 5, 8 x the --layouts into DIR")
+    ap.add_argument("--all", metavar="DIR", help="write the --sizes x the --layouts into DIR")
+    ap.add_argument("--sizes", default="2,3,5,8", help="comma-separated robot counts for --all (default 2,3,5,8)")
     ap.add_argument("--layouts", default="0,1,2,3,4", help="comma-separated layouts for --all (default 0,1,2,3,4)")
     args = ap.parse_args()
     if args.all:
         os.makedirs(args.all, exist_ok=True)
-        for k in (2, 3, 5, 8):
+        for k in (int(v) for v in args.sizes.split(",")):
             for s in (int(v) for v in args.layouts.split(",")):
                 with open(os.path.join(args.all, f"patrol_{k}_layout{s}.yaml"), "w") as f:
                     f.write(spec(k, s))
