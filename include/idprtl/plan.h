@@ -70,6 +70,12 @@ struct PlanStats {
   /// total_seconds minus bmc, emptiness, search and convex seconds (optional key
   /// `other_seconds`, written when positive): set-up, reports, the plan's estimates.
   double other_seconds = 0.0;
+  /// Decomposition of independent robots (docs/feasibility_search.md, "Decomposition"): the
+  /// number of groups when it ran (optional key `decomposition_groups`, written when positive),
+  /// and whether the plan or proof is its own (optional key `decomposed`, written when
+  /// decomposition_groups is; false: the joint solve's after a fallback). idprtl extension.
+  int decomposition_groups = 0;
+  bool decomposed = false;
 };
 
 /// The whole plan file.

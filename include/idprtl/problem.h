@@ -34,6 +34,9 @@ class NoiseModel {
   bool state_dependent() const;
   /// The expressions (empty for a constant model).
   const std::vector<std::string>& expressions() const;
+  /// Indices of the states that diagonal entry `entry`'s expression reads, sorted (empty for a
+  /// constant model).
+  std::vector<int> ExpressionStates(int entry) const;
 
   /// W at state x (p x p). Throws SpecError naming the expression and the state when a
   /// variance is not positive and finite.

@@ -83,6 +83,11 @@ class Synthesizer {
     /// the hardware's count, at most 4. At most 256. The same seed and the same count give the
     /// same plan; a race can change only when a proof is found and which one is reported.
     int threads = 0;
+    /// Decomposition of independent robots (synthesis/decomposition.h, docs/feasibility_search.md,
+    /// "Decomposition"): when the problem is block-diagonal over groups of states and the formula
+    /// a conjunction over them, plan each group alone, combine the plans in time and verify the
+    /// whole; otherwise, or when that fails, the joint solve in the time left.
+    bool decompose = true;
     /// Raised from outside (e.g. by SIGINT) to stop the solve; polled often.
     const std::atomic<bool>* stop = nullptr;
 
@@ -122,8 +127,13 @@ class Synthesizer {
     /// (the steering's Riccati solutions, the search's tables), progress reports, and the
     /// plan's estimate covariances.
     double other_seconds = 0.0;
-    /// The stage that produced the plan: "convex" or "sparse_rrt" (empty without a plan).
+    /// The stage that produced the plan: "convex" or "sparse_rrt" (empty without a plan); a
+    /// plan combined from groups names its groups' stages ("convex+sparse_rrt" if both).
     std::string stage;
+    /// Groups of the decomposition when it ran (0: it did not apply); the plan or proof is the
+    /// decomposition's iff `decomposed`.
+    int decomposition_groups = 0;
+    bool decomposed = false;
 
     /// Calls visit(name, value) for every field above, in order: the one list of the fields
     /// for reports and bindings (the Python `Result.statistics` dict is built from it). A new
@@ -148,6 +158,8 @@ class Synthesizer {
       visit("total_seconds", total_seconds);
       visit("other_seconds", other_seconds);
       visit("stage", stage);
+      visit("decomposition_groups", decomposition_groups);
+      visit("decomposed", decomposed);
     }
   };
 

@@ -135,6 +135,7 @@ int Solve(const SolveArgs& a) {
   if (a.samples) opt.samples = *a.samples;
   if (!a.stage.empty()) opt.convex_stage = a.stage != "sparse_rrt";
   if (a.belief_lqr) opt.belief_lqr = true;
+  if (a.no_decompose) opt.decompose = false;
   if (a.no_noise_margin) opt.noise_margin = false;
   if (a.no_margin_fallback) opt.noise_margin_fallback = false;
   if (a.noise_margin_eps_factor) opt.noise_margin_eps_factor = *a.noise_margin_eps_factor;
@@ -213,6 +214,9 @@ void Commands::Register(CLI::App& app) {
   solve->add_flag("--belief-lqr", solve_.belief_lqr,
                   "steer with the belief-LQR (iLQR over mean and covariance) as well; slower, "
                   "lower covariances where the noise depends on the state (default: off)");
+  solve->add_flag("--no-decompose", solve_.no_decompose,
+                  "solve jointly even where the robots (groups of states) are independent (default: plan each "
+                  "group alone, combine and verify; docs/feasibility_search.md, \"Decomposition\")");
   solve->add_flag("--no-noise-margin", solve_.no_noise_margin,
                   "closed_loop with state-dependent noise: search without the margin for the noise along the "
                   "true state (default: the search also requires the atoms with W's expectation over N(m, S + D); "

@@ -15,6 +15,7 @@ struct SolveArgs {
   std::string stage;  // "portfolio", "convex_first", "sparse_rrt" or empty (the default: portfolio)
   bool quiet = false;
   bool belief_lqr = false;
+  bool no_decompose = false;
   bool no_noise_margin = false;
   bool no_margin_fallback = false;
   std::optional<double> noise_margin_eps_factor;

@@ -134,6 +134,8 @@ std::string PlanFileToJson(const PlanFile& f) {
   if (s.retried_paths > 0) os << ", \"retried_paths\": " << s.retried_paths;
   if (s.proof_thread_seconds > 0) os << ", \"proof_thread_seconds\": " << w.Number(s.proof_thread_seconds);
   if (s.other_seconds > 0) os << ", \"other_seconds\": " << w.Number(s.other_seconds);
+  if (s.decomposition_groups > 0)
+    os << ", \"decomposition_groups\": " << s.decomposition_groups << ", \"decomposed\": " << (s.decomposed ? "true" : "false");
   os << "}\n";
   os << "}\n";
   return os.str();
@@ -365,6 +367,8 @@ PlanFile ParsePlanFile(const std::string& text, const std::string& file_name) {
       f.stats.retried_paths = static_cast<int>(count("retried_paths", kInt));
       f.stats.proof_thread_seconds = num("proof_thread_seconds", 0);
       f.stats.other_seconds = num("other_seconds", 0);
+      f.stats.decomposition_groups = static_cast<int>(count("decomposition_groups", kInt));
+      if (s.contains("decomposed") && s["decomposed"].is_boolean()) f.stats.decomposed = s["decomposed"].get<bool>();
     }
     return f;
   } catch (const json::exception& e) {

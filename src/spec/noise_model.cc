@@ -150,6 +150,21 @@ int NoiseModel::dim() const { return impl_->p; }
 bool NoiseModel::state_dependent() const { return impl_->state_dependent; }
 const std::vector<std::string>& NoiseModel::expressions() const { return impl_->expressions; }
 
+std::vector<int> NoiseModel::ExpressionStates(int entry) const {
+  const Impl& im = *impl_;
+  std::vector<int> out;
+  if (!im.state_dependent) return out;
+  // A parser of its own (GetUsedVar re-parses), with every state defined.
+  std::vector<double> buffer(im.state_names.size(), 0.0);
+  mu::Parser parser;
+  for (size_t s = 0; s < im.state_names.size(); ++s) parser.DefineVar(im.state_names[s], &buffer[s]);
+  parser.SetExpr(im.expressions.at(static_cast<size_t>(entry)));
+  const mu::varmap_type& used = parser.GetUsedVar();
+  for (size_t s = 0; s < im.state_names.size(); ++s)
+    if (used.count(im.state_names[s])) out.push_back(static_cast<int>(s));
+  return out;
+}
+
 void NoiseModel::Evaluate(const Eigen::VectorXd& x, Eigen::MatrixXd* W) const {
   const Impl& im = *impl_;
   if (!im.state_dependent) {

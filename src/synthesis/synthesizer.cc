@@ -28,6 +28,7 @@
 #include "idprtl/verify.h"
 #include "bmc/explicit_first_path.h"
 #include "synthesis/deadline_stop.h"
+#include "synthesis/decomposition.h"
 #include "synthesis/refinement.h"
 #include "synthesis/proof_thread.h"
 #include "synthesis/retry_schedule.h"
@@ -47,6 +48,10 @@ constexpr double kShortcutSliceSeconds = 0.05;
 // most 32 cells are not affected. 16 also cut slices that succeed later (the shuffled family of
 // benchmarks/long_sequence.py, whose legs cross the map), 32 did not there.
 constexpr int kSliceStallCells = 32;
+
+// Share of the time limit the decomposition may use (synthesis/decomposition.h); the joint
+// solve gets the rest, and what the decomposition left, when it does not produce the answer.
+constexpr double kDecompositionShare = 0.8;
 
 // With the automatic bound, the deepest bound the explicit chain search's first proposal may
 // have (its work limits end it long before on large problems).
@@ -118,10 +123,38 @@ Synthesizer::Result Synthesizer::Solve() {
       caller, start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options_.time_limit)),
       &proof_raised_);
   options_.stop = deadline.flag();
+  const double time_limit = options_.time_limit;
   stop_reason_ = [&] {
     return deadline.caller_raised() ? std::string("interrupted")
-                                    : "time limit of " + std::to_string(options_.time_limit) + " s reached";
+                                    : "time limit of " + std::to_string(time_limit) + " s reached";
   };
+  // Decomposition first (synthesis/decomposition.h): a verified combined plan, or a group's
+  // proof, is the answer; otherwise the joint solve runs in the time left.
+  int groups = 0;
+  std::string decomposition_note;
+  if (options_.decompose) {
+    const internal::Decomposition d = internal::DetectDecomposition(problem_);
+    if (d.decomposable()) {
+      groups = d.groups();
+      internal::DecompositionOutcome o =
+          internal::SolveByDecomposition(problem_, d, options_, kDecompositionShare * time_limit, progress_);
+      if (o.result) {
+        result = std::move(*o.result);
+        if (result.plan && problem_.execution.closed_loop() && result.plan->estimates.empty())
+          AttachEstimates(problem_, &*result.plan);
+        result.statistics.total_seconds = Since(start);
+        result.statistics.other_seconds =
+            std::max(0.0, result.statistics.total_seconds -
+                              (result.statistics.bmc_seconds + result.statistics.emptiness_seconds +
+                               result.statistics.search_seconds + result.statistics.convex_seconds));
+        options_.stop = caller;
+        stop_reason_ = nullptr;
+        return result;
+      }
+      decomposition_note = o.note;
+      options_.time_limit = std::max(0.01, time_limit - Since(start));
+    }
+  }
   try {
     result = SolveInto(&result);
   } catch (const Interrupted&) {
@@ -152,7 +185,13 @@ Synthesizer::Result Synthesizer::Solve() {
     proof_thread_.reset();  // stops the check if it still runs, and joins
   }
   options_.stop = caller;
+  options_.time_limit = time_limit;
   stop_reason_ = nullptr;
+  if (groups > 0) {
+    result.statistics.decomposition_groups = groups;
+    if (!result.success()) result.message += " (after " + decomposition_note + ")";
+    result.statistics.total_seconds = Since(start);
+  }
   return result;
 }
 

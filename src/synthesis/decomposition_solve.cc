@@ -1,0 +1,330 @@
+// Decomposition of independent robots: the combination of group plans in time, and the solve
+// by groups (synthesis/decomposition.h).
+
+#include <algorithm>
+#include <chrono>
+#include <numeric>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "idprtl/trajopt.h"
+#include "idprtl/verify.h"
+#include "synthesis/decomposition.h"
+
+namespace idprtl::internal {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double Since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+// A group plan as a lasso: inputs u[0..H-1], loop l..H-1.
+struct Lasso {
+  std::vector<Eigen::VectorXd> inputs;
+  int loop = 0;
+  int length() const { return static_cast<int>(inputs.size()) - loop; }
+};
+
+// The input that keeps mean m where it is (A m + B u = m) inside the input bounds, if any.
+std::optional<Eigen::VectorXd> HoverInput(const Problem& pb, const Eigen::VectorXd& m) {
+  const LinearSystem& s = pb.system;
+  const Eigen::VectorXd rhs = m - s.A * m;
+  const Eigen::VectorXd u = s.B.colPivHouseholderQr().solve(rhs);
+  const double residual = (s.A * m + s.B * u - m).lpNorm<Eigen::Infinity>();
+  const double scale = 1.0 + (pb.state_bounds.upper - pb.state_bounds.lower).lpNorm<Eigen::Infinity>();
+  if (!(residual <= 1e-10 * scale) || !pb.input_bounds.Contains(u)) return std::nullopt;
+  return u;
+}
+
+long long Lcm(long long a, long long b) { return a / std::gcd(a, b) * b; }
+
+// The group plan with `count` hovering steps inserted before step k (its mean at rest there).
+Lasso InsertHover(const Lasso& in, int k, const Eigen::VectorXd& hover, int count) {
+  Lasso out;
+  out.loop = in.loop;
+  out.inputs.assign(in.inputs.begin(), in.inputs.begin() + k);
+  out.inputs.insert(out.inputs.end(), count, hover);
+  out.inputs.insert(out.inputs.end(), in.inputs.begin() + k, in.inputs.end());
+  return out;
+}
+
+bool Verifies(const Problem& sub, const Lasso& lasso) {
+  Plan plan;
+  plan.inputs = lasso.inputs;
+  plan.loop_start = lasso.loop;
+  return VerifyPlan(sub, plan).valid;
+}
+
+}  // namespace
+
+std::optional<Plan> CombinePlans(const Problem& pb, const Decomposition& d, const std::vector<Problem>& subs,
+                                 const std::vector<Plan>& plans, int max_loop, const Retimer& retime,
+                                 std::string* why) {
+  const int k = d.groups();
+  std::vector<Lasso> lassos(k);
+  // The steps of each group's loop where its mean can stay, by the trace of the covariance there
+  // (smallest first: hovering where the belief is sharpest).
+  std::vector<std::vector<std::pair<int, Eigen::VectorXd>>> rests(k);
+  for (int g = 0; g < k; ++g) {
+    const Problem& sub = subs[g];
+    Lasso& lasso = lassos[g];
+    lasso.inputs = plans[g].inputs;
+    const std::vector<Belief> beliefs = SimulatePlan(sub, lasso.inputs);
+    if (plans[g].loop_start) {
+      lasso.loop = *plans[g].loop_start;
+    } else {
+      // No loop: the formula holds for every continuation; the group hovers where it ends.
+      std::optional<Eigen::VectorXd> hover = HoverInput(sub, beliefs.back().mean);
+      if (!hover) {
+        *why = "group " + std::to_string(g + 1) + "'s plan has no loop and does not end at rest";
+        return std::nullopt;
+      }
+      lasso.loop = static_cast<int>(lasso.inputs.size());
+      lasso.inputs.push_back(*hover);
+      if (!Verifies(sub, lasso)) {
+        *why = "group " + std::to_string(g + 1) + "'s plan, ended by hovering, does not verify";
+        return std::nullopt;
+      }
+    }
+    std::vector<std::pair<double, int>> order;
+    const int H = static_cast<int>(lasso.inputs.size());
+    for (int t = lasso.loop; t < H; ++t) {
+      const Eigen::VectorXd& m = t < static_cast<int>(beliefs.size()) ? beliefs[t].mean : beliefs.back().mean;
+      if (HoverInput(sub, m)) order.emplace_back(t < static_cast<int>(beliefs.size()) ? beliefs[t].covariance.trace() : 0.0, t);
+    }
+    std::sort(order.begin(), order.end());
+    for (const auto& [trace, t] : order)
+      rests[g].emplace_back(t, *HoverInput(sub, t < static_cast<int>(beliefs.size()) ? beliefs[t].mean : beliefs.back().mean));
+  }
+
+  // The common loop length: the lcm of the loop lengths if it is small (at most 4 times the
+  // longest loop: every step of the combined loop costs the verifier a joint covariance step per
+  // lap); else the longest loop, the others brought to a divisor of it by hovering (where the
+  // mean can stay) or retimed by the convex stage over their abstract path; the lcm (if at most
+  // max_loop) where that fails.
+  long long all = 1;
+  int longest = 1;
+  for (int g = 0; g < k; ++g) {
+    all = std::min<long long>(Lcm(all, lassos[g].length()), 1LL << 40);
+    longest = std::max(longest, lassos[g].length());
+  }
+  long long L = all;
+  if (all > max_loop || all > 4LL * longest) {
+    const std::vector<Lasso> unaligned = lassos;
+    L = longest;
+    std::string fail;
+    for (int g = 0; g < k && fail.empty(); ++g) {
+      const int len = lassos[g].length();
+      if (L % len == 0) continue;
+      int target = static_cast<int>(L);
+      for (int dv = len; dv <= L; ++dv)
+        if (L % dv == 0) {
+          target = dv;
+          break;
+        }
+      bool aligned = false;
+      constexpr size_t kHoverCandidates = 6;
+      for (size_t c = 0; c < rests[g].size() && c < kHoverCandidates && !aligned; ++c) {
+        Lasso candidate = InsertHover(lassos[g], rests[g][c].first, rests[g][c].second, target - len);
+        if (Verifies(subs[g], candidate)) {
+          lassos[g] = std::move(candidate);
+          aligned = true;
+        }
+      }
+      if (!aligned && retime) {
+        std::optional<Plan> retimed = retime(g, target);
+        if (retimed && retimed->loop_start) {
+          Lasso candidate{retimed->inputs, *retimed->loop_start};
+          if (candidate.length() == target) {
+            lassos[g] = std::move(candidate);
+            aligned = true;
+          }
+        }
+      }
+      if (!aligned)
+        fail = "group " + std::to_string(g + 1) + "'s loop of " + std::to_string(len) + " steps could not be brought to " +
+               std::to_string(target) + " (" + std::to_string(rests[g].size()) + " places to hover; retimed: no plan)";
+    }
+    if (!fail.empty()) {
+      if (all > max_loop) {
+        *why = fail + "; the least common multiple of the loops is " + std::to_string(all) + " steps";
+        return std::nullopt;
+      }
+      lassos = unaligned;
+      L = all;
+    }
+  }
+
+  // The combined lasso: prefix P (the longest), loop L; a group with a shorter prefix goes on
+  // into its loop, which repeats L / length times.
+  int P = 0;
+  for (const Lasso& lasso : lassos) P = std::max(P, lasso.loop);
+  const int H = P + static_cast<int>(L);
+  Plan plan;
+  plan.inputs.assign(H, Eigen::VectorXd::Zero(pb.system.m()));
+  for (int g = 0; g < k; ++g) {
+    const Lasso& lasso = lassos[g];
+    for (int t = 0; t < H; ++t) {
+      const int index = t < lasso.loop ? t : lasso.loop + (t - lasso.loop) % lasso.length();
+      for (size_t j = 0; j < d.inputs[g].size(); ++j) plan.inputs[t](d.inputs[g][j]) = lasso.inputs[index](j);
+    }
+  }
+  plan.loop_start = P;
+  plan.beliefs = SimulatePlan(pb, plan.inputs);
+  return plan;
+}
+
+std::optional<Plan> RetimeLoop(const Problem& sub, const AbstractPath& path, const Plan& plan, int loop_length,
+                               double time_budget) {
+  if (!path.loop || !plan.loop_start || plan.cells.size() != plan.inputs.size() + 1) return std::nullopt;
+  std::vector<int> durations(path.size(), 0);
+  for (size_t t = 0; t < plan.inputs.size(); ++t) {
+    const int c = plan.cells[t];
+    if (c < 0 || c >= path.size()) return std::nullopt;
+    ++durations[c];
+  }
+  int loop = 0, longest = *path.loop;
+  for (int j = *path.loop; j < path.size(); ++j) {
+    loop += durations[j];
+    if (durations[j] > durations[longest]) longest = j;
+  }
+  for (int d : durations)
+    if (d < 1) return std::nullopt;
+  const int extra = loop_length - loop;
+  if (extra < 0) return std::nullopt;
+  if (extra == 0) return plan;
+  std::vector<std::vector<int>> variants;
+  {
+    // Spread in proportion to the cells' durations (the remainder to the longest cell).
+    std::vector<int> d = durations;
+    int given = 0;
+    for (int j = *path.loop; j < path.size(); ++j) {
+      const int add = static_cast<int>(static_cast<long long>(extra) * durations[j] / loop);
+      d[j] += add;
+      given += add;
+    }
+    d[longest] += extra - given;
+    variants.push_back(d);
+  }
+  {
+    std::vector<int> d = durations;
+    d[longest] += extra;
+    variants.push_back(d);
+  }
+  ConvexStage stage(sub);
+  ConvexStage::Options o;
+  o.time_budget = time_budget;
+  for (const std::vector<int>& d : variants) {
+    ConvexStage::Result r = stage.SolveWithDurations(path, d, o);
+    if (r.success() && r.plan && r.verification && r.verification->valid) return r.plan;
+  }
+  return std::nullopt;
+}
+
+DecompositionOutcome SolveByDecomposition(const Problem& pb, const Decomposition& d,
+                                          const Synthesizer::Options& options, double time_limit,
+                                          const std::function<void(const Synthesizer::Iteration&)>& progress) {
+  const Clock::time_point start = Clock::now();
+  DecompositionOutcome out;
+  out.groups = d.groups();
+  const int k = d.groups();
+  std::vector<Problem> subs;
+  for (int g = 0; g < k; ++g) subs.push_back(GroupProblem(pb, d, g));
+  Synthesizer::Statistics total;
+  std::set<std::string> stages;
+  auto add = [&](const Synthesizer::Statistics& s) {
+    total.bound = std::max(total.bound, s.bound);
+    total.iterations += s.iterations;
+    total.blocked += s.blocked;
+    total.tree_nodes += s.tree_nodes;
+    total.bmc_seconds += s.bmc_seconds;
+    total.emptiness_seconds += s.emptiness_seconds;
+    total.proof_thread_seconds += s.proof_thread_seconds;
+    total.search_seconds += s.search_seconds;
+    total.convex_seconds += s.convex_seconds;
+    total.convex_plans += s.convex_plans;
+    total.convex_lp_solves += s.convex_lp_solves;
+    total.convex_blocked += s.convex_blocked;
+    total.refinements += s.refinements;
+    total.restarts += s.restarts;
+    total.retried_paths += s.retried_paths;
+    if (!s.stage.empty()) stages.insert(s.stage);
+  };
+  auto group_name = [&](int g) {
+    const std::vector<std::string>& names = subs[g].system.state_names;
+    return "group " + std::to_string(g + 1) + " (" + names.front() + ".." + names.back() + ")";
+  };
+  std::vector<Plan> plans;
+  std::vector<std::optional<AbstractPath>> paths;
+  for (int g = 0; g < k; ++g) {
+    const double remaining = time_limit - Since(start);
+    if (remaining < 0.05 || (options.stop && options.stop->load())) {
+      out.note = "decomposition: out of time before " + group_name(g);
+      return out;
+    }
+    // Each group may take twice its fair share of what is left (a later group gets what an
+    // earlier one did not use).
+    Synthesizer::Options o = options;
+    o.decompose = false;
+    o.time_limit = std::min(remaining, 2.0 * remaining / (k - g));
+    Synthesizer sy(subs[g], o);
+    if (progress)
+      sy.set_progress([&, g](const Synthesizer::Iteration& it) {
+        Synthesizer::Iteration copy = it;
+        copy.path = group_name(g) + ": " + it.path;
+        progress(copy);
+      });
+    Synthesizer::Result r = sy.Solve();
+    add(r.statistics);
+    if (r.status == Synthesizer::Status::kInfeasible) {
+      // A proof for the whole (decomposition.h): the group's part is a conjunct.
+      Synthesizer::Result res;
+      res.status = Synthesizer::Status::kInfeasible;
+      res.message = group_name(g) + ": " + r.message;
+      res.proof = r.proof;
+      res.proof_detail = group_name(g) + ": " + r.proof_detail;
+      res.statistics = total;
+      res.statistics.decomposition_groups = k;
+      res.statistics.decomposed = true;
+      out.result = std::move(res);
+      return out;
+    }
+    if (!r.success()) {
+      out.note = "decomposition: " + group_name(g) + ": " + r.message;
+      return out;
+    }
+    plans.push_back(*r.plan);
+    paths.push_back(r.path);
+  }
+  std::string why;
+  constexpr int kMaxLoop = 2000;
+  const Retimer retime = [&](int g, int loop_length) -> std::optional<Plan> {
+    if (!paths[g]) return std::nullopt;
+    const double budget = std::max(0.05, time_limit - Since(start));
+    return RetimeLoop(subs[g], *paths[g], plans[g], loop_length, std::min(budget, 5.0));
+  };
+  std::optional<Plan> plan = CombinePlans(pb, d, subs, plans, kMaxLoop, retime, &why);
+  if (!plan) {
+    out.note = "decomposition: " + why;
+    return out;
+  }
+  const VerifyResult v = VerifyPlan(pb, *plan);
+  if (!v.valid) {
+    out.note = "decomposition: the combined plan does not verify (" + v.message + ")";
+    return out;
+  }
+  Synthesizer::Result res;
+  res.status = Synthesizer::Status::kFeasible;
+  res.message = "plan combined from " + std::to_string(k) + " groups and verified: " + v.message;
+  res.plan = std::move(plan);
+  res.statistics = total;
+  for (const std::string& s : stages) res.statistics.stage += (res.statistics.stage.empty() ? "" : "+") + s;
+  res.statistics.decomposition_groups = k;
+  res.statistics.decomposed = true;
+  out.result = std::move(res);
+  return out;
+}
+
+}  // namespace idprtl::internal

@@ -1,0 +1,254 @@
+// Decomposition of independent robots (src/synthesis/decomposition.h): the block detection,
+// the group sub-problems, the combination in time, and solves of teams whose joint search
+// fails within a small limit.
+#include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
+
+#include "idprtl/spec.h"
+#include "idprtl/synthesis.h"
+#include "idprtl/verify.h"
+#include "synthesis/decomposition.h"
+#include "test_util.h"
+
+namespace idprtl {
+namespace {
+
+using internal::CombinePlans;
+using internal::Decomposition;
+using internal::DetectDecomposition;
+using internal::GroupProblem;
+using testing::SourcePath;
+using testing::SpecFromText;
+
+// Two 1-D double integrators (x1, v1) and (x2, v2); `noise` and `formula` and `covariance`
+// are filled in by each test.
+std::string TwoRobots(const std::string& noise, const std::string& formula,
+                      const std::string& covariance = "{diagonal: [0.01, 0.001, 0.01, 0.001]}",
+                      const std::string& extra_predicates = "") {
+  return R"(name: two
+system:
+  states: [x1, v1, x2, v2]
+  inputs: [a1, a2]
+  dt: 0.25
+  A: [[1, 0.25, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0.25], [0, 0, 0, 1]]
+  B: [[0.03125, 0], [0.25, 0], [0, 0.03125], [0, 0.25]]
+  C: [[1, 0, 0, 0], [0, 0, 1, 0]]
+  disturbance: {diagonal: [0.0001, 0.0004, 0.0001, 0.0004]}
+  noise: )" + noise + R"(
+  input_bounds: {lower: [-1, -1], upper: [1, 1]}
+  state_bounds: {lower: [0, -1.5, 0, -1.5], upper: [10, 1.5, 10, 1.5]}
+initial:
+  mean: [1, 0, 1, 0]
+  covariance: )" + covariance + R"(
+predicates:
+  goal1: {box: {x1: [4, 5]}}
+  goal2: {box: {x2: [6, 7]}}
+  apart: {h: [1, 0, -1, 0], a: 3}
+)" + extra_predicates + "formula: \"" + formula + "\"\n";
+}
+
+TEST(DecompositionDetect, IndependentRobotsFormGroupsWithTheirConjuncts) {
+  const Problem pb = SpecFromText(TwoRobots("{diagonal: [\"0.01 + 0.1 * (x1 - 4)^2\", \"0.02\"]}",
+                                            "F goal1 & G F goal2"));
+  const Decomposition d = DetectDecomposition(pb);
+  ASSERT_TRUE(d.decomposable()) << d.why_not;
+  ASSERT_EQ(d.groups(), 2);
+  EXPECT_EQ(d.states[0], (std::vector<int>{0, 1}));
+  EXPECT_EQ(d.states[1], (std::vector<int>{2, 3}));
+  EXPECT_EQ(d.inputs[1], (std::vector<int>{1}));
+  EXPECT_EQ(d.outputs[1], (std::vector<int>{1}));
+  EXPECT_EQ(d.coupling(), 0);
+  ASSERT_EQ(d.conjuncts.size(), 2u);
+  EXPECT_EQ(d.conjuncts[0].group, 0);
+  EXPECT_EQ(d.conjuncts[1].group, 1);
+
+  // The sub-problem of the second robot: its states, noise, bounds and formula.
+  const Problem sub = GroupProblem(pb, d, 1);
+  EXPECT_EQ(sub.system.state_names, (std::vector<std::string>{"x2", "v2"}));
+  EXPECT_EQ(sub.system.n(), 2);
+  EXPECT_EQ(sub.system.m(), 1);
+  EXPECT_EQ(sub.system.noise.expressions(), (std::vector<std::string>{"0.02"}));
+  EXPECT_DOUBLE_EQ(sub.system.noise.Evaluate(sub.initial.mean)(0, 0), 0.02);
+  EXPECT_EQ(sub.ReadableFormula(), "G F goal2");
+  EXPECT_EQ(sub.predicates.size(), 1u);
+  // The first robot's noise stays an expression over its own state.
+  const Problem first = GroupProblem(pb, d, 0);
+  EXPECT_TRUE(first.system.noise.state_dependent());
+  Eigen::VectorXd at(2);
+  at << 5, 0;
+  EXPECT_NEAR(first.system.noise.Evaluate(at)(0, 0), 0.11, 1e-12);
+}
+
+TEST(DecompositionDetect, ANoiseTermOverAnotherRobotCouplesThem) {
+  // Robot 1's measurement noise reads robot 2's position: one block.
+  const Problem pb = SpecFromText(TwoRobots("{diagonal: [\"0.01 + 0.1 * (x2 - 4)^2\", \"0.02\"]}",
+                                            "F goal1 & G F goal2"));
+  EXPECT_EQ(pb.system.noise.ExpressionStates(0), (std::vector<int>{2}));
+  const Decomposition d = DetectDecomposition(pb);
+  EXPECT_FALSE(d.decomposable());
+  EXPECT_EQ(d.groups(), 1);
+}
+
+TEST(DecompositionDetect, CorrelatedNoiseOrInitialCovarianceCouple) {
+  const Problem w = SpecFromText(TwoRobots("[[0.01, 0.001], [0.001, 0.02]]", "F goal1 & G F goal2"));
+  EXPECT_FALSE(DetectDecomposition(w).decomposable());
+  const Problem s0 = SpecFromText(TwoRobots(
+      "{diagonal: [0.01, 0.02]}", "F goal1 & G F goal2",
+      "[[0.01, 0, 0.001, 0], [0, 0.001, 0, 0], [0.001, 0, 0.01, 0], [0, 0, 0, 0.001]]"));
+  EXPECT_FALSE(DetectDecomposition(s0).decomposable());
+}
+
+TEST(DecompositionDetect, AnAtomOverTwoRobotsIsACouplingConjunct) {
+  const Problem pb = SpecFromText(TwoRobots("{diagonal: [0.01, 0.02]}", "F goal1 & G (F goal2 & apart)"));
+  const Decomposition d = DetectDecomposition(pb);
+  ASSERT_TRUE(d.decomposable()) << d.why_not;
+  EXPECT_EQ(d.coupling(), 1);
+  // G (F goal2 & apart) splits under G into G F goal2 (robot 2) and G apart (coupling).
+  ASSERT_EQ(d.conjuncts.size(), 3u);
+  EXPECT_EQ(d.conjuncts[1].group, 1);
+  EXPECT_TRUE(d.conjuncts[1].under_g);
+  EXPECT_EQ(d.conjuncts[2].group, -1);
+  EXPECT_EQ(GroupProblem(pb, d, 1).ReadableFormula(), "G F goal2");
+}
+
+TEST(DecompositionDetect, AJointTaskDoesNotSplit) {
+  // A disjunction over both robots is one coupling conjunct; the groups still plan alone.
+  const Problem pb = SpecFromText(TwoRobots("{diagonal: [0.01, 0.02]}", "F goal1 | F goal2"));
+  const Decomposition d = DetectDecomposition(pb);
+  ASSERT_TRUE(d.decomposable());
+  EXPECT_EQ(d.coupling(), 1);
+  EXPECT_EQ(d.conjuncts.size(), 1u);
+}
+
+TEST(DecompositionCombine, LoopsUnrollToTheirLcmAndPrefixesAlign) {
+  const Problem pb = SpecFromText(TwoRobots("{diagonal: [0.01, 0.02]}", "G F goal1 & G F goal2"));
+  const Decomposition d = DetectDecomposition(pb);
+  ASSERT_EQ(d.groups(), 2);
+  const std::vector<Problem> subs{GroupProblem(pb, d, 0), GroupProblem(pb, d, 1)};
+  // Hand-made lassos over the inputs alone (CombinePlans does not need them to verify unless it
+  // pads): robot 1 loop of 2 steps after a prefix of 1, robot 2 loop of 3 after a prefix of 4.
+  auto u = [](double a) { return Eigen::VectorXd::Constant(1, a); };
+  Plan p1, p2;
+  p1.inputs = {u(0.5), u(1), u(-1)};
+  p1.loop_start = 1;
+  p2.inputs = {u(0.1), u(0.2), u(0.3), u(0.4), u(1), u(0), u(-1)};
+  p2.loop_start = 4;
+  std::string why;
+  const std::optional<Plan> c = CombinePlans(pb, d, subs, {p1, p2}, 100, nullptr, &why);
+  ASSERT_TRUE(c) << why;
+  EXPECT_EQ(*c->loop_start, 4);
+  ASSERT_EQ(c->steps(), 4 + 6);  // prefix 4, loop lcm(2, 3) = 6
+  const std::vector<double> robot1{0.5, 1, -1, 1, -1, 1, -1, 1, -1, 1};
+  const std::vector<double> robot2{0.1, 0.2, 0.3, 0.4, 1, 0, -1, 1, 0, -1};
+  for (int t = 0; t < c->steps(); ++t) {
+    EXPECT_EQ(c->inputs[t](0), robot1[t]) << t;
+    EXPECT_EQ(c->inputs[t](1), robot2[t]) << t;
+  }
+}
+
+// The beacon-detour team of three robots (benchmarks/specs/teams, scripts/make_beacon_team_specs.py).
+Problem BeaconTeam3() { return LoadSpec(SourcePath("benchmarks/specs/teams/beacon_team_3_layout0.yaml")); }
+
+TEST(DecompositionSolve, BeaconTeamDetectsThreeRobots) {
+  const Problem pb = BeaconTeam3();
+  const Decomposition d = DetectDecomposition(pb);
+  ASSERT_TRUE(d.decomposable()) << d.why_not;
+  ASSERT_EQ(d.groups(), 3);
+  for (int g = 0; g < 3; ++g) {
+    EXPECT_EQ(d.states[g].size(), 4u);
+    EXPECT_EQ(d.inputs[g].size(), 2u);
+    const std::string r = std::to_string(g + 1);
+    EXPECT_EQ(GroupProblem(pb, d, g).ReadableFormula(), "G !wall" + r + " & F target" + r);
+  }
+  EXPECT_EQ(d.coupling(), 0);
+}
+
+TEST(DecompositionSolve, BeaconTeamFailsJointlyAndSolvesByGroups) {
+  const Problem pb = BeaconTeam3();
+  Synthesizer::Options o;
+  o.seed = 1;
+  o.time_limit = 8;
+  o.threads = 2;
+  o.decompose = false;
+  const Synthesizer::Result joint = Synthesizer(pb, o).Solve();
+  EXPECT_FALSE(joint.success()) << joint.BriefReport();
+
+  o.decompose = true;
+  o.time_limit = 40;  // a bound, not a target: the solve ends when the groups are planned
+  const Synthesizer::Result r = Synthesizer(pb, o).Solve();
+  ASSERT_TRUE(r.success()) << r.message;
+  EXPECT_EQ(r.statistics.decomposition_groups, 3);
+  EXPECT_TRUE(r.statistics.decomposed);
+  ASSERT_TRUE(r.plan);
+  const VerifyResult v = VerifyPlan(pb, *r.plan);
+  EXPECT_TRUE(v.valid) << v.message;
+  const PlanFile f = r.ToPlanFile(pb);
+  EXPECT_EQ(f.stats.decomposition_groups, 3);
+  EXPECT_NE(PlanFileToJson(f).find("\"decomposition_groups\": 3"), std::string::npos);
+
+  // Same seed, same plan.
+  const Synthesizer::Result again = Synthesizer(pb, o).Solve();
+  ASSERT_TRUE(again.success());
+  ASSERT_EQ(again.plan->steps(), r.plan->steps());
+  for (int t = 0; t < r.plan->steps(); ++t) EXPECT_EQ(again.plan->inputs[t], r.plan->inputs[t]) << t;
+}
+
+TEST(DecompositionSolve, PatrolsCombineAndVerify) {
+  const Problem pb = LoadSpec(SourcePath("benchmarks/specs/patrol/patrol_5_layout0.yaml"));
+  Synthesizer::Options o;
+  o.seed = 2;
+  o.time_limit = 30;
+  o.threads = 2;
+  const Synthesizer::Result r = Synthesizer(pb, o).Solve();
+  ASSERT_TRUE(r.success()) << r.message;
+  EXPECT_TRUE(r.statistics.decomposed);
+  EXPECT_EQ(r.statistics.decomposition_groups, 5);
+  EXPECT_TRUE(VerifyPlan(pb, *r.plan).valid);
+}
+
+TEST(DecompositionSolve, AGroupWithoutPlansProvesTheWholeInfeasible) {
+  // Robot 2 must reach goal2 (x2 in [6, 7]) and stay in low2 (x2 in [0, 4]): its abstraction
+  // is empty, a proof for the conjunction (decomposition.h).
+  const Problem pb = SpecFromText(TwoRobots("{diagonal: [0.01, 0.02]}", "F goal1 & G low2 & F goal2",
+                                            "{diagonal: [0.01, 0.001, 0.01, 0.001]}",
+                                            "  low2: {box: {x2: [0, 4]}}\n"));
+  Synthesizer::Options o;
+  o.time_limit = 20;
+  o.threads = 1;
+  const Synthesizer::Result r = Synthesizer(pb, o).Solve();
+  ASSERT_EQ(r.status, Synthesizer::Status::kInfeasible) << r.message;
+  EXPECT_TRUE(r.statistics.decomposed);
+  EXPECT_EQ(r.proof, "abstraction-empty");
+  EXPECT_NE(r.proof_detail.find("group 2"), std::string::npos) << r.proof_detail;
+}
+
+TEST(DecompositionSolve, CouplingViolationsFallBackToTheJointSolve) {
+  // Each robot alone parks in its goal; `apart` (x1 - x2 < 3) holds along the combined plan,
+  // which verifies. With `near` (x2 - x1 < 0.5) it cannot hold with both in their goals
+  // (x2 - x1 >= 1): the combined plan fails, and the joint solve runs in the time left.
+  const Problem pb = SpecFromText(TwoRobots("{diagonal: [0.01, 0.02]}", "F G goal1 & F G goal2 & G apart"));
+  Synthesizer::Options o;
+  o.seed = 1;
+  o.time_limit = 20;
+  o.threads = 1;
+  const Synthesizer::Result r = Synthesizer(pb, o).Solve();
+  ASSERT_TRUE(r.success()) << r.message;
+  EXPECT_TRUE(r.statistics.decomposed);
+  EXPECT_EQ(r.statistics.decomposition_groups, 2);
+  EXPECT_TRUE(VerifyPlan(pb, *r.plan).valid);
+
+  const Problem near = SpecFromText(TwoRobots("{diagonal: [0.01, 0.02]}", "F G goal1 & F G goal2 & F G near",
+                                              "{diagonal: [0.01, 0.001, 0.01, 0.001]}",
+                                              "  near: {h: [-1, 0, 1, 0], a: 0.5}\n"));
+  o.time_limit = 3;
+  const Synthesizer::Result f = Synthesizer(near, o).Solve();
+  EXPECT_FALSE(f.success());
+  EXPECT_EQ(f.statistics.decomposition_groups, 2);
+  EXPECT_FALSE(f.statistics.decomposed);
+  EXPECT_NE(f.message.find("decomposition: the combined plan does not verify"), std::string::npos) << f.message;
+}
+
+}  // namespace
+}  // namespace idprtl
