@@ -113,17 +113,28 @@ std::optional<Plan> CombinePlans(const Problem& pb, const Decomposition& d, cons
   long long L = all;
   if (all > max_loop || all > 4LL * longest) {
     const std::vector<Lasso> unaligned = lassos;
-    L = longest;
+    // The common length: the 5-smooth number (many divisors) between the longest loop and twice
+    // it with the fewest steps added to bring every loop to a divisor of it (ties: the shorter).
+    auto target_of = [](long long length, int len) {
+      for (long long dv = len; dv <= length; ++dv)
+        if (length % dv == 0) return static_cast<int>(dv);
+      return static_cast<int>(length);
+    };
+    long long best_added = -1;
+    for (long long c = longest; c <= 2LL * longest && c <= max_loop; ++c) {
+      long long r = c;
+      for (int f : {2, 3, 5})
+        while (r % f == 0) r /= f;
+      if (r != 1 && c != longest) continue;
+      long long added = 0;
+      for (const Lasso& lasso : lassos) added += target_of(c, lasso.length()) - lasso.length();
+      if (best_added < 0 || added < best_added) best_added = added, L = c;
+    }
     std::string fail;
     for (int g = 0; g < k && fail.empty(); ++g) {
       const int len = lassos[g].length();
       if (L % len == 0) continue;
-      int target = static_cast<int>(L);
-      for (int dv = len; dv <= L; ++dv)
-        if (L % dv == 0) {
-          target = dv;
-          break;
-        }
+      const int target = target_of(L, len);
       bool aligned = false;
       constexpr size_t kHoverCandidates = 6;
       for (size_t c = 0; c < rests[g].size() && c < kHoverCandidates && !aligned; ++c) {
@@ -179,28 +190,38 @@ std::optional<Plan> CombinePlans(const Problem& pb, const Decomposition& d, cons
 std::optional<Plan> RetimeLoop(const Problem& sub, const AbstractPath& path, const Plan& plan, int loop_length,
                                double time_budget) {
   if (!path.loop || !plan.loop_start || plan.cells.size() != plan.inputs.size() + 1) return std::nullopt;
-  std::vector<int> durations(path.size(), 0);
-  for (size_t t = 0; t < plan.inputs.size(); ++t) {
+  const int H = plan.steps(), l = *plan.loop_start;
+  // The plan's runs of cells, prefix and loop apart (a search's loop may close inside a cell, so
+  // the runs, not the path's cells, are the LP's cells), and their durations.
+  AbstractPath runs;
+  runs.bound = path.bound;
+  std::vector<int> durations;
+  for (int t = 0; t < H; ++t) {
     const int c = plan.cells[t];
     if (c < 0 || c >= path.size()) return std::nullopt;
-    ++durations[c];
+    if (t == l) runs.loop = runs.size();
+    if (t == l || t == 0 || c != plan.cells[t - 1]) {
+      runs.required.push_back(path.required[c]);
+      runs.labels.push_back(path.labels[c]);
+      durations.push_back(0);
+    }
+    ++durations.back();
   }
-  int loop = 0, longest = *path.loop;
-  for (int j = *path.loop; j < path.size(); ++j) {
+  if (!runs.loop) return std::nullopt;
+  int loop = 0, longest = *runs.loop;
+  for (int j = *runs.loop; j < runs.size(); ++j) {
     loop += durations[j];
     if (durations[j] > durations[longest]) longest = j;
   }
-  for (int d : durations)
-    if (d < 1) return std::nullopt;
   const int extra = loop_length - loop;
   if (extra < 0) return std::nullopt;
   if (extra == 0) return plan;
   std::vector<std::vector<int>> variants;
   {
-    // Spread in proportion to the cells' durations (the remainder to the longest cell).
+    // Spread in proportion to the runs' durations (the remainder to the longest run).
     std::vector<int> d = durations;
     int given = 0;
-    for (int j = *path.loop; j < path.size(); ++j) {
+    for (int j = *runs.loop; j < runs.size(); ++j) {
       const int add = static_cast<int>(static_cast<long long>(extra) * durations[j] / loop);
       d[j] += add;
       given += add;
@@ -217,7 +238,7 @@ std::optional<Plan> RetimeLoop(const Problem& sub, const AbstractPath& path, con
   ConvexStage::Options o;
   o.time_budget = time_budget;
   for (const std::vector<int>& d : variants) {
-    ConvexStage::Result r = stage.SolveWithDurations(path, d, o);
+    ConvexStage::Result r = stage.SolveWithDurations(runs, d, o);
     if (r.success() && r.plan && r.verification && r.verification->valid) return r.plan;
   }
   return std::nullopt;

@@ -153,6 +153,14 @@ Synthesizer::Result Synthesizer::Solve() {
       }
       decomposition_note = o.note;
       options_.time_limit = std::max(0.01, time_limit - Since(start));
+      if (progress_) {
+        // The reason of the fallback, as a progress line of its own.
+        Iteration it;
+        it.path = "decomposition into " + std::to_string(groups) + " groups";
+        it.outcome = decomposition_note + "; the joint solve follows";
+        it.elapsed = Since(start);
+        progress_(it);
+      }
     }
   }
   try {
