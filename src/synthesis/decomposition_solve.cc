@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdint>
 #include <numeric>
 #include <optional>
 #include <set>
@@ -286,19 +287,30 @@ DecompositionOutcome SolveByDecomposition(const Problem& pb, const Decomposition
       return out;
     }
     // Each group may take twice its fair share of what is left (a later group gets what an
-    // earlier one did not use).
-    Synthesizer::Options o = options;
-    o.decompose = false;
-    o.time_limit = std::min(remaining, 2.0 * remaining / (k - g));
-    Synthesizer sy(subs[g], o);
-    if (progress)
-      sy.set_progress([&, g](const Synthesizer::Iteration& it) {
-        Synthesizer::Iteration copy = it;
-        copy.path = group_name(g) + ": " + it.path;
-        progress(copy);
-      });
-    Synthesizer::Result r = sy.Solve();
-    add(r.statistics);
+    // earlier one did not use). Within it, attempts with other seeds in rounds of 4, 8, 16, ...
+    // seconds: a group's search time is heavy-tailed in the seed (a robot alone: 1-4 s on most
+    // seeds, a minute on some), so a fresh seed soon beats a long wait on one.
+    const double group_budget = std::min(remaining, 2.0 * remaining / (k - g));
+    const Clock::time_point group_start = Clock::now();
+    Synthesizer::Result r;
+    for (int attempt = 0;; ++attempt) {
+      const double left = group_budget - Since(group_start);
+      if (attempt > 0 && (left < 0.5 || (options.stop && options.stop->load()))) break;
+      Synthesizer::Options o = options;
+      o.decompose = false;
+      o.seed = options.seed + 1000003ULL * static_cast<std::uint64_t>(attempt);
+      o.time_limit = std::max(0.05, std::min(left, 4.0 * static_cast<double>(1LL << std::min(attempt, 20))));
+      Synthesizer sy(subs[g], o);
+      if (progress)
+        sy.set_progress([&, g, attempt](const Synthesizer::Iteration& it) {
+          Synthesizer::Iteration copy = it;
+          copy.path = group_name(g) + (attempt ? " (seed " + std::to_string(o.seed) + ")" : "") + ": " + it.path;
+          progress(copy);
+        });
+      r = sy.Solve();
+      add(r.statistics);
+      if (r.status != Synthesizer::Status::kUnknown) break;
+    }
     if (r.status == Synthesizer::Status::kInfeasible) {
       // A proof for the whole (decomposition.h): the group's part is a conjunct.
       Synthesizer::Result res;
