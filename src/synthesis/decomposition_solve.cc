@@ -114,50 +114,58 @@ std::optional<Plan> CombinePlans(const Problem& pb, const Decomposition& d, cons
   long long L = all;
   if (all > max_loop || all > 4LL * longest) {
     const std::vector<Lasso> unaligned = lassos;
-    // The common length: the 5-smooth number (many divisors) between the longest loop and twice
-    // it with the fewest steps added to bring every loop to a divisor of it (ties: the shorter).
+    // The common length: the longest loop, or a 5-smooth number (many divisors) up to 4 times
+    // it; tried in order of the fewest steps added to bring every loop to a divisor of it (ties:
+    // the shorter), at most kLengthsTried of them.
     auto target_of = [](long long length, int len) {
       for (long long dv = len; dv <= length; ++dv)
         if (length % dv == 0) return static_cast<int>(dv);
       return static_cast<int>(length);
     };
-    long long best_added = -1;
-    for (long long c = longest; c <= 2LL * longest && c <= max_loop; ++c) {
+    std::vector<std::pair<long long, long long>> candidates;  // (steps added, length)
+    for (long long c = longest; c <= 4LL * longest && c <= max_loop; ++c) {
       long long r = c;
       for (int f : {2, 3, 5})
         while (r % f == 0) r /= f;
       if (r != 1 && c != longest) continue;
       long long added = 0;
       for (const Lasso& lasso : lassos) added += target_of(c, lasso.length()) - lasso.length();
-      if (best_added < 0 || added < best_added) best_added = added, L = c;
+      candidates.emplace_back(added, c);
     }
-    std::string fail;
-    for (int g = 0; g < k && fail.empty(); ++g) {
-      const int len = lassos[g].length();
-      if (L % len == 0) continue;
-      const int target = target_of(L, len);
-      bool aligned = false;
-      constexpr size_t kHoverCandidates = 6;
-      for (size_t c = 0; c < rests[g].size() && c < kHoverCandidates && !aligned; ++c) {
-        Lasso candidate = InsertHover(lassos[g], rests[g][c].first, rests[g][c].second, target - len);
-        if (Verifies(subs[g], candidate)) {
-          lassos[g] = std::move(candidate);
-          aligned = true;
-        }
-      }
-      if (!aligned && retime) {
-        std::optional<Plan> retimed = retime(g, target);
-        if (retimed && retimed->loop_start) {
-          Lasso candidate{retimed->inputs, *retimed->loop_start};
-          if (candidate.length() == target) {
+    std::sort(candidates.begin(), candidates.end());
+    constexpr size_t kLengthsTried = 4;
+    std::string fail = "no common loop length up to " + std::to_string(max_loop);
+    for (size_t ci = 0; ci < candidates.size() && ci < kLengthsTried && !fail.empty(); ++ci) {
+      L = candidates[ci].second;
+      lassos = unaligned;
+      fail.clear();
+      for (int g = 0; g < k && fail.empty(); ++g) {
+        const int len = lassos[g].length();
+        if (L % len == 0) continue;
+        const int target = target_of(L, len);
+        bool aligned = false;
+        constexpr size_t kHoverCandidates = 6;
+        for (size_t c = 0; c < rests[g].size() && c < kHoverCandidates && !aligned; ++c) {
+          Lasso candidate = InsertHover(lassos[g], rests[g][c].first, rests[g][c].second, target - len);
+          if (Verifies(subs[g], candidate)) {
             lassos[g] = std::move(candidate);
             aligned = true;
           }
         }
+        if (!aligned && retime) {
+          std::optional<Plan> retimed = retime(g, target);
+          if (retimed && retimed->loop_start) {
+            Lasso candidate{retimed->inputs, *retimed->loop_start};
+            if (candidate.length() == target) {
+              lassos[g] = std::move(candidate);
+              aligned = true;
+            }
+          }
+        }
+        if (!aligned)
+          fail = "group " + std::to_string(g + 1) + "'s loop of " + std::to_string(len) + " steps could not be brought to " +
+                 std::to_string(target) + " (" + std::to_string(rests[g].size()) + " places to hover; retimed: no plan)";
       }
-      if (!aligned)
-        fail = "group " + std::to_string(g + 1) + "'s loop of " + std::to_string(len) + " steps could not be brought to " +
-               std::to_string(target) + " (" + std::to_string(rests[g].size()) + " places to hover; retimed: no plan)";
     }
     if (!fail.empty()) {
       if (all > max_loop) {
@@ -332,7 +340,10 @@ DecompositionOutcome SolveByDecomposition(const Problem& pb, const Decomposition
     paths.push_back(r.path);
   }
   std::string why;
-  constexpr int kMaxLoop = 2000;
+  // The longest common loop: every step of it costs the verifier (and the plan file) a joint
+  // n x n covariance per lap, so the limit falls with n^3 (2000 steps at 128 states, 50000 at 20).
+  const double n = pb.system.n();
+  const int kMaxLoop = static_cast<int>(std::clamp(4e8 / (n * n * n), 2000.0, 50000.0));
   const Retimer retime = [&](int g, int loop_length) -> std::optional<Plan> {
     if (!paths[g]) return std::nullopt;
     const double budget = std::max(0.05, time_limit - Since(start));
