@@ -11,6 +11,7 @@ With --separation d (issue 23) the robots interact: G over every pair i < j of
 in the max norm, one G over the conjunction of the pairs (4^pairs disjuncts in DNF). The starts
 are then redrawn (the robot's layout from a further draw) until every pair of starts is at
 least 2 d + 0.3 apart in the max norm; without --separation the specs are as before.
+  scripts/make_patrol_specs.py --all benchmarks/specs/patrol --sizes 12,16,24,32 --layouts 0,3,4
 
 Every robot has its own states (px_i, py_i, vx_i, vy_i) and inputs (ax_i, ay_i) with the example
 suite's double integrator (dt 0.25, |a| <= 1, positions in [0, 10], |v| <= 1.5) and constant
@@ -21,6 +22,8 @@ o_i: a box across the segment between them; start) is drawn from a random genera
 benchmarks were looked at while building; layouts 1 and 2 were held out in the first round and
 looked at (profiled) in the second; layouts 3 and 4 were generated before the second round's changes
 and held out (never run or looked at until the final measurement).
+Issue 23 added 12, 16, 24 and 32 robots (up to 128 states) with --sizes, layouts 0 (tuned on
+while building the decomposition, src/synthesis/decomposition.h) and 3, 4 (held out).
 """
 import argparse
 import os
