@@ -4,8 +4,13 @@
 // Grammar and semantics: ../shared/contracts/spec-format.md. After parsing, `!` appears only
 // on atoms (probabilistic negation), `F f` is `true U f`, `G f` is `false R f`, `f -> g` is
 // `!f | g`. Nodes are stored children first, so a pass in index order is bottom-up.
+//
+// Time bounds (spec v1.2): a U or R node carries an interval [lo, hi] of steps; the
+// unbounded operators of v1.1 are [0, kInfiniteBound], so a v1.1 formula has exactly the
+// nodes it had before. F[a,b] f is `true U[a,b] f`, G[a,b] f is `false R[a,b] f`.
 
 #include <functional>
+#include <limits>
 #include <map>
 #include <string>
 #include <vector>
@@ -13,6 +18,11 @@
 namespace idprtl {
 
 enum class NodeKind { kTrue, kFalse, kLiteral, kAnd, kOr, kUntil, kRelease };
+
+/// The upper bound of an unbounded interval ([a, inf]).
+inline constexpr int kInfiniteBound = std::numeric_limits<int>::max();
+/// The largest finite bound a formula may name (spec v1.2).
+inline constexpr int kMaxTimeBound = 1000000;
 
 /// An atom (index into Problem::atoms) or its probabilistic negation.
 struct Literal {
@@ -27,6 +37,10 @@ struct FormulaNode {
   int left = -1;   // first operand (kAnd, kOr, kUntil, kRelease)
   int right = -1;  // second operand
   Literal literal;  // kLiteral only
+  int lo = 0;                 // kUntil / kRelease: the interval [lo, hi] of steps
+  int hi = kInfiniteBound;    // kInfiniteBound: unbounded above
+  /// True iff a U / R node has an interval other than [0, inf] (not stutter-invariant).
+  bool timed() const { return lo != 0 || hi != kInfiniteBound; }
 };
 
 /// An NNF formula: nodes in topological order (children before parents) and a root.
@@ -41,8 +55,8 @@ class Formula {
   int Lit(Literal literal);
   int And(int a, int b);
   int Or(int a, int b);
-  int Until(int a, int b);
-  int Release(int a, int b);
+  int Until(int a, int b, int lo = 0, int hi = kInfiniteBound);
+  int Release(int a, int b, int lo = 0, int hi = kInfiniteBound);
   void set_root(int root) { root_ = root; }
 
   int root() const { return root_; }
@@ -52,6 +66,19 @@ class Formula {
 
   /// True iff the subformula at `node` has no U or R.
   bool IsPropositional(int node) const { return propositional_[node]; }
+
+  /// True iff a node reachable from the root has a time bound (FormulaNode::timed).
+  bool IsTimed() const;
+
+  /// The untimed formula that this one implies (docs/discrete_layer.md, "Time bounds"):
+  /// every timed node reachable from the root is replaced, bottom-up, by
+  ///   f U[a,b] g -> f U g,  F[a,b] f -> F f (the same rule, f = true),
+  ///   f R[a,b] g -> F (f | g)  (G[a,b] g -> F g, since f = false),
+  /// so any run that satisfies this formula at a position satisfies the result there. The
+  /// result keeps every node of this formula at its index (new nodes are appended and the
+  /// root moved), so node indices held elsewhere (predicates) stay valid; without time bounds
+  /// it is an identical copy.
+  Formula Untimed() const;
 
   /// The state subformulas (paper Def. 3, design/abstraction.md): the maximal propositional
   /// subformulas reachable from the root, in increasing node order.
@@ -78,13 +105,16 @@ class Formula {
 
   /// Truth of a node when every literal is false (an uncertain belief) at every position: the
   /// all-literals-false sink of ltl.h. For a propositional node its value under that
-  /// valuation; on the constant sequence `f U g` and `f R g` both hold iff `g` does.
+  /// valuation; on the constant sequence `f U g` and `f R g` both hold iff `g` does. A timed
+  /// node is false there: the sink stands for the positions after a plan without loop,
+  /// where a bounded operator finds neither its witness nor its window (spec v1.2).
   bool HoldsWithAllLiteralsFalse(int node) const;
 
   /// Truth of a propositional node under a literal valuation.
   bool EvaluatePropositional(int node, const std::function<bool(const Literal&)>& literal) const;
 
-  /// Text of the subformula at `node`, with `F`/`G` for `true U`/`false R`; atom names
+  /// Text of the subformula at `node`, with `F`/`G` for `true U`/`false R` and a time bound
+  /// as `F[a,b]`, `U[a,inf]` (none for [0, inf], as in v1.1); atom names
   /// from `atom_names` (a negated atom prints as `!name`).
   /// `aliases` (optional) names whole subformulas, e.g. a box predicate's conjunction.
   std::string ToString(int node, const std::vector<std::string>& atom_names,
@@ -97,7 +127,7 @@ class Formula {
   int Add(const FormulaNode& n);
   std::vector<FormulaNode> nodes_;
   std::vector<char> propositional_;
-  std::map<std::tuple<int, int, int, int, int>, int> index_;
+  std::map<std::tuple<int, int, int, int, int, int, int>, int> index_;
   int root_ = -1;
 };
 

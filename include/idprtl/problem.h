@@ -172,4 +172,17 @@ struct Problem {
   int PredicateIndex(const std::string& name) const;
 };
 
+/// The problem with the untimed formula that its timed one implies (Formula::Untimed,
+/// docs/discrete_layer.md "Time bounds"): what the discrete and continuous layers solve for
+/// a spec v1.2 formula. Every run satisfying `problem` satisfies the result, so an empty
+/// abstraction of the result is a proof for `problem`, while a plan for the result must
+/// still be verified on `problem`. Node indices (predicates) stay valid. Without time bounds
+/// an identical copy.
+Problem UntimedProblem(const Problem& problem);
+
+/// Throws std::invalid_argument naming `who` if the formula has time bounds: for the parts of
+/// the discrete layer that read U and R as unbounded (BMC, the emptiness check, the
+/// shortest-run and explicit searches); they take UntimedProblem's formula instead.
+void RequireUntimed(const Problem& problem, const char* who);
+
 }  // namespace idprtl

@@ -199,6 +199,11 @@ class Synthesizer {
  private:
   Result SolveInto(Result* result);  // Solve's body; `result` keeps the statistics when interrupted
 
+  // Time bounds (spec v1.2): the layers work on `problem_`, the untimed formula the timed
+  // one implies (UntimedProblem); a plan is accepted only if VerifyPlan on `given_`, the
+  // exact timed problem, accepts it. Without time bounds both are the problem as given.
+  const Problem& given_;
+  std::unique_ptr<Problem> untimed_;
   const Problem& problem_;
   Options options_;
   int threads_ = 1;  // options_.threads resolved

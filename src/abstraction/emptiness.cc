@@ -535,6 +535,7 @@ std::string CovarianceDetail(const Problem& pb, const EmptinessOptions& opt, con
 }  // namespace
 
 EmptinessResult CheckEmptiness(const Problem& pb, const EmptinessOptions& opt) {
+  RequireUntimed(pb, "the emptiness check");
   const auto start = std::chrono::steady_clock::now();
   const Deadline deadline = Deadline::Make(opt.time_budget_seconds, opt.cpu_budget_seconds, opt.stop);
   using S = EmptinessResult::Status;
@@ -624,6 +625,7 @@ std::vector<std::vector<Literal>> RefinementPieces(const Formula& formula, int n
 }
 
 RefinedWitness FindRefinedWitness(const Problem& pb, Formula* formula, const EmptinessOptions& opt) {
+  RequireUntimed(pb, "the refined emptiness check");
   if (formula->size() < pb.formula.size() || formula->root() != pb.formula.root())
     throw std::invalid_argument("FindRefinedWitness: `formula` is not a copy of the problem's formula");
   const Deadline deadline = Deadline::Make(opt.time_budget_seconds, opt.cpu_budget_seconds, opt.stop);

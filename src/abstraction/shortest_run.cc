@@ -196,6 +196,7 @@ struct Key3Hash {
 }  // namespace
 
 ShortestRunResult ShortestRunBound(const Problem& pb, const ShortestRunOptions& opt) {
+  RequireUntimed(pb, "the shortest-run search");
   const auto start = std::chrono::steady_clock::now();
   ShortestRunResult res;
   const Deadline deadline = Deadline::Make(opt.time_budget_seconds, opt.cpu_budget_seconds, opt.stop);

@@ -260,7 +260,7 @@ struct DiscretePlanner::Impl {
 };
 
 DiscretePlanner::DiscretePlanner(const Problem& problem, const Options& options)
-    : impl_(std::make_unique<Impl>(problem, options)) {}
+    : impl_((RequireUntimed(problem, "the BMC"), std::make_unique<Impl>(problem, options))) {}
 DiscretePlanner::DiscretePlanner(const Problem& problem) : DiscretePlanner(problem, Options()) {}
 DiscretePlanner::~DiscretePlanner() = default;
 
@@ -294,6 +294,7 @@ const DiscretePlanner::Statistics& DiscretePlanner::cumulative_statistics() cons
 }
 
 DiscretePlanner::Result ExplicitFirstPath(const Problem& problem, const DiscretePlanner::Options& options) {
+  RequireUntimed(problem, "the explicit first-path search");
   DiscretePlanner::Impl impl(problem, options);
   const auto t0 = Clock::now();
   std::optional<DiscretePlanner::Result> found = impl.ExplicitFirst();

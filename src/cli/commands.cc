@@ -81,7 +81,14 @@ int Check(const std::string& spec_path, int paths) {
     if (pb.solver.max_bound) bmc.max_bound = *pb.solver.max_bound;
     bmc.initial_bound = std::min(bmc.initial_bound, bmc.max_bound);
     if (pb.solver.time_limit) bmc.time_budget_seconds = *pb.solver.time_limit;
-    o << FormatPaths(pb, FirstPaths(pb, paths, bmc));
+    if (pb.formula.IsTimed()) {
+      // The discrete layer works on the untimed formula the timed one implies.
+      const Problem untimed = UntimedProblem(pb);
+      o << "  discrete paths of the untimed over-approximation: " << untimed.ReadableFormula() << "\n";
+      o << FormatPaths(untimed, FirstPaths(untimed, paths, bmc));
+    } else {
+      o << FormatPaths(pb, FirstPaths(pb, paths, bmc));
+    }
   }
   return 0;
 }

@@ -10,7 +10,7 @@ Formula::Formula() = default;
 
 int Formula::Add(const FormulaNode& n) {
   auto key = std::make_tuple(static_cast<int>(n.kind), n.left, n.right, n.literal.atom,
-                             n.literal.negated ? 1 : 0);
+                             n.literal.negated ? 1 : 0, n.lo, n.hi);
   auto it = index_.find(key);
   if (it != index_.end()) return it->second;
   int id = static_cast<int>(nodes_.size());
@@ -44,16 +44,71 @@ int Formula::Or(int a, int b) {
   return Add({NodeKind::kOr, a, b, {}});
 }
 
-int Formula::Until(int a, int b) {
+int Formula::Until(int a, int b, int lo, int hi) {
   // f U true = true, f U false = false: the constants are left in place otherwise, since
   // `true U f` (F) and `false R f` (G) are the shapes users read.
-  if (nodes_[b].kind == NodeKind::kTrue || nodes_[b].kind == NodeKind::kFalse) return b;
-  return Add({NodeKind::kUntil, a, b, {}});
+  if (lo == 0 && hi == kInfiniteBound) {
+    if (nodes_[b].kind == NodeKind::kTrue || nodes_[b].kind == NodeKind::kFalse) return b;
+    return Add({NodeKind::kUntil, a, b, {}});
+  }
+  // Timed (spec v1.2). Exact at every real position: no witness for `false`; `true` is its
+  // own witness at j = 0; [0,0] asks g at the position itself. F[a,b] true with a > 0 stays:
+  // without a loop it fails where k + a is past the end.
+  if (nodes_[b].kind == NodeKind::kFalse) return b;
+  if (lo == 0 && (hi == 0 || nodes_[b].kind == NodeKind::kTrue)) return b;
+  FormulaNode n{NodeKind::kUntil, a, b, {}};
+  n.lo = lo;
+  n.hi = hi;
+  return Add(n);
 }
 
-int Formula::Release(int a, int b) {
-  if (nodes_[b].kind == NodeKind::kTrue || nodes_[b].kind == NodeKind::kFalse) return b;
-  return Add({NodeKind::kRelease, a, b, {}});
+int Formula::Release(int a, int b, int lo, int hi) {
+  if (lo == 0 && hi == kInfiniteBound) {
+    if (nodes_[b].kind == NodeKind::kTrue || nodes_[b].kind == NodeKind::kFalse) return b;
+    return Add({NodeKind::kRelease, a, b, {}});
+  }
+  // Timed: [0,0] asks g at the position itself; `true R[a,b] g` with a > 0 is released at
+  // the position itself, before its window (and is g when a = 0).
+  if (lo == 0 && hi == 0) return b;
+  if (nodes_[a].kind == NodeKind::kTrue) return lo > 0 ? True() : b;
+  FormulaNode n{NodeKind::kRelease, a, b, {}};
+  n.lo = lo;
+  n.hi = hi;
+  return Add(n);
+}
+
+bool Formula::IsTimed() const {
+  for (int i : Reachable())
+    if (nodes_[i].timed()) return true;
+  return false;
+}
+
+Formula Formula::Untimed() const {
+  Formula out = *this;
+  if (root_ < 0) return out;
+  std::vector<int> to(nodes_.size(), -1);
+  for (int i : Reachable()) {
+    const FormulaNode& n = nodes_[i];
+    const int l = n.left >= 0 ? to[n.left] : -1, r = n.right >= 0 ? to[n.right] : -1;
+    const bool same = l == n.left && r == n.right;
+    switch (n.kind) {
+      case NodeKind::kTrue:
+      case NodeKind::kFalse:
+      case NodeKind::kLiteral: to[i] = i; break;
+      case NodeKind::kAnd: to[i] = same ? i : out.And(l, r); break;
+      case NodeKind::kOr: to[i] = same ? i : out.Or(l, r); break;
+      case NodeKind::kUntil:  // f U[a,b] g -> f U g
+        to[i] = same && !n.timed() ? i : out.Until(l, r);
+        break;
+      case NodeKind::kRelease:
+        if (!n.timed()) to[i] = same ? i : out.Release(l, r);
+        else if (n.lo == 0) to[i] = r;  // j = 0 is in the window: g holds at the position
+        else to[i] = out.Until(out.True(), out.Or(l, r));  // f R[a,b] g -> F (f | g)
+        break;
+    }
+  }
+  out.set_root(to[root_]);
+  return out;
 }
 
 std::vector<int> Formula::Reachable() const {
@@ -165,7 +220,9 @@ bool Formula::HoldsWithAllLiteralsFalse(int node) const {
     case NodeKind::kAnd: return HoldsWithAllLiteralsFalse(n.left) && HoldsWithAllLiteralsFalse(n.right);
     case NodeKind::kOr: return HoldsWithAllLiteralsFalse(n.left) || HoldsWithAllLiteralsFalse(n.right);
     case NodeKind::kUntil:
-    case NodeKind::kRelease: return HoldsWithAllLiteralsFalse(n.right);  // a constant sequence
+    case NodeKind::kRelease:
+      if (n.timed()) return false;  // the sink is past the end: no window there
+      return HoldsWithAllLiteralsFalse(n.right);  // a constant sequence
   }
   return false;
 }
@@ -183,6 +240,11 @@ int Precedence(const std::vector<FormulaNode>& nodes, int id) {
     case NodeKind::kRelease: return 3;
     default: return 4;
   }
+}
+
+std::string IntervalText(const FormulaNode& n) {
+  if (!n.timed()) return "";
+  return "[" + std::to_string(n.lo) + "," + (n.hi == kInfiniteBound ? std::string("inf") : std::to_string(n.hi)) + "]";
 }
 }  // namespace
 
@@ -210,11 +272,11 @@ std::string Formula::ToString(int node, const std::vector<std::string>& names,
     case NodeKind::kAnd: return sub(n.left, 2) + " & " + sub(n.right, 2);
     case NodeKind::kOr: return sub(n.left, 1) + " | " + sub(n.right, 1);
     case NodeKind::kUntil:
-      if (nodes_[n.left].kind == NodeKind::kTrue) return "F " + sub(n.right, 4);
-      return sub(n.left, 4) + " U " + sub(n.right, 3);
+      if (nodes_[n.left].kind == NodeKind::kTrue) return "F" + IntervalText(n) + " " + sub(n.right, 4);
+      return sub(n.left, 4) + " U" + IntervalText(n) + " " + sub(n.right, 3);
     case NodeKind::kRelease:
-      if (nodes_[n.left].kind == NodeKind::kFalse) return "G " + sub(n.right, 4);
-      return sub(n.left, 4) + " R " + sub(n.right, 3);
+      if (nodes_[n.left].kind == NodeKind::kFalse) return "G" + IntervalText(n) + " " + sub(n.right, 4);
+      return sub(n.left, 4) + " R" + IntervalText(n) + " " + sub(n.right, 3);
   }
   return "";
 }
@@ -228,7 +290,7 @@ std::string Formula::ToString(int node, const std::vector<std::string>& names,
 namespace {
 
 struct Token {
-  enum Kind { kName, kLParen, kRParen, kNot, kAnd, kOr, kImplies, kEnd } kind;
+  enum Kind { kName, kLParen, kRParen, kNot, kAnd, kOr, kImplies, kLBracket, kRBracket, kComma, kNumber, kEnd } kind;
   std::string text;
   int column;  // 1-based
 };
@@ -240,6 +302,7 @@ struct SynNode {
   int height = 1;
   std::string name;
   int column = 0;
+  int lo = 0, hi = kInfiniteBound;  // kUntil, kRelease, kF, kG: the time bound
 };
 
 class Parser {
@@ -292,6 +355,9 @@ class Parser {
         case '(': tokens_.push_back({Token::kLParen, "(", col}); ++i; continue;
         case ')': tokens_.push_back({Token::kRParen, ")", col}); ++i; continue;
         case '!': tokens_.push_back({Token::kNot, "!", col}); ++i; continue;
+        case '[': tokens_.push_back({Token::kLBracket, "[", col}); ++i; continue;
+        case ']': tokens_.push_back({Token::kRBracket, "]", col}); ++i; continue;
+        case ',': tokens_.push_back({Token::kComma, ",", col}); ++i; continue;
         case '&': tokens_.push_back({Token::kAnd, "&", col}); ++i; continue;
         case '|': tokens_.push_back({Token::kOr, "|", col}); ++i; continue;
         case '-':
@@ -302,6 +368,21 @@ class Parser {
           }
           break;
         default: break;
+      }
+      // A number (only meaningful as a time bound): sign, digits, fraction, exponent, so that
+      // the interval can say what is wrong with `-3`, `2.5` or `1e3`.
+      if (std::isdigit(c) || c == '.' ||
+          (c == '-' && i + 1 < text_.size() && (std::isdigit((unsigned char)text_[i + 1]) || text_[i + 1] == '.'))) {
+        size_t j = i + 1;
+        while (j < text_.size()) {
+          const unsigned char d = text_[j];
+          const bool exp_sign = (d == '+' || d == '-') && (text_[j - 1] == 'e' || text_[j - 1] == 'E');
+          if (!(std::isalnum(d) || d == '.' || exp_sign)) break;
+          ++j;
+        }
+        tokens_.push_back({Token::kNumber, text_.substr(i, j - i), col});
+        i = j;
+        continue;
       }
       std::string shown = c >= 0x80 ? "non-ASCII character"
                           : c < 0x20 || c == 0x7f ? "non-printable character"
@@ -385,7 +466,7 @@ class Parser {
     return acc;
   }
 
-  // binary := unary (('U' | 'R') binary)?    right associative
+  // binary := unary (('U' | 'R') interval? binary)?    right associative
   int ParseBinary() {
     DepthGuard g(this);
     if (!g.ok) return -1;
@@ -396,14 +477,18 @@ class Parser {
       Syn kind = t.text == "U" ? Syn::kUntil : Syn::kRelease;
       int col = t.column;
       ++pos_;
+      int lo = 0, hi = kInfiniteBound;
+      if (!ParseInterval(&lo, &hi)) return -1;
       int rhs = ParseBinary();
       if (rhs < 0) return -1;
-      return Make(kind, lhs, rhs, col);
+      int id = Make(kind, lhs, rhs, col);
+      if (id >= 0) syn_[id].lo = lo, syn_[id].hi = hi;
+      return id;
     }
     return lhs;
   }
 
-  // unary := ('!' | 'F' | 'G') unary | 'true' | 'false' | NAME | '(' formula ')'
+  // unary := ('!' | ('F' | 'G') interval?) unary | 'true' | 'false' | NAME | '(' formula ')'
   int ParseUnary() {
     DepthGuard g(this);
     if (!g.ok) return -1;
@@ -438,8 +523,13 @@ class Parser {
     }
     ++pos_;
     if (t.text == "F" || t.text == "G") {
+      int lo = 0, hi = kInfiniteBound;
+      if (!ParseInterval(&lo, &hi)) return -1;
       int inner = ParseUnary();
-      return inner < 0 ? -1 : Make(t.text == "F" ? Syn::kF : Syn::kG, inner, -1, t.column);
+      if (inner < 0) return -1;
+      int id = Make(t.text == "F" ? Syn::kF : Syn::kG, inner, -1, t.column);
+      if (id >= 0) syn_[id].lo = lo, syn_[id].hi = hi;
+      return id;
     }
     if (t.text == "X") {
       Fail(t.column, "'X' (next) is not allowed: PRTL formulas are stutter-invariant");
@@ -452,6 +542,53 @@ class Parser {
     if (t.text == "true") return Make(Syn::kTrue, -1, -1, t.column);
     if (t.text == "false") return Make(Syn::kFalse, -1, -1, t.column);
     return Make(Syn::kName, -1, -1, t.column, t.text);
+  }
+
+  // interval := '[' INT ',' (INT | 'inf') ']'   (optional: absent, [0, inf]).
+  bool ParseInterval(int* lo, int* hi) {
+    if (Peek().kind != Token::kLBracket) return true;
+    const int open = Peek().column;
+    ++pos_;
+    if (!ParseBound(false, lo)) return false;
+    if (Peek().kind != Token::kComma)
+      return Fail(Peek().column, "expected ',' in the time bound at column " + std::to_string(open) + ", found " +
+                                     Describe(Peek()));
+    ++pos_;
+    const int upper_column = Peek().column;
+    if (!ParseBound(true, hi)) return false;
+    if (Peek().kind != Token::kRBracket)
+      return Fail(Peek().column, "expected ']' to close the time bound '[' at column " + std::to_string(open) +
+                                     ", found " + Describe(Peek()));
+    ++pos_;
+    if (*lo > *hi)
+      return Fail(upper_column, "empty time bound [" + std::to_string(*lo) + "," + std::to_string(*hi) +
+                                    "]: the lower bound is above the upper bound");
+    return true;
+  }
+
+  // A bound: a non-negative integer up to kMaxTimeBound, or `inf` (upper bound only).
+  bool ParseBound(bool upper, int* value) {
+    const Token t = Peek();
+    const std::string which = upper ? "upper" : "lower";
+    if (upper && IsKeyword(t, "inf")) {
+      ++pos_;
+      *value = kInfiniteBound;
+      return true;
+    }
+    if (t.kind != Token::kNumber)
+      return Fail(t.column, "expected the " + which + " time bound (a non-negative integer" +
+                                (upper ? std::string(" or 'inf'") : std::string()) + "), found " + Describe(t));
+    const std::string& x = t.text;
+    if (x[0] == '-') return Fail(t.column, "negative time bound '" + x + "'");
+    for (char ch : x)
+      if (!std::isdigit((unsigned char)ch)) return Fail(t.column, "time bound '" + x + "' is not an integer");
+    const size_t first = x.find_first_not_of('0');
+    const std::string digits = first == std::string::npos ? "0" : x.substr(first);
+    if (digits.size() > 7 || std::stol(digits) > kMaxTimeBound)
+      return Fail(t.column, "time bound " + x + " is above " + std::to_string(kMaxTimeBound) + " (10^6)");
+    *value = static_cast<int>(std::stol(digits));
+    ++pos_;
+    return true;
   }
 
   static std::string Describe(const Token& t) {
@@ -488,19 +625,21 @@ class Parser {
       case Syn::kImplies:  // f -> g == !f | g;  !(f -> g) == f & !g
         if (both(!neg, neg, x, y)) r = neg ? f_->And(x, y) : f_->Or(x, y);
         break;
-      case Syn::kUntil:  // !(f U g) == !f R !g
-        if (both(neg, neg, x, y)) r = neg ? f_->Release(x, y) : f_->Until(x, y);
+      case Syn::kUntil:  // !(f U[a,b] g) == !f R[a,b] !g
+        if (both(neg, neg, x, y)) r = neg ? f_->Release(x, y, n.lo, n.hi) : f_->Until(x, y, n.lo, n.hi);
         break;
       case Syn::kRelease:
-        if (both(neg, neg, x, y)) r = neg ? f_->Until(x, y) : f_->Release(x, y);
+        if (both(neg, neg, x, y)) r = neg ? f_->Until(x, y, n.lo, n.hi) : f_->Release(x, y, n.lo, n.hi);
         break;
-      case Syn::kF:  // !F f == G !f
+      case Syn::kF:  // !F[a,b] f == G[a,b] !f
         x = ToNnf(n.a, neg);
-        if (x >= 0) r = neg ? f_->Release(f_->False(), x) : f_->Until(f_->True(), x);
+        if (x >= 0)
+          r = neg ? f_->Release(f_->False(), x, n.lo, n.hi) : f_->Until(f_->True(), x, n.lo, n.hi);
         break;
       case Syn::kG:
         x = ToNnf(n.a, neg);
-        if (x >= 0) r = neg ? f_->Until(f_->True(), x) : f_->Release(f_->False(), x);
+        if (x >= 0)
+          r = neg ? f_->Until(f_->True(), x, n.lo, n.hi) : f_->Release(f_->False(), x, n.lo, n.hi);
         break;
     }
     memo_[2 * s + (neg ? 1 : 0)] = r;

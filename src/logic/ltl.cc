@@ -1,11 +1,101 @@
 #include "idprtl/ltl.h"
 
 #include <algorithm>
+#include <limits>
 #include <stdexcept>
 
 namespace idprtl {
 
 namespace {
+
+constexpr long long kNever = std::numeric_limits<long long>::max() / 4;
+
+// The run unrolled: index t >= 0 is the t-th position of the run (0..length-1, then the
+// loop l..length-1 again and again); without a loop indices from `length` on are past the
+// end, where every subformula counts as false for a bounded operator (spec v1.2: its witness
+// and its window must lie within the plan).
+class Unrolled {
+ public:
+  Unrolled(const std::vector<char>& row, int length, std::optional<int> loop)
+      : length_(length), loop_(loop), pre_(length + 1, 0) {
+    for (int i = 0; i < length; ++i) pre_[i + 1] = pre_[i] + (row[i] ? 1 : 0);
+  }
+  // True positions among unrolled indices [0, t).
+  long long CountBelow(long long t) const {
+    if (t <= length_) return pre_[t];
+    if (!loop_) return pre_[length_];
+    const long long l = *loop_, p = length_ - l, extra = t - length_;
+    return pre_[length_] + (extra / p) * (pre_[length_] - pre_[l]) + (pre_[l + extra % p] - pre_[l]);
+  }
+  // True positions among [s, e] (e may be kNever: as far as the run goes).
+  long long Count(long long s, long long e) const {
+    e = Cap(s, e);
+    return e < s ? 0 : CountBelow(e + 1) - CountBelow(s);
+  }
+  // The last index that matters for a range from s to e: without a loop the last
+  // position; with one, a whole lap past s covers every position reachable from s.
+  long long Cap(long long s, long long e) const {
+    if (!loop_) return std::min<long long>(e, length_ - 1);
+    return std::min<long long>(e, s + length_);
+  }
+
+ private:
+  int length_;
+  std::optional<int> loop_;
+  std::vector<long long> pre_;
+};
+
+// For each real position k, the smallest i >= 0 such that `row` has value `want` at the
+// i-th successor of k (kNever if none). Past the end of a run without loop every row is
+// false.
+std::vector<long long> DistanceTo(const std::vector<char>& row, bool want, int length, std::optional<int> loop) {
+  std::vector<long long> d(length + 1, kNever);
+  auto step = [](long long next) { return next >= kNever ? kNever : next + 1; };
+  if (!loop) {
+    d[length] = want ? kNever : 0;
+    for (int i = length - 1; i >= 0; --i) d[i] = (row[i] != 0) == want ? 0 : step(d[i + 1]);
+  } else {
+    long long carry = kNever;  // from the wrap-around; two sweeps settle the loop
+    for (int sweep = 0; sweep < 2; ++sweep)
+      for (int i = length - 1; i >= *loop; --i) {
+        d[i] = (row[i] != 0) == want ? 0 : step(carry);
+        carry = d[i];
+      }
+    for (int i = *loop - 1; i >= 0; --i) d[i] = (row[i] != 0) == want ? 0 : step(d[i + 1]);
+  }
+  return d;
+}
+
+// A timed U / R node (spec v1.2) at every real position; false at the sink.
+//   f U[a,b] g at k: with D the first i where f fails, some j in [a, min(b, D)] has g.
+//   f R[a,b] g at k: with D the first i where f holds, D < a, or g at every j in
+//   [a, min(b, D)], all of them within the plan when it has no loop.
+void EvaluateTimed(const FormulaNode& n, int length, std::optional<int> loop, const std::vector<char>& f,
+                   const std::vector<char>& g, std::vector<char>* t) {
+  const bool until = n.kind == NodeKind::kUntil;
+  const std::vector<long long> dist = DistanceTo(f, !until, length, loop);
+  const Unrolled gr(g, length, loop);
+  const long long a = n.lo, b = n.hi == kInfiniteBound ? kNever : n.hi;
+  for (int k = 0; k < length; ++k) {
+    const long long D = dist[k];
+    const long long jmax = std::min(b, D);
+    bool holds;
+    if (until) {
+      holds = a <= jmax && gr.Count(k + a, jmax >= kNever ? kNever : k + jmax) > 0;
+    } else if (D < a) {
+      holds = true;
+    } else {
+      const long long s = k + a, e = jmax >= kNever ? kNever : k + jmax;
+      if (!loop && e > length - 1) holds = false;  // needs a position past the end
+      else {
+        const long long ce = gr.Cap(s, e);
+        holds = gr.Count(s, ce) == ce - s + 1;
+      }
+    }
+    (*t)[k] = holds ? 1 : 0;
+  }
+  (*t)[length] = 0;
+}
 
 // The row of a non-leaf node from its children's rows (positions 0..length, the sink last).
 void EvaluateInner(const Formula& formula, int id, int length, std::optional<int> loop,
@@ -26,6 +116,10 @@ void EvaluateInner(const Formula& formula, int id, int length, std::optional<int
       break;
     case NodeKind::kUntil:
     case NodeKind::kRelease: {
+      if (n.timed()) {
+        EvaluateTimed(n, length, loop, (*truth)[n.left], (*truth)[n.right], &t);
+        break;
+      }
       const bool until = n.kind == NodeKind::kUntil;
       const std::vector<char>& f = (*truth)[n.left];
       const std::vector<char>& g = (*truth)[n.right];

@@ -205,30 +205,53 @@ class Witness {
         }
         return;
       }
-      case NodeKind::kUntil: {
-        std::vector<char> visited(P_ + 1, 0);
-        for (int q = pos; q < P_ && !visited[q]; q = ev_.Next(q)) {
-          visited[q] = 1;
-          if (ev_.Holds(n.right, q)) {
+      case NodeKind::kUntil:
+      case NodeKind::kRelease:
+        if (n.timed()) {
+          // The window walked along the run (spec v1.2): U up to its witness, R up to its
+          // release or the window's end (a loop repeats: two laps past the window's start).
+          const long long last = std::min<long long>(n.hi, static_cast<long long>(n.lo) + 2LL * P_ + 2);
+          int q = pos;
+          for (long long j = 0; j <= last && q < P_; ++j, q = ev_.Next(q)) {
+            if (n.kind == NodeKind::kUntil) {
+              if (j >= n.lo && ev_.Holds(n.right, q)) {
+                Collect(n.right, q);
+                return;
+              }
+              Collect(n.left, q);
+            } else {
+              if (j >= n.lo) Collect(n.right, q);
+              if (j < n.hi && ev_.Holds(n.left, q)) {
+                Collect(n.left, q);
+                return;
+              }
+            }
+          }
+          return;
+        }
+        {
+          std::vector<char> visited(P_ + 1, 0);
+          if (n.kind == NodeKind::kUntil) {
+            for (int q = pos; q < P_ && !visited[q]; q = ev_.Next(q)) {
+              visited[q] = 1;
+              if (ev_.Holds(n.right, q)) {
+                Collect(n.right, q);
+                return;
+              }
+              Collect(n.left, q);
+            }
+            return;
+          }
+          for (int q = pos; q < P_ && !visited[q]; q = ev_.Next(q)) {
+            visited[q] = 1;
             Collect(n.right, q);
-            return;
+            if (ev_.Holds(n.left, q)) {
+              Collect(n.left, q);
+              return;
+            }
           }
-          Collect(n.left, q);
+          return;
         }
-        return;
-      }
-      case NodeKind::kRelease: {
-        std::vector<char> visited(P_ + 1, 0);
-        for (int q = pos; q < P_ && !visited[q]; q = ev_.Next(q)) {
-          visited[q] = 1;
-          Collect(n.right, q);
-          if (ev_.Holds(n.left, q)) {
-            Collect(n.left, q);
-            return;
-          }
-        }
-        return;
-      }
     }
   }
   std::vector<RequiredLiteral> Take() {

@@ -1,5 +1,7 @@
 #include "idprtl/problem.h"
 
+#include <stdexcept>
+
 #include <cmath>
 #include <map>
 
@@ -66,6 +68,19 @@ int Problem::PredicateIndex(const std::string& name) const {
   for (size_t i = 0; i < predicates.size(); ++i)
     if (predicates[i].name == name) return static_cast<int>(i);
   return -1;
+}
+
+void RequireUntimed(const Problem& problem, const char* who) {
+  if (problem.formula.IsTimed())
+    throw std::invalid_argument(std::string(who) +
+                                ": the formula has time bounds; this layer works on its untimed over-approximation "
+                                "(UntimedProblem)");
+}
+
+Problem UntimedProblem(const Problem& problem) {
+  Problem out = problem;
+  if (problem.formula.IsTimed()) out.formula = problem.formula.Untimed();
+  return out;
 }
 
 }  // namespace idprtl

@@ -97,7 +97,10 @@ struct StagePlan {
 }  // namespace
 
 Synthesizer::Synthesizer(const Problem& problem, const Options& options)
-    : problem_(problem), options_(options) {
+    : given_(problem),
+      untimed_(problem.formula.IsTimed() ? std::make_unique<Problem>(UntimedProblem(problem)) : nullptr),
+      problem_(untimed_ ? *untimed_ : problem),
+      options_(options) {
   std::string error;
   if (!options_.IsValid(&error)) throw std::invalid_argument("Synthesizer::Options: " + error);
   threads_ = options_.threads > 0 ? options_.threads : internal::AutomaticThreads();
@@ -163,7 +166,31 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
   // The anytime schedule (synthesis/retry_schedule.h): Sparse-RRT failures per merged path,
   // its rounds, its restarts, and the soft blocks to retry when BMC runs out of paths.
   internal::RetrySchedule schedule({std::max(1, options_.search_attempts), options_.restart_unit});
+  // Time bounds: the layers solve the untimed over-approximation (problem_); a plan counts
+  // only if it satisfies the exact timed formula (given_). A plan that misses a time bound is
+  // a search failure (the path is searched again, then soft-blocked), never a proof.
+  const bool timed = untimed_ != nullptr;
+  int missed_time_bounds = 0;
+  std::optional<VerifyResult> timed_verdict;
+  std::string last_miss;
+  auto meets_time_bounds = [&](const std::optional<Plan>& plan) {
+    if (!timed) return true;
+    if (!plan) return false;
+    timed_verdict = VerifyPlan(given_, *plan);
+    if (timed_verdict->valid) return true;
+    ++missed_time_bounds;
+    last_miss = timed_verdict->message;
+    return false;
+  };
   auto finish = [&](Status status, std::string message) {
+    if (timed && status == Status::kInfeasible) {
+      message += " (the untimed formula that the timed one implies: so none satisfies the timed one either)";
+      result.proof_detail += " (on the untimed over-approximation of the time-bounded formula, docs/discrete_layer.md)";
+    }
+    if (timed && status == Status::kUnknown && missed_time_bounds > 0)
+      message += "; " + std::to_string(missed_time_bounds) + " plan" + (missed_time_bounds == 1 ? "" : "s") +
+                 " of the untimed over-approximation missed the time bounds (exact timing in the continuous layer "
+                 "is not built yet), the last: " + last_miss;
     st.restarts = schedule.restarts();
     st.retried_paths = schedule.retried();
     result.status = status;
@@ -535,7 +562,7 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
       if (progress_) progress_(it);
       result.plan = *found.plan;
       result.path = shown ? *shown : path;
-      return finish(Status::kFeasible, summary + found.verification->message);
+      return finish(Status::kFeasible, summary + (timed ? timed_verdict->message : found.verification->message));
     };
     it.bound = proposal.bound;
     it.path = PathText(problem_, path);
@@ -557,7 +584,7 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
       FeasibilitySearch::Result quick = search.Search(path, slice, options_.stop);
       st.search_seconds += Since(t);
       st.tree_nodes += quick.vertices;
-      if (quick.success()) {
+      if (quick.success() && meets_time_bounds(quick.plan)) {
         it.deepest_cell = quick.deepest_cell;
         it.vertices = quick.vertices;
         return accept({quick.plan, quick.verification}, "sparse_rrt",
@@ -582,7 +609,8 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
         if (!lp.success() && lp.status != ConvexStage::Status::kTimeout && !stopped())
           convex_failures.emplace(key, lp);
       }
-      if (lp.success()) {
+      const bool lp_missed = lp.success() && !meets_time_bounds(lp.plan);
+      if (lp.success() && !lp_missed) {
         it.deepest_cell = path.size() - 1;
         return accept({lp.plan, lp.verification}, "convex",
                       "feasible (convex stage: " + std::to_string(lp.lp_solves) + " LPs, " + std::to_string(lp.seconds) + " s)",
@@ -609,7 +637,8 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
         continue;
       }
       if (remaining() <= 0) return finish(Status::kUnknown, "time limit of " + std::to_string(options_.time_limit) + " s reached in the convex stage");
-      convex_note = std::string("convex stage ") + ToString(lp.status) + ": " + lp.message + "; ";
+      convex_note = lp_missed ? "convex stage's plan misses the time bounds (" + last_miss + "); "
+                              : std::string("convex stage ") + ToString(lp.status) + ": " + lp.message + "; ";
     }
 
     FeasibilitySearch::Options so = search_options(schedule.failures(key));
@@ -622,11 +651,15 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
     st.iterations = searches;
     st.tree_nodes += found.vertices;
 
-    it.deepest_cell = found.deepest_cell;
+    // A plan that misses a time bound: every cell reached, the lasso is what failed.
+    const bool found_ok = found.success() && meets_time_bounds(found.plan);
+    const bool found_missed = found.success() && !found_ok;
+    if (found_missed) convex_note += "plan misses the time bounds (" + last_miss + "); ";
+    it.deepest_cell = found_missed ? path.size() - 1 : found.deepest_cell;
     it.vertices = found.vertices;
-    it.success = found.success();
+    it.success = found_ok;
 
-    if (found.success())
+    if (found_ok)
       return accept({found.plan, found.verification}, "sparse_rrt",
                     convex_note + (found.margin_fallback ? "feasible (without the noise margin)" : "feasible"),
                     "plan found and verified: ");
@@ -648,7 +681,7 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
       if (progress_) progress_(it);
       return infeasible_by_proof();
     }
-    const int failed = found.deepest_cell + 1;
+    const int failed = found_missed ? path.size() : found.deepest_cell + 1;
     // A failed Sparse-RRT search is no proof, and since blocks are on merged required sets a
     // block excludes every labelling of this search problem: the same merged path is searched
     // again first (new seeds; the tree grows on, or restarts on the schedule's Luby runs),
@@ -703,7 +736,7 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
         st.convex_lp_solves += ro.convex_lp_solves;
         st.tree_nodes += ro.tree_nodes;
       }
-      if (ro.kind == RK::kSolved)
+      if (ro.kind == RK::kSolved && meets_time_bounds(ro.plan))
         return accept({ro.plan, ro.verification}, ro.stage == "convex" ? "convex" : "sparse_rrt",
                       convex_note + "not reached (deepest cell " + std::to_string(found.deepest_cell) +
                           "); feasible on the refined path (" + std::to_string(ro.refined_cells) + " convex cells, " +

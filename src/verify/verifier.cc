@@ -207,6 +207,7 @@ class Explainer {
              "' is settled (a plan without loop must satisfy the formula for every continuation)";
     }
     if (f.IsPropositional(node)) return ExplainState(node, pos, v);
+    if ((n.kind == NodeKind::kUntil || n.kind == NodeKind::kRelease) && n.timed()) return ExplainTimed(node, pos, v);
     switch (n.kind) {
       case NodeKind::kAnd:
         return Explain(holds(n.left, pos) ? n.right : n.left, pos, v);
@@ -301,6 +302,42 @@ class Explainer {
   }
 
  private:
+  // A timed U / R (spec v1.2) false at `pos`: its window walked along the run's positions.
+  std::string ExplainTimed(int node, int pos, Violation* v) {
+    const Formula& f = pb_.formula;
+    const FormulaNode& n = f.node(node);
+    const int P = ev_.length();
+    const bool until = n.kind == NodeKind::kUntil;
+    const std::string head = "'" + pb_.NodeString(node) + "' fails at " + run_.Where(pos);
+    // Past a loop every position repeats: two laps' worth past the window's start decide.
+    const long long last = std::min<long long>(n.hi, static_cast<long long>(n.lo) + 2LL * P + 2);
+    int p = pos;
+    int first_in_window = -1;
+    for (long long j = 0; j <= last; ++j, p = ev_.Next(p)) {
+      if (p >= P) {
+        v->position = -1;
+        return head + ": its window [" + std::to_string(n.lo) + "," +
+               (n.hi == kInfiniteBound ? std::string("inf") : std::to_string(n.hi)) +
+               "] reaches past the end of the plan (a plan without loop must settle a time bound within its steps)";
+      }
+      if (j >= n.lo && first_in_window < 0) first_in_window = p;
+      if (until) {
+        if (j >= n.lo && ev_.Holds(n.right, p)) break;  // (cannot happen: the node is false)
+        if (!ev_.Holds(n.left, p))
+          return head + ": '" + pb_.NodeString(n.left) + "' stops holding at " + run_.Where(p) + " before '" +
+                 pb_.NodeString(n.right) + "' holds in its window: " + Explain(n.left, p, v);
+      } else {
+        if (j >= n.lo && !ev_.Holds(n.right, p))
+          return head + ": '" + pb_.NodeString(n.right) + "' breaks at " + run_.Where(p) + ", inside its window" +
+                 (f.node(n.left).kind == NodeKind::kFalse ? "" : " before release") + ": " + Explain(n.right, p, v);
+        if (ev_.Holds(n.left, p)) break;  // released (cannot happen: the node is false)
+      }
+    }
+    std::string s = head + ": '" + pb_.NodeString(n.right) + "' holds at none of the steps of its window";
+    if (first_in_window >= 0) s += "; for instance " + Explain(n.right, first_in_window, v);
+    return s;
+  }
+
   // Robustness of a propositional node at a belief: a literal's margin, min over a
   // conjunction, max over a disjunction (> 0 iff the node holds).
   double Robustness(int node, const Belief& b) const {

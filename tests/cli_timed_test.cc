@@ -1,0 +1,97 @@
+// Time bounds (spec v1.2) through the command line: `check` shows the intervals and the
+// untimed over-approximation the discrete layer works on, formula errors are one line with
+// their column (exit 2), and `solve` returns a verified plan for a loose deadline but never
+// `feasible` for one no plan can meet.
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <string>
+
+#include "idprtl/plan.h"
+#include "idprtl/spec.h"
+#include "idprtl/verify.h"
+#include "test_util.h"
+
+namespace idprtl {
+namespace {
+
+using testing::RunCli;
+using testing::SourcePath;
+
+// specs/examples/reach_avoid.yaml with another formula, written to a temporary file.
+std::string ReachAvoidWith(const std::string& formula, const std::string& file) {
+  std::ifstream in(SourcePath("specs/examples/reach_avoid.yaml"));
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string spec = std::regex_replace(text.str(), std::regex("formula: \"[^\"]*\""), "formula: \"" + formula + "\"");
+  const std::string path = testing::TempDir() + "/" + file;
+  std::ofstream(path) << spec;
+  return path;
+}
+
+TEST(TimedCli, CheckShowsTheIntervalsAndTheUntimedFormula) {
+  const std::string spec = SourcePath("specs/examples/reach_avoid_deadline.yaml");
+  auto r = RunCli("check " + spec + " --paths 1");
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("  NNF:     !obstacle U[0,200] goal\n"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("discrete paths of the untimed over-approximation: !obstacle U goal\n"), std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("path 1: bound"), std::string::npos) << r.out;
+}
+
+TEST(TimedCli, FormulaErrorsAreOneLineWithTheirColumn) {
+  struct Case {
+    const char* formula;
+    const char* reason;
+  };
+  for (const Case& c : {Case{"!obstacle U[9,3] goal", "empty time bound [9,3]: the lower bound is above the upper bound at column 15"},
+                        Case{"F[-1,3] goal", "negative time bound '-1' at column 3"},
+                        Case{"F[0,2.5] goal", "time bound '2.5' is not an integer at column 5"},
+                        Case{"F[0,2000000] goal", "time bound 2000000 is above 1000000 (10^6) at column 5"},
+                        Case{"F[0,5 goal", "expected ']' to close the time bound '[' at column 2, found 'goal' at column 7"}}) {
+    const std::string spec = ReachAvoidWith(c.formula, "bad.yaml");
+    for (const char* command : {"check ", "solve "}) {
+      auto r = RunCli(command + spec);
+      EXPECT_EQ(r.exit_code, 2) << c.formula << r.out << r.err;
+      EXPECT_EQ(r.err, spec + ": formula: " + c.reason + "\n") << c.formula;
+    }
+  }
+}
+
+TEST(TimedCli, LooseDeadlineGivesAVerifiedPlan) {
+  const std::string spec = SourcePath("specs/examples/reach_avoid_deadline.yaml");
+  const std::string plan = testing::TempDir() + "/deadline.json";
+  std::remove(plan.c_str());
+  auto r = RunCli("solve " + spec + " --quiet --time-limit 60 -o " + plan);
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_EQ(r.out.rfind("feasible: ", 0), 0u) << r.out;
+  auto v = RunCli("verify " + spec + " " + plan);
+  EXPECT_EQ(v.exit_code, 0) << v.out << v.err;
+  // The plan meets the deadline on the exact timed formula (not only the untimed one).
+  const Problem pb = LoadSpec(spec);
+  const PlanFile pf = ReadPlanFile(plan);
+  ASSERT_TRUE(pf.plan);
+  EXPECT_LE(pf.plan->steps(), 200 + 1);
+  EXPECT_TRUE(VerifyPlan(pb, *pf.plan).valid);
+}
+
+TEST(TimedCli, ImpossibleDeadlineIsNeverFeasible) {
+  // The goal is about 9 away with |a| <= 1: no plan reaches it within 5 steps (1.25 s), but
+  // the untimed formula is feasible, so no proof exists either: `unknown`.
+  const std::string spec = ReachAvoidWith("!obstacle U[0,5] goal", "tight.yaml");
+  auto r = RunCli("solve " + spec + " --quiet --time-limit 4");
+  EXPECT_EQ(r.exit_code, 3) << r.out << r.err;
+  EXPECT_EQ(r.out.rfind("unknown: ", 0), 0u) << r.out;
+  EXPECT_NE(r.out.find("missed the time bounds"), std::string::npos) << r.out;
+  // A timed formula whose untimed over-approximation is empty: a sound proof.
+  const std::string never = ReachAvoidWith("G[0,10] false | F[0,50] (goal & obstacle)", "never.yaml");
+  auto p = RunCli("solve " + never + " --quiet --time-limit 20");
+  EXPECT_EQ(p.exit_code, 1) << p.out << p.err;
+  EXPECT_EQ(p.out.rfind("infeasible: ", 0), 0u) << p.out;
+}
+
+}  // namespace
+}  // namespace idprtl
