@@ -366,6 +366,14 @@ TEST(TimedUntimed, ReplacementsAsDocumented) {
   EXPECT_EQ(untimed("G F[0,60] a"), "G F a");
   EXPECT_EQ(untimed("F[0,150] a & F[0,300] b & G !c"), "F a & F b & G !c");
   EXPECT_EQ(untimed("!a U b"), "!a U b");
+  // The parser makes the untimed nodes already (unreachable from the timed root), so a cell
+  // of the untimed formula (`a | b` here) is a node of the parsed formula too.
+  Parsed p = Parse("a R[2,5] b");
+  ASSERT_TRUE(p.ok);
+  const Formula u = p.f.Untimed();
+  EXPECT_EQ(u.size(), p.f.size());
+  EXPECT_EQ(Print(p.f), "a R[2,5] b");
+  EXPECT_EQ(u.node(u.node(u.root()).right).kind, NodeKind::kOr);
 }
 
 }  // namespace

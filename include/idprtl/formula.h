@@ -79,6 +79,10 @@ class Formula {
   /// root moved), so node indices held elsewhere (predicates) stay valid; without time bounds
   /// it is an identical copy.
   Formula Untimed() const;
+  /// Untimed()'s nodes added to this formula (the root stays): returns the untimed root.
+  /// ParseFormula does this for a timed formula, so that the node of every subformula of
+  /// the untimed formula (a discrete cell of it) exists in the parsed one too.
+  int AddUntimedNodes();
 
   /// The state subformulas (paper Def. 3, design/abstraction.md): the maximal propositional
   /// subformulas reachable from the root, in increasing node order.

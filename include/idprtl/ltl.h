@@ -10,6 +10,12 @@
 //
 // U is a least fixpoint, R a greatest one. Cost O(nodes x positions).
 //
+// Time bounds (spec v1.2): a timed U / R node is evaluated exactly on the positions (k + j is
+// the j-th successor of k, so windows wrap into the loop); without a loop its witness and
+// its window must lie within the sequence (positions past the end satisfy nothing), and it
+// is false at the sink. Also O(positions) a node, whatever the bounds (prefix sums over the
+// prefix and the loop).
+//
 // The evaluator works at two levels: over literals (the plan verifier asks the truth of
 // each literal at each position) or over state subformulas (the discrete layer asks the
 // truth of each maximal propositional subformula at each position). It shares no code with

@@ -85,10 +85,17 @@ bool Formula::IsTimed() const {
 
 Formula Formula::Untimed() const {
   Formula out = *this;
-  if (root_ < 0) return out;
+  if (root_ >= 0) out.set_root(out.AddUntimedNodes());
+  return out;
+}
+
+int Formula::AddUntimedNodes() {
+  if (root_ < 0) return root_;
+  Formula& out = *this;
+  const std::vector<int> reach = Reachable();
   std::vector<int> to(nodes_.size(), -1);
-  for (int i : Reachable()) {
-    const FormulaNode& n = nodes_[i];
+  for (int i : reach) {
+    const FormulaNode n = nodes_[i];  // (a copy: `out` may grow nodes_)
     const int l = n.left >= 0 ? to[n.left] : -1, r = n.right >= 0 ? to[n.right] : -1;
     const bool same = l == n.left && r == n.right;
     switch (n.kind) {
@@ -107,8 +114,7 @@ Formula Formula::Untimed() const {
         break;
     }
   }
-  out.set_root(to[root_]);
-  return out;
+  return to[root_];
 }
 
 std::vector<int> Formula::Reachable() const {
@@ -326,6 +332,9 @@ class Parser {
     int root = ToNnf(node, false);
     if (root < 0) return false;
     f_->set_root(root);
+    // The nodes of the untimed over-approximation are made here, unreachable from the root,
+    // so that the discrete layer's cells (node indices) name nodes of this formula too.
+    if (f_->IsTimed()) f_->AddUntimedNodes();
     return true;
   }
 

@@ -137,6 +137,8 @@ Synthesizer::Result Synthesizer::Solve() {
       result.message = proof.proof == "covariance-lower-bound"
                            ? "no belief of any plan can satisfy the formula (covariance lower bound)"
                            : "the abstraction has no run that satisfies the formula, of any length";
+      if (untimed_)
+        result.message += " (the untimed formula that the timed one implies: so none satisfies the timed one either)";
     } else {
       result.status = Status::kUnknown;
       result.message = stop_reason_();
