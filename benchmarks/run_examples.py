@@ -55,7 +55,7 @@ EXPECTED = {
     'stepping_stones_gaps_noise.yaml': ('infeasible', 'covariance-lower-bound'),
 }
 # Examples that have plans: they may end `unknown` (a budget), never `infeasible`.
-NEVER_INFEASIBLE = {'stepping_stones_gaps.yaml'}
+NEVER_INFEASIBLE = {'stepping_stones_gaps.yaml', 'reach_avoid_deadline.yaml'}
 
 
 def verdict_problem(row):

@@ -141,7 +141,8 @@ Synthesizer::Result Synthesizer::Solve() {
         result.message += " (the untimed formula that the timed one implies: so none satisfies the timed one either)";
     } else {
       result.status = Status::kUnknown;
-      result.message = stop_reason_();
+      // (With time bounds, the plans that missed them: SolveInto's note.)
+      result.message = stop_reason_() + (untimed_ ? result.message : std::string());
     }
     result.plan.reset();
     result.statistics.total_seconds = Since(start);
@@ -182,6 +183,10 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
     if (timed_verdict->valid) return true;
     ++missed_time_bounds;
     last_miss = timed_verdict->message;
+    // Kept in the result until a verdict replaces it: Solve() adds it to a stop's message.
+    result.message = "; " + std::to_string(missed_time_bounds) + " plan" + (missed_time_bounds == 1 ? "" : "s") +
+                     " of the untimed over-approximation missed the time bounds (exact timing in the continuous "
+                     "layer is not built yet), the last: " + last_miss;
     return false;
   };
   auto finish = [&](Status status, std::string message) {
@@ -189,10 +194,7 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
       message += " (the untimed formula that the timed one implies: so none satisfies the timed one either)";
       result.proof_detail += " (on the untimed over-approximation of the time-bounded formula, docs/discrete_layer.md)";
     }
-    if (timed && status == Status::kUnknown && missed_time_bounds > 0)
-      message += "; " + std::to_string(missed_time_bounds) + " plan" + (missed_time_bounds == 1 ? "" : "s") +
-                 " of the untimed over-approximation missed the time bounds (exact timing in the continuous layer "
-                 "is not built yet), the last: " + last_miss;
+    if (timed && status == Status::kUnknown && missed_time_bounds > 0) message += result.message;
     st.restarts = schedule.restarts();
     st.retried_paths = schedule.retried();
     result.status = status;
