@@ -308,11 +308,14 @@ class Explainer {
     const FormulaNode& n = f.node(node);
     const int P = ev_.length();
     const bool until = n.kind == NodeKind::kUntil;
-    const std::string head = "'" + pb_.NodeString(node) + "' fails at " + run_.Where(pos);
+    std::string head = "'";
+    head += pb_.NodeString(node);
+    head += "' fails at ";
+    head += run_.Where(pos);
     // Past a loop every position repeats: two laps' worth past the window's start decide.
     const long long last = std::min<long long>(n.hi, static_cast<long long>(n.lo) + 2LL * P + 2);
     int p = pos;
-    int first_in_window = -1;
+    std::vector<char> in_window(P, 0);  // the window's positions walked (U: up to where f fails)
     for (long long j = 0; j <= last; ++j, p = ev_.Next(p)) {
       if (p >= P) {
         v->position = -1;
@@ -320,7 +323,7 @@ class Explainer {
                (n.hi == kInfiniteBound ? std::string("inf") : std::to_string(n.hi)) +
                "] reaches past the end of the plan (a plan without loop must settle a time bound within its steps)";
       }
-      if (j >= n.lo && first_in_window < 0) first_in_window = p;
+      if (j >= n.lo) in_window[p] = 1;
       if (until) {
         if (j >= n.lo && ev_.Holds(n.right, p)) break;  // (cannot happen: the node is false)
         if (!ev_.Holds(n.left, p))
@@ -334,7 +337,15 @@ class Explainer {
       }
     }
     std::string s = head + ": '" + pb_.NodeString(n.right) + "' holds at none of the steps of its window";
-    if (first_in_window >= 0) s += "; for instance " + Explain(n.right, first_in_window, v);
+    // The closest approach in the window (a propositional right side), else its first step.
+    int shown = -1;
+    double best = -1e300;
+    for (int q = 0; q < P; ++q) {
+      if (!in_window[q]) continue;
+      const double m = f.IsPropositional(n.right) ? BestMargin(n.right, q) : 0.0;
+      if (shown < 0 || m > best) shown = q, best = m;
+    }
+    if (shown >= 0) s += "; closest: " + Explain(n.right, shown, v);
     return s;
   }
 
