@@ -10,6 +10,8 @@
 #include <sstream>
 #include <string>
 
+#include "idprtl/bmc.h"
+#include "idprtl/emptiness.h"
 #include "idprtl/plan.h"
 #include "idprtl/spec.h"
 #include "idprtl/verify.h"
@@ -91,6 +93,24 @@ TEST(TimedCli, ImpossibleDeadlineIsNeverFeasible) {
   auto p = RunCli("solve " + never + " --quiet --time-limit 20");
   EXPECT_EQ(p.exit_code, 1) << p.out << p.err;
   EXPECT_EQ(p.out.rfind("infeasible: ", 0), 0u) << p.out;
+}
+
+// The layers that read U and R as unbounded refuse a timed formula rather than drop its
+// bounds; they take its untimed over-approximation, whose nodes the given formula has too.
+TEST(TimedLayers, DiscreteLayerRejectsTimedFormulasAndTakesTheirOverApproximation) {
+  const Problem pb = LoadSpec(SourcePath("specs/examples/reach_avoid_deadline.yaml"));
+  ASSERT_TRUE(pb.formula.IsTimed());
+  EXPECT_THROW(DiscretePlanner planner(pb), std::invalid_argument);
+  EXPECT_THROW(CheckEmptiness(pb, EmptinessOptions()), std::invalid_argument);
+  const Problem untimed = UntimedProblem(pb);
+  EXPECT_FALSE(untimed.formula.IsTimed());
+  EXPECT_EQ(untimed.formula.size(), pb.formula.size());  // the parser made its nodes
+  EXPECT_EQ(untimed.ReadableFormula(), "!obstacle U goal");
+  EmptinessOptions eo;
+  eo.time_budget_seconds = 20;
+  EXPECT_EQ(CheckEmptiness(untimed, eo).status, EmptinessResult::Status::kNonEmpty);
+  DiscretePlanner planner(untimed);
+  EXPECT_TRUE(planner.Next().has_path());
 }
 
 }  // namespace
