@@ -24,9 +24,10 @@ namespace {
 // slices continue from the basis of the last one, without it.
 constexpr int kGlpkSliceIterations = 500;
 
-SparseLpResult SolveGlpk(const SparseLp& in, const std::atomic<bool>* stop) {
+}  // namespace
+
+glp_prob* MakeGlpkProblem(const SparseLp& in) {
   const int n = in.cols(), m = in.rows();
-  glp_term_out(GLP_OFF);
   glp_prob* lp = glp_create_prob();
   glp_set_obj_dir(lp, GLP_MIN);
   auto bound_type = [](double lo, double hi) {
@@ -53,6 +54,15 @@ SparseLpResult SolveGlpk(const SparseLp& in, const std::atomic<bool>* stop) {
     ar[k + 1] = in.entry_value[k];
   }
   glp_load_matrix(lp, nnz, ia.data(), ja.data(), ar.data());
+  return lp;
+}
+
+namespace {
+
+SparseLpResult SolveGlpk(const SparseLp& in, const std::atomic<bool>* stop) {
+  const int n = in.cols(), m = in.rows();
+  glp_term_out(GLP_OFF);
+  glp_prob* lp = MakeGlpkProblem(in);
   glp_smcp parm;
   glp_init_smcp(&parm);
   parm.msg_lev = GLP_MSG_OFF;

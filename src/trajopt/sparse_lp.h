@@ -11,6 +11,8 @@
 #include <list>
 #include <vector>
 
+struct glp_prob;  // GLPK's problem object (glpk.h)
+
 namespace idprtl::internal {
 
 enum class SparseLpSolver { kGlpk, kClp };
@@ -88,5 +90,9 @@ SparseLpResult SolveSparseLp(const SparseLp& lp, SparseLpSolver solver, SparseLp
 
 /// The block of each column (0-based, in order of first column) and their number.
 std::vector<int> SparseLpBlocks(const SparseLp& lp, int* num_blocks);
+
+/// A GLPK problem that holds `lp` (rows, columns, their bounds, the objective to minimize and the
+/// matrix); the caller owns it (glp_delete_prob). Shared by the LP and the MILP (sparse_milp.cc).
+glp_prob* MakeGlpkProblem(const SparseLp& lp);
 
 }  // namespace idprtl::internal

@@ -34,38 +34,12 @@ void GlpkCallback(glp_tree* tree, void* info) {
   }
 }
 
-int BoundType(double lo, double hi) {
-  const bool l = std::isfinite(lo), h = std::isfinite(hi);
-  return l && h ? (lo == hi ? GLP_FX : GLP_DB) : l ? GLP_LO : h ? GLP_UP : GLP_FR;
-}
-
 SparseMilpResult SolveGlpk(const SparseLp& in, const std::vector<int>& binaries, double seconds, bool first_feasible,
                            const std::atomic<bool>* stop) {
-  const int n = in.cols(), m = in.rows();
+  const int n = in.cols();
   glp_term_out(GLP_OFF);
-  glp_prob* lp = glp_create_prob();
-  glp_set_obj_dir(lp, GLP_MIN);
-  if (m > 0) glp_add_rows(lp, m);
-  if (n > 0) glp_add_cols(lp, n);
-  for (int i = 0; i < m; ++i) {
-    const double lo = in.row_lower[i], hi = in.row_upper[i];
-    glp_set_row_bnds(lp, i + 1, BoundType(lo, hi), std::isfinite(lo) ? lo : 0.0, std::isfinite(hi) ? hi : 0.0);
-  }
-  for (int j = 0; j < n; ++j) {
-    const double lo = in.col_lower(j), hi = in.col_upper(j);
-    glp_set_col_bnds(lp, j + 1, BoundType(lo, hi), std::isfinite(lo) ? lo : 0.0, std::isfinite(hi) ? hi : 0.0);
-    glp_set_obj_coef(lp, j + 1, in.objective(j));
-  }
+  glp_prob* lp = MakeGlpkProblem(in);
   for (int j : binaries) glp_set_col_kind(lp, j + 1, GLP_BV);
-  const int nnz = static_cast<int>(in.entry_value.size());
-  std::vector<int> ia(nnz + 1), ja(nnz + 1);
-  std::vector<double> ar(nnz + 1);
-  for (int k = 0; k < nnz; ++k) {
-    ia[k + 1] = in.entry_row[k] + 1;
-    ja[k + 1] = in.entry_col[k] + 1;
-    ar[k + 1] = in.entry_value[k];
-  }
-  glp_load_matrix(lp, nnz, ia.data(), ja.data(), ar.data());
   GlpkCallbackData data{stop, first_feasible, false, false};
   glp_iocp parm;
   glp_init_iocp(&parm);
