@@ -164,7 +164,9 @@ TEST(SynthesizerAnytime, FailedSearchesAreRetriedNotTheEndOfTheSolve) {
   o.samples = 1;
   o.search_attempts = 1;
   o.max_bound = 8;
-  o.time_limit = 4;
+  // A bound, not a target (it solves in about 0.6 s): 4 s was too short on a machine loaded to
+  // 10-20 by other builds, where no soft block had been retried by then.
+  o.time_limit = 15;
   const Synthesizer::Result r = Synthesizer(pb, o).Solve();
   ASSERT_NE(r.status, Synthesizer::Status::kInfeasible) << r.message;
   if (r.success()) {

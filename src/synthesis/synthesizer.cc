@@ -28,7 +28,6 @@
 #include "idprtl/verify.h"
 #include "bmc/explicit_first_path.h"
 #include "synthesis/deadline_stop.h"
-#include "synthesis/decomposition.h"
 #include "synthesis/refinement.h"
 #include "synthesis/proof_thread.h"
 #include "synthesis/retry_schedule.h"
@@ -48,10 +47,6 @@ constexpr double kShortcutSliceSeconds = 0.05;
 // most 32 cells are not affected. 16 also cut slices that succeed later (the shuffled family of
 // benchmarks/long_sequence.py, whose legs cross the map), 32 did not there.
 constexpr int kSliceStallCells = 32;
-
-// Share of the time limit the decomposition may use (synthesis/decomposition.h); the joint
-// solve gets the rest, and what the decomposition left, when it does not produce the answer.
-constexpr double kDecompositionShare = 0.8;
 
 // With the automatic bound, the deepest bound the explicit chain search's first proposal may
 // have (its work limits end it long before on large problems).
@@ -100,132 +95,6 @@ struct StagePlan {
 };
 
 }  // namespace
-
-Synthesizer::Synthesizer(const Problem& problem, const Options& options)
-    : given_(problem),
-      untimed_(problem.formula.IsTimed() ? std::make_unique<Problem>(UntimedProblem(problem)) : nullptr),
-      problem_(untimed_ ? *untimed_ : problem),
-      options_(options) {
-  std::string error;
-  if (!options_.IsValid(&error)) throw std::invalid_argument("Synthesizer::Options: " + error);
-  threads_ = options_.threads > 0 ? options_.threads : internal::AutomaticThreads();
-}
-
-Synthesizer::~Synthesizer() = default;
-
-// An Interrupted from below (the emptiness check, the shortest-run search, an LP of the
-// convex stage) ends the solve as a raised flag seen between the stages does.
-// The time limit is also a stop flag (deadline_stop.h): a stage that runs past it (one long Z3
-// check or LP) ends there as an interrupt would, and is reported as the time limit.
-Synthesizer::Result Synthesizer::SolveRound() {
-  const Clock::time_point start = Clock::now();
-  Result result;
-  const std::atomic<bool>* caller = options_.stop;
-  proof_raised_ = false;
-  internal::DeadlineStop deadline(
-      caller, start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options_.time_limit)),
-      &proof_raised_);
-  options_.stop = deadline.flag();
-  const double time_limit = options_.time_limit;
-  stop_reason_ = [&] {
-    return deadline.caller_raised() ? std::string("interrupted")
-                                    : "time limit of " + std::to_string(time_limit) + " s reached";
-  };
-  // Decomposition first (synthesis/decomposition.h): a verified combined plan, or a group's
-  // proof, is the answer; otherwise the joint solve runs in the time left.
-  int groups = 0;
-  std::string decomposition_note;
-  // Not for a timed formula: the groups would plan its untimed over-approximation, and the
-  // combined plan must meet the time bounds (the joint solve's gate checks them).
-  if (options_.decompose && !untimed_) {
-    const internal::Decomposition d = internal::DetectDecomposition(problem_);
-    if (d.decomposable()) {
-      groups = d.groups();
-      // With threads, the whole problem's proof runs beside the groups' solves: a proof stops
-      // them (the deadline's flag watches proof_raised_), and the joint solve below reports it.
-      // (A group alone can take far longer to prove what the whole proves in 0.4 s:
-      // tests/data/specs/scale/unmeasured_hides_growing.yaml, 50 s by groups.)
-      if (threads_ >= 2) {
-        EmptinessOptions eo;
-        eo.time_budget_seconds = std::max(0.05, time_limit);
-        proof_thread_ = std::make_unique<internal::ProofThread>(problem_, eo, &proof_raised_);
-      }
-      internal::DecompositionOutcome o =
-          internal::SolveByDecomposition(problem_, d, options_, kDecompositionShare * time_limit, progress_);
-      if (o.result && !proof_raised_) {
-        if (proof_thread_) {
-          result.statistics.proof_thread_seconds = proof_thread_->seconds();
-          proof_thread_.reset();  // stops the check, and joins
-        }
-        const double proof_seconds = result.statistics.proof_thread_seconds;
-        result = std::move(*o.result);
-        result.statistics.proof_thread_seconds += proof_seconds;
-        if (result.plan && problem_.execution.closed_loop() && result.plan->estimates.empty())
-          AttachEstimates(problem_, &*result.plan);
-        result.statistics.total_seconds = Since(start);
-        result.statistics.other_seconds =
-            std::max(0.0, result.statistics.total_seconds -
-                              (result.statistics.bmc_seconds + result.statistics.emptiness_seconds +
-                               result.statistics.search_seconds + result.statistics.convex_seconds));
-        options_.stop = caller;
-        stop_reason_ = nullptr;
-        return result;
-      }
-      decomposition_note = o.note;
-      options_.time_limit = std::max(0.01, time_limit - Since(start));
-      if (progress_) {
-        // The reason of the fallback, as a progress line of its own.
-        Iteration it;
-        it.path = "decomposition into " + std::to_string(groups) + " groups";
-        it.outcome = decomposition_note + "; the joint solve follows";
-        it.elapsed = Since(start);
-        progress_(it);
-      }
-    }
-  }
-  try {
-    result = SolveInto(&result);
-  } catch (const Interrupted&) {
-    if (proof_thread_ && proof_thread_->proved()) {
-      // The proof thread's flag stopped a stage: its proof is the verdict.
-      const EmptinessResult proof = *proof_thread_->Wait(nullptr);
-      result.status = Status::kInfeasible;
-      result.proof = proof.proof;
-      result.proof_detail = proof.proof_detail;
-      result.message = proof.proof == "covariance-lower-bound"
-                           ? "no belief of any plan can satisfy the formula (covariance lower bound)"
-                           : "the abstraction has no run that satisfies the formula, of any length";
-      if (untimed_)
-        result.message += " (the untimed formula that the timed one implies: so none satisfies the timed one either)";
-    } else {
-      result.status = Status::kUnknown;
-      // (With time bounds, the plans that missed them: SolveInto's note.)
-      result.message = stop_reason_() + (untimed_ ? result.message : std::string());
-    }
-    result.plan.reset();
-    result.statistics.total_seconds = Since(start);
-  } catch (const SteeringUnavailable& e) {
-    // Not a proof of anything: the continuous layer cannot run on this spec.
-    result.status = Status::kUnknown;
-    result.message = std::string("the continuous layer cannot run: ") + e.what();
-    result.plan.reset();
-    result.statistics.total_seconds = Since(start);
-  }
-  if (proof_thread_) {
-    result.statistics.proof_thread_seconds = proof_thread_->seconds();
-    proof_thread_.reset();  // stops the check if it still runs, and joins
-  }
-  options_.stop = caller;
-  options_.time_limit = time_limit;
-  stop_reason_ = nullptr;
-  if (groups > 0) {
-    result.statistics.decomposition_groups = groups;
-    // (Not when the whole problem's proof stopped the groups: their note says "interrupted".)
-    if (!result.success() && !proof_raised_) result.message += " (after " + decomposition_note + ")";
-    result.statistics.total_seconds = Since(start);
-  }
-  return result;
-}
 
 Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
   const Clock::time_point start = Clock::now();
