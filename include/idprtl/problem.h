@@ -71,6 +71,8 @@ struct InputBounds {
   Eigen::VectorXd lower, upper;  // box only
   Eigen::MatrixXd H;             // always set (2m rows for a box)
   Eigen::VectorXd c;
+  /// The box lower <= u <= upper, with H and c set (rows 2j: u_j <= upper_j, 2j + 1: -u_j <= -lower_j).
+  static InputBounds Box(Eigen::VectorXd lower, Eigen::VectorXd upper);
   /// Tolerance used by Contains: |violation| <= tol * (1 + |c_i|).
   static constexpr double kTolerance = 1e-9;
   bool Contains(const Eigen::VectorXd& u) const;

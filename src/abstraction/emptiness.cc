@@ -422,16 +422,23 @@ EmptinessResult Run(const Problem& pb, const EmptinessOptions& opt, const StepIn
 // differ by less than a relative `tol` (for every atom) share a level, bounded by their
 // minimum; from kstar on one level, bounded by the minimum over every later step. At most
 // `max_levels` levels, kstar <= max_steps.
+// smin[k] (k = 1..n+1, n = b.at.size()): the bound's minimum over steps k..infinity (smin[n+1] = rest).
+std::vector<std::vector<double>> SuffixMinima(const CovarianceLowerBound& b) {
+  const int n = static_cast<int>(b.at.size()), na = static_cast<int>(b.rest.size());
+  std::vector<std::vector<double>> smin(n + 2, b.rest);
+  for (int k = n; k >= 1; --k)
+    for (int i = 0; i < na; ++i) smin[k][i] = std::min(smin[k + 1][i], b.at[k - 1][i]);
+  return smin;
+}
+
 StepIndex BuildStepIndex(const CovarianceLowerBound& b, int max_levels, int max_steps, double tol) {
   const int n = static_cast<int>(b.at.size()), na = static_cast<int>(b.rest.size());
   auto value = [&](int k) -> const std::vector<double>& { return k <= n ? b.at[k - 1] : b.rest; };
   // Suffix minima and maxima over steps k..infinity.
-  std::vector<std::vector<double>> smin(n + 2, b.rest), smax(n + 2, b.rest);
+  const std::vector<std::vector<double>> smin = SuffixMinima(b);
+  std::vector<std::vector<double>> smax(n + 2, b.rest);
   for (int k = n; k >= 1; --k)
-    for (int i = 0; i < na; ++i) {
-      smin[k][i] = std::min(smin[k + 1][i], value(k)[i]);
-      smax[k][i] = std::max(smax[k + 1][i], value(k)[i]);
-    }
+    for (int i = 0; i < na; ++i) smax[k][i] = std::max(smax[k + 1][i], value(k)[i]);
   auto flat = [&](const std::vector<double>& lo, const std::vector<double>& hi) {
     for (int i = 0; i < na; ++i)
       if (lo[i] < (1 - tol) * hi[i]) return false;
@@ -472,9 +479,7 @@ StepIndex BuildThresholdIndex(const Problem& pb, const EmptinessOptions& opt, co
                               int max_steps, const Deadline& deadline) {
   const int n = static_cast<int>(b.at.size()), na = static_cast<int>(b.rest.size());
   const int last = std::min(n + 1, max_steps);  // smin[last] bounds every step >= last
-  std::vector<std::vector<double>> smin(n + 2, b.rest);
-  for (int k = n; k >= 1; --k)
-    for (int i = 0; i < na; ++i) smin[k][i] = std::min(smin[k + 1][i], b.at[k - 1][i]);
+  const std::vector<std::vector<double>> smin = SuffixMinima(b);
   StepIndex idx;
   bool varies = false;  // a constant bound has no thresholds (and needs no queries)
   for (int i = 0; i < na; ++i) varies = varies || smin[1][i] < smin[last][i];

@@ -21,6 +21,23 @@ double InputBounds::Violation(const Eigen::VectorXd& u, int* row) const {
   return v;
 }
 
+InputBounds InputBounds::Box(Eigen::VectorXd lower, Eigen::VectorXd upper) {
+  InputBounds b;
+  b.is_box = true;
+  const int m = static_cast<int>(lower.size());
+  b.H.setZero(2 * m, m);
+  b.c.resize(2 * m);
+  for (int j = 0; j < m; ++j) {
+    b.H(2 * j, j) = 1.0;
+    b.c(2 * j) = upper(j);
+    b.H(2 * j + 1, j) = -1.0;
+    b.c(2 * j + 1) = -lower(j);
+  }
+  b.lower = std::move(lower);
+  b.upper = std::move(upper);
+  return b;
+}
+
 bool InputBounds::Contains(const Eigen::VectorXd& u) const {
   if (u.size() != H.cols() || !u.allFinite()) return false;
   Eigen::VectorXd r = H * u - c;

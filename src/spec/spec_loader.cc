@@ -347,14 +347,7 @@ void LoadSystem(const Reader& rd, const YAML::Node& sys, Problem* pb) {
         rd.Fail(k, (in.lower(i) > in.upper(i) ? "inverted" : "empty") + std::string(" bounds for input '") +
                        s.input_names[i] + "': lower " + Num(in.lower(i)) + ", upper " + Num(in.upper(i)));
     }
-    in.H.setZero(2 * m, m);
-    in.c.resize(2 * m);
-    for (int i = 0; i < m; ++i) {
-      in.H(2 * i, i) = 1.0;
-      in.c(2 * i) = in.upper(i);
-      in.H(2 * i + 1, i) = -1.0;
-      in.c(2 * i + 1) = -in.lower(i);
-    }
+    in = InputBounds::Box(in.lower, in.upper);
   }
 
   // State bounds (the workspace): finite, non-empty.

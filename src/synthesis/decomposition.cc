@@ -216,16 +216,7 @@ Problem GroupProblem(const Problem& pb, const Decomposition& d, int grp) {
   InputBounds& ib = out.input_bounds;
   ib.is_box = pb.input_bounds.is_box;
   if (ib.is_box) {
-    ib.lower = subv(pb.input_bounds.lower, U);
-    ib.upper = subv(pb.input_bounds.upper, U);
-    ib.H.setZero(2 * m, m);
-    ib.c.resize(2 * m);
-    for (int j = 0; j < m; ++j) {
-      ib.H(2 * j, j) = 1.0;
-      ib.c(2 * j) = ib.upper(j);
-      ib.H(2 * j + 1, j) = -1.0;
-      ib.c(2 * j + 1) = -ib.lower(j);
-    }
+    ib = InputBounds::Box(subv(pb.input_bounds.lower, U), subv(pb.input_bounds.upper, U));
   } else {
     std::vector<int> rows;
     for (int r = 0; r < pb.input_bounds.H.rows(); ++r) {

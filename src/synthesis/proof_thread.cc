@@ -9,7 +9,7 @@ namespace idprtl::internal {
 
 ProofThread::ProofThread(const Problem& problem, EmptinessOptions options, std::atomic<bool>* proved,
                          std::chrono::milliseconds delay)
-    : proved_(proved), delay_(delay), start_(std::chrono::steady_clock::now()) {
+    : delay_(delay), proved_(proved), start_(std::chrono::steady_clock::now()) {
   options.stop = &end_;
   thread_ = std::thread([this, &problem, options] { Run(problem, options); });
 }
