@@ -198,7 +198,7 @@ class Units : public ::testing::TestWithParam<std::string> {};
 TEST_P(Units, VerdictsAndPlansDoNotDependOnUnits) {
   const std::string path = testing::SourcePath(GetParam());
   const Problem original = LoadSpec(path);
-  const Synthesizer::Result r0 = Solve(original, 6.0);
+  Synthesizer::Result r0 = Solve(original, 6.0);
   std::vector<std::pair<std::string, Rescaling>> variants = {
       {"2^10/2^-10", {{1024.0, 1.0 / 1024}, false}},
       {"2^-13/2^13", {{1.0 / 8192, 8192.0}, false}}};
@@ -218,6 +218,11 @@ TEST_P(Units, VerdictsAndPlansDoNotDependOnUnits) {
       EXPECT_TRUE(v.valid) << "the original plan in other units: " << v.message;
     }
     const Synthesizer::Result r = Solve(scaled, r0.status == Synthesizer::Status::kInfeasible ? 60.0 : 6.0);
+    // A variant proved infeasible: the original gets the same generous limit before the two are
+    // compared (its proof can take longer than 6 s on a loaded machine: the belief stepping
+    // stones' took 5.5 s at load 10).
+    if (r.status == Synthesizer::Status::kInfeasible && r0.status == Synthesizer::Status::kUnknown)
+      r0 = Solve(original, 60.0);
     if (r0.status == Synthesizer::Status::kInfeasible) {
       EXPECT_EQ(r.status, Synthesizer::Status::kInfeasible) << r.message;
       EXPECT_EQ(r.proof, r0.proof);
