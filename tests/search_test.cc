@@ -672,11 +672,19 @@ TEST(FeasibilitySearch, QuadrotorFollowsThePaperFormulasPath) {
                    {safe},
                    Sorted({safe, Node(pb, "home")})};
   path.loop = 4;
-  FeasibilitySearch search(pb);
-  FeasibilitySearch::Options options;
-  options.seed = 2;
-  const FeasibilitySearch::Result r = search.Search(path, options);
-  ExpectValid(pb, r, path);
+  // One search call of 10,000 samples, over 20 seeds: a single seed is a coin toss of the
+  // search's units (search_units.h), 20 are a measure. 19 of 20 succeed (2026-12-24).
+  int solved = 0;
+  for (int seed = 0; seed < 20; ++seed) {
+    FeasibilitySearch search(pb);
+    FeasibilitySearch::Options options;
+    options.seed = seed;
+    const FeasibilitySearch::Result r = search.Search(path, options);
+    if (!r.success()) continue;
+    ++solved;
+    ExpectValid(pb, r, path);
+  }
+  EXPECT_GE(solved, 18);
 }
 
 TEST(FeasibilitySearch, PolytopeInputBoundsAreRespectedAlongTheWholePlan) {

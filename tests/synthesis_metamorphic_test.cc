@@ -252,5 +252,50 @@ INSTANTIATE_TEST_SUITE_P(Specs, Units, ::testing::ValuesIn(Specs()), [](const au
   return name;
 });
 
+// The search itself is invariant to units (issue 25, item 2; src/search/search_units.h): its
+// distances, LQR weights, vertex cost, sampling windows and convex-steering objective are taken
+// in coordinates where every state has the same range. Rewritten exactly in binary (powers of
+// two), a spec gives the same plan at the same seed: the same number of steps and the same
+// loop. Before, the search worked in the spec's units: reach_avoid_active at seed 1 took 99,
+// 138 and 75 steps in the three units below, search_beacon_smooth 47, 32 and 234.
+class SearchUnitsTest : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(SearchUnitsTest, SamePlanAtTheSameSeedInOtherUnits) {
+  const std::string path = testing::SourcePath(GetParam());
+  const std::vector<std::pair<std::string, Rescaling>> variants = {
+      {"2^10/2^-10", {{1024.0, 1.0 / 1024}, false}},
+      {"positions 2^10 (mm), velocities as they are", {{1024.0, 1024.0, 1.0, 1.0}, false}}};
+  for (const unsigned seed : {1u, 2u}) {
+    auto solve = [&](const Problem& pb) {
+      Synthesizer::Options o = Synthesizer::Options::FromProblem(pb);
+      o.seed = seed;
+      o.time_limit = 30.0;
+      o.threads = 1;  // no race with the proof thread: the same seed gives the same plan
+      return Synthesizer(pb, o).Solve();
+    };
+    const Synthesizer::Result r0 = solve(LoadSpec(path));
+    ASSERT_EQ(r0.status, Synthesizer::Status::kFeasible) << r0.message;
+    for (const auto& [label, rescaling] : variants) {
+      SCOPED_TRACE(label + ", seed " + std::to_string(seed));
+      const Synthesizer::Result r = solve(ParseSpec(Rescale(path, rescaling), GetParam() + " (" + label + ")"));
+      ASSERT_EQ(r.status, Synthesizer::Status::kFeasible) << r.message;
+      EXPECT_EQ(r.plan->steps(), r0.plan->steps());
+      EXPECT_EQ(r.plan->loop_start, r0.plan->loop_start);
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Specs, SearchUnitsTest,
+                         ::testing::Values("specs/examples/reach_avoid_active.yaml",
+                                           "benchmarks/specs/search_beacon_smooth.yaml",
+                                           "specs/examples/stepping_stones_active.yaml",
+                                           "specs/quadrotor_inspection.yaml"),
+                         [](const auto& info) {
+                           std::string name = info.param;
+                           for (char& c : name)
+                             if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+                           return name;
+                         });
+
 }  // namespace
 }  // namespace idprtl

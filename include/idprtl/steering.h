@@ -57,23 +57,34 @@ std::optional<std::vector<Eigen::VectorXd>> MinimumNormSteering(const Eigen::Mat
 /// Equilibria of the mean dynamics: pairs (x, u) with A x + B u = x. Copyable.
 class EquilibriumSet {
  public:
-  EquilibriumSet(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B);
+  /// `state_scale` (n) and `input_scale` (m), where given, are the weights D_x, D_u of the
+  /// norms below: the set is computed in the coordinates (D_x x, D_u u), so that its rank test
+  /// and its nearest points do not depend on the units of the states and inputs.
+  EquilibriumSet(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
+                 const Eigen::VectorXd& state_scale = Eigen::VectorXd(),
+                 const Eigen::VectorXd& input_scale = Eigen::VectorXd());
   /// True when the only equilibrium is the origin with zero input.
   bool empty() const { return basis_.cols() == 0; }
-  /// The equilibrium whose state is closest to x in the Euclidean norm, with its input (the
-  /// minimum-norm one for that state).
+  /// The equilibrium whose state is closest to x in the norm |D_x (.)|, with its input (the
+  /// one of least |D_u u| for that state).
   void Nearest(const Eigen::VectorXd& x, Eigen::VectorXd* state, Eigen::VectorXd* input) const;
 
  private:
   int n_ = 0;
-  Eigen::MatrixXd basis_;  // (n + m) x r, orthonormal basis of null([A - I, B])
+  Eigen::VectorXd state_scale_, input_scale_;  // D_x, D_u (ones when not given)
+  Eigen::MatrixXd basis_;  // (n + m) x r, orthonormal basis of null([D_x (A - I) D_x^-1, D_x B D_u^-1])
   Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> state_part_;
 };
 
-/// Quadratic weights of the steering controllers (Q = state I, R = input I).
+/// Quadratic weights of the steering controllers: Q = state D_x^2, R = input D_u^2, with
+/// D_x = diag(state_scale) and D_u = diag(input_scale) (identity where a scale is empty). The
+/// feasibility search sets the scales to its units (the factors that give every state and
+/// input the same range), so that its steering does not depend on the spec's units.
 struct LqrWeights {
   double state = 1.0;
   double input = 1.0;
+  Eigen::VectorXd state_scale;  // n, or empty
+  Eigen::VectorXd input_scale;  // m, or empty
 };
 
 /// A steering run: inputs u[0..T-1] and beliefs b[0..T] (b[0] is the start).

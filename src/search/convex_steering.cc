@@ -24,7 +24,8 @@ std::optional<std::vector<SteerLiteral>> ConvexCellLiterals(const Problem& pb, c
 
 std::optional<std::vector<Eigen::VectorXd>> SteerThroughConvexCells(
     const Problem& pb, const Eigen::VectorXd& m0, const std::vector<Eigen::MatrixXd>& covs,
-    const std::vector<const std::vector<SteerLiteral>*>& at, int objective_position, const Eigen::VectorXd& target) {
+    const std::vector<const std::vector<SteerLiteral>*>& at, int objective_position, const Eigen::VectorXd& target,
+    const Eigen::VectorXd& state_weight, const Eigen::VectorXd& input_weight) {
   const LinearSystem& s = pb.system;
   const int n = s.n(), mi = s.m(), T = static_cast<int>(covs.size());
   if (T < 1 || static_cast<int>(at.size()) != T || objective_position < 1 || objective_position > T)
@@ -42,11 +43,11 @@ std::optional<std::vector<Eigen::VectorXd>> SteerThroughConvexCells(
   lp.col_lower = Eigen::VectorXd::Constant(cols, -kInf);
   lp.col_upper = Eigen::VectorXd::Constant(cols, kInf);
   for (int i = 0; i < n; ++i) {
-    lp.objective(ucols + i) = kTargetWeight;
+    lp.objective(ucols + i) = kTargetWeight * (state_weight.size() == n ? state_weight(i) : 1.0);
     lp.col_lower(ucols + i) = 0.0;
   }
   for (int j = 0; j < ucols; ++j) {
-    lp.objective(ucols + n + j) = 1.0;
+    lp.objective(ucols + n + j) = input_weight.size() == mi ? input_weight(j % mi) : 1.0;
     lp.col_lower(ucols + n + j) = 0.0;
     const int up = lp.AddRow(-kInf, 0.0), down = lp.AddRow(-kInf, 0.0);  // u - w <= 0, -u - w <= 0
     lp.Add(up, j, 1.0);
@@ -109,11 +110,12 @@ std::optional<std::vector<Eigen::VectorXd>> SteerThroughConvexCells(
 
 std::optional<std::vector<Eigen::VectorXd>> SteerIntoConvexCell(
     const Problem& pb, const Eigen::VectorXd& m0, const std::vector<Eigen::MatrixXd>& covs,
-    const std::vector<SteerLiteral>* stay, const std::vector<SteerLiteral>& to, const Eigen::VectorXd& target) {
+    const std::vector<SteerLiteral>* stay, const std::vector<SteerLiteral>& to, const Eigen::VectorXd& target,
+    const Eigen::VectorXd& state_weight, const Eigen::VectorXd& input_weight) {
   const int T = static_cast<int>(covs.size());
   std::vector<const std::vector<SteerLiteral>*> at(std::max(T, 0), stay);
   if (T >= 1) at[T - 1] = &to;
-  return SteerThroughConvexCells(pb, m0, covs, at, T, target);
+  return SteerThroughConvexCells(pb, m0, covs, at, T, target, state_weight, input_weight);
 }
 
 }  // namespace idprtl::internal

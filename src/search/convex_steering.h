@@ -31,17 +31,20 @@ std::optional<std::vector<SteerLiteral>> ConvexCellLiterals(const Problem& probl
 /// chance covariance at position k; positions 1..T-1 satisfy `stay` (if given) and position T
 /// satisfies `to`, each literal with a margin of 1e-6 (1 + |a|), all positions inside the state
 /// bounds, the inputs inside the input bounds (both by 1e-6 (1 + |bound|), beyond GLPK's
-/// tolerance); minimizes |m_T - target|_1 + sum_k |u_k|_1. nullopt if the LP
-/// is infeasible (or fails).
+/// tolerance); minimizes |D_x (m_T - target)|_1 + sum_k |D_u u_k|_1, D_x = diag(state_weight)
+/// and D_u = diag(input_weight) (the search's units, search_units.h; identity where empty).
+/// nullopt if the LP is infeasible (or fails).
 std::optional<std::vector<Eigen::VectorXd>> SteerIntoConvexCell(
     const Problem& problem, const Eigen::VectorXd& m0, const std::vector<Eigen::MatrixXd>& covariances,
-    const std::vector<SteerLiteral>* stay, const std::vector<SteerLiteral>& to, const Eigen::VectorXd& target);
+    const std::vector<SteerLiteral>* stay, const std::vector<SteerLiteral>& to, const Eigen::VectorXd& target,
+    const Eigen::VectorXd& state_weight = Eigen::VectorXd(), const Eigen::VectorXd& input_weight = Eigen::VectorXd());
 
 /// The same over several cells: position k (1..T) satisfies at[k-1] (nullptr: only the
-/// bounds), the objective is |m_p - target|_1 + |u|_1 at p = objective_position. Used to look one cell
-/// ahead: entering the next cell with a state from which the cell after it is reachable.
+/// bounds), the objective is |D_x (m_p - target)|_1 + |D_u u|_1 at p = objective_position. Used to
+/// look one cell ahead: entering the next cell with a state from which the cell after it is reachable.
 std::optional<std::vector<Eigen::VectorXd>> SteerThroughConvexCells(
     const Problem& problem, const Eigen::VectorXd& m0, const std::vector<Eigen::MatrixXd>& covariances,
-    const std::vector<const std::vector<SteerLiteral>*>& at, int objective_position, const Eigen::VectorXd& target);
+    const std::vector<const std::vector<SteerLiteral>*>& at, int objective_position, const Eigen::VectorXd& target,
+    const Eigen::VectorXd& state_weight = Eigen::VectorXd(), const Eigen::VectorXd& input_weight = Eigen::VectorXd());
 
 }  // namespace idprtl::internal

@@ -145,8 +145,9 @@ Problem SteeringProblem(const Problem& pb, const ChanceModel& chance) {
 struct FeasibilitySearch::Impl {
   explicit Impl(const Problem& pb)
       : problem(pb),
+        units(internal::ComputeSearchUnits(problem)),
         dynamics(problem),
-        equilibria(problem.system.A, problem.system.B),
+        equilibria(problem.system.A, problem.system.B, units.state_factor, units.input_factor),
         projector(problem.input_bounds) {
     // Fail early (and as documented) for a system LQR cannot steer; the default weights'
     // steering is kept for the searches.
@@ -161,7 +162,10 @@ struct FeasibilitySearch::Impl {
     InputBounds bounds;  // the steering's input bounds (tightened under closed_loop)
     std::unique_ptr<BeliefSteering> steering;
   };
-  const SteeringEntry& Steering(const LqrWeights& w) {
+  const SteeringEntry& Steering(LqrWeights w) {
+    // In the search's units (search_units.h): Q = w_x D_x^2, R = w_u D_u^2.
+    w.state_scale = units.lqr_state_factor;
+    w.input_scale = units.input_factor;
     for (const SteeringEntry& e : steerings)
       if (e.weights.state == w.state && e.weights.input == w.input) return e;
     const Problem steering_problem = SteeringProblem(problem, ChanceModel(problem));
@@ -172,6 +176,7 @@ struct FeasibilitySearch::Impl {
   }
 
   Problem problem;
+  internal::SearchUnits units;  // before the members built with it
   BeliefDynamics dynamics;
   EquilibriumSet equilibria;
   InputProjector projector;
@@ -248,7 +253,7 @@ void SearchCall::Run() {
     std::optional<Eigen::VectorXd> target = SampleMean(target_cell);
     if (!target) continue;
     std::fill(query.begin(), query.end(), 0.0);
-    for (int j = 0; j < n_; ++j) query[j] = (*target)(j);
+    for (int j = 0; j < n_; ++j) query[j] = units_.state_factor(j) * (*target)(j);  // the search's units
     const int vertex = BestNearest(cell, query);
     if (vertex < 0) continue;
     Expand(vertex, target_cell, std::move(*target));
@@ -382,10 +387,10 @@ FeasibilitySearch::Result FeasibilitySearch::Impl::Run(const AbstractPath& path,
     root.belief = problem.initial;
     if (problem.execution.closed_loop())  // D[0] = 0: position 0 is labelled on S0
       root.estimate = Eigen::MatrixXd::Zero(problem.system.n(), problem.system.n());
-    root.cost = VertexCost(root.belief, 0);
+    root.cost = VertexCost(root.belief, units.state_factor, 0);
     root.active = true;
     std::vector<double> p;
-    Embed(root.belief, &p);
+    Embed(root.belief, units.state_factor, &p);
     Cell& c0 = tree->cells[0];
     c0.witnesses->Add(p.data(), 0);
     c0.representative.push_back(0);
@@ -404,9 +409,11 @@ FeasibilitySearch::Result FeasibilitySearch::Impl::Run(const AbstractPath& path,
   } else {
     for (const Vertex& vx : tree->vertices)
       if (vx.alive) result.deepest_cell = std::max(result.deepest_cell, vx.cell);
-    const SteeringEntry& steering =
-        Steering(LqrWeights{options.lqr_state_weight, options.lqr_input_weight});
-    SearchCall call(problem, dynamics, equilibria, projector, steering.bounds, *steering.steering,
+    LqrWeights weights;
+    weights.state = options.lqr_state_weight;
+    weights.input = options.lqr_input_weight;
+    const SteeringEntry& steering = Steering(weights);
+    SearchCall call(problem, dynamics, equilibria, projector, steering.bounds, *steering.steering, units,
                     path, options, stop, tree.get(), &result);
     call.Run();
     // The noise margin is the search's preference, not the contract: when the search with it
@@ -418,7 +425,7 @@ FeasibilitySearch::Result FeasibilitySearch::Impl::Run(const AbstractPath& path,
       plain.time_budget = left;
       plain.seed = options.seed ^ 0x5bd1e995ULL;
       const std::string with_margin = result.message;
-      SearchCall again(problem, dynamics, equilibria, projector, steering.bounds, *steering.steering,
+      SearchCall again(problem, dynamics, equilibria, projector, steering.bounds, *steering.steering, units,
                        path, plain, stop, tree.get(), &result);
       again.Run();
       result.margin_fallback = true;

@@ -28,6 +28,7 @@
 #include "search/point_index.h"
 #include "search/gramian_steering.h"
 #include "search/search_tree.h"
+#include "search/search_units.h"
 
 namespace idprtl {
 namespace internal {
@@ -39,7 +40,7 @@ class SearchCall {
   SearchCall(const Problem& problem, const BeliefDynamics& dynamics,
              const EquilibriumSet& equilibria, const InputProjector& projector,
              const InputBounds& steer_bounds, const BeliefSteering& steering,
-             const AbstractPath& path, const FeasibilitySearch::Options& options,
+             const internal::SearchUnits& units, const AbstractPath& path, const FeasibilitySearch::Options& options,
              const std::atomic<bool>* stop, Tree* tree, FeasibilitySearch::Result* result)
       : pb_(problem),
         dynamics_(dynamics),
@@ -56,14 +57,21 @@ class SearchCall {
         margin_(problem, chance_, options.noise_margin || chance_.expected_noise()),
         steer_bounds_(steer_bounds),
         steering_(steering),
+        units_(units),
         rng_(options.seed),
         n_(problem.system.n()),
         K_(path.size() - 1),
         start_(Clock::now()) {
     // Sampling boxes of the cells: the state bounds cut by the axis-aligned literals that the
-    // required sets force; infinite bounds are replaced by a window around the initial mean.
+    // required sets force; infinite bounds are replaced by a window around the initial mean,
+    // of the state's range (search_units.h: it scales with the state's units).
     boxes_lower_.resize(K_ + 1);
     boxes_upper_.resize(K_ + 1);
+    atom_length_.reserve(pb_.atoms.size());
+    for (const Atom& atom : pb_.atoms) {
+      const double norm = atom.h.cwiseQuotient(units_.state_factor).norm();
+      atom_length_.push_back(norm > 0.0 && std::isfinite(norm) ? norm : 1.0);
+    }
     tests_.reserve(K_ + 1);
     for (int k = 0; k <= K_; ++k) tests_.emplace_back(pb_, path_.required[k]);
     if (opt_.convex_steering && !chance_.closed_loop() && !pb_.system.noise.state_dependent())
@@ -89,7 +97,7 @@ class SearchCall {
       }
       for (int j = 0; j < n_; ++j) {
         const double m0 = pb_.initial.mean(j);
-        const double window = 10.0 + 10.0 * std::abs(m0);
+        const double window = 2.0 * units_.state_range(j);
         if (!std::isfinite(lo(j))) lo(j) = std::min(m0, hi(j)) - window;
         if (!std::isfinite(hi(j))) hi(j) = std::max(m0, lo(j)) + window;
       }
@@ -134,8 +142,9 @@ class SearchCall {
         return kInfinity;
       case NodeKind::kFalse:
         return -kInfinity;
-      case NodeKind::kLiteral:
-        return LiteralMargin(pb_.atoms[f.literal.atom], f.literal.negated, b.mean, b.covariance);
+      case NodeKind::kLiteral:  // in the search's units (atom_length_)
+        return LiteralMargin(pb_.atoms[f.literal.atom], f.literal.negated, b.mean, b.covariance) /
+               atom_length_[f.literal.atom];
       case NodeKind::kAnd:
         return std::min(NodeRobustness(f.left, b), NodeRobustness(f.right, b));
       case NodeKind::kOr:
@@ -212,11 +221,15 @@ class SearchCall {
   internal::NoiseMargin margin_;  // search-side noise margin (closed_loop, state-dependent noise)
   const InputBounds& steer_bounds_;  // the steering's input bounds (tightened under closed_loop)
   const BeliefSteering& steering_;
+  const internal::SearchUnits& units_;
   std::mt19937_64 rng_;
   const int n_;
   const int K_;
   const Clock::time_point start_;
   std::vector<Eigen::VectorXd> boxes_lower_, boxes_upper_;
+  // Per atom, |D_x^-1 h|: its margin (in units of h'x) divided by it is the distance of the
+  // mean to the atom's boundary in the search's units.
+  std::vector<double> atom_length_;
   // Information-guided sampling (search_tree.cc, SampleMean): W(x) and C S C'.
   std::unique_ptr<NoiseModel> info_noise_;
   Eigen::MatrixXd info_gram_, info_w_;

@@ -39,7 +39,8 @@ bool SearchCall::ConvexSteer(int vertex, int cell, const Eigen::VectorXd& target
     dynamics_.Step(b, zero, &b);
     covariances.push_back(b.covariance);
     std::optional<std::vector<Eigen::VectorXd>> U =
-        internal::SteerIntoConvexCell(pb_, start.mean, covariances, stay, *convex_cells_[cell + 1], target);
+        internal::SteerIntoConvexCell(pb_, start.mean, covariances, stay, *convex_cells_[cell + 1], target,
+                                      units_.state_factor, units_.input_factor);
     if (!U) continue;
     // Look one cell ahead (when it is convex): enter the next cell in T steps with a state from
     // which the cell after it is reachable in T2 more (the walk stops on entering, at T).
@@ -54,7 +55,8 @@ bool SearchCall::ConvexSteer(int vertex, int cell, const Eigen::VectorXd& target
         at.push_back(&*convex_cells_[cell + 2]);
         if (T2 > 1) at[at.size() - 2] = &*convex_cells_[cell + 1];
         std::optional<std::vector<Eigen::VectorXd>> U2 =
-            internal::SteerThroughConvexCells(pb_, start.mean, covs, at, T, target);
+            internal::SteerThroughConvexCells(pb_, start.mean, covs, at, T, target, units_.state_factor,
+                                              units_.input_factor);
         if (U2) {
           U = std::move(U2);
           break;

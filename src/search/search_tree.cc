@@ -95,21 +95,22 @@ void NodeBox(const Problem& pb, int node, Eigen::VectorXd* lower, Eigen::VectorX
 // The embedding of a belief for the nearest-neighbour index: [m; sqrt(diag S)]. Its Euclidean
 // distance is the 2-Wasserstein distance between the product-of-marginals Gaussians, a lower
 // bound of the 2-Wasserstein distance of the beliefs (any coupling of the joints couples the
-// marginals). In the spec's units: the search is not invariant to a change of units (its
-// verdicts are; docs/semantics.md, "Units").
-void Embed(const Belief& b, std::vector<double>* point) {
+// marginals). In the search's units (search_units.h).
+void Embed(const Belief& b, const Eigen::VectorXd& factor, std::vector<double>* point) {
   const int n = static_cast<int>(b.mean.size());
   point->resize(2 * n);
   for (int i = 0; i < n; ++i) {
-    (*point)[i] = b.mean(i);
-    (*point)[n + i] = std::sqrt(std::max(0.0, b.covariance(i, i)));
+    (*point)[i] = factor(i) * b.mean(i);
+    (*point)[n + i] = factor(i) * std::sqrt(std::max(0.0, b.covariance(i, i)));
   }
 }
 
-double VertexCost(const Belief& b, int depth) {
+double VertexCost(const Belief& b, const Eigen::VectorXd& factor, int depth) {
   // Feasibility, not optimality, is the goal: the representative of a witness is the most
   // certain belief near it; the step count only breaks ties.
-  return b.covariance.trace() + 1e-6 * depth;
+  double trace = 0.0;
+  for (Eigen::Index i = 0; i < factor.size(); ++i) trace += factor(i) * factor(i) * b.covariance(i, i);
+  return trace + 1e-6 * depth;
 }
 
 std::optional<Eigen::VectorXd> SearchCall::SampleMean(int cell) {
@@ -190,7 +191,7 @@ int SearchCall::BestNearest(int cell, const std::vector<double>& query) {
 
 void SearchCall::InsertActive(int v) {
   Vertex& vx = tree_.vertices[v];
-  Embed(vx.belief, &point_);
+  Embed(vx.belief, units_.state_factor, &point_);
   vx.active = true;
   vx.active_point = tree_.cells[vx.cell].active->Add(point_.data(), v);
 }
@@ -223,9 +224,9 @@ void SearchCall::Prune(int v) {
 int SearchCall::AddVertex(int parent, int cell, const Belief& b, const Eigen::MatrixXd& D,
                           const std::vector<Eigen::VectorXd>& inputs, const Eigen::MatrixXd* margin) {
   Cell& c = tree_.cells[cell];
-  Embed(b, &point_);
+  Embed(b, units_.state_factor, &point_);
   const int depth = tree_.vertices[parent].depth + static_cast<int>(inputs.size());
-  const double cost = VertexCost(b, depth);
+  const double cost = VertexCost(b, units_.state_factor, depth);
   double dist = kInfinity;
   int witness = c.witnesses->Nearest(point_.data(), &dist);
   if (witness < 0 || dist > opt_.drain_radius) {

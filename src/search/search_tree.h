@@ -60,11 +60,12 @@ void NodeBox(const Problem& pb, int node, Eigen::VectorXd* lower, Eigen::VectorX
 // The embedding of a belief for the nearest-neighbour index: [m; sqrt(diag S)]. Its Euclidean
 // distance is the 2-Wasserstein distance between the product-of-marginals Gaussians, a lower
 // bound of the 2-Wasserstein distance of the beliefs (any coupling of the joints couples the
-// marginals). In the spec's units: the search is not invariant to a change of units (its
-// verdicts are; docs/semantics.md, "Units").
-void Embed(const Belief& b, std::vector<double>* point);
+// marginals). In the search's units (search_units.h): entry i is scaled by factor(i), so the
+// distances do not depend on the spec's units.
+void Embed(const Belief& b, const Eigen::VectorXd& factor, std::vector<double>* point);
 
-double VertexCost(const Belief& b, int depth);
+// tr(D S D) with D = diag(factor) (the search's units), plus 1e-6 per step.
+double VertexCost(const Belief& b, const Eigen::VectorXd& factor, int depth);
 
 }  // namespace fsearch
 }  // namespace internal

@@ -114,12 +114,17 @@ std::optional<std::vector<Eigen::VectorXd>> MinimumNormSteering(const Eigen::Mat
 // ---------------------------------------------------------------------------------------------
 // EquilibriumSet
 
-EquilibriumSet::EquilibriumSet(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) {
+EquilibriumSet::EquilibriumSet(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
+                               const Eigen::VectorXd& state_scale, const Eigen::VectorXd& input_scale) {
   n_ = static_cast<int>(A.rows());
   const int m = static_cast<int>(B.cols());
+  state_scale_ = state_scale.size() == n_ ? state_scale : Eigen::VectorXd::Ones(n_);
+  input_scale_ = input_scale.size() == m ? input_scale : Eigen::VectorXd::Ones(m);
+  // In the coordinates z = D_x x, v = D_u u: D_x (A - I) D_x^-1 z + D_x B D_u^-1 v = 0.
   Eigen::MatrixXd M(n_, n_ + m);
-  M.leftCols(n_) = A - Eigen::MatrixXd::Identity(n_, n_);
-  M.rightCols(m) = B;
+  M.leftCols(n_) = state_scale_.asDiagonal() * (A - Eigen::MatrixXd::Identity(n_, n_)) *
+                   state_scale_.cwiseInverse().asDiagonal();
+  M.rightCols(m) = state_scale_.asDiagonal() * B * input_scale_.cwiseInverse().asDiagonal();
   Eigen::JacobiSVD<Eigen::MatrixXd> svd(M, Eigen::ComputeFullV);
   const Eigen::VectorXd& sv = svd.singularValues();
   const double threshold = 1e-10 * std::max(1.0, sv.size() > 0 ? sv(0) : 0.0);
@@ -138,9 +143,9 @@ void EquilibriumSet::Nearest(const Eigen::VectorXd& x, Eigen::VectorXd* state,
     *input = Eigen::VectorXd::Zero(m);
     return;
   }
-  const Eigen::VectorXd alpha = state_part_.solve(x);
-  *state = basis_.topRows(n_) * alpha;
-  *input = basis_.bottomRows(m) * alpha;
+  const Eigen::VectorXd alpha = state_part_.solve(state_scale_.cwiseProduct(x));
+  *state = (basis_.topRows(n_) * alpha).cwiseQuotient(state_scale_);
+  *input = (basis_.bottomRows(m) * alpha).cwiseQuotient(input_scale_);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -176,6 +181,8 @@ BeliefSteering::BeliefSteering(const Problem& problem, const LqrWeights& weights
   const LinearSystem& s = problem.system;
   Q_ = weights.state * Eigen::MatrixXd::Identity(s.n(), s.n());
   R_ = weights.input * Eigen::MatrixXd::Identity(s.m(), s.m());
+  if (weights.state_scale.size() == s.n()) Q_.diagonal().array() *= weights.state_scale.array().square();
+  if (weights.input_scale.size() == s.m()) R_.diagonal().array() *= weights.input_scale.array().square();
   // A spec that is not stabilizable is valid under `mlo` (spec-format.md, "Execution"): the
   // steering then uses the discounted LQR (control.h, SteeringRiccati).
   double gamma = 1.0;
