@@ -253,18 +253,22 @@ INSTANTIATE_TEST_SUITE_P(Specs, Units, ::testing::ValuesIn(Specs()), [](const au
 });
 
 // The search itself is invariant to units (issue 25, item 2; src/search/search_units.h): its
-// distances, LQR weights, vertex cost, sampling windows and convex-steering objective are taken
-// in coordinates where every state has the same range. Rewritten exactly in binary (powers of
-// two), a spec gives the same plan at the same seed: the same number of steps and the same
+// distances, LQR weights, vertex cost, sampling windows, equilibria and convex-steering
+// objective are taken in coordinates where each state's range is brought into the same decade
+// by a power of ten. A spec rewritten in other units by powers of ten (millimetres,
+// kilometres) gives the same plan at the same seed: the same number of steps and the same
 // loop. Before, the search worked in the spec's units: reach_avoid_active at seed 1 took 99,
-// 138 and 75 steps in the three units below, search_beacon_smooth 47, 32 and 234.
+// 137, 44 and 64 steps in the units below (99 in each now). Not closed-loop specs:
+// closed_loop_2d_beacon at seed 1 takes 130 steps, and 858 and 978 in 1e3/1e-3 and in mm
+// (docs/semantics.md, "Units": what is not invariant).
 class SearchUnitsTest : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(SearchUnitsTest, SamePlanAtTheSameSeedInOtherUnits) {
   const std::string path = testing::SourcePath(GetParam());
   const std::vector<std::pair<std::string, Rescaling>> variants = {
-      {"2^10/2^-10", {{1024.0, 1.0 / 1024}, false}},
-      {"positions 2^10 (mm), velocities as they are", {{1024.0, 1024.0, 1.0, 1.0}, false}}};
+      {"1e3/1e-3", {{1e3, 1e-3}, false}},
+      {"positions in mm, velocities as they are", {{1e3, 1e3, 1.0, 1.0}, false}},
+      {"km", {{1e-3}, false}}};
   for (const unsigned seed : {1u, 2u}) {
     auto solve = [&](const Problem& pb) {
       Synthesizer::Options o = Synthesizer::Options::FromProblem(pb);

@@ -164,7 +164,7 @@ struct FeasibilitySearch::Impl {
   };
   const SteeringEntry& Steering(LqrWeights w) {
     // In the search's units (search_units.h): Q = w_x D_x^2, R = w_u D_u^2.
-    w.state_scale = units.lqr_state_factor;
+    w.state_scale = units.state_factor;
     w.input_scale = units.input_factor;
     for (const SteeringEntry& e : steerings)
       if (e.weights.state == w.state && e.weights.input == w.input) return e;

@@ -8,10 +8,16 @@
 namespace idprtl {
 namespace internal {
 
+double DecadeFactor(double range) {
+  // The 1e-9 keeps a range of exactly 2 10^k (2 in the examples' inputs) in its decade
+  // when log10 rounds down.
+  return std::pow(10.0, -std::floor(std::log10(range / 2.0) + 1e-9));
+}
+
 SearchUnits ComputeSearchUnits(const Problem& pb) {
   const int n = pb.system.n(), m = pb.system.m();
   SearchUnits u;
-  u.state_range = Eigen::VectorXd::Ones(n);
+  u.state_range = Eigen::VectorXd::Constant(n, 10.0);  // the last resort: factor 1
   for (int i = 0; i < n; ++i) {
     const double lo = pb.state_bounds.lower(i), hi = pb.state_bounds.upper(i);
     if (std::isfinite(lo) && std::isfinite(hi) && hi > lo) {
@@ -42,21 +48,17 @@ SearchUnits ComputeSearchUnits(const Problem& pb) {
     else if (pb.initial.mean(i) != 0.0)
       u.state_range(i) = std::abs(pb.initial.mean(i));
   }
-  u.state_factor = SearchUnits::kStateRange * u.state_range.cwiseInverse();
-  u.lqr_state_factor = u.state_factor;
-  for (int i = 0; i < n; ++i) {
-    bool named = false;
-    for (const Atom& atom : pb.atoms) named = named || atom.h(i) != 0.0;
-    if (!named) u.lqr_state_factor(i) *= std::sqrt(SearchUnits::kUnnamedWeight);
-  }
-  u.input_range = Eigen::VectorXd::Ones(m);
+  u.state_factor.resize(n);
+  for (int i = 0; i < n; ++i) u.state_factor(i) = DecadeFactor(u.state_range(i));
+  u.input_range = Eigen::VectorXd::Constant(m, 2.0);
   const InputBounds& ib = pb.input_bounds;
   if (ib.is_box && ib.lower.size() == m && ib.upper.size() == m)
     for (int j = 0; j < m; ++j) {
       const double w = ib.upper(j) - ib.lower(j);
       if (std::isfinite(w) && w > 0.0) u.input_range(j) = w;
     }
-  u.input_factor = SearchUnits::kInputRange * u.input_range.cwiseInverse();
+  u.input_factor.resize(m);
+  for (int j = 0; j < m; ++j) u.input_factor(j) = DecadeFactor(u.input_range(j));
   return u;
 }
 

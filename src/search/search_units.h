@@ -1,10 +1,11 @@
 // Internal to the feasibility search: its units (issue 25, item 2). The search's distances
-// (nearest neighbours, SST's witnesses), its LQR steering weights, its vertex cost and the
-// convex steering's target term are taken in coordinates where every state has the same
-// range, so that the search does the same thing when a spec is rewritten in other units
-// (x' = T x with T diagonal; spec-format.md, "A verdict must not change when a state is
-// rescaled"). Before, they were in the spec's own units: a state in millimetres beside one in
-// metres weighed a million times more in the LQR and dominated every distance.
+// (nearest neighbours, SST's witnesses), its LQR steering weights, its vertex cost, its
+// sampling windows, the equilibria it aims at and the convex steering's objective are taken
+// in the search's coordinates, z_i = factor_i x_i, where each state's range is brought into
+// the same decade, so that the search does the same thing when a spec is written in
+// millimetres or kilometres instead of metres (x' = T x, T diagonal, powers of ten). Before,
+// they were in the spec's own units: a state in millimetres beside one in metres weighed a
+// million times more in the LQR and dominated every distance.
 #pragma once
 
 #include <Eigen/Dense>
@@ -15,33 +16,28 @@ namespace idprtl {
 namespace internal {
 
 struct SearchUnits {
-  /// The range every state has in the search's coordinates: 10, the range of the examples'
-  /// positions (the radii and weights of FeasibilitySearch::Options were chosen there).
-  static constexpr double kStateRange = 10.0;
-  /// The range every input has in the steering's weights: 2, the examples' input range.
-  static constexpr double kInputRange = 2.0;
-
-  /// Per state, its range in the spec's units (`StateRange`), and the factor that takes a
-  /// length in the spec's units to the search's: kStateRange / range.
+  /// Per state, its range in the spec's units (see ComputeSearchUnits), and the factor that
+  /// takes a length in the spec's units to the search's: the power of ten that brings the
+  /// range into [2, 20), where the examples' states lie (positions of 6-12 m, velocities of
+  /// 3-4 m/s), so that the search's radii and weights, chosen there, keep their meaning. A
+  /// state in millimetres gets 1e-3, one in kilometres 1e3: the search does the same thing
+  /// in those units as in metres. The factor is a power of ten, not range / 10: that would
+  /// also weigh a velocity of range 3 three times as much as a position of range 10 (the
+  /// closed-loop quadrotor then took 3-6x longer, docs/semantics.md "Units").
   Eigen::VectorXd state_range, state_factor;
-  /// The LQR steering's state weights Q = w D^2 take D = lqr_state_factor: state_factor for
-  /// the states that the atoms name (h_i != 0 for some atom), and sqrt(kUnnamedWeight) times
-  /// it for the others (velocities, say). The steering's task is to bring the named states
-  /// into regions; the others need only stay in their bounds. (With the full weight on a
-  /// double integrator's velocities, whose ranges are a third of the positions', the LQR
-  /// chased the sampled velocities: the quadrotor took 2-3x longer.)
-  Eigen::VectorXd lqr_state_factor;
-  static constexpr double kUnnamedWeight = 0.1;
-  /// Per input, its range (the input bounds' box width; 1 where the bounds are not a box or
-  /// not finite) and kInputRange / range.
+  /// Per input, its range (the input bounds' box width; 2 where the bounds are not a box or
+  /// not finite) and its factor, by the same rule.
   Eigen::VectorXd input_range, input_factor;
 };
+
+/// 10^-floor(log10(range / 2)): the power of ten that brings `range` into [2, 20).
+double DecadeFactor(double range);
 
 /// The search's units for a problem. A state's range is, in this order: the width of its
 /// state bounds where both are finite; else the span of its finite bounds, the thresholds of
 /// the atoms that bound it alone (h with one nonzero entry) and its initial mean; else 10
 /// times its initial standard deviation with one step's disturbance (sqrt(S0_ii + R_ii));
-/// else |m0_i|; else 1. Each of these scales with the state's units, so the factors do too.
+/// else |m0_i|; else 10 (factor 1). Each of these scales with the state's units, so the factors do too.
 SearchUnits ComputeSearchUnits(const Problem& problem);
 
 }  // namespace internal
