@@ -80,14 +80,24 @@ TEST(TimedCli, LooseDeadlineGivesAVerifiedPlan) {
   EXPECT_TRUE(VerifyPlan(pb, *pf.plan).valid);
 }
 
-TEST(TimedCli, ImpossibleDeadlineIsNeverFeasible) {
-  // The goal is about 9 away with |a| <= 1: no plan reaches it within 5 steps (1.25 s), but
-  // the untimed formula is feasible, so no proof exists either: `unknown`.
+TEST(TimedCli, ImpossibleDeadlineIsProvedByMinimumTime) {
+  // The goal is about 6 away in each axis with |a| <= 1 and |v| <= 1.5: no plan reaches it
+  // within 5 steps (1.25 s). The untimed formula is feasible, so the abstraction has no
+  // proof; the mean-reachability LPs (deadline_proof.h) have one: exit 1, tag and detail in the
+  // plan file.
   const std::string spec = ReachAvoidWith("!obstacle U[0,5] goal", "tight.yaml");
-  auto r = RunCli("solve " + spec + " --quiet --time-limit 4");
-  EXPECT_EQ(r.exit_code, 3) << r.out << r.err;
-  EXPECT_EQ(r.out.rfind("unknown: ", 0), 0u) << r.out;
-  EXPECT_NE(r.out.find("missed the time bounds"), std::string::npos) << r.out;
+  const std::string plan = testing::TempDir() + "/tight.json";
+  std::remove(plan.c_str());
+  auto r = RunCli("solve " + spec + " --quiet --time-limit 4 -o " + plan);
+  EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
+  EXPECT_EQ(r.out.rfind("infeasible: ", 0), 0u) << r.out;
+  const PlanFile pf = ReadPlanFile(plan);
+  EXPECT_EQ(pf.status, PlanStatus::kInfeasible);
+  EXPECT_EQ(pf.proof, "minimum-time");
+  EXPECT_EQ(pf.proof_detail.rfind("!obstacle U[0,5] goal: `goal` cannot be reached before step 19 (fewest steps 19 > 5", 0),
+            0u)
+      << pf.proof_detail;
+  EXPECT_FALSE(pf.plan);
   // A timed formula whose untimed over-approximation is empty: a sound proof.
   const std::string never = ReachAvoidWith("G[0,10] false | F[0,50] (goal & obstacle)", "never.yaml");
   auto p = RunCli("solve " + never + " --quiet --time-limit 20");

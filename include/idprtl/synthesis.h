@@ -235,6 +235,7 @@ class Synthesizer {
  private:
   Result SolveRound();  // one CEGIS solve of problem_ (Solve without the statistical check)
   Result SolveInto(Result* result);  // SolveRound's body; `result` keeps the statistics when interrupted
+  bool ProveDeadlineMissed(Result* result);  // timed formulas: deadline_proof.h, before SolveInto
 
   // Time bounds (spec v1.2): the layers work on `problem_`, the untimed formula the timed
   // one implies (UntimedProblem); a plan is accepted only if VerifyPlan on `given_`, the

@@ -21,6 +21,7 @@
 #include "bmc/z3_planner.h"
 #include "idprtl/belief.h"
 #include "idprtl/bmc.h"
+#include "idprtl/interrupt.h"
 #include "idprtl/ltl.h"
 
 namespace idprtl {
@@ -93,6 +94,7 @@ struct DiscretePlanner::Impl {
       pending.clear();
     } catch (const z3::exception& e) {
       z3.reset();
+      ThrowIfStopRaised(options.stop);
       throw std::runtime_error(std::string("DiscretePlanner: z3 error: ") + e.msg());
     }
     return *z3;
@@ -132,6 +134,7 @@ struct DiscretePlanner::Impl {
       try {
         z3->Block(cx, handle);
       } catch (const z3::exception& e) {
+        ThrowIfStopRaised(options.stop);  // canceled by the stop flag (the time limit): not an error
         throw std::runtime_error(std::string("DiscretePlanner::Block: z3 error: ") + e.msg());
       }
     } else {

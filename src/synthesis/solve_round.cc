@@ -7,9 +7,11 @@
 #include <atomic>
 #include <chrono>
 #include <memory>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
+#include "idprtl/deadline_proof.h"
 #include "idprtl/emptiness.h"
 #include "idprtl/interrupt.h"
 #include "idprtl/plan.h"
@@ -27,6 +29,9 @@ using Clock = std::chrono::steady_clock;
 // Share of the time limit the decomposition may use (synthesis/decomposition.h); the joint
 // solve gets the rest, and what the decomposition left, when it does not produce the answer.
 constexpr double kDecompositionShare = 0.8;
+// The proof of a missed deadline gets this share of the time limit, at most kDeadlineProofSeconds.
+constexpr double kDeadlineProofShare = 0.1;
+constexpr double kDeadlineProofSeconds = 2.0;
 
 double Since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
@@ -43,6 +48,37 @@ Synthesizer::Synthesizer(const Problem& problem, const Options& options)
 }
 
 Synthesizer::~Synthesizer() = default;
+
+// A timed formula: first the proof of a missed deadline (deadline_proof.h), a few LPs per step
+// of the deadlines forced at position 0, on the exact timed problem, with a share of the time
+// limit. True (and `result` the verdict) iff it proves the problem infeasible.
+bool Synthesizer::ProveDeadlineMissed(Result* result) {
+  const Clock::time_point start = Clock::now();
+  DeadlineProofOptions o;
+  o.stop = options_.stop;
+  o.time_budget_seconds = std::max(0.05, std::min(kDeadlineProofSeconds, kDeadlineProofShare * options_.time_limit));
+  const DeadlineProof p = ProveMissedDeadline(given_, o);
+  result->statistics.emptiness_seconds += Since(start);
+  if (progress_) {
+    // What it tried, as a progress line of its own.
+    Iteration it;
+    it.path = "proof of a missed deadline (mean reachability)";
+    std::ostringstream os;
+    os.precision(3);
+    os << (p.proved ? p.proof + ": " + p.proof_detail : p.message) << "; " << p.lp_solves << " LPs, " << p.seconds
+       << " s";
+    it.outcome = os.str();
+    it.elapsed = Since(start);
+    progress_(it);
+  }
+  if (!p.proved) return false;
+  result->status = Status::kInfeasible;
+  result->proof = p.proof;
+  result->proof_detail = p.proof_detail;
+  result->message = p.message;
+  result->statistics.total_seconds = Since(start);
+  return true;
+}
 
 // An Interrupted from below (the emptiness check, the shortest-run search, an LP of the
 // convex stage) ends the solve as a raised flag seen between the stages does.
@@ -115,7 +151,14 @@ Synthesizer::Result Synthesizer::SolveRound() {
     }
   }
   try {
-    result = SolveInto(&result);
+    if (!untimed_ || !ProveDeadlineMissed(&result)) {
+      const double before = result.statistics.emptiness_seconds;  // the deadline proof's time
+      result = SolveInto(&result);
+      Statistics& st = result.statistics;
+      st.total_seconds += before;
+      st.other_seconds =
+          std::max(0.0, st.total_seconds - (st.bmc_seconds + st.emptiness_seconds + st.search_seconds + st.convex_seconds));
+    }
   } catch (const Interrupted&) {
     if (proof_thread_ && proof_thread_->proved()) {
       // The proof thread's flag stopped a stage: its proof is the verdict.
