@@ -114,6 +114,12 @@ class FeasibilitySearch {
     bool restart = false;
     /// Trees kept for reuse (least recently used dropped first).
     int max_cached_trees = 4;
+    /// Time bounds (spec v1.2): the exact timed problem whose untimed over-approximation the
+    /// searched problem is (it must outlive the call; same system and atoms). Its deadlines
+    /// forced at position 0 prune the tree (docs/time_bounds.md, "Pruning the search"): a new
+    /// vertex at step k is dropped when its branch never had a deadline's region (its mean
+    /// relaxation) and no input sequence can bring the mean there by the deadline. Null: none.
+    const Problem* deadlines = nullptr;
 
     /// True iff every field is in range; otherwise names the field and the rule in `error`.
     bool IsValid(std::string* error) const;
@@ -148,6 +154,7 @@ class FeasibilitySearch {
     int empty_propagations = 0;     // ... whose first step already left the cell
     int drained = 0;                // new beliefs dropped by Drain
     int retired_vertices = 0;       // dead ends made inactive (Options::retire_dead_ends)
+    int deadline_pruned = 0;        // new vertices dropped because they can no longer meet a deadline
     int closing_attempts = 0;
     int verification_failures = 0;  // candidate plans VerifyPlan rejected (never returned)
     /// True iff the noise margin was active, found no plan, and the call went on without it

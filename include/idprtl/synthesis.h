@@ -49,6 +49,10 @@ class Synthesizer {
     /// FeasibilitySearch::Options::information_share: the share of the Sparse-RRT's target
     /// means drawn towards informative states where the noise depends on the state.
     double information_share = 0.0;
+    /// Time bounds: the Sparse-RRT prunes vertices that can no longer meet a deadline forced at
+    /// position 0 (FeasibilitySearch::Options::deadlines, docs/time_bounds.md). Off: the tree
+    /// grows as for the untimed formula (for measurements).
+    bool deadline_pruning = true;
     /// The refinement driven by search failures (docs/discrete_layer.md) is asked when a round
     /// of a path ends after at least this many searches of it in all (or its loop is stuck):
     /// a failed search is often luck, and a later seed succeeds on the coarse cells (the

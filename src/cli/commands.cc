@@ -189,6 +189,7 @@ int Solve(const SolveArgs& a) {
   if (a.search_attempts) opt.search_attempts = *a.search_attempts;
   if (a.stage == "convex_first") opt.rrt_first_samples = 0;
   if (a.no_statistical_check) opt.statistical_check = false;
+  if (a.no_deadline_pruning) opt.deadline_pruning = false;
   if (a.statistical_runs) opt.statistical_runs = *a.statistical_runs;
   if (a.statistical_beta) opt.statistical_beta = *a.statistical_beta;
   if (a.disjunctions == "dnf") opt.disjunctions = ConvexStage::Disjunctions::kDnf;
@@ -300,6 +301,9 @@ void Commands::Register(CLI::App& app) {
                     "share of the Sparse-RRT's target means drawn towards informative states, where the "
                     "measurement noise depends on the state (docs/feasibility_search.md)")
       ->check(NumberIn(0.0, 1.0));
+  solve->add_flag("--no-deadline-pruning", solve_.no_deadline_pruning,
+                  "time bounds: the Sparse-RRT keeps vertices that can no longer meet a deadline (default: "
+                  "they are pruned, docs/time_bounds.md); for measurements");
   solve->add_flag("--no-statistical-check", solve_.no_statistical_check,
                   "closed_loop with state-dependent noise: report the verified plan without flying it (default: "
                   "each verified plan is flown and every pair it relies on tested; a failing pair tightens its "

@@ -23,6 +23,7 @@ struct SolveArgs {
   std::optional<int> threads, restart_unit, search_attempts;
   std::optional<double> information_share;
   bool no_statistical_check = false;
+  bool no_deadline_pruning = false;
   std::optional<int> statistical_runs;
   std::optional<double> statistical_beta;
 };

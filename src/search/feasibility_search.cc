@@ -343,7 +343,7 @@ FeasibilitySearch::Result FeasibilitySearch::Impl::Run(const AbstractPath& path,
       int j = 0;
       const auto& req = (*it)->required;
       while (j < path.size() && j < static_cast<int>(req.size()) && req[j] == path.required[j]) ++j;
-      if (j > shared) {
+      if (j > shared && (*it)->deadlines == options.deadlines) {  // (its vertices' deadline bits)
         shared = j;
         best = it;
       }
@@ -376,6 +376,9 @@ FeasibilitySearch::Result FeasibilitySearch::Impl::Run(const AbstractPath& path,
   }
   AddCells(tree.get(), path.size(), dim);
   tree->required = path.required;
+  tree->deadlines = options.deadlines;
+  std::optional<DeadlinePrune> prune;
+  if (options.deadlines) prune.emplace(*options.deadlines);
   if (tree->vertices.empty()) {
     // A fresh tree: the root is the initial belief in cell 0, the first witness of cell 0.
     Vertex root;
@@ -383,6 +386,7 @@ FeasibilitySearch::Result FeasibilitySearch::Impl::Run(const AbstractPath& path,
     if (problem.execution.closed_loop())  // D[0] = 0: position 0 is labelled on S0
       root.estimate = Eigen::MatrixXd::Zero(problem.system.n(), problem.system.n());
     root.cost = VertexCost(root.belief, 0);
+    if (prune) root.deadline_met = prune->Met(root.belief.mean, 0);
     root.active = true;
     std::vector<double> p;
     Embed(root.belief, &p);
@@ -407,7 +411,7 @@ FeasibilitySearch::Result FeasibilitySearch::Impl::Run(const AbstractPath& path,
     const SteeringEntry& steering =
         Steering(LqrWeights{options.lqr_state_weight, options.lqr_input_weight});
     SearchCall call(problem, dynamics, equilibria, projector, steering.bounds, *steering.steering,
-                    path, options, stop, tree.get(), &result);
+                    path, options, stop, tree.get(), &result, prune ? &*prune : nullptr);
     call.Run();
     // The noise margin is the search's preference, not the contract: when the search with it
     // finds no plan, the same tree (its vertices hold on S + D as well) grows on without it.
@@ -419,7 +423,7 @@ FeasibilitySearch::Result FeasibilitySearch::Impl::Run(const AbstractPath& path,
       plain.seed = options.seed ^ 0x5bd1e995ULL;
       const std::string with_margin = result.message;
       SearchCall again(problem, dynamics, equilibria, projector, steering.bounds, *steering.steering,
-                       path, plain, stop, tree.get(), &result);
+                       path, plain, stop, tree.get(), &result, prune ? &*prune : nullptr);
       again.Run();
       result.margin_fallback = true;
       result.message = "with the noise margin: " + with_margin + "; without it: " + result.message;

@@ -27,6 +27,7 @@
 #include "control/noise_margin.h"
 #include "search/point_index.h"
 #include "search/gramian_steering.h"
+#include "search/deadline_prune.h"
 #include "search/search_tree.h"
 
 namespace idprtl {
@@ -40,7 +41,8 @@ class SearchCall {
              const EquilibriumSet& equilibria, const InputProjector& projector,
              const InputBounds& steer_bounds, const BeliefSteering& steering,
              const AbstractPath& path, const FeasibilitySearch::Options& options,
-             const std::atomic<bool>* stop, Tree* tree, FeasibilitySearch::Result* result)
+             const std::atomic<bool>* stop, Tree* tree, FeasibilitySearch::Result* result,
+             const DeadlinePrune* prune = nullptr)
       : pb_(problem),
         dynamics_(dynamics),
         equilibria_(equilibria),
@@ -59,7 +61,8 @@ class SearchCall {
         rng_(options.seed),
         n_(problem.system.n()),
         K_(path.size() - 1),
-        start_(Clock::now()) {
+        start_(Clock::now()),
+        prune_(prune && !prune->empty() ? prune : nullptr) {
     // Sampling boxes of the cells: the state bounds cut by the axis-aligned literals that the
     // required sets force; infinite bounds are replaced by a window around the initial mean.
     boxes_lower_.resize(K_ + 1);
@@ -172,8 +175,12 @@ class SearchCall {
   void Walk(int vertex, int cell, const SteeringRun& run, std::vector<Eigen::MatrixXd>* known_D = nullptr,
             bool stop_tested = false, bool last_stops = true);
   bool WalkStopsAt(int cell, const Belief& b, const Eigen::MatrixXd& D) const;
+  // Returns the new vertex, -1 when Drain drops it, kDeadlinePruned when it can no longer meet
+  // a deadline (`met`: DeadlinePrune's bits along its branch).
+  static constexpr int kDeadlinePruned = -2;
   int AddVertex(int parent, int cell, const Belief& b, const Eigen::MatrixXd& D,
-                const std::vector<Eigen::VectorXd>& inputs, const Eigen::MatrixXd* margin = nullptr);
+                const std::vector<Eigen::VectorXd>& inputs, const Eigen::MatrixXd* margin = nullptr,
+                unsigned met = 0);
   // The noise margin (noise_margin.h): R_cell on Sigma's true-state block, and the executed
   // input's back-off on its filter-mean block; true when the margin is inactive.
   bool MarginHolds(int cell, const Eigen::VectorXd& mean, const Eigen::MatrixXd& Sigma) const;
@@ -216,6 +223,7 @@ class SearchCall {
   const int n_;
   const int K_;
   const Clock::time_point start_;
+  const DeadlinePrune* prune_;  // null: no deadlines
   std::vector<Eigen::VectorXd> boxes_lower_, boxes_upper_;
   // Information-guided sampling (search_tree.cc, SampleMean): W(x) and C S C'.
   std::unique_ptr<NoiseModel> info_noise_;

@@ -193,9 +193,15 @@ void SearchCall::Walk(int vertex, int cell, const SteeringRun& run,
     return;
   }
   std::vector<Eigen::VectorXd> inputs(run.inputs.begin(), run.inputs.begin() + last_valid);
+  unsigned met = tree_.vertices[vertex].deadline_met;
+  if (prune_) {
+    const int depth = tree_.vertices[vertex].depth;
+    for (int j = 1; j <= last_valid; ++j) met |= prune_->Met(run.beliefs[j].mean, depth + j);
+  }
   const int v = AddVertex(vertex, end_cell, run.beliefs[last_valid],
                           closed ? D[last_valid] : Eigen::MatrixXd(), inputs,
-                          margin ? &run_margin_[last_valid] : nullptr);
+                          margin ? &run_margin_[last_valid] : nullptr, met);
+  if (v == kDeadlinePruned) return;  // no completion of this branch meets the deadlines
   if (v >= 0) result_.deepest_cell = std::max(result_.deepest_cell, end_cell);
   if (end_cell != K_) return;
   if (!path_.loop) {

@@ -221,10 +221,15 @@ void SearchCall::Prune(int v) {
 // Drain (Littlefield et al. 2013, Algorithm "is_node_locally_the_best" and pruning): the new
 // belief is kept iff it is the cheapest near its witness. Returns the vertex or -1.
 int SearchCall::AddVertex(int parent, int cell, const Belief& b, const Eigen::MatrixXd& D,
-                          const std::vector<Eigen::VectorXd>& inputs, const Eigen::MatrixXd* margin) {
+                          const std::vector<Eigen::VectorXd>& inputs, const Eigen::MatrixXd* margin,
+                          unsigned met) {
+  const int depth = tree_.vertices[parent].depth + static_cast<int>(inputs.size());
+  if (prune_ && prune_->Prunes(met, b.mean, depth)) {
+    ++result_.deadline_pruned;
+    return kDeadlinePruned;
+  }
   Cell& c = tree_.cells[cell];
   Embed(b, &point_);
-  const int depth = tree_.vertices[parent].depth + static_cast<int>(inputs.size());
   const double cost = VertexCost(b, depth);
   double dist = kInfinity;
   int witness = c.witnesses->Nearest(point_.data(), &dist);
@@ -242,6 +247,7 @@ int SearchCall::AddVertex(int parent, int cell, const Belief& b, const Eigen::Ma
   vx.parent = parent;
   vx.cell = cell;
   vx.depth = depth;
+  vx.deadline_met = met;
   vx.belief = b;
   vx.estimate = D;
   if (margin) vx.margin = *margin;

@@ -29,6 +29,7 @@ struct Vertex {
   int parent = -1;
   int cell = 0;
   int depth = 0;  // position of the vertex in the run (steps from the root)
+  unsigned deadline_met = 0;  // deadlines (DeadlinePrune) whose region the branch's means met
   Belief belief;
   Eigen::MatrixXd estimate;             // D (closed_loop only; empty under mlo)
   Eigen::MatrixXd margin;               // the noise margin's Sigma (noise_margin.h; empty if inactive)
@@ -52,6 +53,7 @@ struct Tree {
   std::vector<Vertex> vertices;
   std::vector<Cell> cells;
   long long alive = 0;
+  const Problem* deadlines = nullptr;  // the Options::deadlines it was grown with (its vertices' deadline_met)
 };
 // Bounding box of the means at which a propositional node can hold (axis-aligned literals
 // only; others leave the box unbounded). An empty box has lower > upper somewhere.

@@ -264,6 +264,7 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
     o.noise_margin = options_.noise_margin;
     o.noise_margin_eps_factor = options_.noise_margin_eps_factor;
     o.information_share = options_.information_share;
+    o.deadlines = timed && options_.deadline_pruning ? &given_ : nullptr;  // prune by the exact timed problem's deadlines
     o.noise_margin_fallback =
         options_.noise_margin_fallback &&
         (failures >= options_.margin_only_attempts || Since(start) > 0.5 * options_.time_limit);
