@@ -227,6 +227,29 @@ TEST(Simulate, SameSeedGivesTheSameReportWithOneAndTwoThreads) {
   EXPECT_NE(one.sample_paths[0][1], other.sample_paths[0][1]);
 }
 
+// SimulateOptions::first_lap_too: the first lap's task success from the same runs is exactly
+// what a batch with laps = 1 and the same seed gives (the statistical certificate flew that
+// second batch before).
+TEST(Simulate, FirstLapFigureFromTheSameRunsEqualsAOneLapBatch) {
+  Problem pb = Quadrotor();
+  Plan plan = QuadrotorPlan();
+  SimulateOptions opt;
+  opt.runs = 150;
+  opt.seed = 11;
+  opt.first_lap_too = true;
+  opt.laps = 3;
+  const SimulationResult all = Simulate(pb, plan, opt);
+  ASSERT_EQ(all.laps, 3);
+  ASSERT_TRUE(all.on_true_first_lap.has_value());
+  opt.first_lap_too = false;
+  opt.laps = 1;
+  const SimulationResult one = Simulate(pb, plan, opt);
+  EXPECT_FALSE(one.on_true_first_lap.has_value());
+  EXPECT_EQ(all.on_true_first_lap->successes, one.on_true.successes);
+  EXPECT_EQ(all.on_true_first_lap->trials, one.on_true.trials);
+  EXPECT_EQ(all.on_true.trials, one.on_true.trials);
+}
+
 TEST(Simulate, QuadrotorWitnessNeedsOneLineFacePerPositionAndHomeAtTheEnd) {
   Problem pb = Quadrotor();
   Plan plan = QuadrotorPlan();

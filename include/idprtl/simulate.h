@@ -62,6 +62,12 @@ struct SimulateOptions {
   /// only (certificate.h), and skipping the belief evaluation saved 15% of the check's CPU time on
   /// closed-loop quadrotor plans.
   bool belief_figures = true;
+  /// True: also the formula on the true states over the prefix and the first lap only
+  /// (SimulationResult::on_true_first_lap), from the same runs. It is what a second batch
+  /// with `laps = 1` and the same seed gives (a run's first lap is the same in both), at the
+  /// cost of one more formula evaluation per run instead of a second flight: the statistical
+  /// certificate reports both, and flew twice before.
+  bool first_lap_too = false;
   /// True trajectories kept (runs 0..sample_paths-1), for plots.
   int sample_paths = 30;
   /// Positions listed in SimulationResult::worst.
@@ -146,6 +152,9 @@ struct SimulationResult {
   /// Fractions of runs satisfying the formula.
   Proportion on_belief;  // (a) chance atoms on the executed beliefs
   Proportion on_true;    // (b) deterministic atoms on the true states
+  /// (b) over the prefix and the first lap only (SimulateOptions::first_lap_too, a plan with a
+  /// loop flown for more than one lap).
+  std::optional<Proportion> on_true_first_lap;
   /// Per run (index = run): 1 if satisfied.
   std::vector<char> run_on_belief, run_on_true;
   /// The same per top-level conjunct of the formula (none if the root is no conjunction).

@@ -405,6 +405,20 @@ Interval IntervalExpression::Eval1(int id, const std::vector<Interval>& box) con
   return {-kInf, kInf, true};
 }
 
+// a^b at a point. Small integer exponents by multiplication: the noise expressions' squares
+// went through std::pow, a third of the closed-loop quadrotor's solve (its E[W] quadrature
+// evaluates W at thousands of points). Within an ulp of std::pow; NaN and infinities as pow.
+static double Power(double a, double b) {
+  if (b == 2.0) return a * a;
+  if (b == 1.0) return a;
+  if (b == 3.0) return a * a * a;
+  if (b == 4.0) {
+    const double s = a * a;
+    return s * s;
+  }
+  return std::pow(a, b);
+}
+
 double IntervalExpression::Point(int id, const std::vector<double>& x) const {
   const Node& n = nodes_[id];
   auto arg = [&](int i) { return Point(n.args[i], x); };
@@ -416,7 +430,7 @@ double IntervalExpression::Point(int id, const std::vector<double>& x) const {
     case Op::kSub: return arg(0) - arg(1);
     case Op::kMul: return arg(0) * arg(1);
     case Op::kDiv: return arg(0) / arg(1);
-    case Op::kPow: return std::pow(arg(0), arg(1));
+    case Op::kPow: return Power(arg(0), arg(1));
     case Op::kAbs: {  // as muParser: abs(-0) = -0
       const double v = arg(0);
       return v >= 0 ? v : -v;
@@ -535,7 +549,7 @@ double IntervalExpression::Branch(int id, const std::vector<double>& x, const st
     case Op::kSub: return arg(0) - arg(1);
     case Op::kMul: return arg(0) * arg(1);
     case Op::kDiv: return arg(0) / arg(1);
-    case Op::kPow: return std::pow(arg(0), arg(1));
+    case Op::kPow: return Power(arg(0), arg(1));
     case Op::kAbs: return Point(n.args[0], ref) >= 0 ? arg(0) : -arg(0);
     case Op::kSqrt: return std::sqrt(arg(0));
     case Op::kExp: return std::exp(arg(0));
@@ -606,7 +620,7 @@ void IntervalExpression::Dual(int id, const std::vector<double>& x, const std::v
           case Op::kSub: return p - q;
           case Op::kMul: return p * q;
           case Op::kDiv: return p / q;
-          default: return std::pow(p, q);
+          default: return Power(p, q);
         }
       };
       *v = f(v0, v1), *b = f(b0, b1);

@@ -110,6 +110,12 @@ bool Project(const InputBounds& ib, Eigen::VectorXd* u) {
   return true;
 }
 
+}  // namespace
+
+bool FirstLapToo(const Shared& sh) { return sh.opt.first_lap_too && sh.lay.loop && sh.lay.laps > 1; }
+
+namespace {
+
 // One worker: its own copy of the system (and so of the noise model) and its workspace.
 class Executor {
  public:
@@ -198,6 +204,10 @@ class Executor {
     if (beliefs) truth_belief_.Evaluate(pb, P, sh_.lay.loop_position, sh_.nodes, &holds_belief_);
     else holds_belief_.assign(sh_.nodes.size(), 0);
     truth_true_.Evaluate(pb, P, sh_.lay.loop_position, sh_.nodes, &holds_true_);
+    if (FirstLapToo(sh_)) {  // positions 0..l+period-1 are the run a one-lap batch flies
+      truth_true_.Evaluate(pb, *sh_.lay.loop + sh_.lay.period, sh_.lay.loop, root_, &holds_first_lap_);
+      tally_.true_ok_first_lap += holds_first_lap_[0];
+    }
     for (size_t i = 0; i < sh_.nodes.size(); ++i) {
       tally_.conj_belief[i] += holds_belief_[i];
       tally_.conj_true[i] += holds_true_[i];
@@ -223,7 +233,8 @@ class Executor {
   const Shared& sh_;
   LinearSystem sys_;
   TruthTable truth_belief_, truth_true_;
-  std::vector<char> holds_belief_, holds_true_;
+  std::vector<char> holds_belief_, holds_true_, holds_first_lap_;
+  const std::vector<int> root_{sh_.nodes.empty() ? 0 : sh_.nodes[0]};
   Tally tally_;
   Eigen::VectorXd zn_, zp_, x_, xn_, m_, mp_, u_, y_, r_;
   Eigen::MatrixXd S_, G_, W_true_, W_filter_, CG_, innovation_, sym_, M_, IKC_, tmp_, tmp2_;
@@ -302,6 +313,7 @@ Batch FlyBatch(const Shared& sh) {
     const Tally& t = w.tally();
     total.belief_ok += t.belief_ok;
     total.true_ok += t.true_ok;
+    total.true_ok_first_lap += t.true_ok_first_lap;
     total.projected += t.projected;
     total.steps += t.steps;
     total.left_bounds += t.left_bounds;

@@ -50,6 +50,7 @@ struct Tally {
   std::vector<long long> cert_true;  // per certified pair (Shared::certified)
   std::vector<long long> conj_true, conj_belief;
   long long belief_ok = 0, true_ok = 0, projected = 0, steps = 0, left_bounds = 0;
+  long long true_ok_first_lap = 0;  // SimulateOptions::first_lap_too
 };
 
 struct Shared {
@@ -68,6 +69,9 @@ struct Shared {
   std::vector<char>* run_true;
   std::vector<std::vector<Eigen::VectorXd>>* paths;
 };
+
+// SimulateOptions::first_lap_too applies: a loop flown for more than one lap.
+bool FirstLapToo(const Shared& sh);
 
 // A finished batch: the summed tallies (integers: the same whatever the split), the runs they
 // cover (all, or when SimulateOptions::stop was raised those that finished) and the threads.

@@ -231,6 +231,7 @@ SimulationResult Simulate(const Problem& pb, const Plan& plan, const SimulateOpt
                              Proportion::Wilson(total.conj_belief[i], runs)});
   res.on_belief = Proportion::Wilson(total.belief_ok, runs);
   res.on_true = Proportion::Wilson(total.true_ok, runs);
+  if (FirstLapToo(sh)) res.on_true_first_lap = Proportion::Wilson(total.true_ok_first_lap, runs);
   res.projected_inputs = Proportion::Wilson(total.projected, total.steps);
   res.left_state_bounds = Proportion::Wilson(total.left_bounds, runs);
 

@@ -45,6 +45,7 @@ SimulationResult Fly(const Problem& pb, const Plan& plan,
   so.worst_positions = INT_MAX;
   so.stop = stop;
   so.belief_figures = false;  // the true state only
+  so.first_lap_too = true;     // the one-lap task from the same runs
   SimulationResult r = Simulate(pb, plan, so, cells);
   if (r.interrupted) throw Interrupted();
   return r;
@@ -96,11 +97,8 @@ StatisticalCheck RunStatisticalCheck(const Problem& pb, const Plan& plan,
   }
   std::stable_sort(out.failing.begin(), out.failing.end(),
                    [](const FailingPair& a, const FailingPair& b) { return a.upper_bound < b.upper_bound; });
-  // One lap of the loop (the same runs' seed): the task as a user flying it once sees it.
-  if (plan.loop_start && all.laps > 1)
-    rec.one_lap = Task(Fly(pb, plan, cells, runs, seed, threads, stop, 1).on_true);
-  else
-    rec.one_lap = rec.all_laps;
+  // One lap of the loop (the same runs' first lap): the task as a user flying it once sees it.
+  rec.one_lap = all.on_true_first_lap ? Task(*all.on_true_first_lap) : rec.all_laps;
   return out;
 }
 
