@@ -259,8 +259,8 @@ INSTANTIATE_TEST_SUITE_P(Specs, Units, ::testing::ValuesIn(Specs()), [](const au
 // kilometres) gives the same plan at the same seed: the same number of steps and the same
 // loop. Before, the search worked in the spec's units: reach_avoid_active at seed 1 took 99,
 // 137, 44 and 64 steps in the units below (99 in each now). Not closed-loop specs:
-// closed_loop_2d_beacon at seed 1 takes 130 steps, and 858 and 978 in 1e3/1e-3 and in mm
-// (docs/semantics.md, "Units": what is not invariant).
+// closed_loop_2d_beacon at seed 1 takes 858 steps in its own units and in mm, 130 in
+// 1e3/1e-3 (docs/semantics.md, "Units": what is not invariant).
 class SearchUnitsTest : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(SearchUnitsTest, SamePlanAtTheSameSeedInOtherUnits) {
