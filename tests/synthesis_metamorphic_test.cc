@@ -21,6 +21,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <random>
 #include <regex>
 #include <sstream>
 
@@ -195,8 +196,14 @@ std::vector<std::string> Specs() {
 
 class Units : public ::testing::TestWithParam<std::string> {};
 
+// The checks of the file comment on one spec file; `name` labels it in messages.
+void CheckVerdictsInOtherUnits(const std::string& path, const std::string& name);
+
 TEST_P(Units, VerdictsAndPlansDoNotDependOnUnits) {
-  const std::string path = testing::SourcePath(GetParam());
+  CheckVerdictsInOtherUnits(testing::SourcePath(GetParam()), GetParam());
+}
+
+void CheckVerdictsInOtherUnits(const std::string& path, const std::string& name) {
   const Problem original = LoadSpec(path);
   Synthesizer::Result r0 = Solve(original, 6.0);
   std::vector<std::pair<std::string, Rescaling>> variants = {
@@ -207,12 +214,12 @@ TEST_P(Units, VerdictsAndPlansDoNotDependOnUnits) {
     SCOPED_TRACE(label);
     const std::string text = Rescale(path, rescaling);
     if (const char* dump = std::getenv("IDPRTL_METAMORPHIC_DUMP")) {  // the variants, to run by hand
-      std::string file = GetParam() + "." + label + ".yaml";
+      std::string file = name + "." + label + ".yaml";
       for (char& c : file)
         if (c == '/' || c == ' ' || c == '^' || c == '+') c = '_';
       std::ofstream(std::string(dump) + "/" + file) << text;
     }
-    const Problem scaled = ParseSpec(text, GetParam() + " (" + label + ")");
+    const Problem scaled = ParseSpec(text, name + " (" + label + ")");
     if (r0.plan) {
       const VerifyResult v = VerifyPlan(scaled, InputsOnly(*r0.plan));
       EXPECT_TRUE(v.valid) << "the original plan in other units: " << v.message;
@@ -233,13 +240,13 @@ TEST_P(Units, VerdictsAndPlansDoNotDependOnUnits) {
       const VerifyResult back = VerifyPlan(original, InputsOnly(*r.plan));
       EXPECT_TRUE(back.valid) << "the variant's plan in the original units: " << back.message;
     }
-    std::printf("[metamorphic] %s | %s | original %s%s | variant %s%s\n", GetParam().c_str(), label.c_str(),
+    std::printf("[metamorphic] %s | %s | original %s%s | variant %s%s\n", name.c_str(), label.c_str(),
                 ToString(r0.status), r0.proof.empty() ? "" : (" (" + r0.proof + ")").c_str(), ToString(r.status),
                 r.proof.empty() ? "" : (" (" + r.proof + ")").c_str());
   }
   // Inexact units (1e3 / 1e-3): the verifier only.
   if (r0.plan) {
-    const Problem scaled = ParseSpec(Rescale(path, {{1e3, 1e-3}, false}), GetParam() + " (1e3/1e-3)");
+    const Problem scaled = ParseSpec(Rescale(path, {{1e3, 1e-3}, false}), name + " (1e3/1e-3)");
     const VerifyResult v = VerifyPlan(scaled, InputsOnly(*r0.plan));
     EXPECT_TRUE(v.valid) << "1e3/1e-3: " << v.message;
   }
@@ -251,6 +258,68 @@ INSTANTIATE_TEST_SUITE_P(Specs, Units, ::testing::ValuesIn(Specs()), [](const au
     if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
   return name;
 });
+
+// Random specs (issue 25, item 3: "for every example and test spec, and random ones"): 2-D
+// double integrators with random timing, disturbance, sensors (constant, or a beacon whose
+// noise grows with the distance to it), initial belief, goal and obstacle boxes and one of
+// four formulas, some of them infeasible (a goal narrower than the sensor allows, or inside the
+// obstacle). Each goes through CheckVerdictsInOtherUnits like the files above.
+std::string RandomSpec(std::mt19937_64& rng, int index) {
+  auto u = [&](double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng); };
+  auto pick = [&](int n) { return std::uniform_int_distribution<int>(0, n - 1)(rng); };
+  const double dt = pick(2) ? 0.2 : 0.25;
+  std::ostringstream o;
+  o.precision(17);
+  o << "name: random-units-" << index << "\n"
+    << "system:\n  states: [px, py, vx, vy]\n  inputs: [ax, ay]\n  dt: " << dt << "\n"
+    << "  A: [[1, 0, " << dt << ", 0], [0, 1, 0, " << dt << "], [0, 0, 1, 0], [0, 0, 0, 1]]\n"
+    << "  B: [[" << dt * dt / 2 << ", 0], [0, " << dt * dt / 2 << "], [" << dt << ", 0], [0, " << dt << "]]\n"
+    << "  C: [[1, 0, 0, 0], [0, 1, 0, 0]]\n";
+  const double q = u(1e-5, 4e-4);
+  o << "  disturbance: {diagonal: [" << q << ", " << q << ", " << 4 * q << ", " << 4 * q << "]}\n";
+  if (pick(3) == 0) {
+    const double bx = u(2, 8), by = u(2, 8), w0 = u(1e-3, 1e-2), slope = u(0.02, 0.3);
+    o << "  noise: {diagonal: [\"" << w0 << " + " << slope << " * ((px - " << bx << ")^2 + (py - " << by
+      << ")^2)\", \"" << w0 << " + " << slope << " * ((px - " << bx << ")^2 + (py - " << by << ")^2)\"]}\n";
+  } else {
+    const double w = u(1e-3, 0.05);
+    o << "  noise: {diagonal: [" << w << ", " << w << "]}\n";
+  }
+  o << "  input_bounds: {lower: [-1, -1], upper: [1, 1]}\n"
+    << "  state_bounds: {lower: [0, 0, -1.5, -1.5], upper: [10, 10, 1.5, 1.5]}\n";
+  const double x0 = u(0.5, 2.5), y0 = u(0.5, 2.5), s0 = u(0.005, 0.1);
+  o << "initial:\n  mean: [" << x0 << ", " << y0 << ", 0, 0]\n  covariance: {diagonal: [" << s0 << ", " << s0
+    << ", 0.001, 0.001]}\n";
+  o << "eps: " << (pick(2) ? 0.05 : 0.1) << "\n";
+  const double gx = u(5.5, 8.5), gy = u(5.5, 8.5), gw = pick(4) == 0 ? u(0.05, 0.2) : u(0.6, 1.5);
+  const double ox = u(3.5, 4.5), oy = u(2.5, 6.5);
+  o << "predicates:\n  goal: {box: {px: [" << gx - gw / 2 << ", " << gx + gw / 2 << "], py: [" << gy - gw / 2
+    << ", " << gy + gw / 2 << "]}}\n";
+  const bool inside = pick(6) == 0;  // the obstacle covers the goal: infeasible
+  if (inside)
+    o << "  obstacle: {box: {px: [" << gx - 1 << ", " << gx + 1 << "], py: [" << gy - 1 << ", " << gy + 1 << "]}}\n";
+  else
+    o << "  obstacle: {box: {px: [" << ox - 0.5 << ", " << ox + 0.5 << "], py: [" << oy - 1.5 << ", " << oy + 1.5
+      << "]}}\n";
+  o << "  home: {box: {px: [" << x0 - 0.75 << ", " << x0 + 0.75 << "], py: [" << y0 - 0.75 << ", " << y0 + 0.75
+    << "]}}\n";
+  const char* formulas[] = {"F goal", "G !obstacle & F goal", "!obstacle U goal", "G !obstacle & G F goal & G F home"};
+  o << "formula: \"" << formulas[pick(4)] << "\"\n";
+  return o.str();
+}
+
+TEST(Units, RandomSpecsKeepTheirVerdictsInOtherUnits) {
+  std::mt19937_64 rng(20261224);
+  const fs::path dir = fs::path(testing::TempDir()) / "idprtl_metamorphic_random";
+  fs::create_directories(dir);
+  for (int i = 0; i < 8; ++i) {
+    const std::string text = RandomSpec(rng, i);
+    const std::string path = (dir / ("random_" + std::to_string(i) + ".yaml")).string();
+    std::ofstream(path) << text;
+    SCOPED_TRACE("random spec " + std::to_string(i) + ":\n" + text);
+    CheckVerdictsInOtherUnits(path, "random spec " + std::to_string(i));
+  }
+}
 
 // The search itself is invariant to units (issue 25, item 2; src/search/search_units.h): its
 // distances, LQR weights, vertex cost, sampling windows, equilibria and convex-steering
