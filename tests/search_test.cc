@@ -673,7 +673,7 @@ TEST(FeasibilitySearch, QuadrotorFollowsThePaperFormulasPath) {
                    Sorted({safe, Node(pb, "home")})};
   path.loop = 4;
   // One search call of 10,000 samples, over 20 seeds: a single seed is a coin toss of the
-  // search's units (search_units.h), 20 are a measure. 19 of 20 succeed (2026-12-24).
+X
   int solved = 0;
   for (int seed = 0; seed < 20; ++seed) {
     FeasibilitySearch search(pb);
