@@ -673,7 +673,8 @@ TEST(FeasibilitySearch, QuadrotorFollowsThePaperFormulasPath) {
                    Sorted({safe, Node(pb, "home")})};
   path.loop = 4;
   // One search call of 10,000 samples, over 20 seeds: a single seed is a coin toss of the
-X
+  // search's units (search_units.h), 20 are a measure. 20 of 20 succeed (2026-12-24; 19 with
+  // the equal-range units tried first, docs/semantics.md "Units").
   int solved = 0;
   for (int seed = 0; seed < 20; ++seed) {
     FeasibilitySearch search(pb);
