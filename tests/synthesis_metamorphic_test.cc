@@ -327,9 +327,9 @@ TEST(Units, RandomSpecsKeepTheirVerdictsInOtherUnits) {
 // by a power of ten. A spec rewritten in other units by powers of ten (millimetres,
 // kilometres) gives the same plan at the same seed: the same number of steps and the same
 // loop. Before, the search worked in the spec's units: reach_avoid_active at seed 1 took 99,
-// 137, 44 and 64 steps in the units below (99 in each now). Not closed-loop specs:
-// closed_loop_2d_beacon at seed 1 takes 858 steps in its own units and in mm, 130 in
-// 1e3/1e-3 (docs/semantics.md, "Units": what is not invariant).
+// 137, 44 and 64 steps in the units below (99 in each now). closed_loop_2d_beacon at seed 1
+// took 858 steps in its own units and in mm but 130 in 1e3/1e-3, until the convex stage's
+// disjunct choice compared slacks in the search's units too (trajopt/convex_stage_impl.h).
 class SearchUnitsTest : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(SearchUnitsTest, SamePlanAtTheSameSeedInOtherUnits) {
@@ -362,7 +362,8 @@ INSTANTIATE_TEST_SUITE_P(Specs, SearchUnitsTest,
                          ::testing::Values("specs/examples/reach_avoid_active.yaml",
                                            "benchmarks/specs/search_beacon_smooth.yaml",
                                            "specs/examples/stepping_stones_active.yaml",
-                                           "specs/quadrotor_inspection.yaml"),
+                                           "specs/quadrotor_inspection.yaml",
+                                           "tests/data/specs/closed_loop_2d_beacon.yaml"),
                          [](const auto& info) {
                            std::string name = info.param;
                            for (char& c : name)

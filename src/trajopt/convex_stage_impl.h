@@ -18,6 +18,7 @@
 #include "trajopt/chance_covariances.h"
 #include "trajopt/disjunction_milp.h"
 #include "trajopt/sparse_lp.h"
+#include "search/search_units.h"
 
 namespace idprtl {
 namespace convex_detail {
@@ -90,6 +91,9 @@ struct ConvexStage::Impl {
   int n = 0, m = 0;
   bool constant_noise = true;
   std::vector<std::vector<int>> atom_support;  // nonzero entries of each atom's h
+  // Per atom, |D^-1 h| with D the search's units (search/search_units.h): LiteralSlack divides
+  // by it, so that the disjunct choice (the largest slack) does not depend on the units.
+  std::vector<double> atom_length;
 
   // Per call.
   Options options;
@@ -141,6 +145,11 @@ struct ConvexStage::Impl {
       for (int i = 0; i < a.h.size(); ++i)
         if (a.h(i) != 0.0) s.push_back(i);
       atom_support.push_back(std::move(s));
+    }
+    const Eigen::VectorXd factor = internal::ComputeSearchUnits(problem).state_factor;
+    for (const Atom& a : problem.atoms) {
+      const double norm = a.h.cwiseQuotient(factor).norm();
+      atom_length.push_back(norm > 0.0 && std::isfinite(norm) ? norm : 1.0);
     }
   }
 
@@ -323,7 +332,8 @@ struct ConvexStage::Impl {
     const double s = lit.negated ? -1.0 : 1.0;
     double hm = 0.0;
     for (int i : atom_support[lit.atom]) hm += atom.h(i) * x(MeanCol(k, i));
-    return s * (atom.a - hm) - atom.q * sigma(lit.atom) - Margin(atom.a);
+    // In the search's units: only its sign and its order among literals are used.
+    return (s * (atom.a - hm) - atom.q * sigma(lit.atom) - Margin(atom.a)) / atom_length[lit.atom];
   }
 
   double DisjunctSlack(const std::vector<Literal>& conj, const Eigen::VectorXd& x, int k,
