@@ -70,11 +70,6 @@ class SearchCall {
     // of the state's range (search_units.h: it scales with the state's units).
     boxes_lower_.resize(K_ + 1);
     boxes_upper_.resize(K_ + 1);
-    atom_length_.reserve(pb_.atoms.size());
-    for (const Atom& atom : pb_.atoms) {
-      const double norm = atom.h.cwiseQuotient(units_.state_factor).norm();
-      atom_length_.push_back(norm > 0.0 && std::isfinite(norm) ? norm : 1.0);
-    }
     tests_.reserve(K_ + 1);
     for (int k = 0; k <= K_; ++k) tests_.emplace_back(pb_, path_.required[k]);
     if (opt_.convex_steering && !chance_.closed_loop() && !pb_.system.noise.state_dependent())
@@ -145,9 +140,9 @@ class SearchCall {
         return kInfinity;
       case NodeKind::kFalse:
         return -kInfinity;
-      case NodeKind::kLiteral:  // in the search's units (atom_length_)
+      case NodeKind::kLiteral:  // in the search's units (SearchUnits::atom_length)
         return LiteralMargin(pb_.atoms[f.literal.atom], f.literal.negated, b.mean, b.covariance) /
-               atom_length_[f.literal.atom];
+               units_.atom_length[f.literal.atom];
       case NodeKind::kAnd:
         return std::min(NodeRobustness(f.left, b), NodeRobustness(f.right, b));
       case NodeKind::kOr:
@@ -235,9 +230,6 @@ class SearchCall {
   const Clock::time_point start_;
   const DeadlinePrune* prune_;  // null: no deadlines
   std::vector<Eigen::VectorXd> boxes_lower_, boxes_upper_;
-  // Per atom, |D_x^-1 h|: its margin (in units of h'x) divided by it is the distance of the
-  // mean to the atom's boundary in the search's units.
-  std::vector<double> atom_length_;
   // Information-guided sampling (search_tree.cc, SampleMean): W(x) and C S C'.
   std::unique_ptr<NoiseModel> info_noise_;
   Eigen::MatrixXd info_gram_, info_w_;

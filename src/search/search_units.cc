@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 
 namespace idprtl {
 namespace internal {
@@ -17,6 +16,14 @@ double DecadeFactor(double range) {
 SearchUnits ComputeSearchUnits(const Problem& pb) {
   const int n = pb.system.n(), m = pb.system.m();
   SearchUnits u;
+  // The state each atom bounds alone (h with one nonzero entry), or -1.
+  std::vector<int> alone(pb.atoms.size(), -1);
+  for (std::size_t a = 0; a < pb.atoms.size(); ++a) {
+    int nonzero = 0, at = -1;
+    for (int j = 0; j < n; ++j)
+      if (pb.atoms[a].h(j) != 0.0) ++nonzero, at = j;
+    if (nonzero == 1) alone[a] = at;
+  }
   u.state_range = Eigen::VectorXd::Constant(n, 10.0);  // the last resort: factor 1
   for (int i = 0; i < n; ++i) {
     const double lo = pb.state_bounds.lower(i), hi = pb.state_bounds.upper(i);
@@ -33,11 +40,8 @@ SearchUnits ComputeSearchUnits(const Problem& pb) {
     };
     take(lo);
     take(hi);
-    for (const Atom& atom : pb.atoms) {
-      int nonzero = 0;
-      for (int j = 0; j < n; ++j) nonzero += atom.h(j) != 0.0;
-      if (nonzero == 1 && atom.h(i) != 0.0) take(atom.a / atom.h(i));
-    }
+    for (std::size_t a = 0; a < pb.atoms.size(); ++a)
+      if (alone[a] == i) take(pb.atoms[a].a / pb.atoms[a].h(i));
     if (b > a) {
       u.state_range(i) = b - a;
       continue;
@@ -59,6 +63,11 @@ SearchUnits ComputeSearchUnits(const Problem& pb) {
     }
   u.input_factor.resize(m);
   for (int j = 0; j < m; ++j) u.input_factor(j) = DecadeFactor(u.input_range(j));
+  u.atom_length.reserve(pb.atoms.size());
+  for (const Atom& atom : pb.atoms) {
+    const double norm = atom.h.cwiseQuotient(u.state_factor).norm();
+    u.atom_length.push_back(norm > 0.0 && std::isfinite(norm) ? norm : 1.0);
+  }
   return u;
 }
 

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <vector>
 
 #include "idprtl/problem.h"
 
@@ -28,6 +29,11 @@ struct SearchUnits {
   /// Per input, its range (the input bounds' box width; 2 where the bounds are not a box or
   /// not finite) and its factor, by the same rule.
   Eigen::VectorXd input_range, input_factor;
+  /// Per atom, |D^-1 h| with D = diag(state_factor) (1 where that is 0 or not finite): an
+  /// atom's margin (in units of h'x) divided by it is the mean's distance to the atom's
+  /// boundary in the search's units. The search's robustness and the convex stage's disjunct
+  /// choice compare margins of different atoms this way.
+  std::vector<double> atom_length;
 };
 
 /// 10^-floor(log10(range / 2)): the power of ten that brings `range` into [2, 20).

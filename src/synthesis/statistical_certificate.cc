@@ -34,13 +34,11 @@ namespace {
 
 SimulationResult Fly(const Problem& pb, const Plan& plan,
                      const std::vector<std::vector<std::string>>& cells, int runs,
-                     std::uint64_t seed, int threads, const std::atomic<bool>* stop,
-                     std::optional<int> laps) {
+                     std::uint64_t seed, int threads, const std::atomic<bool>* stop) {
   SimulateOptions so;
   so.runs = runs;
   so.seed = seed;
   so.threads = threads;
-  so.laps = laps;
   so.sample_paths = 0;
   so.worst_positions = INT_MAX;
   so.stop = stop;
@@ -65,7 +63,7 @@ StatisticalCheck RunStatisticalCheck(const Problem& pb, const Plan& plan,
   rec.seed = seed;
   rec.beta = beta;
   // All laps (the laps the nominal covariance needs to settle): the relied pairs and the task.
-  const SimulationResult all = Fly(pb, plan, cells, runs, seed, threads, stop, std::nullopt);
+  const SimulationResult all = Fly(pb, plan, cells, runs, seed, threads, stop);
   rec.laps = all.laps;
   rec.all_laps = Task(all.on_true);
   rec.relied_pairs = static_cast<int>(all.worst.size());

@@ -91,8 +91,8 @@ struct ConvexStage::Impl {
   int n = 0, m = 0;
   bool constant_noise = true;
   std::vector<std::vector<int>> atom_support;  // nonzero entries of each atom's h
-  // Per atom, |D^-1 h| with D the search's units (search/search_units.h): LiteralSlack divides
-  // by it, so that the disjunct choice (the largest slack) does not depend on the units.
+  // Per atom, SearchUnits::atom_length (search/search_units.h): LiteralSlack divides by it, so
+  // that the disjunct choice (the largest slack) does not depend on the units.
   std::vector<double> atom_length;
 
   // Per call.
@@ -146,11 +146,7 @@ struct ConvexStage::Impl {
         if (a.h(i) != 0.0) s.push_back(i);
       atom_support.push_back(std::move(s));
     }
-    const Eigen::VectorXd factor = internal::ComputeSearchUnits(problem).state_factor;
-    for (const Atom& a : problem.atoms) {
-      const double norm = a.h.cwiseQuotient(factor).norm();
-      atom_length.push_back(norm > 0.0 && std::isfinite(norm) ? norm : 1.0);
-    }
+    atom_length = internal::ComputeSearchUnits(problem).atom_length;
   }
 
   void CheckTime() const {
