@@ -12,11 +12,16 @@
 
 #include "idprtl/formula.h"
 #include "idprtl/ltl.h"
+#include "timed_random.h"
 
 namespace idprtl {
 namespace {
 
 constexpr int kInf = kInfiniteBound;
+using testing::Evaluate;
+using testing::Lasso;
+using testing::RandomFormula;
+using testing::RandomLasso;
 
 // Predicates a, b, c are atoms 0..2.
 struct Parsed {
@@ -144,58 +149,6 @@ TEST(TimedPrinter, PrintsIntervalsAndUnboundedAsBefore) {
 // ---------------------------------------------------------------------------------------------
 // Random timed formulas and lassos.
 
-int RandomFormula(Formula& f, std::mt19937& rng, int depth) {
-  std::uniform_int_distribution<int> pick(0, 99);
-  auto interval = [&](int* lo, int* hi) {
-    const int r = pick(rng);
-    if (r < 25) {  // unbounded (v1.1)
-      *lo = 0, *hi = kInf;
-      return;
-    }
-    *lo = std::uniform_int_distribution<int>(0, 6)(rng);
-    *hi = r < 40 ? kInf : *lo + std::uniform_int_distribution<int>(0, 7)(rng);
-  };
-  if (depth == 0 || pick(rng) < 20) {
-    const int r = pick(rng);
-    if (r < 4) return f.True();
-    if (r < 8) return f.False();
-    return f.Lit({std::uniform_int_distribution<int>(0, 2)(rng), pick(rng) < 30});
-  }
-  int lo = 0, hi = kInf;
-  const int op = std::uniform_int_distribution<int>(0, 5)(rng);
-  const int x = RandomFormula(f, rng, depth - 1);
-  if (op == 4 || op == 5) {  // F, G
-    interval(&lo, &hi);
-    return op == 4 ? f.Until(f.True(), x, lo, hi) : f.Release(f.False(), x, lo, hi);
-  }
-  const int y = RandomFormula(f, rng, depth - 1);
-  switch (op) {
-    case 0: return f.And(x, y);
-    case 1: return f.Or(x, y);
-    case 2: interval(&lo, &hi); return f.Until(x, y, lo, hi);
-    default: interval(&lo, &hi); return f.Release(x, y, lo, hi);
-  }
-}
-
-struct Lasso {
-  int length = 1;
-  std::optional<int> loop;
-  std::vector<std::vector<char>> val;  // [position][atom]
-};
-
-Lasso RandomLasso(std::mt19937& rng) {
-  Lasso l;
-  l.length = std::uniform_int_distribution<int>(1, 7)(rng);
-  if (std::uniform_int_distribution<int>(0, 2)(rng) > 0)
-    l.loop = std::uniform_int_distribution<int>(0, l.length - 1)(rng);
-  std::uniform_int_distribution<int> coin(0, 99);
-  const int bias = std::uniform_int_distribution<int>(20, 80)(rng);
-  l.val.assign(l.length, std::vector<char>(3, 0));
-  for (auto& v : l.val)
-    for (auto& x : v) x = coin(rng) < bias;
-  return l;
-}
-
 // The semantics read off the contract, position by position along the run: the j-th
 // successor of k; without a loop positions past the end satisfy nothing (a bounded operator
 // needs its witness and its window within the plan, U must be fulfilled and R released by
@@ -249,13 +202,6 @@ class BruteForce {
   const Lasso& l_;
   std::map<std::pair<int, int>, bool> memo_;
 };
-
-LassoEvaluation Evaluate(const Formula& f, const Lasso& l) {
-  return LassoEvaluation(f, l.length, l.loop, LeafLevel::kLiterals, [&](int node, int pos) {
-    const Literal& lit = f.node(node).literal;
-    return (l.val[pos][lit.atom] != 0) != lit.negated;
-  });
-}
 
 std::string Describe(const Formula& f, const Lasso& l) {
   std::string s = Print(f) + " on " + std::to_string(l.length) + " positions, loop " +

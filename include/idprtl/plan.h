@@ -51,12 +51,16 @@ struct PlanStats {
   double bmc_seconds = 0.0;
   double search_seconds = 0.0;
   double total_seconds = 0.0;
-  /// Which stage produced the plan: "convex" (the LP stage, trajopt.h) or "sparse_rrt"; empty
+  /// Which stage produced the plan: "convex" (the LP stage, trajopt.h), "sparse_rrt", or
+  /// "horizon_milp" (time bounds: the whole-horizon MILP, trajopt.h SolveHorizon); empty
   /// without a plan. Written as the optional key `stage`.
   std::string stage;
   /// "lp" or "milp": whether the convex stage solved only LPs or also a MIP for disjunctive
   /// cells (optional key `convex_program`, written when the convex stage ran; idprtl extension).
   std::string convex_program;
+  /// Time bounds: plan shapes the whole-horizon MILP tried (optional key `horizon_milps`,
+  /// written when positive; idprtl extension).
+  int horizon_milps = 0;
   /// Seconds in the convex stage (optional key `convex_seconds`, written when positive).
   double convex_seconds = 0.0;
   /// Refinements driven by search failures (optional key `refinements`, written when positive).

@@ -134,6 +134,9 @@ class Synthesizer {
     int convex_plans = 0;           // abstract paths the convex stage tried
     long long convex_lp_solves = 0; // LPs it solved
     long long convex_milp_solves = 0;  // MIPs it solved (the MILP path for disjunctions)
+    /// Time bounds: plan shapes the whole-horizon MILP tried (trajopt.h, SolveHorizon; plan
+    /// stats key `horizon_milps`, written when nonzero).
+    int horizon_milps = 0;
     /// "milp" if a convex solve of this synthesis solved a MIP, "lp" if the convex stage ran
     /// LPs only, empty if it never ran (plan stats key `convex_program`).
     std::string convex_program;

@@ -158,6 +158,22 @@ class ConvexStage {
   Result SolveWithDurations(const AbstractPath& path, const std::vector<int>& durations,
                             const Options& options);
 
+  /// The whole-horizon MILP (docs/time_bounds.md, "Exact timing"): a plan of `steps` inputs
+  /// (>= 1) with loop start `loop` (0 <= l < steps; nullopt: a plan without loop) on which the
+  /// problem's own formula holds, timed or not, with no abstract path. The formula is unrolled
+  /// over the plan's positions, every bounded operator over the step indices its interval
+  /// names, and encoded with one binary per (literal, position) and big-M rows, as stlpy's
+  /// MICP does; the MIP's choice of literals is polished by their LP, and the plan verified.
+  /// State-dependent noise: rounds of (back-offs along the earlier rounds' means, MILP), as in
+  /// Solve. The MIP may use the whole time budget (milp_time_limit does not apply).
+  ///   kInfeasible: the MILP is infeasible at this shape, with constant noise only (the
+  ///     back-offs then do not depend on the means: exact for every plan of this shape, up to
+  ///     the margin and the MIP solver's tolerances; not a proof).
+  ///   kFailed: no big-M (a literal over an unbounded state), the unrolling or the binaries
+  ///     too large, the MIP's time limit, or the covariance rounds did not settle.
+  Result SolveHorizon(int steps, std::optional<int> loop, const Options& options,
+                      const std::atomic<bool>* stop = nullptr);
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;

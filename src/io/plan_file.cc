@@ -128,6 +128,7 @@ std::string PlanFileToJson(const PlanFile& f) {
      << ", \"total_seconds\": " << w.Number(s.total_seconds);
   if (!s.stage.empty()) os << ", \"stage\": " << json(s.stage).dump();
   if (!s.convex_program.empty()) os << ", \"convex_program\": " << json(s.convex_program).dump();
+  if (s.horizon_milps > 0) os << ", \"horizon_milps\": " << s.horizon_milps;
   if (s.convex_seconds > 0) os << ", \"convex_seconds\": " << w.Number(s.convex_seconds);
   if (s.refinements > 0) os << ", \"refinements\": " << s.refinements;
   if (s.emptiness_seconds > 0) os << ", \"emptiness_seconds\": " << w.Number(s.emptiness_seconds);
@@ -459,6 +460,7 @@ PlanFile ParsePlanFile(const std::string& text, const std::string& file_name) {
       f.stats.convex_seconds = num("convex_seconds", 0);
       if (s.contains("convex_program") && s["convex_program"].is_string())
         f.stats.convex_program = s["convex_program"].get<std::string>();
+      f.stats.horizon_milps = static_cast<int>(count("horizon_milps", kInt));
       f.stats.refinements = static_cast<int>(count("refinements", kInt));
       f.stats.emptiness_seconds = num("emptiness_seconds", 0);
       f.stats.restarts = static_cast<int>(count("restarts", kInt));

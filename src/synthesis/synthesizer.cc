@@ -28,6 +28,7 @@
 #include "idprtl/verify.h"
 #include "bmc/explicit_first_path.h"
 #include "synthesis/deadline_stop.h"
+#include "synthesis/horizon_shapes.h"
 #include "synthesis/refinement.h"
 #include "synthesis/proof_thread.h"
 #include "synthesis/retry_schedule.h"
@@ -47,6 +48,10 @@ constexpr double kShortcutSliceSeconds = 0.05;
 // most 32 cells are not affected. 16 also cut slices that succeed later (the shuffled family of
 // benchmarks/long_sequence.py, whose legs cross the map), 32 did not there.
 constexpr int kSliceStallCells = 32;
+// Time bounds: the whole-horizon MILP's first shapes (horizon_shapes.h) get this share of the
+// time limit (at least 1 s), and shapes longer than kMaxHorizonSteps are not tried.
+constexpr double kFirstHorizonShare = 0.25;
+constexpr int kMaxHorizonSteps = 1000;
 
 // With the automatic bound, the deepest bound the explicit chain search's first proposal may
 // have (its work limits end it long before on large problems).
@@ -119,8 +124,8 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
     last_miss = timed_verdict->message;
     // Kept in the result until a verdict replaces it: Solve() adds it to a stop's message.
     result.message = "; " + std::to_string(missed_time_bounds) + " plan" + (missed_time_bounds == 1 ? "" : "s") +
-                     " of the untimed over-approximation missed the time bounds (exact timing in the continuous "
-                     "layer is not built yet), the last: " + last_miss;
+                     " of the untimed over-approximation missed the time bounds (and the horizon MILP found no plan "
+                     "of their shapes), the last: " + last_miss;
     return false;
   };
   auto finish = [&](Status status, std::string message) {
@@ -233,6 +238,64 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
     return finish(Status::kUnknown, stop_reason_());
   };
   ConvexStage convex(problem_);
+  // Time bounds: the whole-horizon MILP of the exact timed formula (trajopt.h, SolveHorizon;
+  // docs/time_bounds.md, "Exact timing") at FirstHorizonShapes before any abstract path, and
+  // at the shape (steps, loop) of every plan of the untimed over-approximation that missed the
+  // time bounds: the same lasso, retimed. Each shape once; a failure there is no counterexample.
+  std::unique_ptr<ConvexStage> horizon;
+  // Per shape: the budget of its last try, and whether it ran out of time (only then is the
+  // shape tried again, with twice the budget).
+  std::map<internal::PlanShape, std::pair<double, bool>> horizon_tried;
+  std::optional<ConvexStage::Result> horizon_found;
+  int horizon_index = 0;
+  auto try_horizon = [&](const internal::PlanShape& shape, double budget) {
+    if (!timed || !options_.convex_stage || remaining() <= 0) return false;
+    const auto before = horizon_tried.find(shape);
+    if (before != horizon_tried.end()) {
+      if (!before->second.second) return false;  // decided (or failed) at this shape
+      budget = std::max(budget, 2 * before->second.first);
+    }
+    if (!horizon) horizon = std::make_unique<ConvexStage>(given_);
+    ConvexStage::Options co;
+    co.time_budget = std::max(1e-3, std::min(remaining(), budget));
+    co.milp_solver = options_.milp_solver;
+    const Clock::time_point t0 = Clock::now();
+    ConvexStage::Result r = horizon->SolveHorizon(shape.first, shape.second, co, options_.stop);
+    st.convex_seconds += Since(t0);
+    horizon_tried[shape] = {co.time_budget, r.status == ConvexStage::Status::kTimeout};
+    ++st.horizon_milps;
+    st.convex_lp_solves += r.lp_solves;
+    st.convex_milp_solves += r.milp_solves;
+    if (r.milp_solves > 0) st.convex_program = "milp";
+    Iteration it;
+    it.index = ++horizon_index;
+    it.path = "horizon MILP: " + std::to_string(shape.first) + " steps, " +
+              (shape.second ? "loop from " + std::to_string(*shape.second) : std::string("no loop"));
+    it.success = r.success();
+    it.outcome = r.success() ? "feasible (horizon MILP, " + std::to_string(r.seconds) + " s)"
+                             : std::string("horizon MILP ") + ToString(r.status) + ": " + r.message;
+    it.elapsed = Since(start);
+    if (progress_) progress_(it);
+    if (!r.success()) return false;
+    horizon_found = std::move(r);
+    return true;
+  };
+  auto accept_horizon = [&](int searches_so_far) {
+    st.iterations = searches_so_far;
+    st.stage = "horizon_milp";
+    result.plan = *horizon_found->plan;
+    result.path.reset();  // no abstract path
+    timed_verdict = horizon_found->verification;
+    return finish(Status::kFeasible, "plan found by the horizon MILP and verified: " + horizon_found->verification->message);
+  };
+  const double retime_budget = std::max(1.0, 0.1 * options_.time_limit);
+  // A bounded formula is decided by its horizon (horizon_shapes.h): a missed plan is retimed
+  // at that shape; otherwise at the plan's own shape.
+  const std::optional<internal::PlanShape> deciding = timed ? internal::DecidingShape(given_.formula) : std::nullopt;
+  auto retime = [&](const std::optional<Plan>& plan) {
+    if (!plan) return false;
+    return try_horizon(deciding ? *deciding : internal::PlanShape{plan->steps(), plan->loop_start}, retime_budget);
+  };
   // The convex stage is deterministic in the (merged) abstract path: a path it failed on is
   // not solved again when a later iteration proposes it again (the same cells with another
   // bound or other repeated cells), its result is reused (timeouts are not kept).
@@ -354,6 +417,15 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
   constexpr double kBmcSliceSeconds = 1.0;
   std::map<std::string, int> loop_only_failures;  // of them, the last ones in a row that only missed the loop
   constexpr int kLoopOnlyFailuresBeforeRefining = 3;
+  if (timed) {
+    // The first shapes share kFirstHorizonShare of the time limit, shortest first.
+    const double phase_end = Since(start) + std::max(1.0, kFirstHorizonShare * options_.time_limit);
+    for (const internal::PlanShape& shape : internal::FirstHorizonShapes(given_.formula, kMaxHorizonSteps)) {
+      if (Since(start) >= phase_end || stopped()) break;
+      if (try_horizon(shape, phase_end - Since(start))) return accept_horizon(0);
+    }
+  }
+  if (stopped()) return on_stop();
   for (int iteration = 0;; ++iteration) {
     if (stopped()) return on_stop();
     if (remaining() <= 0) return finish(Status::kUnknown, "time limit of " + std::to_string(options_.time_limit) + " s reached");
@@ -545,6 +617,7 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
                           (quick.margin_fallback ? "; without the noise margin" : "") + ")",
                       "plan found and verified: ");
       }
+      if (quick.success() && retime(quick.plan)) return accept_horizon(searches);
       if (quick.status == FeasibilitySearch::Status::kStopped) return on_stop();
       if (remaining() <= 0) return finish(Status::kUnknown, "time limit of " + std::to_string(options_.time_limit) + " s reached");
     }
@@ -568,6 +641,7 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
           convex_failures.emplace(key, lp);
       }
       const bool lp_missed = lp.success() && !meets_time_bounds(lp.plan);
+      if (lp_missed && retime(lp.plan)) return accept_horizon(searches);
       if (lp.success() && !lp_missed) {
         it.deepest_cell = path.size() - 1;
         return accept({lp.plan, lp.verification}, "convex",
@@ -614,6 +688,7 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
     const bool found_ok = found.success() && meets_time_bounds(found.plan);
     const bool found_missed = found.success() && !found_ok;
     if (found_missed) convex_note += "plan misses the time bounds (" + last_miss + "); ";
+    if (found_missed && retime(found.plan)) return accept_horizon(searches);
     it.deepest_cell = found_missed ? path.size() - 1 : found.deepest_cell;
     it.vertices = found.vertices;
     it.success = found_ok;
@@ -700,7 +775,9 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
         else if (ro.convex_plans > 0 && st.convex_program.empty()) st.convex_program = "lp";
         st.tree_nodes += ro.tree_nodes;
       }
-      if (ro.kind == RK::kSolved && meets_time_bounds(ro.plan))
+      const bool ro_ok = ro.kind == RK::kSolved && meets_time_bounds(ro.plan);
+      if (ro.kind == RK::kSolved && !ro_ok && retime(ro.plan)) return accept_horizon(searches);
+      if (ro_ok)
         return accept({ro.plan, ro.verification}, ro.stage == "convex" ? "convex" : "sparse_rrt",
                       convex_note + "not reached (deepest cell " + std::to_string(found.deepest_cell) +
                           "); feasible on the refined path (" + std::to_string(ro.refined_cells) + " convex cells, " +

@@ -116,6 +116,7 @@ PlanFile Synthesizer::Result::ToPlanFile(const Problem& problem) const {
   f.stats.stage = statistics.stage;
   f.stats.convex_seconds = statistics.convex_seconds;
   f.stats.convex_program = statistics.convex_program;
+  f.stats.horizon_milps = statistics.horizon_milps;
   f.stats.refinements = statistics.refinements;
   f.stats.emptiness_seconds = statistics.emptiness_seconds;
   f.stats.restarts = statistics.restarts;

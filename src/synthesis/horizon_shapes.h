@@ -1,0 +1,30 @@
+#pragma once
+// Plan shapes for the whole-horizon MILP of a timed formula (private to the synthesizer;
+// ConvexStage::SolveHorizon, docs/time_bounds.md "Exact timing").
+
+#include <optional>
+#include <utility>
+#include <vector>
+
+#include "idprtl/formula.h"
+
+namespace idprtl::internal {
+
+/// (steps, loop start) of a plan.
+using PlanShape = std::pair<int, std::optional<int>>;
+
+/// The shapes tried before any abstract path, for a timed formula, shortest first (smaller
+/// MILPs; a task done early fits a shorter plan):
+///   - a bounded formula (every operator with a finite upper bound): plans without loop of
+///     16, 32, 64, ... steps below its FormulaHorizon h, then h itself (at least 1), which
+///     decides it: any longer run, lasso or not, has the same verdict as its first h + 1
+///     positions (timed_unrolling.h);
+///   - otherwise plans that end in a one-step loop (a hover) after s = 16, 32, ... < T steps
+///     and after T, T the last step that any time bound names when the untimed operators count
+///     no steps (F[0,40] g & G s: T = 40; G F[0,60] a: T = 60): (s + 1, s).
+/// Shapes above `max_steps` are left out.
+/// For a bounded formula, the shape that decides it: (max(1, h), no loop); nullopt otherwise.
+std::vector<PlanShape> FirstHorizonShapes(const Formula& formula, int max_steps);
+std::optional<PlanShape> DecidingShape(const Formula& formula);
+
+}  // namespace idprtl::internal

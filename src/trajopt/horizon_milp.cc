@@ -1,0 +1,121 @@
+// The whole-horizon MILP of the convex stage (issue 27 item 4; trajopt.h, SolveHorizon): the
+// problem's formula, time bounds included, unrolled over the positions of one plan shape
+// (timed_unrolling.h) and solved with the convex stage's LP rows (dynamics, bounds, loop
+// closure, back-offs) plus one binary per (literal, position).
+
+#include <algorithm>
+#include <chrono>
+#include <string>
+#include <vector>
+
+#include "trajopt/convex_stage_impl.h"
+#include "trajopt/sparse_milp.h"
+#include "trajopt/timed_unrolling.h"
+
+namespace idprtl {
+
+ConvexStage::Result ConvexStage::SolveHorizon(int steps, std::optional<int> loop, const Options& options,
+                                              const std::atomic<bool>* stop) {
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument("ConvexStage::Options: " + why);
+  if (steps < 1) throw std::invalid_argument("SolveHorizon: steps must be at least 1");
+  if (loop && (*loop < 0 || *loop >= steps))
+    throw std::invalid_argument("SolveHorizon: loop " + std::to_string(*loop) + " out of range");
+  Impl& im = *impl_;
+  im.options = options;
+  im.stop = stop;
+  im.start = Clock::now();
+  im.path = AbstractPath{};
+  im.path.required.assign(1, {});
+  im.path.loop = loop ? std::optional<int>(0) : std::nullopt;
+  im.lp_solves = 0;
+  im.milp_solves = 0;
+  im.references.clear();
+  im.floor_round = false;
+  im.cells.assign(1, {});  // one cell with no required literals: the formula is the MILP's
+  Layout L;
+  L.H = steps;
+  L.loop = loop;
+  L.cell_of.assign(loop ? steps : steps + 1, 0);
+
+  Result res;
+  auto done = [&](Status s, std::string message) {
+    res.status = s;
+    res.message = std::move(message);
+    res.lp_solves = im.lp_solves;
+    res.milp_solves = im.milp_solves;
+    res.lp_columns = im.last_cols;
+    res.lp_rows = im.last_rows;
+    res.seconds = std::chrono::duration<double>(Clock::now() - im.start).count();
+    return res;
+  };
+  const std::optional<internal::PositionDag> dag =
+      internal::UnrollOverPositions(im.problem.formula, L.positions(), loop);
+  if (!dag) return done(Status::kFailed, "the formula unrolled over " + std::to_string(L.positions()) + " positions is too large");
+  const int leaves = dag->Leaves();
+  if (leaves > options.max_binaries)
+    return done(Status::kFailed, "the horizon MILP would have " + std::to_string(leaves) + " binaries (max_binaries " +
+                                     std::to_string(options.max_binaries) + ")");
+  if (dag->root == 1) return done(Status::kInfeasible, "the formula is false on every plan of this shape");
+  const std::string shape = std::to_string(steps) + " steps" + (loop ? ", loop from " + std::to_string(*loop) : ", no loop");
+  try {
+    const int rounds = im.constant_noise ? 1 : options.noise_rounds;
+    for (int round = 0; round < rounds; ++round) {
+      res.noise_rounds = round + 1;
+      bool converged = true;
+      const Impl::Backoffs backoffs = im.Sigmas(L, &converged);
+      const Impl::Picks none(L.positions());
+      const SparseLp base = im.BuildLp(L, backoffs, none);
+      SparseLp milp = base;
+      std::vector<int> binaries, columns;
+      auto row_of = [&](const Literal& l, int k) { return im.LiteralRowAt(k, l, backoffs.sigma[k]); };
+      if (!internal::EncodePositionDag(*dag, row_of, &milp, &binaries, &columns))
+        return done(Status::kFailed, "a literal of the formula is over an unbounded state (no big-M for the horizon MILP)");
+      im.CheckTime();
+      const double left = options.time_budget - std::chrono::duration<double>(Clock::now() - im.start).count();
+      ++im.milp_solves;
+      im.last_cols = milp.cols();
+      im.last_rows = milp.rows();
+      const internal::SparseMilpResult r = internal::SolveSparseMilp(
+          milp, binaries,
+          options.milp_solver == MilpSolver::kGlpk ? internal::SparseMilpSolver::kGlpk : internal::SparseMilpSolver::kCbc,
+          std::max(1e-3, left), /*first_feasible=*/true, stop);
+      if (r.interrupted) throw TimeUp{};
+      if (r.status == internal::SparseMilpStatus::kTimeLimit) throw TimeUp{};
+      if (r.status == internal::SparseMilpStatus::kInfeasible) {
+        const std::string m = "the horizon MILP (" + std::to_string(binaries.size()) + " binaries, " + shape + ") is infeasible";
+        // Exact only where the back-offs do not depend on the means.
+        return done(im.constant_noise ? Status::kInfeasible : Status::kFailed,
+                    im.constant_noise ? m : m + " at the covariances of round " + std::to_string(round + 1));
+      }
+      if (r.status != internal::SparseMilpStatus::kFeasible)
+        return done(Status::kFailed, "the MIP solver failed on the horizon MILP (" + std::to_string(binaries.size()) + " binaries)");
+      // Polish: the LP of the literals the MIP enforced (exact rows, no big-M).
+      SparseLp polish = base;
+      for (std::size_t i = 0; i < dag->nodes.size(); ++i) {
+        const internal::PositionDag::Node& n = dag->nodes[i];
+        if (n.kind == internal::PositionDag::Kind::kLeaf && columns[i] >= 0 && r.x(columns[i]) > 0.5)
+          im.AddLiteralRow(&polish, n.position, n.literal, backoffs.sigma[n.position]);
+      }
+      internal::SparseLpResult p = im.RunLp(polish);
+      if (p.status != SparseLpStatus::kOptimal)
+        return done(Status::kFailed, "the LP of the horizon MILP's literals is infeasible (numerics)");
+      Plan plan = im.MakePlan(L, p.x);
+      plan.cells.clear();  // no abstract path
+      VerifyResult v = VerifyPlan(im.problem, plan);
+      if (v.valid) {
+        res.plan = std::move(plan);
+        res.verification = std::move(v);
+        return done(Status::kFeasible, "horizon MILP plan of " + shape + " verified: " + res.verification->message);
+      }
+      res.message = v.message;
+      im.references.push_back(im.MeansOf(L, p.x));
+    }
+    return done(Status::kFailed, "the horizon MILP's plan fails verification after " + std::to_string(res.noise_rounds) +
+                                     " covariance round" + (res.noise_rounds == 1 ? "" : "s") + ": " + res.message);
+  } catch (const TimeUp&) {
+    return done(Status::kTimeout, "time budget of the horizon MILP ran out (" + shape + ")");
+  }
+}
+
+}  // namespace idprtl

@@ -1,0 +1,253 @@
+// Exact timing in the continuous layer (issue 27 item 4): the formula unrolled over a plan's
+// positions (src/trajopt/timed_unrolling.h) against the lasso evaluator and a brute force, its
+// MILP encoding against brute force, and the whole-horizon MILP (ConvexStage::SolveHorizon)
+// against the exact minimum time of a deadline.
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <optional>
+#include <sstream>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "idprtl/deadline_proof.h"
+#include "idprtl/spec.h"
+#include "idprtl/synthesis.h"
+#include "idprtl/trajopt.h"
+#include "idprtl/verify.h"
+#include "test_util.h"
+#include "timed_random.h"
+#include "trajopt/sparse_milp.h"
+#include "trajopt/timed_unrolling.h"
+
+namespace idprtl {
+namespace {
+
+using internal::PositionDag;
+using testing::Lasso;
+
+bool LeafValue(const Lasso& l, const Literal& lit, int position) {
+  return (l.val[position][lit.atom] != 0) != lit.negated;
+}
+
+TEST(TimedUnrolling, MatchesTheLassoEvaluatorOnRandomFormulasAndLassos) {
+  std::mt19937 rng(2724);
+  int timed = 0, held = 0;
+  for (int trial = 0; trial < 4000; ++trial) {
+    Formula f;
+    f.set_root(testing::RandomFormula(f, rng, 1 + trial % 4));
+    timed += f.IsTimed() ? 1 : 0;
+    const Lasso l = testing::RandomLasso(rng);
+    const std::optional<PositionDag> dag = internal::UnrollOverPositions(f, l.length, l.loop);
+    ASSERT_TRUE(dag.has_value());
+    const bool want = testing::Evaluate(f, l).Holds();
+    ASSERT_EQ(dag->Holds([&](const Literal& lit, int k) { return LeafValue(l, lit, k); }), want)
+        << "trial " << trial << ": " << f.ToString({"a", "b", "c"}) << " on " << l.length << " positions, loop "
+        << (l.loop ? std::to_string(*l.loop) : "none");
+    held += want ? 1 : 0;
+  }
+  EXPECT_GT(timed, 2000);
+  EXPECT_GT(held, 400);
+  EXPECT_LT(held, 3600);
+}
+
+TEST(TimedUnrolling, HugeBoundsCostWhatTheLoopCosts) {
+  // F[1000000,1000000] a on the lasso 0 1 2 3 2 3 ...: position 2 (even), a DAG of one leaf.
+  Formula f;
+  const int a = f.Lit({0, false});
+  f.set_root(f.Until(f.True(), a, 1000000, 1000000));
+  const std::optional<PositionDag> dag = internal::UnrollOverPositions(f, 4, 2);
+  ASSERT_TRUE(dag.has_value());
+  EXPECT_LT(dag->nodes.size(), 16u);
+  EXPECT_TRUE(dag->Holds([](const Literal&, int k) { return k == 2; }));
+  EXPECT_FALSE(dag->Holds([](const Literal&, int k) { return k == 3; }));
+  // Without a loop the witness is past the end: false, whatever the leaves.
+  const std::optional<PositionDag> finite = internal::UnrollOverPositions(f, 4, std::nullopt);
+  ASSERT_TRUE(finite.has_value());
+  EXPECT_EQ(finite->root, 1);
+}
+
+TEST(TimedUnrolling, ABoundedFormulaIsDecidedWithinItsHorizon) {
+  // FormulaHorizon: the positions 0..h decide a bounded formula: a plan without loop of h steps
+  // has the same verdict as any longer run (lasso or not) with the same first h + 1 positions.
+  std::mt19937 rng(1224);
+  int bounded = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    Formula f;
+    f.set_root(testing::RandomFormula(f, rng, 1 + trial % 4));
+    const std::optional<long long> h = internal::FormulaHorizon(f);
+    if (!h || *h > 20) continue;
+    ++bounded;
+    Lasso l = testing::RandomLasso(rng);
+    // The run's first h + 1 positions, as a plan without loop.
+    Lasso prefix;
+    prefix.length = static_cast<int>(*h) + 1;
+    int p = 0;
+    for (int t = 0; t < prefix.length; ++t) {
+      prefix.val.push_back(l.val[p]);
+      if (p + 1 < l.length) ++p;
+      else if (l.loop) p = *l.loop;
+      else break;  // a shorter run: not comparable
+    }
+    if (static_cast<int>(prefix.val.size()) < prefix.length) continue;
+    ASSERT_EQ(testing::Evaluate(f, prefix).Holds(), testing::Evaluate(f, l).Holds())
+        << f.ToString({"a", "b", "c"}) << " horizon " << *h;
+  }
+  EXPECT_GT(bounded, 300);
+}
+
+TEST(TimedUnrolling, TheMilpEncodingIsExactAgainstBruteForce) {
+  // Leaves over fixed columns v (0 or 1 by a random valuation; a leaf's row -v <= -0.5 holds
+  // iff v = 1): the MILP is feasible iff the formula holds on the lasso.
+  std::mt19937 rng(2725);
+  int feasible = 0, infeasible = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    Formula f;
+    f.set_root(testing::RandomFormula(f, rng, 1 + trial % 4));
+    const Lasso l = testing::RandomLasso(rng);
+    const std::optional<PositionDag> dag = internal::UnrollOverPositions(f, l.length, l.loop);
+    ASSERT_TRUE(dag.has_value());
+    internal::SparseLp lp;
+    const int vars = l.length * 6;  // (position, atom, negated)
+    lp.objective = Eigen::VectorXd::Zero(vars);
+    lp.col_lower = Eigen::VectorXd::Zero(vars);
+    lp.col_upper = Eigen::VectorXd::Zero(vars);
+    for (int k = 0; k < l.length; ++k)
+      for (int a = 0; a < 3; ++a)
+        for (int neg = 0; neg < 2; ++neg) {
+          const double v = LeafValue(l, {a, neg != 0}, k) ? 1.0 : 0.0;
+          lp.col_lower(k * 6 + a * 2 + neg) = lp.col_upper(k * 6 + a * 2 + neg) = v;
+        }
+    std::vector<int> binaries, columns;
+    auto row_of = [](const Literal& lit, int k) {
+      internal::LiteralRow r;
+      r.cols = {k * 6 + lit.atom * 2 + (lit.negated ? 1 : 0)};
+      r.vals = {-1.0};
+      r.rhs = -0.5;
+      return r;
+    };
+    ASSERT_TRUE(internal::EncodePositionDag(*dag, row_of, &lp, &binaries, &columns));
+    const bool want = testing::Evaluate(f, l).Holds();
+    const internal::SparseMilpResult r =
+        internal::SolveSparseMilp(lp, binaries, internal::SparseMilpSolver::kCbc, 30.0, true, nullptr);
+    ASSERT_TRUE(r.status == internal::SparseMilpStatus::kFeasible || r.status == internal::SparseMilpStatus::kInfeasible);
+    ASSERT_EQ(r.status == internal::SparseMilpStatus::kFeasible, want)
+        << "trial " << trial << ": " << f.ToString({"a", "b", "c"}) << " on " << l.length << " positions, loop "
+        << (l.loop ? std::to_string(*l.loop) : "none");
+    (want ? feasible : infeasible) += 1;
+  }
+  EXPECT_GT(feasible, 30);
+  EXPECT_GT(infeasible, 30);
+}
+
+// A 1-D double integrator (p, v), dt 1, |u| <= 1, starting at rest at 0, nearly no noise:
+// the goal p >= 10 is first reachable at step 6 with v free (p(k) <= k^2 / 2, and 6^2 / 2 = 18;
+// at 5 steps, 12.5 >= 10 too): the exact minimum time comes from the deadline proof's LPs.
+std::string Line(const std::string& formula) {
+  return R"(name: line
+system:
+  states: [p, v]
+  inputs: [a]
+  A: [[1, 1], [0, 1]]
+  B: [[0.5], [1]]
+  C: [[1, 0], [0, 1]]
+  disturbance: {diagonal: [1e-8, 1e-8]}
+  noise: {diagonal: [1e-8, 1e-8]}
+  input_bounds: {lower: [-1], upper: [1]}
+  state_bounds: {lower: [-50, -20], upper: [50, 20]}
+initial:
+  mean: [0, 0]
+  covariance: {diagonal: [1e-8, 1e-8]}
+eps: 0.05
+predicates:
+  goal: {box: {p: [10, 50]}}
+  slow: {box: {v: [-1, 1]}}
+formula: ")" + formula + "\"\n";
+}
+
+TEST(HorizonMilp, DeadlinesAgainstTheExactMinimumTime) {
+  // The fewest steps to the goal by the deadline proof's exact reachability: a deadline one
+  // shorter is refuted there; the horizon MILP is infeasible at that deadline and finds a
+  // verified plan at the minimum, for a bounded formula (no loop) and with a G (hover loop).
+  int fewest = -1;
+  for (int d = 1; d <= 12 && fewest < 0; ++d) {
+    const Problem p = testing::SpecFromText(Line("F[0," + std::to_string(d) + "] goal"));
+    if (!ProveMissedDeadline(p).proved) fewest = d;
+  }
+  ASSERT_EQ(fewest, 5);  // 1/2 k^2 >= 10 first at k = 5 (12.5), by full throttle
+  ConvexStage::Options o;
+  o.time_budget = 30;
+  for (int d : {fewest - 1, fewest}) {
+    const Problem p = testing::SpecFromText(Line("F[0," + std::to_string(d) + "] goal"));
+    ConvexStage stage(p);
+    const ConvexStage::Result r = stage.SolveHorizon(d, std::nullopt, o);
+    if (d < fewest) {
+      EXPECT_EQ(r.status, ConvexStage::Status::kInfeasible) << r.message;
+    } else {
+      ASSERT_EQ(r.status, ConvexStage::Status::kFeasible) << r.message;
+      EXPECT_TRUE(VerifyPlan(p, *r.plan).valid);
+      EXPECT_EQ(r.plan->steps(), d);
+    }
+  }
+  // Reach by the deadline, then stay slow there forever: a loop of one step (hover).
+  const Problem p = testing::SpecFromText(Line("F[0,8] (goal & G slow)"));
+  ConvexStage stage(p);
+  const ConvexStage::Result r = stage.SolveHorizon(9, 8, o);
+  ASSERT_EQ(r.status, ConvexStage::Status::kFeasible) << r.message;
+  EXPECT_TRUE(VerifyPlan(p, *r.plan).valid);
+  EXPECT_EQ(r.plan->loop_start, std::optional<int>(8));
+}
+
+
+// The repository's reach-avoid with a deadline, its bound rewritten.
+Problem ReachAvoidWithin(const std::string& formula) {
+  std::string text;
+  {
+    std::ifstream in(testing::SourcePath("specs/examples/reach_avoid_deadline.yaml"));
+    std::stringstream ss;
+    ss << in.rdbuf();
+    text = ss.str();
+  }
+  const std::size_t at = text.find("formula: ");
+  const std::size_t end = text.find('\n', at);
+  text.replace(at, end - at, "formula: \"" + formula + "\"");
+  return testing::SpecFromText(text);
+}
+
+TEST(HorizonMilpSolve, TightDeadlinesThatTheUntimedPlansMissAreSolved) {
+  // Before the horizon MILP, U[0,40] and U[0,64] stayed `unknown` at every time limit: the
+  // untimed over-approximation's plans take 88-153 steps. Now the whole-horizon MILP of the
+  // exact timed formula finds them; with a G (a hover loop) too.
+  for (const std::string f : {"!obstacle U[0,40] goal", "!obstacle U[0,64] goal", "F[0,48] (goal & G !obstacle) & G !obstacle"}) {
+    const Problem pb = ReachAvoidWithin(f);
+    Synthesizer::Options so = Synthesizer::Options::FromProblem(pb);
+    so.seed = 1;
+    so.time_limit = 60;
+    Synthesizer synth(pb, so);
+    const Synthesizer::Result r = synth.Solve();
+    ASSERT_EQ(r.status, Synthesizer::Status::kFeasible) << f << ": " << r.message;
+    EXPECT_TRUE(VerifyPlan(pb, *r.plan).valid) << f;
+    EXPECT_EQ(r.statistics.stage, "horizon_milp") << f;
+    EXPECT_GE(r.statistics.horizon_milps, 1) << f;
+  }
+}
+
+TEST(HorizonMilpSolve, AMissedDeadlineIsNeverCalledInfeasibleByTheMilp) {
+  // U[0,24]: the horizon MILP is infeasible at the formula's horizon (the detour around the
+  // obstacle needs more steps), but that is no proof (plan-format.md): `unknown`, not
+  // `infeasible`, and the deadline proofs do not cover it (the mean alone reaches the goal at
+  // step 19).
+  const Problem pb = ReachAvoidWithin("!obstacle U[0,24] goal");
+  Synthesizer::Options so = Synthesizer::Options::FromProblem(pb);
+  so.seed = 1;
+  so.time_limit = 3;
+  Synthesizer synth(pb, so);
+  const Synthesizer::Result r = synth.Solve();
+  EXPECT_EQ(r.status, Synthesizer::Status::kUnknown) << r.message;
+  EXPECT_GE(r.statistics.horizon_milps, 2);
+}
+
+}  // namespace
+}  // namespace idprtl
