@@ -220,7 +220,7 @@ TEST(HorizonMilpSolve, TightDeadlinesThatTheUntimedPlansMissAreSolved) {
   // Before the horizon MILP, U[0,40] and U[0,64] stayed `unknown` at every time limit: the
   // untimed over-approximation's plans take 88-153 steps. Now the whole-horizon MILP of the
   // exact timed formula finds them; with a G (a hover loop) too.
-  for (const std::string f : {"!obstacle U[0,40] goal", "!obstacle U[0,64] goal", "F[0,48] (goal & G !obstacle) & G !obstacle"}) {
+  for (const std::string f : {"!obstacle U[0,40] goal", "!obstacle U[0,64] goal", "F[0,30] (goal & G !obstacle) & G !obstacle"}) {
     const Problem pb = ReachAvoidWithin(f);
     Synthesizer::Options so = Synthesizer::Options::FromProblem(pb);
     so.seed = 1;

@@ -36,10 +36,26 @@ std::vector<PlanShape> FirstHorizonShapes(const Formula& formula, int max_steps)
   return shapes;
 }
 
-std::optional<PlanShape> DecidingShape(const Formula& formula) {
-  const std::optional<long long> h = FormulaHorizon(formula);
-  if (!h || *h > std::numeric_limits<int>::max()) return std::nullopt;
-  return PlanShape{static_cast<int>(std::max<long long>(1, *h)), std::nullopt};
+std::vector<PlanShape> RetimeShapes(const Formula& formula, const PlanShape& missed, int max_steps) {
+  if (FormulaHorizon(formula)) return FirstHorizonShapes(formula, max_steps);
+  std::vector<PlanShape> shapes;
+  auto add = [&](const PlanShape& s) {
+    if (s.first >= 1 && s.first <= max_steps && std::find(shapes.begin(), shapes.end(), s) == shapes.end())
+      shapes.push_back(s);
+  };
+  long long d = -1;  // the smallest finite upper bound
+  for (int id : formula.Reachable()) {
+    const FormulaNode& n = formula.node(id);
+    if ((n.kind == NodeKind::kUntil || n.kind == NodeKind::kRelease) && n.hi != kInfiniteBound && n.hi > 0)
+      d = d < 0 ? n.hi : std::min<long long>(d, n.hi);
+  }
+  if (missed.second && d > 0 && missed.first - *missed.second > d && *missed.second + d <= max_steps)
+    add({static_cast<int>(*missed.second + d), missed.second});
+  add(missed);
+  for (const PlanShape& s : FirstHorizonShapes(formula, max_steps)) add(s);
+  // Shortest first: the smaller MILPs are the quicker ones to answer.
+  std::stable_sort(shapes.begin(), shapes.end(), [](const PlanShape& a, const PlanShape& b) { return a.first < b.first; });
+  return shapes;
 }
 
 }  // namespace idprtl::internal

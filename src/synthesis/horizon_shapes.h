@@ -23,8 +23,15 @@ using PlanShape = std::pair<int, std::optional<int>>;
 ///     and after T, T the last step that any time bound names when the untimed operators count
 ///     no steps (F[0,40] g & G s: T = 40; G F[0,60] a: T = 60): (s + 1, s).
 /// Shapes above `max_steps` are left out.
-/// For a bounded formula, the shape that decides it: (max(1, h), no loop); nullopt otherwise.
+///
+/// RetimeShapes: the shapes tried for a plan of the untimed over-approximation (`missed`)
+/// that missed a time bound: for a bounded formula its FirstHorizonShapes (any other shape
+/// has the verdict of its first h + 1 positions); otherwise, with d the smallest finite upper
+/// bound of the formula, the missed plan's prefix with a loop of d steps when its own loop is
+/// longer (G F[0,d] a needs a visit every d steps: a loop of at most d visiting a once
+/// does), the missed shape itself, and the hover shapes of FirstHorizonShapes, shortest
+/// first.
 std::vector<PlanShape> FirstHorizonShapes(const Formula& formula, int max_steps);
-std::optional<PlanShape> DecidingShape(const Formula& formula);
+std::vector<PlanShape> RetimeShapes(const Formula& formula, const PlanShape& missed, int max_steps);
 
 }  // namespace idprtl::internal

@@ -48,9 +48,7 @@ constexpr double kShortcutSliceSeconds = 0.05;
 // most 32 cells are not affected. 16 also cut slices that succeed later (the shuffled family of
 // benchmarks/long_sequence.py, whose legs cross the map), 32 did not there.
 constexpr int kSliceStallCells = 32;
-// Time bounds: the whole-horizon MILP's first shapes (horizon_shapes.h) get this share of the
-// time limit (at least 1 s), and shapes longer than kMaxHorizonSteps are not tried.
-constexpr double kFirstHorizonShare = 0.25;
+// Time bounds: shapes of the whole-horizon MILP longer than this are not tried.
 constexpr int kMaxHorizonSteps = 1000;
 
 // With the automatic bound, the deepest bound the explicit chain search's first proposal may
@@ -239,15 +237,18 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
   };
   ConvexStage convex(problem_);
   // Time bounds: the whole-horizon MILP of the exact timed formula (trajopt.h, SolveHorizon;
-  // docs/time_bounds.md, "Exact timing") at FirstHorizonShapes before any abstract path, and
-  // at the shape (steps, loop) of every plan of the untimed over-approximation that missed the
-  // time bounds: the same lasso, retimed. Each shape once; a failure there is no counterexample.
+  // docs/time_bounds.md, "Exact timing"), where a plan of the untimed over-approximation missed
+  // the time bounds: shapes from that plan's (retime, below). The untimed layers go first, so
+  // a loose deadline costs nothing (their first plan meets it). A failure there is no
+  // counterexample: the path goes on as a search failure.
+  const double retime_budget = std::max(1.0, 0.1 * options_.time_limit);
   std::unique_ptr<ConvexStage> horizon;
   // Per shape: the budget of its last try, and whether it ran out of time (only then is the
   // shape tried again, with twice the budget).
   std::map<internal::PlanShape, std::pair<double, bool>> horizon_tried;
   std::optional<ConvexStage::Result> horizon_found;
   int horizon_index = 0;
+  double horizon_seconds = 0.0;
   auto try_horizon = [&](const internal::PlanShape& shape, double budget) {
     if (!timed || !options_.convex_stage || remaining() <= 0) return false;
     const auto before = horizon_tried.find(shape);
@@ -256,12 +257,16 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
       budget = std::max(budget, 2 * before->second.first);
     }
     if (!horizon) horizon = std::make_unique<ConvexStage>(given_);
+    // At most about half of the solve: the MILP's share never exceeds the rest's (at least
+    // retime_budget), so the untimed layers keep proposing plans of other shapes.
+    budget = std::min(budget, std::max(retime_budget, Since(start) - 2 * horizon_seconds));
     ConvexStage::Options co;
     co.time_budget = std::max(1e-3, std::min(remaining(), budget));
     co.milp_solver = options_.milp_solver;
     const Clock::time_point t0 = Clock::now();
     ConvexStage::Result r = horizon->SolveHorizon(shape.first, shape.second, co, options_.stop);
     st.convex_seconds += Since(t0);
+    horizon_seconds += Since(t0);
     horizon_tried[shape] = {co.time_budget, r.status == ConvexStage::Status::kTimeout};
     ++st.horizon_milps;
     st.convex_lp_solves += r.lp_solves;
@@ -288,13 +293,17 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
     timed_verdict = horizon_found->verification;
     return finish(Status::kFeasible, "plan found by the horizon MILP and verified: " + horizon_found->verification->message);
   };
-  const double retime_budget = std::max(1.0, 0.1 * options_.time_limit);
-  // A bounded formula is decided by its horizon (horizon_shapes.h): a missed plan is retimed
-  // at that shape; otherwise at the plan's own shape.
-  const std::optional<internal::PlanShape> deciding = timed ? internal::DecidingShape(given_.formula) : std::nullopt;
+  // A plan of the untimed over-approximation that missed a time bound is retimed: the MILP at
+  // the shapes RetimeShapes gives for it (horizon_shapes.h), sharing retime_budget.
   auto retime = [&](const std::optional<Plan>& plan) {
-    if (!plan) return false;
-    return try_horizon(deciding ? *deciding : internal::PlanShape{plan->steps(), plan->loop_start}, retime_budget);
+    if (!plan || !timed) return false;
+    const double end = Since(start) + retime_budget;
+    for (const internal::PlanShape& shape :
+         internal::RetimeShapes(given_.formula, {plan->steps(), plan->loop_start}, kMaxHorizonSteps)) {
+      if (Since(start) >= end || stopped()) break;
+      if (try_horizon(shape, end - Since(start))) return true;
+    }
+    return false;
   };
   // The convex stage is deterministic in the (merged) abstract path: a path it failed on is
   // not solved again when a later iteration proposes it again (the same cells with another
@@ -417,14 +426,6 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
   constexpr double kBmcSliceSeconds = 1.0;
   std::map<std::string, int> loop_only_failures;  // of them, the last ones in a row that only missed the loop
   constexpr int kLoopOnlyFailuresBeforeRefining = 3;
-  if (timed) {
-    // The first shapes share kFirstHorizonShare of the time limit, shortest first.
-    const double phase_end = Since(start) + std::max(1.0, kFirstHorizonShare * options_.time_limit);
-    for (const internal::PlanShape& shape : internal::FirstHorizonShapes(given_.formula, kMaxHorizonSteps)) {
-      if (Since(start) >= phase_end || stopped()) break;
-      if (try_horizon(shape, phase_end - Since(start))) return accept_horizon(0);
-    }
-  }
   if (stopped()) return on_stop();
   for (int iteration = 0;; ++iteration) {
     if (stopped()) return on_stop();

@@ -60,7 +60,7 @@ ConvexStage::Result ConvexStage::SolveHorizon(int steps, std::optional<int> loop
   const std::string shape = std::to_string(steps) + " steps" + (loop ? ", loop from " + std::to_string(*loop) : ", no loop");
   try {
     const int rounds = im.constant_noise ? 1 : options.noise_rounds;
-    for (int round = 0; round < rounds; ++round) {
+    for (int round = 0; round < rounds; ++round) {  // (the floor round does not count)
       res.noise_rounds = round + 1;
       bool converged = true;
       const Impl::Backoffs backoffs = im.Sigmas(L, &converged);
@@ -82,6 +82,14 @@ ConvexStage::Result ConvexStage::SolveHorizon(int steps, std::optional<int> loop
           std::max(1e-3, left), /*first_feasible=*/true, stop);
       if (r.interrupted) throw TimeUp{};
       if (r.status == internal::SparseMilpStatus::kTimeLimit) throw TimeUp{};
+      if (r.status == internal::SparseMilpStatus::kInfeasible && !im.constant_noise && im.references.empty() &&
+          !im.floor_round && options.noise_floor_first && im.HasFloor()) {
+        // As Solve: the first round's covariances (along the initial mean held still) exclude
+        // it; one round from the proven noise floor's, which are below every plan's (mlo).
+        im.floor_round = true;
+        --round;
+        continue;
+      }
       if (r.status == internal::SparseMilpStatus::kInfeasible) {
         const std::string m = "the horizon MILP (" + std::to_string(binaries.size()) + " binaries, " + shape + ") is infeasible";
         // Exact only where the back-offs do not depend on the means.
