@@ -63,6 +63,11 @@ class Synthesizer {
     /// disjunctions is infeasible at cell j for every duration tried is blocked at cell j
     /// without running the Sparse-RRT; otherwise the Sparse-RRT is the fallback.
     bool convex_stage = true;
+    /// Only the whole-horizon MILP (trajopt.h, SolveHorizon; CLI `--stage horizon_milp`): no
+    /// abstraction, no search. A bounded formula is solved over its whole horizon (a plan
+    /// without loop of FormulaHorizon steps, as stlpy's MICP), any other at the hover shapes of
+    /// docs/time_bounds.md. Never `infeasible`: an infeasible MILP is `unknown` with the reason.
+    bool horizon_milp_only = false;
     /// The convex stage's disjunctive cells (ConvexStage::Options::disjunctions, milp_solver;
     /// docs/feasibility_search.md, "Disjunctions as a MILP").
     ConvexStage::Disjunctions disjunctions = ConvexStage::Disjunctions::kAuto;

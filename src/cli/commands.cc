@@ -188,6 +188,7 @@ int Solve(const SolveArgs& a) {
   if (a.information_share) opt.information_share = *a.information_share;
   if (a.search_attempts) opt.search_attempts = *a.search_attempts;
   if (a.stage == "convex_first") opt.rrt_first_samples = 0;
+  if (a.stage == "horizon_milp") opt.horizon_milp_only = true;
   if (a.no_statistical_check) opt.statistical_check = false;
   if (a.no_deadline_pruning) opt.deadline_pruning = false;
   if (a.statistical_runs) opt.statistical_runs = *a.statistical_runs;
@@ -261,8 +262,10 @@ void Commands::Register(CLI::App& app) {
   solve->add_option("--stage", solve_.stage,
                     "continuous stages: 'portfolio' (the default: Sparse-RRT first on problems of at most 6 states, else a short "
                     "Sparse-RRT slice; then the convex LP stage; then the Sparse-RRT), 'convex_first' (the convex stage, then "
-                    "the Sparse-RRT) or 'sparse_rrt' (Sparse-RRT only)")
-      ->check(CLI::IsMember({"portfolio", "convex_first", "sparse_rrt"}));
+                    "the Sparse-RRT), 'sparse_rrt' (Sparse-RRT only) or 'horizon_milp' (only the whole-horizon MILP of the exact, "
+                    "timed formula, as stlpy's MICP: a bounded formula over its whole horizon; never infeasible; "
+                    "docs/time_bounds.md)")
+      ->check(CLI::IsMember({"portfolio", "convex_first", "sparse_rrt", "horizon_milp"}));
   solve->add_option("--disjunctions", solve_.disjunctions,
                     "the convex stage's disjunctive cells: 'auto' (the default: a MILP where a subformula's DNF has "
                     "more than 64 disjuncts, else LP probes over the DNF), 'dnf' (LP probes only; larger DNFs fail the "

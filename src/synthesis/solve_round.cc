@@ -104,7 +104,7 @@ Synthesizer::Result Synthesizer::SolveRound() {
   std::string decomposition_note;
   // Not for a timed formula: the groups would plan its untimed over-approximation, and the
   // combined plan must meet the time bounds (the joint solve's gate checks them).
-  if (options_.decompose && !untimed_) {
+  if (options_.decompose && !untimed_ && !options_.horizon_milp_only) {
     const internal::Decomposition d = internal::DetectDecomposition(problem_);
     if (d.decomposable()) {
       groups = d.groups();

@@ -29,6 +29,7 @@
 #include "bmc/explicit_first_path.h"
 #include "synthesis/deadline_stop.h"
 #include "synthesis/horizon_shapes.h"
+#include "trajopt/timed_unrolling.h"
 #include "synthesis/refinement.h"
 #include "synthesis/proof_thread.h"
 #include "synthesis/retry_schedule.h"
@@ -249,8 +250,9 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
   std::optional<ConvexStage::Result> horizon_found;
   int horizon_index = 0;
   double horizon_seconds = 0.0;
+  std::string horizon_last;  // the last try's outcome
   auto try_horizon = [&](const internal::PlanShape& shape, double budget) {
-    if (!timed || !options_.convex_stage || remaining() <= 0) return false;
+    if (!(timed || options_.horizon_milp_only) || !options_.convex_stage || remaining() <= 0) return false;
     const auto before = horizon_tried.find(shape);
     if (before != horizon_tried.end()) {
       if (!before->second.second) return false;  // decided (or failed) at this shape
@@ -259,7 +261,7 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
     if (!horizon) horizon = std::make_unique<ConvexStage>(given_);
     // At most about half of the solve: the MILP's share never exceeds the rest's (at least
     // retime_budget), so the untimed layers keep proposing plans of other shapes.
-    budget = std::min(budget, std::max(retime_budget, Since(start) - 2 * horizon_seconds));
+    if (!options_.horizon_milp_only) budget = std::min(budget, std::max(retime_budget, Since(start) - 2 * horizon_seconds));
     ConvexStage::Options co;
     co.time_budget = std::max(1e-3, std::min(remaining(), budget));
     co.milp_solver = options_.milp_solver;
@@ -281,6 +283,7 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
                              : std::string("horizon MILP ") + ToString(r.status) + ": " + r.message;
     it.elapsed = Since(start);
     if (progress_) progress_(it);
+    horizon_last = it.path + ": " + it.outcome;
     if (!r.success()) return false;
     horizon_found = std::move(r);
     return true;
@@ -426,6 +429,17 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
   constexpr double kBmcSliceSeconds = 1.0;
   std::map<std::string, int> loop_only_failures;  // of them, the last ones in a row that only missed the loop
   constexpr int kLoopOnlyFailuresBeforeRefining = 3;
+  if (options_.horizon_milp_only) {
+    std::vector<internal::PlanShape> shapes = internal::FirstHorizonShapes(given_.formula, kMaxHorizonSteps);
+    if (internal::FormulaHorizon(given_.formula) && !shapes.empty()) shapes = {shapes.back()};  // the whole horizon
+    for (const internal::PlanShape& shape : shapes) {
+      if (stopped()) return on_stop();
+      if (try_horizon(shape, remaining())) return accept_horizon(0);
+    }
+    if (stopped()) return on_stop();
+    return finish(Status::kUnknown, shapes.empty() ? "horizon MILP: no plan shape of at most " + std::to_string(kMaxHorizonSteps) + " steps"
+                                                   : horizon_last + " (the horizon MILP alone, --stage horizon_milp: no proof)");
+  }
   if (stopped()) return on_stop();
   for (int iteration = 0;; ++iteration) {
     if (stopped()) return on_stop();
