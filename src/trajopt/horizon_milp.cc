@@ -100,11 +100,8 @@ ConvexStage::Result ConvexStage::SolveHorizon(int steps, std::optional<int> loop
         return done(Status::kFailed, "the MIP solver failed on the horizon MILP (" + std::to_string(binaries.size()) + " binaries)");
       // Polish: the LP of the literals the MIP enforced (exact rows, no big-M).
       SparseLp polish = base;
-      for (std::size_t i = 0; i < dag->nodes.size(); ++i) {
-        const internal::PositionDag::Node& n = dag->nodes[i];
-        if (n.kind == internal::PositionDag::Kind::kLeaf && columns[i] >= 0 && r.x(columns[i]) > 0.5)
-          im.AddLiteralRow(&polish, n.position, n.literal, backoffs.sigma[n.position]);
-      }
+      for (const auto& [lit, k] : internal::EnforcedLeaves(*dag, columns, r.x))
+        im.AddLiteralRow(&polish, k, lit, backoffs.sigma[k]);
       internal::SparseLpResult p = im.RunLp(polish);
       if (p.status != SparseLpStatus::kOptimal)
         return done(Status::kFailed, "the LP of the horizon MILP's literals is infeasible (numerics)");

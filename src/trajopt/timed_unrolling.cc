@@ -255,37 +255,64 @@ bool EncodePositionDag(const PositionDag& dag, const std::function<LiteralRow(co
     lp->AddRow(-kInf, -1.0);  // 0 <= -1: no point
     return true;
   }
-  // Only nodes below the root.
-  std::vector<char> used(dag.nodes.size(), 0);
+  const int N = static_cast<int>(dag.nodes.size());
+  // Nodes below the root, and which of them need a column of their own: a conjunction of
+  // leaves (a box at a position) is one binary enforcing all its rows (fewer binaries, no
+  // symmetric choices among its literals); a leaf gets a column only where a node other than
+  // such a conjunction refers to it.
+  std::vector<char> used(N, 0), group(N, 0), own(N, 0);
   used[dag.root] = 1;
   for (int i = dag.root; i >= 0; --i)
     if (used[i])
       for (int c : dag.nodes[i].children) used[c] = 1;
-  for (std::size_t i = 0; i < dag.nodes.size(); ++i) {
+  for (int i = 0; i < N; ++i) {
     const PositionDag::Node& n = dag.nodes[i];
-    if (!used[i] || n.kind == Kind::kTrue || n.kind == Kind::kFalse) continue;
+    if (!used[i] || n.kind != Kind::kAnd) continue;
+    group[i] = std::all_of(n.children.begin(), n.children.end(),
+                           [&](int c) { return dag.nodes[c].kind == Kind::kLeaf; });
+  }
+  own[dag.root] = 1;
+  for (int i = 0; i < N; ++i)
+    if (used[i] && !group[i])
+      for (int c : dag.nodes[i].children) own[c] = 1;
+  auto new_column = [&](double lower) {
     const int z = lp->cols();
     lp->objective.conservativeResize(z + 1);
     lp->col_lower.conservativeResize(z + 1);
     lp->col_upper.conservativeResize(z + 1);
     lp->objective(z) = 0.0;
-    lp->col_lower(z) = static_cast<int>(i) == dag.root ? 1.0 : 0.0;
+    lp->col_lower(z) = lower;
     lp->col_upper(z) = 1.0;
+    return z;
+  };
+  // sum vals x + M z <= rhs + M: the literal's row when z = 1, slack when z = 0.
+  auto enforce = [&](const PositionDag::Node& leaf, int z) {
+    const LiteralRow r = row_of(leaf.literal, leaf.position);
+    double big = 0.0;  // the largest left side over the column bounds
+    for (std::size_t c = 0; c < r.cols.size(); ++c) {
+      const double v = r.vals[c];
+      big += std::max(v * lp->col_lower(r.cols[c]), v * lp->col_upper(r.cols[c]));
+    }
+    if (!std::isfinite(big)) return false;
+    const double M = std::max(0.0, big - r.rhs);
+    const int row = lp->AddRow(-kInf, r.rhs + M);
+    for (std::size_t c = 0; c < r.cols.size(); ++c) lp->Add(row, r.cols[c], r.vals[c]);
+    lp->Add(row, z, M);
+    return true;
+  };
+  for (int i = 0; i < N; ++i) {
+    const PositionDag::Node& n = dag.nodes[i];
+    if (!used[i] || n.kind == Kind::kTrue || n.kind == Kind::kFalse) continue;
+    if (n.kind == Kind::kLeaf && !own[i]) continue;  // only inside conjunctions of leaves
+    const int z = new_column(i == dag.root ? 1.0 : 0.0);
     (*columns)[i] = z;
     if (n.kind == Kind::kLeaf) {
       binaries->push_back(z);
-      const LiteralRow r = row_of(n.literal, n.position);
-      double big = 0.0;  // the largest left side over the column bounds
-      for (std::size_t c = 0; c < r.cols.size(); ++c) {
-        const double v = r.vals[c];
-        big += std::max(v * lp->col_lower(r.cols[c]), v * lp->col_upper(r.cols[c]));
-      }
-      if (!std::isfinite(big)) return false;
-      const double M = std::max(0.0, big - r.rhs);
-      // sum vals x + M z <= rhs + M: the literal's row when z = 1, slack when z = 0.
-      const int row = lp->AddRow(-kInf, r.rhs + M);
-      for (std::size_t c = 0; c < r.cols.size(); ++c) lp->Add(row, r.cols[c], r.vals[c]);
-      lp->Add(row, z, M);
+      if (!enforce(n, z)) return false;
+    } else if (group[i]) {
+      binaries->push_back(z);
+      for (int c : n.children)
+        if (!enforce(dag.nodes[c], z)) return false;
     } else if (n.kind == Kind::kAnd) {
       for (int c : n.children) {  // z <= z_c (children are never constants: folded)
         const int row = lp->AddRow(-kInf, 0.0);
@@ -299,6 +326,23 @@ bool EncodePositionDag(const PositionDag& dag, const std::function<LiteralRow(co
     }
   }
   return true;
+}
+
+std::vector<std::pair<Literal, int>> EnforcedLeaves(const PositionDag& dag, const std::vector<int>& columns,
+                                                     const Eigen::VectorXd& x) {
+  std::vector<std::pair<Literal, int>> out;
+  for (std::size_t i = 0; i < dag.nodes.size(); ++i) {
+    const PositionDag::Node& n = dag.nodes[i];
+    if (columns[i] < 0 || !(x(columns[i]) > 0.5)) continue;
+    if (n.kind == Kind::kLeaf) {
+      out.push_back({n.literal, n.position});
+    } else if (n.kind == Kind::kAnd &&
+               std::all_of(n.children.begin(), n.children.end(),
+                           [&](int c) { return dag.nodes[c].kind == Kind::kLeaf; })) {
+      for (int c : n.children) out.push_back({dag.nodes[c].literal, dag.nodes[c].position});
+    }
+  }
+  return out;
 }
 
 }  // namespace idprtl::internal

@@ -17,6 +17,7 @@
 
 #include <functional>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "idprtl/formula.h"
@@ -51,11 +52,16 @@ std::optional<PositionDag> UnrollOverPositions(const Formula& formula, int lengt
 /// a plan without loop of that many steps decides it (its positions 0..horizon).
 std::optional<long long> FormulaHorizon(const Formula& formula);
 
-/// The DAG's encoding in `lp` (columns appended: one binary per leaf, pushed to `binaries`,
-/// one continuous [0, 1] column per AND / OR node; objective 0). `row_of(literal, position)`
-/// gives a leaf's row. Returns false if a leaf's big-M is not finite (an unbounded column).
-/// `leaf_columns` receives, per DAG node, its column (-1 for constants).
+/// The DAG's encoding in `lp` (columns appended, objective 0): one binary per conjunction of
+/// leaves (its rows all enforced at 1) and per leaf referred to elsewhere, pushed to
+/// `binaries`; one continuous [0, 1] column per other AND / OR node. `row_of(literal,
+/// position)` gives a leaf's row. Returns false if a leaf's big-M is not finite (an unbounded
+/// column). `columns` receives, per DAG node, its column (-1: none).
 bool EncodePositionDag(const PositionDag& dag, const std::function<LiteralRow(const Literal&, int)>& row_of,
                        SparseLp* lp, std::vector<int>* binaries, std::vector<int>* columns);
+
+/// The (literal, position) rows an integer point `x` of the encoding enforces.
+std::vector<std::pair<Literal, int>> EnforcedLeaves(const PositionDag& dag, const std::vector<int>& columns,
+                                                     const Eigen::VectorXd& x);
 
 }  // namespace idprtl::internal
