@@ -54,7 +54,7 @@ EXPECTED = {
     'separating_wall.yaml': ('infeasible', 'abstraction-empty'),
     'stepping_stones_gaps_noise.yaml': ('infeasible', 'covariance-lower-bound'),
 }
-# Examples that have plans: they may end `unknown` (a budget), never `infeasible`.
+# Examples that have plans: they may end `unknown` (a budget), never `infeasible` (also every stlpy_*).
 NEVER_INFEASIBLE = {'stepping_stones_gaps.yaml', 'reach_avoid_deadline.yaml'}
 
 
@@ -64,7 +64,8 @@ def verdict_problem(row):
         status, proof = EXPECTED[name]
         if row['status'] != status or (proof and row['proof'] != proof):
             return 'expected %s (%s), got %s (%s)' % (status, proof, row['status'], row['proof'])
-    if name in NEVER_INFEASIBLE and row['status'] == 'infeasible':
+    # The stlpy family (scripts/make_stlpy_specs.py): benchmarks/stlpy_reference_milp.py finds a plan of each.
+    if (name in NEVER_INFEASIBLE or name.startswith('stlpy_')) and row['status'] == 'infeasible':
         return 'reported infeasible, but it has plans'
     return ''
 

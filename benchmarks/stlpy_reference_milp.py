@@ -11,7 +11,8 @@ the Riccati recursion, which with constant noise are the same for every plan). B
 are encoded over their step indices with binaries, as stlpy's MICP does (big-M, one binary per
 atom and position, Boolean products for the operators; only the direction "variable = 1 implies
 the subformula holds" is needed, the formula being in negation normal form with `!` on
-predicates only). Strict atoms get a margin of 1e-4.
+predicates only). Strict atoms get a margin of 1e-4, the input and state bounds one of 1e-5
+(HiGHS's feasibility tolerance would otherwise leave a bound by about 1e-7).
 
 It prints one line per spec: feasible / infeasible / time limit, the HiGHS time, the number of
 binaries; with --plans DIR it writes each feasible plan (inputs only, plan-format 1.1) to
@@ -35,6 +36,7 @@ from scipy.sparse import lil_matrix
 
 BIG_M = 100.0
 STRICT = 1e-4
+BOUND_MARGIN = 1e-5  # the input and state bounds, shrunk (HiGHS meets a bound up to about 1e-7)
 
 
 def matrix(node, rows, cols):
@@ -187,12 +189,12 @@ def solve(path, time_limit, plans_dir):
 
     md = Model()
     x = [[md.var(-math.inf, math.inf) for _ in range(n)] for _ in range(H + 1)]
-    u = [[md.var(ulo[j], uhi[j]) for j in range(m_in)] for _ in range(H)]
+    u = [[md.var(ulo[j] + BOUND_MARGIN, uhi[j] - BOUND_MARGIN) for j in range(m_in)] for _ in range(H)]
     for i in range(n):
         md.row({x[0][i]: 1.0}, m0[i], m0[i])
     for k in range(H + 1):
         for i in range(n):
-            md.lb[x[k][i]], md.ub[x[k][i]] = xlo[i], xhi[i]
+            md.lb[x[k][i]], md.ub[x[k][i]] = xlo[i] + BOUND_MARGIN, xhi[i] - BOUND_MARGIN
     for k in range(H):
         for i in range(n):
             coefs = {x[k + 1][i]: 1.0}
