@@ -189,7 +189,7 @@ HELD_OUT = ('Held-out variant of stlpy\'s "%s" with other geometry and bounds (i
             'written before the solver was run on it, never tuned on.')
 
 # A chain of 1 x 1 stones 0.4 to 0.6 apart from the start (1, 1) to the goal, with two side
-# stones (a dead end); the goal is reached in about 14 steps at best.
+# stones (a dead end); the reference MILP reaches the goal in 10 steps at best (11 in the belief version).
 STONES = [(0.5, 1.5, 0.5, 1.5), (2, 3, 0.8, 1.8), (3.5, 4.5, 1.5, 2.5), (4.9, 5.9, 2.5, 3.5),
           (5.5, 6.5, 4, 5), (6.8, 7.8, 5.2, 6.2), (2.5, 3.5, 3, 4), (1.2, 2.2, 4.5, 5.5)]
 STONES_GOAL = (7.5, 8.5, 6.7, 7.7)
