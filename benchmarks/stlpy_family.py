@@ -5,7 +5,7 @@ Runs `idprtl solve` on each spec for each seed with a time limit, verifies every
 with `idprtl verify`, and prints a Markdown table per spec: solved (feasible and verified) over
 the seeds, the median of the plan file's stats.total_seconds over all runs (a run without a plan
 file counts at the time limit), the verified count, the median plan length, and the status /
-reason of the runs that did not give a verified plan. `--extra-args` is passed on to every
+reason of the runs that did not give a verified plan (numbers in the reasons shown as #). `--extra-args` is passed on to every
 `idprtl solve` (split like a shell would), so that the same specs can be run with and without a
 solver mode and the two tables compared, e.g.
 
@@ -21,13 +21,14 @@ average at the start of the runs. Writes every run to OUT/NAME.csv and the table
 OUT/NAME.md. Exit status 1 if a feasible plan fails the verifier.
 
   python3 benchmarks/stlpy_family.py [--seeds 1-3] [--time-limit 30] [--idprtl build/bin/idprtl]
-         [--extra-args ARGS] [--out build/bench] [--name stlpy_family] [SPEC ...]
+         [--extra-args ARGS] [--out build/bench] [--name stlpy_family] [--from-csv CSV] [SPEC ...]
 """
 import argparse
 import csv
 import glob
 import json
 import os
+import re
 import shlex
 import statistics
 import subprocess
@@ -73,6 +74,13 @@ def run_one(idprtl, spec, seed, limit, extra, tmp):
     return row
 
 
+def short(reason):
+    """The reason without the last failed plan's details and with # for its numbers, so that
+    runs that failed the same way share a line (the CSV has the full reasons)."""
+    reason = re.sub(r'\d+(\.\d+)?', '#', reason.split(', the last:')[0].split(' (exact timing')[0])
+    return reason if len(reason) <= 160 else reason[:157] + '...'
+
+
 def table(rows, seeds, limit):
     lines = ['| spec | solved / seeds | median total_seconds | verified | median steps | median load | failures (status: reason) |',
              '| --- | --- | --- | --- | --- | --- | --- |']
@@ -89,7 +97,7 @@ def table(rows, seeds, limit):
             if r['status'] == 'feasible' and r['verified'] == 'yes':
                 continue
             what = r['status'] + (' (%s)' % r['proof'] if r['proof'] else '')
-            why = r['reason'] if r['status'] != 'feasible' else 'verify: ' + r['verified']
+            why = short(r['reason']) if r['status'] != 'feasible' else 'verify: ' + r['verified']
             key = '%s: %s' % (what, why.replace('|', '\\|').replace('\n', ' ')) if why else what
             fails.setdefault(key, []).append(str(r['seed']))
         fail_text = '; '.join('%s (seed %s)' % (k, ', '.join(v)) for k, v in fails.items()) or '-'
@@ -109,8 +117,17 @@ def main():
     ap.add_argument('--extra-args', default='', help='arguments passed on to idprtl solve (one string)')
     ap.add_argument('--out', default=os.path.join(ROOT, 'build', 'bench'))
     ap.add_argument('--name', default='stlpy_family', help='output files NAME.csv and NAME.md')
+    ap.add_argument('--from-csv', default=None, metavar='CSV',
+                    help='no runs: print the tables of an earlier run\'s CSV (its time limit given again)')
     a = ap.parse_args()
     seeds = parse_seeds(a.seeds)
+    if a.from_csv:
+        with open(a.from_csv) as f:
+            rows = list(csv.DictReader(f))
+        for part in dict.fromkeys(r['part'] for r in rows):
+            print('\n%s:\n' % part)
+            print(table([r for r in rows if r['part'] == part], seeds, a.time_limit))
+        return 0
     extra = shlex.split(a.extra_args)
     parts = [('given', a.specs)] if a.specs else [('tuned', TUNED), ('untuned', UNTUNED)]
     os.makedirs(a.out, exist_ok=True)
