@@ -656,6 +656,25 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
           convex_failures.emplace(key, lp);
       }
       const bool lp_missed = lp.success() && !meets_time_bounds(lp.plan);
+      if (lp_missed && !stopped() && remaining() > 0) {
+        // The least durations per cell (bisection after the growth) on the same path: the
+        // growth's first feasible duration is up to twice the least, and a loop of G F[0,d]
+        // visits that doubling made longer than d may fit with the least ones.
+        ConvexStage::Options least = co;
+        least.minimal_durations = true;
+        least.time_budget = std::max(1e-3, std::min(remaining(), retime_budget));
+        t = Clock::now();
+        const ConvexStage::Result tight = convex.Solve(path, least, options_.stop);
+        st.convex_seconds += Since(t);
+        st.convex_lp_solves += tight.lp_solves;
+        st.convex_milp_solves += tight.milp_solves;
+        if (tight.success() && meets_time_bounds(tight.plan)) {
+          it.deepest_cell = path.size() - 1;
+          return accept({tight.plan, tight.verification}, "convex",
+                        "feasible (convex stage with the least durations: " + std::to_string(tight.lp_solves) + " LPs)",
+                        "plan found by the convex stage (least durations) and verified: ");
+        }
+      }
       if (lp_missed && retime(lp.plan)) return accept_horizon(searches);
       if (lp.success() && !lp_missed) {
         it.deepest_cell = path.size() - 1;
