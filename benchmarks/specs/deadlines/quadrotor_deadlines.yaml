@@ -1,8 +1,10 @@
+# specs/quadrotor_inspection.yaml with deadlines (issue 27 benchmark): pole 1 within 150 steps (30 s),
+# pole 2 within 300 (60 s), plus the untimed rest of the task.
 # The paper's example (section V): inspect the tops of two poles on a power line and return
 # home. GPS alone leaves a steady-state position deviation of about 0.21; the pole boxes
 # need below about 0.12, so the quadrotor must first fly over the line, where the camera
 # localizes it, before it can certify a visit to a pole: active perception.
-name: quadrotor-inspection
+name: quadrotor-inspection-deadlines
 description: >
   Staying away from the power line, take pictures of the top of two poles and return to the
   charging station (paper formula: pole1 or the space over the line until pole2).
