@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <fstream>
 #include <regex>
 #include <sstream>
@@ -103,6 +105,30 @@ TEST(TimedCli, ImpossibleDeadlineIsProvedByMinimumTime) {
   auto p = RunCli("solve " + never + " --quiet --time-limit 20");
   EXPECT_EQ(p.exit_code, 1) << p.out << p.err;
   EXPECT_EQ(p.out.rfind("infeasible: ", 0), 0u) << p.out;
+}
+
+TEST(TimedCli, HorizonMilpStageSolvesATightDeadlineAndRefusesAHorizonPastItsLimit) {
+  // --stage horizon_milp: the whole-horizon MILP alone (docs/time_bounds.md). A tight deadline
+  // that the untimed plans miss is solved and verified; a bounded formula whose horizon is past
+  // the MILP's limit (1000 steps) is a clear one-line error naming the file and key, exit 2,
+  // and no plan file is written.
+  const std::string spec = ReachAvoidWith("!obstacle U[0,40] goal", "within40.yaml");
+  const std::string plan = testing::TempDir() + "/within40.json";
+  std::remove(plan.c_str());
+  auto r = RunCli("solve " + spec + " --quiet --stage horizon_milp --time-limit 60 -o " + plan);
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_EQ(r.out.rfind("feasible: ", 0), 0u) << r.out;
+  EXPECT_EQ(RunCli("verify " + spec + " " + plan).exit_code, 0);
+  EXPECT_EQ(ReadPlanFile(plan).stats.stage, "horizon_milp");
+  const std::string far = ReachAvoidWith("!obstacle U[0,5000] goal", "within5000.yaml");
+  const std::string none = testing::TempDir() + "/within5000.json";
+  std::remove(none.c_str());
+  auto e = RunCli("solve " + far + " --quiet --stage horizon_milp -o " + none);
+  EXPECT_EQ(e.exit_code, 2) << e.out << e.err;
+  EXPECT_EQ(std::count(e.err.begin(), e.err.end(), '\n'), 1) << e.err;
+  EXPECT_NE(e.err.find("within5000.yaml: formula: "), std::string::npos) << e.err;
+  EXPECT_NE(e.err.find("5000 steps"), std::string::npos) << e.err;
+  EXPECT_FALSE(std::ifstream(none).good());
 }
 
 // The layers that read U and R as unbounded refuse a timed formula rather than drop its

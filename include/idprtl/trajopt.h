@@ -55,6 +55,10 @@
 
 namespace idprtl {
 
+/// The longest plan the whole-horizon MILP (ConvexStage::SolveHorizon) is asked for by the
+/// synthesizer (docs/time_bounds.md).
+inline constexpr int kMaxHorizonMilpSteps = 1000;
+
 class ConvexStage {
  public:
   enum class LpSolver { kClp, kGlpk };

@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <iostream>
 
+#include "trajopt/timed_unrolling.h"
 #include "idprtl/bmc.h"
 #include "idprtl/certificate.h"
 #include "idprtl/error.h"
@@ -188,7 +189,16 @@ int Solve(const SolveArgs& a) {
   if (a.information_share) opt.information_share = *a.information_share;
   if (a.search_attempts) opt.search_attempts = *a.search_attempts;
   if (a.stage == "convex_first") opt.rrt_first_samples = 0;
-  if (a.stage == "horizon_milp") opt.horizon_milp_only = true;
+  if (a.stage == "horizon_milp") {
+    opt.horizon_milp_only = true;
+    // A bounded formula is solved over its whole horizon: one past the MILP's limit is a clear
+    // error, not a silent cut (issue 27, bad input).
+    const std::optional<long long> h = internal::FormulaHorizon(pb.formula);
+    if (h && *h > kMaxHorizonMilpSteps)
+      throw SpecError(a.spec, "formula",
+                      "its time bounds need a plan of " + std::to_string(*h) + " steps, more than --stage horizon_milp "
+                      "solves (" + std::to_string(kMaxHorizonMilpSteps) + "); use the default stages");
+  }
   if (a.no_statistical_check) opt.statistical_check = false;
   if (a.no_deadline_pruning) opt.deadline_pruning = false;
   if (a.statistical_runs) opt.statistical_runs = *a.statistical_runs;

@@ -8,6 +8,7 @@
 
 #include "idprtl/synthesis.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <map>
@@ -50,7 +51,7 @@ constexpr double kShortcutSliceSeconds = 0.05;
 // benchmarks/long_sequence.py, whose legs cross the map), 32 did not there.
 constexpr int kSliceStallCells = 32;
 // Time bounds: shapes of the whole-horizon MILP longer than this are not tried.
-constexpr int kMaxHorizonSteps = 1000;
+constexpr int kMaxHorizonSteps = kMaxHorizonMilpSteps;
 
 // With the automatic bound, the deepest bound the explicit chain search's first proposal may
 // have (its work limits end it long before on large problems).
@@ -242,7 +243,11 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
   // the time bounds: shapes from that plan's (retime, below). The untimed layers go first, so
   // a loose deadline costs nothing (their first plan meets it). A failure there is no
   // counterexample: the path goes on as a search failure.
-  const double retime_budget = std::max(1.0, 0.1 * options_.time_limit);
+  // A bounded formula is the MILP's own ground (stlpy's problems: the untimed layers' plans
+  // rarely meet its bounds, and its horizon decides it), so one retiming gets 40% of the time
+  // limit there; 10% otherwise (at least 1 s).
+  const bool bounded_formula = timed && internal::FormulaHorizon(given_.formula).has_value();
+  const double retime_budget = std::max(1.0, (bounded_formula ? 0.4 : 0.1) * options_.time_limit);
   std::unique_ptr<ConvexStage> horizon;
   // Per shape: the budget of its last try, and whether it ran out of time (only then is the
   // shape tried again, with twice the budget).
@@ -298,6 +303,23 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
   };
   // A plan of the untimed over-approximation that missed a time bound is retimed: the MILP at
   // the shapes RetimeShapes gives for it (horizon_shapes.h), sharing retime_budget.
+  // The MILP's own turn, between iterations: while it has had less than half the time so far,
+  // the shortest shape still open gets a try: a bounded formula's ladder (horizon_shapes.h)
+  // and every shape that ran out of time (twice its last budget). Without it, a MILP that
+  // needs more than one retiming's budget would wait for the untimed layers' next missed plan,
+  // which may never come (the stlpy stepping stones: none in 30 s).
+  auto horizon_turn = [&]() {
+    if (!timed || !options_.convex_stage || horizon_seconds >= 0.5 * Since(start)) return false;
+    std::vector<internal::PlanShape> open;
+    if (bounded_formula)
+      for (const internal::PlanShape& s : internal::FirstHorizonShapes(given_.formula, kMaxHorizonSteps))
+        if (!horizon_tried.count(s)) open.push_back(s);
+    for (const auto& [shape, last] : horizon_tried)
+      if (last.second) open.push_back(shape);
+    if (open.empty()) return false;
+    std::sort(open.begin(), open.end());
+    return try_horizon(open.front(), retime_budget);
+  };
   auto retime = [&](const std::optional<Plan>& plan) {
     if (!plan || !timed) return false;
     const double end = Since(start) + retime_budget;
@@ -444,6 +466,7 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
   for (int iteration = 0;; ++iteration) {
     if (stopped()) return on_stop();
     if (remaining() <= 0) return finish(Status::kUnknown, "time limit of " + std::to_string(options_.time_limit) + " s reached");
+    if (iteration > 0 && horizon_turn()) return accept_horizon(searches);
 
     Clock::time_point t = Clock::now();
     DiscretePlanner::Result proposal;

@@ -14,6 +14,11 @@
 
 namespace idprtl {
 
+namespace {
+// The enforced rows' tightening of the second try (relative to 1 + M; timed_unrolling.h).
+constexpr double kTighten = 1e-6;
+}  // namespace
+
 ConvexStage::Result ConvexStage::SolveHorizon(int steps, std::optional<int> loop, const Options& options,
                                               const std::atomic<bool>* stop) {
   std::string why;
@@ -66,45 +71,61 @@ ConvexStage::Result ConvexStage::SolveHorizon(int steps, std::optional<int> loop
       const Impl::Backoffs backoffs = im.Sigmas(L, &converged);
       const Impl::Picks none(L.positions());
       const SparseLp base = im.BuildLp(L, backoffs, none);
-      SparseLp milp = base;
-      std::vector<int> binaries, columns;
-      auto row_of = [&](const Literal& l, int k) { return im.LiteralRowAt(k, l, backoffs.sigma[k]); };
-      if (!internal::EncodePositionDag(*dag, row_of, &milp, &binaries, &columns))
-        return done(Status::kFailed, "a literal of the formula is over an unbounded state (no big-M for the horizon MILP)");
-      im.CheckTime();
-      const double left = options.time_budget - std::chrono::duration<double>(Clock::now() - im.start).count();
-      ++im.milp_solves;
-      im.last_cols = milp.cols();
-      im.last_rows = milp.rows();
-      const internal::SparseMilpResult r = internal::SolveSparseMilp(
-          milp, binaries,
-          options.milp_solver == MilpSolver::kGlpk ? internal::SparseMilpSolver::kGlpk : internal::SparseMilpSolver::kCbc,
-          std::max(1e-3, left), /*first_feasible=*/true, stop);
-      if (r.interrupted) throw TimeUp{};
-      if (r.status == internal::SparseMilpStatus::kTimeLimit) throw TimeUp{};
-      if (r.status == internal::SparseMilpStatus::kInfeasible && !im.constant_noise && im.references.empty() &&
-          !im.floor_round && options.noise_floor_first && im.HasFloor()) {
-        // As Solve: the first round's covariances (along the initial mean held still) exclude
-        // it; one round from the proven noise floor's, which are below every plan's (mlo).
-        im.floor_round = true;
+      // A MIP point within CBC's integrality tolerance can leave the exact rows of its literals
+      // infeasible by a hair (the deterministic stlpy specs): then once more with the enforced
+      // rows tightened.
+      internal::SparseLpResult p;
+      bool polished = false, retry_floor = false;
+      for (const double tighten : {0.0, kTighten}) {
+        SparseLp milp = base;
+        std::vector<int> binaries, columns;
+        auto row_of = [&](const Literal& l, int k) { return im.LiteralRowAt(k, l, backoffs.sigma[k]); };
+        if (!internal::EncodePositionDag(*dag, row_of, &milp, &binaries, &columns, tighten))
+          return done(Status::kFailed, "a literal of the formula is over an unbounded state (no big-M for the horizon MILP)");
+        im.CheckTime();
+        const double left = options.time_budget - std::chrono::duration<double>(Clock::now() - im.start).count();
+        ++im.milp_solves;
+        im.last_cols = milp.cols();
+        im.last_rows = milp.rows();
+        const internal::SparseMilpResult r = internal::SolveSparseMilp(
+            milp, binaries,
+            options.milp_solver == MilpSolver::kGlpk ? internal::SparseMilpSolver::kGlpk : internal::SparseMilpSolver::kCbc,
+            std::max(1e-3, left), /*first_feasible=*/true, stop);
+        if (r.interrupted) throw TimeUp{};
+        if (r.status == internal::SparseMilpStatus::kTimeLimit) throw TimeUp{};
+        if (r.status == internal::SparseMilpStatus::kInfeasible && tighten > 0)
+          return done(Status::kFailed, "the horizon MILP with tightened rows is infeasible (numerics)");
+        if (r.status == internal::SparseMilpStatus::kInfeasible && !im.constant_noise && im.references.empty() &&
+            !im.floor_round && options.noise_floor_first && im.HasFloor()) {
+          // As Solve: the first round's covariances (along the initial mean held still) exclude
+          // it; one round from the proven noise floor's, which are below every plan's (mlo).
+          im.floor_round = true;
+          retry_floor = true;
+          break;
+        }
+        if (r.status == internal::SparseMilpStatus::kInfeasible) {
+          const std::string m = "the horizon MILP (" + std::to_string(binaries.size()) + " binaries, " + shape + ") is infeasible";
+          // Exact only where the back-offs do not depend on the means.
+          return done(im.constant_noise ? Status::kInfeasible : Status::kFailed,
+                      im.constant_noise ? m : m + " at the covariances of round " + std::to_string(round + 1));
+        }
+        if (r.status != internal::SparseMilpStatus::kFeasible)
+          return done(Status::kFailed, "the MIP solver failed on the horizon MILP (" + std::to_string(binaries.size()) + " binaries)");
+        // Polish: the LP of the literals the MIP enforced (exact rows, no big-M).
+        SparseLp polish = base;
+        for (const auto& [lit, k] : internal::EnforcedLeaves(*dag, columns, r.x))
+          im.AddLiteralRow(&polish, k, lit, backoffs.sigma[k]);
+        p = im.RunLp(polish);
+        if (p.status == SparseLpStatus::kOptimal) {
+          polished = true;
+          break;
+        }
+      }
+      if (retry_floor) {
         --round;
         continue;
       }
-      if (r.status == internal::SparseMilpStatus::kInfeasible) {
-        const std::string m = "the horizon MILP (" + std::to_string(binaries.size()) + " binaries, " + shape + ") is infeasible";
-        // Exact only where the back-offs do not depend on the means.
-        return done(im.constant_noise ? Status::kInfeasible : Status::kFailed,
-                    im.constant_noise ? m : m + " at the covariances of round " + std::to_string(round + 1));
-      }
-      if (r.status != internal::SparseMilpStatus::kFeasible)
-        return done(Status::kFailed, "the MIP solver failed on the horizon MILP (" + std::to_string(binaries.size()) + " binaries)");
-      // Polish: the LP of the literals the MIP enforced (exact rows, no big-M).
-      SparseLp polish = base;
-      for (const auto& [lit, k] : internal::EnforcedLeaves(*dag, columns, r.x))
-        im.AddLiteralRow(&polish, k, lit, backoffs.sigma[k]);
-      internal::SparseLpResult p = im.RunLp(polish);
-      if (p.status != SparseLpStatus::kOptimal)
-        return done(Status::kFailed, "the LP of the horizon MILP's literals is infeasible (numerics)");
+      if (!polished) return done(Status::kFailed, "the LP of the horizon MILP's literals is infeasible (numerics)");
       Plan plan = im.MakePlan(L, p.x);
       plan.cells.clear();  // no abstract path
       VerifyResult v = VerifyPlan(im.problem, plan);

@@ -247,7 +247,7 @@ std::optional<long long> FormulaHorizon(const Formula& formula) {
 }
 
 bool EncodePositionDag(const PositionDag& dag, const std::function<LiteralRow(const Literal&, int)>& row_of,
-                       SparseLp* lp, std::vector<int>* binaries, std::vector<int>* columns) {
+                       SparseLp* lp, std::vector<int>* binaries, std::vector<int>* columns, double tighten) {
   constexpr double kInf = std::numeric_limits<double>::infinity();
   columns->assign(dag.nodes.size(), -1);
   if (dag.root == kTrueId) return true;
@@ -294,8 +294,8 @@ bool EncodePositionDag(const PositionDag& dag, const std::function<LiteralRow(co
       big += std::max(v * lp->col_lower(r.cols[c]), v * lp->col_upper(r.cols[c]));
     }
     if (!std::isfinite(big)) return false;
-    const double M = std::max(0.0, big - r.rhs);
-    const int row = lp->AddRow(-kInf, r.rhs + M);
+    const double M0 = std::max(0.0, big - r.rhs), t = tighten * (1.0 + M0), M = M0 + t;
+    const int row = lp->AddRow(-kInf, r.rhs + M - t);
     for (std::size_t c = 0; c < r.cols.size(); ++c) lp->Add(row, r.cols[c], r.vals[c]);
     lp->Add(row, z, M);
     return true;

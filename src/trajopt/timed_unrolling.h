@@ -57,8 +57,11 @@ std::optional<long long> FormulaHorizon(const Formula& formula);
 /// `binaries`; one continuous [0, 1] column per other AND / OR node. `row_of(literal,
 /// position)` gives a leaf's row. Returns false if a leaf's big-M is not finite (an unbounded
 /// column). `columns` receives, per DAG node, its column (-1: none).
+/// `tighten` > 0: each enforced row gets tighten * (1 + M) less room (at z = 1 it is
+/// sum vals x <= rhs - tighten (1 + M)), so that a MIP point within the solver's integrality
+/// tolerance still satisfies the exact rows.
 bool EncodePositionDag(const PositionDag& dag, const std::function<LiteralRow(const Literal&, int)>& row_of,
-                       SparseLp* lp, std::vector<int>* binaries, std::vector<int>* columns);
+                       SparseLp* lp, std::vector<int>* binaries, std::vector<int>* columns, double tighten = 0.0);
 
 /// The (literal, position) rows an integer point `x` of the encoding enforces.
 std::vector<std::pair<Literal, int>> EnforcedLeaves(const PositionDag& dag, const std::vector<int>& columns,
