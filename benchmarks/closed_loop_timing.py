@@ -51,7 +51,7 @@ def main():
     a = ap.parse_args()
     specs = a.specs or DEFAULT_SPECS
     builds = []
-    for b in a.build or ['default=' + os.path.join(ROOT, 'build', 'idprtl')]:
+    for b in a.build or ['default=' + os.path.join(ROOT, 'build', 'bin', 'idprtl')]:
         name, _, path = b.partition('=')
         builds.append((name, path))
     seeds = parse_seeds(a.seeds)

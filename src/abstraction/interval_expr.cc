@@ -348,6 +348,15 @@ std::optional<IntervalExpression> IntervalExpression::Parse(const std::string& t
       if (b && !e.branches_[i]) e.branches_[i] = true, changed = true;
     }
   }
+  // Every node reachable from the root once, children before parents.
+  std::vector<char> seen(e.nodes_.size(), 0);
+  auto visit = [&](auto&& self, int id) -> void {
+    if (seen[id]) return;
+    seen[id] = 1;
+    for (int a : e.nodes_[id].args) self(self, a);
+    e.order_.push_back(id);
+  };
+  visit(visit, e.root_);
   return e;
 }
 
@@ -363,13 +372,16 @@ Interval Flag(Interval r) {
 }
 }  // namespace
 
-double IntervalExpression::EvaluatePoint(const std::vector<double>& x) const { return Point(root_, x); }
-
 Interval IntervalExpression::Eval(int id, const std::vector<Interval>& box) const { return Flag(Eval1(id, box)); }
 
 Interval IntervalExpression::Eval1(int id, const std::vector<Interval>& box) const {
+  return Eval1With(id, box, [&](int child) { return Eval(child, box); });
+}
+
+template <typename Child>
+Interval IntervalExpression::Eval1With(int id, const std::vector<Interval>& box, const Child& child) const {
   const Node& n = nodes_[id];
-  auto arg = [&](int i) { return Eval(n.args[i], box); };
+  auto arg = [&](int i) { return child(n.args[i]); };
   switch (n.op) {
     case Op::kNum: return {n.value, n.value, false};
     case Op::kVar: return box[n.var];
@@ -405,72 +417,27 @@ Interval IntervalExpression::Eval1(int id, const std::vector<Interval>& box) con
   return {-kInf, kInf, true};
 }
 
-// a^b at a point. Small integer exponents by multiplication: the noise expressions' squares
-// went through std::pow, a third of the closed-loop quadrotor's solve (its E[W] quadrature
-// evaluates W at thousands of points). Within an ulp of std::pow; NaN and infinities as pow.
-static double Power(double a, double b) {
-  if (b == 2.0) return a * a;
-  if (b == 1.0) return a;
-  if (b == 3.0) return a * a * a;
-  if (b == 4.0) {
-    const double s = a * a;
-    return s * s;
-  }
-  return std::pow(a, b);
+ExpressionShape IntervalExpression::ShapeOver(const std::vector<Interval>& box) const {
+  // Every node's interval once, children first (the same operations as Evaluate's recursion,
+  // so the same intervals): Shape asks for a node's interval and its children's at every node.
+  std::vector<Interval> value(nodes_.size());
+  for (int id : order_) value[id] = Flag(Eval1With(id, box, [&](int child) { return value[child]; }));
+  return Shape(root_, box, value);
 }
 
-double IntervalExpression::Point(int id, const std::vector<double>& x) const {
-  const Node& n = nodes_[id];
-  auto arg = [&](int i) { return Point(n.args[i], x); };
-  switch (n.op) {
-    case Op::kNum: return n.value;
-    case Op::kVar: return x[n.var];
-    case Op::kNeg: return -arg(0);
-    case Op::kAdd: return arg(0) + arg(1);
-    case Op::kSub: return arg(0) - arg(1);
-    case Op::kMul: return arg(0) * arg(1);
-    case Op::kDiv: return arg(0) / arg(1);
-    case Op::kPow: return Power(arg(0), arg(1));
-    case Op::kAbs: {  // as muParser: abs(-0) = -0
-      const double v = arg(0);
-      return v >= 0 ? v : -v;
-    }
-    case Op::kSqrt: return std::sqrt(arg(0));
-    case Op::kExp: return std::exp(arg(0));
-    case Op::kLog: return std::log(arg(0));
-    case Op::kLog10: return std::log10(arg(0));
-    case Op::kLog2: return std::log2(arg(0));
-    case Op::kMin:
-    case Op::kMax: {
-      double r = arg(0);
-      for (size_t i = 1; i < n.args.size(); ++i) r = n.op == Op::kMin ? std::min(r, arg(static_cast<int>(i)))
-                                                                      : std::max(r, arg(static_cast<int>(i)));
-      return r;
-    }
-    case Op::kSum:
-    case Op::kAvg: {
-      double s = 0.0;
-      for (size_t i = 0; i < n.args.size(); ++i) s += arg(static_cast<int>(i));
-      return n.op == Op::kAvg ? s / static_cast<double>(n.args.size()) : s;
-    }
-  }
-  return std::nan("");
-}
-
-ExpressionShape IntervalExpression::ShapeOver(const std::vector<Interval>& box) const { return Shape(root_, box); }
-
-ExpressionShape IntervalExpression::Shape(int id, const std::vector<Interval>& box) const {
+ExpressionShape IntervalExpression::Shape(int id, const std::vector<Interval>& box,
+                                          const std::vector<Interval>& values) const {
   const Node& n = nodes_[id];
   const ExpressionShape kKink{false, -1};
   const ExpressionShape kAnalytic{true, -1};  // smooth, not a polynomial
-  auto shape = [&](int i) { return Shape(n.args[i], box); };
-  auto value = [&](int i) { return Eval(n.args[i], box); };
+  auto shape = [&](int i) { return Shape(n.args[i], box, values); };
+  auto value = [&](int i) { return values[n.args[i]]; };
   auto join = [](const ExpressionShape& a, const ExpressionShape& b, bool multiply) {
     if (!a.smooth || !b.smooth) return ExpressionShape{false, -1};
     if (a.degree < 0 || b.degree < 0) return ExpressionShape{true, -1};
     return ExpressionShape{true, multiply ? a.degree + b.degree : std::max(a.degree, b.degree)};
   };
-  if (Eval(id, box).nan) return kKink;
+  if (values[id].nan) return kKink;
   switch (n.op) {
     case Op::kNum: return {true, 0};
     case Op::kVar: return {true, box[n.var].lo == box[n.var].hi ? 0 : 1};
@@ -532,143 +499,6 @@ ExpressionShape IntervalExpression::Shape(int id, const std::vector<Interval>& b
     }
   }
   return kKink;
-}
-
-double IntervalExpression::EvaluateOnBranch(const std::vector<double>& x, const std::vector<double>& ref) const {
-  return Branch(root_, x, ref);
-}
-
-double IntervalExpression::Branch(int id, const std::vector<double>& x, const std::vector<double>& ref) const {
-  const Node& n = nodes_[id];
-  auto arg = [&](int i) { return Branch(n.args[i], x, ref); };
-  switch (n.op) {
-    case Op::kNum: return n.value;
-    case Op::kVar: return x[n.var];
-    case Op::kNeg: return -arg(0);
-    case Op::kAdd: return arg(0) + arg(1);
-    case Op::kSub: return arg(0) - arg(1);
-    case Op::kMul: return arg(0) * arg(1);
-    case Op::kDiv: return arg(0) / arg(1);
-    case Op::kPow: return Power(arg(0), arg(1));
-    case Op::kAbs: return Point(n.args[0], ref) >= 0 ? arg(0) : -arg(0);
-    case Op::kSqrt: return std::sqrt(arg(0));
-    case Op::kExp: return std::exp(arg(0));
-    case Op::kLog: return std::log(arg(0));
-    case Op::kLog10: return std::log10(arg(0));
-    case Op::kLog2: return std::log2(arg(0));
-    case Op::kMin:
-    case Op::kMax: {
-      size_t best = 0;
-      double v = Point(n.args[0], ref);
-      for (size_t i = 1; i < n.args.size(); ++i) {
-        const double w = Point(n.args[i], ref);
-        if (n.op == Op::kMin ? w < v : w > v) v = w, best = i;
-      }
-      return arg(static_cast<int>(best));
-    }
-    case Op::kSum:
-    case Op::kAvg: {
-      double s = 0.0;
-      for (size_t i = 0; i < n.args.size(); ++i) s += arg(static_cast<int>(i));
-      return n.op == Op::kAvg ? s / static_cast<double>(n.args.size()) : s;
-    }
-  }
-  return std::nan("");
-}
-
-void IntervalExpression::BranchChoices(const std::vector<double>& ref, std::vector<int>* choices) const {
-  choices->assign(nodes_.size(), 0);
-  for (size_t id = 0; id < nodes_.size(); ++id) {
-    const Node& n = nodes_[id];
-    if (n.op == Op::kAbs) (*choices)[id] = Point(n.args[0], ref) >= 0 ? 1 : -1;
-    if (n.op != Op::kMin && n.op != Op::kMax) continue;
-    int best = 0;
-    double v = Point(n.args[0], ref);
-    for (size_t i = 1; i < n.args.size(); ++i) {
-      const double w = Point(n.args[i], ref);
-      if (n.op == Op::kMin ? w < v : w > v) v = w, best = static_cast<int>(i);
-    }
-    (*choices)[id] = best;
-  }
-}
-
-void IntervalExpression::EvaluateWithBranch(const std::vector<double>& x, const std::vector<int>& choices,
-                                            double* value, double* branch) const {
-  Dual(root_, x, choices, value, branch);
-}
-
-void IntervalExpression::Dual(int id, const std::vector<double>& x, const std::vector<int>& choices, double* v,
-                              double* b) const {
-  if (!branches_[id]) {
-    *v = *b = Point(id, x);
-    return;
-  }
-  const Node& n = nodes_[id];
-  double v0, b0, v1, b1;
-  switch (n.op) {
-    case Op::kNeg: Dual(n.args[0], x, choices, &v0, &b0); *v = -v0, *b = -b0; return;
-    case Op::kAdd:
-    case Op::kSub:
-    case Op::kMul:
-    case Op::kDiv:
-    case Op::kPow: {
-      Dual(n.args[0], x, choices, &v0, &b0);
-      Dual(n.args[1], x, choices, &v1, &b1);
-      auto f = [&](double p, double q) {
-        switch (n.op) {
-          case Op::kAdd: return p + q;
-          case Op::kSub: return p - q;
-          case Op::kMul: return p * q;
-          case Op::kDiv: return p / q;
-          default: return Power(p, q);
-        }
-      };
-      *v = f(v0, v1), *b = f(b0, b1);
-      return;
-    }
-    case Op::kAbs:
-      Dual(n.args[0], x, choices, &v0, &b0);
-      *v = v0 >= 0 ? v0 : -v0;
-      *b = choices[id] >= 0 ? b0 : -b0;
-      return;
-    case Op::kSqrt:
-    case Op::kExp:
-    case Op::kLog:
-    case Op::kLog10:
-    case Op::kLog2: {
-      Dual(n.args[0], x, choices, &v0, &b0);
-      double (*f)(double) = n.op == Op::kSqrt ? static_cast<double (*)(double)>(std::sqrt)
-                            : n.op == Op::kExp ? static_cast<double (*)(double)>(std::exp)
-                            : n.op == Op::kLog ? static_cast<double (*)(double)>(std::log)
-                            : n.op == Op::kLog10 ? static_cast<double (*)(double)>(std::log10)
-                                                 : static_cast<double (*)(double)>(std::log2);
-      *v = f(v0), *b = f(b0);
-      return;
-    }
-    case Op::kMin:
-    case Op::kMax: {
-      double r = 0, chosen = 0;
-      for (size_t i = 0; i < n.args.size(); ++i) {
-        Dual(n.args[i], x, choices, &v0, &b0);
-        r = i == 0 ? v0 : (n.op == Op::kMin ? std::min(r, v0) : std::max(r, v0));
-        if (static_cast<int>(i) == choices[id]) chosen = b0;
-      }
-      *v = r, *b = chosen;
-      return;
-    }
-    case Op::kSum:
-    case Op::kAvg: {
-      double sv = 0, sb = 0;
-      for (int a : n.args) {
-        Dual(a, x, choices, &v0, &b0);
-        sv += v0, sb += b0;
-      }
-      const double k = n.op == Op::kAvg ? static_cast<double>(n.args.size()) : 1.0;
-      *v = sv / k, *b = sb / k;
-      return;
-    }
-    default: *v = *b = Point(id, x); return;
-  }
 }
 
 }  // namespace idprtl::internal

@@ -68,6 +68,13 @@ class IntervalExpression {
                           double* branch) const;
   /// The same tree in plain doubles (as muParser computes it), for cross-checks.
   double EvaluatePoint(const std::vector<double>& x) const;
+  /// EvaluatePoint at `count` points at once, the same operations point by point (so the same
+  /// doubles), without the recursion: point j is x[j * stride + v] for variable v, its value
+  /// goes to value[j]. `work` is scratch space (grown as needed).
+  void EvaluatePoints(const double* x, int stride, int count, double* value, std::vector<double>* work) const;
+  /// EvaluateWithBranch at `count` points at once, laid out as EvaluatePoints: the same doubles.
+  void EvaluateWithBranchPoints(const double* x, int stride, int count, const std::vector<int>& choices,
+                                double* value, double* branch, std::vector<double>* work) const;
   /// Variables the expression uses.
   const std::vector<int>& variables() const { return used_; }
 
@@ -81,7 +88,13 @@ class IntervalExpression {
   };
   Interval Eval(int node, const std::vector<Interval>& box) const;
   Interval Eval1(int node, const std::vector<Interval>& box) const;
-  ExpressionShape Shape(int node, const std::vector<Interval>& box) const;
+  // Eval1 with the children's intervals from child(id) (recursively, or from a table).
+  template <typename Child>
+  Interval Eval1With(int node, const std::vector<Interval>& box, const Child& child) const;
+  ExpressionShape Shape(int node, const std::vector<Interval>& box, const std::vector<Interval>& values) const;
+  template <bool kBranch>
+  void Points(const double* x, int stride, int count, const std::vector<int>* choices, double* value,
+              double* branch, std::vector<double>* work) const;
   double Point(int node, const std::vector<double>& x) const;
   double Branch(int node, const std::vector<double>& x, const std::vector<double>& ref) const;
   void Dual(int node, const std::vector<double>& x, const std::vector<int>& choices, double* value,
@@ -91,6 +104,7 @@ class IntervalExpression {
   int root_ = -1;
   std::vector<int> used_;
   std::vector<bool> branches_;  // per node: its subtree holds a min, max or abs
+  std::vector<int> order_;      // the nodes reachable from the root, children before parents
 };
 
 /// Outward interval operations (exposed for tests).

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 #include "control/quadrature.h"
@@ -65,6 +66,8 @@ constexpr double kAgreement = 0.01;         // two rules agree: |a - b| <= 1% of
 constexpr double kHaltonAgreement = 0.0025;
 constexpr long kMaxTensorPoints = 4096;     // the largest tensor Gauss-Hermite rule
 constexpr long kFirstHalton = 64, kMaxHalton = 16384;
+// The memo of ExpectedNoise holds at most this many results (then starts over): about 8 MB.
+constexpr size_t kMemoEntries = size_t{1} << 16;
 
 struct NotAVariance {};
 
@@ -156,6 +159,20 @@ void NoiseMargin::ExpectedNoiseGaussHermite(const Eigen::VectorXd& mean, const E
   *W = W->cwiseMax(acc_);
 }
 
+// points_ (n_ x count, column-major): column c is the mean with the used variables moved to
+// mean_u + L z, z = next(c), dx = L z exactly as AddPoint takes it.
+template <typename Next>
+void NoiseMargin::FillPoints(long count, const Eigen::VectorXd& mean, const Next& next) const {
+  const int k = static_cast<int>(used_.size());
+  points_.resize(static_cast<size_t>(count) * n_);
+  for (long c = 0; c < count; ++c) {
+    dx_.noalias() = L_ * next(c);
+    double* col = points_.data() + static_cast<size_t>(c) * n_;
+    std::copy(mean.data(), mean.data() + n_, col);
+    for (int i = 0; i < k; ++i) col[used_[i]] = mean(used_[i]) + dx_(i);
+  }
+}
+
 // Quasi-Monte Carlo for the entries of kind 2, into est_: N doubled until N and 2N agree for
 // every such entry. Where the expression's branch at the mean is a polynomial, the same points
 // also give E[P] + mean(W - P), P that branch and E[P] exact by Gauss-Hermite (a control
@@ -185,21 +202,28 @@ void NoiseMargin::HaltonExpectation(const Eigen::VectorXd& mean, const std::vect
       const int q = branch.smooth && branch.degree >= 0 ? ExactGaussHermiteOrder(branch.degree) : 0;
       if (q == 0 || Power(q, k) > kMaxTensorPoints) continue;
       const HermiteRule& rule = GaussHermite(q);
-      double sum = 0.0;
-      for (long c = 0, count = Power(q, k); c < count; ++c) {
+      const long count = Power(q, k);
+      weights_.resize(count);
+      FillPoints(count, mean, [&](long c) -> const Eigen::VectorXd& {
         double weight = 1.0;
         long r = c;
         for (int i = 0; i < k; ++i, r /= q) {
           z_(i) = rule.nodes[r % q];
           weight *= rule.weights[r % q];
         }
-        dx_.noalias() = L_ * z_;
-        for (int i = 0; i < k; ++i) point_[used_[i]] = mean(used_[i]) + dx_(i);
-        sum += weight * shapes_[e]->EvaluateOnBranch(point_, ref_);
-        ++counts_.points;
-      }
-      cv_(e) = sum;
+        weights_[c] = weight;
+        return z_;
+      });
+      // The branch at the mean, at every node (EvaluateOnBranch(x, ref) is the branch part of
+      // EvaluateWithBranch with these choices).
       shapes_[e]->BranchChoices(ref_, &choices_[e]);
+      values_.resize(count), branch_.resize(count);
+      shapes_[e]->EvaluateWithBranchPoints(points_.data(), n_, static_cast<int>(count), choices_[e], values_.data(),
+                                          branch_.data(), &work_);
+      double sum = 0.0;
+      for (long c = 0; c < count; ++c) sum += weights_[c] * branch_[c];
+      counts_.points += count;
+      cv_(e) = sum;
     }
   }
   acc_.setZero(p_, p_);
@@ -221,24 +245,29 @@ void NoiseMargin::HaltonExpectation(const Eigen::VectorXd& mean, const std::vect
     if (!direct) {
       for (; n < target; ++n) AddPoint(mean, halton_.col(n), 1.0);
     } else {
-      // Each distinct expression once per point, by the interval module's point evaluation.
-      for (; n < target; ++n) {
-        dx_.noalias() = L_ * halton_.col(n);
-        for (int i = 0; i < k; ++i) point_[used_[i]] = mean(used_[i]) + dx_(i);
-        for (int e = 0; e < p_; ++e) {
-          if (kind[e] != 2 || distinct_[e] != e) continue;
-          double v, branch;
-          if (std::isnan(cv_(e))) {
-            v = shapes_[e]->EvaluatePoint(point_);
-          } else {
-            shapes_[e]->EvaluateWithBranch(point_, choices_[e], &v, &branch);
-            diff_(e) += v - branch;
-          }
+      // Each distinct expression once per point, by the interval module's point evaluation
+      // (all new points at once: the same doubles, summed in the same order).
+      const long from = n, count = target - n;
+      FillPoints(count, mean, [&](long c) { return halton_.col(from + c); });
+      values_.resize(count), branch_.resize(count);
+      for (int e = 0; e < p_; ++e) {
+        if (kind[e] != 2 || distinct_[e] != e) continue;
+        const bool variate = !std::isnan(cv_(e));
+        if (!variate) {
+          shapes_[e]->EvaluatePoints(points_.data(), n_, static_cast<int>(count), values_.data(), &work_);
+        } else {
+          shapes_[e]->EvaluateWithBranchPoints(points_.data(), n_, static_cast<int>(count), choices_[e],
+                                              values_.data(), branch_.data(), &work_);
+        }
+        for (long c = 0; c < count; ++c) {
+          const double v = values_[c];
           if (!(v > 0) || !std::isfinite(v)) throw NotAVariance();
+          if (variate) diff_(e) += v - branch_[c];
           acc_(e, e) += v;
         }
-        ++counts_.points;
       }
+      counts_.points += count;
+      n = target;
     }
     all = true;
     for (int e = 0; e < p_; ++e) {
@@ -262,9 +291,35 @@ void NoiseMargin::HaltonExpectation(const Eigen::VectorXd& mean, const std::vect
 
 void NoiseMargin::ExpectedNoise(const Eigen::VectorXd& mean, const Eigen::MatrixXd& P,
                                 Eigen::MatrixXd* W) const {
+  const int k = static_cast<int>(used_.size());
+  if (k == 0) {
+    noise_.Evaluate(mean, W);
+    return;
+  }
+  // The result is a function of the used variables' mean and covariance alone (the
+  // expressions use no other variable; every rule below is deterministic): the same bits in,
+  // the stored result out. A walk recomputes the same steps (the steering's stop test and the
+  // walk, a vertex's runs and its loop closing, the verifier's laps): on the closed-loop
+  // quadrotor about half of the calls repeat an earlier one exactly.
+  memo_key_.resize(static_cast<size_t>(k + k * k) * sizeof(double));
+  char* at = memo_key_.data();
+  for (int i = 0; i < k; ++i, at += sizeof(double)) std::memcpy(at, &mean(used_[i]), sizeof(double));
+  for (int j = 0; j < k; ++j)
+    for (int i = 0; i < k; ++i, at += sizeof(double)) std::memcpy(at, &P(used_[i], used_[j]), sizeof(double));
+  if (const auto hit = memo_.find(memo_key_); hit != memo_.end()) {
+    ++counts_.reused;
+    *W = hit->second;
+    return;
+  }
+  ComputeExpectedNoise(mean, P, W);
+  if (memo_.size() >= kMemoEntries) memo_.clear();
+  memo_.emplace(memo_key_, *W);
+}
+
+void NoiseMargin::ComputeExpectedNoise(const Eigen::VectorXd& mean, const Eigen::MatrixXd& P,
+                                       Eigen::MatrixXd* W) const {
   noise_.Evaluate(mean, W);
   const int k = static_cast<int>(used_.size());
-  if (k == 0) return;
   ++counts_.calls;
   // The marginal of the used variables, N(mean_u, P_u) = mean_u + L z, z ~ N(0, I).
   Pu_.resize(k, k);

@@ -46,6 +46,8 @@
 
 #include <Eigen/Dense>
 #include <optional>
+#include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "abstraction/interval_expr.h"
@@ -79,7 +81,9 @@ class NoiseMargin {
   auto Estimate(const Eigen::MatrixXd& Sigma) const { return Sigma.rightCols(n_); }
 
   /// W~ at a state distributed as N(mean, P): max(E[W], W(mean)) entry by entry (diagonal),
-  /// E[W] by the rule the header comment describes.
+  /// E[W] by the rule the header comment describes. Results are kept (at most 65536, per
+  /// instance) and returned again for the same bits of the used variables' mean and
+  /// covariance: the same value the rule gives, without taking it again.
   void ExpectedNoise(const Eigen::VectorXd& mean, const Eigen::MatrixXd& P, Eigen::MatrixXd* W) const;
   /// The same with one fixed tensor Gauss-Hermite rule of order q for every entry (for tests:
   /// the rule of the first versions is q = 3).
@@ -94,6 +98,7 @@ class NoiseMargin {
     long halton = 0;      // some entry needed quasi-Monte Carlo
     long unsettled = 0;   // quasi-Monte Carlo stopped at its largest N without agreement
     long points = 0;      // noise evaluations
+    long reused = 0;      // calls answered from the kept results (not counted in `calls`)
   };
   const RuleCounts& counts() const { return counts_; }
 
@@ -107,6 +112,9 @@ class NoiseMargin {
   std::vector<std::optional<IntervalExpression>> shapes_;  // per diagonal entry (nullopt: unparsed)
   std::vector<int> distinct_;  // per entry: the first entry with the same expression
   // E[W] on the tensor Gauss-Hermite rule of order q, into acc_ (p x p); points counted.
+  void ComputeExpectedNoise(const Eigen::VectorXd& mean, const Eigen::MatrixXd& P, Eigen::MatrixXd* W) const;
+  mutable std::string memo_key_;
+  mutable std::unordered_map<std::string, Eigen::MatrixXd> memo_;
   void TensorGaussHermite(const Eigen::VectorXd& mean, int q) const;
   void SigmaPoints(const Eigen::VectorXd& mean) const;
   void HaltonExpectation(const Eigen::VectorXd& mean, const std::vector<int>& kind) const;
@@ -115,6 +123,10 @@ class NoiseMargin {
   mutable std::vector<Interval> box_;
   mutable Eigen::MatrixXd halton_;  // the Halton points mapped to N(0, I), k x (as many as used)
   mutable std::vector<double> point_, ref_, fill_;
+  // The batch evaluation's points (n x count), weights, values and scratch.
+  template <typename Next>
+  void FillPoints(long count, const Eigen::VectorXd& mean, const Next& next) const;
+  mutable std::vector<double> points_, weights_, values_, branch_, work_;
   mutable Eigen::VectorXd cv_, diff_, prev_cv_;
   mutable std::vector<std::vector<int>> choices_;  // per entry: its branch at the mean
   mutable Eigen::MatrixXd Wt_, Wx_, acc_, G_, T_, CG_, Sy_, Pu_, L_;
