@@ -5,6 +5,7 @@
 #include <muParser.h>
 
 #include <cmath>
+#include <cstring>
 #include <random>
 #include <sstream>
 
@@ -78,6 +79,29 @@ void CheckAgainstMuParser(const std::string& text, double x0, double x1, double 
                                         << "]: [" << box_value.lo << ", " << box_value.hi << "] nan " << box_value.nan
                                         << " misses " << v << " at " << a << ", " << b;
     ++*points;
+  }
+  // The batch evaluations (the expected noise's quadrature) give the recursive ones' doubles,
+  // bit for bit, the branch ones with the branch taken at the box's centre.
+  std::vector<double> flat, values(pts.size()), branch(pts.size()), work;
+  for (auto [a, b] : pts) flat.push_back(a), flat.push_back(b);
+  const std::vector<double> ref = {0.5 * (x0 + x1), 0.5 * (y0 + y1)};
+  std::vector<int> choices;
+  e->BranchChoices(ref, &choices);
+  auto same = [](double u, double v) { return (std::isnan(u) && std::isnan(v)) || std::memcmp(&u, &v, sizeof u) == 0; };
+  e->EvaluatePoints(flat.data(), 2, static_cast<int>(pts.size()), values.data(), &work);
+  for (size_t j = 0; j < pts.size(); ++j) {
+    const double at = e->EvaluatePoint({pts[j].first, pts[j].second});
+    EXPECT_TRUE(same(values[j], at)) << text << " at point " << j << ": " << values[j] << " vs " << at;
+  }
+  e->EvaluateWithBranchPoints(flat.data(), 2, static_cast<int>(pts.size()), choices, values.data(), branch.data(),
+                              &work);
+  for (size_t j = 0; j < pts.size(); ++j) {
+    const std::vector<double> x = {pts[j].first, pts[j].second};
+    double v = 0, b = 0;
+    e->EvaluateWithBranch(x, choices, &v, &b);
+    EXPECT_TRUE(same(values[j], v)) << text << " at point " << j;
+    EXPECT_TRUE(same(branch[j], b)) << text << " at point " << j << ": " << branch[j] << " vs " << b;
+    EXPECT_TRUE(same(branch[j], e->EvaluateOnBranch(x, ref))) << text << " at point " << j;
   }
 }
 
