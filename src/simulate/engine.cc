@@ -12,6 +12,7 @@
 #include <cmath>
 #include <exception>
 #include <limits>
+#include <memory>
 #include <mutex>
 #include <thread>
 
@@ -116,14 +117,33 @@ bool FirstLapToo(const Shared& sh) { return sh.opt.first_lap_too && sh.lay.loop 
 
 namespace {
 
-// One worker: its own copy of the system (and so of the noise model) and its workspace.
-class Executor {
+// One worker: its own copy of the system (and so of the noise model) and its workspace. The
+// filter's covariance algebra is done on N x N and P x P matrices of fixed size where the
+// system has common sizes (MakeExecutor: about half of a flight's time went into dynamic-size
+// 6 x 6 products on the closed-loop quadrotor), of dynamic size otherwise; the same formulas.
+class ExecutorBase {
+ public:
+  virtual ~ExecutorBase() = default;
+  virtual void Run(int index) = 0;
+  virtual const Tally& tally() const = 0;
+};
+
+template <int N, int P>
+class Executor final : public ExecutorBase {
+  using MatNN = Eigen::Matrix<double, N, N>;
+  using MatPN = Eigen::Matrix<double, P, N>;
+  using MatNP = Eigen::Matrix<double, N, P>;
+  using MatPP = Eigen::Matrix<double, P, P>;
+
  public:
   explicit Executor(const Shared& sh)
       : sh_(sh),
         sys_(sh.pb.system),
         truth_belief_(sh.pb, sh.lay.positions),
-        truth_true_(sh.pb, sh.lay.positions) {
+        truth_true_(sh.pb, sh.lay.positions),
+        A_(sys_.A),
+        C_(sys_.C),
+        R_(sys_.disturbance) {
     tally_.req_true.assign(sh.required.size(), 0);
     tally_.req_belief.assign(sh.required.size(), 0);
     tally_.cert_true.assign(sh.certified.size(), 0);
@@ -131,10 +151,10 @@ class Executor {
     tally_.conj_belief.assign(sh.nodes.size(), 0);
   }
 
-  void Run(int index) {
+  void Run(int index) override {
     const Problem& pb = sh_.pb;
     const LinearSystem& s = sys_;
-    const int n = s.n(), p = s.p(), P = sh_.lay.positions;
+    const int n = s.n(), p = s.p(), positions = sh_.lay.positions;
     Rng rng(sh_.opt.seed, static_cast<std::uint64_t>(index));
     const bool beliefs = sh_.opt.belief_figures;
     zn_.resize(n);
@@ -148,10 +168,13 @@ class Executor {
     bool left = false;
     for (int pos = 0;; ++pos) {
       truth_true_.SetState(pb, pos, x_);
-      if (beliefs) truth_belief_.SetBelief(pb, pos, m_, S_);
+      if (beliefs) {
+        S_dynamic_ = S_;
+        truth_belief_.SetBelief(pb, pos, m_, S_dynamic_);
+      }
       if (path) path->push_back(x_);
       if (!pb.state_bounds.Contains(m_)) left = true;
-      if (pos + 1 == P) break;
+      if (pos + 1 == positions) break;
       const int step = sh_.lay.StepOf(pos).first;
       u_ = sh_.plan.inputs[step];
       if (sh_.feedback) u_.noalias() += sh_.gain * (m_ - sh_.nominal[step].mean);
@@ -177,13 +200,14 @@ class Executor {
       // Kalman filter: the planning equations with the received y, W at the prediction.
       mp_.noalias() = s.A * m_;
       mp_.noalias() += s.B * u_;
-      tmp_.noalias() = s.A * S_;
-      G_.noalias() = tmp_ * s.A.transpose();
-      G_ += s.disturbance;
-      s.noise.Evaluate(nominal_next ? *nominal_next : mp_, &W_filter_);
-      CG_.noalias() = s.C * G_;
+      tmp_.noalias() = A_ * S_;
+      G_.noalias() = tmp_ * A_.transpose();
+      G_ += R_;
+      s.noise.Evaluate(nominal_next ? *nominal_next : mp_, &W_filter_dynamic_);
+      W_filter_ = W_filter_dynamic_;
+      CG_.noalias() = C_ * G_;
       innovation_ = W_filter_;
-      innovation_.noalias() += CG_ * s.C.transpose();
+      innovation_.noalias() += CG_ * C_.transpose();
       sym_ = 0.5 * (innovation_ + innovation_.transpose());
       llt_.compute(sym_);
       if (llt_.info() != Eigen::Success)
@@ -193,17 +217,18 @@ class Executor {
       r_.noalias() = y_ - s.C * mp_;
       m_ = mp_;
       m_.noalias() += M_.transpose() * r_;
-      IKC_.noalias() = -M_.transpose() * s.C;
+      IKC_.noalias() = -M_.transpose() * C_;
       IKC_.diagonal().array() += 1.0;
       tmp_.noalias() = IKC_ * G_;
       S_.noalias() = tmp_ * IKC_.transpose();
       tmp2_.noalias() = M_.transpose() * W_filter_;
       S_.noalias() += tmp2_ * M_;
-      S_ = (0.5 * (S_ + S_.transpose())).eval();
+      tmp_ = S_.transpose();
+      S_ = 0.5 * (S_ + tmp_);
     }
-    if (beliefs) truth_belief_.Evaluate(pb, P, sh_.lay.loop_position, sh_.nodes, &holds_belief_);
+    if (beliefs) truth_belief_.Evaluate(pb, positions, sh_.lay.loop_position, sh_.nodes, &holds_belief_);
     else holds_belief_.assign(sh_.nodes.size(), 0);
-    truth_true_.Evaluate(pb, P, sh_.lay.loop_position, sh_.nodes, &holds_true_);
+    truth_true_.Evaluate(pb, positions, sh_.lay.loop_position, sh_.nodes, &holds_true_);
     if (FirstLapToo(sh_)) {  // positions 0..l+period-1 are the run a one-lap batch flies
       truth_true_.Evaluate(pb, *sh_.lay.loop + sh_.lay.period, sh_.lay.loop, root_, &holds_first_lap_);
       tally_.true_ok_first_lap += holds_first_lap_[0];
@@ -227,7 +252,7 @@ class Executor {
       tally_.cert_true[i] += truth_true_.at(sh_.certified[i].position, sh_.certified[i].literal);
   }
 
-  const Tally& tally() const { return tally_; }
+  const Tally& tally() const override { return tally_; }
 
  private:
   const Shared& sh_;
@@ -236,10 +261,28 @@ class Executor {
   std::vector<char> holds_belief_, holds_true_, holds_first_lap_;
   const std::vector<int> root_{sh_.nodes.empty() ? 0 : sh_.nodes[0]};
   Tally tally_;
+  const MatNN A_;
+  const MatPN C_;
+  const MatNN R_;
   Eigen::VectorXd zn_, zp_, x_, xn_, m_, mp_, u_, y_, r_;
-  Eigen::MatrixXd S_, G_, W_true_, W_filter_, CG_, innovation_, sym_, M_, IKC_, tmp_, tmp2_;
-  Eigen::LLT<Eigen::MatrixXd> wl_, llt_;
+  Eigen::MatrixXd W_true_, W_filter_dynamic_, S_dynamic_;
+  MatNN S_, G_, IKC_, tmp_;
+  MatPN CG_, M_;
+  MatNP tmp2_;
+  MatPP W_filter_, innovation_, sym_;
+  Eigen::LLT<Eigen::MatrixXd> wl_;
+  Eigen::LLT<MatPP> llt_;
 };
+
+// The worker for the system's sizes: fixed sizes for the common ones.
+std::unique_ptr<ExecutorBase> MakeExecutor(const Shared& sh) {
+  const int n = sh.pb.system.n(), p = sh.pb.system.p();
+  if (n == 6 && p == 3) return std::make_unique<Executor<6, 3>>(sh);
+  if (n == 4 && p == 2) return std::make_unique<Executor<4, 2>>(sh);
+  if (n == 2 && p == 1) return std::make_unique<Executor<2, 1>>(sh);
+  if (n == 2 && p == 2) return std::make_unique<Executor<2, 2>>(sh);
+  return std::make_unique<Executor<Eigen::Dynamic, Eigen::Dynamic>>(sh);
+}
 
 }  // namespace
 
@@ -251,9 +294,9 @@ Batch FlyBatch(const Shared& sh) {
                     : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   threads = std::min(threads, opt.runs);
   batch.threads = threads;
-  std::vector<Executor> workers;
+  std::vector<std::unique_ptr<ExecutorBase>> workers;
   workers.reserve(threads);
-  for (int t = 0; t < threads; ++t) workers.emplace_back(sh);
+  for (int t = 0; t < threads; ++t) workers.push_back(MakeExecutor(sh));
   std::atomic<int> next{0}, done{0};
   std::atomic<bool> stop{false}, interrupted{false};
   std::mutex progress_mutex, error_mutex;
@@ -277,7 +320,7 @@ Batch FlyBatch(const Shared& sh) {
           return;
         }
         try {
-          workers[t].Run(i);
+          workers[t]->Run(i);
         } catch (...) {
           std::lock_guard<std::mutex> lock(error_mutex);
           if (i < error_run) error_run = i, error = std::current_exception();
@@ -309,8 +352,8 @@ Batch FlyBatch(const Shared& sh) {
   total.cert_true.assign(sh.certified.size(), 0);
   total.conj_true.assign(sh.nodes.size(), 0);
   total.conj_belief.assign(sh.nodes.size(), 0);
-  for (const Executor& w : workers) {
-    const Tally& t = w.tally();
+  for (const auto& w : workers) {
+    const Tally& t = w->tally();
     total.belief_ok += t.belief_ok;
     total.true_ok += t.true_ok;
     total.true_ok_first_lap += t.true_ok_first_lap;
