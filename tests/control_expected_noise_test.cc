@@ -84,58 +84,6 @@ TEST(ExpectedNoise, CappedSteepFieldIsWithinOnePercentOfADenseReference) {
   EXPECT_GT(margin.counts().halton, 0);
 }
 
-// The capped channel where the kink lies inside the 6-sd box but outside a smaller one around
-// the mean (TailBoundedBranch: E[branch], with the tail bound at most 0.1% of it), and where it
-// lies inside every box (quasi-Monte Carlo). The branch is the cap (means beyond the kink) or
-// the parabola (means within it). A shortcut that took the branch where the tail is not small
-// (at 3 sd the tail bound is 0.27% of the cap) or evaluated W instead of the branch at nodes
-// outside the box would be off the reference by more than 0.15%.
-TEST(ExpectedNoise, CappedFieldTakesTheBranchOnlyWhereTheTailBoundsTheError) {
-  const Problem pb = ParseSpec(kCapped, "capped.yaml");
-  const internal::NoiseMargin margin(pb, ChanceModel(pb), true);
-  int bounded = 0, sampled = 0;
-  double worst_bounded = 0;
-  // The kink's edge is 0.0499 from px = 5: means at 5 + d, the edge at (|d| - 0.0499) / sd sd.
-  for (double d : {-0.6, -0.3, -0.2, 0.0, 0.1, 0.15, 0.2, 0.3, 0.45}) {
-    for (double edge : {2.0, 2.8, 3.2, 3.6, 4.0, 4.6, 5.2, 5.8, 6.5, 8.0}) {
-      const double dist = std::abs(std::abs(d) - 0.0499);
-      const double sd = dist / edge;
-      if (sd <= 0) continue;
-      Eigen::Vector2d mean(5 + d, 0.0);
-      Eigen::Matrix2d P;
-      P << sd * sd, 0.0, 0.0, 0.01;
-      const long before = margin.counts().tail_bounded, qmc = margin.counts().halton;
-      Eigen::MatrixXd W;
-      margin.ExpectedNoise(mean, P, &W);
-      const double ref = std::max(Reference(5 + d, sd * sd), Capped(5 + d));
-      const double rel = Relative(W(0, 0), ref);
-      EXPECT_LE(rel, 0.01) << "m " << 5 + d << " sd " << sd;
-      if (margin.counts().tail_bounded > before) {
-        ++bounded;
-        worst_bounded = std::max(worst_bounded, rel);
-        EXPECT_LE(rel, 0.0015) << "tail-bounded at m " << 5 + d << " sd " << sd << " (edge at " << edge
-                               << " sd): " << W(0, 0) << " vs " << ref;
-        EXPECT_GE(edge, 3.0) << "m " << 5 + d << " sd " << sd;  // never with the kink within 3 sd
-        // The stated bound, recomputed here: the largest box m +- kappa sd (kappa = 5.5, 5, ...,
-        // 3) the kink stays out of, U = sup |W - branch| over m +- 10 sd, U erfc(kappa / sqrt 2)
-        // at most 0.1% of E[branch] (for the cap, 0.25: kappa >= 3.5).
-        double kappa = 5.5;
-        while (kappa > edge) kappa -= 0.5;
-        const double lo = 5 + d - 10 * sd, hi = 5 + d + 10 * sd;
-        const double nearest = std::min(std::max(5.0, lo), hi), farthest = std::abs(lo - 5) > std::abs(hi - 5) ? lo : hi;
-        const bool cap = std::abs(d) > 0.0499;
-        const double branch_mean = cap ? 0.25 : 0.0004 + 100 * (d * d + sd * sd);
-        const double sup = cap ? 0.25 - Capped(nearest) : 0.0004 + 100 * (farthest - 5) * (farthest - 5) - 0.25;
-        EXPECT_LE(sup * std::erfc(kappa / std::sqrt(2.0)), 0.001 * branch_mean * (1 + 1e-9))
-            << "m " << 5 + d << " sd " << sd << " kappa " << kappa;
-      }
-      sampled += margin.counts().halton > qmc;
-    }
-  }
-  EXPECT_GE(bounded, 20) << "worst " << worst_bounded;  // the fast path is taken
-  EXPECT_GE(sampled, 10);                                // and quasi-Monte Carlo where it must be
-}
-
 // The recursion along a hover at the kink, against the same recursion with the dense E[W].
 TEST(ExpectedNoise, CappedHoverSpreadDoesNotDependOnTheQuadrature) {
   const Problem pb = ParseSpec(kCapped, "capped.yaml");

@@ -417,49 +417,6 @@ Interval IntervalExpression::Eval1With(int id, const std::vector<Interval>& box,
   return {-kInf, kInf, true};
 }
 
-bool IntervalExpression::BranchHoldsOver(const std::vector<Interval>& box, const std::vector<int>& choices) const {
-  return Holds(root_, box, choices);
-}
-
-bool IntervalExpression::Holds(int id, const std::vector<Interval>& box, const std::vector<int>& choices) const {
-  if (!branches_[id]) return true;
-  const Node& n = nodes_[id];
-  if (n.op == Op::kMin || n.op == Op::kMax) {
-    const int c = choices[id];
-    const Interval kept = Eval(n.args[c], box);
-    if (kept.nan || Empty(kept)) return false;
-    for (size_t j = 0; j < n.args.size(); ++j) {
-      if (static_cast<int>(j) == c) continue;
-      const Interval other = Eval(n.args[j], box);
-      if (other.nan || Empty(other)) return false;
-      if (n.op == Op::kMin ? !(kept.hi <= other.lo) : !(kept.lo >= other.hi)) return false;
-    }
-    return Holds(n.args[c], box, choices);
-  }
-  if (n.op == Op::kAbs) {
-    const Interval x = Eval(n.args[0], box);
-    if (x.nan || Empty(x) || (choices[id] >= 0 ? !(x.lo >= 0) : !(x.hi <= 0))) return false;
-  }
-  for (int a : n.args)
-    if (!Holds(a, box, choices)) return false;
-  return true;
-}
-
-Interval IntervalExpression::EvaluateBranchOver(const std::vector<Interval>& box, const std::vector<int>& choices) const {
-  return BranchEval(root_, box, choices);
-}
-
-Interval IntervalExpression::BranchEval(int id, const std::vector<Interval>& box, const std::vector<int>& choices) const {
-  if (!branches_[id]) return Eval(id, box);
-  const Node& n = nodes_[id];
-  if (n.op == Op::kMin || n.op == Op::kMax) return BranchEval(n.args[choices[id]], box, choices);
-  if (n.op == Op::kAbs) {
-    const Interval x = BranchEval(n.args[0], box, choices);
-    return choices[id] >= 0 ? x : Neg(x);
-  }
-  return Flag(Eval1With(id, box, [&](int child) { return BranchEval(child, box, choices); }));
-}
-
 ExpressionShape IntervalExpression::ShapeOver(const std::vector<Interval>& box) const {
   // Every node's interval once, children first (the same operations as Evaluate's recursion,
   // so the same intervals): Shape asks for a node's interval and its children's at every node.

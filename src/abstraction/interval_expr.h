@@ -60,13 +60,6 @@ class IntervalExpression {
   /// takes the argument that wins at `ref` (the first on a tie), every abs the sign it has
   /// there. At x = ref, EvaluatePoint(ref).
   double EvaluateOnBranch(const std::vector<double>& x, const std::vector<double>& ref) const;
-  /// True iff over the whole box every min and max on the branch `choices` (BranchChoices)
-  /// keeps that argument (its interval lies below, for min, or above, for max, every other's,
-  /// none with a possible NaN) and every abs keeps that sign: then the expression equals
-  /// EvaluateOnBranch on the box.
-  bool BranchHoldsOver(const std::vector<Interval>& box, const std::vector<int>& choices) const;
-  /// Contains every value of the branch `choices` (EvaluateOnBranch) at points of the box.
-  Interval EvaluateBranchOver(const std::vector<Interval>& box, const std::vector<int>& choices) const;
   /// The choices EvaluateOnBranch makes at `ref` (one per node), for EvaluateWithBranch.
   void BranchChoices(const std::vector<double>& ref, std::vector<int>* choices) const;
   /// EvaluatePoint(x) and EvaluateOnBranch(x, ref) in one walk, `choices` from
@@ -99,8 +92,6 @@ class IntervalExpression {
   template <typename Child>
   Interval Eval1With(int node, const std::vector<Interval>& box, const Child& child) const;
   ExpressionShape Shape(int node, const std::vector<Interval>& box, const std::vector<Interval>& values) const;
-  bool Holds(int node, const std::vector<Interval>& box, const std::vector<int>& choices) const;
-  Interval BranchEval(int node, const std::vector<Interval>& box, const std::vector<int>& choices) const;
   template <bool kBranch>
   void Points(const double* x, int stride, int count, const std::vector<int>* choices, double* value,
               double* branch, std::vector<double>* work) const;

@@ -65,10 +65,6 @@ constexpr double kAgreement = 0.01;         // two rules agree: |a - b| <= 1% of
 // 1-6.5% off a fine grid; at 0.25%, see docs/closed_loop.md).
 constexpr double kHaltonAgreement = 0.0025;
 constexpr long kMaxTensorPoints = 4096;     // the largest tensor Gauss-Hermite rule
-// TailBoundedBranch: the bound on |E[W] - E[branch]| it accepts, relative to E[branch], and the
-// box its sup |W - branch| is taken over (m +- 10 sd).
-constexpr double kTailBound = 0.001;
-constexpr double kOuterSigmas = 10.0;
 constexpr long kFirstHalton = 64, kMaxHalton = 16384;
 // The memo of ExpectedNoise holds at most this many results (then starts over): about 8 MB.
 constexpr size_t kMemoEntries = size_t{1} << 16;
@@ -175,71 +171,6 @@ void NoiseMargin::FillPoints(long count, const Eigen::VectorXd& mean, const Next
     std::copy(mean.data(), mean.data() + n_, col);
     for (int i = 0; i < k; ++i) col[used_[i]] = mean(used_[i]) + dx_(i);
   }
-}
-
-// An entry with a kink in the 6-sd box whose branch at the mean, P, holds over a smaller box
-// B = m +- kappa sd of the used variables (the largest kappa of 5.5, 5, ..., 3 where
-// BranchHoldsOver proves it, and where P is a polynomial): W = P on B, so
-//   |E[W] - E[P]| <= E[|W - P|; x outside B] <= U Pr(x outside B) + (the mass beyond 10 sd),
-//   U = sup |W - P| over m +- 10 sd (interval evaluation of both), Pr(outside B) <= k erfc(kappa / sqrt 2)
-// (a union over the k used variables, each N(m_i, P_ii)). E[P] is exact by the Gauss-Hermite
-// rule for P's degree, evaluated on the branch (its nodes may lie outside B). Taken only when
-// that bound is at most kTailBound of E[P] (a tenth of the rules' 1% agreement); the mass beyond
-// 10 sd (below 2e-23 per variable) is neglected, as the 6-sd classification neglects its own.
-bool NoiseMargin::TailBoundedBranch(int e, const Eigen::VectorXd& mean, double* value) const {
-  const int k = static_cast<int>(used_.size());
-  if (k > 4 || !shapes_[e]) return false;
-  const IntervalExpression& w = *shapes_[e];
-  ref_.assign(mean.data(), mean.data() + n_);
-  std::vector<int>& choices = choices_[e];
-  w.BranchChoices(ref_, &choices);
-  auto set_box = [&](double sigmas) {
-    for (int i = 0; i < k; ++i) {
-      const double half = sigmas * std::sqrt(std::max(0.0, Pu_(i, i)));
-      box_[used_[i]] = {mean(used_[i]) - half, mean(used_[i]) + half, false};
-    }
-  };
-  double kappa = 0.0;
-  int q = 0;
-  for (double sigmas = 5.5; sigmas >= 3.0; sigmas -= 0.5) {
-    set_box(sigmas);
-    const ExpressionShape shape = w.ShapeOver(box_);
-    if (!shape.smooth || !w.BranchHoldsOver(box_, choices)) continue;
-    if (shape.degree >= 0) q = ExactGaussHermiteOrder(shape.degree);
-    kappa = sigmas;
-    break;
-  }
-  if (kappa == 0.0 || q == 0 || Power(q, k) > kMaxTensorPoints) return false;
-  set_box(kOuterSigmas);
-  const Interval wi = w.Evaluate(box_), pi = w.EvaluateBranchOver(box_, choices);
-  if (wi.nan || pi.nan || !std::isfinite(wi.lo) || !std::isfinite(wi.hi) || !std::isfinite(pi.lo) ||
-      !std::isfinite(pi.hi))
-    return false;
-  const double sup = std::max(wi.hi - pi.lo, pi.hi - wi.lo) * (1.0 + 1e-12);
-  const double outside = k * std::erfc(kappa / std::sqrt(2.0));
-  // E[P] on the branch.
-  const HermiteRule& rule = GaussHermite(q);
-  const long count = Power(q, k);
-  weights_.resize(count);
-  FillPoints(count, mean, [&](long c) -> const Eigen::VectorXd& {
-    double weight = 1.0;
-    long r = c;
-    for (int i = 0; i < k; ++i, r /= q) {
-      z_(i) = rule.nodes[r % q];
-      weight *= rule.weights[r % q];
-    }
-    weights_[c] = weight;
-    return z_;
-  });
-  values_.resize(count), branch_.resize(count);
-  w.EvaluateWithBranchPoints(points_.data(), n_, static_cast<int>(count), choices, values_.data(), branch_.data(),
-                             &work_);
-  double sum = 0.0;
-  for (long c = 0; c < count; ++c) sum += weights_[c] * branch_[c];
-  counts_.points += count;
-  if (!(sum > 0) || !std::isfinite(sum) || !(sup * outside <= kTailBound * sum)) return false;
-  *value = sum;
-  return true;
 }
 
 // Quasi-Monte Carlo for the entries of kind 2, into est_: N doubled until N and 2N agree for
@@ -435,22 +366,6 @@ void NoiseMargin::ComputeExpectedNoise(const Eigen::VectorXd& mean, const Eigen:
   }
   est_.setZero(p_);
   try {
-    // Kinks in the 6-sd box whose branch at the mean holds over a box with a small enough tail
-    // (kind 3: E[branch], TailBoundedBranch).
-    bool tail_bounded = false;
-    z_.resize(k);
-    choices_.resize(p_);
-    for (int e = 0; e < p_; ++e) {
-      if (kind[e] != 2) continue;
-      const int d = distinct_.empty() ? e : distinct_[e];
-      if (d != e) {
-        if (kind[d] == 3) kind[e] = 3, est_(e) = est_(d);
-        continue;
-      }
-      double value = 0.0;
-      if (TailBoundedBranch(e, mean, &value)) kind[e] = 3, est_(e) = value, tail_bounded = true;
-    }
-    if (tail_bounded) ++counts_.tail_bounded;
     // The sigma points for the low-degree entries with many variables.
     if (std::count(order.begin(), order.end(), -1) > 0) {
       SigmaPoints(mean);
@@ -459,7 +374,7 @@ void NoiseMargin::ComputeExpectedNoise(const Eigen::VectorXd& mean, const Eigen:
     }
     // The Gauss-Hermite orders, raised while an entry needs a higher one.
     std::vector<bool> settled(p_);
-    for (int e = 0; e < p_; ++e) settled[e] = kind[e] == 2 || kind[e] == 3 || order[e] == -1;
+    for (int e = 0; e < p_; ++e) settled[e] = kind[e] == 2 || order[e] == -1;
     prev_.setZero(p_);
     bool first = true, raised = false;
     for (int q : GaussHermiteOrders()) {
@@ -492,7 +407,7 @@ void NoiseMargin::ComputeExpectedNoise(const Eigen::VectorXd& mean, const Eigen:
       halton = halton || kind[e] == 2;
     }
     if (raised) ++counts_.raised;
-    if (!raised && !halton && !tail_bounded) ++counts_.exact;
+    if (!raised && !halton) ++counts_.exact;
     if (halton) {
       ++counts_.halton;
       HaltonExpectation(mean, kind);

@@ -95,8 +95,6 @@ class NoiseMargin {
     long calls = 0;       // calls with at least one used variable
     long exact = 0;       // every entry a polynomial with its exact order
     long raised = 0;      // some entry needed Gauss-Hermite orders raised to agreement
-    long tail_bounded = 0;  // some entry with a kink in the 6-sd box took its branch at the mean
-                            // (TailBoundedBranch: the branch holds over a box whose tail bounds the error)
     long halton = 0;      // some entry needed quasi-Monte Carlo
     long unsettled = 0;   // quasi-Monte Carlo stopped at its largest N without agreement
     long points = 0;      // noise evaluations
@@ -119,7 +117,6 @@ class NoiseMargin {
   mutable std::unordered_map<std::string, Eigen::MatrixXd> memo_;
   void TensorGaussHermite(const Eigen::VectorXd& mean, int q) const;
   void SigmaPoints(const Eigen::VectorXd& mean) const;
-  bool TailBoundedBranch(int e, const Eigen::VectorXd& mean, double* value) const;
   void HaltonExpectation(const Eigen::VectorXd& mean, const std::vector<int>& kind) const;
   void AddPoint(const Eigen::VectorXd& mean, const Eigen::Ref<const Eigen::VectorXd>& z, double weight) const;
   mutable RuleCounts counts_;
