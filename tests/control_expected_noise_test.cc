@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 
 #include "abstraction/interval_expr.h"
 #include "control/noise_margin.h"
@@ -155,6 +156,46 @@ TEST(ExpectedNoise, QuadrotorCappedFieldInTwoVariablesIsCloseToAFineGrid) {
         EXPECT_EQ(W(0, 0), W(1, 1));  // the same expression, the same points
       }
   EXPECT_LE(above, total / 20) << "worst " << worst;
+}
+
+// ExpectedNoise keeps its results per instance: the same used variables' mean and covariance
+// give the stored bits, which are the rule's own (a fresh instance takes the rule again and
+// gets the same bits); inputs that differ there in one bit are taken afresh.
+TEST(ExpectedNoise, KeptResultsAreTheRulesOwn) {
+  const Problem pb = LoadSpec(std::string(IDPRTL_SOURCE_DIR) + "/specs/quadrotor_inspection_closed_loop.yaml");
+  const internal::NoiseMargin kept(pb, ChanceModel(pb), true);
+  int taken = 0;
+  for (double dy : {-0.9, -0.3, 0.0, 0.4})
+    for (double sd : {0.05, 0.2}) {
+      Eigen::VectorXd m(6);
+      m << 2, 5 + dy, 3.3, 0.1, 0, 0;
+      const Eigen::MatrixXd P = Eigen::MatrixXd::Identity(6, 6) * sd * sd;
+      Eigen::MatrixXd first, again, fresh, other_unused, nudged;
+      kept.ExpectedNoise(m, P, &first);
+      ++taken;
+      kept.ExpectedNoise(m, P, &again);
+      const internal::NoiseMargin once(pb, ChanceModel(pb), true);
+      once.ExpectedNoise(m, P, &fresh);
+      EXPECT_EQ(0, std::memcmp(first.data(), again.data(), sizeof(double) * first.size()));
+      EXPECT_EQ(0, std::memcmp(first.data(), fresh.data(), sizeof(double) * first.size()));
+      // px and the velocities are not in the noise expressions: the same result, from the store.
+      Eigen::VectorXd m2 = m;
+      m2(0) += 1.0, m2(3) = -0.4;
+      Eigen::MatrixXd P2 = P;
+      P2(0, 0) *= 3, P2(3, 3) *= 2;
+      kept.ExpectedNoise(m2, P2, &other_unused);
+      EXPECT_EQ(0, std::memcmp(first.data(), other_unused.data(), sizeof(double) * first.size()));
+      // One bit of py's variance: taken afresh, as a fresh instance takes it.
+      Eigen::MatrixXd P3 = P;
+      P3(1, 1) = std::nextafter(P3(1, 1), 1.0);
+      kept.ExpectedNoise(m, P3, &nudged);
+      ++taken;
+      Eigen::MatrixXd nudged_fresh;
+      internal::NoiseMargin(pb, ChanceModel(pb), true).ExpectedNoise(m, P3, &nudged_fresh);
+      EXPECT_EQ(0, std::memcmp(nudged.data(), nudged_fresh.data(), sizeof(double) * nudged.size()));
+    }
+  EXPECT_EQ(kept.counts().calls, taken);
+  EXPECT_EQ(kept.counts().reused, 16);
 }
 
 TEST(ExpectedNoise, PolynomialsStayExact) {

@@ -42,6 +42,8 @@
 // are used up to 4096 points (k <= 4 variables with degree <= 5: 3^k); with more than 4
 // variables a polynomial of degree <= 3 gets the 2k + 1 points m +- sqrt(3) sd along the
 // principal axes and everything else quasi-Monte Carlo.
+// ExpectedNoise keeps its results (per instance) and answers a call whose used variables' mean
+// and covariance have the same bits as an earlier one's from them: the same doubles.
 // Inactive (no margin at all, not even rounding) under mlo or with constant noise.
 
 #include <Eigen/Dense>
