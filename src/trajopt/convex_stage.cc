@@ -115,11 +115,7 @@ ConvexStage::Result ConvexStage::SolveWithDurations(const AbstractPath& path, co
     res.status = Status::kTimeout;
     res.message = "time budget reached";
   }
-  res.lp_solves = im.lp_solves;
-  res.milp_solves = im.milp_solves;
-  res.lp_columns = im.last_cols;
-  res.lp_rows = im.last_rows;
-  res.seconds = std::chrono::duration<double>(Clock::now() - im.start).count();
+  im.Tally(&res);
   return res;
 }
 
@@ -135,11 +131,7 @@ ConvexStage::Result ConvexStage::Solve(const AbstractPath& path, const Options& 
     res.status = status;
     res.message = std::move(message);
     res.durations = d;
-    res.lp_solves = im.lp_solves;
-    res.milp_solves = im.milp_solves;
-    res.lp_columns = im.last_cols;
-    res.lp_rows = im.last_rows;
-    res.seconds = std::chrono::duration<double>(Clock::now() - im.start).count();
+    im.Tally(&res);
     return res;
   };
   // State-dependent noise: when the first round (covariances along the initial mean held

@@ -149,6 +149,15 @@ struct ConvexStage::Impl {
     atom_length = internal::ComputeSearchUnits(problem).atom_length;
   }
 
+  // The counters of this call into `r`: LPs, MIPs, the last LP's size, the seconds so far.
+  void Tally(Result* r) const {
+    r->lp_solves = lp_solves;
+    r->milp_solves = milp_solves;
+    r->lp_columns = last_cols;
+    r->lp_rows = last_rows;
+    r->seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  }
+
   void CheckTime() const {
     if ((stop && stop->load()) ||
         std::chrono::duration<double>(Clock::now() - start).count() > options.time_budget)

@@ -47,11 +47,7 @@ ConvexStage::Result ConvexStage::SolveHorizon(int steps, std::optional<int> loop
   auto done = [&](Status s, std::string message) {
     res.status = s;
     res.message = std::move(message);
-    res.lp_solves = im.lp_solves;
-    res.milp_solves = im.milp_solves;
-    res.lp_columns = im.last_cols;
-    res.lp_rows = im.last_rows;
-    res.seconds = std::chrono::duration<double>(Clock::now() - im.start).count();
+    im.Tally(&res);
     return res;
   };
   const std::optional<internal::PositionDag> dag =
