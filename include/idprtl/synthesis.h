@@ -183,6 +183,7 @@ class Synthesizer {
       visit("convex_plans", convex_plans);
       visit("convex_lp_solves", convex_lp_solves);
       visit("convex_milp_solves", convex_milp_solves);
+      visit("horizon_milps", horizon_milps);
       visit("convex_program", convex_program);
       visit("convex_blocked", convex_blocked);
       visit("refinements", refinements);

@@ -409,3 +409,16 @@ def test_result_shows_the_flown_task_success_when_the_statistical_check_ran():
     constant = idprtl.load_spec(os.path.join(SOURCE_DIR, "tests/data/specs/closed_loop_double.yaml"))
     r2 = idprtl.solve(constant, seed=0)
     assert r2.status == "feasible" and r2.statistical_certificate is None and r2.task_success is None
+
+
+def test_a_tight_deadline_is_met_by_the_horizon_milp_and_its_statistics_say_so():
+    # specs/examples/reach_avoid_deadline.yaml with U[0,40]: the untimed layers' plans miss it,
+    # the whole-horizon MILP retimes one (docs/time_bounds.md); statistics carries its count.
+    with open(spec_path("examples/reach_avoid_deadline.yaml")) as f:
+        text = f.read().replace('formula: "!obstacle U[0,200] goal"', 'formula: "!obstacle U[0,40] goal"')
+    assert "U[0,40]" in text
+    result = idprtl.solve(idprtl.load_spec_string(text), seed=1, time_limit=60)
+    assert result.status == "feasible", result.message
+    assert result.statistics["stage"] == "horizon_milp"
+    assert result.statistics["horizon_milps"] >= 1
+    assert result.plan.steps <= 40
