@@ -166,7 +166,7 @@ class ConvexStage {
   /// (>= 1) with loop start `loop` (0 <= l < steps; nullopt: a plan without loop) on which the
   /// problem's own formula holds, timed or not, with no abstract path. The formula is unrolled
   /// over the plan's positions, every bounded operator over the step indices its interval
-  /// names, and encoded with one binary per (literal, position) and big-M rows, as stlpy's
+  /// names, and encoded with binaries over (literal, position) rows and big-M, as stlpy's
   /// MICP does; the MIP's choice of literals is polished by their LP, and the plan verified.
   /// State-dependent noise: rounds of (back-offs along the earlier rounds' means, MILP), as in
   /// Solve. The MIP may use the whole time budget (milp_time_limit does not apply).

@@ -13,8 +13,8 @@ namespace idprtl::internal {
 /// (steps, loop start) of a plan.
 using PlanShape = std::pair<int, std::optional<int>>;
 
-/// The shapes tried before any abstract path, for a timed formula, shortest first (smaller
-/// MILPs; a task done early fits a shorter plan):
+/// The ladder of shapes the synthesizer retimes with and gives the MILP's own turns (a timed
+/// formula), shortest first (smaller MILPs; a task done early fits a shorter plan):
 ///   - a bounded formula (every operator with a finite upper bound): plans without loop of
 ///     16, 32, 64, ... steps below its FormulaHorizon h, then h itself (at least 1), which
 ///     decides it: any longer run, lasso or not, has the same verdict as its first h + 1

@@ -1,7 +1,7 @@
 // The whole-horizon MILP of the convex stage (issue 27 item 4; trajopt.h, SolveHorizon): the
 // problem's formula, time bounds included, unrolled over the positions of one plan shape
 // (timed_unrolling.h) and solved with the convex stage's LP rows (dynamics, bounds, loop
-// closure, back-offs) plus one binary per (literal, position).
+// closure, back-offs) plus binaries over its (literal, position) rows.
 
 #include <algorithm>
 #include <chrono>

@@ -11,9 +11,10 @@
 //
 // The DAG is what the horizon MILP (ConvexStage::SolveHorizon) encodes with binaries, as
 // stlpy's MICP encodes an STL formula over its horizon (Kurtz and Lin 2022): one binary per
-// leaf, a continuous [0, 1] variable per AND / OR node, z <= z_child (AND), z <= sum z_child
-// (OR), z_root = 1. A node with z > 0 then holds, by induction down to the leaves, whose z is
-// binary and whose rows are enforced at z = 1.
+// conjunction of leaves (a box at a position) and per leaf used elsewhere, a continuous
+// [0, 1] variable per other AND / OR node, z <= z_child (AND), z <= sum z_child (OR),
+// z_root = 1. A node with z > 0 then holds, by induction down to the binaries, whose rows are
+// enforced at z = 1.
 
 #include <functional>
 #include <optional>
