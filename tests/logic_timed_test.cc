@@ -297,6 +297,33 @@ TEST(TimedUntimed, OverApproximationIsSoundOnRandomFormulasAndLassos) {
   EXPECT_GT(untimed_only, 100);  // an over-approximation, not the same formula
 }
 
+TEST(TimedUntimed, SharedWindowsAreAnEquivalenceOnRandomFormulasAndLassos) {
+  // ShareWindows rewrites conjunctions with a G[0,b]; conjunctions of several random
+  // conjuncts make such windows common.
+  std::mt19937 rng(1224);
+  int changed = 0, held = 0;
+  for (int trial = 0; trial < 4000; ++trial) {
+    Formula f;
+    int root = f.Release(f.False(), RandomFormula(f, rng, 1), 0,
+                         trial % 3 ? 4 + trial % 9 : kInfiniteBound);  // a window
+    for (int c = 0; c < 1 + trial % 3; ++c) root = f.And(root, RandomFormula(f, rng, 1 + trial % 3));
+    if (trial % 5 == 0) root = f.Until(RandomFormula(f, rng, 1), root, 0, 6);  // nested
+    f.set_root(root);
+    Formula g = f;
+    g.set_root(g.ShareWindows(root));
+    changed += g.root() != f.root() ? 1 : 0;
+    const Lasso l = RandomLasso(rng);
+    const LassoEvaluation a = Evaluate(f, l), b = Evaluate(g, l);
+    for (int k = 0; k < l.length; ++k) {
+      held += a.Holds(f.root(), k) ? 1 : 0;
+      ASSERT_EQ(a.Holds(f.root(), k), b.Holds(g.root(), k))
+          << "'" << Print(f) << "' and '" << Print(g) << "' at " << k << " in " << Describe(f, l);
+    }
+  }
+  EXPECT_GT(changed, 800);
+  EXPECT_GT(held, 500);
+}
+
 TEST(TimedUntimed, ReplacementsAsDocumented) {
   auto untimed = [](const std::string& text) {
     Parsed p = Parse(text);
@@ -310,7 +337,13 @@ TEST(TimedUntimed, ReplacementsAsDocumented) {
   EXPECT_EQ(untimed("G[0,5] a"), "a");  // j = 0 is in the window: the first position
   EXPECT_EQ(untimed("a R[0,5] b"), "b");
   EXPECT_EQ(untimed("G F[0,60] a"), "G F a");
-  EXPECT_EQ(untimed("F[0,150] a & F[0,300] b & G !c"), "F a & F b & G !c");
+  EXPECT_EQ(untimed("F[0,150] a & F[2,300] b"), "F a & F b");
+  // Shared windows: positions 0..b' of a timed operator inside an always's window keep it.
+  EXPECT_EQ(untimed("F[0,150] a & F[0,300] b & G !c"), "!c U (a & !c) & !c U (b & !c) & G !c");
+  EXPECT_EQ(untimed("G[0,60] !c & F[0,40] a & b U[0,60] a"), "!c & !c U (a & !c) & (b & !c) U (a & !c)");
+  EXPECT_EQ(untimed("G[0,30] !c & F[0,40] a"), "!c & F a");  // 40 > 30: not inside
+  EXPECT_EQ(untimed("G[5,60] !c & F[0,40] a"), "F !c & F a");  // the window starts at 5
+  EXPECT_EQ(untimed("G !c & F a & F[0,9] b"), "G !c & F a & !c U (b & !c)");
   EXPECT_EQ(untimed("!a U b"), "!a U b");
   // The parser makes the untimed nodes already (unreachable from the timed root), so a cell
   // of the untimed formula (`a | b` here) is a node of the parsed formula too.

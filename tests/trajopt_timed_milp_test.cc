@@ -200,6 +200,45 @@ TEST(HorizonMilp, DeadlinesAgainstTheExactMinimumTime) {
   EXPECT_EQ(r.plan->loop_start, std::optional<int>(8));
 }
 
+TEST(HorizonMilp, ARepairKeepsTheReferencesLiteralsAndProvesNothing) {
+  // A reference that drifts too slowly (a = 0.2: p = 0.1 k^2 reaches the goal at step 10)
+  // misses F[0,8] goal. The repair keeps every leaf the reference satisfies before position
+  // 4 (here: it is below the goal and slow) and retimes the rest.
+  const Problem p = testing::SpecFromText(Line("F[0,8] goal & G[0,3] slow"));
+  Plan reference;
+  reference.inputs.assign(12, Eigen::VectorXd::Constant(1, 0.2));
+  ASSERT_FALSE(VerifyPlan(p, reference).valid);
+  ConvexStage::Options o;
+  o.time_budget = 30;
+  o.horizon_reference = &reference;
+  o.horizon_keep_until = 4;
+  ConvexStage stage(p);
+  const ConvexStage::Result r = stage.SolveHorizon(8, std::nullopt, o);
+  ASSERT_EQ(r.status, ConvexStage::Status::kFeasible) << r.message;
+  EXPECT_TRUE(VerifyPlan(p, *r.plan).valid);
+  // Every literal of the formula that holds at the reference's mean at a kept position holds
+  // at the repaired plan's (both back-offs are those of constant noise: the same).
+  const std::vector<Belief> ref = SimulatePlan(p, reference.inputs), got = SimulatePlan(p, r.plan->inputs);
+  int kept = 0;
+  for (int k = 0; k < 4; ++k)
+    for (const Literal& l : p.formula.LiteralsUnder(p.formula.root())) {
+      const Atom& a = p.atoms[l.atom];
+      auto value = [&](const Belief& b) { return (l.negated ? -1.0 : 1.0) * (a.a - a.h.dot(b.mean)); };
+      if (value(ref[k]) <= 1e-6 * (1 + std::abs(a.a))) continue;
+      ++kept;
+      EXPECT_GT(value(got[k]), 0.0) << "atom " << l.atom << " at " << k;
+    }
+  EXPECT_GT(kept, 8);
+  // Restricted, an infeasible MILP is no verdict on the shape: F[0,4] goal is out of reach
+  // (fewest 5 steps), yet the repair says kFailed.
+  const Problem q = testing::SpecFromText(Line("F[0,4] goal"));
+  ConvexStage short_stage(q);
+  ConvexStage::Options oq = o;
+  oq.horizon_keep_until = 2;
+  EXPECT_EQ(short_stage.SolveHorizon(4, std::nullopt, oq).status, ConvexStage::Status::kFailed);
+  oq.horizon_reference = nullptr;
+  EXPECT_EQ(short_stage.SolveHorizon(4, std::nullopt, oq).status, ConvexStage::Status::kInfeasible);
+}
 
 // The repository's reach-avoid with a deadline, its bound rewritten.
 Problem ReachAvoidWithin(const std::string& formula) {

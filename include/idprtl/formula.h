@@ -70,7 +70,17 @@ class Formula {
   /// True iff a node reachable from the root has a time bound (FormulaNode::timed).
   bool IsTimed() const;
 
+  /// The same formula with each time window of an always shared with the timed operators
+  /// beside it (docs/discrete_layer.md, "Shared windows"): in a conjunction that has a
+  /// conjunct `G[0,b] f` (b may be infinite), every other conjunct `l U[a',b'] r` or
+  /// `l R[a',b'] r` with a finite b' <= b becomes `(l & f) U[a',b'] (r & f)` (resp. R): its
+  /// positions 0..b' lie in the always's window, where f holds. An equivalence on every run,
+  /// applied bottom-up; returns the node of the result (nodes are added, none changed). It
+  /// changes nothing where no timed operator lies inside such a window.
+  int ShareWindows(int node);
+
   /// The untimed formula that this one implies (docs/discrete_layer.md, "Time bounds"):
+  /// the formula with shared windows (ShareWindows, an equivalence), then
   /// every timed node reachable from the root is replaced, bottom-up, by
   ///   f U[a,b] g -> f U g,  F[a,b] f -> F f (the same rule, f = true),
   ///   f R[a,b] g -> F (f | g)  (G[a,b] g -> F g, since f = false),

@@ -111,6 +111,14 @@ class ConvexStage {
     /// the accepted solution's state, the whole prefix where the window finds no duration
     /// (docs/feasibility_search.md, "Long horizons"). 0: always the whole prefix.
     int window_after_positions = 128;
+    /// SolveHorizon only, a repair of a plan that missed a time bound (e.g. one of the untimed
+    /// over-approximation): where set, every literal, or box of literals, of the unrolled
+    /// formula that this plan's mean satisfies at a position before `horizon_keep_until` is
+    /// kept there (its binary fixed at 1). The MILP is then a restriction to plans that keep
+    /// what the reference got right up to there, a far smaller search, and its infeasibility
+    /// says nothing about the shape (kFailed, never kInfeasible).
+    const Plan* horizon_reference = nullptr;
+    int horizon_keep_until = 0;
 
     bool IsValid(std::string* error) const;
   };
@@ -170,7 +178,8 @@ class ConvexStage {
   /// MICP does; the MIP's choice of literals is polished by their LP, and the plan verified.
   /// State-dependent noise: rounds of (back-offs along the earlier rounds' means, MILP), as in
   /// Solve. The MIP may use the whole time budget (milp_time_limit does not apply).
-  ///   kInfeasible: the MILP is infeasible at this shape, with constant noise only (the
+  ///   kInfeasible: the MILP is infeasible at this shape, with constant noise only and no
+  ///     horizon_reference (the
   ///     back-offs then do not depend on the means: exact for every plan of this shape, up to
   ///     the margin and the MIP solver's tolerances; not a proof).
   ///   kFailed: no big-M (a literal over an unbounded state), the unrolling or the binaries

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cctype>
+#include <functional>
+#include <map>
 #include <set>
 
 namespace idprtl {
@@ -89,10 +91,83 @@ Formula Formula::Untimed() const {
   return out;
 }
 
+int Formula::ShareWindows(int node) {
+  std::map<int, int> memo;
+  std::function<int(int)> share = [&](int id) -> int {
+    if (auto it = memo.find(id); it != memo.end()) return it->second;
+    const FormulaNode n = nodes_[id];  // (a copy: nodes_ may grow)
+    int out = id;
+    switch (n.kind) {
+      case NodeKind::kTrue:
+      case NodeKind::kFalse:
+      case NodeKind::kLiteral: break;
+      case NodeKind::kOr: out = Or(share(n.left), share(n.right)); break;
+      case NodeKind::kUntil: out = Until(share(n.left), share(n.right), n.lo, n.hi); break;
+      case NodeKind::kRelease: out = Release(share(n.left), share(n.right), n.lo, n.hi); break;
+      case NodeKind::kAnd: {
+        // The conjunction's conjuncts (nested ands flattened), each with shared windows.
+        std::vector<int> conj, todo{id};
+        bool changed = false;
+        while (!todo.empty()) {
+          const int c = todo.back();
+          todo.pop_back();
+          if (nodes_[c].kind == NodeKind::kAnd) {
+            todo.push_back(nodes_[c].right);
+            todo.push_back(nodes_[c].left);
+          } else {
+            conj.push_back(share(c));
+            changed = changed || conj.back() != c;
+          }
+        }
+        // The windows: G[0,b] f, i.e. false R[0,b] f (b may be infinite).
+        std::vector<std::pair<int, int>> windows;  // (b, f)
+        auto is_window = [&](int c) {
+          const FormulaNode& w = nodes_[c];
+          return w.kind == NodeKind::kRelease && nodes_[w.left].kind == NodeKind::kFalse && w.lo == 0;
+        };
+        for (int c : conj)
+          if (is_window(c)) windows.push_back({nodes_[c].hi, nodes_[c].right});
+        for (int& c : conj) {
+          const FormulaNode w = nodes_[c];
+          if ((w.kind != NodeKind::kUntil && w.kind != NodeKind::kRelease) || w.hi == kInfiniteBound) continue;
+          int f = True();
+          for (const auto& [b, g] : windows)
+            if (b >= w.hi && !(is_window(c) && g == w.right && b == w.hi)) f = And(f, g);
+          if (nodes_[f].kind == NodeKind::kTrue) continue;
+          changed = true;
+          // Positions 0..b' of c lie in the windows, where f holds: conjoin it to both operands.
+          c = w.kind == NodeKind::kUntil ? Until(And(w.left, f), And(w.right, f), w.lo, w.hi)
+                                         : Release(And(w.left, f), And(w.right, f), w.lo, w.hi);
+        }
+        if (!changed) break;  // the node itself
+        out = conj[0];
+        for (std::size_t i = 1; i < conj.size(); ++i) out = And(out, conj[i]);
+        break;
+      }
+    }
+    memo[id] = out;
+    return out;
+  };
+  return share(node);
+}
+
 int Formula::AddUntimedNodes() {
   if (root_ < 0) return root_;
   Formula& out = *this;
-  const std::vector<int> reach = Reachable();
+  // From the formula with shared windows (an equivalence), the nodes reachable from it.
+  const int start = ShareWindows(root_);
+  std::vector<int> reach;
+  {
+    std::vector<char> seen(nodes_.size(), 0);
+    seen[start] = 1;
+    for (int i = start; i >= 0; --i) {
+      if (!seen[i]) continue;
+      reach.push_back(i);
+      if (nodes_[i].left >= 0) seen[nodes_[i].left] = 1;
+      if (nodes_[i].right >= 0) seen[nodes_[i].right] = 1;
+    }
+    std::reverse(reach.begin(), reach.end());
+  }
   std::vector<int> to(nodes_.size(), -1);
   for (int i : reach) {
     const FormulaNode n = nodes_[i];  // (a copy: `out` may grow nodes_)
@@ -114,7 +189,7 @@ int Formula::AddUntimedNodes() {
         break;
     }
   }
-  return to[root_];
+  return to[start];
 }
 
 std::vector<int> Formula::Reachable() const {

@@ -320,8 +320,57 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
     std::sort(open.begin(), open.end());
     return try_horizon(open.front(), retime_budget);
   };
+  // First a repair of the missed plan: the MILP at the deciding shape (a bounded formula's
+  // horizon, else the plan's own) keeping the plan's literals before its last w steps, w = 8,
+  // 16, 32 (ConvexStage::Options::horizon_reference): the untimed layers found the order of
+  // the cells, and the restricted MILP retimes the end, where a missed deadline or a window
+  // left too soon usually lies. A quarter of the retiming budget; failures decide nothing.
+  auto repair = [&](const Plan& plan, double end) {
+    if (!options_.convex_stage) return false;
+    const internal::PlanShape shape = bounded_formula
+        ? internal::PlanShape{std::max(1, static_cast<int>(std::min<long long>(
+                                              *internal::FormulaHorizon(given_.formula), kMaxHorizonSteps))),
+                              std::nullopt}
+        : internal::PlanShape{plan.steps(), plan.loop_start};
+    if (shape.first > kMaxHorizonSteps) return false;
+    for (int w : {8, 16, 32}) {
+      const int keep = plan.steps() - w;
+      if (keep <= 0 || Since(start) >= end || stopped() || remaining() <= 0) break;
+      if (!horizon) horizon = std::make_unique<ConvexStage>(given_);
+      ConvexStage::Options co;
+      co.time_budget = std::max(1e-3, std::min(remaining(), end - Since(start)));
+      co.milp_solver = options_.milp_solver;
+      co.horizon_reference = &plan;
+      co.horizon_keep_until = keep;
+      const Clock::time_point t0 = Clock::now();
+      ConvexStage::Result r = horizon->SolveHorizon(shape.first, shape.second, co, options_.stop);
+      st.convex_seconds += Since(t0);
+      horizon_seconds += Since(t0);
+      ++st.horizon_milps;
+      st.convex_lp_solves += r.lp_solves;
+      st.convex_milp_solves += r.milp_solves;
+      if (r.milp_solves > 0) st.convex_program = "milp";
+      Iteration it;
+      it.index = ++horizon_index;
+      it.path = "horizon MILP repair: " + std::to_string(shape.first) + " steps, " +
+                (shape.second ? "loop from " + std::to_string(*shape.second) : std::string("no loop")) +
+                ", the missed plan kept before position " + std::to_string(keep);
+      it.success = r.success();
+      it.outcome = r.success() ? "feasible (horizon MILP repair, " + std::to_string(r.seconds) + " s)"
+                               : std::string("horizon MILP repair ") + ToString(r.status) + ": " + r.message;
+      it.elapsed = Since(start);
+      if (progress_) progress_(it);
+      horizon_last = it.path + ": " + it.outcome;
+      if (r.success()) {
+        horizon_found = std::move(r);
+        return true;
+      }
+    }
+    return false;
+  };
   auto retime = [&](const std::optional<Plan>& plan) {
     if (!plan || !timed) return false;
+    if (repair(*plan, Since(start) + 0.25 * retime_budget)) return true;
     const double end = Since(start) + retime_budget;
     for (const internal::PlanShape& shape :
          internal::RetimeShapes(given_.formula, {plan->steps(), plan->loop_start}, kMaxHorizonSteps)) {

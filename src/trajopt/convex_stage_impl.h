@@ -17,6 +17,7 @@
 #include "idprtl/trajopt.h"
 #include "trajopt/chance_covariances.h"
 #include "trajopt/disjunction_milp.h"
+#include "trajopt/timed_unrolling.h"
 #include "trajopt/sparse_lp.h"
 #include "search/search_units.h"
 
@@ -598,6 +599,34 @@ struct ConvexStage::Impl {
       r.vals.push_back(s * atom.h(i));
     }
     return r;
+  }
+
+  // SolveHorizon's repair: the binary of every leaf, or conjunction of leaves, at a position
+  // k < means.size() whose literals hold at means[k] (with the MILP's back-offs) is fixed at 1.
+  void KeepReferenceLiterals(const internal::PositionDag& dag, const std::vector<int>& columns,
+                             const std::vector<Eigen::VectorXd>& means, const Backoffs& backoffs,
+                             SparseLp* milp) const {
+    using Kind = internal::PositionDag::Kind;
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(milp->cols());
+    for (std::size_t k = 0; k < means.size(); ++k)
+      for (int i = 0; i < n; ++i) x(MeanCol(static_cast<int>(k), i)) = means[k](i);
+    const int kept = static_cast<int>(means.size());
+    auto holds = [&](const internal::PositionDag::Node& leaf) {
+      return leaf.position < kept && LiteralSlack(leaf.literal, x, leaf.position, backoffs.sigma[leaf.position]) >= 0;
+    };
+    for (std::size_t i = 0; i < dag.nodes.size(); ++i) {
+      const internal::PositionDag::Node& node = dag.nodes[i];
+      if (columns[i] < 0) continue;
+      bool keep = false;
+      if (node.kind == Kind::kLeaf) {
+        keep = holds(node);
+      } else if (node.kind == Kind::kAnd && !node.children.empty() &&
+                 std::all_of(node.children.begin(), node.children.end(),
+                             [&](int c) { return dag.nodes[c].kind == Kind::kLeaf; })) {
+        keep = std::all_of(node.children.begin(), node.children.end(), [&](int c) { return holds(dag.nodes[c]); });
+      }
+      if (keep) milp->col_lower(columns[i]) = 1.0;
+    }
   }
 
   ProbeOut ProbeLayout(const Layout& L, bool* converged) {

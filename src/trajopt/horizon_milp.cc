@@ -59,6 +59,14 @@ ConvexStage::Result ConvexStage::SolveHorizon(int steps, std::optional<int> loop
                                      std::to_string(options.max_binaries) + ")");
   if (dag->root == 1) return done(Status::kInfeasible, "the formula is false on every plan of this shape");
   const std::string shape = std::to_string(steps) + " steps" + (loop ? ", loop from " + std::to_string(*loop) : ", no loop");
+  // A repair (Options::horizon_reference): the reference's means at the positions it keeps.
+  const bool repair = options.horizon_reference != nullptr;
+  std::vector<Eigen::VectorXd> kept_means;
+  if (repair) {
+    const std::vector<Belief> b = SimulatePlan(im.problem, options.horizon_reference->inputs);
+    const int keep = std::min({options.horizon_keep_until, static_cast<int>(b.size()), L.positions()});
+    for (int k = 0; k < keep; ++k) kept_means.push_back(b[k].mean);
+  }
   try {
     const int rounds = im.constant_noise ? 1 : options.noise_rounds;
     for (int round = 0; round < rounds; ++round) {  // (the floor round does not count)
@@ -78,6 +86,7 @@ ConvexStage::Result ConvexStage::SolveHorizon(int steps, std::optional<int> loop
         auto row_of = [&](const Literal& l, int k) { return im.LiteralRowAt(k, l, backoffs.sigma[k]); };
         if (!internal::EncodePositionDag(*dag, row_of, &milp, &binaries, &columns, tighten))
           return done(Status::kFailed, "a literal of the formula is over an unbounded state (no big-M for the horizon MILP)");
+        if (repair) im.KeepReferenceLiterals(*dag, columns, kept_means, backoffs, &milp);
         im.CheckTime();
         const double left = options.time_budget - std::chrono::duration<double>(Clock::now() - im.start).count();
         ++im.milp_solves;
@@ -102,6 +111,9 @@ ConvexStage::Result ConvexStage::SolveHorizon(int steps, std::optional<int> loop
         if (r.status == internal::SparseMilpStatus::kInfeasible) {
           const std::string m = "the horizon MILP (" + std::to_string(binaries.size()) + " binaries, " + shape + ") is infeasible";
           // Exact only where the back-offs do not depend on the means.
+          if (repair)
+            return done(Status::kFailed, m + " where it keeps the reference's literals before position " +
+                                             std::to_string(kept_means.size()));
           return done(im.constant_noise ? Status::kInfeasible : Status::kFailed,
                       im.constant_noise ? m : m + " at the covariances of round " + std::to_string(round + 1));
         }
