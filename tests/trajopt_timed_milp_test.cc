@@ -273,19 +273,65 @@ TEST(HorizonMilpSolve, TightDeadlinesThatTheUntimedPlansMissAreSolved) {
   }
 }
 
-TEST(HorizonMilpSolve, AMissedDeadlineIsNeverCalledInfeasibleByTheMilp) {
-  // U[0,24]: the horizon MILP is infeasible at the formula's horizon (the detour around the
-  // obstacle needs more steps), but that is no proof (plan-format.md): `unknown`, not
-  // `infeasible`, and the deadline proofs do not cover it (the mean alone reaches the goal at
-  // step 19).
+TEST(HorizonMilpSolve, AMissedDeadlineIsProvedByTheMilpAtEveryLength) {
+  // U[0,24]: the detour around the obstacle needs more steps, and the deadline proofs do not
+  // cover it (the mean alone reaches the goal at step 19). Under constant noise the MILP at the
+  // formula's horizon and at every shorter length, all infeasible with loosened rows, prove it.
   const Problem pb = ReachAvoidWithin("!obstacle U[0,24] goal");
+  ASSERT_FALSE(ProveMissedDeadline(pb).proved);
   Synthesizer::Options so = Synthesizer::Options::FromProblem(pb);
   so.seed = 1;
-  so.time_limit = 3;
+  so.time_limit = 60;
   Synthesizer synth(pb, so);
   const Synthesizer::Result r = synth.Solve();
-  EXPECT_EQ(r.status, Synthesizer::Status::kUnknown) << r.message;
+  EXPECT_EQ(r.status, Synthesizer::Status::kInfeasible) << r.message;
+  EXPECT_EQ(r.proof, "horizon-milp");
+  EXPECT_NE(r.proof_detail.find("0..24"), std::string::npos) << r.proof_detail;
   EXPECT_GE(r.statistics.horizon_milps, 2);
+}
+
+TEST(HorizonMilpSolve, TwoDeadlinesRefutedJointly) {
+  // Each deadline alone can be met (the goal by step 5, `back` by step 3), both cannot: no
+  // minimum-time proof, but the horizon MILP's. With the deadlines further apart, a plan.
+  auto spec = [](const std::string& formula) {
+    std::string t = Line(formula);
+    t.replace(t.find("  slow:"), 0, "  back: {box: {p: [-50, -3]}}\n");
+    return testing::SpecFromText(t);
+  };
+  for (const std::string f : {"F[0,6] goal & F[0,6] back", "F[0,30] goal & F[0,6] back"}) {
+    const Problem pb = spec(f);
+    ASSERT_FALSE(ProveMissedDeadline(pb).proved) << f;
+    Synthesizer::Options so = Synthesizer::Options::FromProblem(pb);
+    so.seed = 1;
+    so.time_limit = 60;
+    Synthesizer synth(pb, so);
+    const Synthesizer::Result r = synth.Solve();
+    if (f[4] == '6') {
+      EXPECT_EQ(r.status, Synthesizer::Status::kInfeasible) << f << ": " << r.message;
+      EXPECT_EQ(r.proof, "horizon-milp") << f;
+    } else {
+      ASSERT_EQ(r.status, Synthesizer::Status::kFeasible) << f << ": " << r.message;
+      EXPECT_TRUE(VerifyPlan(pb, *r.plan).valid) << f;
+    }
+  }
+}
+
+TEST(HorizonMilp, MinPositionsIsALowerBoundOnRandomFormulasAndFiniteRuns) {
+  std::mt19937 rng(2412);
+  int held = 0, tight = 0;
+  for (int trial = 0; trial < 4000; ++trial) {
+    Formula f;
+    f.set_root(testing::RandomFormula(f, rng, 1 + trial % 4));
+    testing::Lasso l = testing::RandomLasso(rng);
+    l.loop.reset();  // a plan without loop: past its end nothing holds
+    const long long need = internal::FormulaMinPositions(f);
+    if (!testing::Evaluate(f, l).Holds(f.root(), 0)) continue;
+    ++held;
+    tight += need == l.length ? 1 : 0;
+    ASSERT_LE(need, l.length) << f.ToString({"a", "b", "c"}) << " holds on " << l.length << " positions";
+  }
+  EXPECT_GT(held, 500);
+  EXPECT_GT(tight, 50);
 }
 
 }  // namespace

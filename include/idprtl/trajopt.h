@@ -119,6 +119,10 @@ class ConvexStage {
     /// says nothing about the shape (kFailed, never kInfeasible).
     const Plan* horizon_reference = nullptr;
     int horizon_keep_until = 0;
+    /// SolveHorizon only, for a proof: every row (literals, state and input bounds) loosened
+    /// by this much (relative: relaxation (1 + |rhs|)) instead of tightened by `margin`, so
+    /// that an infeasible MILP also excludes plans on the rows' edges.
+    double horizon_relaxation = 0.0;
 
     bool IsValid(std::string* error) const;
   };

@@ -52,6 +52,10 @@ constexpr double kShortcutSliceSeconds = 0.05;
 constexpr int kSliceStallCells = 32;
 // Time bounds: shapes of the whole-horizon MILP longer than this are not tried.
 constexpr int kMaxHorizonSteps = kMaxHorizonMilpSteps;
+// The horizon MILP's proof: every row loosened by this (relative), and at most this many plan
+// lengths tried.
+constexpr double kProofRelaxation = 1e-6;
+constexpr int kMaxProofLengths = 64;
 
 // With the automatic bound, the deepest bound the explicit chain search's first proposal may
 // have (its work limits end it long before on large problems).
@@ -128,8 +132,9 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
                      "of their shapes), the last: " + last_miss;
     return false;
   };
+  bool exact_timed_proof = false;  // an infeasible verdict proved on the timed formula itself
   auto finish = [&](Status status, std::string message) {
-    if (timed && status == Status::kInfeasible) {
+    if (timed && status == Status::kInfeasible && !exact_timed_proof) {
       message += " (the untimed formula that the timed one implies: so none satisfies the timed one either)";
       result.proof_detail += " (on the untimed over-approximation of the time-bounded formula, docs/discrete_layer.md)";
     }
@@ -256,6 +261,58 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
   int horizon_index = 0;
   double horizon_seconds = 0.0;
   std::string horizon_last;  // the last try's outcome
+  // A bounded formula under constant noise: the MILP at its horizon (no loop) decides every
+  // plan with at least that many steps or a loop (their first h + 1 positions), and the back-
+  // offs do not depend on the plan. Where it is infeasible, the shorter plans without loop that
+  // FormulaMinPositions allows are tried too; all infeasible, with every row loosened by
+  // kProofRelaxation, is a proof (docs/time_bounds.md, "A proof from the horizon MILP").
+  std::optional<internal::PlanShape> deciding_shape;
+  const bool constant_noise_given = !given_.system.noise.state_dependent();
+  if (bounded_formula && constant_noise_given) {
+    const long long h = *internal::FormulaHorizon(given_.formula);
+    if (h <= kMaxHorizonSteps) deciding_shape = internal::PlanShape{std::max<long long>(1, h), std::nullopt};
+  }
+  bool horizon_proved = false;
+  auto prove_by_horizon = [&]() {
+    const int h = deciding_shape->first;
+    const long long need = internal::FormulaMinPositions(given_.formula);
+    const int first = static_cast<int>(std::clamp<long long>(need - 1, 1, h));
+    if (h - first + 1 > kMaxProofLengths) return false;
+    if (!horizon) horizon = std::make_unique<ConvexStage>(given_);
+    std::vector<int> lengths{h};
+    for (int len = first; len < h; ++len) lengths.push_back(len);
+    for (int len : lengths) {
+      if (remaining() <= 0 || stopped()) return false;
+      ConvexStage::Options co;
+      co.time_budget = std::max(1e-3, remaining());
+      co.milp_solver = options_.milp_solver;
+      co.horizon_relaxation = kProofRelaxation;
+      const Clock::time_point t0 = Clock::now();
+      const ConvexStage::Result r = horizon->SolveHorizon(len, std::nullopt, co, options_.stop);
+      st.convex_seconds += Since(t0);
+      horizon_seconds += Since(t0);
+      ++st.horizon_milps;
+      st.convex_milp_solves += r.milp_solves;
+      Iteration it;
+      it.index = ++horizon_index;
+      it.path = "horizon MILP proof: " + std::to_string(len) + " steps, no loop, rows loosened";
+      it.success = false;
+      it.outcome = std::string("horizon MILP ") + ToString(r.status) + ": " + r.message;
+      it.elapsed = Since(start);
+      if (progress_) progress_(it);
+      if (r.status != ConvexStage::Status::kInfeasible) return false;
+    }
+    horizon_proved = true;
+    result.proof = "horizon-milp";
+    result.proof_detail = "the bounded formula looks at positions 0.." + std::to_string(h) +
+                          "; its MILP is infeasible at " + std::to_string(h) +
+                          " steps (every plan with a loop or at least that many steps)" +
+                          (first < h ? " and at every length from " + std::to_string(first) + " steps (" +
+                                           std::to_string(h - first) + " lengths, the shortest that can satisfy it)"
+                                     : std::string(" (no shorter plan can satisfy it)")) +
+                          ", with every row loosened by " + std::to_string(kProofRelaxation) + " (1 + |rhs|)";
+    return true;
+  };
   auto try_horizon = [&](const internal::PlanShape& shape, double budget) {
     if (!(timed || options_.horizon_milp_only) || !options_.convex_stage || remaining() <= 0) return false;
     const auto before = horizon_tried.find(shape);
@@ -289,11 +346,20 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
     it.elapsed = Since(start);
     if (progress_) progress_(it);
     horizon_last = it.path + ": " + it.outcome;
+    if (r.status == ConvexStage::Status::kInfeasible && deciding_shape && shape == *deciding_shape &&
+        !options_.horizon_milp_only && prove_by_horizon())
+      return true;
     if (!r.success()) return false;
     horizon_found = std::move(r);
     return true;
   };
   auto accept_horizon = [&](int searches_so_far) {
+    if (horizon_proved) {
+      st.iterations = searches_so_far;
+      exact_timed_proof = true;
+      return finish(Status::kInfeasible, "no plan satisfies the bounded formula: the whole-horizon MILP is infeasible at "
+                                         "every plan length that could satisfy it (constant noise: exact)");
+    }
     st.iterations = searches_so_far;
     st.stage = "horizon_milp";
     result.plan = *horizon_found->plan;

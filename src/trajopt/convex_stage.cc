@@ -40,6 +40,7 @@ bool ConvexStage::Options::IsValid(std::string* error) const {
   if (!(time_budget > 0)) return *error = "time_budget must be positive", false;
   if (window_after_positions < 0) return *error = "window_after_positions must be non-negative", false;
   if (horizon_keep_until < 0) return *error = "horizon_keep_until must be non-negative", false;
+  if (!(horizon_relaxation >= 0)) return *error = "horizon_relaxation must be non-negative", false;
   return true;
 }
 

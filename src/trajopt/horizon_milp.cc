@@ -28,6 +28,7 @@ ConvexStage::Result ConvexStage::SolveHorizon(int steps, std::optional<int> loop
     throw std::invalid_argument("SolveHorizon: loop " + std::to_string(*loop) + " out of range");
   Impl& im = *impl_;
   im.options = options;
+  if (options.horizon_relaxation > 0) im.options.margin = -options.horizon_relaxation;  // loosened rows
   im.stop = stop;
   im.start = Clock::now();
   im.path = AbstractPath{};

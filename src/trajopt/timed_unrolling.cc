@@ -246,6 +246,37 @@ std::optional<long long> FormulaHorizon(const Formula& formula) {
   return h[formula.root()];
 }
 
+long long FormulaMinPositions(const Formula& formula) {
+  std::vector<long long> need(formula.size(), 0);
+  auto plus = [](long long a, long long b) { return std::min(kNeverHolds, a + b); };
+  for (int id : formula.Reachable()) {
+    const FormulaNode& n = formula.node(id);
+    switch (n.kind) {
+      case NodeKind::kTrue: need[id] = 0; break;
+      case NodeKind::kFalse: need[id] = kNeverHolds; break;
+      case NodeKind::kLiteral: need[id] = 1; break;
+      case NodeKind::kAnd: need[id] = std::max(need[n.left], need[n.right]); break;
+      case NodeKind::kOr: need[id] = std::min(need[n.left], need[n.right]); break;
+      case NodeKind::kUntil:
+        // A witness j >= lo has the right operand at j (and the left one before it, if lo > 0).
+        need[id] = std::max(plus(n.lo, need[n.right]), n.lo > 0 ? need[n.left] : 0LL);
+        break;
+      case NodeKind::kRelease: {
+        const bool always = formula.node(n.left).kind == NodeKind::kFalse;
+        if (always) {  // every j in [lo, hi] has the right operand (hi infinite: never finite)
+          need[id] = n.hi == kInfiniteBound ? kNeverHolds : plus(n.hi, need[n.right]);
+        } else if (n.lo == 0) {
+          need[id] = need[n.right];  // j = 0 has it: no i < 0 releases it
+        } else {  // released at some i < lo (the left operand there), or the right at lo
+          need[id] = std::min(need[n.left], plus(n.lo, need[n.right]));
+        }
+        break;
+      }
+    }
+  }
+  return need[formula.root()];
+}
+
 bool EncodePositionDag(const PositionDag& dag, const std::function<LiteralRow(const Literal&, int)>& row_of,
                        SparseLp* lp, std::vector<int>* binaries, std::vector<int>* columns, double tighten) {
   constexpr double kInf = std::numeric_limits<double>::infinity();

@@ -53,6 +53,13 @@ std::optional<PositionDag> UnrollOverPositions(const Formula& formula, int lengt
 /// a plan without loop of that many steps decides it (its positions 0..horizon).
 std::optional<long long> FormulaHorizon(const Formula& formula);
 
+/// A lower bound on the positions that a plan without loop needs to satisfy the formula at
+/// position 0 (past its end nothing holds): a literal needs its position, F[a,b] g at least
+/// a + g's, G[a,b] g (b finite) b + g's, and so on (and / or: max / min). A value past any
+/// horizon (kNeverHolds) where no finite plan can satisfy it (false, an unbounded always).
+inline constexpr long long kNeverHolds = 1LL << 50;
+long long FormulaMinPositions(const Formula& formula);
+
 /// The DAG's encoding in `lp` (columns appended, objective 0): one binary per conjunction of
 /// leaves (its rows all enforced at 1) and per leaf referred to elsewhere, pushed to
 /// `binaries`; one continuous [0, 1] column per other AND / OR node. `row_of(literal,
