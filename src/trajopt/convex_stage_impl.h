@@ -121,6 +121,10 @@ struct ConvexStage::Impl {
   std::optional<BeliefDynamics> floor_dynamics;
   bool floor_tried = false;  // floor_dynamics computed (on the first need)
   bool floor_round = false;  // this round (without references) uses floor_dynamics
+  // Per state, the room of the dynamics rows, |m_{k+1} - A m_k - B u_k| <= slack (empty: 0):
+  // SolveHorizon's proofs, so that a lasso whose loop closes only within the verifier's
+  // tolerance is a point of the MILP too (its unrolled run jumps by that much once).
+  Eigen::VectorXd dynamics_slack;
 
   bool HasFloor() {
     if (!floor_tried && !constant_noise) {
@@ -175,6 +179,7 @@ struct ConvexStage::Impl {
     stop = s;
     start = Clock::now();
     path = p;
+    dynamics_slack.resize(0);
     lp_solves = 0;
     milp_solves = 0;
     references.clear();
@@ -403,7 +408,8 @@ struct ConvexStage::Impl {
         }
       // m_{k+1} - A m_k - B (u+ - u-) = 0
       for (int i = 0; i < n; ++i) {
-        const int row = lp.AddRow(0.0, 0.0);
+        const double room = dynamics_slack.size() ? dynamics_slack(i) : 0.0;
+        const int row = lp.AddRow(-room, room);
         lp.Add(row, MeanCol(k + 1, i), 1.0);
         for (int c = 0; c < n; ++c) lp.Add(row, MeanCol(k, c), -sys.A(i, c));
         for (int j = 0; j < m; ++j) {

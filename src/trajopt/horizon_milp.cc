@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -28,7 +29,22 @@ ConvexStage::Result ConvexStage::SolveHorizon(int steps, std::optional<int> loop
     throw std::invalid_argument("SolveHorizon: loop " + std::to_string(*loop) + " out of range");
   Impl& im = *impl_;
   im.options = options;
-  if (options.horizon_relaxation > 0) im.options.margin = -options.horizon_relaxation;  // loosened rows
+  im.dynamics_slack.resize(0);
+  if (options.horizon_relaxation > 0) {
+    im.options.margin = -options.horizon_relaxation;  // loosened rows
+    // The verifier closes a loop within loop_tolerance of max(|m_i|, width_i) per state
+    // (verify.h): twice that of the largest bound or the width, on every dynamics row. Without
+    // finite bounds on every state there is no such room, and no proof.
+    const StateBounds& sb = im.problem.state_bounds;
+    im.dynamics_slack.resize(im.n);
+    for (int i = 0; i < im.n; ++i) {
+      if (!std::isfinite(sb.lower(i)) || !std::isfinite(sb.upper(i)))
+        return Result{Status::kFailed, "state " + std::to_string(i) + " has no finite bounds: no room for the "
+                                       "verifier's loop-closure tolerance, no proof"};
+      const double scale = std::max({std::abs(sb.lower(i)), std::abs(sb.upper(i)), sb.upper(i) - sb.lower(i)});
+      im.dynamics_slack(i) = 2.0 * VerifyOptions{}.loop_tolerance * scale;
+    }
+  }
   im.stop = stop;
   im.start = Clock::now();
   im.path = AbstractPath{};
