@@ -107,6 +107,25 @@ TEST(TimedCli, ImpossibleDeadlineIsProvedByMinimumTime) {
   EXPECT_EQ(p.out.rfind("infeasible: ", 0), 0u) << p.out;
 }
 
+TEST(TimedCli, ADetourTooLongForItsDeadlineIsProvedByTheHorizonMilp) {
+  // U[0,24]: the mean alone reaches the goal at step 19, the detour around the obstacle needs
+  // more (no minimum-time proof); the horizon MILP at every plan length proves it: exit 1,
+  // `horizon-milp` and its detail in the plan file. The same task with --stage horizon_milp
+  // never says infeasible.
+  const std::string spec = ReachAvoidWith("!obstacle U[0,24] goal", "detour24.yaml");
+  const std::string plan = testing::TempDir() + "/detour24.json";
+  std::remove(plan.c_str());
+  auto r = RunCli("solve " + spec + " --quiet --time-limit 60 -o " + plan);
+  EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
+  const PlanFile pf = ReadPlanFile(plan);
+  EXPECT_EQ(pf.status, PlanStatus::kInfeasible);
+  EXPECT_EQ(pf.proof, "horizon-milp");
+  EXPECT_EQ(pf.proof_detail.rfind("the bounded formula looks at positions 0..24; its MILP is infeasible at 24 steps", 0), 0u)
+      << pf.proof_detail;
+  auto h = RunCli("solve " + spec + " --quiet --stage horizon_milp --time-limit 10");
+  EXPECT_EQ(h.exit_code, 3) << h.out << h.err;
+}
+
 TEST(TimedCli, HorizonMilpStageSolvesATightDeadlineAndRefusesAHorizonPastItsLimit) {
   // --stage horizon_milp: the whole-horizon MILP alone (docs/time_bounds.md). A tight deadline
   // that the untimed plans miss is solved and verified; a bounded formula whose horizon is past

@@ -409,7 +409,7 @@ struct ConvexStage::Impl {
       // m_{k+1} - A m_k - B (u+ - u-) = 0
       for (int i = 0; i < n; ++i) {
         const double room = dynamics_slack.size() ? dynamics_slack(i) : 0.0;
-        const int row = lp.AddRow(-room, room);
+        const int row = room > 0 ? lp.AddRow(-room, room) : lp.AddRow(0.0, 0.0);
         lp.Add(row, MeanCol(k + 1, i), 1.0);
         for (int c = 0; c < n; ++c) lp.Add(row, MeanCol(k, c), -sys.A(i, c));
         for (int j = 0; j < m; ++j) {
