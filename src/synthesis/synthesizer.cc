@@ -29,6 +29,7 @@
 #include "idprtl/verify.h"
 #include "bmc/explicit_first_path.h"
 #include "synthesis/deadline_stop.h"
+#include "synthesis/horizon_retimer.h"
 #include "synthesis/horizon_shapes.h"
 #include "trajopt/timed_unrolling.h"
 #include "synthesis/refinement.h"
@@ -50,12 +51,6 @@ constexpr double kShortcutSliceSeconds = 0.05;
 // most 32 cells are not affected. 16 also cut slices that succeed later (the shuffled family of
 // benchmarks/long_sequence.py, whose legs cross the map), 32 did not there.
 constexpr int kSliceStallCells = 32;
-// Time bounds: shapes of the whole-horizon MILP longer than this are not tried.
-constexpr int kMaxHorizonSteps = kMaxHorizonMilpSteps;
-// The horizon MILP's proof: every row loosened by this (relative), and at most this many plan
-// lengths tried.
-constexpr double kProofRelaxation = 1e-6;
-constexpr int kMaxProofLengths = 64;
 
 // With the automatic bound, the deepest bound the explicit chain search's first proposal may
 // have (its work limits end it long before on large problems).
@@ -243,207 +238,28 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
     return finish(Status::kUnknown, stop_reason_());
   };
   ConvexStage convex(problem_);
-  // Time bounds: the whole-horizon MILP of the exact timed formula (trajopt.h, SolveHorizon;
+  // Time bounds: the whole-horizon MILP of the exact timed formula (synthesis/horizon_retimer.h;
   // docs/time_bounds.md, "Exact timing"), where a plan of the untimed over-approximation missed
-  // the time bounds: shapes from that plan's (retime, below). The untimed layers go first, so
-  // a loose deadline costs nothing (their first plan meets it). A failure there is no
-  // counterexample: the path goes on as a search failure.
-  // A bounded formula is the MILP's own ground (stlpy's problems: the untimed layers' plans
-  // rarely meet its bounds, and its horizon decides it), so one retiming gets 40% of the time
-  // limit there; 10% otherwise (at least 1 s).
-  const bool bounded_formula = timed && internal::FormulaHorizon(given_.formula).has_value();
-  const double retime_budget = std::max(1.0, (bounded_formula ? 0.4 : 0.1) * options_.time_limit);
-  std::unique_ptr<ConvexStage> horizon;
-  // Per shape: the budget of its last try, and whether it ran out of time (only then is the
-  // shape tried again, with twice the budget).
-  std::map<internal::PlanShape, std::pair<double, bool>> horizon_tried;
-  std::optional<ConvexStage::Result> horizon_found;
-  int horizon_index = 0;
-  double horizon_seconds = 0.0;
-  std::string horizon_last;  // the last try's outcome
-  // A bounded formula under constant noise: the MILP at its horizon (no loop) decides every
-  // plan with at least that many steps or a loop (their first h + 1 positions), and the back-
-  // offs do not depend on the plan. Where it is infeasible, the shorter plans without loop that
-  // FormulaMinPositions allows are tried too; all infeasible, with every row loosened by
-  // kProofRelaxation, is a proof (docs/time_bounds.md, "A proof from the horizon MILP").
-  std::optional<internal::PlanShape> deciding_shape;
-  const bool constant_noise_given = !given_.system.noise.state_dependent();
-  if (bounded_formula && constant_noise_given) {
-    const long long h = *internal::FormulaHorizon(given_.formula);
-    if (h <= kMaxHorizonSteps) deciding_shape = internal::PlanShape{std::max<long long>(1, h), std::nullopt};
-  }
-  bool horizon_proved = false;
-  auto prove_by_horizon = [&]() {
-    const int h = deciding_shape->first;
-    const long long need = internal::FormulaMinPositions(given_.formula);
-    const int first = static_cast<int>(std::clamp<long long>(need - 1, 1, h));
-    if (h - first + 1 > kMaxProofLengths) return false;
-    if (!horizon) horizon = std::make_unique<ConvexStage>(given_);
-    std::vector<int> lengths{h};
-    for (int len = first; len < h; ++len) lengths.push_back(len);
-    for (int len : lengths) {
-      if (remaining() <= 0 || stopped()) return false;
-      ConvexStage::Options co;
-      co.time_budget = std::max(1e-3, remaining());
-      co.milp_solver = options_.milp_solver;
-      co.horizon_relaxation = kProofRelaxation;
-      const Clock::time_point t0 = Clock::now();
-      const ConvexStage::Result r = horizon->SolveHorizon(len, std::nullopt, co, options_.stop);
-      st.convex_seconds += Since(t0);
-      horizon_seconds += Since(t0);
-      ++st.horizon_milps;
-      st.convex_milp_solves += r.milp_solves;
-      Iteration it;
-      it.index = ++horizon_index;
-      it.path = "horizon MILP proof: " + std::to_string(len) + " steps, no loop, rows loosened";
-      it.success = false;
-      it.outcome = std::string("horizon MILP ") + ToString(r.status) + ": " + r.message;
-      it.elapsed = Since(start);
-      if (progress_) progress_(it);
-      if (r.status != ConvexStage::Status::kInfeasible) return false;
-    }
-    horizon_proved = true;
-    result.proof = "horizon-milp";
-    result.proof_detail = "the bounded formula looks at positions 0.." + std::to_string(h) +
-                          "; its MILP is infeasible at " + std::to_string(h) +
-                          " steps (every plan with a loop or at least that many steps)" +
-                          (first < h ? " and at every length from " + std::to_string(first) + " steps (" +
-                                           std::to_string(h - first) + " lengths, the shortest that can satisfy it)"
-                                     : std::string(" (no shorter plan can satisfy it)")) +
-                          ", with every row loosened by " + std::to_string(kProofRelaxation) + " (1 + |rhs|)";
-    return true;
-  };
-  auto try_horizon = [&](const internal::PlanShape& shape, double budget) {
-    if (!(timed || options_.horizon_milp_only) || !options_.convex_stage || remaining() <= 0) return false;
-    const auto before = horizon_tried.find(shape);
-    if (before != horizon_tried.end()) {
-      if (!before->second.second) return false;  // decided (or failed) at this shape
-      budget = std::max(budget, 2 * before->second.first);
-    }
-    if (!horizon) horizon = std::make_unique<ConvexStage>(given_);
-    // At most about half of the solve: the MILP's share never exceeds the rest's (at least
-    // retime_budget), so the untimed layers keep proposing plans of other shapes.
-    if (!options_.horizon_milp_only) budget = std::min(budget, std::max(retime_budget, Since(start) - 2 * horizon_seconds));
-    ConvexStage::Options co;
-    co.time_budget = std::max(1e-3, std::min(remaining(), budget));
-    co.milp_solver = options_.milp_solver;
-    const Clock::time_point t0 = Clock::now();
-    ConvexStage::Result r = horizon->SolveHorizon(shape.first, shape.second, co, options_.stop);
-    st.convex_seconds += Since(t0);
-    horizon_seconds += Since(t0);
-    horizon_tried[shape] = {co.time_budget, r.status == ConvexStage::Status::kTimeout};
-    ++st.horizon_milps;
-    st.convex_lp_solves += r.lp_solves;
-    st.convex_milp_solves += r.milp_solves;
-    if (r.milp_solves > 0) st.convex_program = "milp";
-    Iteration it;
-    it.index = ++horizon_index;
-    it.path = "horizon MILP: " + std::to_string(shape.first) + " steps, " +
-              (shape.second ? "loop from " + std::to_string(*shape.second) : std::string("no loop"));
-    it.success = r.success();
-    it.outcome = r.success() ? "feasible (horizon MILP, " + std::to_string(r.seconds) + " s)"
-                             : std::string("horizon MILP ") + ToString(r.status) + ": " + r.message;
-    it.elapsed = Since(start);
-    if (progress_) progress_(it);
-    horizon_last = it.path + ": " + it.outcome;
-    if (r.status == ConvexStage::Status::kInfeasible && deciding_shape && shape == *deciding_shape &&
-        !options_.horizon_milp_only && prove_by_horizon())
-      return true;
-    if (!r.success()) return false;
-    horizon_found = std::move(r);
-    return true;
-  };
+  // the time bounds, and in turns of its own. The untimed layers go first, so a loose deadline
+  // costs nothing (their first plan meets it). A failure there is no counterexample: the path
+  // goes on as a search failure. Its proof (a bounded formula, constant noise) ends the solve.
+  internal::HorizonRetimer horizon(given_, options_, timed, start, &st, &progress_);
+  const double retime_budget = horizon.retime_budget();
+  auto retime = [&](const std::optional<Plan>& plan) { return horizon.Retime(plan); };
   auto accept_horizon = [&](int searches_so_far) {
-    if (horizon_proved) {
-      st.iterations = searches_so_far;
+    st.iterations = searches_so_far;
+    if (horizon.proved()) {
       exact_timed_proof = true;
+      result.proof = "horizon-milp";
+      result.proof_detail = horizon.proof_detail();
       return finish(Status::kInfeasible, "no plan satisfies the bounded formula: the whole-horizon MILP is infeasible at "
                                          "every plan length that could satisfy it (constant noise: exact)");
     }
-    st.iterations = searches_so_far;
     st.stage = "horizon_milp";
-    result.plan = *horizon_found->plan;
+    result.plan = *horizon.found().plan;
     result.path.reset();  // no abstract path
-    timed_verdict = horizon_found->verification;
-    return finish(Status::kFeasible, "plan found by the horizon MILP and verified: " + horizon_found->verification->message);
-  };
-  // A plan of the untimed over-approximation that missed a time bound is retimed: the MILP at
-  // the shapes RetimeShapes gives for it (horizon_shapes.h), sharing retime_budget.
-  // The MILP's own turn, between iterations: while it has had less than half the time so far,
-  // the shortest shape still open gets a try: a bounded formula's ladder (horizon_shapes.h)
-  // and every shape that ran out of time (twice its last budget). Without it, a MILP that
-  // needs more than one retiming's budget would wait for the untimed layers' next missed plan,
-  // which may never come (the stlpy stepping stones: none in 30 s).
-  auto horizon_turn = [&]() {
-    if (!timed || !options_.convex_stage || horizon_seconds >= 0.5 * Since(start)) return false;
-    std::vector<internal::PlanShape> open;
-    if (bounded_formula)
-      for (const internal::PlanShape& s : internal::FirstHorizonShapes(given_.formula, kMaxHorizonSteps))
-        if (!horizon_tried.count(s)) open.push_back(s);
-    for (const auto& [shape, last] : horizon_tried)
-      if (last.second) open.push_back(shape);
-    if (open.empty()) return false;
-    std::sort(open.begin(), open.end());
-    return try_horizon(open.front(), retime_budget);
-  };
-  // First a repair of the missed plan: the MILP at the deciding shape (a bounded formula's
-  // horizon, else the plan's own) keeping the plan's literals before its last w steps, w = 8,
-  // 16, 32 (ConvexStage::Options::horizon_reference): the untimed layers found the order of
-  // the cells, and the restricted MILP retimes the end, where a missed deadline or a window
-  // left too soon usually lies. A quarter of the retiming budget; failures decide nothing.
-  auto repair = [&](const Plan& plan, double end) {
-    if (!options_.convex_stage) return false;
-    const internal::PlanShape shape = bounded_formula
-        ? internal::PlanShape{std::max(1, static_cast<int>(std::min<long long>(
-                                              *internal::FormulaHorizon(given_.formula), kMaxHorizonSteps))),
-                              std::nullopt}
-        : internal::PlanShape{plan.steps(), plan.loop_start};
-    if (shape.first > kMaxHorizonSteps) return false;
-    for (int w : {8, 16, 32}) {
-      const int keep = plan.steps() - w;
-      if (keep <= 0 || Since(start) >= end || stopped() || remaining() <= 0) break;
-      if (!horizon) horizon = std::make_unique<ConvexStage>(given_);
-      ConvexStage::Options co;
-      co.time_budget = std::max(1e-3, std::min(remaining(), end - Since(start)));
-      co.milp_solver = options_.milp_solver;
-      co.horizon_reference = &plan;
-      co.horizon_keep_until = keep;
-      const Clock::time_point t0 = Clock::now();
-      ConvexStage::Result r = horizon->SolveHorizon(shape.first, shape.second, co, options_.stop);
-      st.convex_seconds += Since(t0);
-      horizon_seconds += Since(t0);
-      ++st.horizon_milps;
-      st.convex_lp_solves += r.lp_solves;
-      st.convex_milp_solves += r.milp_solves;
-      if (r.milp_solves > 0) st.convex_program = "milp";
-      Iteration it;
-      it.index = ++horizon_index;
-      it.path = "horizon MILP repair: " + std::to_string(shape.first) + " steps, " +
-                (shape.second ? "loop from " + std::to_string(*shape.second) : std::string("no loop")) +
-                ", the missed plan kept before position " + std::to_string(keep);
-      it.success = r.success();
-      it.outcome = r.success() ? "feasible (horizon MILP repair, " + std::to_string(r.seconds) + " s)"
-                               : std::string("horizon MILP repair ") + ToString(r.status) + ": " + r.message;
-      it.elapsed = Since(start);
-      if (progress_) progress_(it);
-      horizon_last = it.path + ": " + it.outcome;
-      if (r.success()) {
-        horizon_found = std::move(r);
-        return true;
-      }
-    }
-    return false;
-  };
-  auto retime = [&](const std::optional<Plan>& plan) {
-    if (!plan || !timed) return false;
-    if (repair(*plan, Since(start) + 0.25 * retime_budget)) return true;
-    const double end = Since(start) + retime_budget;
-    for (const internal::PlanShape& shape :
-         internal::RetimeShapes(given_.formula, {plan->steps(), plan->loop_start}, kMaxHorizonSteps)) {
-      if (Since(start) >= end || stopped()) break;
-      if (try_horizon(shape, end - Since(start))) return true;
-    }
-    return false;
+    timed_verdict = horizon.found().verification;
+    return finish(Status::kFeasible, "plan found by the horizon MILP and verified: " + horizon.found().verification->message);
   };
   // The convex stage is deterministic in the (merged) abstract path: a path it failed on is
   // not solved again when a later iteration proposes it again (the same cells with another
@@ -567,21 +383,21 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
   std::map<std::string, int> loop_only_failures;  // of them, the last ones in a row that only missed the loop
   constexpr int kLoopOnlyFailuresBeforeRefining = 3;
   if (options_.horizon_milp_only) {
-    std::vector<internal::PlanShape> shapes = internal::FirstHorizonShapes(given_.formula, kMaxHorizonSteps);
+    std::vector<internal::PlanShape> shapes = internal::FirstHorizonShapes(given_.formula, kMaxHorizonMilpSteps);
     if (internal::FormulaHorizon(given_.formula) && !shapes.empty()) shapes = {shapes.back()};  // the whole horizon
     for (const internal::PlanShape& shape : shapes) {
       if (stopped()) return on_stop();
-      if (try_horizon(shape, remaining())) return accept_horizon(0);
+      if (horizon.TryShape(shape, remaining())) return accept_horizon(0);
     }
     if (stopped()) return on_stop();
-    return finish(Status::kUnknown, shapes.empty() ? "horizon MILP: no plan shape of at most " + std::to_string(kMaxHorizonSteps) + " steps"
-                                                   : horizon_last + " (the horizon MILP alone, --stage horizon_milp: no proof)");
+    return finish(Status::kUnknown, shapes.empty() ? "horizon MILP: no plan shape of at most " + std::to_string(kMaxHorizonMilpSteps) + " steps"
+                                                   : horizon.last() + " (the horizon MILP alone, --stage horizon_milp: no proof)");
   }
   if (stopped()) return on_stop();
   for (int iteration = 0;; ++iteration) {
     if (stopped()) return on_stop();
     if (remaining() <= 0) return finish(Status::kUnknown, "time limit of " + std::to_string(options_.time_limit) + " s reached");
-    if (iteration > 0 && horizon_turn()) return accept_horizon(searches);
+    if (iteration > 0 && horizon.Turn()) return accept_horizon(searches);
 
     Clock::time_point t = Clock::now();
     DiscretePlanner::Result proposal;
