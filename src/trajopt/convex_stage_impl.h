@@ -19,6 +19,7 @@
 #include "trajopt/disjunction_milp.h"
 #include "trajopt/timed_unrolling.h"
 #include "trajopt/sparse_lp.h"
+#include "trajopt/sparse_milp.h"
 #include "search/search_units.h"
 
 namespace idprtl {
@@ -446,6 +447,23 @@ struct ConvexStage::Impl {
     } catch (const Interrupted&) {
       throw TimeUp{};  // the stop flag, inside the simplex: kTimeout, as between the LPs
     }
+  }
+
+  // One MIP solve of the stage (first feasible point), counted, with at most `limit` seconds
+  // and never past the time budget; the stop flag is a TimeUp. `limit` < 0: the time left.
+  internal::SparseMilpResult RunMilp(const SparseLp& milp, const std::vector<int>& binaries, double* limit) {
+    CheckTime();
+    const double left = options.time_budget - std::chrono::duration<double>(Clock::now() - start).count();
+    *limit = *limit < 0 ? std::max(1e-3, left) : std::min(*limit, std::max(1e-3, left));
+    ++milp_solves;
+    last_cols = milp.cols();
+    last_rows = milp.rows();
+    const internal::SparseMilpResult r = internal::SolveSparseMilp(
+        milp, binaries,
+        options.milp_solver == MilpSolver::kGlpk ? internal::SparseMilpSolver::kGlpk : internal::SparseMilpSolver::kCbc,
+        *limit, /*first_feasible=*/true, stop);
+    if (r.interrupted) throw TimeUp{};  // the stop flag: kTimeout, as for the LPs
+    return r;
   }
 
   enum class ProbeStatus { kFeasible, kRelaxedInfeasible, kPickFailed, kBadCell };

@@ -104,16 +104,8 @@ ConvexStage::Result ConvexStage::SolveHorizon(int steps, std::optional<int> loop
         if (!internal::EncodePositionDag(*dag, row_of, &milp, &binaries, &columns, tighten))
           return done(Status::kFailed, "a literal of the formula is over an unbounded state (no big-M for the horizon MILP)");
         if (repair) im.KeepReferenceLiterals(*dag, columns, kept_means, backoffs, &milp);
-        im.CheckTime();
-        const double left = options.time_budget - std::chrono::duration<double>(Clock::now() - im.start).count();
-        ++im.milp_solves;
-        im.last_cols = milp.cols();
-        im.last_rows = milp.rows();
-        const internal::SparseMilpResult r = internal::SolveSparseMilp(
-            milp, binaries,
-            options.milp_solver == MilpSolver::kGlpk ? internal::SparseMilpSolver::kGlpk : internal::SparseMilpSolver::kCbc,
-            std::max(1e-3, left), /*first_feasible=*/true, stop);
-        if (r.interrupted) throw TimeUp{};
+        double limit = -1.0;  // the time left (milp_time_limit does not apply)
+        const internal::SparseMilpResult r = im.RunMilp(milp, binaries, &limit);
         if (r.status == internal::SparseMilpStatus::kTimeLimit) throw TimeUp{};
         if (r.status == internal::SparseMilpStatus::kInfeasible && tighten > 0)
           return done(Status::kFailed, "the horizon MILP with tightened rows is infeasible (numerics)");

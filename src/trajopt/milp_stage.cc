@@ -84,17 +84,8 @@ ConvexStage::Impl::ProbeOut ConvexStage::Impl::MilpProbe(const Layout& L, const 
       out.why = "the MILP's lazy rounds (" + std::to_string(kMaxMilpRounds) + ") did not satisfy every disjunction";
       return out;
     }
-    CheckTime();
-    const double left = options.time_budget - std::chrono::duration<double>(Clock::now() - start).count();
-    const double limit = std::min(options.milp_time_limit, std::max(1e-3, left));
-    ++milp_solves;
-    last_cols = milp.cols();
-    last_rows = milp.rows();
-    const internal::SparseMilpResult r = internal::SolveSparseMilp(
-        milp, binaries,
-        options.milp_solver == MilpSolver::kGlpk ? internal::SparseMilpSolver::kGlpk : internal::SparseMilpSolver::kCbc,
-        limit, /*first_feasible=*/true, stop);
-    if (r.interrupted) throw TimeUp{};  // the stop flag: kTimeout, as for the LPs
+    double limit = options.milp_time_limit;
+    const internal::SparseMilpResult r = RunMilp(milp, binaries, &limit);
     if (r.status == internal::SparseMilpStatus::kTimeLimit) {
       if (limit < options.milp_time_limit) throw TimeUp{};  // the stage's budget ran out inside the MIP
       out.status = ProbeStatus::kPickFailed;
