@@ -1,6 +1,6 @@
 # Multi-robot patrol: 2 2-D double integrators (8 states), layout 0.
 # benchmarks/specs/patrol/patrol_2_layout0.yaml with a deadline per lap (issue 27): every
-# region is visited again within 80 steps (20 s), G F[0,60].
+# region is visited again within 60 steps (15 s), G F[0,60] (the issue's per-lap deadline).
 name: patrol-2-layout0-deadline60
 system:
   states: [px1, py1, vx1, vy1, px2, py2, vx2, vy2]
