@@ -86,15 +86,9 @@ bool HorizonRetimer::Turn() {
       if (!tried_.count(s)) open.push_back(s);
   for (const auto& [shape, last] : tried_)
     if (last.second) open.push_back(shape);
+  if (open.empty()) return false;
   std::sort(open.begin(), open.end());
-  // Shortest first, within one retiming's budget: a shape decided at once (the unrolled
-  // formula false there) leaves the turn to the next.
-  const double end = Since(start_) + retime_budget_;
-  for (const PlanShape& shape : open) {
-    if (Since(start_) >= end || Stopped()) break;
-    if (TryShape(shape, end - Since(start_))) return true;
-  }
-  return false;
+  return TryShape(open.front(), retime_budget_);
 }
 
 bool HorizonRetimer::Retime(const std::optional<Plan>& plan) {

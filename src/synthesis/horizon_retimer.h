@@ -40,8 +40,7 @@ class HorizonRetimer {
   /// verified plan (found()) or, at a bounded formula's deciding shape, the proof (proved()).
   bool TryShape(const PlanShape& shape, double budget);
   /// The MILP's own turn between iterations: while it has had less than half the time so far,
-  /// the shapes still open (a bounded formula's ladder, a shape that ran out of time), shortest
-  /// first, within one retiming's budget.
+  /// the shortest shape still open (a bounded formula's ladder, a shape that ran out of time).
   bool Turn();
   /// A plan of the untimed over-approximation that missed a time bound: repaired first (the
   /// MILP keeping its literals but for its last 8, 16, 32 steps, a quarter of the budget),

@@ -592,12 +592,7 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
     }
     if (options_.convex_stage) {
       ConvexStage::Options co;
-      // A timed formula: at most a quarter of the time limit (at least 1 s) for one path, so
-      // that the horizon MILP's turns and other paths come. Its shared windows put whole
-      // always-formulas in every cell (wall avoidance: a MILP of the disjunctions per path),
-      // where one path's stage could otherwise take the whole limit (timeouts are not kept:
-      // the path is solved again when proposed again).
-      co.time_budget = std::max(1e-3, timed ? std::min(remaining(), std::max(1.0, 0.25 * options_.time_limit)) : remaining());
+      co.time_budget = std::max(1e-3, remaining());
       co.disjunctions = options_.disjunctions;
       co.milp_solver = options_.milp_solver;
       t = Clock::now();
