@@ -99,7 +99,9 @@ class Formula {
   std::vector<int> StateSubformulas() const;
 
   /// Nodes reachable from the root, in increasing (bottom-up) order.
-  std::vector<int> Reachable() const;
+  std::vector<int> Reachable() const { return Reachable(root_); }
+  /// Nodes reachable from `node` (itself included), in increasing order; empty if node < 0.
+  std::vector<int> Reachable(int node) const;
 
   /// Literals occurring under `node`, sorted and unique.
   std::vector<Literal> LiteralsUnder(int node) const;

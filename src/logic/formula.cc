@@ -156,18 +156,7 @@ int Formula::AddUntimedNodes() {
   Formula& out = *this;
   // From the formula with shared windows (an equivalence), the nodes reachable from it.
   const int start = ShareWindows(root_);
-  std::vector<int> reach;
-  {
-    std::vector<char> seen(nodes_.size(), 0);
-    seen[start] = 1;
-    for (int i = start; i >= 0; --i) {
-      if (!seen[i]) continue;
-      reach.push_back(i);
-      if (nodes_[i].left >= 0) seen[nodes_[i].left] = 1;
-      if (nodes_[i].right >= 0) seen[nodes_[i].right] = 1;
-    }
-    std::reverse(reach.begin(), reach.end());
-  }
+  const std::vector<int> reach = Reachable(start);
   std::vector<int> to(nodes_.size(), -1);
   for (int i : reach) {
     const FormulaNode n = nodes_[i];  // (a copy: `out` may grow nodes_)
@@ -192,17 +181,17 @@ int Formula::AddUntimedNodes() {
   return to[start];
 }
 
-std::vector<int> Formula::Reachable() const {
+std::vector<int> Formula::Reachable(int node) const {
   std::vector<char> seen(nodes_.size(), 0);
-  if (root_ < 0) return {};
-  seen[root_] = 1;
-  for (int i = root_; i >= 0; --i) {  // children have smaller indices
+  if (node < 0) return {};
+  seen[node] = 1;
+  for (int i = node; i >= 0; --i) {  // children have smaller indices
     if (!seen[i]) continue;
     if (nodes_[i].left >= 0) seen[nodes_[i].left] = 1;
     if (nodes_[i].right >= 0) seen[nodes_[i].right] = 1;
   }
   std::vector<int> out;
-  for (int i = 0; i <= root_; ++i)
+  for (int i = 0; i <= node; ++i)
     if (seen[i]) out.push_back(i);
   return out;
 }

@@ -644,9 +644,7 @@ struct ConvexStage::Impl {
       bool keep = false;
       if (node.kind == Kind::kLeaf) {
         keep = holds(node);
-      } else if (node.kind == Kind::kAnd && !node.children.empty() &&
-                 std::all_of(node.children.begin(), node.children.end(),
-                             [&](int c) { return dag.nodes[c].kind == Kind::kLeaf; })) {
+      } else if (dag.IsBox(static_cast<int>(i)) && !node.children.empty()) {
         keep = std::all_of(node.children.begin(), node.children.end(), [&](int c) { return holds(dag.nodes[c]); });
       }
       if (keep) milp->col_lower(columns[i]) = 1.0;

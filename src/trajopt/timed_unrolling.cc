@@ -296,12 +296,7 @@ bool EncodePositionDag(const PositionDag& dag, const std::function<LiteralRow(co
   for (int i = dag.root; i >= 0; --i)
     if (used[i])
       for (int c : dag.nodes[i].children) used[c] = 1;
-  for (int i = 0; i < N; ++i) {
-    const PositionDag::Node& n = dag.nodes[i];
-    if (!used[i] || n.kind != Kind::kAnd) continue;
-    group[i] = std::all_of(n.children.begin(), n.children.end(),
-                           [&](int c) { return dag.nodes[c].kind == Kind::kLeaf; });
-  }
+  for (int i = 0; i < N; ++i) group[i] = used[i] && dag.IsBox(i);
   own[dag.root] = 1;
   for (int i = 0; i < N; ++i)
     if (used[i] && !group[i])
@@ -367,9 +362,7 @@ std::vector<std::pair<Literal, int>> EnforcedLeaves(const PositionDag& dag, cons
     if (columns[i] < 0 || !(x(columns[i]) > 0.5)) continue;
     if (n.kind == Kind::kLeaf) {
       out.push_back({n.literal, n.position});
-    } else if (n.kind == Kind::kAnd &&
-               std::all_of(n.children.begin(), n.children.end(),
-                           [&](int c) { return dag.nodes[c].kind == Kind::kLeaf; })) {
+    } else if (dag.IsBox(static_cast<int>(i))) {
       for (int c : n.children) out.push_back({dag.nodes[c].literal, dag.nodes[c].position});
     }
   }

@@ -16,6 +16,7 @@
 // z_root = 1. A node with z > 0 then holds, by induction down to the binaries, whose rows are
 // enforced at z = 1.
 
+#include <algorithm>
 #include <functional>
 #include <optional>
 #include <utility>
@@ -41,6 +42,11 @@ struct PositionDag {
   /// Truth of the root under a valuation of the leaves.
   bool Holds(const std::function<bool(const Literal&, int position)>& leaf) const;
   int Leaves() const;
+  /// An AND of leaves only (a box at a position): one binary in the encoding.
+  bool IsBox(int i) const {
+    return nodes[i].kind == Kind::kAnd && std::all_of(nodes[i].children.begin(), nodes[i].children.end(),
+                                                      [&](int c) { return nodes[c].kind == Kind::kLeaf; });
+  }
 };
 
 /// The formula's root unrolled over `length` positions (>= 1) with an optional loop start.
