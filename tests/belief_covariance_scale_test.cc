@@ -75,6 +75,23 @@ TEST(CovarianceScale, LowerBoundBelowExactInOtherUnits) {
   ExpectBoundBelowExact(Scale("millimetres_kilometres.yaml"), 3000);
 }
 
+// A known start (S0 = 0): the recursions from S0 and from 0 are one; the bound must follow
+// the growth, not stop at its step-1 value, and prove `G target` infeasible.
+TEST(CovarianceScale, LowerBoundFollowsAGrowingCovarianceFromAKnownStart) {
+  const Problem pb = Scale("known_start_growing.yaml");
+  ExpectBoundBelowExact(pb, 3000);
+  const CovarianceLowerBound b = ComputeCovarianceLowerBound(pb);
+  const std::vector<double> exact = ExactSd(pb, pb.atoms[0].h, 3000);
+  ASSERT_GE(b.at.size(), 100u);
+  EXPECT_NEAR(b.at[99][0], exact[100], 2e-6 * exact[100]);  // the exact sd (constant noise), less 1e-6
+  EXPECT_GT(b.rest[0], 0.99 * exact[3000]);                  // and its limit beyond the stored steps
+  EmptinessOptions o;
+  o.time_budget_seconds = 60;
+  const EmptinessResult r = CheckEmptiness(pb, o);
+  EXPECT_EQ(r.status, EmptinessResult::Status::kEmpty) << r.message;
+  EXPECT_EQ(r.proof, "covariance-lower-bound");
+}
+
 // The three feasible specs: the emptiness check must not prove them empty (a false
 // `infeasible`), under mlo and closed_loop chances.
 TEST(CovarianceScale, NoFalseProofOfEmptiness) {

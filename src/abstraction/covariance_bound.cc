@@ -196,9 +196,12 @@ CovarianceLowerBound ComputeCovarianceLowerBound(const Problem& problem) {
       if (k > kStoredSteps) tail_min[i] = std::min(tail_min[i], v[i]);
     }
     if (k <= kStoredSteps) at.push_back(v);
-    // Stop where Z is as good as it gets: S and Z have met (scaled, covariance_tests.h), or,
-    // past the stored steps, Z no longer moves.
-    if (ScaledChange(S, Z) < 1e-9) break;
+    // Stop where Z is as good as it gets: S and Z have met (scaled, covariance_tests.h) and Z
+    // has settled, or, past the stored steps, Z no longer moves. (Met alone is not enough:
+    // from S0 = 0 they meet at step 1, and Z_1 is a poor bound on a covariance that still
+    // grows for hundreds of steps; a 1-state filter from a known start, x2 of
+    // tests/data/specs/scale/unmeasured_hides_growing.yaml alone, lost its proof that way.)
+    if (ScaledChange(S, Z) < 1e-9 && ScaledChange(Z, prev_Z) < 1e-9) break;
     if (k >= kStoredSteps && ScaledChange(Z, prev_Z) < 1e-13) break;
   }
   // Bounds on sqrt(h' S_j h) for every j >= K, per atom the largest that holds:
