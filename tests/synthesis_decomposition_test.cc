@@ -148,6 +148,37 @@ TEST(DecompositionCombine, LoopsUnrollToTheirLcmAndPrefixesAlign) {
   }
 }
 
+// Loops without a step at rest (the velocity never 0 at a step), of 2 and 3 steps, with a
+// longest common loop of 5 (lcm 6 is not allowed): hovering cannot pad robot 1's loop to 3;
+// re-steering a stretch of it over one more step does, and the combined plan verifies.
+TEST(DecompositionCombine, LoopsWithoutARestAreReSteeredToACommonLength) {
+  const Problem pb = SpecFromText(TwoRobots("{diagonal: [0.01, 0.02]}", "G in1 & G in2", "{diagonal: [0.01, 0.001, 0.01, 0.001]}",
+                                            "  in1: {box: {x1: [0.5, 3]}}\n  in2: {box: {x2: [0.5, 3]}}\n"));
+  const Decomposition d = DetectDecomposition(pb);
+  ASSERT_EQ(d.groups(), 2);
+  const std::vector<Problem> subs{GroupProblem(pb, d, 0), GroupProblem(pb, d, 1)};
+  auto u = [](double a) { return Eigen::VectorXd::Constant(1, a); };
+  // Robot 1: to v = 0.125, then v = -0.125, 0.125, ... (x returns every 2 steps).
+  // Robot 2: to v = -1/12, then a loop of 3 steps (v = 1/6, -1/12, -1/12; x returns).
+  Plan p1, p2;
+  p1.inputs = {u(0.5), u(-1), u(1)};
+  p1.loop_start = 1;
+  p2.inputs = {u(-1.0 / 3), u(1), u(-1), u(0)};
+  p2.loop_start = 1;
+  for (int g = 0; g < 2; ++g) {
+    const VerifyResult v = VerifyPlan(subs[g], g == 0 ? p1 : p2);
+    ASSERT_TRUE(v.valid) << "robot " << g + 1 << ": " << v.message;
+  }
+  std::string why;
+  const std::optional<Plan> c = CombinePlans(pb, d, subs, {p1, p2}, 5, nullptr, &why);
+  ASSERT_TRUE(c) << why;
+  const int loop = c->steps() - *c->loop_start;
+  EXPECT_GE(loop, 3);
+  EXPECT_LE(loop, 5);
+  const VerifyResult v = VerifyPlan(pb, *c);
+  EXPECT_TRUE(v.valid) << v.message;
+}
+
 // The beacon-detour team of three robots (benchmarks/specs/teams, scripts/make_beacon_team_specs.py).
 Problem BeaconTeam3() { return LoadSpec(SourcePath("benchmarks/specs/teams/beacon_team_3_layout0.yaml")); }
 

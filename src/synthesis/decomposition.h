@@ -62,7 +62,9 @@ Problem GroupProblem(const Problem& problem, const Decomposition& d, int g);
 /// common prefix (the longest; shorter ones go on into their loops) and a common loop: the
 /// least common multiple of the loop lengths when at most 4 times the longest (and `max_loop`),
 /// else the longest, the other loops brought to a divisor of it by hovering steps where a
-/// group's mean can stay (each padded group plan re-verified on its sub-problem) or by `retime`.
+/// group's mean can stay, by re-steering a stretch of the loop over more steps (the same two
+/// means joined exactly: a minimum-norm correction of the stretch's inputs resampled) or by
+/// `retime`; each padded group plan is re-verified on its sub-problem.
 /// A group plan without a loop ends in a hover. The combined plan is NOT verified here. nullopt,
 /// with the reason in `why`, when no combination was found.
 /// `retime(g, L)` (may be empty): group g's plan with a loop of exactly L steps, verified on

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "idprtl/steering.h"
 #include "idprtl/trajopt.h"
 #include "idprtl/verify.h"
 #include "synthesis/decomposition.h"
@@ -56,6 +57,57 @@ bool Verifies(const Problem& sub, const Lasso& lasso) {
   plan.inputs = lasso.inputs;
   plan.loop_start = lasso.loop;
   return VerifyPlan(sub, plan).valid;
+}
+
+// A loop of `len` steps brought to `target` > len steps by re-steering one stretch of it: the
+// w steps from loop step s (the mean there) to the mean w steps on are replaced by w + d steps
+// (d = target - len) that join the same two means exactly: a nominal (the stretch's own inputs
+// resampled over w + d steps, or none) plus its minimum-norm correction (MinimumNormSteering,
+// steering.h; the mean dynamics are linear). The rest of the plan is kept; each candidate is
+// verified on the group's sub-problem, the first that verifies is taken. For loops without a
+// step where the mean can stay (a robot that never stops: a beacon detour's loop from the
+// Sparse-RRT), where hovering cannot pad them. Stretches: the whole loop, its halves and
+// quarters, and 32, 16 and 8 steps, at the loop's end, start and middle.
+std::optional<Lasso> ResteerLoop(const Problem& sub, const Lasso& in, int target) {
+  const int len = in.length(), d = target - len, H = static_cast<int>(in.inputs.size()), l = in.loop;
+  if (d <= 0 || len <= 0) return std::nullopt;
+  const LinearSystem& sys = sub.system;
+  std::vector<Eigen::VectorXd> mean{sub.initial.mean};
+  for (int t = 0; t < H; ++t) mean.push_back(sys.A * mean.back() + sys.B * in.inputs[t]);
+  std::vector<int> windows;
+  for (int w : {len, (len + 1) / 2, (len + 3) / 4, 32, 16, 8})
+    if (w >= 1 && w <= len && std::find(windows.begin(), windows.end(), w) == windows.end()) windows.push_back(w);
+  for (int w : windows) {
+    std::vector<int> starts;
+    for (int s : {l + len - w, l, l + (len - w) / 2})
+      if (std::find(starts.begin(), starts.end(), s) == starts.end()) starts.push_back(s);
+    for (int s : starts) {
+      const int T = w + d;
+      for (bool resampled : {true, false}) {
+        std::vector<Eigen::VectorXd> u(T, Eigen::VectorXd::Zero(sys.m()));
+        if (resampled)
+          for (int j = 0; j < T; ++j) u[j] = in.inputs[s + static_cast<int>(static_cast<long long>(j) * w / T)];
+        Eigen::VectorXd x = mean[s];
+        for (int j = 0; j < T; ++j) x = sys.A * x + sys.B * u[j];
+        const std::optional<std::vector<Eigen::VectorXd>> fix =
+            MinimumNormSteering(sys.A, sys.B, Eigen::VectorXd::Zero(sys.n()), mean[s + w] - x, T);
+        if (!fix) continue;
+        bool inside = true;
+        for (int j = 0; j < T && inside; ++j) {
+          u[j] += (*fix)[j];
+          inside = sub.input_bounds.Contains(u[j]);
+        }
+        if (!inside) continue;
+        Lasso out;
+        out.loop = l;
+        out.inputs.assign(in.inputs.begin(), in.inputs.begin() + s);
+        out.inputs.insert(out.inputs.end(), u.begin(), u.end());
+        out.inputs.insert(out.inputs.end(), in.inputs.begin() + s + w, in.inputs.end());
+        if (Verifies(sub, out)) return out;
+      }
+    }
+  }
+  return std::nullopt;
 }
 
 }  // namespace
@@ -152,6 +204,12 @@ std::optional<Plan> CombinePlans(const Problem& pb, const Decomposition& d, cons
             aligned = true;
           }
         }
+        if (!aligned) {
+          if (std::optional<Lasso> resteered = ResteerLoop(subs[g], lassos[g], target)) {
+            lassos[g] = std::move(*resteered);
+            aligned = true;
+          }
+        }
         if (!aligned && retime) {
           std::optional<Plan> retimed = retime(g, target);
           if (retimed && retimed->loop_start) {
@@ -164,7 +222,7 @@ std::optional<Plan> CombinePlans(const Problem& pb, const Decomposition& d, cons
         }
         if (!aligned)
           fail = "group " + std::to_string(g + 1) + "'s loop of " + std::to_string(len) + " steps could not be brought to " +
-                 std::to_string(target) + " (" + std::to_string(rests[g].size()) + " places to hover; retimed: no plan)";
+                 std::to_string(target) + " (" + std::to_string(rests[g].size()) + " places to hover; re-steered and retimed: no plan)";
       }
     }
     if (!fail.empty()) {
