@@ -239,6 +239,43 @@ TEST(DecompositionSolve, PatrolsCombineAndVerify) {
   EXPECT_TRUE(VerifyPlan(pb, *r.plan).valid);
 }
 
+// Groups solved at once (threads 2 and 4: 2 and 4 workers, synthesis/decomposition.h) give
+// the plan of one worker: a group's plan depends on its seed, not on the worker or the order.
+TEST(DecompositionSolve, GroupsSolvedAtOnceGiveThePlanOfOneAtATime) {
+  const Problem pb = LoadSpec(SourcePath("benchmarks/specs/patrol/patrol_5_layout0.yaml"));
+  Synthesizer::Options o;
+  o.seed = 3;
+  o.time_limit = 60;
+  o.threads = 1;
+  const Synthesizer::Result one = Synthesizer(pb, o).Solve();
+  ASSERT_TRUE(one.success()) << one.message;
+  ASSERT_TRUE(one.statistics.decomposed);
+  for (int threads : {2, 4}) {
+    o.threads = threads;
+    const Synthesizer::Result r = Synthesizer(pb, o).Solve();
+    ASSERT_TRUE(r.success()) << threads << ": " << r.message;
+    EXPECT_TRUE(r.statistics.decomposed);
+    EXPECT_EQ(r.plan->loop_start, one.plan->loop_start) << threads;
+    ASSERT_EQ(r.plan->steps(), one.plan->steps()) << threads;
+    for (int t = 0; t < r.plan->steps(); ++t) ASSERT_EQ(r.plan->inputs[t], one.plan->inputs[t]) << threads << " " << t;
+  }
+}
+
+// With workers, a group that proves its part infeasible stops the others, and its proof is
+// the verdict.
+TEST(DecompositionSolve, AProofByOneWorkerStopsTheOthers) {
+  const Problem pb = SpecFromText(TwoRobots("{diagonal: [0.01, 0.02]}", "G F goal1 & G low2 & F goal2",
+                                            "{diagonal: [0.01, 0.001, 0.01, 0.001]}",
+                                            "  low2: {box: {x2: [0, 4]}}\n"));
+  Synthesizer::Options o;
+  o.time_limit = 20;
+  o.threads = 2;
+  const Synthesizer::Result r = Synthesizer(pb, o).Solve();
+  ASSERT_EQ(r.status, Synthesizer::Status::kInfeasible) << r.message;
+  EXPECT_TRUE(r.statistics.decomposed);
+  EXPECT_NE(r.proof_detail.find("group 2"), std::string::npos) << r.proof_detail;
+}
+
 TEST(DecompositionSolve, AGroupWithoutPlansProvesTheWholeInfeasible) {
   // Robot 2 must reach goal2 (x2 in [6, 7]) and stay in low2 (x2 in [0, 4]): its abstraction
   // is empty, a proof for the conjunction (decomposition.h).

@@ -90,9 +90,11 @@ struct DecompositionOutcome {
 };
 
 /// Plans each group with a Synthesizer (options with decompose off, the seed, and a share of
-/// `time_limit` seconds), combines and verifies. Stops at `options.stop`.
+/// `time_limit` seconds), combines and verifies. Stops at `options.stop`. `threads` (>= 1):
+/// min(threads, groups) groups are solved at once, each with threads / that many threads.
+/// `progress` is called from those threads, one call at a time.
 DecompositionOutcome SolveByDecomposition(const Problem& problem, const Decomposition& d,
-                                          const Synthesizer::Options& options, double time_limit,
+                                          const Synthesizer::Options& options, double time_limit, int threads,
                                           const std::function<void(const Synthesizer::Iteration&)>& progress);
 
 }  // namespace idprtl::internal

@@ -2,17 +2,22 @@
 // by groups (synthesis/decomposition.h).
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <exception>
 #include <numeric>
 #include <optional>
+#include <mutex>
 #include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "idprtl/steering.h"
 #include "idprtl/trajopt.h"
 #include "idprtl/verify.h"
+#include "synthesis/deadline_stop.h"
 #include "synthesis/decomposition.h"
 
 namespace idprtl::internal {
@@ -312,7 +317,7 @@ std::optional<Plan> RetimeLoop(const Problem& sub, const AbstractPath& path, con
 }
 
 DecompositionOutcome SolveByDecomposition(const Problem& pb, const Decomposition& d,
-                                          const Synthesizer::Options& options, double time_limit,
+                                          const Synthesizer::Options& options, double time_limit, int threads,
                                           const std::function<void(const Synthesizer::Iteration&)>& progress) {
   const Clock::time_point start = Clock::now();
   DecompositionOutcome out;
@@ -344,64 +349,134 @@ DecompositionOutcome SolveByDecomposition(const Problem& pb, const Decomposition
     const std::vector<std::string>& names = subs[g].system.state_names;
     return "group " + std::to_string(g + 1) + " (" + names.front() + ".." + names.back() + ")";
   };
+  // The groups are solved by `workers` threads at once (each taking the next group in order),
+  // each group's solve with threads / workers threads of its own. A group's plan depends on its
+  // seed (and on where a round ends on the clock), not on which worker solved it or when. The
+  // first group that proves infeasible or ends without a plan stops the others; among several,
+  // the lowest group is reported (a proof before a failure).
+  const int workers = std::clamp(std::min(threads, k), 1, k);
+  const int group_threads = std::max(1, threads / workers);
+  std::atomic<bool> abort{false};
+  DeadlineStop group_stop(options.stop, start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(time_limit)), &abort);
+  std::vector<std::optional<Synthesizer::Result>> results(k);
+  std::vector<char> aborted(k, 0);  // stopped because another group ended the decomposition
+  std::atomic<int> next{0};
+  std::mutex mutex;  // the statistics, the progress callback and `results`
+  const std::function<void(const Synthesizer::Iteration&)> report = [&](const Synthesizer::Iteration& it) {
+    std::lock_guard<std::mutex> lock(mutex);
+    progress(it);
+  };
+  auto loop = [&] {
+    for (;;) {
+      const int g = next.fetch_add(1);
+      if (g >= k || abort.load()) return;
+      const double remaining = time_limit - Since(start);
+      if (remaining < 0.05 || group_stop.flag()->load()) {
+        std::lock_guard<std::mutex> lock(mutex);
+        aborted[g] = abort.load();
+        abort = true;
+        return;
+      }
+      // Each group may take twice its fair share of what is left (a later group gets what an
+      // earlier one did not use): the groups not started yet share the workers. Within it,
+      // attempts with other seeds in rounds of 8, 16, ... seconds: a group's search time is
+      // heavy-tailed in the seed (a robot alone: 1-4 s on most seeds, a minute on some), so a
+      // fresh seed soon beats a long wait on one.
+      const int unstarted = k - g;
+      const double share = remaining * std::min(1.0, static_cast<double>(workers) / unstarted);
+      const double group_budget = std::min(remaining, 2.0 * share);
+      const Clock::time_point group_start = Clock::now();
+      Synthesizer::Result r;
+      for (int attempt = 0;; ++attempt) {
+        const double left = group_budget - Since(group_start);
+        if (attempt > 0 && (left < 0.5 || group_stop.flag()->load())) break;
+        Synthesizer::Options o = options;
+        o.decompose = false;
+        o.threads = group_threads;
+        o.stop = group_stop.flag();
+        o.seed = options.seed + 1000003ULL * static_cast<std::uint64_t>(attempt);
+        // Rounds of 8, 16, 32, ... s (at least 4 s, at most the fair share, for the first): a robot
+        // alone takes 1-4 s on most seeds, so the first round ends on the clock only for a slow
+        // seed, not for a loaded machine (with 4 s rounds the same seed gave another plan under
+        // load about once in five runs).
+        const double round = attempt == 0 ? std::max(4.0, std::min(8.0, share))
+                                          : 8.0 * static_cast<double>(1LL << std::min(attempt, 20));
+        o.time_limit = std::max(0.05, std::min(left, round));
+        Synthesizer sy(subs[g], o);
+        if (progress)
+          sy.set_progress([&, g, attempt, seed = o.seed](const Synthesizer::Iteration& it) {
+            Synthesizer::Iteration copy = it;
+            copy.path = group_name(g) + (attempt ? " (seed " + std::to_string(seed) + ")" : "") + ": " + it.path;
+            report(copy);
+          });
+        r = sy.Solve();
+        {
+          std::lock_guard<std::mutex> lock(mutex);
+          add(r.statistics);
+        }
+        if (r.status != Synthesizer::Status::kUnknown) break;
+      }
+      std::lock_guard<std::mutex> lock(mutex);
+      if (!r.success()) {
+        aborted[g] = abort.load() && r.status == Synthesizer::Status::kUnknown;
+        abort = true;
+      }
+      results[g] = std::move(r);
+    }
+  };
+  std::exception_ptr failure;  // a worker's exception (an internal error), rethrown after the join
+  auto work = [&] {
+    try {
+      loop();
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (!failure) failure = std::current_exception();
+      abort = true;
+    }
+  };
+  {
+    std::vector<std::thread> pool;
+    for (int w = 1; w < workers; ++w) pool.emplace_back(work);
+    work();
+    for (std::thread& t : pool) t.join();
+  }
+  if (failure) std::rethrow_exception(failure);
   std::vector<Plan> plans;
   std::vector<std::optional<AbstractPath>> paths;
+  // A proof first (the lowest group), then the first failure that was not stopped by another's.
   for (int g = 0; g < k; ++g) {
-    const double remaining = time_limit - Since(start);
-    if (remaining < 0.05 || (options.stop && options.stop->load())) {
-      out.note = "decomposition: out of time before " + group_name(g);
-      return out;
+    if (!results[g] || results[g]->status != Synthesizer::Status::kInfeasible) continue;
+    const Synthesizer::Result& r = *results[g];
+    // A proof for the whole (decomposition.h): the group's part is a conjunct.
+    Synthesizer::Result res;
+    res.status = Synthesizer::Status::kInfeasible;
+    res.message = group_name(g) + ": " + r.message;
+    res.proof = r.proof;
+    res.proof_detail = group_name(g) + ": " + r.proof_detail;
+    res.statistics = total;
+    res.statistics.decomposition_groups = k;
+    res.statistics.decomposed = true;
+    out.result = std::move(res);
+    return out;
+  }
+  for (int pass = 0; pass < 2; ++pass)
+    for (int g = 0; g < k; ++g) {
+      if (pass == 0 && aborted[g]) continue;
+      if (!results[g]) {
+        if (pass == 1 || !aborted[g]) {
+          out.note = "decomposition: out of time before " + group_name(g);
+          return out;
+        }
+        continue;
+      }
+      if (!results[g]->success()) {
+        out.note = "decomposition: " + group_name(g) + ": " + results[g]->message;
+        return out;
+      }
     }
-    // Each group may take twice its fair share of what is left (a later group gets what an
-    // earlier one did not use). Within it, attempts with other seeds in rounds of 8, 16, ...
-    // seconds: a group's search time is heavy-tailed in the seed (a robot alone: 1-4 s on most
-    // seeds, a minute on some), so a fresh seed soon beats a long wait on one.
-    const double group_budget = std::min(remaining, 2.0 * remaining / (k - g));
-    const Clock::time_point group_start = Clock::now();
-    Synthesizer::Result r;
-    for (int attempt = 0;; ++attempt) {
-      const double left = group_budget - Since(group_start);
-      if (attempt > 0 && (left < 0.5 || (options.stop && options.stop->load()))) break;
-      Synthesizer::Options o = options;
-      o.decompose = false;
-      o.seed = options.seed + 1000003ULL * static_cast<std::uint64_t>(attempt);
-      // Rounds of 8, 16, 32, ... s (at least 4 s, at most the fair share, for the first): a robot
-      // alone takes 1-4 s on most seeds, so the first round ends on the clock only for a slow
-      // seed, not for a loaded machine (with 4 s rounds the same seed gave another plan under
-      // load about once in five runs).
-      const double round = attempt == 0 ? std::max(4.0, std::min(8.0, remaining / (k - g)))
-                                        : 8.0 * static_cast<double>(1LL << std::min(attempt, 20));
-      o.time_limit = std::max(0.05, std::min(left, round));
-      Synthesizer sy(subs[g], o);
-      if (progress)
-        sy.set_progress([&, g, attempt](const Synthesizer::Iteration& it) {
-          Synthesizer::Iteration copy = it;
-          copy.path = group_name(g) + (attempt ? " (seed " + std::to_string(o.seed) + ")" : "") + ": " + it.path;
-          progress(copy);
-        });
-      r = sy.Solve();
-      add(r.statistics);
-      if (r.status != Synthesizer::Status::kUnknown) break;
-    }
-    if (r.status == Synthesizer::Status::kInfeasible) {
-      // A proof for the whole (decomposition.h): the group's part is a conjunct.
-      Synthesizer::Result res;
-      res.status = Synthesizer::Status::kInfeasible;
-      res.message = group_name(g) + ": " + r.message;
-      res.proof = r.proof;
-      res.proof_detail = group_name(g) + ": " + r.proof_detail;
-      res.statistics = total;
-      res.statistics.decomposition_groups = k;
-      res.statistics.decomposed = true;
-      out.result = std::move(res);
-      return out;
-    }
-    if (!r.success()) {
-      out.note = "decomposition: " + group_name(g) + ": " + r.message;
-      return out;
-    }
-    plans.push_back(*r.plan);
-    paths.push_back(r.path);
+  for (int g = 0; g < k; ++g) {
+    plans.push_back(*results[g]->plan);
+    paths.push_back(results[g]->path);
   }
   std::string why;
   // The longest common loop: every step of it costs the verifier (and the plan file) a joint

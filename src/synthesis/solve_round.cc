@@ -108,17 +108,19 @@ Synthesizer::Result Synthesizer::SolveRound() {
     const internal::Decomposition d = internal::DetectDecomposition(problem_);
     if (d.decomposable()) {
       groups = d.groups();
-      // With threads, the whole problem's proof runs beside the groups' solves: a proof stops
-      // them (the deadline's flag watches proof_raised_), and the joint solve below reports it.
-      // (A group alone can take far longer to prove what the whole proves in 0.4 s:
-      // tests/data/specs/scale/unmeasured_hides_growing.yaml, 50 s by groups.)
-      if (threads_ >= 2) {
+      // With threads and coupling conjuncts, the whole problem's proof runs on a thread of its
+      // own beside the groups' solves: a proof stops them (the deadline's flag watches
+      // proof_raised_), and the joint solve below reports it. The coupling can make the whole
+      // infeasible where every group has a plan. Without coupling, a group's proof is the
+      // proof (decomposition.h), and every thread solves groups.
+      const bool whole_proof = threads_ >= 2 && d.coupling() > 0;
+      if (whole_proof) {
         EmptinessOptions eo;
         eo.time_budget_seconds = std::max(0.05, time_limit);
         proof_thread_ = std::make_unique<internal::ProofThread>(problem_, eo, &proof_raised_);
       }
-      internal::DecompositionOutcome o =
-          internal::SolveByDecomposition(problem_, d, options_, kDecompositionShare * time_limit, progress_);
+      internal::DecompositionOutcome o = internal::SolveByDecomposition(
+          problem_, d, options_, kDecompositionShare * time_limit, whole_proof ? threads_ - 1 : threads_, progress_);
       if (o.result && !proof_raised_) {
         if (proof_thread_) {
           result.statistics.proof_thread_seconds = proof_thread_->seconds();
