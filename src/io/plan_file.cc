@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -45,26 +46,49 @@ std::vector<Belief> SimulatePlan(const BeliefDynamics& dynamics, const Belief& i
 
 namespace {
 
-// Writes JSON by hand for the numeric arrays, so every double is printed with %.17g.
+// Writes JSON by hand for the numeric arrays, so every double is printed as %.17g prints it:
+// std::to_chars with precision 17 in the general format is specified "as if by printf" with
+// %.17g in the C locale, the same characters, several times faster (a 128-state team's 54 MB
+// plan file took about 2 s with snprintf).
 class Writer {
  public:
   std::string Number(double v) {
-    if (!std::isfinite(v)) return "null";
-    char buf[40];
-    std::snprintf(buf, sizeof buf, "%.17g", v);
-    std::string s = buf;
-    // Keep integers recognizable as numbers in any reader ("1" is fine JSON already).
+    std::string s;
+    Append(&s, v);
     return s;
   }
   std::string Vec(const Eigen::VectorXd& v) {
-    std::string s = "[";
-    for (Eigen::Index i = 0; i < v.size(); ++i) s += (i ? ", " : "") + Number(v(i));
-    return s + "]";
+    std::string s;
+    AppendVec(&s, v.data(), v.size(), 1);
+    return s;
   }
   std::string Mat(const Eigen::MatrixXd& m) {
     std::string s = "[";
-    for (Eigen::Index i = 0; i < m.rows(); ++i) s += (i ? ", " : "") + Vec(m.row(i).transpose());
+    s.reserve(static_cast<size_t>(m.size()) * 24 + 4 * static_cast<size_t>(m.rows()) + 2);
+    for (Eigen::Index i = 0; i < m.rows(); ++i) {
+      if (i) s += ", ";
+      AppendVec(&s, m.data() + i, m.cols(), m.rows());  // column-major: row i's stride is rows()
+    }
     return s + "]";
+  }
+
+ private:
+  static void Append(std::string* s, double v) {
+    if (!std::isfinite(v)) {
+      *s += "null";
+      return;
+    }
+    char buf[40];
+    const std::to_chars_result r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, 17);
+    s->append(buf, r.ptr);
+  }
+  static void AppendVec(std::string* s, const double* data, Eigen::Index size, Eigen::Index stride) {
+    *s += "[";
+    for (Eigen::Index i = 0; i < size; ++i) {
+      if (i) *s += ", ";
+      Append(s, data[i * stride]);
+    }
+    *s += "]";
   }
 };
 
