@@ -7,6 +7,8 @@
 #include <vector>
 
 #include "idprtl/spec.h"
+#include "idprtl/steering.h"
+#include "idprtl/trajopt.h"
 #include "idprtl/synthesis.h"
 #include "idprtl/verify.h"
 #include "synthesis/decomposition.h"
@@ -290,6 +292,46 @@ TEST(DecompositionSolve, AGroupWithoutPlansProvesTheWholeInfeasible) {
   EXPECT_TRUE(r.statistics.decomposed);
   EXPECT_EQ(r.proof, "abstraction-empty");
   EXPECT_NE(r.proof_detail.find("group 2"), std::string::npos) << r.proof_detail;
+}
+
+// Coupling repair: robot 1 reaches goal1 by step 20 and robot 2 (starting 1 ahead) goal2 by
+// step 40, each plan verified alone; combined, robot 1 catches up with robot 2 (x2 - x1 < 0.5
+// with its chance back-off), which `G behind` forbids. The repair keeps what held and requires
+// `behind` where it failed: robot 2 goes ahead in time, and the plan verifies.
+TEST(DecompositionCombine, ACouplingViolationIsRepairedOnTheCombinedTiming) {
+  std::string text = TwoRobots("{diagonal: [0.01, 0.02]}", "F G goal1 & F G goal2 & G behind",
+                               "{diagonal: [0.01, 0.001, 0.01, 0.001]}", "  behind: {h: [1, 0, -1, 0], a: -0.5}\n");
+  text.replace(text.find("mean: [1, 0, 1, 0]"), 18, "mean: [1, 0, 2, 0]");
+  const Problem pb = SpecFromText(text);
+  const Decomposition d = DetectDecomposition(pb);
+  ASSERT_EQ(d.groups(), 2);
+  ASSERT_EQ(d.coupling(), 1);
+  const std::vector<Problem> subs{GroupProblem(pb, d, 0), GroupProblem(pb, d, 1)};
+  auto plan_to = [](const Problem& sub, double to, int steps) {
+    Eigen::Vector2d target(to, 0.0);
+    const auto u = MinimumNormSteering(sub.system.A, sub.system.B, sub.initial.mean, target, steps);
+    Plan p;
+    p.inputs = *u;
+    p.inputs.push_back(Eigen::VectorXd::Zero(1));  // hover there
+    p.loop_start = steps;
+    return p;
+  };
+  const Plan p1 = plan_to(subs[0], 4.5, 20), p2 = plan_to(subs[1], 6.5, 40);
+  ASSERT_TRUE(VerifyPlan(subs[0], p1).valid) << VerifyPlan(subs[0], p1).message;
+  ASSERT_TRUE(VerifyPlan(subs[1], p2).valid) << VerifyPlan(subs[1], p2).message;
+  std::string why;
+  const std::optional<Plan> combined = CombinePlans(pb, d, subs, {p1, p2}, 100, nullptr, &why);
+  ASSERT_TRUE(combined) << why;
+  const VerifyResult before = VerifyPlan(pb, *combined);
+  ASSERT_FALSE(before.valid);
+  EXPECT_NE(before.message.find("behind"), std::string::npos) << before.message;
+  ConvexStage::Options co;
+  const std::optional<Plan> repaired = internal::RepairCoupling(pb, d, *combined, co, nullptr, &why);
+  ASSERT_TRUE(repaired) << why;
+  EXPECT_EQ(repaired->steps(), combined->steps());
+  EXPECT_EQ(repaired->loop_start, combined->loop_start);
+  const VerifyResult after = VerifyPlan(pb, *repaired);
+  EXPECT_TRUE(after.valid) << after.message;
 }
 
 TEST(DecompositionSolve, CouplingViolationsFallBackToTheJointSolve) {

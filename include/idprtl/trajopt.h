@@ -172,7 +172,7 @@ class ConvexStage {
   /// j whose prefix of cells 0..j is already infeasible without the disjunctive constraints
   /// is `failed_cell` (K with only_loop_failed when only the loop closure makes it so).
   Result SolveWithDurations(const AbstractPath& path, const std::vector<int>& durations,
-                            const Options& options);
+                            const Options& options, const std::atomic<bool>* stop = nullptr);
 
   /// The whole-horizon MILP (docs/time_bounds.md, "Exact timing"): a plan of `steps` inputs
   /// (>= 1) with loop start `loop` (0 <= l < steps; nullopt: a plan without loop) on which the

@@ -20,6 +20,7 @@
 // group plan that satisfies the group's part; no group plan means no joint plan. This holds
 // with coupling subformulas too (they are further conjuncts).
 
+#include <atomic>
 #include <chrono>
 #include <functional>
 #include <optional>
@@ -30,6 +31,7 @@
 #include "idprtl/plan.h"
 #include "idprtl/problem.h"
 #include "idprtl/synthesis.h"
+#include "idprtl/trajopt.h"
 
 namespace idprtl::internal {
 
@@ -80,6 +82,16 @@ std::optional<Plan> CombinePlans(const Problem& problem, const Decomposition& d,
 /// or all given to its longest cell. nullopt if neither LP gives a verified plan.
 std::optional<Plan> RetimeLoop(const Problem& sub, const AbstractPath& path, const Plan& plan, int loop_length,
                                double time_budget);
+
+/// Coupling repair, where the combined plan violates coupling conjuncts under G (robots kept
+/// apart): the convex stage of the whole problem (ConvexStage::SolveWithDurations, at `co`) on
+/// the combined plan's own timing, over the runs of what holds at its beliefs: at each
+/// position, every state subformula that holds there by the term it holds best (every child of
+/// an And, the Or child of the larger robustness), and every piece of a coupling conjunct (its
+/// Ands split) by that term where it holds, as the piece itself (a disjunction for the convex
+/// stage's disjunct choice or MILP) where it fails. A verified plan, or nullopt with `why`.
+std::optional<Plan> RepairCoupling(const Problem& problem, const Decomposition& d, const Plan& combined,
+                                   const ConvexStage::Options& co, const std::atomic<bool>* stop, std::string* why);
 
 /// What SolveByDecomposition returns: a result to report (a verified combined plan, or
 /// `infeasible` proved by a group), or nullopt with the reason (`note`) to fall back.

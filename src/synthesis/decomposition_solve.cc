@@ -2,10 +2,12 @@
 // by groups (synthesis/decomposition.h).
 
 #include <algorithm>
+#include <cmath>
 #include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <exception>
+#include <functional>
 #include <numeric>
 #include <optional>
 #include <mutex>
@@ -14,6 +16,7 @@
 #include <thread>
 #include <vector>
 
+#include "idprtl/belief.h"
 #include "idprtl/steering.h"
 #include "idprtl/trajopt.h"
 #include "idprtl/verify.h"
@@ -116,6 +119,90 @@ std::optional<Lasso> ResteerLoop(const Problem& sub, const Lasso& in, int target
 }
 
 }  // namespace
+
+// Coupling repair (docs/decomposition.md): the combined plan's own timing and cells, with the
+// coupling conjuncts under G required everywhere, handed to the convex stage of the whole
+// problem (its disjunctions, the pairs of a separation, as its disjunct choice or MILP). The
+// cells are the runs of the state subformulas that hold at the combined plan's beliefs, each
+// required where it holds (in NNF a state subformula occurs only positively, so holding it
+// more often keeps every conjunct of the groups satisfied), plus the coupling ones at every
+// position; the durations are the runs' lengths. A verified plan, or nullopt with the reason.
+std::optional<Plan> RepairCoupling(const Problem& pb, const Decomposition& d, const Plan& combined,
+                                   const ConvexStage::Options& co, const std::atomic<bool>* stop, std::string* why) {
+  const Formula& f = pb.formula;
+  std::vector<int> coupling;
+  for (const Conjunct& c : d.conjuncts)
+    if (c.group < 0 && c.under_g && f.IsPropositional(c.node)) coupling.push_back(c.node);
+  if (coupling.empty() || !combined.loop_start) {
+    *why = "no coupling conjunct under G";
+    return std::nullopt;
+  }
+  const std::vector<int> states = f.StateSubformulas();
+  const int H = combined.steps(), l = *combined.loop_start;
+  const std::vector<Belief> beliefs = combined.beliefs.size() == static_cast<size_t>(H) + 1
+                                          ? combined.beliefs
+                                          : SimulatePlan(pb, combined.inputs);
+  // The term of a propositional node that the belief satisfies best: every child of an And,
+  // the child of an Or with the larger robustness (the least literal margin of its term).
+  std::function<double(int, const Belief&)> robustness = [&](int node, const Belief& b) -> double {
+    const FormulaNode& n = f.node(node);
+    switch (n.kind) {
+      case NodeKind::kTrue: return INFINITY;
+      case NodeKind::kFalse: return -INFINITY;
+      case NodeKind::kLiteral: return LiteralMargin(pb.atoms[n.literal.atom], n.literal.negated, b.mean, b.covariance);
+      case NodeKind::kAnd: return std::min(robustness(n.left, b), robustness(n.right, b));
+      case NodeKind::kOr: return std::max(robustness(n.left, b), robustness(n.right, b));
+      default: return -INFINITY;
+    }
+  };
+  std::function<void(int, const Belief&, std::vector<int>*)> term = [&](int node, const Belief& b, std::vector<int>* out) {
+    const FormulaNode& n = f.node(node);
+    if (n.kind == NodeKind::kLiteral) out->push_back(node);
+    if (n.kind == NodeKind::kAnd) {
+      term(n.left, b, out);
+      term(n.right, b, out);
+    }
+    if (n.kind == NodeKind::kOr) term(robustness(n.left, b) >= robustness(n.right, b) ? n.left : n.right, b, out);
+  };
+  // The coupling conjuncts split at their Ands (G (p & q) = G p & G q): one piece per pair.
+  std::vector<int> pieces, stack = coupling;
+  while (!stack.empty()) {
+    const int node = stack.back();
+    stack.pop_back();
+    if (f.node(node).kind == NodeKind::kAnd) {
+      stack.push_back(f.node(node).right);
+      stack.push_back(f.node(node).left);
+    } else {
+      pieces.push_back(node);
+    }
+  }
+  AbstractPath path;
+  std::vector<int> durations;
+  for (int t = 0; t < H; ++t) {
+    std::vector<int> req;
+    for (int node : pieces) {
+      if (robustness(node, beliefs[t]) > 0) term(node, beliefs[t], &req);
+      else req.push_back(node);  // violated here: its disjunction stays for the convex stage
+    }
+    for (int node : states)
+      if (HoldsAtBelief(pb, node, beliefs[t])) term(node, beliefs[t], &req);
+    std::sort(req.begin(), req.end());
+    req.erase(std::unique(req.begin(), req.end()), req.end());
+    if (t == l) path.loop = path.size();
+    if (t == 0 || t == l || req != path.required.back()) {
+      path.labels.push_back(req);
+      path.required.push_back(std::move(req));
+      durations.push_back(0);
+    }
+    ++durations.back();
+  }
+  path.bound = path.size();
+  ConvexStage stage(pb);
+  const ConvexStage::Result r = stage.SolveWithDurations(path, durations, co, stop);
+  if (r.success() && r.plan && r.verification && r.verification->valid) return r.plan;
+  *why = std::to_string(path.size()) + " cells over " + std::to_string(H) + " steps: " + ToString(r.status) + ": " + r.message;
+  return std::nullopt;
+}
 
 std::optional<Plan> CombinePlans(const Problem& pb, const Decomposition& d, const std::vector<Problem>& subs,
                                  const std::vector<Plan>& plans, int max_loop, const Retimer& retime,
@@ -493,9 +580,27 @@ DecompositionOutcome SolveByDecomposition(const Problem& pb, const Decomposition
     out.note = "decomposition: " + why;
     return out;
   }
-  const VerifyResult v = VerifyPlan(pb, *plan);
+  VerifyResult v = VerifyPlan(pb, *plan);
+  std::string repair;
+  if (!v.valid && d.coupling() > 0 && !group_stop.flag()->load()) {
+    const Clock::time_point t0 = Clock::now();
+    ConvexStage::Options co;
+    co.disjunctions = options.disjunctions;
+    co.milp_solver = options.milp_solver;
+    co.time_budget = std::max(0.05, time_limit - Since(start));
+    co.milp_time_limit = std::max(1.0, 0.25 * co.time_budget);
+    std::string why_not;
+    std::optional<Plan> repaired = RepairCoupling(pb, d, *plan, co, group_stop.flag(), &why_not);
+    total.convex_seconds += Since(t0);
+    if (repaired) {
+      plan = std::move(repaired);
+      v = VerifyPlan(pb, *plan);
+    } else {
+      repair = "; coupling repair: " + why_not;
+    }
+  }
   if (!v.valid) {
-    out.note = "decomposition: the combined plan does not verify (" + v.message + ")";
+    out.note = "decomposition: the combined plan does not verify (" + v.message + ")" + repair;
     return out;
   }
   Synthesizer::Result res;

@@ -48,9 +48,9 @@ ConvexStage::ConvexStage(const Problem& problem) : impl_(std::make_unique<Impl>(
 ConvexStage::~ConvexStage() = default;
 
 ConvexStage::Result ConvexStage::SolveWithDurations(const AbstractPath& path, const std::vector<int>& durations,
-                                                    const Options& options) {
+                                                    const Options& options, const std::atomic<bool>* stop) {
   Impl& im = *impl_;
-  im.Prepare(path, options, nullptr);
+  im.Prepare(path, options, stop);
   if (static_cast<int>(durations.size()) != path.size())
     throw std::invalid_argument("durations: one entry per cell needed");
   for (int d : durations)

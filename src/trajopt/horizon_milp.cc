@@ -38,9 +38,13 @@ ConvexStage::Result ConvexStage::SolveHorizon(int steps, std::optional<int> loop
     const StateBounds& sb = im.problem.state_bounds;
     im.dynamics_slack.resize(im.n);
     for (int i = 0; i < im.n; ++i) {
-      if (!std::isfinite(sb.lower(i)) || !std::isfinite(sb.upper(i)))
-        return Result{Status::kFailed, "state " + std::to_string(i) + " has no finite bounds: no room for the "
-                                       "verifier's loop-closure tolerance, no proof"};
+      if (!std::isfinite(sb.lower(i)) || !std::isfinite(sb.upper(i))) {
+        Result unbounded;
+        unbounded.status = Status::kFailed;
+        unbounded.message = "state " + std::to_string(i) +
+                            " has no finite bounds: no room for the verifier's loop-closure tolerance, no proof";
+        return unbounded;
+      }
       const double scale = std::max({std::abs(sb.lower(i)), std::abs(sb.upper(i)), sb.upper(i) - sb.lower(i)});
       im.dynamics_slack(i) = 2.0 * VerifyOptions{}.loop_tolerance * scale;
     }
