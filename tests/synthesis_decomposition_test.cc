@@ -263,35 +263,24 @@ TEST(DecompositionSolve, GroupsSolvedAtOnceGiveThePlanOfOneAtATime) {
   }
 }
 
-// With workers, a group that proves its part infeasible stops the others, and its proof is
-// the verdict.
-TEST(DecompositionSolve, AProofByOneWorkerStopsTheOthers) {
-  const Problem pb = SpecFromText(TwoRobots("{diagonal: [0.01, 0.02]}", "G F goal1 & G low2 & F goal2",
-                                            "{diagonal: [0.01, 0.001, 0.01, 0.001]}",
-                                            "  low2: {box: {x2: [0, 4]}}\n"));
-  Synthesizer::Options o;
-  o.time_limit = 20;
-  o.threads = 2;
-  const Synthesizer::Result r = Synthesizer(pb, o).Solve();
-  ASSERT_EQ(r.status, Synthesizer::Status::kInfeasible) << r.message;
-  EXPECT_TRUE(r.statistics.decomposed);
-  EXPECT_NE(r.proof_detail.find("group 2"), std::string::npos) << r.proof_detail;
-}
-
 TEST(DecompositionSolve, AGroupWithoutPlansProvesTheWholeInfeasible) {
   // Robot 2 must reach goal2 (x2 in [6, 7]) and stay in low2 (x2 in [0, 4]): its abstraction
-  // is empty, a proof for the conjunction (decomposition.h).
-  const Problem pb = SpecFromText(TwoRobots("{diagonal: [0.01, 0.02]}", "F goal1 & G low2 & F goal2",
-                                            "{diagonal: [0.01, 0.001, 0.01, 0.001]}",
-                                            "  low2: {box: {x2: [0, 4]}}\n"));
-  Synthesizer::Options o;
-  o.time_limit = 20;
-  o.threads = 1;
-  const Synthesizer::Result r = Synthesizer(pb, o).Solve();
-  ASSERT_EQ(r.status, Synthesizer::Status::kInfeasible) << r.message;
-  EXPECT_TRUE(r.statistics.decomposed);
-  EXPECT_EQ(r.proof, "abstraction-empty");
-  EXPECT_NE(r.proof_detail.find("group 2"), std::string::npos) << r.proof_detail;
+  // is empty, a proof for the conjunction (decomposition.h). With two threads the two groups
+  // are solved at once, and the proof of one stops the other (G F goal1 never ends by itself).
+  for (const char* formula : {"F goal1 & G low2 & F goal2", "G F goal1 & G low2 & F goal2"})
+    for (int threads : {1, 2}) {
+      const Problem pb = SpecFromText(TwoRobots("{diagonal: [0.01, 0.02]}", formula,
+                                                "{diagonal: [0.01, 0.001, 0.01, 0.001]}",
+                                                "  low2: {box: {x2: [0, 4]}}\n"));
+      Synthesizer::Options o;
+      o.time_limit = 20;
+      o.threads = threads;
+      const Synthesizer::Result r = Synthesizer(pb, o).Solve();
+      ASSERT_EQ(r.status, Synthesizer::Status::kInfeasible) << formula << ", " << threads << ": " << r.message;
+      EXPECT_TRUE(r.statistics.decomposed);
+      EXPECT_EQ(r.proof, "abstraction-empty");
+      EXPECT_NE(r.proof_detail.find("group 2"), std::string::npos) << r.proof_detail;
+    }
 }
 
 // Coupling repair: robot 1 reaches goal1 by step 20 and robot 2 (starting 1 ahead) goal2 by
