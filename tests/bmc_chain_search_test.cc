@@ -4,6 +4,8 @@
 // lassos, and formulas it must not claim a path for.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <atomic>
 #include <optional>
 #include <string>
 #include <vector>
@@ -284,6 +286,26 @@ TEST(ChainSearch, GivesUpWithinItsLpBudgetOnAPatrol) {
   const long long budget = std::max<long long>(limits.chain_min_lps, limits.chain_lps_per_square * n * n);
   EXPECT_LE(s.lps, budget + 1) << s.outcome;
   EXPECT_FALSE(s.path);
+}
+
+// An 8-robot patrol with 28 separated pairs (each pair a disjunction of 4 half-spaces): the
+// cells' branch and bound settles most of its programs without an LP, so its LP budget did not
+// end it: it ran for about 100 s (the solve's time limit of 20 s overrun to 116 s). Now every
+// program counts (programs_per_lp per LP of the budget), and a raised stop flag ends it.
+TEST(ChainSearch, ProgramsWithoutAnLpCountAndTheStopFlagEndsIt) {
+  const Problem p = LoadSpec(testing::SourcePath("benchmarks/specs/patrol_sep/untuned/patrol_sep0.6_8_layout5.yaml"));
+  internal::ExplicitPathLimits limits;
+  const long long n = static_cast<long long>(internal::NonConstantNodes(p.formula, p.formula.StateSubformulas()).size());
+  const long long lps = std::min<long long>(limits.chain_max_lps,
+                                            std::max<long long>(limits.chain_min_lps, limits.chain_lps_per_square * n * n));
+  const internal::ExplicitPathSearch s = Chain(p, 100000, limits);
+  EXPECT_LE(s.programs, limits.programs_per_lp * lps + 1) << s.outcome;
+  EXPECT_LE(s.lps, lps + 1) << s.outcome;
+  std::atomic<bool> stop{true};
+  limits.stop = &stop;
+  const internal::ExplicitPathSearch stopped = Chain(p, 100000, limits);
+  EXPECT_FALSE(stopped.path);
+  EXPECT_LE(stopped.programs, 1024) << stopped.outcome;
 }
 
 }  // namespace

@@ -164,9 +164,12 @@ struct DiscretePlanner::Impl {
   // The explicit search's path as a Result, or nullopt.
   std::optional<Result> ExplicitFirst() {
     const auto t0 = Clock::now();
-    const internal::ExplicitPathSearch search = internal::FindExplicitFirstPath(
-        problem, subformulas, initial_bits, options.max_bound, internal::ExplicitPathLimits());
-    explicit_outcome = search.outcome + " after " + std::to_string(search.lps) + " LPs";
+    internal::ExplicitPathLimits limits;
+    limits.stop = options.stop;
+    const internal::ExplicitPathSearch search =
+        internal::FindExplicitFirstPath(problem, subformulas, initial_bits, options.max_bound, limits);
+    explicit_outcome = search.outcome + " after " + std::to_string(search.lps) + " LPs (" +
+                       std::to_string(search.programs) + " programs)";
     if (!search.path) return std::nullopt;
     const Formula& formula = problem.formula;
     Lasso<std::vector<int>> canonical = Canonical(search.path->labels, search.path->loop);

@@ -369,6 +369,10 @@ class CellGeometry {
   // A point of the program's feasible set with every strict row holding by kMargin, or nullopt.
   // Interval arithmetic and the box's centre settle most programs here without an LP.
   std::optional<Eigen::VectorXd> SolveProgram(const Program& p) {
+    if (++out_->programs > static_cast<long long>(limits_.programs_per_lp) * max_lps_)
+      throw LimitReached{"more than " + std::to_string(static_cast<long long>(limits_.programs_per_lp) * max_lps_) +
+                         " programs of the cells' branch and bound"};
+    if ((out_->programs & 1023) == 0 && limits_.stop && limits_.stop->load()) throw LimitReached{"stopped"};
     Eigen::VectorXd lo, hi;
     Box(p, &lo, &hi);
     if (IntervalInfeasible(p, lo, hi)) return std::nullopt;

@@ -22,6 +22,7 @@
 // and every limit below ends the search. Then, and after the first Block(), DiscretePlanner
 // uses Z3 as before. Everything is counted, nothing timed, so the answer is deterministic.
 
+#include <atomic>
 #include <optional>
 #include <string>
 #include <vector>
@@ -53,6 +54,14 @@ struct ExplicitPathLimits {
   int chain_min_lps = 400;
   int chain_lps_per_square = 2;
   int chain_max_cycle_nodes = 20000;  // loop cells tried; beyond, longer loops are not tried
+  // Programs of the cells' branch and bound (CellGeometry::SolveProgram) per LP allowed: most
+  // are settled by interval arithmetic or the box's centre without an LP, and were not counted,
+  // so a branch and bound over many disjunctions (28 separated pairs of 8 robots, 4 terms each)
+  // ran for minutes within its LP limit. The chains take 19-24 per LP (visit 128 boxes,
+  // shuffled or with obstacles: 235k and 300k programs).
+  int programs_per_lp = 64;
+  // Raised from outside (the solve's time limit or Ctrl-C): the search ends without a path.
+  const std::atomic<bool>* stop = nullptr;
 };
 
 struct ExplicitPath {
@@ -67,6 +76,7 @@ struct ExplicitPathSearch {
   std::optional<ExplicitPath> path;
   std::string outcome;  // "path", or why none was returned (a limit, or none up to a bound)
   int lps = 0, states = 0, cycle_nodes = 0, evaluations = 0;
+  long long programs = 0;     // programs of the cells' branch and bound (most without an LP)
   int rechecked_points = 0;  // LP solutions re-checked before use
   int rejected_points = 0;   // of these, outside the program by our (exact) reading
 };
