@@ -349,5 +349,79 @@ TEST(DecompositionSolve, CouplingViolationsFallBackToTheJointSolve) {
   EXPECT_NE(f.message.find("decomposition: the combined plan does not verify"), std::string::npos) << f.message;
 }
 
+// With threads, coupled robots race the joint solve (synthesis/solve_race.cc): the report is
+// the first decisive answer of the two, and each side gives the plan it gives alone (the
+// groups: the sequential decomposition's; the joint solve: the solve without decomposition
+// at the joint solve's thread count, one of two).
+TEST(DecompositionSolve, CoupledRobotsRaceTheJointSolveAndReportOneOfTheirPlans) {
+  const Problem pb = SpecFromText(TwoRobots("{diagonal: [0.01, 0.02]}", "F G goal1 & F G goal2 & G apart"));
+  Synthesizer::Options o;
+  o.seed = 4;
+  o.time_limit = 30;
+  o.threads = 1;
+  const Synthesizer::Result by_groups = Synthesizer(pb, o).Solve();
+  ASSERT_TRUE(by_groups.success()) << by_groups.message;
+  ASSERT_TRUE(by_groups.statistics.decomposed);
+  o.decompose = false;
+  const Synthesizer::Result jointly = Synthesizer(pb, o).Solve();
+  ASSERT_TRUE(jointly.success()) << jointly.message;
+  o.decompose = true;
+  o.threads = 2;
+  for (int run = 0; run < 3; ++run) {
+    std::vector<std::string> lines;
+    Synthesizer sy(pb, o);
+    sy.set_progress([&](const Synthesizer::Iteration& it) { lines.push_back(it.path); });
+    const Synthesizer::Result r = sy.Solve();
+    ASSERT_TRUE(r.success()) << r.message;
+    EXPECT_EQ(r.statistics.decomposition_groups, 2);
+    const Plan& want = r.statistics.decomposed ? *by_groups.plan : *jointly.plan;
+    EXPECT_EQ(r.plan->loop_start, want.loop_start) << r.statistics.decomposed;
+    ASSERT_EQ(r.plan->steps(), want.steps()) << r.statistics.decomposed;
+    for (int t = 0; t < r.plan->steps(); ++t) ASSERT_EQ(r.plan->inputs[t], want.inputs[t]) << t;
+    // The winner's lines are there: the groups', or the joint solve's (named so).
+    bool joint_line = false, group_line = false;
+    for (const std::string& line : lines) {
+      joint_line = joint_line || line.rfind("joint solve: ", 0) == 0;
+      group_line = group_line || line.rfind("group ", 0) == 0;
+    }
+    EXPECT_TRUE(r.statistics.decomposed ? group_line : joint_line) << r.statistics.decomposed;
+  }
+}
+
+// A decomposition without an answer leaves the joint solve to go on alone; an infeasible
+// coupling is proved by the joint solve's own check (in the race there is no proof thread
+// beside the groups).
+TEST(DecompositionSolve, TheRaceGoesOnJointlyAndProvesACouplingInfeasible) {
+  const Problem near = SpecFromText(TwoRobots("{diagonal: [0.01, 0.02]}", "F G goal1 & F G goal2 & F G near",
+                                              "{diagonal: [0.01, 0.001, 0.01, 0.001]}",
+                                              "  near: {h: [-1, 0, 1, 0], a: 0.5}\n"));
+  Synthesizer::Options o;
+  o.seed = 1;
+  o.time_limit = 3;
+  o.threads = 2;
+  std::vector<std::string> lines;
+  Synthesizer sy(near, o);
+  sy.set_progress([&](const Synthesizer::Iteration& it) { lines.push_back(it.path + " | " + it.outcome); });
+  const Synthesizer::Result f = sy.Solve();
+  // Both robots in their goals are at least 1 apart: the joint solve's check proves it.
+  EXPECT_EQ(f.status, Synthesizer::Status::kInfeasible) << f.message;
+  EXPECT_EQ(f.statistics.decomposition_groups, 2);
+  EXPECT_FALSE(f.statistics.decomposed);
+  EXPECT_NE(f.message.find("decomposition: the combined plan does not verify"), std::string::npos) << f.message;
+  bool goes_on = false;
+  for (const std::string& line : lines) goes_on = goes_on || line.find("the joint solve goes on") != std::string::npos;
+  EXPECT_TRUE(goes_on);
+
+  // Robot 2 at least 8 ahead of robot 1 everywhere: false at the start (both at 1).
+  const Problem far = SpecFromText(TwoRobots("{diagonal: [0.01, 0.02]}", "F goal1 & F goal2 & G far",
+                                             "{diagonal: [0.01, 0.001, 0.01, 0.001]}",
+                                             "  far: {h: [1, 0, -1, 0], a: -8}\n"));
+  o.time_limit = 20;
+  const Synthesizer::Result p = Synthesizer(far, o).Solve();
+  ASSERT_EQ(p.status, Synthesizer::Status::kInfeasible) << p.message;
+  EXPECT_FALSE(p.statistics.decomposed);
+  EXPECT_EQ(p.statistics.decomposition_groups, 2);
+}
+
 }  // namespace
 }  // namespace idprtl

@@ -20,6 +20,7 @@ namespace idprtl {
 
 namespace internal {
 class ProofThread;
+struct Decomposition;
 }
 
 class Synthesizer {
@@ -249,6 +250,10 @@ class Synthesizer {
   Result SolveRound();  // one CEGIS solve of problem_ (Solve without the statistical check)
   Result SolveInto(Result* result);  // SolveRound's body; `result` keeps the statistics when interrupted
   bool ProveDeadlineMissed(Result* result);  // timed formulas: deadline_proof.h, before SolveInto
+  /// Coupled robots with threads >= 2 (synthesis/solve_race.cc): the decomposition and the
+  /// joint solve at once, the first decisive answer reported; `note` the decomposition's reason
+  /// when it had none.
+  Result SolveRace(const internal::Decomposition& d, std::string* note);
 
   // Time bounds (spec v1.2): the layers work on `problem_`, the untimed formula the timed
   // one implies (UntimedProblem); a plan is accepted only if VerifyPlan on `given_`, the

@@ -105,8 +105,12 @@ struct DecompositionOutcome {
 /// `time_limit` seconds), combines and verifies. Stops at `options.stop`. `threads` (>= 1):
 /// min(threads, groups) groups are solved at once, each with threads / that many threads.
 /// `progress` is called from those threads, one call at a time.
+/// `joint_beside`: the joint solve runs at the same time (synthesis/solve_race.cc), so the
+/// coupling repair may take all the time left (alone it takes at most 30 % of the solve's
+/// limit, 0.375 of `time_limit`, and leaves the rest to the joint solve that follows).
 DecompositionOutcome SolveByDecomposition(const Problem& problem, const Decomposition& d,
                                           const Synthesizer::Options& options, double time_limit, int threads,
-                                          const std::function<void(const Synthesizer::Iteration&)>& progress);
+                                          const std::function<void(const Synthesizer::Iteration&)>& progress,
+                                          bool joint_beside = false);
 
 }  // namespace idprtl::internal

@@ -405,7 +405,8 @@ std::optional<Plan> RetimeLoop(const Problem& sub, const AbstractPath& path, con
 
 DecompositionOutcome SolveByDecomposition(const Problem& pb, const Decomposition& d,
                                           const Synthesizer::Options& options, double time_limit, int threads,
-                                          const std::function<void(const Synthesizer::Iteration&)>& progress) {
+                                          const std::function<void(const Synthesizer::Iteration&)>& progress,
+                                          bool joint_beside) {
   const Clock::time_point start = Clock::now();
   DecompositionOutcome out;
   out.groups = d.groups();
@@ -587,10 +588,12 @@ DecompositionOutcome SolveByDecomposition(const Problem& pb, const Decomposition
     ConvexStage::Options co;
     co.disjunctions = options.disjunctions;
     co.milp_solver = options.milp_solver;
-    // At most 30 % of the solve's limit (`time_limit` is 80 % of it): where the repair does not
-    // succeed the joint solve needs the rest (12 robots: the repair of 724 cells over 755 steps
-    // took the whole share, and the joint solve, 12.5 s alone, then ended at 53 s).
-    co.time_budget = std::max(0.05, std::min(time_limit - Since(start), 0.375 * time_limit));
+    // Alone, at most 30 % of the solve's limit (`time_limit` is 80 % of it): where the repair
+    // does not succeed the joint solve needs the rest (12 robots: the repair of 724 cells over
+    // 755 steps took the whole share, and the joint solve, 12.5 s alone, then ended at 53 s).
+    // With the joint solve beside it, all the time left.
+    const double left = time_limit - Since(start);
+    co.time_budget = std::max(0.05, joint_beside ? left : std::min(left, 0.375 * time_limit));
     co.milp_time_limit = std::max(1.0, 0.25 * co.time_budget);
     std::string why_not;
     std::optional<Plan> repaired = RepairCoupling(pb, d, *plan, co, group_stop.flag(), &why_not);

@@ -108,37 +108,32 @@ Synthesizer::Result Synthesizer::SolveRound() {
     const internal::Decomposition d = internal::DetectDecomposition(problem_);
     if (d.decomposable()) {
       groups = d.groups();
-      // With threads and coupling conjuncts, the whole problem's proof runs on a thread of its
-      // own beside the groups' solves: a proof stops them (the deadline's flag watches
-      // proof_raised_), and the joint solve below reports it. The coupling can make the whole
-      // infeasible where every group has a plan. Without coupling, a group's proof is the
-      // proof (decomposition.h), and every thread solves groups.
-      const bool whole_proof = threads_ >= 2 && d.coupling() > 0;
-      if (whole_proof) {
-        EmptinessOptions eo;
-        eo.time_budget_seconds = std::max(0.05, time_limit);
-        proof_thread_ = std::make_unique<internal::ProofThread>(problem_, eo, &proof_raised_);
-      }
-      internal::DecompositionOutcome o = internal::SolveByDecomposition(
-          problem_, d, options_, kDecompositionShare * time_limit, whole_proof ? threads_ - 1 : threads_, progress_);
-      if (o.result && !proof_raised_) {
-        if (proof_thread_) {
-          result.statistics.proof_thread_seconds = proof_thread_->seconds();
-          proof_thread_.reset();  // stops the check, and joins
-        }
-        const double proof_seconds = result.statistics.proof_thread_seconds;
-        result = std::move(*o.result);
-        result.statistics.proof_thread_seconds += proof_seconds;
-        if (result.plan && problem_.execution.closed_loop() && result.plan->estimates.empty())
-          AttachEstimates(problem_, &*result.plan);
-        result.statistics.total_seconds = Since(start);
-        result.statistics.other_seconds =
-            std::max(0.0, result.statistics.total_seconds -
-                              (result.statistics.bmc_seconds + result.statistics.emptiness_seconds +
-                               result.statistics.search_seconds + result.statistics.convex_seconds));
+      auto finish = [&](Result r) {
+        r.statistics.total_seconds = Since(start);
+        r.statistics.other_seconds =
+            std::max(0.0, r.statistics.total_seconds - (r.statistics.bmc_seconds + r.statistics.emptiness_seconds +
+                                                        r.statistics.search_seconds + r.statistics.convex_seconds));
         options_.stop = caller;
         stop_reason_ = nullptr;
-        return result;
+        return r;
+      };
+      // Coupling conjuncts with threads: the decomposition races the joint solve
+      // (synthesis/solve_race.cc), each with half the threads; the first answer is reported.
+      if (threads_ >= 2 && d.coupling() > 0) {
+        result = SolveRace(d, &decomposition_note);
+        if (!result.success() && !decomposition_note.empty())
+          result.message += " (after " + decomposition_note + ")";
+        return finish(std::move(result));
+      }
+      // Otherwise a group's proof is the proof (decomposition.h), and every thread solves
+      // groups; with one thread, the joint solve follows where the decomposition has no answer.
+      internal::DecompositionOutcome o = internal::SolveByDecomposition(
+          problem_, d, options_, kDecompositionShare * time_limit, threads_, progress_);
+      if (o.result) {
+        result = std::move(*o.result);
+        if (result.plan && problem_.execution.closed_loop() && result.plan->estimates.empty())
+          AttachEstimates(problem_, &*result.plan);
+        return finish(std::move(result));
       }
       decomposition_note = o.note;
       options_.time_limit = std::max(0.01, time_limit - Since(start));
