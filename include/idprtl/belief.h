@@ -82,6 +82,10 @@ double ChanceQuantile(double eps);
 
 /// Truth of a propositional formula node at a belief (literals evaluated on chance atoms).
 bool HoldsAtBelief(const Problem& problem, int node, const Belief& b);
+/// Robustness of a propositional node at a belief: a literal's margin (LiteralMargin), the
+/// minimum over a conjunction, the maximum over a disjunction; +inf for true, -inf for false.
+/// > 0 iff the node holds.
+double RobustnessAtBelief(const Problem& problem, int node, const Belief& b);
 /// Truth at a mean with zero covariance (the mean label of design/abstraction.md).
 bool HoldsAtMean(const Problem& problem, int node, const Eigen::VectorXd& mean);
 

@@ -2,6 +2,7 @@
 
 #include <boost/math/distributions/normal.hpp>
 #include <algorithm>
+#include <limits>
 #include <cmath>
 #include <cstring>
 
@@ -188,6 +189,17 @@ bool HoldsAtBelief(const Problem& problem, int node, const Belief& b) {
   return problem.formula.EvaluatePropositional(node, [&](const Literal& l) {
     return LiteralHolds(problem.atoms[l.atom], l.negated, b.mean, b.covariance);
   });
+}
+
+double RobustnessAtBelief(const Problem& problem, int node, const Belief& b) {
+  const FormulaNode& n = problem.formula.node(node);
+  switch (n.kind) {
+    case NodeKind::kTrue: return std::numeric_limits<double>::infinity();
+    case NodeKind::kLiteral: return LiteralMargin(problem.atoms[n.literal.atom], n.literal.negated, b.mean, b.covariance);
+    case NodeKind::kAnd: return std::min(RobustnessAtBelief(problem, n.left, b), RobustnessAtBelief(problem, n.right, b));
+    case NodeKind::kOr: return std::max(RobustnessAtBelief(problem, n.left, b), RobustnessAtBelief(problem, n.right, b));
+    default: return -std::numeric_limits<double>::infinity();  // false (and temporal nodes)
+  }
 }
 
 bool HoldsAtMean(const Problem& problem, int node, const Eigen::VectorXd& mean) {

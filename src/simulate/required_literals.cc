@@ -18,24 +18,6 @@ namespace {
 using internal::Layout;
 using internal::TruthTable;
 
-// Robustness of a propositional node at a belief: a literal's margin, min over a conjunction,
-// max over a disjunction (> 0 iff it holds).
-double Robustness(const Problem& pb, int node, const Belief& b) {
-  const FormulaNode& n = pb.formula.node(node);
-  switch (n.kind) {
-    case NodeKind::kTrue:
-      return std::numeric_limits<double>::infinity();
-    case NodeKind::kLiteral:
-      return LiteralMargin(pb.atoms[n.literal.atom], n.literal.negated, b.mean, b.covariance);
-    case NodeKind::kAnd:
-      return std::min(Robustness(pb, n.left, b), Robustness(pb, n.right, b));
-    case NodeKind::kOr:
-      return std::max(Robustness(pb, n.left, b), Robustness(pb, n.right, b));
-    default:
-      return -std::numeric_limits<double>::infinity();
-  }
-}
-
 // A witness of the formula on a lasso: the (literal, position) pairs a proof uses.
 class Witness {
  public:
@@ -64,7 +46,7 @@ class Witness {
         const bool l = ev_.Holds(n.left, pos), r = ev_.Holds(n.right, pos);
         if (l && r && pb_.formula.IsPropositional(node)) {
           const Belief& b = run_[pos];
-          Collect(Robustness(pb_, n.left, b) >= Robustness(pb_, n.right, b) ? n.left : n.right,
+          Collect(RobustnessAtBelief(pb_, n.left, b) >= RobustnessAtBelief(pb_, n.right, b) ? n.left : n.right,
                   pos);
         } else {
           Collect(l ? n.left : n.right, pos);

@@ -2,15 +2,14 @@
 // by groups (synthesis/decomposition.h).
 
 #include <algorithm>
-#include <cmath>
 #include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <exception>
 #include <functional>
+#include <mutex>
 #include <numeric>
 #include <optional>
-#include <mutex>
 #include <set>
 #include <string>
 #include <thread>
@@ -143,18 +142,8 @@ std::optional<Plan> RepairCoupling(const Problem& pb, const Decomposition& d, co
                                           ? combined.beliefs
                                           : SimulatePlan(pb, combined.inputs);
   // The term of a propositional node that the belief satisfies best: every child of an And,
-  // the child of an Or with the larger robustness (the least literal margin of its term).
-  std::function<double(int, const Belief&)> robustness = [&](int node, const Belief& b) -> double {
-    const FormulaNode& n = f.node(node);
-    switch (n.kind) {
-      case NodeKind::kTrue: return INFINITY;
-      case NodeKind::kFalse: return -INFINITY;
-      case NodeKind::kLiteral: return LiteralMargin(pb.atoms[n.literal.atom], n.literal.negated, b.mean, b.covariance);
-      case NodeKind::kAnd: return std::min(robustness(n.left, b), robustness(n.right, b));
-      case NodeKind::kOr: return std::max(robustness(n.left, b), robustness(n.right, b));
-      default: return -INFINITY;
-    }
-  };
+  // the child of an Or with the larger robustness (RobustnessAtBelief).
+  auto robustness = [&](int node, const Belief& b) { return RobustnessAtBelief(pb, node, b); };
   std::function<void(int, const Belief&, std::vector<int>*)> term = [&](int node, const Belief& b, std::vector<int>* out) {
     const FormulaNode& n = f.node(node);
     if (n.kind == NodeKind::kLiteral) out->push_back(node);
@@ -547,21 +536,17 @@ DecompositionOutcome SolveByDecomposition(const Problem& pb, const Decomposition
     out.result = std::move(res);
     return out;
   }
-  for (int pass = 0; pass < 2; ++pass)
-    for (int g = 0; g < k; ++g) {
-      if (pass == 0 && aborted[g]) continue;
-      if (!results[g]) {
-        if (pass == 1 || !aborted[g]) {
-          out.note = "decomposition: out of time before " + group_name(g);
-          return out;
-        }
-        continue;
-      }
-      if (!results[g]->success()) {
-        out.note = "decomposition: " + group_name(g) + ": " + results[g]->message;
-        return out;
-      }
-    }
+  auto failed = [&](int g) { return !results[g] || !results[g]->success(); };
+  int culprit = -1;
+  for (int g = 0; g < k && culprit < 0; ++g)
+    if (failed(g) && !aborted[g]) culprit = g;
+  for (int g = 0; g < k && culprit < 0; ++g)
+    if (failed(g)) culprit = g;
+  if (culprit >= 0) {
+    out.note = results[culprit] ? "decomposition: " + group_name(culprit) + ": " + results[culprit]->message
+                                : "decomposition: out of time before " + group_name(culprit);
+    return out;
+  }
   for (int g = 0; g < k; ++g) {
     plans.push_back(*results[g]->plan);
     paths.push_back(results[g]->path);

@@ -349,22 +349,7 @@ class Explainer {
     return s;
   }
 
-  // Robustness of a propositional node at a belief: a literal's margin, min over a
-  // conjunction, max over a disjunction (> 0 iff the node holds).
-  double Robustness(int node, const Belief& b) const {
-    const FormulaNode& n = pb_.formula.node(node);
-    switch (n.kind) {
-      case NodeKind::kTrue: return 1e300;
-      case NodeKind::kFalse: return -1e300;
-      case NodeKind::kLiteral:
-        return LiteralMargin(pb_.atoms[n.literal.atom], n.literal.negated, b.mean, b.covariance);
-      case NodeKind::kAnd: return std::min(Robustness(n.left, b), Robustness(n.right, b));
-      case NodeKind::kOr: return std::max(Robustness(n.left, b), Robustness(n.right, b));
-      default: return -1e300;
-    }
-  }
-
-  double BestMargin(int node, int pos) const { return Robustness(node, run_.BeliefAt(pos)); }
+  double BestMargin(int node, int pos) const { return RobustnessAtBelief(pb_, node, run_.BeliefAt(pos)); }
 
   // Why a propositional node is false at a position: descend to the literal that decides
   // (the worst conjunct, the best disjunct) and give its numbers.
@@ -376,11 +361,11 @@ class Explainer {
     for (;;) {
       const FormulaNode& n = f.node(cur);
       if (n.kind == NodeKind::kAnd) {
-        cur = Robustness(n.left, b) <= Robustness(n.right, b) ? n.left : n.right;
+        cur = RobustnessAtBelief(pb_, n.left, b) <= RobustnessAtBelief(pb_, n.right, b) ? n.left : n.right;
       } else if (n.kind == NodeKind::kOr) {
         if (prefix.empty())
           prefix.append("'").append(pb_.NodeString(cur)).append("' is false; closest: ");
-        cur = Robustness(n.left, b) >= Robustness(n.right, b) ? n.left : n.right;
+        cur = RobustnessAtBelief(pb_, n.left, b) >= RobustnessAtBelief(pb_, n.right, b) ? n.left : n.right;
       } else {
         break;
       }
