@@ -218,5 +218,28 @@ TEST(SynthesizerAnytime, ActivePerceptionDetourNeedsFewIterations) {
   }
 }
 
+// Options::max_iterations: a budget in searches, not seconds. The detour takes 3-10 searches on seeds 1-5, so 2 end it `unknown` with the
+// reason and with 2 searches run; without the limit the same seed solves it; a negative limit
+// is invalid.
+TEST(SynthesizerAnytime, AnIterationLimitEndsTheSolveWithItsReason) {
+  const Problem pb = LoadSpec(SourcePath("tests/data/specs/anytime/beacon_detour_wall.yaml"));
+  Synthesizer::Options o = Synthesizer::Options::FromProblem(pb);
+  o.seed = 1;
+  o.time_limit = 300;
+  o.threads = 1;
+  const Synthesizer::Result free = Synthesizer(pb, o).Solve();
+  ASSERT_TRUE(free.success()) << free.message;
+  ASSERT_GT(free.statistics.iterations, 2);
+  o.max_iterations = 2;
+  const Synthesizer::Result r = Synthesizer(pb, o).Solve();
+  EXPECT_EQ(r.status, Synthesizer::Status::kUnknown);
+  EXPECT_EQ(r.message, "iteration limit of 2 reached");
+  EXPECT_EQ(r.statistics.iterations, 2);
+  o.max_iterations = -1;
+  std::string error;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("max_iterations"), std::string::npos) << error;
+}
+
 }  // namespace
 }  // namespace idprtl

@@ -36,6 +36,10 @@ class Synthesizer {
     /// unless the abstraction needs more (the emptiness check's witness, emptiness.h). With a
     /// user's bound a path-free bound is a bounded result: `unknown`, never `infeasible`.
     int max_bound = 0;
+    /// Searches (iterations) the solve may run; 0 (the default): no limit. At the limit the
+    /// solve ends `unknown` ("iteration limit of N reached"): a budget that does not depend on
+    /// the clock or the load (the same seed runs the same searches).
+    int max_iterations = 0;
     /// N: feasibility-search samples per cell of each abstract path.
     int samples = 2000;
     /// Sparse-RRT searches of one merged abstract path in its first round (new seeds) before

@@ -397,6 +397,8 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
   for (int iteration = 0;; ++iteration) {
     if (stopped()) return on_stop();
     if (remaining() <= 0) return finish(Status::kUnknown, "time limit of " + std::to_string(options_.time_limit) + " s reached");
+    if (options_.max_iterations > 0 && searches >= options_.max_iterations)
+      return finish(Status::kUnknown, "iteration limit of " + std::to_string(options_.max_iterations) + " reached");
     if (iteration > 0 && horizon.Turn()) return accept_horizon(searches);
 
     Clock::time_point t = Clock::now();

@@ -35,6 +35,7 @@ Synthesizer::Options Synthesizer::Options::FromProblem(const Problem& problem) {
 bool Synthesizer::Options::IsValid(std::string* error) const {
   if (!(time_limit > 0)) return *error = "time_limit must be positive", false;
   if (max_bound < 0) return *error = "max_bound must be at least 1 (or 0: automatic)", false;
+  if (max_iterations < 0) return *error = "max_iterations must be at least 1 (or 0: no limit)", false;
   if (samples < 1) return *error = "samples must be at least 1", false;
   if (rrt_first_samples < 0) return *error = "rrt_first_samples must be non-negative", false;
   if (!(noise_margin_eps_factor > 0) || !std::isfinite(noise_margin_eps_factor))
