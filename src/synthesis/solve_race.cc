@@ -102,7 +102,9 @@ Synthesizer::Result Synthesizer::SolveRace(const internal::Decomposition& d, std
     groups_failure = std::current_exception();
     stop_joint = true;
   }
-  if (winner.load() != kGroups && !groups_failure && !o.result && !stop_groups.load()) {
+  // The decomposition's reason, unless the joint solve, an interrupt or the time limit stopped it.
+  const bool round_stopped = options_.stop && options_.stop->load();
+  if (winner.load() != kGroups && !groups_failure && !o.result && !stop_groups.load() && !round_stopped) {
     *note = o.note;
     if (progress_) {
       Iteration it;
