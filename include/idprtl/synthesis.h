@@ -267,6 +267,9 @@ class Synthesizer {
   const Problem& problem_;
   Options options_;
   int threads_ = 1;  // options_.threads resolved
+  /// The joint solve of a race (SolveRace): no emptiness run before the first proposal (a
+  /// team's product does not finish within its budget; the later runs are unchanged).
+  bool skip_upfront_emptiness_ = false;
   /// During Solve (threads >= 2): the proof thread, once started, and its flag (raised on a
   /// proof; the solve's stop flag watches it).
   std::unique_ptr<internal::ProofThread> proof_thread_;

@@ -69,6 +69,7 @@ Synthesizer::Result Synthesizer::SolveRace(const internal::Decomposition& d, std
   jo.threads = std::max(1, threads_ - group_threads);
   jo.stop = joint_stop.flag();
   Synthesizer joint(problem_, jo);
+  joint.skip_upfront_emptiness_ = true;
   if (progress_)
     joint.progress_ = [&](const Iteration& it) {
       Iteration copy = it;

@@ -333,7 +333,7 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
         first_proposal = std::move(x.path);
       }
     }
-    if (non_constant >= 7 && !first_proposal) {
+    if (non_constant >= 7 && !first_proposal && !skip_upfront_emptiness_) {
       if (check_emptiness(Need::kUpFront)) return infeasible_by_proof();
       if (emptiness->status == EmptinessResult::Status::kNonEmpty) {
         AbstractPath w = *emptiness->witness;
