@@ -342,7 +342,11 @@ TEST_P(SearchUnitsTest, SamePlanAtTheSameSeedInOtherUnits) {
     auto solve = [&](const Problem& pb) {
       Synthesizer::Options o = Synthesizer::Options::FromProblem(pb);
       o.seed = seed;
-      o.time_limit = 30.0;
+      // Far above the solves' time (8 s here, 18 s on a loaded CI machine): the search falls
+      // back to the margin-free noise once half the limit has passed (a clock rule), and with
+      // a limit of 30 s that switch came at different searches under load (closed_loop_2d_beacon
+      // seed 1: 858 steps, and 795 or 752 once a solve passed 15 s; 795 with a 12 s limit).
+      o.time_limit = 300.0;
       o.threads = 1;  // no race with the proof thread: the same seed gives the same plan
       return Synthesizer(pb, o).Solve();
     };
