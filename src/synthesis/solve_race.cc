@@ -12,8 +12,9 @@
 // nor is repaired) leaves the joint solve to go on alone.
 //
 // The joint solve is a second Synthesizer on the same problem with the decomposition off; its
-// own proof (the emptiness check, and the proof thread when it has two threads) covers the
-// whole problem's, which the sequential solve runs beside the groups. Each of the two gives
+// own proof (the emptiness check, and the proof thread when it has two threads) is the whole
+// problem's proof; it skips only the emptiness run before its first proposal, which a team's
+// product does not finish within its second (synthesizer.cc). Each of the two gives
 // the same answer at the same seed as alone; which of them comes first can depend on the
 // machine's load, so the same seed can give either plan (both verified). With one thread the
 // solve stays sequential and deterministic.

@@ -1,7 +1,8 @@
 // One round of Synthesizer::Solve (the statistical certificate's rounds wrap it,
 // certified_solve.cc): the time limit as a stop flag, the decomposition of independent robots
-// first (synthesis/decomposition.h) with the whole problem's proof beside it, then the CEGIS
-// loop (SolveInto, synthesizer.cc) in the time left, and how an interrupt or a proof ends it.
+// first (synthesis/decomposition.h; with coupling conjuncts and threads, racing the joint
+// solve: solve_race.cc), then the CEGIS loop (SolveInto, synthesizer.cc) in the time left, and
+// how an interrupt or a proof ends it.
 
 #include <algorithm>
 #include <atomic>
@@ -191,7 +192,7 @@ Synthesizer::Result Synthesizer::SolveRound() {
   stop_reason_ = nullptr;
   if (groups > 0) {
     result.statistics.decomposition_groups = groups;
-    // (Not when the whole problem's proof stopped the groups: their note says "interrupted".)
+    // (Not when the proof thread's proof ended the solve: the verdict is the proof's.)
     if (!result.success() && !proof_raised_) result.message += " (after " + decomposition_note + ")";
     result.statistics.total_seconds = Since(start);
   }
