@@ -28,7 +28,6 @@
 #include <string>
 #include <thread>
 
-#include "idprtl/plan.h"
 #include "idprtl/synthesis.h"
 #include "synthesis/deadline_stop.h"
 #include "synthesis/decomposition.h"
@@ -122,12 +121,9 @@ Synthesizer::Result Synthesizer::SolveRace(const internal::Decomposition& d, std
 
   Result result;
   if (winner.load() == kGroups) {
-    result = std::move(*o.result);
-    if (result.plan && problem_.execution.closed_loop() && result.plan->estimates.empty())
-      AttachEstimates(problem_, &*result.plan);
+    result = std::move(*o.result);  // (its closed-loop estimates: SolveRound's finish)
   } else {
-    result = std::move(*joint_result);
-    result.statistics.decomposed = false;
+    result = std::move(*joint_result);  // (decomposed stays false: the joint solve's own)
     // Neither decided: the joint solve ran to the round's stop, whose reason is the round's
     // (its own flag watches the round's, so it would say "interrupted" at the time limit).
     if (!Decisive(result) && options_.stop && options_.stop->load() && stop_reason_) result.message = stop_reason_();

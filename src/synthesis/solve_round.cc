@@ -109,7 +109,9 @@ Synthesizer::Result Synthesizer::SolveRound() {
     const internal::Decomposition d = internal::DetectDecomposition(problem_);
     if (d.decomposable()) {
       groups = d.groups();
+      // Plan format 1.1: a closed-loop plan carries F and D (the joint solve's has them already).
       auto finish = [&](Result r) {
+        if (r.plan && problem_.execution.closed_loop() && r.plan->estimates.empty()) AttachEstimates(problem_, &*r.plan);
         r.statistics.total_seconds = Since(start);
         r.statistics.other_seconds =
             std::max(0.0, r.statistics.total_seconds - (r.statistics.bmc_seconds + r.statistics.emptiness_seconds +
@@ -130,12 +132,7 @@ Synthesizer::Result Synthesizer::SolveRound() {
       // groups; with one thread, the joint solve follows where the decomposition has no answer.
       internal::DecompositionOutcome o = internal::SolveByDecomposition(
           problem_, d, options_, kDecompositionShare * time_limit, threads_, progress_);
-      if (o.result) {
-        result = std::move(*o.result);
-        if (result.plan && problem_.execution.closed_loop() && result.plan->estimates.empty())
-          AttachEstimates(problem_, &*result.plan);
-        return finish(std::move(result));
-      }
+      if (o.result) return finish(std::move(*o.result));
       decomposition_note = o.note;
       options_.time_limit = std::max(0.01, time_limit - Since(start));
       if (progress_) {
