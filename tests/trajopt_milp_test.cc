@@ -26,7 +26,7 @@ using D = ConvexStage::Disjunctions;
 // k 1-D or 2-D single integrators (p += u, |u| <= 1), positions in [0, hi], nearly no noise.
 // dims = 2: states px1, py1, px2, py2, ...; dims = 1: p1, p2, ...
 std::string Robots(int k, int dims, const std::vector<double>& start, double hi, const std::string& preds,
-                   const std::string& formula) {
+                   const std::string& formula, double umax = 1) {
   const int n = k * dims;
   auto vec = [&](double v) {
     std::ostringstream s;
@@ -53,8 +53,8 @@ std::string Robots(int k, int dims, const std::vector<double>& start, double hi,
   for (std::size_t i = 0; i < start.size(); ++i) mean << (i ? ", " : "") << start[i];
   return "name: robots\nsystem:\n  states: [" + names.str() + "]\n  inputs: [" + inputs.str() + "]\n  A: " + eye() +
          "\n  B: " + eye() + "\n  C: " + eye() + "\n  disturbance: {diagonal: [" + vec(1e-12) +
-         "]}\n  noise: {diagonal: [" + vec(1e-10) + "]}\n  input_bounds: {lower: [" + vec(-1) + "], upper: [" +
-         vec(1) + "]}\n  state_bounds: {lower: [" + vec(0) + "], upper: [" + vec(hi) + "]}\ninitial:\n  mean: [" +
+         "]}\n  noise: {diagonal: [" + vec(1e-10) + "]}\n  input_bounds: {lower: [" + vec(-umax) + "], upper: [" +
+         vec(umax) + "]}\n  state_bounds: {lower: [" + vec(0) + "], upper: [" + vec(hi) + "]}\ninitial:\n  mean: [" +
          mean.str() + "]\n  covariance: {diagonal: [" + vec(1e-14) + "]}\npredicates:\n" + preds + "formula: \"" +
          formula + "\"\n";
 }
@@ -67,13 +67,10 @@ struct Team {
   int goal = -1;        // AND of the goals
 };
 
-Team SwapTeam() {
-  // Four 2-D robots: 1 and 2 swap along y = 5, 3 and 4 along y = 1, at least 1 apart in the
-  // max norm: every swap must leave the line (the straight LP paths collide). 6 pairs of 4
-  // half-spaces: a DNF of 4^6 = 4096 disjuncts, beyond max_disjuncts (64).
-  const int k = 4;
+// Every pair of k 2-D robots at least 1 apart in the max norm: the AND over pairs of the OR of
+// the pair's 4 half-spaces, as predicates s<i><j><axis><sign>; *pair_text gets the pairs' ORs.
+std::string SeparationPredicates(int k, std::vector<std::string>* pair_text) {
   std::ostringstream preds;
-  std::vector<std::string> pair_text, goals;
   for (int i = 1; i <= k; ++i)
     for (int j = i + 1; j <= k; ++j) {
       std::vector<std::string> names;
@@ -88,8 +85,19 @@ Team SwapTeam() {
           preds << "], a: -1}\n";
           names.push_back(name);
         }
-      pair_text.push_back("(" + names[0] + " | " + names[1] + " | " + names[2] + " | " + names[3] + ")");
+      pair_text->push_back("(" + names[0] + " | " + names[1] + " | " + names[2] + " | " + names[3] + ")");
     }
+  return preds.str();
+}
+
+Team SwapTeam() {
+  // Four 2-D robots: 1 and 2 swap along y = 5, 3 and 4 along y = 1, at least 1 apart in the
+  // max norm: every swap must leave the line (the straight LP paths collide). 6 pairs of 4
+  // half-spaces: a DNF of 4^6 = 4096 disjuncts, beyond max_disjuncts (64).
+  const int k = 4;
+  std::ostringstream preds;
+  std::vector<std::string> pair_text, goals;
+  preds << SeparationPredicates(k, &pair_text);
   const double gx[] = {7, 1, 7, 1}, gy[] = {5, 5, 1, 1};
   for (int i = 1; i <= k; ++i) {
     preds << "  g" << i << ": {box: {px" << i << ": [" << gx[i - 1] - 0.5 << ", " << gx[i - 1] + 0.5 << "], py" << i
@@ -156,6 +164,49 @@ TEST(ConvexMilp, CellWithMoreThan64DisjunctsSolvesAsAMilp) {
           EXPECT_GE(std::max(std::abs(b.mean(2 * i) - b.mean(2 * j)), std::abs(b.mean(2 * i + 1) - b.mean(2 * j + 1))),
                     1.0 - 1e-6);
   }
+}
+
+TEST(ConvexMilp, StretchesNoSingleDisjunctFitsAreSplitInLargeTeams) {
+  // Five robots (|u| <= 0.5) on [0, 7]^2 that all cross the square to their goals, at least 1
+  // apart: 10 pairs, a DNF of 4^10 terms, so kAuto makes each pair an item of the LP disjunct
+  // choice. With the MILP out of reach (max_binaries 0), the choice alone must find the
+  // crossing. One disjunct per violated stretch, with the earlier choices dropped once, finds
+  // none at 8 steps and settles for 16; stretches split until a disjunct fits, and the choices
+  // just before a blocked position dropped, reach the goals in 8 (found by a random search
+  // over such crossings: 1 of 120).
+  const int k = 5;
+  std::vector<std::string> pair_text;
+  std::ostringstream preds;
+  preds << SeparationPredicates(k, &pair_text);
+  const double goal[] = {1.48442, 5.82177, 5.93048, 2.38809, 4.23853, 4.80434, 3.42213, 1.91035, 2.52036, 4.18541};
+  std::string sep = pair_text[0], goals;
+  for (std::size_t p = 1; p < pair_text.size(); ++p) sep += " & " + pair_text[p];
+  for (int i = 1; i <= k; ++i) {
+    const double gx = goal[2 * (i - 1)], gy = goal[2 * i - 1];
+    preds << "  g" << i << ": {box: {px" << i << ": [" << gx - 0.3 << ", " << gx + 0.3 << "], py" << i << ": ["
+          << gy - 0.3 << ", " << gy + 0.3 << "]}}\n";
+    goals += (i > 1 ? " & g" : "g") + std::to_string(i);
+  }
+  const Problem pb = SpecFromText(Robots(k, 2, {5.36528, 2.28675, 1.86518, 5.0319, 3.04766, 2.72, 1.48938, 2.25154,
+                                                3.47233, 5.79261},
+                                         7, preds.str(), "G (" + sep + ") & F (" + goals + ")", 0.5));
+  std::vector<int> nodes;  // the separation's and the goals' propositional subformulas, in order
+  for (int node : pb.formula.StateSubformulas())
+    if (pb.formula.LiteralsUnder(node).size() == 40 || pb.formula.LiteralsUnder(node).size() == 20) nodes.push_back(node);
+  ASSERT_EQ(nodes.size(), 2u);
+  const AbstractPath path = Path({{nodes[0]}, {nodes[0], nodes[1]}}, 1);
+  ConvexStage stage(pb);
+  ConvexStage::Options o;
+  o.disjunctions = D::kAuto;
+  o.max_binaries = 0;
+  o.time_budget = 60;
+  const ConvexStage::Result r = stage.Solve(path, o);
+  ASSERT_EQ(r.status, ConvexStage::Status::kFeasible) << r.message;
+  EXPECT_EQ(r.milp_solves, 0);
+  ASSERT_EQ(r.durations.size(), 2u);
+  EXPECT_LE(r.durations[0], 8) << r.lp_solves << " LPs";
+  ASSERT_TRUE(r.plan.has_value());
+  EXPECT_TRUE(VerifyPlan(pb, *r.plan).valid);
 }
 
 TEST(ConvexMilp, TooManyBinariesFallsBackAndSaysSo) {

@@ -523,7 +523,10 @@ struct ConvexStage::Impl {
     const Eigen::VectorXd relaxed = fallback_cells && fallback.empty() ? x : Eigen::VectorXd();
     // Positions in order: where x satisfies a disjunct, the one with the largest slack is kept;
     // at the first stretch where it satisfies none, one disjunct is chosen for the stretch and
-    // the LP solved again; later positions stay free until x reaches them.
+    // the LP solved again; later positions stay free until x reaches them. Where no disjunct
+    // fits the stretch: the earlier choices are dropped once; then, in cells whose DNF is too
+    // large, shorter stretches and the choices of the positions just before it
+    // (docs/feasibility_search.md, "The LP disjunct choice in large teams").
     int budget = 8 * L.positions() + 64;  // LPs per probe
     bool cleared = false;
     for (;;) {
@@ -558,16 +561,20 @@ struct ConvexStage::Impl {
       while (seg_end + 1 < L.positions() && L.cell_of[seg_end + 1] == cell_index &&
              picks[seg_end + 1][seg_item] < 0 && violated(seg_end + 1))
         ++seg_end;
-      std::vector<std::pair<double, int>> order;
-      for (std::size_t d = 0; d < item.disjuncts.size(); ++d) {
-        double worst = kInf;
-        for (int k = seg_start; k <= seg_end; ++k)
-          worst = std::min(worst, DisjunctSlack(item.disjuncts[d], x, k, sigma[k]));
-        order.push_back({-worst, static_cast<int>(d)});
-      }
-      std::sort(order.begin(), order.end());
+      // The disjuncts by their worst slack over the stretch, the least violated first.
+      auto order = [&]() {
+        std::vector<std::pair<double, int>> o;
+        for (std::size_t d = 0; d < item.disjuncts.size(); ++d) {
+          double worst = kInf;
+          for (int k = seg_start; k <= seg_end; ++k)
+            worst = std::min(worst, DisjunctSlack(item.disjuncts[d], x, k, sigma[k]));
+          o.push_back({-worst, static_cast<int>(d)});
+        }
+        std::sort(o.begin(), o.end());
+        return o;
+      };
       auto place = [&]() {
-        for (const auto& [unused, d] : order) {
+        for (const auto& [unused, d] : order()) {
           if (--budget < 0) return false;
           for (int k = seg_start; k <= seg_end; ++k) picks[k][seg_item] = d;
           internal::SparseLpResult t = RunLp(BuildLp(L, backoffs, picks));
@@ -586,6 +593,31 @@ struct ConvexStage::Impl {
         for (auto& row : picks) std::fill(row.begin(), row.end(), -1);
         if (place()) continue;
       }
+      // Cells whose DNF is too large (kAuto: the conjuncts are items of their own, and the MILP,
+      // which seldom finds a point of a large team within its second, is next): a stretch that
+      // no single disjunct fits (one robot passing another goes from one side of it to the
+      // next) is split, its first half getting a disjunct of its own, and so on down to one
+      // position; the positions after it stay free, and the next round finds their stretch.
+      // (Not in small-DNF cells: there it changed durations and lost a deadline plan,
+      // docs/feasibility_search.md.)
+      const bool rescue = cells[cell_index].milp_fallback;
+      bool split = false;
+      while (rescue && !split && seg_end > seg_start && budget > 0) {
+        seg_end = seg_start + (seg_end - seg_start - 1) / 2;
+        split = place();
+      }
+      if (split) continue;
+      // The choices just before the stretch, and the other items' at its first position, may be
+      // what blocks it (a third robot in the way): they are dropped, in windows of 2, 4, 8, ...
+      // positions back (the whole prefix last).
+      bool unblocked = false;
+      for (int w = 2; rescue && !unblocked && budget > 0; w *= 2) {
+        const int from = std::max(0, seg_start - w);
+        for (int k = from; k <= seg_start; ++k) std::fill(picks[k].begin(), picks[k].end(), -1);
+        unblocked = place();
+        if (from == 0) break;
+      }
+      if (unblocked) continue;
       if (relaxed.size() > 0) {
         // kAuto, a cell whose DNF is too large: the MILP decides where the choice failed.
         std::string unused;
