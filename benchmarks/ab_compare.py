@@ -9,12 +9,11 @@ whether the two plans have the same inputs).
 Build each side in its own worktree (`git worktree add`): an executable runs the library of
 its own build tree (RUNPATH), so a copied executable is not the commit it was built from.
 EXTRA (environment) adds arguments to both sides' `idprtl solve`."""
-import json, os, subprocess, sys, statistics, time
+import json, os, subprocess, sys, time
 out, limit, seeds = sys.argv[1], sys.argv[2], [int(s) for s in sys.argv[3].split(",")]
 specs = sys.argv[4:]
 bins = {"base": os.environ.get("BASE", "build-base/bin/idprtl"), "new": os.environ.get("NEW", "build/bin/idprtl")}
 extra = os.environ.get("EXTRA", "").split()
-rows = []
 def run(b, spec, seed):
     plan = f"/tmp/ab_{b}_{os.getpid()}.json"
     if os.path.exists(plan): os.remove(plan)
@@ -31,7 +30,7 @@ def run(b, spec, seed):
         pass
     return st, tot, steps, inputs
 with open(out, "w") as f:
-    f.write(f"| spec | seed | base | new | same plan |\n|---|---|---|---|---|\n")
+    f.write("| spec | seed | base | new | same plan |\n|---|---|---|---|---|\n")
     for spec in specs:
         for seed in seeds:
             res = {}

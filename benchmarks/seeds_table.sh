@@ -4,11 +4,12 @@
 #   IDPRTL=build/bin/idprtl bash benchmarks/seeds_table.sh SPEC...
 B=${IDPRTL:-build/bin/idprtl}
 P=$(mktemp --suffix .json)
+trap 'rm -f "$P"' EXIT
 for f in "$@"; do
   ts=""; ok=0
   for s in 1 2 3 4 5; do
     rm -f $P
-    out=$($B solve $f --seed $s --time-limit 60 -q -o $P 2>/dev/null | tail -1)
+    "$B" solve "$f" --seed $s --time-limit 60 -q -o "$P" > /dev/null 2>&1
     st=$(python3 -c "import json;print(json.load(open('$P'))['status'])"); [ "$st" = feasible ] && ok=$((ok+1))
     t=$(python3 -c "import json;print('%.2f'%json.load(open('$P'))['stats']['total_seconds'])" 2>/dev/null)
     ts="$ts $t"

@@ -600,24 +600,23 @@ struct ConvexStage::Impl {
       // position; the positions after it stay free, and the next round finds their stretch.
       // (Not in small-DNF cells: there it changed durations and lost a deadline plan,
       // docs/feasibility_search.md.)
-      const bool rescue = cells[cell_index].milp_fallback;
-      bool split = false;
-      while (rescue && !split && seg_end > seg_start && budget > 0) {
-        seg_end = seg_start + (seg_end - seg_start - 1) / 2;
-        split = place();
+      if (cells[cell_index].milp_fallback) {
+        bool placed = false;
+        while (!placed && seg_end > seg_start && budget > 0) {
+          seg_end = seg_start + (seg_end - seg_start - 1) / 2;
+          placed = place();
+        }
+        // The choices just before the stretch, and the other items' at its first position, may
+        // be what blocks it (a third robot in the way): they are dropped, in windows of 2, 4,
+        // 8, ... positions back (the whole prefix last).
+        for (int w = 2; !placed && budget > 0; w *= 2) {
+          const int from = std::max(0, seg_start - w);
+          for (int k = from; k <= seg_start; ++k) std::fill(picks[k].begin(), picks[k].end(), -1);
+          placed = place();
+          if (from == 0) break;
+        }
+        if (placed) continue;
       }
-      if (split) continue;
-      // The choices just before the stretch, and the other items' at its first position, may be
-      // what blocks it (a third robot in the way): they are dropped, in windows of 2, 4, 8, ...
-      // positions back (the whole prefix last).
-      bool unblocked = false;
-      for (int w = 2; rescue && !unblocked && budget > 0; w *= 2) {
-        const int from = std::max(0, seg_start - w);
-        for (int k = from; k <= seg_start; ++k) std::fill(picks[k].begin(), picks[k].end(), -1);
-        unblocked = place();
-        if (from == 0) break;
-      }
-      if (unblocked) continue;
       if (relaxed.size() > 0) {
         // kAuto, a cell whose DNF is too large: the MILP decides where the choice failed.
         std::string unused;
