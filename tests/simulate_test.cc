@@ -227,6 +227,46 @@ TEST(Simulate, SameSeedGivesTheSameReportWithOneAndTwoThreads) {
   EXPECT_NE(one.sample_paths[0][1], other.sample_paths[0][1]);
 }
 
+// A state-dependent noise diagonal: the engine evaluates it with the interval module's point
+// evaluator, and with muParser where an expression is outside that evaluator (here `sin`). Both
+// give W = 0.04 exactly, so the flights are the same run for run; and a variance that turns
+// negative at a true state is the spec's error naming the expression's key and the state.
+std::string ScalarWithNoise(const std::string& noise) {
+  std::string spec = kScalarSpec;
+  const std::string constant = "noise: [[0.04]]";
+  spec.replace(spec.find(constant), constant.size(), "noise: {diagonal: [\"" + noise + "\"]}");
+  return spec;
+}
+
+TEST(Simulate, StateDependentNoiseIsTheSameByEitherEvaluatorAndANegativeVarianceIsTheSpecsError) {
+  const Plan plan = ScalarPlan({0.5, 0.0}, 1);
+  SimulateOptions opt;
+  opt.runs = 300;
+  opt.laps = 4;
+  opt.seed = 3;
+  const Problem fast = SpecFromText(ScalarWithNoise("0.04 + 0 * x0^2"));
+  const Problem parsed = SpecFromText(ScalarWithNoise("0.04 + 0 * sin(x0)"));
+  const Problem constant = SpecFromText(kScalarSpec);
+  ASSERT_TRUE(fast.system.noise.state_dependent());
+  const SimulationResult a = Simulate(fast, plan, opt), b = Simulate(parsed, plan, opt), c = Simulate(constant, plan, opt);
+  EXPECT_EQ(a.run_on_true, b.run_on_true);
+  EXPECT_EQ(a.run_on_true, c.run_on_true);
+  EXPECT_EQ(a.on_true.successes, c.on_true.successes);
+  EXPECT_EQ(a.on_belief.successes, c.on_belief.successes);
+  EXPECT_GT(a.on_true.successes, 0);
+  EXPECT_LT(a.on_true.successes, opt.runs);
+  // Positive at the plan's means (0 and 0.5), negative below x0 = -0.2 (the initial sd is 0.3).
+  const Problem negative = SpecFromText(ScalarWithNoise("x0 + 0.2"));
+  std::string error;
+  try {
+    Simulate(negative, plan, opt);
+  } catch (const SpecError& e) {
+    error = e.what();
+  }
+  EXPECT_NE(error.find("system.noise.diagonal[0]: expression 'x0 + 0.2' gives variance -"), std::string::npos) << error;
+  EXPECT_NE(error.find("at state (x0="), std::string::npos) << error;
+}
+
 // SimulateOptions::first_lap_too: the first lap's task success from the same runs is exactly
 // what a batch with laps = 1 and the same seed gives (the statistical certificate flew that
 // second batch before).

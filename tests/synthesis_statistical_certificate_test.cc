@@ -185,6 +185,13 @@ TEST(StatisticalCertificate, AFailingReliedPairOfTodaysPlanIsACounterexampleAndT
   EXPECT_EQ(again.record.worst_successes, c.worst_successes);
   EXPECT_GE(c.worst_pair_lower_bound, 0.0);
   EXPECT_NE(after.result.BriefReport().find("flown task success"), std::string::npos);
+  // The flights' time is named in the statistics (two rounds' checks), not left in "other".
+  const Synthesizer::Statistics& st = after.result.statistics;
+  EXPECT_GT(st.certificate_seconds, 0.0);
+  EXPECT_EQ(before.result.statistics.certificate_seconds, 0.0);
+  EXPECT_LE(st.bmc_seconds + st.emptiness_seconds + st.search_seconds + st.convex_seconds + st.certificate_seconds +
+                st.other_seconds,
+            st.total_seconds * (1 + 1e-9) + 1e-9);
 
   // The plan file: the keys round-trip, and verify accepts them (a re-run from their seed).
   const std::string dir = testing::TempDir(), plan_path = dir + "/plan.json";
@@ -193,6 +200,7 @@ TEST(StatisticalCertificate, AFailingReliedPairOfTodaysPlanIsACounterexampleAndT
   const PlanFile back = ReadPlanFile(plan_path);
   ASSERT_TRUE(back.certificate);
   EXPECT_EQ(back.certificate->all_laps.successes, c.all_laps.successes);
+  EXPECT_DOUBLE_EQ(back.stats.certificate_seconds, st.certificate_seconds);
   EXPECT_EQ(SpecErrorOf([&] { CheckStatisticalCertificate(pb, back, plan_path); }), "");
   const std::string spec = SourcePath("tests/data/specs/certificate_steep_range_wide.yaml");
   EXPECT_EQ(RunCli("verify " + spec + " " + plan_path).exit_code, 0);

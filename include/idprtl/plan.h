@@ -76,7 +76,10 @@ struct PlanStats {
   /// Seconds the proof thread ran beside the rest (threads >= 2; optional key
   /// `proof_thread_seconds`, written when positive; not part of total_seconds' sum).
   double proof_thread_seconds = 0.0;
-  /// total_seconds minus bmc, emptiness, search and convex seconds (optional key
+  /// Seconds in the statistical certificate's flights, every round (optional key
+  /// `certificate_seconds`, written when positive; idprtl extension).
+  double certificate_seconds = 0.0;
+  /// total_seconds minus bmc, emptiness, search, convex and certificate seconds (optional key
   /// `other_seconds`, written when positive): set-up, reports, the plan's estimates.
   double other_seconds = 0.0;
   /// Decomposition of independent robots (docs/feasibility_search.md, "Decomposition"): the

@@ -158,8 +158,12 @@ class Synthesizer {
     /// path searched before), and soft blocks released for another round of searches.
     int restarts = 0;
     int retried_paths = 0;
+    /// The statistical certificate's flights (docs/closed_loop.md, "Statistical certificate"):
+    /// every round's check of a verified plan (plan stats key `certificate_seconds`, written
+    /// when positive).
+    double certificate_seconds = 0.0;
     double total_seconds = 0.0;
-    /// total_seconds minus the stage times above (bmc, emptiness, search, convex): setting up
+    /// total_seconds minus the stage times above (bmc, emptiness, search, convex, certificate): setting up
     /// (the steering's Riccati solutions, the search's tables), progress reports, and the
     /// plan's estimate covariances.
     double other_seconds = 0.0;
@@ -194,6 +198,7 @@ class Synthesizer {
       visit("refinements", refinements);
       visit("restarts", restarts);
       visit("retried_paths", retried_paths);
+      visit("certificate_seconds", certificate_seconds);
       visit("total_seconds", total_seconds);
       visit("other_seconds", other_seconds);
       visit("stage", stage);

@@ -159,6 +159,7 @@ std::string PlanFileToJson(const PlanFile& f) {
   if (s.restarts > 0) os << ", \"restarts\": " << s.restarts;
   if (s.retried_paths > 0) os << ", \"retried_paths\": " << s.retried_paths;
   if (s.proof_thread_seconds > 0) os << ", \"proof_thread_seconds\": " << w.Number(s.proof_thread_seconds);
+  if (s.certificate_seconds > 0) os << ", \"certificate_seconds\": " << w.Number(s.certificate_seconds);
   if (s.other_seconds > 0) os << ", \"other_seconds\": " << w.Number(s.other_seconds);
   if (s.decomposition_groups > 0)
     os << ", \"decomposition_groups\": " << s.decomposition_groups << ", \"decomposed\": " << (s.decomposed ? "true" : "false");
@@ -490,6 +491,7 @@ PlanFile ParsePlanFile(const std::string& text, const std::string& file_name) {
       f.stats.restarts = static_cast<int>(count("restarts", kInt));
       f.stats.retried_paths = static_cast<int>(count("retried_paths", kInt));
       f.stats.proof_thread_seconds = num("proof_thread_seconds", 0);
+      f.stats.certificate_seconds = num("certificate_seconds", 0);
       f.stats.other_seconds = num("other_seconds", 0);
       f.stats.decomposition_groups = static_cast<int>(count("decomposition_groups", kInt));
       if (s.contains("decomposed") && s["decomposed"].is_boolean()) f.stats.decomposed = s["decomposed"].get<bool>();

@@ -19,6 +19,7 @@
 #include "common/lp.h"
 #include "idprtl/error.h"
 #include "idprtl/interrupt.h"
+#include "abstraction/interval_expr.h"
 #include "simulate/rng.h"
 #include "simulate/truth_table.h"
 
@@ -128,12 +129,60 @@ class ExecutorBase {
   virtual const Tally& tally() const = 0;
 };
 
+// The measurement noise's diagonal by the interval module's point evaluation (integer powers
+// by multiplication, muParser's tree otherwise: the same values to rounding, tested in
+// emptiness_noise_bound_test), each distinct expression once; muParser (NoiseModel::Evaluate)
+// where an expression is outside that evaluator, and for the error message of a variance that
+// is not positive and finite.
+class DiagonalNoise {
+ public:
+  explicit DiagonalNoise(const LinearSystem& s) {
+    if (!s.noise.state_dependent()) return;
+    const std::vector<std::string>& texts = s.noise.expressions();
+    std::vector<std::string> distinct;
+    for (const std::string& t : texts) {
+      const auto at = std::find(distinct.begin(), distinct.end(), t);
+      entry_.push_back(static_cast<int>(at - distinct.begin()));
+      if (at != distinct.end()) continue;
+      distinct.push_back(t);
+      auto e = IntervalExpression::Parse(t, s.state_names);
+      if (!e) return;  // entry_ incomplete: not usable
+      exprs_.push_back(std::move(*e));
+    }
+    values_.resize(exprs_.size());
+    usable_ = true;
+  }
+  bool usable() const { return usable_; }
+  // The diagonal of W at x (x: n contiguous doubles); false if some variance is not positive
+  // and finite (the caller then asks NoiseModel::Evaluate, which throws the spec's error).
+  template <typename Vec, typename Out>
+  bool Evaluate(const Vec& x, Out* w) {
+    const int n = static_cast<int>(x.size());
+    for (size_t j = 0; j < exprs_.size(); ++j) exprs_[j].EvaluatePoints(x.data(), n, 1, &values_[j], &work_);
+    for (size_t i = 0; i < entry_.size(); ++i) {
+      const double v = values_[static_cast<size_t>(entry_[i])];
+      if (!(std::isfinite(v) && v > 0.0)) return false;
+      (*w)(static_cast<Eigen::Index>(i)) = v;
+    }
+    return true;
+  }
+
+ private:
+  bool usable_ = false;
+  std::vector<int> entry_;
+  std::vector<IntervalExpression> exprs_;
+  std::vector<double> values_, work_;
+};
+
 template <int N, int P>
 class Executor final : public ExecutorBase {
   using MatNN = Eigen::Matrix<double, N, N>;
   using MatPN = Eigen::Matrix<double, P, N>;
   using MatNP = Eigen::Matrix<double, N, P>;
   using MatPP = Eigen::Matrix<double, P, P>;
+  using MatNM = Eigen::Matrix<double, N, Eigen::Dynamic>;
+  using VecN = Eigen::Matrix<double, N, 1>;
+  using VecP = Eigen::Matrix<double, P, 1>;
 
  public:
   explicit Executor(const Shared& sh)
@@ -142,24 +191,38 @@ class Executor final : public ExecutorBase {
         truth_belief_(sh.pb, sh.lay.positions),
         truth_true_(sh.pb, sh.lay.positions),
         A_(sys_.A),
+        B_(sys_.B),
         C_(sys_.C),
-        R_(sys_.disturbance) {
+        R_(sys_.disturbance),
+        sqrt_R_(sh.sqrt_R),
+        noise_(sys_) {
     tally_.req_true.assign(sh.required.size(), 0);
     tally_.req_belief.assign(sh.required.size(), 0);
     tally_.cert_true.assign(sh.certified.size(), 0);
     tally_.conj_true.assign(sh.nodes.size(), 0);
     tally_.conj_belief.assign(sh.nodes.size(), 0);
+    const int n = sys_.n(), p = sys_.p();
+    zn_.resize(n), x_.resize(n), xn_.resize(n), m_.resize(n), mp_.resize(n);
+    zp_.resize(p), y_.resize(p), r_.resize(p), w_true_.resize(p), w_filter_.resize(p);
+    xd_.resize(n), md_.resize(n);
+    if (!sys_.noise.state_dependent()) {
+      // Constant W: its factor and its filter matrix once (the same doubles every step).
+      W_const_ = sys_.noise.Evaluate(Eigen::VectorXd::Zero(n));
+      wl_.compute(W_const_);
+      if (wl_.info() != Eigen::Success)
+        throw SpecError(sh.pb.source, "system.noise", "W is not positive definite at a true state");
+      L_const_ = wl_.matrixL();
+    }
   }
 
   void Run(int index) override {
     const Problem& pb = sh_.pb;
     const LinearSystem& s = sys_;
-    const int n = s.n(), p = s.p(), positions = sh_.lay.positions;
+    const int positions = sh_.lay.positions;
     Rng rng(sh_.opt.seed, static_cast<std::uint64_t>(index));
     const bool beliefs = sh_.opt.belief_figures;
-    zn_.resize(n);
-    zp_.resize(p);
-    rng.Fill(&zn_);
+    const bool dependent = s.noise.state_dependent();
+    Fill(&rng, &zn_);
     x_ = pb.initial.mean + sh_.sqrt_S0 * zn_;
     m_ = pb.initial.mean;
     S_ = pb.initial.covariance;
@@ -168,16 +231,14 @@ class Executor final : public ExecutorBase {
     bool left = false;
     for (int pos = 0;; ++pos) {
       truth_true_.SetState(pb, pos, x_);
-      if (beliefs) {
-        S_dynamic_ = S_;
-        truth_belief_.SetBelief(pb, pos, m_, S_dynamic_);
-      }
+      if (beliefs) truth_belief_.SetBelief(pb, pos, m_, S_);
       if (path) path->push_back(x_);
-      if (!pb.state_bounds.Contains(m_)) left = true;
+      md_ = m_;
+      if (!pb.state_bounds.Contains(md_)) left = true;
       if (pos + 1 == positions) break;
       const int step = sh_.lay.StepOf(pos).first;
       u_ = sh_.plan.inputs[step];
-      if (sh_.feedback) u_.noalias() += sh_.gain * (m_ - sh_.nominal[step].mean);
+      if (sh_.feedback) u_.noalias() += sh_.gain * (md_ - sh_.nominal[step].mean);
       if (sh_.opt.saturate) tally_.projected += Project(pb.input_bounds, &u_) ? 1 : 0;
       else tally_.projected += pb.input_bounds.Contains(u_) ? 0 : 1;
       // W at the nominal mean of the next position (diagnostic), else at the true state.
@@ -185,26 +246,37 @@ class Executor final : public ExecutorBase {
           sh_.opt.noise_at_nominal ? &sh_.nominal[sh_.lay.StepOf(pos + 1).first].mean : nullptr;
       ++tally_.steps;
       // True system.
-      rng.Fill(&zn_);
-      xn_.noalias() = s.A * x_;
-      xn_.noalias() += s.B * u_;
-      xn_.noalias() += sh_.sqrt_R * zn_;
+      Fill(&rng, &zn_);
+      xn_.noalias() = A_ * x_;
+      xn_.noalias() += B_ * u_;
+      xn_.noalias() += sqrt_R_ * zn_;
       x_.swap(xn_);
-      s.noise.Evaluate(nominal_next ? *nominal_next : x_, &W_true_);
-      wl_.compute(W_true_);  // (workspace kept: no allocation per step)
-      if (wl_.info() != Eigen::Success)
-        throw SpecError(pb.source, "system.noise", "W is not positive definite at a true state");
-      rng.Fill(&zp_);
-      y_.noalias() = s.C * x_;
-      y_.noalias() += wl_.matrixL() * zp_;
+      Fill(&rng, &zp_);
+      y_.noalias() = C_ * x_;
+      if (!dependent) {
+        y_.noalias() += L_const_ * zp_;
+      } else {
+        // W is diagonal: its Cholesky factor is diag(sqrt w), the factor LLT computes.
+        if (nominal_next) xd_ = *nominal_next;
+        else xd_ = x_;
+        DiagonalAt(pb, xd_, &w_true_, "W is not positive definite at a true state");
+        y_.array() += w_true_.array().sqrt() * zp_.array();
+      }
       // Kalman filter: the planning equations with the received y, W at the prediction.
-      mp_.noalias() = s.A * m_;
-      mp_.noalias() += s.B * u_;
+      mp_.noalias() = A_ * m_;
+      mp_.noalias() += B_ * u_;
       tmp_.noalias() = A_ * S_;
       G_.noalias() = tmp_ * A_.transpose();
       G_ += R_;
-      s.noise.Evaluate(nominal_next ? *nominal_next : mp_, &W_filter_dynamic_);
-      W_filter_ = W_filter_dynamic_;
+      if (!dependent) {
+        W_filter_ = W_const_;
+      } else {
+        if (nominal_next) xd_ = *nominal_next;
+        else xd_ = mp_;
+        DiagonalAt(pb, xd_, &w_filter_, nullptr);
+        W_filter_.setZero(w_filter_.size(), w_filter_.size());
+        W_filter_.diagonal() = w_filter_;
+      }
       CG_.noalias() = C_ * G_;
       innovation_ = W_filter_;
       innovation_.noalias() += CG_ * C_.transpose();
@@ -214,7 +286,7 @@ class Executor final : public ExecutorBase {
         throw SpecError(pb.source, "system.noise",
                         "innovation covariance is not positive definite");
       M_ = llt_.solve(CG_);  // p x n; the Kalman gain is M'
-      r_.noalias() = y_ - s.C * mp_;
+      r_.noalias() = y_ - C_ * mp_;
       m_ = mp_;
       m_.noalias() += M_.transpose() * r_;
       IKC_.noalias() = -M_.transpose() * C_;
@@ -255,6 +327,23 @@ class Executor final : public ExecutorBase {
   const Tally& tally() const override { return tally_; }
 
  private:
+  template <typename Vec>
+  static void Fill(Rng* rng, Vec* z) {
+    for (Eigen::Index i = 0; i < z->size(); ++i) (*z)(i) = rng->Normal();
+  }
+  // The noise's diagonal at x; where it is not a positive finite variance (or the fast
+  // evaluator does not cover the expressions) NoiseModel::Evaluate decides, and throws the
+  // spec's error naming the expression and the state. `not_pd`: the message of a W that
+  // NoiseModel accepts but LLT does not (never for a positive diagonal).
+  void DiagonalAt(const Problem& pb, const Eigen::VectorXd& x, VecP* w, const char* not_pd) {
+    if (noise_.usable() && noise_.Evaluate(x, w)) return;
+    sys_.noise.Evaluate(x, &W_dynamic_);  // throws for a variance that is not positive and finite
+    for (Eigen::Index i = 0; i < w->size(); ++i) {
+      (*w)(i) = W_dynamic_(i, i);
+      if (!(W_dynamic_(i, i) > 0.0) && not_pd) throw SpecError(pb.source, "system.noise", not_pd);
+    }
+  }
+
   const Shared& sh_;
   LinearSystem sys_;
   TruthTable truth_belief_, truth_true_;
@@ -262,10 +351,15 @@ class Executor final : public ExecutorBase {
   const std::vector<int> root_{sh_.nodes.empty() ? 0 : sh_.nodes[0]};
   Tally tally_;
   const MatNN A_;
+  const MatNM B_;
   const MatPN C_;
   const MatNN R_;
-  Eigen::VectorXd zn_, zp_, x_, xn_, m_, mp_, u_, y_, r_;
-  Eigen::MatrixXd W_true_, W_filter_dynamic_, S_dynamic_;
+  const MatNN sqrt_R_;
+  DiagonalNoise noise_;
+  VecN zn_, x_, xn_, m_, mp_;
+  VecP zp_, y_, r_, w_true_, w_filter_;
+  Eigen::VectorXd u_, xd_, md_;
+  Eigen::MatrixXd W_dynamic_, W_const_, L_const_;
   MatNN S_, G_, IKC_, tmp_;
   MatPN CG_, M_;
   MatNP tmp2_;

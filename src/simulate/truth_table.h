@@ -27,14 +27,17 @@ class TruthTable {
   char at(int pos, const Literal& l) const {
     return t_[pos * lits_ + 2 * l.atom + (l.negated ? 1 : 0)];
   }
-  void SetBelief(const Problem& pb, int pos, const Eigen::VectorXd& m, const Eigen::MatrixXd& S) {
+  template <typename Vec, typename Mat>
+  void SetBelief(const Problem& pb, int pos, const Vec& m, const Mat& S) {
+    const bool finite = m.allFinite();
     for (int a = 0; a < static_cast<int>(pb.atoms.size()); ++a) {
       const Atom& atom = pb.atoms[a];
-      const double hm = atom.h.dot(m);
-      double var;
-      if (axis_[a] >= 0) {
+      double hm, var;
+      if (axis_[a] >= 0) {  // a box face: h'm is +-m_i exactly (for finite m), h'Sh is S_ii
+        hm = finite ? atom.h(axis_[a]) * m(axis_[a]) : atom.h.dot(m);
         var = S(axis_[a], axis_[a]);
       } else {
+        hm = atom.h.dot(m);
         Sh_.noalias() = S * atom.h;
         var = atom.h.dot(Sh_);
       }
@@ -44,12 +47,16 @@ class TruthTable {
       t_[pos * lits_ + 2 * a + 1] = (hm - atom.a) - atom.q * sd > 0.0;
     }
   }
-  // Deterministic atoms: the chance literal at zero covariance.
-  void SetState(const Problem& pb, int pos, const Eigen::VectorXd& x) {
+  // Deterministic atoms: the chance literal at zero covariance. A box face (h = +-e_i) reads
+  // its coordinate: h'x is then that +-x_i exactly (the other terms are zeros), for finite x.
+  template <typename Vec>
+  void SetState(const Problem& pb, int pos, const Vec& x) {
+    const bool finite = x.allFinite();
     for (int a = 0; a < static_cast<int>(pb.atoms.size()); ++a) {
-      const double hx = pb.atoms[a].h.dot(x);
-      t_[pos * lits_ + 2 * a] = pb.atoms[a].a - hx > 0.0;
-      t_[pos * lits_ + 2 * a + 1] = hx - pb.atoms[a].a > 0.0;
+      const Atom& atom = pb.atoms[a];
+      const double hx = finite && axis_[a] >= 0 ? atom.h(axis_[a]) * x(axis_[a]) : atom.h.dot(x);
+      t_[pos * lits_ + 2 * a] = atom.a - hx > 0.0;
+      t_[pos * lits_ + 2 * a + 1] = hx - atom.a > 0.0;
     }
   }
   // Truth at position 0 of each node in `nodes` (the root first).

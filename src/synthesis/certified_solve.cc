@@ -64,6 +64,7 @@ void Add(const Synthesizer::Statistics& b, Synthesizer::Statistics* a) {
   a->refinements += b.refinements;
   a->restarts += b.restarts;
   a->retried_paths += b.retried_paths;
+  a->certificate_seconds += b.certificate_seconds;
   a->bound = b.bound;
   a->stage = b.stage;
 }
@@ -80,7 +81,8 @@ Synthesizer::Result Synthesizer::Solve() {
   auto done = [&](Result r) {
     Add(r.statistics, &total);
     total.total_seconds = Since(start);
-    double stages = total.bmc_seconds + total.emptiness_seconds + total.search_seconds + total.convex_seconds;
+    double stages = total.bmc_seconds + total.emptiness_seconds + total.search_seconds + total.convex_seconds +
+                    total.certificate_seconds;
     total.other_seconds = std::max(0.0, total.total_seconds - stages);
     r.statistics = total;
     return r;
@@ -123,10 +125,14 @@ Synthesizer::Result Synthesizer::Solve() {
     // certificate is not known), `unknown` with that reason.
     const internal::DeadlineStop deadline(
         options_.stop, start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options_.time_limit)));
+    const Clock::time_point check_start = Clock::now();
+    // The flights' time, on every way out of the check (a pass, a failure, or the limit).
+    auto flown = [&] { r.statistics.certificate_seconds += Since(check_start); };
     try {
       check = RunStatisticalCheck(problem_, *r.plan, cells, options_.statistical_runs, options_.seed,
                                   options_.statistical_beta, threads_, deadline.flag());
     } catch (const Interrupted&) {
+      flown();
       r.status = Status::kUnknown;
       r.message = deadline.caller_raised() ? "interrupted (in the statistical check)"
                                            : "time limit of " + std::to_string(options_.time_limit) +
@@ -134,11 +140,13 @@ Synthesizer::Result Synthesizer::Solve() {
       r.plan.reset();
       return done(r);
     } catch (const SpecError& e) {
+      flown();
       r.status = Status::kUnknown;
       r.message = std::string("the statistical check cannot fly the plan: ") + e.what();
       r.plan.reset();
       return done(r);
     }
+    flown();
     if (check.passed()) {
       check.record.rounds = round;
       for (const auto& [atom, eps] : eps_of) check.record.tightened.emplace_back(problem_.atoms[atom].name, eps);

@@ -123,6 +123,7 @@ PlanFile Synthesizer::Result::ToPlanFile(const Problem& problem) const {
   f.stats.restarts = statistics.restarts;
   f.stats.retried_paths = statistics.retried_paths;
   f.stats.proof_thread_seconds = statistics.proof_thread_seconds;
+  f.stats.certificate_seconds = statistics.certificate_seconds;
   f.stats.other_seconds = statistics.other_seconds;
   f.stats.decomposition_groups = statistics.decomposition_groups;
   f.stats.decomposed = statistics.decomposed;
