@@ -52,6 +52,10 @@ constexpr double kShortcutSliceSeconds = 0.05;
 // benchmarks/long_sequence.py, whose legs cross the map), 32 did not there.
 constexpr int kSliceStallCells = 32;
 
+// With one thread, the share of the time limit (at least 1 s) a convex stage may take while the
+// unbounded check has not run yet (see the convex stage below).
+constexpr double kOneThreadConvexShare = 0.25;
+
 // With the automatic bound, the deepest bound the explicit chain search's first proposal may
 // have (its work limits end it long before on large problems).
 constexpr int kExplicitProbeBound = 100000;
@@ -595,12 +599,28 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
     if (options_.convex_stage) {
       ConvexStage::Options co;
       co.time_budget = std::max(1e-3, remaining());
+      // One thread, and the check has not run: a convex stage may take the whole limit on its
+      // first path (the belief stepping stones' did, and their proof, 0.8 s, never ran). Until
+      // the check has had its turn, a convex stage gets at most a quarter of the limit; when it
+      // runs out there, the check runs (its share of the limit), then the path goes on to the
+      // search as after any convex timeout. Once the check has run, the stage's budget is the
+      // time left again, so no path loses the convex stage for good.
+      // (The stage checks its budget between LPs; one LP can run long, so the share is also a
+      // stop flag of its own, which ends an LP inside the simplex: a kTimeout.)
+      const bool check_pending = !proof_thread_allowed && !emptiness;
+      std::optional<internal::DeadlineStop> share_stop;
+      if (check_pending) {
+        co.time_budget = std::min(co.time_budget, std::max(1.0, kOneThreadConvexShare * options_.time_limit));
+        share_stop.emplace(options_.stop, Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                                             std::chrono::duration<double>(co.time_budget)));
+      }
       co.disjunctions = options_.disjunctions;
       co.milp_solver = options_.milp_solver;
       t = Clock::now();
       const auto cached = convex_failures.find(key);
       const bool reused = cached != convex_failures.end();
-      ConvexStage::Result lp = reused ? cached->second : convex.Solve(path, co, options_.stop);
+      ConvexStage::Result lp = reused ? cached->second : convex.Solve(path, co, share_stop ? share_stop->flag() : options_.stop);
+      share_stop.reset();
       st.convex_seconds += Since(t);
       if (!reused) {
         ++st.convex_plans;
@@ -639,6 +659,13 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
                       "plan found by the convex stage and verified: ");
       }
       if (stopped()) return on_stop();
+      if (check_pending && lp.status == ConvexStage::Status::kTimeout && remaining() > 0 &&
+          check_emptiness(Need::kNeeded)) {
+        it.outcome = "proof found (after the convex stage's share of the time)";
+        it.elapsed = Since(start);
+        if (progress_) progress_(it);
+        return infeasible_by_proof();
+      }
       if (lp.status == ConvexStage::Status::kInfeasible && constant_noise && lp.failed_cell >= 0) {
         // Exact for the durations tried: the LP without disjunctive constraints (or the MILP of
         // the disjunctions, trajopt.h) has no solution.
