@@ -219,10 +219,11 @@ TEST(CovarianceScale, BeliefSteppingStonesSolveInfeasible) {
 
 // With one thread there is no proof thread: the first path's convex stage took the whole time
 // limit, and the solve was `unknown` at every limit. Until the check has run, a convex stage
-// gets a quarter of the limit (here 3 s), then the check its share, and the proof is found.
+// leaves two of the check's shares (here 2 s each: it stops at 16 s), then the check runs, and
+// the proof is found.
 TEST(CovarianceScale, BeliefSteppingStonesSolveInfeasibleWithOneThread) {
   const CommandResult r =
-      RunCli("solve " + SourcePath("tests/data/specs/scale/belief_stepping_stones.yaml") + " --threads 1 --time-limit 12");
+      RunCli("solve " + SourcePath("tests/data/specs/scale/belief_stepping_stones.yaml") + " --threads 1 --time-limit 20");
   EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
   EXPECT_NE(r.out.find("[proof: covariance-lower-bound"), std::string::npos) << r.out;
   EXPECT_NE(r.err.find("proof found (after the convex stage's share of the time)"), std::string::npos) << r.err;

@@ -52,9 +52,10 @@ constexpr double kShortcutSliceSeconds = 0.05;
 // benchmarks/long_sequence.py, whose legs cross the map), 32 did not there.
 constexpr int kSliceStallCells = 32;
 
-// With one thread, the share of the time limit (at least 1 s) a convex stage may take while the
-// unbounded check has not run yet (see the convex stage below).
-constexpr double kOneThreadConvexShare = 0.25;
+// With one thread, the unbounded check's wall-clock budget: this share of the time limit, at
+// least 1 s (check_emptiness below; a convex stage leaves two such shares while the check has
+// not run).
+constexpr double kCheckShare = 0.1;
 
 // With the automatic bound, the deepest bound the explicit chain search's first proposal may
 // have (its work limits end it long before on large problems).
@@ -215,7 +216,7 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
     }
     const Clock::time_point t0 = Clock::now();
     EmptinessOptions eo;
-    const double share = std::max(1.0, 0.1 * options_.time_limit);
+    const double share = std::max(1.0, kCheckShare * options_.time_limit);
     eo.time_budget_seconds = std::max(0.05, std::min(remaining(), need == Need::kUpFront ? std::min(1.0, share) : share));
     eo.stop = options_.stop;
     emptiness_short = need == Need::kUpFront && (share > 1.0 || proof_thread_allowed);
@@ -601,16 +602,18 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
       co.time_budget = std::max(1e-3, remaining());
       // One thread, and the check has not run: a convex stage may take the whole limit on its
       // first path (the belief stepping stones' did, and their proof, 0.8 s, never ran). Until
-      // the check has had its turn, a convex stage gets at most a quarter of the limit; when it
-      // runs out there, the check runs (its share of the limit), then the path goes on to the
+      // the check has had its turn, a convex stage leaves two of the check's shares of the
+      // limit; when it runs out there, the check runs (one share), then the path goes on to the
       // search as after any convex timeout. Once the check has run, the stage's budget is the
-      // time left again, so no path loses the convex stage for good.
+      // time left again. (A quarter of the limit was tried first: the narrow passage's 9.7 s
+      // convex stage was then cut at 5 s and redone, 9.7 -> 19.6 s.)
       // (The stage checks its budget between LPs; one LP can run long, so the share is also a
       // stop flag of its own, which ends an LP inside the simplex: a kTimeout.)
       const bool check_pending = !proof_thread_allowed && !emptiness;
       std::optional<internal::DeadlineStop> share_stop;
       if (check_pending) {
-        co.time_budget = std::min(co.time_budget, std::max(1.0, kOneThreadConvexShare * options_.time_limit));
+        const double check_share = std::max(1.0, kCheckShare * options_.time_limit);
+        co.time_budget = std::min(co.time_budget, std::max(1.0, remaining() - 2 * check_share));
         share_stop.emplace(options_.stop, Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                                              std::chrono::duration<double>(co.time_budget)));
       }
