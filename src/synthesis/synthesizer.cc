@@ -605,8 +605,8 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
       // the check has had its turn, a convex stage leaves two of the check's shares of the
       // limit; when it runs out there, the check runs (one share), then the path goes on to the
       // search as after any convex timeout. Once the check has run, the stage's budget is the
-      // time left again. (A quarter of the limit was tried first: the narrow passage's 9.7 s
-      // convex stage was then cut at 5 s and redone, 9.7 -> 19.6 s.)
+      // time left again. (A quarter of the limit was tried first; in one A/B run the stlpy
+      // narrow passage's convex stage was then cut at 5 s and its plan came at 19.6 s, not 9.7.)
       // (The stage checks its budget between LPs; one LP can run long, so the share is also a
       // stop flag of its own, which ends an LP inside the simplex: a kTimeout.)
       const bool check_pending = !proof_thread_allowed && !emptiness;
