@@ -189,9 +189,8 @@ TEST(StatisticalCertificate, AFailingReliedPairOfTodaysPlanIsACounterexampleAndT
   const Synthesizer::Statistics& st = after.result.statistics;
   EXPECT_GT(st.certificate_seconds, 0.0);
   EXPECT_EQ(before.result.statistics.certificate_seconds, 0.0);
-  EXPECT_LE(st.bmc_seconds + st.emptiness_seconds + st.search_seconds + st.convex_seconds + st.certificate_seconds +
-                st.other_seconds,
-            st.total_seconds * (1 + 1e-9) + 1e-9);
+  EXPECT_NEAR(st.StageSeconds() + st.other_seconds, st.total_seconds, 1e-6 * st.total_seconds);
+  EXPECT_GE(st.StageSeconds(), st.certificate_seconds + st.search_seconds);
 
   // The plan file: the keys round-trip, and verify accepts them (a re-run from their seed).
   const std::string dir = testing::TempDir(), plan_path = dir + "/plan.json";

@@ -175,6 +175,12 @@ class Synthesizer {
     int decomposition_groups = 0;
     bool decomposed = false;
 
+    /// The stage times that other_seconds completes to total_seconds: bmc, emptiness, search,
+    /// convex and certificate seconds.
+    double StageSeconds() const {
+      return bmc_seconds + emptiness_seconds + search_seconds + convex_seconds + certificate_seconds;
+    }
+
     /// Calls visit(name, value) for every field above, in order: the one list of the fields
     /// for reports and bindings (the Python `Result.statistics` dict is built from it). A new
     /// field is added here too.

@@ -81,9 +81,7 @@ Synthesizer::Result Synthesizer::Solve() {
   auto done = [&](Result r) {
     Add(r.statistics, &total);
     total.total_seconds = Since(start);
-    double stages = total.bmc_seconds + total.emptiness_seconds + total.search_seconds + total.convex_seconds +
-                    total.certificate_seconds;
-    total.other_seconds = std::max(0.0, total.total_seconds - stages);
+    total.other_seconds = std::max(0.0, total.total_seconds - total.StageSeconds());
     r.statistics = total;
     return r;
   };

@@ -420,6 +420,7 @@ DecompositionOutcome SolveByDecomposition(const Problem& pb, const Decomposition
     total.refinements += s.refinements;
     total.restarts += s.restarts;
     total.retried_paths += s.retried_paths;
+    total.certificate_seconds += s.certificate_seconds;  // a group's own check (closed loop)
     if (!s.stage.empty()) stages.insert(s.stage);
   };
   auto group_name = [&](int g) {

@@ -113,9 +113,7 @@ Synthesizer::Result Synthesizer::SolveRound() {
       auto finish = [&](Result r) {
         if (r.plan && problem_.execution.closed_loop() && r.plan->estimates.empty()) AttachEstimates(problem_, &*r.plan);
         r.statistics.total_seconds = Since(start);
-        r.statistics.other_seconds =
-            std::max(0.0, r.statistics.total_seconds - (r.statistics.bmc_seconds + r.statistics.emptiness_seconds +
-                                                        r.statistics.search_seconds + r.statistics.convex_seconds));
+        r.statistics.other_seconds = std::max(0.0, r.statistics.total_seconds - r.statistics.StageSeconds());
         options_.stop = caller;
         stop_reason_ = nullptr;
         return r;
@@ -151,8 +149,7 @@ Synthesizer::Result Synthesizer::SolveRound() {
       result = SolveInto(&result);
       Statistics& st = result.statistics;
       st.total_seconds += before;
-      st.other_seconds =
-          std::max(0.0, st.total_seconds - (st.bmc_seconds + st.emptiness_seconds + st.search_seconds + st.convex_seconds));
+      st.other_seconds = std::max(0.0, st.total_seconds - st.StageSeconds());
     }
   } catch (const Interrupted&) {
     if (proof_thread_ && proof_thread_->proved()) {

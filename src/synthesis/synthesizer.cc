@@ -147,8 +147,7 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
     if (problem_.execution.closed_loop() && result.plan && result.plan->estimates.empty())
       AttachEstimates(problem_, &*result.plan);
     st.total_seconds = Since(start);
-    st.other_seconds = std::max(0.0, st.total_seconds - (st.bmc_seconds + st.emptiness_seconds + st.search_seconds +
-                                                         st.convex_seconds));
+    st.other_seconds = std::max(0.0, st.total_seconds - st.StageSeconds());
     return result;
   };
   auto remaining = [&] { return options_.time_limit - Since(start); };
@@ -610,8 +609,10 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
       // (The stage checks its budget between LPs; one LP can run long, so the share is also a
       // stop flag of its own, which ends an LP inside the simplex: a kTimeout.)
       const bool check_pending = !proof_thread_allowed && !emptiness;
+      const auto cached = convex_failures.find(key);
+      const bool reused = cached != convex_failures.end();
       std::optional<internal::DeadlineStop> share_stop;
-      if (check_pending) {
+      if (check_pending && !reused) {
         const double check_share = std::max(1.0, kCheckShare * options_.time_limit);
         co.time_budget = std::min(co.time_budget, std::max(1.0, remaining() - 2 * check_share));
         share_stop.emplace(options_.stop, Clock::now() + std::chrono::duration_cast<Clock::duration>(
@@ -620,8 +621,6 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
       co.disjunctions = options_.disjunctions;
       co.milp_solver = options_.milp_solver;
       t = Clock::now();
-      const auto cached = convex_failures.find(key);
-      const bool reused = cached != convex_failures.end();
       ConvexStage::Result lp = reused ? cached->second : convex.Solve(path, co, share_stop ? share_stop->flag() : options_.stop);
       share_stop.reset();
       st.convex_seconds += Since(t);
