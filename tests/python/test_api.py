@@ -406,9 +406,12 @@ def test_result_shows_the_flown_task_success_when_the_statistical_check_ran():
     assert frac == one["fraction"] and (low, high) == tuple(one["ci95"]) and low <= frac <= high
     assert json.loads(r.to_json())["statistical_certificate"]["runs"] == 2000
     assert "flown task success" in repr(r)
+    # The flights' time is a stage of its own in the statistics.
+    assert 0 < r.statistics["certificate_seconds"] <= r.statistics["total_seconds"]
     constant = idprtl.load_spec(os.path.join(SOURCE_DIR, "tests/data/specs/closed_loop_double.yaml"))
     r2 = idprtl.solve(constant, seed=0)
     assert r2.status == "feasible" and r2.statistical_certificate is None and r2.task_success is None
+    assert r2.statistics["certificate_seconds"] == 0
 
 
 def test_a_tight_deadline_is_met_by_the_horizon_milp_and_its_statistics_say_so():
