@@ -320,7 +320,7 @@ def test_the_gil_is_released_during_simulate(reach_avoid):
     plan = idprtl.solve(reach_avoid, seed=0).plan
     ticks, out = [], {}
     worker = threading.Thread(target=lambda: out.setdefault(
-        "r", idprtl.simulate(reach_avoid, plan, runs=5000, seed=1, threads=1)))
+        "r", idprtl.simulate(reach_avoid, plan, runs=20000, seed=1, threads=1)))
     start = time.monotonic()
     worker.start()
     while worker.is_alive():
@@ -328,10 +328,11 @@ def test_the_gil_is_released_during_simulate(reach_avoid):
         time.sleep(0.005)
     worker.join()
     elapsed = time.monotonic() - start
-    assert out["r"]["runs"] == 5000
-    # The main thread ran meanwhile (1 or 2 ticks if the GIL were held). 5000 runs: the seed-0
+    assert out["r"]["runs"] == 20000
+    # The main thread ran meanwhile (1 or 2 ticks if the GIL were held). 20000 runs: the seed-0
     # reach-avoid plan has 37 steps since the steering keeps to the state bounds (88 before),
-    # and 1500 runs of it could end within 0.1 s.
+    # and 1500 runs of it could end within 0.1 s; since the engine's speed-up (386162e) 5000
+    # runs took 0.086 s in a fresh root, so the flight must be longer for the ticks to count.
     assert elapsed > 0.1 and len(ticks) > 3, (elapsed, len(ticks))
 
 
