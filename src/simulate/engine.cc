@@ -208,10 +208,10 @@ class Executor final : public ExecutorBase {
     if (!sys_.noise.state_dependent()) {
       // Constant W: its factor and its filter matrix once (the same doubles every step).
       W_const_ = sys_.noise.Evaluate(Eigen::VectorXd::Zero(n));
-      wl_.compute(W_const_);
-      if (wl_.info() != Eigen::Success)
+      const Eigen::LLT<Eigen::MatrixXd> factor(W_const_);
+      if (factor.info() != Eigen::Success)
         throw SpecError(sh.pb.source, "system.noise", "W is not positive definite at a true state");
-      L_const_ = wl_.matrixL();
+      L_const_ = factor.matrixL();
     }
   }
 
@@ -222,7 +222,7 @@ class Executor final : public ExecutorBase {
     Rng rng(sh_.opt.seed, static_cast<std::uint64_t>(index));
     const bool beliefs = sh_.opt.belief_figures;
     const bool dependent = s.noise.state_dependent();
-    Fill(&rng, &zn_);
+    rng.Fill(&zn_);
     x_ = pb.initial.mean + sh_.sqrt_S0 * zn_;
     m_ = pb.initial.mean;
     S_ = pb.initial.covariance;
@@ -246,12 +246,12 @@ class Executor final : public ExecutorBase {
           sh_.opt.noise_at_nominal ? &sh_.nominal[sh_.lay.StepOf(pos + 1).first].mean : nullptr;
       ++tally_.steps;
       // True system.
-      Fill(&rng, &zn_);
+      rng.Fill(&zn_);
       xn_.noalias() = A_ * x_;
       xn_.noalias() += B_ * u_;
       xn_.noalias() += sqrt_R_ * zn_;
       x_.swap(xn_);
-      Fill(&rng, &zp_);
+      rng.Fill(&zp_);
       y_.noalias() = C_ * x_;
       if (!dependent) {
         y_.noalias() += L_const_ * zp_;
@@ -259,7 +259,7 @@ class Executor final : public ExecutorBase {
         // W is diagonal: its Cholesky factor is diag(sqrt w), the factor LLT computes.
         if (nominal_next) xd_ = *nominal_next;
         else xd_ = x_;
-        DiagonalAt(pb, xd_, &w_true_, "W is not positive definite at a true state");
+        DiagonalAt(xd_, &w_true_);
         y_.array() += w_true_.array().sqrt() * zp_.array();
       }
       // Kalman filter: the planning equations with the received y, W at the prediction.
@@ -273,7 +273,7 @@ class Executor final : public ExecutorBase {
       } else {
         if (nominal_next) xd_ = *nominal_next;
         else xd_ = mp_;
-        DiagonalAt(pb, xd_, &w_filter_, nullptr);
+        DiagonalAt(xd_, &w_filter_);
         W_filter_.setZero(w_filter_.size(), w_filter_.size());
         W_filter_.diagonal() = w_filter_;
       }
@@ -327,21 +327,13 @@ class Executor final : public ExecutorBase {
   const Tally& tally() const override { return tally_; }
 
  private:
-  template <typename Vec>
-  static void Fill(Rng* rng, Vec* z) {
-    for (Eigen::Index i = 0; i < z->size(); ++i) (*z)(i) = rng->Normal();
-  }
   // The noise's diagonal at x; where it is not a positive finite variance (or the fast
   // evaluator does not cover the expressions) NoiseModel::Evaluate decides, and throws the
-  // spec's error naming the expression and the state. `not_pd`: the message of a W that
-  // NoiseModel accepts but LLT does not (never for a positive diagonal).
-  void DiagonalAt(const Problem& pb, const Eigen::VectorXd& x, VecP* w, const char* not_pd) {
+  // spec's error naming the expression and the state (so every value it returns is positive).
+  void DiagonalAt(const Eigen::VectorXd& x, VecP* w) {
     if (noise_.usable() && noise_.Evaluate(x, w)) return;
-    sys_.noise.Evaluate(x, &W_dynamic_);  // throws for a variance that is not positive and finite
-    for (Eigen::Index i = 0; i < w->size(); ++i) {
-      (*w)(i) = W_dynamic_(i, i);
-      if (!(W_dynamic_(i, i) > 0.0) && not_pd) throw SpecError(pb.source, "system.noise", not_pd);
-    }
+    sys_.noise.Evaluate(x, &W_dynamic_);
+    *w = W_dynamic_.diagonal();
   }
 
   const Shared& sh_;
@@ -364,7 +356,6 @@ class Executor final : public ExecutorBase {
   MatPN CG_, M_;
   MatNP tmp2_;
   MatPP W_filter_, innovation_, sym_;
-  Eigen::LLT<Eigen::MatrixXd> wl_;
   Eigen::LLT<MatPP> llt_;
 };
 

@@ -47,7 +47,8 @@ class Rng {
     has_spare_ = true;
     return r * std::cos(theta);
   }
-  void Fill(Eigen::VectorXd* z) {
+  template <typename Vec>  // an Eigen vector of any size type
+  void Fill(Vec* z) {
     for (Eigen::Index i = 0; i < z->size(); ++i) (*z)(i) = Normal();
   }
 

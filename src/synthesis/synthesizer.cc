@@ -182,6 +182,8 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
   // Returns true if the check proved the problem infeasible (result.proof set).
   enum class Need { kUpFront, kNeeded, kIfReady };
   const bool proof_thread_allowed = threads_ >= 2;
+  // One thread: the check's wall-clock budget (a convex stage leaves two of them before it).
+  const double check_share = std::max(1.0, kCheckShare * options_.time_limit);
   bool emptiness_short = false;
   auto take_emptiness = [&](EmptinessResult r) {
     emptiness = std::move(r);
@@ -215,10 +217,10 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
     }
     const Clock::time_point t0 = Clock::now();
     EmptinessOptions eo;
-    const double share = std::max(1.0, kCheckShare * options_.time_limit);
-    eo.time_budget_seconds = std::max(0.05, std::min(remaining(), need == Need::kUpFront ? std::min(1.0, share) : share));
+    eo.time_budget_seconds =
+        std::max(0.05, std::min(remaining(), need == Need::kUpFront ? std::min(1.0, check_share) : check_share));
     eo.stop = options_.stop;
-    emptiness_short = need == Need::kUpFront && (share > 1.0 || proof_thread_allowed);
+    emptiness_short = need == Need::kUpFront && (check_share > 1.0 || proof_thread_allowed);
     EmptinessResult r = CheckEmptiness(problem_, eo);
     st.emptiness_seconds += Since(t0);
     const bool proved = take_emptiness(std::move(r));
@@ -613,7 +615,6 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
       const bool reused = cached != convex_failures.end();
       std::optional<internal::DeadlineStop> share_stop;
       if (check_pending && !reused) {
-        const double check_share = std::max(1.0, kCheckShare * options_.time_limit);
         co.time_budget = std::min(co.time_budget, std::max(1.0, remaining() - 2 * check_share));
         share_stop.emplace(options_.stop, Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                                              std::chrono::duration<double>(co.time_budget)));
