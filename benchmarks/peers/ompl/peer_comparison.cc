@@ -141,6 +141,24 @@ const std::vector<ComparedProblem>& ComparedProblems() {
        {"goal"},
        false,
        OmplPlanner::kSst},
+      // Two more held-out problems of that class (2026-12-25), written and registered before
+      // any change to the search and never tuned on, whose workspace axes lie in different
+      // decades (36 x 7 and 25 x 14): a hall with two walls from alternate sides, and a room
+      // crossed by a wall with a door near its upper end.
+      {"heldout-long-hall",
+       "benchmarks/peers/ompl/specs/heldout_long_hall_deterministic.yaml",
+       "benchmarks/peers/ompl/specs/heldout_long_hall_belief.yaml",
+       {"wall_a", "wall_b"},
+       {"goal"},
+       false,
+       OmplPlanner::kSst},
+      {"heldout-wide-room",
+       "benchmarks/peers/ompl/specs/heldout_wide_room_deterministic.yaml",
+       "benchmarks/peers/ompl/specs/heldout_wide_room_belief.yaml",
+       {"wall_low", "wall_high"},
+       {"goal"},
+       false,
+       OmplPlanner::kSst},
       {"sequencing",
        "benchmarks/peers/ompl/specs/sequencing_deterministic.yaml",
        "benchmarks/peers/ompl/specs/sequencing_belief.yaml",
@@ -443,7 +461,8 @@ struct Arguments {
   std::cerr << "peer_comparison: " << error << "\n"
             << "usage: peer_comparison [--seeds N] [--first-seed S] [--time-limit T] "
                "[--problems reach-avoid,narrow-passage,heldout-gap,heldout-wall,heldout-slot,"
-               "heldout-corridor,heldout-zigzag,heldout-ell,sequencing] [--no-belief] "
+               "heldout-corridor,heldout-zigzag,heldout-ell,heldout-offset-gap,heldout-comb,"
+               "heldout-long-hall,heldout-wide-room,sequencing] [--no-belief] "
                "[--tune-allocator] [--csv FILE] [--markdown FILE] [--source-dir DIR]\n"
                "       peer_comparison --summarize FILE.csv [--time-limit T] [--markdown FILE]\n";
   std::exit(2);
