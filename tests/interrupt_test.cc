@@ -10,13 +10,16 @@
 
 #include <atomic>
 #include <chrono>
+#include <filesystem>
 #include <limits>
 #include <random>
 #include <stdexcept>
 #include <thread>
 #include <type_traits>
 
+#include "common/poll_service.h"
 #include "common/z3_interrupt.h"
+#include "synthesis/deadline_stop.h"
 #include "idprtl/bmc.h"
 #include "idprtl/emptiness.h"
 #include "idprtl/spec.h"
@@ -189,6 +192,109 @@ TEST(SolveSparseLp, ARaisedFlagEndsTheSimplexWithInterruptedAndCachesNothing) {
     const internal::SparseLpResult again = internal::SolveSparseLp(lp, solver, &cache, &down);
     EXPECT_EQ(again.status, internal::SparseLpStatus::kOptimal);
     EXPECT_EQ(cache.hits(), 0);
+  }
+}
+
+// The poll service (common/poll_service.h): callbacks run at their due times, again when they
+// ask for it, and never after Remove has returned.
+TEST(PollService, CallbacksRunWhenDueAndNeverAfterRemove) {
+  using PS = internal::PollService;
+  std::atomic<int> once{0}, repeated{0};
+  const Clock::time_point start = Clock::now();
+  std::atomic<double> once_at{-1.0};
+  PS::Add(start + std::chrono::milliseconds(30), [&](PS::Clock::time_point) {
+    once_at = Since(start);
+    ++once;
+    return std::optional<PS::Clock::time_point>();
+  });
+  const std::uint64_t id = PS::Add(start, [&](PS::Clock::time_point now) {
+    ++repeated;
+    return std::optional(now + std::chrono::milliseconds(2));
+  });
+  while (once.load() == 0 && Since(start) < 5.0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  EXPECT_EQ(once.load(), 1);
+  EXPECT_GE(once_at.load(), 0.03);
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  PS::Remove(id);
+  const int after_remove = repeated.load();
+  EXPECT_GE(after_remove, 2);
+  std::this_thread::sleep_for(std::chrono::milliseconds(30));
+  EXPECT_EQ(repeated.load(), after_remove);
+  EXPECT_EQ(once.load(), 1);  // done: it never ran again
+  PS::Remove(id);             // (removing twice, or a done one, is nothing)
+  PS::Remove(0);
+}
+
+TEST(DeadlineStop, RaisesAtItsDeadlineOrOnTheCallersOrTheOtherFlag) {
+  using DS = internal::DeadlineStop;
+  {
+    const Clock::time_point start = Clock::now();
+    DS stop(nullptr, start + std::chrono::milliseconds(40));
+    EXPECT_FALSE(stop.flag()->load());
+    while (!stop.flag()->load() && Since(start) < 5.0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    EXPECT_GE(Since(start), 0.04);
+    EXPECT_TRUE(stop.flag()->load());
+    EXPECT_FALSE(stop.caller_raised());
+  }
+  {
+    std::atomic<bool> caller{false}, other{false};
+    DS stop(&caller, Clock::now() + std::chrono::hours(1), &other);
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    EXPECT_FALSE(stop.flag()->load());
+    RaiseLater raise(&caller, 0.01);
+    const Clock::time_point t = raise.raised_at();
+    while (!stop.flag()->load() && Since(t) < 5.0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    EXPECT_TRUE(stop.flag()->load());
+    EXPECT_TRUE(stop.caller_raised());
+  }
+  {
+    std::atomic<bool> caller{false}, other{true};
+    DS stop(&caller, Clock::now() + std::chrono::hours(1), &other);
+    EXPECT_TRUE(stop.flag()->load());  // already raised: at once, not at the next poll
+    EXPECT_FALSE(stop.caller_raised());
+  }
+  {
+    std::atomic<bool> caller{false};
+    DS stop(&caller, Clock::now() - std::chrono::seconds(1));
+    EXPECT_TRUE(stop.flag()->load());
+  }
+}
+
+// The threads of this process now (Linux: /proc/self/task).
+int ThreadCount() {
+  int n = 0;
+  for (const auto& entry : std::filesystem::directory_iterator("/proc/self/task")) {
+    (void)entry;
+    ++n;
+  }
+  return n;
+}
+
+// A quick solve runs on its caller's thread alone: its time limit and the proof thread's
+// delayed start are the poll service's. Before, every solve started and joined a thread for
+// its time limit, and with threads >= 2 another for the proof thread's delay (0.1-0.2 ms of a
+// 0.4 ms solve on an idle machine, up to a scheduler tick each on a busy one).
+TEST(Synthesizer, AQuickSolveStartsNoThreadOfItsOwn) {
+  if (!std::filesystem::exists("/proc/self/task")) GTEST_SKIP() << "no /proc/self/task";
+  const Problem pb = LoadSpec(SourcePath("specs/examples/reach_avoid.yaml"));
+  // The poll service's thread, once for the process.
+  { internal::DeadlineStop warm(nullptr, Clock::now() + std::chrono::hours(1)); }
+  const int before = ThreadCount();
+  for (const int threads : {1, 2}) {
+    SCOPED_TRACE("threads " + std::to_string(threads));
+    Synthesizer::Options o = Synthesizer::Options::FromProblem(pb);
+    o.seed = 1;
+    o.threads = threads;
+    Synthesizer synth(pb, o);
+    int most = 0, calls = 0;
+    synth.set_progress([&](const Synthesizer::Iteration&) {
+      most = std::max(most, ThreadCount());
+      ++calls;
+    });
+    const Synthesizer::Result r = synth.Solve();
+    ASSERT_EQ(r.status, Synthesizer::Status::kFeasible) << r.message;
+    ASSERT_GT(calls, 0);
+    EXPECT_EQ(most, before);
   }
 }
 

@@ -29,6 +29,7 @@
 #include "idprtl/spec.h"
 #include "idprtl/synthesis.h"
 #include "idprtl/verify.h"
+#include "search/search_units.h"
 #include "test_util.h"
 
 namespace idprtl {
@@ -319,6 +320,50 @@ TEST(Units, RandomSpecsKeepTheirVerdictsInOtherUnits) {
     SCOPED_TRACE("random spec " + std::to_string(i) + ":\n" + text);
     CheckVerdictsInOtherUnits(path, "random spec " + std::to_string(i));
   }
+}
+
+// Positions in metres times `scale` (1000: mm); px's input gain and disturbance as given (in
+// metres) tell it from py.
+std::string MapSpec(double width, double height, double scale = 1.0, double b_px = 0.02, double r_px = 1e-4) {
+  const double k = scale;
+  std::ostringstream o;
+  o << "name: map\nsystem:\n  states: [px, py, vx, vy]\n  inputs: [ax, ay]\n  dt: 0.2\n"
+    << "  A: [[1, 0, " << 0.2 * k << ", 0], [0, 1, 0, " << 0.2 * k << "], [0, 0, 1, 0], [0, 0, 0, 1]]\n"
+    << "  B: [[" << b_px * k << ", 0], [0, " << 0.02 * k << "], [0.2, 0], [0, 0.2]]\n"
+    << "  C: [[" << 1 / k << ", 0, 0, 0], [0, " << 1 / k << ", 0, 0]]\n"
+    << "  disturbance: {diagonal: [" << r_px * k * k << ", " << 1e-4 * k * k << ", 4.0e-4, 4.0e-4]}\n"
+    << "  noise: {diagonal: [0.01, 0.01]}\n"
+    << "  input_bounds: {lower: [-1, -1], upper: [1, 1]}\n"
+    << "  state_bounds: {lower: [0, 0, -1, -1], upper: [" << width * k << ", " << height * k << ", 1, 1]}\n"
+    << "initial:\n  mean: [" << width * k / 10 << ", " << height * k / 2 << ", 0, 0]\n"
+    << "  covariance: {diagonal: [" << 0.01 * k * k << ", " << 0.01 * k * k << ", 1.0e-4, 1.0e-4]}\n"
+    << "eps: 0.05\npredicates:\n  goal: {box: {px: [" << 0.8 * width * k << ", " << 0.9 * width * k
+    << "], py: [" << 0.4 * height * k << ", " << 0.6 * height * k << "]}}\nformula: \"F goal\"\n";
+  return o.str();
+}
+
+// Twins share one factor (search_units.h): a map of 20 x 10 is one space, searched as the same
+// map at 19.99 x 10 is (per state, 20 fell in the next decade and was searched as 2 wide, and
+// the held-out OMPL gap took 3.5x as long as at 19.99). A class rewritten alike (both
+// positions in mm) keeps its twins; states with other dynamics (px and vx, or px with another
+// input gain or disturbance than py), or twins whose ranges lie 100x apart, keep their own
+// decades.
+TEST(SearchUnits, TwinsShareTheFactorOfTheirRangesGeometricMean) {
+  auto factors = [](const std::string& text) {
+    return internal::ComputeSearchUnits(ParseSpec(text, "map.yaml")).state_factor;
+  };
+  const Eigen::Vector4d ones(1, 1, 1, 1);
+  EXPECT_EQ(internal::TwinClasses(ParseSpec(MapSpec(20, 10), "map.yaml")), (std::vector<int>{0, 0, 2, 2}));
+  EXPECT_EQ(factors(MapSpec(20, 10)), ones);     // per state: 0.1 and 1
+  EXPECT_EQ(factors(MapSpec(19.99, 10)), ones);  // one decade: as before
+  EXPECT_EQ(factors(MapSpec(36, 7)), ones);      // per state: 0.1 and 1
+  EXPECT_EQ(factors(MapSpec(300, 200)), Eigen::Vector4d(0.01, 0.01, 1, 1));
+  EXPECT_EQ(factors(MapSpec(1000, 10)), Eigen::Vector4d(0.01, 1, 1, 1));  // 100x apart
+  const Problem mm = ParseSpec(MapSpec(20, 10, 1000.0), "map_mm.yaml");
+  EXPECT_EQ(internal::TwinClasses(mm), (std::vector<int>{0, 0, 2, 2}));
+  EXPECT_EQ(internal::ComputeSearchUnits(mm).state_factor, Eigen::Vector4d(1e-3, 1e-3, 1, 1));
+  EXPECT_EQ(factors(MapSpec(20, 10, 1.0, 0.04)), Eigen::Vector4d(0.1, 1, 1, 1));
+  EXPECT_EQ(factors(MapSpec(20, 10, 1.0, 0.02, 2e-4)), Eigen::Vector4d(0.1, 1, 1, 1));
 }
 
 // The search itself is invariant to units (issue 25, item 2; src/search/search_units.h): its

@@ -10,6 +10,7 @@
 #include <z3++.h>
 
 #include <atomic>
+#include <cstdint>
 
 namespace idprtl::internal {
 
@@ -18,7 +19,7 @@ void NoZ3CtrlC(z3::params* params);
 /// A solver of `ctx` with `ctrl_c` false: z3::solver::simple() (`simple` true) or the default.
 z3::solver MakeSolver(z3::context& ctx, bool simple);
 
-/// While it lives, a watcher thread (one for the process) calls Z3_interrupt on `ctx` every
+/// While it lives, the poll service's thread (one for the process) calls Z3_interrupt on `ctx` every
 /// kPollMilliseconds once *stop is raised, so that a check running at that moment, or one
 /// started later, ends soon with `unknown` ("canceled") or a z3::exception. The caller tells
 /// that outcome from a failure by the flag (StopRaised). With `stop` null it does nothing.
@@ -34,6 +35,7 @@ class Z3InterruptGuard {
  private:
   Z3_context ctx_;
   const std::atomic<bool>* stop_;
+  std::uint64_t poll_ = 0;  // its PollService registration (0: none)
 };
 
 }  // namespace idprtl::internal

@@ -8,14 +8,18 @@
 // caller's, and tells the two apart by the caller's flag. A third source may raise it too: the
 // proof thread's flag (synthesis/proof_thread.h), when a proof ends the solve.
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
-#include <condition_variable>
-#include <mutex>
-#include <thread>
+#include <cstdint>
+#include <optional>
+
+#include "common/poll_service.h"
 
 namespace idprtl::internal {
 
+/// Polled by the poll service (common/poll_service.h) every kPoll while it has a flag to
+/// watch, else once, at the deadline: no thread of its own.
 class DeadlineStop {
  public:
   using Clock = std::chrono::steady_clock;
@@ -23,15 +27,19 @@ class DeadlineStop {
 
   DeadlineStop(const std::atomic<bool>* caller, Clock::time_point deadline,
                const std::atomic<bool>* also = nullptr)
-      : caller_(caller), also_(also), deadline_(deadline), thread_([this] { Watch(); }) {}
-  ~DeadlineStop() {
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      done_ = true;
+      : caller_(caller), also_(also), deadline_(deadline) {
+    const Clock::time_point now = Clock::now();
+    if (Due(now)) {
+      raised_ = true;
+      return;
     }
-    wake_.notify_all();
-    thread_.join();
+    poll_ = PollService::Add(Next(now), [this](Clock::time_point t) -> std::optional<Clock::time_point> {
+      if (!Due(t)) return Next(t);
+      raised_ = true;
+      return std::nullopt;
+    });
   }
+  ~DeadlineStop() { PollService::Remove(poll_); }
   DeadlineStop(const DeadlineStop&) = delete;
   DeadlineStop& operator=(const DeadlineStop&) = delete;
 
@@ -41,26 +49,16 @@ class DeadlineStop {
   bool caller_raised() const { return caller_ && caller_->load(); }
 
  private:
-  void Watch() {
-    std::unique_lock<std::mutex> lock(mutex_);
-    while (!done_) {
-      if (caller_raised() || (also_ && also_->load()) || Clock::now() >= deadline_) {
-        raised_ = true;
-        return;
-      }
-      const Clock::time_point next = std::min(deadline_, Clock::now() + kPoll);
-      wake_.wait_until(lock, next, [this] { return done_; });
-    }
+  bool Due(Clock::time_point now) const { return caller_raised() || (also_ && also_->load()) || now >= deadline_; }
+  Clock::time_point Next(Clock::time_point now) const {
+    return caller_ || also_ ? std::min(deadline_, now + kPoll) : deadline_;
   }
 
   const std::atomic<bool>* caller_;
   const std::atomic<bool>* also_;
   const Clock::time_point deadline_;
   std::atomic<bool> raised_{false};
-  std::mutex mutex_;
-  std::condition_variable wake_;
-  bool done_ = false;
-  std::thread thread_;  // last: starts after the members it reads
+  std::uint64_t poll_ = 0;
 };
 
 }  // namespace idprtl::internal

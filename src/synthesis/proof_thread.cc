@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <chrono>
+#include <utility>
+
+#include "common/poll_service.h"
 
 #include "idprtl/interrupt.h"
 
@@ -9,34 +12,40 @@ namespace idprtl::internal {
 
 ProofThread::ProofThread(const Problem& problem, EmptinessOptions options, std::atomic<bool>* proved,
                          std::chrono::milliseconds delay)
-    : delay_(delay), proved_(proved), start_(std::chrono::steady_clock::now()) {
-  options.stop = &end_;
-  thread_ = std::thread([this, &problem, options] { Run(problem, options); });
+    : problem_(problem), options_(std::move(options)), proved_(proved), start_(std::chrono::steady_clock::now()) {
+  options_.stop = &end_;
+  if (delay.count() <= 0) {
+    Launch();
+    return;
+  }
+  // The delayed start is the poll service's (common/poll_service.h): a quick solve starts and
+  // joins no thread at all.
+  poll_ = PollService::Add(start_ + delay, [this](PollService::Clock::time_point) {
+    Launch();
+    return std::optional<PollService::Clock::time_point>();
+  });
 }
 
 ProofThread::~ProofThread() {
-  {
-    std::lock_guard<std::mutex> lock(mutex_);  // (so that the delay's wait sees it)
-    end_ = true;
-  }
-  wake_.notify_all();
-  thread_.join();
+  PollService::Remove(poll_);  // (then a start that has not happened never will)
+  end_ = true;
+  if (thread_.joinable()) thread_.join();
 }
 
-void ProofThread::Run(const Problem& problem, EmptinessOptions options) {
+void ProofThread::Launch() {
+  if (options_.time_budget_seconds > 0)  // the budget counts from the start
+    options_.time_budget_seconds = std::max(
+        0.05, options_.time_budget_seconds -
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count());
+  thread_ = std::thread([this] { Run(); });
+}
+
+void ProofThread::Run() {
   std::optional<EmptinessResult> result;
   std::exception_ptr error;
-  if (delay_.count() > 0) {
-    std::unique_lock<std::mutex> lock(mutex_);
-    wake_.wait_for(lock, delay_, [this] { return end_.load() || hurry_; });
-    if (!end_ && options.time_budget_seconds > 0)  // the budget counts from the start
-      options.time_budget_seconds = std::max(
-          0.05, options.time_budget_seconds -
-                    std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count());
-  }
   try {
     if (end_) throw Interrupted();
-    result = CheckEmptiness(problem, options);
+    result = CheckEmptiness(problem_, options_);
   } catch (const Interrupted&) {
     // Stopped by the destructor or the solve's end: no result.
   } catch (...) {
@@ -54,9 +63,13 @@ void ProofThread::Run(const Problem& problem, EmptinessOptions options) {
 }
 
 std::optional<EmptinessResult> ProofThread::Wait(const std::atomic<bool>* stop) {
+  if (poll_) {
+    // No more delay: start now unless the service has started it.
+    PollService::Remove(poll_);
+    poll_ = 0;
+    if (!thread_.joinable()) Launch();
+  }
   std::unique_lock<std::mutex> lock(mutex_);
-  hurry_ = true;
-  wake_.notify_all();
   while (!done_) {
     if (stop && stop->load()) return std::nullopt;
     finished_.wait_for(lock, std::chrono::milliseconds(5));

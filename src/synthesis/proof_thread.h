@@ -12,6 +12,7 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
+#include <cstdint>
 #include <exception>
 #include <mutex>
 #include <optional>
@@ -46,24 +47,24 @@ class ProofThread {
   double seconds() const;
 
  private:
-  void Run(const Problem& problem, EmptinessOptions options);
+  void Launch();  // starts the thread (once; the solve's thread or the poll service's)
+  void Run();
 
+  const Problem& problem_;
+  EmptinessOptions options_;
   std::atomic<bool> end_{false};
-  bool hurry_ = false;  // Wait() was called: no more delay (under mutex_)
-  std::chrono::milliseconds delay_;
-  std::condition_variable wake_;
   std::atomic<bool> done_{false};
   std::atomic<bool>* proved_;
   std::optional<EmptinessResult> result_;
   std::exception_ptr error_;
   std::chrono::steady_clock::time_point start_;
   std::atomic<double> seconds_{-1.0};
+  std::uint64_t poll_ = 0;  // the delayed start's PollService registration (0: none)
   std::mutex mutex_;
   std::condition_variable finished_;
-  std::thread thread_;  // last: starts after the members it uses
+  std::thread thread_;
 };
 
-/// The number of threads Synthesizer::Options::threads = 0 means: the hardware's, at most 4.
 int AutomaticThreads();
 
 }  // namespace idprtl::internal
