@@ -42,7 +42,12 @@ struct Service {
       PollService::Clock::time_point next = PollService::Clock::time_point::max();
       for (auto it = entries.begin(); it != entries.end();) {
         if (it->second.due <= now) {
-          const std::optional<PollService::Clock::time_point> again = it->second.callback(now);
+          std::optional<PollService::Clock::time_point> again;
+          try {
+            again = it->second.callback(now);
+          } catch (...) {
+            again.reset();  // (a callback must not throw; one that does is done)
+          }
           if (!again) {
             it = entries.erase(it);
             continue;

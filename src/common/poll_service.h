@@ -18,7 +18,8 @@ class PollService {
   using Clock = std::chrono::steady_clock;
   /// Called at (or soon after) its due time with the time now; returns its next due time, or
   /// nullopt when it is done (then it is removed). It runs on the service's thread with the
-  /// service's lock held: it must be short and must not call Add or Remove.
+  /// service's lock held: it must be short, must not call Add or Remove, and must not throw
+  /// (one that throws is removed).
   using Callback = std::function<std::optional<Clock::time_point>(Clock::time_point now)>;
 
   /// Registers `callback`, first due at `due`; returns its id (never 0).

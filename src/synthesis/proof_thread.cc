@@ -37,7 +37,15 @@ void ProofThread::Launch() {
     options_.time_budget_seconds = std::max(
         0.05, options_.time_budget_seconds -
                   std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count());
-  thread_ = std::thread([this] { Run(); });
+  try {
+    thread_ = std::thread([this] { Run(); });
+  } catch (...) {
+    // No thread (the system's limit): Wait() rethrows this, as an error of the check.
+    std::lock_guard<std::mutex> lock(mutex_);
+    error_ = std::current_exception();
+    seconds_ = 0.0;
+    done_ = true;
+  }
 }
 
 void ProofThread::Run() {
