@@ -19,6 +19,7 @@
 #include "idprtl/verify.h"
 #include "test_util.h"
 #include "timed_random.h"
+#include "synthesis/horizon_retimer.h"
 #include "trajopt/sparse_milp.h"
 #include "trajopt/timed_unrolling.h"
 
@@ -271,6 +272,40 @@ TEST(HorizonMilpSolve, TightDeadlinesThatTheUntimedPlansMissAreSolved) {
     EXPECT_EQ(r.statistics.stage, "horizon_milp") << f;
     EXPECT_GE(r.statistics.horizon_milps, 1) << f;
   }
+}
+
+TEST(HorizonRetimer, OneTurnGoesOnToTheNextShapeWhenAShapeIsDecidedAtOnce) {
+  // F[0,40] at speed at most 1 to p >= 34: the shapes of 16 and 32 steps are infeasible (in
+  // milliseconds), the one of 40 steps has plans. A turn through the shapes (the synthesizer's
+  // after a convex stage ran out of time) tries them in order within its budget. Before, a
+  // turn tried only the shortest open shape, and a first path whose convex stage took the
+  // limit left the horizon MILP one shape (the held-out 40-step door puzzle). One plain turn
+  // still tries one shape.
+  {
+    const Problem pb = testing::SpecFromText(Line("G[0,40] slow & F[0,40] goal").replace(
+        Line("G[0,40] slow & F[0,40] goal").find("goal: {box: {p: [10, 50]}}"), 26, "goal: {box: {p: [34, 50]}}"));
+    Synthesizer::Options so = Synthesizer::Options::FromProblem(pb);
+    so.time_limit = 60;
+    Synthesizer::Statistics st;
+    const internal::HorizonRetimer::Progress progress;
+    internal::HorizonRetimer retimer(pb, so, /*timed=*/true, std::chrono::steady_clock::now(), &st, &progress);
+    EXPECT_FALSE(retimer.Turn());
+    EXPECT_EQ(st.horizon_milps, 1);
+  }
+  std::string text = Line("G[0,40] slow & F[0,40] goal");
+  text.replace(text.find("goal: {box: {p: [10, 50]}}"), 26, "goal: {box: {p: [34, 50]}}");
+  const Problem pb = testing::SpecFromText(text);
+  Synthesizer::Options so = Synthesizer::Options::FromProblem(pb);
+  so.time_limit = 60;
+  Synthesizer::Statistics st;
+  const internal::HorizonRetimer::Progress progress;
+  internal::HorizonRetimer retimer(pb, so, /*timed=*/true, std::chrono::steady_clock::now(), &st, &progress);
+  ASSERT_TRUE(retimer.bounded_formula());
+  ASSERT_TRUE(retimer.Turn(/*through_shapes=*/true)) << retimer.last();
+  ASSERT_TRUE(retimer.found().plan.has_value());
+  EXPECT_EQ(retimer.found().plan->steps(), 40);
+  EXPECT_TRUE(VerifyPlan(pb, *retimer.found().plan).valid);
+  EXPECT_EQ(st.horizon_milps, 3);  // 16, 32, 40
 }
 
 TEST(HorizonMilpSolve, AMissedDeadlineIsProvedByTheMilpAtEveryLength) {

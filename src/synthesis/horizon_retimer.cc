@@ -1,6 +1,7 @@
 #include "synthesis/horizon_retimer.h"
 
 #include <algorithm>
+#include <set>
 #include <vector>
 
 #include "trajopt/timed_unrolling.h"
@@ -78,17 +79,27 @@ bool HorizonRetimer::TryShape(const PlanShape& shape, double budget) {
   return true;
 }
 
-bool HorizonRetimer::Turn() {
+bool HorizonRetimer::Turn(bool through_shapes) {
   if (!timed_ || !options_.convex_stage || seconds_ >= 0.5 * Since(start_)) return false;
-  std::vector<PlanShape> open;
-  if (bounded_)
-    for (const PlanShape& s : FirstHorizonShapes(given_.formula, kMaxSteps))
-      if (!tried_.count(s)) open.push_back(s);
-  for (const auto& [shape, last] : tried_)
-    if (last.second) open.push_back(shape);
-  if (open.empty()) return false;
-  std::sort(open.begin(), open.end());
-  return TryShape(open.front(), retime_budget_);
+  // One retiming's budget for the shortest open shape; with `through_shapes`, for the open
+  // shapes in order, each at most once, so that a shape the MILP decides at once (a bounded
+  // formula's short shapes are often infeasible in milliseconds) leaves the rest of the turn
+  // to the next.
+  const double end = Since(start_) + retime_budget_;
+  std::set<PlanShape> this_turn;
+  for (;;) {
+    std::vector<PlanShape> open;
+    if (bounded_)
+      for (const PlanShape& s : FirstHorizonShapes(given_.formula, kMaxSteps))
+        if (!tried_.count(s) && !this_turn.count(s)) open.push_back(s);
+    for (const auto& [shape, last] : tried_)
+      if (last.second && !this_turn.count(shape)) open.push_back(shape);
+    if (open.empty()) return false;
+    const PlanShape shape = *std::min_element(open.begin(), open.end());
+    this_turn.insert(shape);
+    if (TryShape(shape, end - Since(start_))) return true;
+    if (!through_shapes || Since(start_) >= end || Stopped() || Remaining() <= 0) return false;
+  }
 }
 
 bool HorizonRetimer::Retime(const std::optional<Plan>& plan) {

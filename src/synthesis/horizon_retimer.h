@@ -40,8 +40,10 @@ class HorizonRetimer {
   /// verified plan (found()) or, at a bounded formula's deciding shape, the proof (proved()).
   bool TryShape(const PlanShape& shape, double budget);
   /// The MILP's own turn between iterations: while it has had less than half the time so far,
-  /// the shortest shape still open (a bounded formula's ladder, a shape that ran out of time).
-  bool Turn();
+  /// one retiming's budget for the shortest shape still open (a bounded formula's ladder, a
+  /// shape that ran out of time); with `through_shapes`, for the open shapes in order, each
+  /// at most once (the synthesizer asks for it after a convex stage ran out of time).
+  bool Turn(bool through_shapes = false);
   /// A plan of the untimed over-approximation that missed a time bound: repaired first (the
   /// MILP keeping its literals but for its last 8, 16, 32 steps, a quarter of the budget),
   /// then the shapes RetimeShapes gives for it.

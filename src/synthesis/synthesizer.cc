@@ -279,6 +279,14 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
     }
     return key;
   };
+  // Time bounds: one path's convex stage may not take the whole limit on its first try while
+  // the horizon MILP, the exact method for a timed formula, waits for an iteration to end (on
+  // a 40-step door puzzle the first path's MILP of its disjunctions took all 30 s, and the
+  // horizon MILP's turn never came). Its budget on a path is the horizon MILP's share of the
+  // limit, doubled at every timeout on that path, so every path still gets unbounded time as
+  // the limit grows (docs/time_bounds.md, "Turns").
+  std::map<std::string, double> convex_timed_budget;
+  bool convex_timed_out = false;  // in the last iteration (the horizon MILP's next turn)
   const bool constant_noise = !problem_.system.noise.state_dependent();
   // Refinement driven by search failures (synthesis/refinement.h): the pieces of the
   // non-convex subformulas required up to the failed cell, in the product, then the
@@ -405,7 +413,14 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
     if (remaining() <= 0) return finish(Status::kUnknown, "time limit of " + std::to_string(options_.time_limit) + " s reached");
     if (options_.max_iterations > 0 && searches >= options_.max_iterations)
       return finish(Status::kUnknown, "iteration limit of " + std::to_string(options_.max_iterations) + " reached");
-    if (iteration > 0 && horizon.Turn()) return accept_horizon(searches);
+    // After a convex stage that ran out of time, the turn goes through the open shapes: the
+    // untimed layers are stuck on an expensive path, and the shapes before the deciding one
+    // are often infeasible at once (the held-out 40-step door puzzle: 16 and 32 steps in
+    // milliseconds, 40 steps in 9 s, after a 12 s convex stage). Otherwise one shape, so that
+    // the untimed layers' next plan, whose repair is often quick, comes soon (key_door_det:
+    // 2.7 s; through the shapes its 50-step MILP took 12 s).
+    if (iteration > 0 && horizon.Turn(convex_timed_out)) return accept_horizon(searches);
+    convex_timed_out = false;
 
     Clock::time_point t = Clock::now();
     DiscretePlanner::Result proposal;
@@ -614,11 +629,16 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
       const auto cached = convex_failures.find(key);
       const bool reused = cached != convex_failures.end();
       std::optional<internal::DeadlineStop> share_stop;
-      if (check_pending && !reused) {
+      double* timed_budget = nullptr;
+      if (timed && !reused) {
+        timed_budget = &convex_timed_budget.try_emplace(key, retime_budget).first->second;
+        co.time_budget = std::min(co.time_budget, *timed_budget);
+      }
+      if (check_pending && !reused)
         co.time_budget = std::min(co.time_budget, std::max(1.0, remaining() - 2 * check_share));
+      if (co.time_budget < remaining() && !reused)
         share_stop.emplace(options_.stop, Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                                              std::chrono::duration<double>(co.time_budget)));
-      }
       co.disjunctions = options_.disjunctions;
       co.milp_solver = options_.milp_solver;
       t = Clock::now();
@@ -633,6 +653,10 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
         else if (st.convex_program.empty()) st.convex_program = "lp";
         if (!lp.success() && lp.status != ConvexStage::Status::kTimeout && !stopped())
           convex_failures.emplace(key, lp);
+        if (timed_budget && lp.status == ConvexStage::Status::kTimeout) {
+          *timed_budget *= 2;
+          convex_timed_out = true;
+        }
       }
       const bool lp_missed = lp.success() && !meets_time_bounds(lp.plan);
       if (lp_missed && !stopped() && remaining() > 0) {
