@@ -281,31 +281,28 @@ TEST(HorizonRetimer, OneTurnGoesOnToTheNextShapeWhenAShapeIsDecidedAtOnce) {
   // turn tried only the shortest open shape, and a first path whose convex stage took the
   // limit left the horizon MILP one shape (the held-out 40-step door puzzle). One plain turn
   // still tries one shape.
-  {
-    const Problem pb = testing::SpecFromText(Line("G[0,40] slow & F[0,40] goal").replace(
-        Line("G[0,40] slow & F[0,40] goal").find("goal: {box: {p: [10, 50]}}"), 26, "goal: {box: {p: [34, 50]}}"));
-    Synthesizer::Options so = Synthesizer::Options::FromProblem(pb);
-    so.time_limit = 60;
-    Synthesizer::Statistics st;
-    const internal::HorizonRetimer::Progress progress;
-    internal::HorizonRetimer retimer(pb, so, /*timed=*/true, std::chrono::steady_clock::now(), &st, &progress);
-    EXPECT_FALSE(retimer.Turn());
-    EXPECT_EQ(st.horizon_milps, 1);
-  }
   std::string text = Line("G[0,40] slow & F[0,40] goal");
   text.replace(text.find("goal: {box: {p: [10, 50]}}"), 26, "goal: {box: {p: [34, 50]}}");
   const Problem pb = testing::SpecFromText(text);
   Synthesizer::Options so = Synthesizer::Options::FromProblem(pb);
   so.time_limit = 60;
-  Synthesizer::Statistics st;
   const internal::HorizonRetimer::Progress progress;
-  internal::HorizonRetimer retimer(pb, so, /*timed=*/true, std::chrono::steady_clock::now(), &st, &progress);
-  ASSERT_TRUE(retimer.bounded_formula());
-  ASSERT_TRUE(retimer.Turn(/*through_shapes=*/true)) << retimer.last();
-  ASSERT_TRUE(retimer.found().plan.has_value());
-  EXPECT_EQ(retimer.found().plan->steps(), 40);
-  EXPECT_TRUE(VerifyPlan(pb, *retimer.found().plan).valid);
-  EXPECT_EQ(st.horizon_milps, 3);  // 16, 32, 40
+  for (const bool through_shapes : {false, true}) {
+    SCOPED_TRACE(through_shapes ? "through the shapes" : "one shape");
+    Synthesizer::Statistics st;
+    internal::HorizonRetimer retimer(pb, so, /*timed=*/true, std::chrono::steady_clock::now(), &st, &progress);
+    ASSERT_TRUE(retimer.bounded_formula());
+    if (!through_shapes) {
+      EXPECT_FALSE(retimer.Turn());
+      EXPECT_EQ(st.horizon_milps, 1);
+      continue;
+    }
+    ASSERT_TRUE(retimer.Turn(/*through_shapes=*/true)) << retimer.last();
+    ASSERT_TRUE(retimer.found().plan.has_value());
+    EXPECT_EQ(retimer.found().plan->steps(), 40);
+    EXPECT_TRUE(VerifyPlan(pb, *retimer.found().plan).valid);
+    EXPECT_EQ(st.horizon_milps, 3);  // 16, 32, 40
+  }
 }
 
 TEST(HorizonMilpSolve, AMissedDeadlineIsProvedByTheMilpAtEveryLength) {
