@@ -284,7 +284,7 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
   // a 40-step door puzzle the first path's MILP of its disjunctions took all 30 s, and the
   // horizon MILP's turn never came). Its budget on a path is the horizon MILP's share of the
   // limit, doubled at every timeout on that path, so every path still gets unbounded time as
-  // the limit grows (docs/time_bounds.md, "Turns").
+  // the limit grows (docs/time_bounds.md, "Turns, the other way").
   std::map<std::string, double> convex_timed_budget;
   bool convex_timed_out = false;  // in the last iteration (the horizon MILP's next turn)
   const bool constant_noise = !problem_.system.noise.state_dependent();
