@@ -20,9 +20,9 @@ z3::solver MakeSolver(z3::context& ctx, bool simple) {
 // The poll service (common/poll_service.h) calls Z3_interrupt with its lock held, and a guard
 // removes its callback under that lock before its context goes, so a context is never
 // interrupted after its guard is gone.
-Z3InterruptGuard::Z3InterruptGuard(z3::context& ctx, const std::atomic<bool>* stop) : ctx_(ctx), stop_(stop) {
-  if (!stop_) return;
-  const Z3_context c = ctx_;
+Z3InterruptGuard::Z3InterruptGuard(z3::context& ctx, const std::atomic<bool>* stop) {
+  if (!stop) return;
+  const Z3_context c = ctx;
   poll_ = PollService::Add(PollService::Clock::now(), [c, stop](PollService::Clock::time_point now) {
     if (stop->load(std::memory_order_relaxed)) Z3_interrupt(c);
     return std::optional(now + std::chrono::milliseconds(kPollMilliseconds));

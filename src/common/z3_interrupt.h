@@ -33,8 +33,6 @@ class Z3InterruptGuard {
   Z3InterruptGuard& operator=(const Z3InterruptGuard&) = delete;
 
  private:
-  Z3_context ctx_;
-  const std::atomic<bool>* stop_;
   std::uint64_t poll_ = 0;  // its PollService registration (0: none)
 };
 

@@ -38,8 +38,7 @@ std::vector<int> TwinClasses(const Problem& pb) {
     std::vector<double>& s = signature[i];
     s = {sys.A(i, i), sys.disturbance(i, i), pb.initial.covariance(i, i)};
     for (const std::vector<double>* part : {&row, &column, &input, &sensor, &noise}) {
-      const std::vector<double> p = sorted(*part);
-      s.push_back(static_cast<double>(p.size()));  // (a separator: parts of other lengths)
+      const std::vector<double> p = sorted(*part);  // (the same length for every state)
       s.insert(s.end(), p.begin(), p.end());
     }
   }

@@ -1,7 +1,6 @@
 #include "synthesis/horizon_retimer.h"
 
 #include <algorithm>
-#include <set>
 #include <vector>
 
 #include "trajopt/timed_unrolling.h"
@@ -86,20 +85,18 @@ bool HorizonRetimer::Turn(bool through_shapes) {
   // formula's short shapes are often infeasible in milliseconds) leaves the rest of the turn
   // to the next.
   const double end = Since(start_) + retime_budget_;
-  std::set<PlanShape> this_turn;
-  for (;;) {
-    std::vector<PlanShape> open;
-    if (bounded_)
-      for (const PlanShape& s : FirstHorizonShapes(given_.formula, kMaxSteps))
-        if (!tried_.count(s) && !this_turn.count(s)) open.push_back(s);
-    for (const auto& [shape, last] : tried_)
-      if (last.second && !this_turn.count(shape)) open.push_back(shape);
-    if (open.empty()) return false;
-    const PlanShape shape = *std::min_element(open.begin(), open.end());
-    this_turn.insert(shape);
+  std::vector<PlanShape> open;
+  if (bounded_)
+    for (const PlanShape& s : FirstHorizonShapes(given_.formula, kMaxSteps))
+      if (!tried_.count(s)) open.push_back(s);
+  for (const auto& [shape, last] : tried_)
+    if (last.second) open.push_back(shape);
+  std::sort(open.begin(), open.end());
+  for (const PlanShape& shape : open) {
     if (TryShape(shape, end - Since(start_))) return true;
     if (!through_shapes || Since(start_) >= end || Stopped() || Remaining() <= 0) return false;
   }
+  return false;
 }
 
 bool HorizonRetimer::Retime(const std::optional<Plan>& plan) {

@@ -65,6 +65,7 @@ class ProofThread {
   std::thread thread_;
 };
 
+/// The number of threads Synthesizer::Options::threads = 0 means: the hardware's, at most 4.
 int AutomaticThreads();
 
 }  // namespace idprtl::internal

@@ -629,6 +629,7 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
       const auto cached = convex_failures.find(key);
       const bool reused = cached != convex_failures.end();
       std::optional<internal::DeadlineStop> share_stop;
+      const double whole = co.time_budget;
       double* timed_budget = nullptr;
       if (timed && !reused) {
         timed_budget = &convex_timed_budget.try_emplace(key, retime_budget).first->second;
@@ -636,7 +637,7 @@ Synthesizer::Result Synthesizer::SolveInto(Result* result_out) {
       }
       if (check_pending && !reused)
         co.time_budget = std::min(co.time_budget, std::max(1.0, remaining() - 2 * check_share));
-      if (co.time_budget < remaining() && !reused)
+      if (co.time_budget < whole)
         share_stop.emplace(options_.stop, Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                                              std::chrono::duration<double>(co.time_budget)));
       co.disjunctions = options_.disjunctions;
